@@ -1,0 +1,328 @@
+//! Diagnostics: a closed set of stable codes, located messages, rustc-style rendering and JSON.
+//!
+//! The codes are part of the public contract (the CLI's `--json`, the Python exceptions and the
+//! interpreter's corrective prompts all carry them): add new ones, never rename or reuse one.
+
+use crate::source::{SourceFile, Span};
+use serde::Serialize;
+use std::fmt;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+impl Severity {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        }
+    }
+}
+
+macro_rules! codes {
+    ($( $(#[$doc:meta])* $variant:ident = $text:literal, $sev:ident; )*) => {
+        /// Every diagnostic vilain's PDDL front end can emit.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Code {
+            $( $(#[$doc])* $variant, )*
+        }
+
+        impl Code {
+            pub const ALL: &'static [Code] = &[$(Code::$variant),*];
+
+            /// The stable machine-readable code, e.g. `undefined-predicate`.
+            pub fn as_str(self) -> &'static str {
+                match self { $(Code::$variant => $text,)* }
+            }
+
+            pub fn default_severity(self) -> Severity {
+                match self { $(Code::$variant => Severity::$sev,)* }
+            }
+
+            pub fn from_str(s: &str) -> Option<Code> {
+                match s { $($text => Some(Code::$variant),)* _ => None }
+            }
+        }
+    };
+}
+
+codes! {
+    // ---- input ----
+    /// The file is not valid UTF-8.
+    InvalidUtf8 = "invalid-utf8", Error;
+    /// The file holds nothing but whitespace and comments.
+    EmptyInput = "empty-input", Error;
+    /// The file is larger than the parser accepts.
+    InputTooLarge = "input-too-large", Error;
+    // ---- s-expressions ----
+    /// A `(` that is never closed.
+    UnclosedParen = "unclosed-paren", Error;
+    /// A `)` with no matching `(`.
+    UnmatchedParen = "unmatched-paren", Error;
+    /// Parentheses nested deeper than the parser's limit.
+    NestingTooDeep = "nesting-too-deep", Error;
+    /// Text after the closing parenthesis of the definition.
+    TrailingText = "trailing-text", Error;
+    /// A character that cannot appear in PDDL (outside comments).
+    InvalidCharacter = "invalid-character", Error;
+    // ---- structure ----
+    /// The file does not start with `(define ...)`.
+    ExpectedDefine = "expected-define", Error;
+    /// A form other than the one the grammar allows here.
+    UnexpectedForm = "unexpected-form", Error;
+    /// A name (identifier) was expected.
+    ExpectedName = "expected-name", Error;
+    /// A variable (`?x`) was expected.
+    ExpectedVariable = "expected-variable", Error;
+    /// A number was expected.
+    ExpectedNumber = "expected-number", Error;
+    /// A parenthesised list was expected.
+    ExpectedList = "expected-list", Error;
+    /// A keyword the grammar does not know, e.g. `:precondtion`.
+    UnknownKeyword = "unknown-keyword", Error;
+    /// A section given twice, e.g. two `:init`.
+    DuplicateSection = "duplicate-section", Error;
+    /// A section the file must have, e.g. a problem without `(:domain ...)`.
+    MissingSection = "missing-section", Error;
+    /// Valid PDDL that vilain does not support (`:derived`, durative actions, numeric fluents).
+    Unsupported = "unsupported", Error;
+    /// An unknown requirement flag.
+    UnknownRequirement = "unknown-requirement", Error;
+    /// A typed list with `-` not followed by exactly one type.
+    MalformedTypedList = "malformed-typed-list", Error;
+    // ---- semantics ----
+    UndefinedType = "undefined-type", Error;
+    UndefinedPredicate = "undefined-predicate", Error;
+    UndefinedFunction = "undefined-function", Error;
+    UndefinedConstant = "undefined-constant", Error;
+    UndefinedObject = "undefined-object", Error;
+    /// A variable used in an action that is neither a parameter nor quantified.
+    UndefinedVariable = "undefined-variable", Error;
+    /// A variable in a problem's `:init` or an unquantified variable in its goal.
+    UnboundVariable = "unbound-variable", Error;
+    WrongArity = "wrong-arity", Error;
+    TypeMismatch = "type-mismatch", Error;
+    DuplicateType = "duplicate-type", Error;
+    DuplicatePredicate = "duplicate-predicate", Error;
+    DuplicateFunction = "duplicate-function", Error;
+    DuplicateAction = "duplicate-action", Error;
+    DuplicateConstant = "duplicate-constant", Error;
+    DuplicateObject = "duplicate-object", Error;
+    DuplicateParameter = "duplicate-parameter", Error;
+    /// An object declared twice with different types.
+    ConflictingTypes = "conflicting-types", Error;
+    /// A problem object with the name of a domain constant.
+    ObjectRepeatsConstant = "object-repeats-constant", Error;
+    /// A type that is (transitively) its own parent.
+    CyclicTypes = "cyclic-types", Error;
+    /// A language feature used without the requirement that enables it.
+    UndeclaredRequirement = "undeclared-requirement", Error;
+    /// `(:domain X)` names a domain other than the one given.
+    DomainMismatch = "domain-mismatch", Error;
+    /// `(:requirements ...)` names the same flag twice.
+    DuplicateRequirement = "duplicate-requirement", Warning;
+    /// The same atom listed twice in `:init`.
+    DuplicateInitFact = "duplicate-init-fact", Warning;
+    /// `(not ...)` in `:init`: the closed-world assumption already makes it false.
+    NegativeInitFact = "negative-init-fact", Warning;
+    /// A function given two values in `:init`.
+    DuplicateFunctionValue = "duplicate-function-value", Error;
+    /// Action costs must be non-negative numbers.
+    NegativeCost = "negative-cost", Error;
+    /// The metric is something other than `minimize (total-cost)`.
+    UnsupportedMetric = "unsupported-metric", Error;
+    /// Reading an LLM's answer: no `(define ...)` block in it.
+    NoPddlFound = "no-pddl-found", Error;
+    /// Reading an LLM's answer: several candidate blocks (the chosen one is reported).
+    SeveralPddlBlocks = "several-pddl-blocks", Warning;
+}
+
+impl fmt::Display for Code {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for Code {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+/// A secondary location, e.g. "first declared here".
+#[derive(Clone, Debug)]
+pub struct Label {
+    pub file: SourceFile,
+    pub span: Span,
+    pub message: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Diagnostic {
+    pub code: Code,
+    pub severity: Severity,
+    pub message: String,
+    pub file: SourceFile,
+    pub span: Span,
+    /// The offending symbol as written, when there is one.
+    pub symbol: Option<String>,
+    pub labels: Vec<Label>,
+    /// A suggested fix ("did you mean `is-sliced`?").
+    pub help: Option<String>,
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    pub fn new(code: Code, file: &SourceFile, span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            code,
+            severity: code.default_severity(),
+            message: message.into(),
+            file: file.clone(),
+            span,
+            symbol: None,
+            labels: Vec::new(),
+            help: None,
+            notes: Vec::new(),
+        }
+    }
+
+    pub fn with_symbol(mut self, symbol: impl Into<String>) -> Self {
+        self.symbol = Some(symbol.into());
+        self
+    }
+
+    pub fn with_symbol_opt(mut self, symbol: Option<String>) -> Self {
+        self.symbol = symbol;
+        self
+    }
+
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+
+    pub fn with_help_opt(mut self, help: Option<String>) -> Self {
+        self.help = help;
+        self
+    }
+
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    pub fn with_label(mut self, file: &SourceFile, span: Span, message: impl Into<String>) -> Self {
+        self.labels.push(Label { file: file.clone(), span, message: message.into() });
+        self
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+
+    /// The machine-readable form used by `vilain check --json` and the bindings.
+    pub fn to_json(&self) -> DiagnosticJson {
+        let start = self.file.line_col(self.span.start);
+        let end = self.file.line_col(self.span.end);
+        DiagnosticJson {
+            severity: self.severity,
+            code: self.code,
+            message: self.message.clone(),
+            file: self.file.name().to_string(),
+            line: start.line,
+            column: start.column,
+            end_line: end.line,
+            end_column: end.column,
+            symbol: self.symbol.clone(),
+            help: self.help.clone(),
+            notes: self.notes.clone(),
+        }
+    }
+
+    /// One line, `file:line:col: severity[code]: message`, for logs and LLM prompts.
+    pub fn short(&self) -> String {
+        let lc = self.file.line_col(self.span.start);
+        let mut s = format!(
+            "{}:{}:{}: {}[{}]: {}",
+            self.file.name(),
+            lc.line,
+            lc.column,
+            self.severity.as_str(),
+            self.code,
+            self.message
+        );
+        if let Some(help) = &self.help {
+            s.push_str(" (");
+            s.push_str(help);
+            s.push(')');
+        }
+        s
+    }
+
+    /// The rustc-style report with a source snippet.
+    pub fn render(&self, color: bool) -> String {
+        crate::render::render(self, color)
+    }
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq, Eq)]
+pub struct DiagnosticJson {
+    pub severity: Severity,
+    pub code: Code,
+    pub message: String,
+    pub file: String,
+    pub line: u32,
+    pub column: u32,
+    pub end_line: u32,
+    pub end_column: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub symbol: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub help: Option<String>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+/// True when any diagnostic is an error.
+pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
+    diagnostics.iter().any(Diagnostic::is_error)
+}
+
+/// "did you mean `x`?" for the closest candidate, if one is close enough to be a likely typo.
+pub fn suggest<'a>(wanted: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let wanted = wanted.to_ascii_lowercase();
+    let mut best: Option<(f64, &str)> = None;
+    for c in candidates {
+        let score = strsim::jaro_winkler(&wanted, &c.to_ascii_lowercase());
+        if best.is_none_or(|(b, _)| score > b) {
+            best = Some((score, c));
+        }
+    }
+    match best {
+        Some((score, c)) if score >= 0.8 => Some(format!("did you mean `{c}`?")),
+        _ => None,
+    }
+}
+
+/// "declared: `a`, `b`, `c`" (at most a dozen, sorted, then a count of the rest).
+pub fn list_candidates<'a>(what: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    let mut all: Vec<&str> = candidates.into_iter().collect();
+    all.sort_unstable();
+    all.dedup();
+    if all.is_empty() {
+        return format!("no {what} are declared");
+    }
+    const SHOWN: usize = 12;
+    let mut s = format!("declared {what}: ");
+    let shown: Vec<String> = all.iter().take(SHOWN).map(|c| format!("`{c}`")).collect();
+    s.push_str(&shown.join(", "));
+    if all.len() > SHOWN {
+        s.push_str(&format!(" and {} more", all.len() - SHOWN));
+    }
+    s
+}

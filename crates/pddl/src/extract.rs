@@ -1,0 +1,1 @@
+//! Pulls a PDDL definition out of an LLM's chat answer (to be written).

@@ -1,0 +1,182 @@
+//! `(define (domain ...) ...)`.
+
+use super::Parser;
+use crate::ast::*;
+use crate::diagnostic::Code;
+use crate::sexpr::SExpr;
+use crate::source::Span;
+
+const DOMAIN_SECTIONS: &[&str] =
+    &[":requirements", ":types", ":constants", ":predicates", ":functions", ":action", ":derived"];
+const ACTION_KEYS: &[&str] = &[":parameters", ":precondition", ":effect"];
+
+impl Parser<'_> {
+    pub(crate) fn domain(&mut self, name: Name, sections: &[SExpr<'_>], span: Span) -> Domain {
+        let mut d = Domain {
+            name,
+            requirements: Vec::new(),
+            types: Vec::new(),
+            constants: Vec::new(),
+            predicates: Vec::new(),
+            functions: Vec::new(),
+            actions: Vec::new(),
+            span,
+        };
+        let mut seen: Vec<(String, Span)> = Vec::new();
+        for s in sections {
+            let Some(items) = self.list(s, "a domain section such as `(:predicates ...)`") else { continue };
+            let key = s.head().map(str::to_ascii_lowercase).unwrap_or_default();
+            let body = items.get(1..).unwrap_or_default();
+            if [":requirements", ":types", ":constants", ":predicates", ":functions"].contains(&key.as_str()) {
+                if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key) {
+                    let first = *first;
+                    self.push(
+                        self.diag(Code::DuplicateSection, s.span(), format!("`{key}` is given twice"))
+                            .with_label(self.file, first, "first given here")
+                            .with_symbol(key.clone()),
+                    );
+                    continue;
+                }
+                seen.push((key.clone(), s.span()));
+            }
+            match key.as_str() {
+                ":requirements" => d.requirements = self.requirements(body),
+                ":types" => d.types = self.typed_names(body),
+                ":constants" => d.constants = self.typed_names(body),
+                ":predicates" => {
+                    d.predicates = body.iter().filter_map(|p| self.predicate_decl(p)).collect();
+                }
+                ":functions" => d.functions = self.function_decls(body),
+                ":action" => d.actions.extend(self.action(s, body)),
+                ":derived" => self.unsupported(s.span(), "`:derived` (derived predicates)", ":derived"),
+                ":durative-action" => self.unsupported(s.span(), "`:durative-action`", ":durative-action"),
+                ":constraints" => self.unsupported(s.span(), "`:constraints`", ":constraints"),
+                _ => self.unknown_keyword(s, "domain section", DOMAIN_SECTIONS),
+            }
+        }
+        d
+    }
+
+    pub(crate) fn requirements(&mut self, flags: &[SExpr<'_>]) -> Vec<Requirement> {
+        let mut out = Vec::new();
+        for f in flags {
+            let Some(flag) = f.as_atom() else {
+                let found = f.describe();
+                self.error(Code::UnknownRequirement, f.span(), format!("expected a requirement flag, found {found}"));
+                continue;
+            };
+            match RequirementKind::from_flag(flag) {
+                Some(kind) => out.push(Requirement { kind, flag: flag.to_string(), span: f.span() }),
+                None => {
+                    let known = RequirementKind::SUPPORTED.iter().map(|(k, _)| *k);
+                    let help = crate::diagnostic::suggest(flag, known);
+                    self.push(
+                        self.diag(Code::UnknownRequirement, f.span(), format!("unknown requirement `{flag}`"))
+                            .with_help_opt(help)
+                            .with_symbol(flag),
+                    );
+                }
+            }
+        }
+        out
+    }
+
+    fn predicate_decl(&mut self, e: &SExpr<'_>) -> Option<PredicateDecl> {
+        let items = self.list(e, "a predicate declaration")?;
+        let Some(head) = items.first() else {
+            self.error(Code::ExpectedName, e.span(), "empty predicate declaration `()`");
+            return None;
+        };
+        let name = self.name(head)?;
+        let params = self.typed_vars(&items[1..]);
+        Some(PredicateDecl { name, params, span: e.span() })
+    }
+
+    fn function_decls(&mut self, items: &[SExpr<'_>]) -> Vec<FunctionDecl> {
+        let decls = self.typed_list(items, |p, e| {
+            let items = p.list(e, "a function declaration")?;
+            let Some(head) = items.first() else {
+                p.error(Code::ExpectedName, e.span(), "empty function declaration `()`");
+                return None;
+            };
+            let name = p.name(head)?;
+            let params = p.typed_vars(&items[1..]);
+            Some(FunctionDecl { name, params, ty: None, span: e.span() })
+        });
+        decls
+            .into_iter()
+            .map(|(mut f, ty)| {
+                f.ty = match ty {
+                    Some(TypeRef::Name(n)) => Some(n),
+                    Some(TypeRef::Either(_, s)) => {
+                        self.error(Code::MalformedTypedList, s, "a function's type is `number`, not `(either ...)`");
+                        None
+                    }
+                    None => None,
+                };
+                f
+            })
+            .collect()
+    }
+
+    fn action(&mut self, e: &SExpr<'_>, body: &[SExpr<'_>]) -> Option<Action> {
+        let Some(first) = body.first() else {
+            self.error(Code::ExpectedName, e.span(), "`(:action` must be followed by the action's name");
+            return None;
+        };
+        let name = self.name(first)?;
+        let mut a = Action { name, params: Vec::new(), precondition: None, effect: None, span: e.span() };
+        let mut seen: Vec<(String, Span)> = Vec::new();
+        let mut rest = &body[1..];
+        while let Some(key_expr) = rest.first() {
+            let Some(key) = key_expr.as_atom().filter(|k| k.starts_with(':')) else {
+                let found = key_expr.describe();
+                self.error(
+                    Code::UnexpectedForm,
+                    key_expr.span(),
+                    format!("expected `:parameters`, `:precondition` or `:effect`, found {found}"),
+                )
+                .symbol = key_expr.as_atom().or(key_expr.head()).map(str::to_string);
+                rest = &rest[1..];
+                continue;
+            };
+            let key_lower = key.to_ascii_lowercase();
+            let Some(value) = rest.get(1) else {
+                self.error(Code::ExpectedList, key_expr.span(), format!("`{key}` must be followed by a value")).symbol =
+                    Some(key.to_string());
+                break;
+            };
+            rest = &rest[2..];
+            if !ACTION_KEYS.contains(&key_lower.as_str()) {
+                self.unknown_keyword(key_expr, "action key", ACTION_KEYS);
+                continue;
+            }
+            if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key_lower) {
+                let first = *first;
+                let msg = format!("`{key}` is given twice in `{}`", a.name.text);
+                self.push(
+                    self.diag(Code::DuplicateSection, key_expr.span(), msg)
+                        .with_label(self.file, first, "first given here")
+                        .with_symbol(key),
+                );
+                continue;
+            }
+            seen.push((key_lower.clone(), key_expr.span()));
+            match key_lower.as_str() {
+                ":parameters" => {
+                    if let Some(items) = self.list(value, "the parameter list") {
+                        a.params = self.typed_vars(items);
+                    }
+                }
+                ":precondition" => a.precondition = self.condition(value).filter(|c| !is_empty_and(c)),
+                _ => a.effect = self.effect(value),
+            }
+        }
+        Some(a)
+    }
+}
+
+/// `()` and `(and)` as a precondition mean "no precondition".
+fn is_empty_and(c: &Condition) -> bool {
+    matches!(c, Condition::And(items, _) if items.is_empty())
+}

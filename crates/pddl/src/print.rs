@@ -1,0 +1,1 @@
+//! Canonical PDDL from the AST (to be written).

@@ -1,0 +1,44 @@
+//! One call from source text to verdict: parse, check, collect.
+
+use crate::ast::{Domain, Problem};
+use crate::check::{self, Mode};
+use crate::diagnostic::{has_errors, Diagnostic};
+use crate::parse::{parse_domain, parse_problem};
+use crate::source::SourceFile;
+
+/// Everything known about a domain (and optionally a problem) after parsing and checking.
+#[derive(Debug)]
+pub struct Report {
+    pub domain: Option<Domain>,
+    pub problem: Option<Problem>,
+    /// Parse diagnostics first, then the checker's; domain before problem.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Report {
+    pub fn ok(&self) -> bool {
+        !has_errors(&self.diagnostics)
+    }
+}
+
+/// Parses and checks a domain and, if given, a problem against it.
+pub fn check_sources(domain: &SourceFile, problem: Option<&SourceFile>, mode: Mode) -> Report {
+    let pd = parse_domain(domain);
+    let mut diagnostics = pd.diagnostics;
+    if let Some(d) = &pd.value {
+        diagnostics.extend(check::check_domain(d, domain, mode));
+    }
+    let mut prob = None;
+    if let Some(pf) = problem {
+        let pp = parse_problem(pf);
+        diagnostics.extend(pp.diagnostics);
+        if let (Some(d), Some(p)) = (&pd.value, &pp.value) {
+            diagnostics.extend(check::check_problem(d, domain, p, pf, mode));
+        }
+        prob = pp.value;
+    }
+    if mode == Mode::ValCompat {
+        diagnostics.retain(|d| !check::val_ignores(d));
+    }
+    Report { domain: pd.value, problem: prob, diagnostics }
+}

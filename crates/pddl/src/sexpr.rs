@@ -1,0 +1,220 @@
+//! Lexing (nom) and the s-expression tree that the grammar builders walk.
+//!
+//! The tree is built with an explicit stack, not by recursion, and nesting is capped at
+//! [`MAX_DEPTH`], so no input can overflow the stack here or in the recursive builders after it.
+
+use crate::diagnostic::{Code, Diagnostic};
+use crate::source::{SourceFile, Span};
+use nom::branch::alt;
+use nom::bytes::complete::{take_till, take_while1};
+use nom::character::complete::{char, multispace1};
+use nom::combinator::{recognize, value};
+use nom::multi::many0_count;
+use nom::sequence::pair;
+use nom::{IResult, Parser};
+
+/// Deepest nesting accepted. Real PDDL rarely passes 15; LLM output that goes past this is junk.
+pub const MAX_DEPTH: usize = 256;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SExpr<'a> {
+    Atom(&'a str, Span),
+    List(Vec<SExpr<'a>>, Span),
+}
+
+impl<'a> SExpr<'a> {
+    pub fn span(&self) -> Span {
+        match self {
+            SExpr::Atom(_, s) | SExpr::List(_, s) => *s,
+        }
+    }
+
+    pub fn as_atom(&self) -> Option<&'a str> {
+        match self {
+            SExpr::Atom(t, _) => Some(t),
+            SExpr::List(..) => None,
+        }
+    }
+
+    /// The head keyword of a list, `and` in `(and ...)`.
+    pub fn head(&self) -> Option<&'a str> {
+        match self {
+            SExpr::List(items, _) => items.first().and_then(SExpr::as_atom),
+            SExpr::Atom(..) => None,
+        }
+    }
+
+    /// A short description for "found ..." messages.
+    pub fn describe(&self) -> String {
+        match self {
+            SExpr::Atom(t, _) => format!("`{}`", clip(t)),
+            SExpr::List(items, _) => match items.first() {
+                None => "an empty list `()`".to_string(),
+                Some(SExpr::Atom(t, _)) => format!("a list starting with `{}`", clip(t)),
+                Some(SExpr::List(..)) => "a list starting with a list".to_string(),
+            },
+        }
+    }
+}
+
+fn clip(t: &str) -> String {
+    if t.chars().count() > 40 {
+        let s: String = t.chars().take(40).collect();
+        format!("{s}...")
+    } else {
+        t.to_string()
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Tok<'a> {
+    Open,
+    Close,
+    Word(&'a str),
+}
+
+/// Whitespace and `;` comments.
+fn trivia(input: &str) -> IResult<&str, ()> {
+    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n'))))))).parse(input)
+}
+
+/// A word runs until whitespace, a parenthesis or a comment; its shape is judged later, where the
+/// grammar knows whether a name, a variable or a number belongs there.
+fn word(input: &str) -> IResult<&str, &str> {
+    take_while1(|c: char| !c.is_whitespace() && c != '(' && c != ')' && c != ';').parse(input)
+}
+
+fn token(input: &str) -> IResult<&str, Tok<'_>> {
+    alt((value(Tok::Open, char('(')), value(Tok::Close, char(')')), word.map(Tok::Word))).parse(input)
+}
+
+/// The forms at the top level of a file, with the diagnostics met on the way.
+/// Unclosed lists are closed at end of input so that later stages can still report on them.
+pub fn read<'a>(file: &SourceFile, text: &'a str) -> (Vec<SExpr<'a>>, Vec<Diagnostic>) {
+    let mut diags = Vec::new();
+    let mut stack: Vec<(u32, Vec<SExpr<'a>>)> = Vec::new();
+    let mut top: Vec<SExpr<'a>> = Vec::new();
+    let mut rest = text;
+    let offset = |rest: &str| (text.len() - rest.len()) as u32;
+    // Past the depth limit we skip to the matching `)` without building anything.
+    let mut skipping_depth = 0usize;
+    loop {
+        // `trivia` and `token` are total on non-empty input: they cannot fail but by Eof.
+        if let Ok((r, ())) = trivia(rest) {
+            rest = r;
+        }
+        if rest.is_empty() {
+            break;
+        }
+        let start = offset(rest);
+        let Ok((r, tok)) = token(rest) else { break };
+        rest = r;
+        let end = offset(rest);
+        if skipping_depth > 0 {
+            match tok {
+                Tok::Open => skipping_depth += 1,
+                Tok::Close => skipping_depth -= 1,
+                Tok::Word(_) => {}
+            }
+            if skipping_depth == 0 {
+                // The over-deep list closes here; it stands in the tree as an empty list.
+                let (open, items) = stack.pop().expect("skipping implies an open list");
+                let list = SExpr::List(items, Span::new(open, end));
+                push(&mut stack, &mut top, list);
+            }
+            continue;
+        }
+        match tok {
+            Tok::Open => {
+                if stack.len() >= MAX_DEPTH {
+                    diags.push(
+                        Diagnostic::new(
+                            Code::NestingTooDeep,
+                            file,
+                            Span::new(start, end),
+                            format!("parentheses nested deeper than {MAX_DEPTH} levels"),
+                        )
+                        .with_note("no PDDL construct needs this depth; the text is probably garbled"),
+                    );
+                    stack.push((start, Vec::new()));
+                    skipping_depth = 1;
+                } else {
+                    stack.push((start, Vec::new()));
+                }
+            }
+            Tok::Close => match stack.pop() {
+                Some((open, items)) => {
+                    let list = SExpr::List(items, Span::new(open, end));
+                    push(&mut stack, &mut top, list);
+                }
+                None => diags.push(
+                    Diagnostic::new(Code::UnmatchedParen, file, Span::new(start, end), "`)` without a matching `(`")
+                        .with_symbol(")"),
+                ),
+            },
+            Tok::Word(w) => push(&mut stack, &mut top, SExpr::Atom(w, Span::new(start, end))),
+        }
+    }
+    let eof = text.len() as u32;
+    // Only the outermost unclosed list is reported: the inner ones are the same mistake.
+    if let Some((open, _)) = stack.first() {
+        let open = *open;
+        diags.push(
+            Diagnostic::new(Code::UnclosedParen, file, Span::new(open, open + 1), "this `(` is never closed")
+                .with_symbol("(")
+                .with_note(format!("{} `)` missing at end of input", stack.len())),
+        );
+    }
+    while let Some((open, items)) = stack.pop() {
+        let list = SExpr::List(items, Span::new(open, eof));
+        push(&mut stack, &mut top, list);
+    }
+    (top, diags)
+}
+
+fn push<'a>(stack: &mut [(u32, Vec<SExpr<'a>>)], top: &mut Vec<SExpr<'a>>, e: SExpr<'a>) {
+    match stack.last_mut() {
+        Some((_, items)) => items.push(e),
+        None => top.push(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read_str(s: &str) -> (Vec<SExpr<'_>>, Vec<Diagnostic>) {
+        let f = SourceFile::new("t", s);
+        read(&f, s)
+    }
+
+    #[test]
+    fn reads_nested_lists_and_comments() {
+        let (forms, diags) = read_str("(a ; c\n (b ?x) 1.5)");
+        assert!(diags.is_empty());
+        assert_eq!(forms.len(), 1);
+        let SExpr::List(items, span) = &forms[0] else { panic!() };
+        assert_eq!(*span, Span::new(0, 19));
+        assert_eq!(items[0], SExpr::Atom("a", Span::new(1, 2)));
+        assert_eq!(items[2], SExpr::Atom("1.5", Span::new(15, 18)));
+    }
+
+    #[test]
+    fn deep_nesting_is_capped_without_recursion() {
+        let s = format!("{}{}", "(".repeat(200_000), ")".repeat(200_000));
+        let (forms, diags) = read_str(&s);
+        assert_eq!(forms.len(), 1);
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].code, Code::NestingTooDeep);
+    }
+
+    #[test]
+    fn unclosed_and_unmatched() {
+        let (_, d) = read_str("(a (b)");
+        assert_eq!(d[0].code, Code::UnclosedParen);
+        assert_eq!(d[0].span, Span::new(0, 1));
+        let (_, d) = read_str("(a))");
+        assert_eq!(d[0].code, Code::UnmatchedParen);
+        assert_eq!(d[0].span, Span::new(3, 4));
+    }
+}

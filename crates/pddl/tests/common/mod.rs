@@ -1,0 +1,66 @@
+//! Locations of the data the integration tests read.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("repo root")
+}
+
+/// The ProDG copy shipped in the repository.
+pub fn prodg() -> PathBuf {
+    repo_root().join("data/prodg")
+}
+
+/// `../shared/<name>` beside the checkout, or `None` (the caller prints why it skips).
+pub fn shared(name: &str) -> Option<PathBuf> {
+    let p = repo_root().join("../shared").join(name);
+    if p.is_dir() {
+        Some(p)
+    } else {
+        eprintln!("skipping: {} not found (the shared data sits beside the checkout)", p.display());
+        None
+    }
+}
+
+/// (domain file, problem file) for every instance of the benchmark corpus.
+pub fn benchmark_pairs(root: &Path) -> Vec<(PathBuf, PathBuf)> {
+    let mut out = Vec::new();
+    let mut domains: Vec<_> = std::fs::read_dir(root).unwrap().flatten().filter(|e| e.path().is_dir()).collect();
+    domains.sort_by_key(|e| e.path());
+    for d in domains {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(d.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| {
+                let n = p.file_name().unwrap().to_string_lossy();
+                n.starts_with('p') && n.ends_with(".pddl") && !n.contains("domain")
+            })
+            .collect();
+        files.sort();
+        for p in files {
+            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+            let own = d.path().join(format!("{stem}-domain.pddl"));
+            let dom = if own.exists() { own } else { d.path().join("domain.pddl") };
+            out.push((dom, p));
+        }
+    }
+    out
+}
+
+/// (domain file, problem file) for the 30 ProDG problems.
+pub fn prodg_pairs(root: &Path) -> Vec<(PathBuf, PathBuf)> {
+    let mut out = Vec::new();
+    for dom in ["blocksworld", "cooking", "hanoi"] {
+        for k in 1..=10 {
+            out.push((root.join(dom).join("domain.pddl"), root.join(dom).join(format!("problems/problem{k}.pddl"))));
+        }
+    }
+    out
+}
+
+pub fn load(path: &Path) -> pddl::SourceFile {
+    let bytes = std::fs::read(path).unwrap();
+    pddl::source_from_bytes(&path.display().to_string(), &bytes).unwrap()
+}

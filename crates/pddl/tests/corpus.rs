@@ -1,0 +1,32 @@
+//! Every real file we know of reads and checks cleanly.
+mod common;
+
+use common::*;
+
+fn assert_clean(dom: &std::path::Path, prob: &std::path::Path) {
+    let d = load(dom);
+    let p = load(prob);
+    let pd = pddl::parse_domain(&d);
+    let pp = pddl::parse_problem(&p);
+    let errs: Vec<String> =
+        pd.diagnostics.iter().chain(pp.diagnostics.iter()).filter(|d| d.is_error()).map(|d| d.short()).collect();
+    assert!(errs.is_empty(), "{}:\n{}", prob.display(), errs.join("\n"));
+    assert!(pd.value.is_some() && pp.value.is_some());
+}
+
+#[test]
+fn prodg_parses() {
+    for (d, p) in prodg_pairs(&prodg()) {
+        assert_clean(&d, &p);
+    }
+}
+
+#[test]
+fn benchmarks_parse() {
+    let Some(root) = shared("benchmarks") else { return };
+    let pairs = benchmark_pairs(&root);
+    assert_eq!(pairs.len(), 310);
+    for (d, p) in pairs {
+        assert_clean(&d, &p);
+    }
+}
