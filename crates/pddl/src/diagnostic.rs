@@ -67,8 +67,6 @@ codes! {
     NestingTooDeep = "nesting-too-deep", Error;
     /// Text after the closing parenthesis of the definition.
     TrailingText = "trailing-text", Error;
-    /// A character that cannot appear in PDDL (outside comments).
-    InvalidCharacter = "invalid-character", Error;
     // ---- structure ----
     /// The file does not start with `(define ...)`.
     ExpectedDefine = "expected-define", Error;
@@ -94,6 +92,8 @@ codes! {
     UnknownRequirement = "unknown-requirement", Error;
     /// A typed list with `-` not followed by exactly one type.
     MalformedTypedList = "malformed-typed-list", Error;
+    /// A bare word between sections, where `(:section ...)` belongs.
+    StrayWord = "stray-word", Error;
     // ---- semantics ----
     UndefinedType = "undefined-type", Error;
     UndefinedPredicate = "undefined-predicate", Error;
@@ -139,6 +139,25 @@ codes! {
     NoPddlFound = "no-pddl-found", Error;
     /// Reading an LLM's answer: several candidate blocks (the chosen one is reported).
     SeveralPddlBlocks = "several-pddl-blocks", Warning;
+    // ---- plan validation ----
+    /// A plan file line that is not `(action arg ...)` (timestamps and `[duration]` are allowed).
+    PlanSyntax = "plan-syntax", Error;
+    /// A plan step names an action the domain does not define.
+    UnknownAction = "unknown-action", Error;
+    /// A plan step gives more or fewer arguments than the action has parameters.
+    PlanWrongArity = "plan-wrong-arity", Error;
+    /// A plan step's argument is neither a problem object nor a domain constant.
+    PlanUndeclaredObject = "plan-undeclared-object", Error;
+    /// A plan step's argument is not of its parameter's type.
+    PlanTypeMismatch = "plan-type-mismatch", Error;
+    /// A plan step whose precondition does not hold in the state it is applied in.
+    PreconditionViolated = "precondition-violated", Error;
+    /// The plan runs to its end but the goal does not hold.
+    GoalNotReached = "goal-not-reached", Error;
+    /// A step's cost is a function value that `:init` does not give.
+    UndefinedCost = "undefined-cost", Error;
+    /// A quantifier too large to evaluate within the validator's work limit.
+    ValidationLimit = "validation-limit", Error;
 }
 
 impl fmt::Display for Code {

@@ -57,7 +57,8 @@ impl<'a> SExpr<'a> {
     }
 }
 
-fn clip(t: &str) -> String {
+/// A word as messages quote it: a megabyte-long name must not make a megabyte-long message.
+pub(crate) fn clip(t: &str) -> String {
     if t.chars().count() > 40 {
         let s: String = t.chars().take(40).collect();
         format!("{s}...")

@@ -6,12 +6,10 @@ use common::*;
 fn assert_clean(dom: &std::path::Path, prob: &std::path::Path) {
     let d = load(dom);
     let p = load(prob);
-    let pd = pddl::parse_domain(&d);
-    let pp = pddl::parse_problem(&p);
-    let errs: Vec<String> =
-        pd.diagnostics.iter().chain(pp.diagnostics.iter()).filter(|d| d.is_error()).map(|d| d.short()).collect();
+    let report = pddl::check_sources(&d, Some(&p), pddl::Mode::Strict);
+    let errs: Vec<String> = report.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.short()).collect();
     assert!(errs.is_empty(), "{}:\n{}", prob.display(), errs.join("\n"));
-    assert!(pd.value.is_some() && pp.value.is_some());
+    assert!(report.domain.is_some() && report.problem.is_some());
 }
 
 #[test]

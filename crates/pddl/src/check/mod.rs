@@ -2,11 +2,21 @@
 //!
 //! Two verdicts: the default one follows PDDL (every type is an `object`, every symbol declared)
 //! and reports VAL's leniencies as the errors they are; [`Mode::ValCompat`] accepts exactly what
-//! VAL accepts, to reproduce published R_syntax numbers.
+//! VAL accepts, to reproduce published R_syntax numbers. The differences are listed, each with
+//! its test, in `crates/pddl/README.md`.
 
-use crate::ast::{Domain, Problem};
-use crate::diagnostic::Diagnostic;
-use crate::source::SourceFile;
+mod atoms;
+mod domain;
+mod problem;
+mod requirements;
+mod types;
+
+use crate::ast::{Domain, FunctionDecl, PredicateDecl, Problem, TypedName};
+use crate::diagnostic::{Code, Diagnostic};
+use crate::source::{SourceFile, Span};
+use requirements::Requirements;
+use std::collections::HashMap;
+use types::Types;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Mode {
@@ -19,8 +29,10 @@ pub enum Mode {
 
 /// Checks a domain on its own.
 pub fn check_domain(domain: &Domain, file: &SourceFile, mode: Mode) -> Vec<Diagnostic> {
-    let _ = (domain, file, mode);
-    Vec::new()
+    let mut c = Checker::new(domain, file, file, mode, &[]);
+    c.domain_declarations(true);
+    c.actions();
+    c.diags
 }
 
 /// Checks a problem against its domain (the domain's own diagnostics are not repeated).
@@ -31,12 +43,101 @@ pub fn check_problem(
     problem_file: &SourceFile,
     mode: Mode,
 ) -> Vec<Diagnostic> {
-    let _ = (domain, domain_file, problem, problem_file, mode);
-    Vec::new()
+    let mut c = Checker::new(domain, domain_file, problem_file, mode, &problem.requirements);
+    c.domain_declarations(false);
+    c.problem(problem);
+    c.diags
 }
 
 /// Diagnostics that VAL never emits (its leniencies): dropped from a VAL-compatible verdict.
+///
+/// `StrayWord` is inferred from one observation (GPT-4's hanoi problem 35 leaves the token
+/// `<|endofchunk|>` between `(:goal ...)` and the closing `)`, and VAL prints nothing).
 pub fn val_ignores(d: &Diagnostic) -> bool {
-    use crate::diagnostic::Code;
-    matches!(d.code, Code::TrailingText | Code::DomainMismatch)
+    matches!(d.code, Code::TrailingText | Code::DomainMismatch | Code::StrayWord)
+}
+
+/// A declared object or constant.
+#[derive(Clone, Debug)]
+pub(crate) struct Entity {
+    pub(crate) text: String,
+    pub(crate) types: Vec<String>,
+    pub(crate) span: Span,
+    pub(crate) is_constant: bool,
+}
+
+pub(crate) struct Checker<'a> {
+    pub(crate) mode: Mode,
+    pub(crate) domain: &'a Domain,
+    pub(crate) dfile: &'a SourceFile,
+    /// The file under check: the domain's, or the problem's.
+    pub(crate) file: &'a SourceFile,
+    pub(crate) types: Types,
+    pub(crate) reqs: Requirements,
+    pub(crate) predicates: HashMap<String, &'a PredicateDecl>,
+    pub(crate) functions: HashMap<String, &'a FunctionDecl>,
+    /// Constants, then (in a problem) objects.
+    pub(crate) entities: HashMap<String, Entity>,
+    /// Variables in scope, innermost last: (key, type keys).
+    pub(crate) scope: Vec<(String, Vec<String>)>,
+    pub(crate) in_problem: bool,
+    pub(crate) diags: Vec<Diagnostic>,
+}
+
+impl<'a> Checker<'a> {
+    fn new(
+        domain: &'a Domain,
+        dfile: &'a SourceFile,
+        file: &'a SourceFile,
+        mode: Mode,
+        extra_reqs: &[crate::ast::Requirement],
+    ) -> Self {
+        Checker {
+            mode,
+            domain,
+            dfile,
+            file,
+            types: Types::new(domain, mode),
+            reqs: Requirements::new(domain.requirements.iter().chain(extra_reqs)),
+            predicates: HashMap::new(),
+            functions: HashMap::new(),
+            entities: HashMap::new(),
+            scope: Vec::new(),
+            in_problem: !std::ptr::eq(dfile, file),
+            diags: Vec::new(),
+        }
+    }
+
+    /// Reports in the domain file only when `report` (a problem check does not repeat them).
+    pub(crate) fn emit(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    pub(crate) fn diag(&self, code: Code, span: Span, message: impl Into<String>) -> Diagnostic {
+        Diagnostic::new(code, self.file, span, message)
+    }
+
+    /// Type keys for a declared name's type, reporting undefined types.
+    pub(crate) fn entity_types(&mut self, tn: &TypedName, report: bool) -> Vec<String> {
+        if let (Some(r), true) = (&tn.ty, report) {
+            self.check_type_ref(r);
+        }
+        Types::keys(tn.ty.as_ref())
+    }
+
+    pub(crate) fn check_type_ref(&mut self, r: &crate::ast::TypeRef) {
+        for n in r.names() {
+            if !self.types.is_declared(&n.key()) {
+                let help = crate::diagnostic::suggest(&n.text, self.types.declared());
+                let note = crate::diagnostic::list_candidates("types", self.types.declared());
+                let d = self
+                    .diag(Code::UndefinedType, n.span, format!("undefined type `{}`", n.text))
+                    .with_symbol(&n.text)
+                    .with_help_opt(help)
+                    .with_note(note);
+                self.emit(d);
+            }
+        }
+        self.reqs.require_typing(self.file, r.span(), &mut self.diags);
+    }
 }

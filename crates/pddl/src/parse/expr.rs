@@ -245,9 +245,13 @@ impl Parser<'_> {
                 Some(FunctionTerm { function: a.predicate, args: a.args, span: a.span })
             }
             SExpr::Atom(t, span) => {
-                let d = self.error(Code::ExpectedList, *span, format!("expected a function in parentheses, found `{t}`"));
+                let d = self.error(
+                    Code::ExpectedList,
+                    *span,
+                    format!("expected a function in parentheses, found `{}`", crate::sexpr::clip(t)),
+                );
                 d.symbol = Some(t.to_string());
-                d.help = Some(format!("write `({t})`"));
+                d.help = Some(format!("write `({})`", crate::sexpr::clip(t)));
                 None
             }
         }

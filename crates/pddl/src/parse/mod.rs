@@ -244,8 +244,12 @@ impl<'f> Parser<'f> {
                 } else {
                     "not a valid PDDL name"
                 };
-                self.error(Code::ExpectedName, *span, format!("expected a name, found `{t}` ({what})")).symbol =
-                    Some(t.to_string());
+                self.error(
+                    Code::ExpectedName,
+                    *span,
+                    format!("expected a name, found `{}` ({what})", sexpr::clip(t)),
+                )
+                .symbol = Some(t.to_string());
                 None
             }
             SExpr::List(_, span) => {
@@ -266,7 +270,7 @@ impl<'f> Parser<'f> {
                 let d = self.error(Code::ExpectedVariable, e.span(), format!("expected a variable `?name`, found {found}"));
                 d.symbol = e.as_atom().map(str::to_string);
                 if e.as_atom().is_some_and(is_name) {
-                    d.help = Some(format!("write `?{}`", e.as_atom().unwrap_or_default()));
+                    d.help = Some(format!("write `?{}`", sexpr::clip(e.as_atom().unwrap_or_default())));
                 }
                 None
             }
@@ -290,8 +294,12 @@ impl<'f> Parser<'f> {
         match e {
             SExpr::List(items, _) => Some(items),
             SExpr::Atom(t, span) => {
-                self.error(Code::ExpectedList, *span, format!("expected {what} in parentheses, found `{t}`")).symbol =
-                    Some(t.to_string());
+                self.error(
+                    Code::ExpectedList,
+                    *span,
+                    format!("expected {what} in parentheses, found `{}`", sexpr::clip(t)),
+                )
+                .symbol = Some(t.to_string());
                 None
             }
         }
@@ -309,7 +317,7 @@ impl<'f> Parser<'f> {
         let word = e.head().or(e.as_atom()).unwrap_or("");
         let help = crate::diagnostic::suggest(word, known.iter().copied());
         let list = known.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
-        self.push(self.diag(Code::UnknownKeyword, e.span(), format!("unknown {where_} `{word}`"))
+        self.push(self.diag(Code::UnknownKeyword, e.span(), format!("unknown {where_} `{}`", sexpr::clip(word)))
             .with_note(format!("expected one of {list}"))
             .with_symbol_opt(Some(word.to_string())));
         if let (Some(h), Some(d)) = (help, self.diags.last_mut()) {

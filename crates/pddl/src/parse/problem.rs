@@ -23,7 +23,14 @@ impl Parser<'_> {
         };
         let mut seen: Vec<(String, Span)> = Vec::new();
         for s in sections {
-            let Some(items) = self.list(s, "a problem section such as `(:init ...)`") else { continue };
+            let SExpr::List(items, _) = s else {
+                let found = s.describe();
+                self.push(
+                    self.diag(Code::StrayWord, s.span(), format!("expected a problem section such as `(:init ...)`, found {found}"))
+                        .with_symbol_opt(s.as_atom().map(str::to_string)),
+                );
+                continue;
+            };
             let key = s.head().map(str::to_ascii_lowercase).unwrap_or_default();
             let body = items.get(1..).unwrap_or_default();
             if PROBLEM_SECTIONS.contains(&key.as_str()) {

@@ -1,0 +1,133 @@
+//! Domain declarations (types, constants, predicates, functions) and action bodies.
+
+use super::atoms::Place;
+use super::{Checker, Entity};
+use crate::ast::RequirementKind as R;
+use crate::diagnostic::Code;
+use crate::source::Span;
+use std::collections::HashMap;
+
+impl<'a> Checker<'a> {
+    /// Builds the symbol tables; `report` says whether to report the domain's own mistakes
+    /// (a problem check builds the same tables silently).
+    pub(crate) fn domain_declarations(&mut self, report: bool) {
+        let d = self.domain;
+        let mut diags = Vec::new();
+        for (i, r) in d.requirements.iter().enumerate() {
+            if d.requirements[..i].iter().any(|o| o.flag.eq_ignore_ascii_case(&r.flag)) {
+                diags.push(
+                    self.diag(Code::DuplicateRequirement, r.span, format!("`{}` is listed twice", r.flag))
+                        .with_symbol(&r.flag),
+                );
+            }
+        }
+        // Types.
+        let mut seen: HashMap<String, Span> = HashMap::new();
+        for t in &d.types {
+            if let Some(first) = seen.get(&t.name.key()) {
+                diags.push(
+                    self.diag(Code::DuplicateType, t.name.span, format!("type `{}` is declared twice", t.name.text))
+                        .with_symbol(&t.name.text)
+                        .with_label(self.dfile, *first, "first declared here"),
+                );
+            } else {
+                seen.insert(t.name.key(), t.name.span);
+            }
+        }
+        if !d.types.is_empty() && report {
+            let span = d.types[0].name.span.cover(d.types[d.types.len() - 1].name.span);
+            self.reqs.require(R::Typing, "`:types`", self.file, span, &mut diags);
+        }
+        for t in self.types.cyclic() {
+            let span = d.types.iter().find(|x| x.name.key() == t).map_or(d.name.span, |x| x.name.span);
+            let spelled = self.types.spell(&t).to_string();
+            diags.push(
+                self.diag(Code::CyclicTypes, span, format!("type `{spelled}` is its own ancestor"))
+                    .with_symbol(spelled),
+            );
+        }
+        // Constants.
+        for c in &d.constants {
+            let types = self.entity_types(c, report);
+            let key = c.name.key();
+            if let Some(prev) = self.entities.get(&key) {
+                let (code, msg) = if prev.types != types {
+                    (Code::ConflictingTypes, format!("constant `{}` is declared twice with different types", c.name.text))
+                } else {
+                    (Code::DuplicateConstant, format!("constant `{}` is declared twice", c.name.text))
+                };
+                diags.push(
+                    self.diag(code, c.name.span, msg).with_symbol(&c.name.text).with_label(self.dfile, prev.span, "first declared here"),
+                );
+                continue;
+            }
+            self.entities.insert(key, Entity { text: c.name.text.clone(), types, span: c.name.span, is_constant: true });
+        }
+        // Predicates and functions.
+        for p in &d.predicates {
+            if let Some(prev) = self.predicates.get(&p.name.key()) {
+                diags.push(
+                    self.diag(Code::DuplicatePredicate, p.name.span, format!("predicate `{}` is declared twice", p.name.text))
+                        .with_symbol(&p.name.text)
+                        .with_label(self.dfile, prev.span, "first declared here"),
+                );
+                continue;
+            }
+            self.predicates.insert(p.name.key(), p);
+            self.declare_vars(&p.params, false);
+            self.scope.clear();
+        }
+        for f in &d.functions {
+            if let Some(prev) = self.functions.get(&f.name.key()) {
+                diags.push(
+                    self.diag(Code::DuplicateFunction, f.name.span, format!("function `{}` is declared twice", f.name.text))
+                        .with_symbol(&f.name.text)
+                        .with_label(self.dfile, prev.span, "first declared here"),
+                );
+                continue;
+            }
+            if let Some(ty) = &f.ty {
+                if !ty.is("number") {
+                    diags.push(
+                        self.diag(Code::Unsupported, ty.span, format!("function `{}` has type `{}`: only `number` is supported", f.name.text, ty.text))
+                            .with_symbol(&ty.text),
+                    );
+                }
+            }
+            self.require(R::ActionCosts, "`:functions`", f.span);
+            self.functions.insert(f.name.key(), f);
+            self.declare_vars(&f.params, false);
+            self.scope.clear();
+        }
+        if report {
+            self.diags.extend(diags);
+        } else {
+            // The problem check re-ran the declarations only to fill the tables.
+            self.diags.clear();
+            self.reqs.forget_reported();
+        }
+    }
+
+    pub(crate) fn actions(&mut self) {
+        let mut seen: HashMap<String, Span> = HashMap::new();
+        for a in &self.domain.actions {
+            if let Some(first) = seen.get(&a.name.key()) {
+                let d = self
+                    .diag(Code::DuplicateAction, a.name.span, format!("action `{}` is declared twice", a.name.text))
+                    .with_symbol(&a.name.text)
+                    .with_label(self.dfile, *first, "first declared here");
+                self.emit(d);
+            } else {
+                seen.insert(a.name.key(), a.name.span);
+            }
+            self.scoped(&a.params, |c| {
+                if let Some(pre) = &a.precondition {
+                    c.condition(pre, Place::Precondition);
+                }
+                if let Some(eff) = &a.effect {
+                    c.effect(eff);
+                }
+            });
+        }
+    }
+}

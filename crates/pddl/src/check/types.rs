@@ -1,0 +1,122 @@
+//! The type hierarchy: declarations, parents, subtype queries.
+
+use super::Mode;
+use crate::ast::{Domain, TypeRef};
+use std::collections::HashMap;
+
+pub(crate) const OBJECT: &str = "object";
+
+#[derive(Debug, Default)]
+pub(crate) struct Types {
+    /// type key → parent keys (empty: no declared parent).
+    parents: HashMap<String, Vec<String>>,
+    /// Spelling for messages.
+    pub(crate) spelling: HashMap<String, String>,
+    /// VAL does not make a parentless type a subtype of `object`.
+    val_compat: bool,
+}
+
+impl Types {
+    /// Builds the table; duplicates and cycles are reported by the caller (it has the spans).
+    pub(crate) fn new(domain: &Domain, mode: Mode) -> Types {
+        let mut t = Types { val_compat: mode == Mode::ValCompat, ..Types::default() };
+        t.spelling.insert(OBJECT.into(), OBJECT.into());
+        for decl in &domain.types {
+            let key = decl.name.key();
+            t.spelling.entry(key.clone()).or_insert_with(|| decl.name.text.clone());
+            let parents: Vec<String> = decl.ty.iter().flat_map(|r| r.names()).map(|n| n.key()).collect();
+            for (p, n) in parents.iter().zip(decl.ty.iter().flat_map(|r| r.names())) {
+                // A type named only as a parent is declared by that use (FD and VAL agree).
+                t.spelling.entry(p.clone()).or_insert_with(|| n.text.clone());
+                t.parents.entry(p.clone()).or_default();
+            }
+            t.parents.entry(key).or_default().extend(parents);
+        }
+        t
+    }
+
+    pub(crate) fn is_declared(&self, key: &str) -> bool {
+        key == OBJECT || self.parents.contains_key(key)
+    }
+
+    pub(crate) fn declared(&self) -> impl Iterator<Item = &str> {
+        self.spelling.values().map(String::as_str)
+    }
+
+    pub(crate) fn spell<'a>(&'a self, key: &'a str) -> &'a str {
+        self.spelling.get(key).map_or(key, String::as_str)
+    }
+
+    /// Is `sub` the same type as `sup` or below it?
+    pub(crate) fn is_subtype(&self, sub: &str, sup: &str) -> bool {
+        if sub == sup {
+            return true;
+        }
+        if sup == OBJECT && !self.val_compat {
+            return true;
+        }
+        let mut seen = vec![sub.to_string()];
+        let mut stack = vec![sub.to_string()];
+        while let Some(t) = stack.pop() {
+            for p in self.parents.get(&t).into_iter().flatten() {
+                if p == sup {
+                    return true;
+                }
+                if !seen.contains(p) {
+                    seen.push(p.clone());
+                    stack.push(p.clone());
+                }
+            }
+        }
+        false
+    }
+
+    /// Does a value whose type is any of `arg` always fit a slot typed any of `slot`?
+    pub(crate) fn fits(&self, arg: &[String], slot: &[String]) -> bool {
+        arg.iter().all(|a| slot.iter().any(|s| self.is_subtype(a, s)))
+    }
+
+    /// Type keys a type reference denotes; none given means `object`.
+    pub(crate) fn keys(r: Option<&TypeRef>) -> Vec<String> {
+        match r {
+            None => vec![OBJECT.to_string()],
+            Some(r) => r.names().iter().map(|n| n.key()).collect(),
+        }
+    }
+
+    /// Types on a cycle of the parent relation, each once.
+    pub(crate) fn cyclic(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .parents
+            .keys()
+            .filter(|t| self.parents[*t].iter().any(|p| p == *t || self.reaches(p, t)))
+            .cloned()
+            .collect();
+        out.sort();
+        out
+    }
+
+    fn reaches(&self, from: &str, to: &str) -> bool {
+        let mut seen: Vec<&str> = vec![from];
+        let mut stack = vec![from];
+        while let Some(t) = stack.pop() {
+            for p in self.parents.get(t).into_iter().flatten() {
+                if p == to {
+                    return true;
+                }
+                if !seen.contains(&p.as_str()) {
+                    seen.push(p);
+                    stack.push(p);
+                }
+            }
+        }
+        false
+    }
+
+    pub(crate) fn describe(&self, keys: &[String]) -> String {
+        match keys {
+            [one] => format!("`{}`", self.spell(one)),
+            many => format!("`(either {})`", many.iter().map(|k| self.spell(k)).collect::<Vec<_>>().join(" ")),
+        }
+    }
+}
