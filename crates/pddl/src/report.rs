@@ -16,6 +16,7 @@ pub struct Report {
 }
 
 impl Report {
+    /// No errors. Under [`Mode::ValCompat`] every diagnostic is an error, so this is VAL's verdict.
     pub fn ok(&self) -> bool {
         !has_errors(&self.diagnostics)
     }
@@ -39,6 +40,10 @@ pub fn check_sources(domain: &SourceFile, problem: Option<&SourceFile>, mode: Mo
     }
     if mode == Mode::ValCompat {
         diagnostics.retain(|d| !check::val_ignores(d));
+        // R_syntax counts any output of VAL, warnings too, as a rejection.
+        for d in &mut diagnostics {
+            d.severity = crate::diagnostic::Severity::Error;
+        }
     }
     Report { domain: pd.value, problem: prob, diagnostics }
 }
