@@ -12,6 +12,10 @@
 //! anything about images, LLMs or robots — those live in `vilain-core`.
 //! Nothing here may panic on any input: every rejection is a [`Diagnostic`].
 
+// Diagnostics are the error type and they are large; they sit on the cold path, and boxing them
+// would burden every builder call for no measurable gain.
+#![allow(clippy::result_large_err)]
+
 pub mod ast;
 pub mod check;
 pub mod diagnostic;
@@ -29,3 +33,7 @@ pub use parse::{parse, parse_domain, parse_problem, source_from_bytes, Parsed};
 pub use source::{LineCol, SourceFile, Span};
 pub use check::Mode;
 pub use report::{check_sources, Report};
+pub mod validate;
+pub mod normalize;
+pub mod ground;
+pub mod task;

@@ -6,14 +6,6 @@ use crate::ast::{Atom, Condition, Effect, FunctionTerm, NumericExpr, Requirement
 use crate::diagnostic::{list_candidates, suggest, Code};
 use crate::source::Span;
 
-/// Where a condition sits: the checks differ for preconditions and problem goals.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Place {
-    Precondition,
-    Goal,
-    EffectCondition,
-}
-
 impl Checker<'_> {
     /// Type keys of a term, or `None` when it does not resolve (reported).
     pub(crate) fn term(&mut self, t: &Term, place_is_init: bool) -> Option<Vec<String>> {
@@ -128,7 +120,7 @@ impl Checker<'_> {
         }
     }
 
-    pub(crate) fn condition(&mut self, c: &Condition, place: Place) {
+    pub(crate) fn condition(&mut self, c: &Condition) {
         match c {
             Condition::Atom(a) => self.atom(a, false),
             Condition::Equal(a, b, span) => {
@@ -142,25 +134,25 @@ impl Checker<'_> {
                     Condition::Equal(..) => {}
                     _ => self.require(R::DisjunctivePreconditions, "`not` around a compound condition", *span),
                 }
-                self.condition(inner, place);
+                self.condition(inner);
             }
-            Condition::And(items, _) => items.iter().for_each(|i| self.condition(i, place)),
+            Condition::And(items, _) => items.iter().for_each(|i| self.condition(i)),
             Condition::Or(items, span) => {
                 self.require(R::DisjunctivePreconditions, "`or`", *span);
-                items.iter().for_each(|i| self.condition(i, place));
+                items.iter().for_each(|i| self.condition(i));
             }
             Condition::Imply(a, b, span) => {
                 self.require(R::DisjunctivePreconditions, "`imply`", *span);
-                self.condition(a, place);
-                self.condition(b, place);
+                self.condition(a);
+                self.condition(b);
             }
             Condition::Exists(vars, body, span) => {
                 self.require(R::ExistentialPreconditions, "`exists`", *span);
-                self.scoped(vars, |c| c.condition(body, place));
+                self.scoped(vars, |c| c.condition(body));
             }
             Condition::Forall(vars, body, span) => {
                 self.require(R::UniversalPreconditions, "`forall` in a condition", *span);
-                self.scoped(vars, |c| c.condition(body, place));
+                self.scoped(vars, |c| c.condition(body));
             }
         }
     }
@@ -175,7 +167,7 @@ impl Checker<'_> {
             }
             Effect::When(cond, body, span) => {
                 self.require(R::ConditionalEffects, "`when`", *span);
-                self.condition(cond, Place::EffectCondition);
+                self.condition(cond);
                 self.effect(body);
             }
             Effect::Increase(target, value, span) => {

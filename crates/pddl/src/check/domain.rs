@@ -1,6 +1,5 @@
 //! Domain declarations (types, constants, predicates, functions) and action bodies.
 
-use super::atoms::Place;
 use super::{Checker, Entity};
 use crate::ast::RequirementKind as R;
 use crate::diagnostic::Code;
@@ -122,7 +121,7 @@ impl<'a> Checker<'a> {
             }
             self.scoped(&a.params, |c| {
                 if let Some(pre) = &a.precondition {
-                    c.condition(pre, Place::Precondition);
+                    c.condition(pre);
                 }
                 if let Some(eff) = &a.effect {
                     c.effect(eff);

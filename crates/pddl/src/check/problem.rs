@@ -1,6 +1,5 @@
 //! A problem against its domain: domain name, objects, initial state, goal, metric.
 
-use super::atoms::Place;
 use super::{Checker, Entity};
 use crate::ast::{InitElement, NumericExpr, Optimization, Problem};
 use crate::diagnostic::Code;
@@ -22,7 +21,7 @@ impl Checker<'_> {
         self.objects(p);
         self.init(p);
         if let Some(goal) = &p.goal {
-            self.condition(goal, Place::Goal);
+            self.condition(goal);
         }
         if let Some(m) = &p.metric {
             let ok = m.optimization == Optimization::Minimize

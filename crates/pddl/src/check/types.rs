@@ -12,6 +12,8 @@ pub(crate) struct Types {
     parents: HashMap<String, Vec<String>>,
     /// Spelling for messages.
     pub(crate) spelling: HashMap<String, String>,
+    /// type key → every proper ancestor (the closure, computed once: it is asked per argument).
+    ancestors: HashMap<String, Vec<String>>,
     /// VAL does not make a parentless type a subtype of `object`.
     val_compat: bool,
 }
@@ -32,7 +34,22 @@ impl Types {
             }
             t.parents.entry(key).or_default().extend(parents);
         }
+        t.ancestors = t.parents.keys().map(|k| (k.clone(), t.walk_up(k))).collect();
         t
+    }
+
+    fn walk_up(&self, from: &str) -> Vec<String> {
+        let mut seen: Vec<String> = Vec::new();
+        let mut stack = vec![from.to_string()];
+        while let Some(t) = stack.pop() {
+            for p in self.parents.get(&t).into_iter().flatten() {
+                if !seen.contains(p) {
+                    seen.push(p.clone());
+                    stack.push(p.clone());
+                }
+            }
+        }
+        seen
     }
 
     pub(crate) fn is_declared(&self, key: &str) -> bool {
@@ -55,20 +72,7 @@ impl Types {
         if sup == OBJECT && !self.val_compat {
             return true;
         }
-        let mut seen = vec![sub.to_string()];
-        let mut stack = vec![sub.to_string()];
-        while let Some(t) = stack.pop() {
-            for p in self.parents.get(&t).into_iter().flatten() {
-                if p == sup {
-                    return true;
-                }
-                if !seen.contains(p) {
-                    seen.push(p.clone());
-                    stack.push(p.clone());
-                }
-            }
-        }
-        false
+        self.ancestors.get(sub).is_some_and(|a| a.iter().any(|t| t == sup))
     }
 
     /// Does a value whose type is any of `arg` always fit a slot typed any of `slot`?
@@ -89,28 +93,11 @@ impl Types {
         let mut out: Vec<String> = self
             .parents
             .keys()
-            .filter(|t| self.parents[*t].iter().any(|p| p == *t || self.reaches(p, t)))
+            .filter(|t| self.ancestors[*t].contains(t))
             .cloned()
             .collect();
         out.sort();
         out
-    }
-
-    fn reaches(&self, from: &str, to: &str) -> bool {
-        let mut seen: Vec<&str> = vec![from];
-        let mut stack = vec![from];
-        while let Some(t) = stack.pop() {
-            for p in self.parents.get(t).into_iter().flatten() {
-                if p == to {
-                    return true;
-                }
-                if !seen.contains(&p.as_str()) {
-                    seen.push(p);
-                    stack.push(p);
-                }
-            }
-        }
-        false
     }
 
     pub(crate) fn describe(&self, keys: &[String]) -> String {
