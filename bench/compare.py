@@ -1,0 +1,408 @@
+#!/usr/bin/env python3
+"""Side-by-side benchmark: vilain against Fast Downward and pyperplan.
+
+Runs every (planner, task) pair one process at a time (so wall times are comparable on a
+small machine), each in a scratch directory holding copies of the domain and problem: Fast
+Downward writes `output.sas` into its working directory and pyperplan writes `<problem>.soln`
+beside the problem, and neither may touch the shared data. Raw results go to a CSV (one row per
+run, flushed as it goes, so an interrupted run keeps what it measured); a markdown summary is
+printed at the end. `--report CSV...` prints the summary of earlier runs without running anything.
+
+See bench/README.md for setup and the exact planner configurations.
+"""
+
+import argparse
+import csv
+import json
+import os
+import re
+import resource
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+VENV = ROOT / "bench" / ".venv"
+CORPUS = ROOT.parent / "shared" / "benchmarks"
+PRODG = ROOT / "data" / "prodg"
+VILAIN = ROOT / "target" / "release" / "vilain"
+
+FIELDS = ["suite", "planner", "domain", "task", "solved", "status", "wall_s", "search_s",
+          "plan_length", "plan_cost", "expansions", "valid", "time_limit_s"]
+
+
+def fd_script():
+    """fast-downward.py ships inside the up_fast_downward package directory."""
+    py = VENV / "bin" / "python"
+    if not py.exists():
+        return None
+    # find_spec locates the package without importing it (importing needs unified_planning).
+    out = subprocess.run([str(py), "-c", "import importlib.util as u; "
+                          "print(u.find_spec('up_fast_downward').submodule_search_locations[0])"],
+                         capture_output=True, text=True)
+    if out.returncode != 0:
+        return None
+    p = Path(out.stdout.strip()) / "downward" / "fast-downward.py"
+    return p if p.exists() else None
+
+
+# name -> function(domain, problem) -> argv; run in the scratch directory.
+def planners(vilain):
+    fd = fd_script()
+    py = str(VENV / "bin" / "python")
+    pyperplan = str(VENV / "bin" / "pyperplan")
+    return {
+        "vilain": lambda d, p: [str(vilain), "plan", d, p, "--json"],
+        "fd-lama-first": lambda d, p: [py, str(fd), "--plan-file", "plan.txt", "--alias", "lama-first", d, p],
+        "fd-eager-ff": lambda d, p: [py, str(fd), "--plan-file", "plan.txt", d, p,
+                                     "--search", "eager_greedy([ff()])"],
+        # pyperplan's own default is `-s bfs` (blind breadth-first); GBFS with h_FF is the
+        # configuration comparable with the others.
+        "pyperplan-gbf-hff": lambda d, p: [pyperplan, "-s", "gbf", "-H", "hff", d, p],
+    }
+
+
+def corpus_tasks(root):
+    """(suite, domain, task, domain file, problem file); psr-small has one domain per task."""
+    out = []
+    if not root.is_dir():
+        return out
+    for d in sorted(x for x in root.iterdir() if x.is_dir()):
+        for p in sorted(d.glob("p*.pddl")):
+            if "domain" in p.name:
+                continue
+            own = d / f"{p.stem}-domain.pddl"
+            out.append(("corpus", d.name, p.stem, own if own.exists() else d / "domain.pddl", p))
+    return out
+
+
+def prodg_tasks(root):
+    out = []
+    for dom in ["blocksworld", "cooking", "hanoi"]:
+        for k in range(1, 11):
+            out.append(("prodg", dom, f"problem{k}", root / dom / "domain.pddl",
+                        root / dom / "problems" / f"problem{k}.pddl"))
+    return out
+
+
+def limit_memory(mb):
+    def f():
+        resource.setrlimit(resource.RLIMIT_AS, (mb << 20, mb << 20))
+    return f
+
+
+def run_one(argv, cwd, time_limit, memory_mb):
+    """(returncode or None on timeout, wall seconds, combined output)."""
+    log = cwd / "log.txt"
+    with open(log, "wb") as f:
+        t0 = time.monotonic()
+        proc = subprocess.Popen(argv, cwd=cwd, stdout=f, stderr=subprocess.STDOUT,
+                                start_new_session=True, preexec_fn=limit_memory(memory_mb))
+        try:
+            rc = proc.wait(timeout=time_limit)
+        except subprocess.TimeoutExpired:
+            # The planner's own children (FD's translator and search) share its session.
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            rc = None
+        wall = time.monotonic() - t0
+    return rc, wall, log.read_text(errors="replace")
+
+
+def plan_lines(text):
+    return [ln.strip() for ln in text.splitlines() if ln.strip().startswith("(")]
+
+
+FD_STATUS = {0: "solved", 10: "translate-unsolvable", 11: "unsolvable", 12: "unsolvable-incomplete",
+             22: "out-of-memory", 23: "timeout", 24: "timeout-and-memory"}
+
+
+def find_key(obj, names):
+    """First value under any of `names`, searched depth-first (vilain's JSON layout may evolve)."""
+    if isinstance(obj, dict):
+        for k in names:
+            if k in obj:
+                return obj[k]
+        for v in obj.values():
+            r = find_key(v, names)
+            if r is not None:
+                return r
+    return None
+
+
+def step_text(s):
+    if isinstance(s, str):
+        s = s.strip()
+        return s if s.startswith("(") else f"({s})"
+    if isinstance(s, dict):
+        name = s.get("action") or s.get("name") or ""
+        args = s.get("args") or s.get("arguments") or []
+        return "(" + " ".join([name] + list(args)) + ")"
+    return str(s)
+
+
+def parse_result(planner, rc, out, cwd):
+    """Fills solved/status/plan/expansions/search time from what the planner left behind."""
+    r = {"solved": 0, "status": "timeout" if rc is None else f"rc={rc}", "plan": None,
+         "expansions": "", "search_s": "", "plan_cost": ""}
+    if planner.startswith("fd-"):
+        if rc is not None:
+            r["status"] = FD_STATUS.get(rc, f"rc={rc}")
+        m = re.findall(r"Expanded (\d+) state", out)
+        if m:
+            r["expansions"] = int(m[-1])
+        m = re.findall(r"Search time: ([\d.]+)s", out)
+        if m:
+            r["search_s"] = float(m[-1])
+        m = re.findall(r"Plan cost: ([\d.]+)", out)
+        if m:
+            r["plan_cost"] = float(m[-1])
+        if rc == 0 and (cwd / "plan.txt").exists():
+            r["plan"] = plan_lines((cwd / "plan.txt").read_text())
+    elif planner.startswith("pyperplan"):
+        m = re.findall(r"(\d+) Nodes expanded", out)
+        if m:
+            r["expansions"] = int(m[-1])
+        m = re.findall(r"Search time: ([\d.]+)", out)
+        if m:
+            r["search_s"] = float(m[-1])
+        soln = cwd / "p.pddl.soln"
+        if rc == 0 and soln.exists():
+            r["plan"] = plan_lines(soln.read_text())
+            r["status"] = "solved"
+        elif rc == 0:
+            r["status"] = "unsolved"
+        elif rc is not None:
+            # pyperplan parses STRIPS+typing only; its last line says what it choked on.
+            m = re.findall(r"^(\w+Error): (.*)$", out, re.M)
+            r["status"] = f"error: {m[-1][1][:60]}" if m else f"rc={rc}"
+    elif planner == "vilain":
+        try:
+            js = json.loads(out[out.find("{"):]) if "{" in out else None
+        except ValueError:
+            js = None
+        if js is not None:
+            plan = find_key(js, ["plan", "steps"])
+            solved = find_key(js, ["solved"])
+            status = find_key(js, ["status", "outcome"])
+            if isinstance(status, str):
+                r["status"] = status
+            if isinstance(plan, list) and (solved is None or solved):
+                r["plan"] = [step_text(s) for s in plan]
+                r["status"] = "solved"
+            exp = find_key(js, ["expansions", "expanded"])
+            if isinstance(exp, (int, float)):
+                r["expansions"] = int(exp)
+            st = find_key(js, ["search_s", "search_time_s", "search_time"])
+            if isinstance(st, (int, float)):
+                r["search_s"] = float(st)
+            cost = find_key(js, ["cost", "plan_cost"])
+            if isinstance(cost, (int, float)):
+                r["plan_cost"] = float(cost)
+    if r["plan"] is not None:
+        r["solved"] = 1
+    return r
+
+
+def vilain_validates(vilain):
+    if not vilain.exists():
+        return False
+    p = subprocess.run([str(vilain), "validate", "--help"], capture_output=True)
+    return p.returncode == 0
+
+
+def validate(vilain, d, p, plan, cwd):
+    (cwd / "check.plan").write_text("\n".join(plan) + "\n")
+    v = subprocess.run([str(vilain), "validate", d, p, "check.plan"], cwd=cwd, capture_output=True, timeout=120)
+    return 1 if v.returncode == 0 else 0
+
+
+def run(args):
+    vilain = Path(args.vilain)
+    table = planners(vilain)
+    wanted = args.planners.split(",") if args.planners else list(table)
+    for name in wanted:
+        if name not in table:
+            sys.exit(f"unknown planner {name}; known: {', '.join(table)}")
+    if any(n.startswith("fd-") for n in wanted) and fd_script() is None:
+        sys.exit("Fast Downward not found: create bench/.venv first (see bench/README.md)")
+    if "vilain" in wanted and not vilain.exists():
+        print(f"note: {vilain} does not exist; skipping vilain", file=sys.stderr)
+        wanted.remove("vilain")
+    check = (not args.no_validate) and vilain_validates(vilain)
+    tasks = []
+    if "corpus" in args.suites:
+        tasks += corpus_tasks(Path(args.corpus))
+    if "prodg" in args.suites:
+        tasks += prodg_tasks(PRODG)
+    if args.domains:
+        keep = set(args.domains.split(","))
+        tasks = [t for t in tasks if t[1] in keep]
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    rows = []
+    with open(out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        for suite, dom, task, dfile, pfile in tasks:
+            for name in wanted:
+                with tempfile.TemporaryDirectory(prefix="vilain-bench-") as tmp:
+                    cwd = Path(tmp)
+                    shutil.copy(dfile, cwd / "d.pddl")
+                    shutil.copy(pfile, cwd / "p.pddl")
+                    rc, wall, text = run_one(table[name]("d.pddl", "p.pddl"), cwd, args.time_limit,
+                                             args.memory_mb)
+                    r = parse_result(name, rc, text, cwd)
+                    valid = ""
+                    if check and r["plan"] is not None:
+                        valid = validate(vilain, "d.pddl", "p.pddl", r["plan"], cwd)
+                    if args.save_plans and r["plan"] is not None:
+                        dest = Path(args.save_plans) / name / suite / dom / f"{task}.plan"
+                        dest.parent.mkdir(parents=True, exist_ok=True)
+                        dest.write_text("\n".join(r["plan"]) + "\n")
+                row = {"suite": suite, "planner": name, "domain": dom, "task": task, "solved": r["solved"],
+                       "status": r["status"], "wall_s": f"{wall:.3f}", "search_s": r["search_s"],
+                       "plan_length": len(r["plan"]) if r["plan"] is not None else "",
+                       "plan_cost": r["plan_cost"], "expansions": r["expansions"], "valid": valid,
+                       "time_limit_s": args.time_limit}
+                w.writerow(row)
+                f.flush()
+                rows.append(row)
+                print(f"{suite}/{dom}/{task} {name}: {r['status']} {wall:.2f}s "
+                      f"len={row['plan_length']} exp={r['expansions']}", file=sys.stderr)
+    print(summary(rows))
+
+
+# ---------------------------------------------------------------- summary
+
+def fnum(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return None
+
+
+def summary(rows):
+    planner_names = sorted({r["planner"] for r in rows}, key=lambda n: (n != "vilain", n))
+    by = {}
+    for r in rows:
+        by[(r["planner"], r["suite"], r["domain"], r["task"])] = r
+    tasks = sorted({(r["suite"], r["domain"], r["task"]) for r in rows}, key=natural)
+    domains = sorted({(s, d) for s, d, _ in tasks})
+    limits = sorted({r["time_limit_s"] for r in rows})
+    lines = [f"Time limit per task: {', '.join(map(str, limits))} s", ""]
+    base = [b for b in ("fd-lama-first", "fd-eager-ff") if b in planner_names]
+
+    def solved(p, t):
+        r = by.get((p,) + t)
+        return r is not None and str(r["solved"]) == "1"
+
+    # Coverage.
+    lines.append("| suite | domain | n | " + " | ".join(planner_names) + " |")
+    lines.append("|---|---|---|" + "---|" * len(planner_names))
+    total = {p: 0 for p in planner_names}
+    for s, d in domains:
+        ts = [t for t in tasks if t[:2] == (s, d)]
+        cells = []
+        for p in planner_names:
+            c = sum(solved(p, t) for t in ts)
+            total[p] += c
+            cells.append(str(c))
+        lines.append(f"| {s} | {d} | {len(ts)} | " + " | ".join(cells) + " |")
+    lines.append(f"| all | | {len(tasks)} | " + " | ".join(str(total[p]) for p in planner_names) + " |")
+    lines.append("")
+
+    # Speed, expansions per second and plan length against each FD configuration.
+    lines.append("| planner | vs | both solve | median wall ratio | median plan length ratio | "
+                 "median expansions/s (planner) |")
+    lines.append("|---|---|---|---|---|---|")
+    for p in planner_names:
+        for b in base:
+            if p == b:
+                continue
+            both = [t for t in tasks if solved(p, t) and solved(b, t)]
+            if not both:
+                continue
+            wr = [fnum(by[(p,) + t]["wall_s"]) / max(fnum(by[(b,) + t]["wall_s"]), 1e-3) for t in both]
+            lr = [fnum(by[(p,) + t]["plan_length"]) / max(fnum(by[(b,) + t]["plan_length"]), 1) for t in both]
+            lines.append(f"| {p} | {b} | {len(both)} | {statistics.median(wr):.2f} | "
+                         f"{statistics.median(lr):.2f} | {eps(by, p, both)} |")
+    lines.append("")
+    for p in planner_names:
+        ts = [t for t in tasks if solved(p, t)]
+        if ts:
+            walls = [fnum(by[(p,) + t]["wall_s"]) for t in ts]
+            lines.append(f"- {p}: solved {len(ts)}, median wall {statistics.median(walls):.3f} s, "
+                         f"total wall on solved {sum(walls):.1f} s, median expansions/s {eps(by, p, ts)}")
+    invalid = [r for r in rows if str(r["valid"]) == "0"]
+    checked = [r for r in rows if str(r["valid"]) in ("0", "1")]
+    if checked:
+        lines.append(f"- plans checked with `vilain validate`: {len(checked)}, rejected: {len(invalid)}"
+                     + "".join(f"\n  - {r['planner']} {r['domain']}/{r['task']}" for r in invalid))
+    lines.append("")
+
+    # ProDG, per problem.
+    prodg = [t for t in tasks if t[0] == "prodg"]
+    if prodg:
+        lines.append("| ProDG problem | " + " | ".join(f"{p} length | {p} wall s" for p in planner_names) + " |")
+        lines.append("|---|" + "---|---|" * len(planner_names))
+        for t in prodg:
+            cells = []
+            for p in planner_names:
+                r = by.get((p,) + t)
+                if r is None:
+                    cells += ["", ""]
+                else:
+                    cells += [str(r["plan_length"]) if solved(p, t) else r["status"], r["wall_s"]]
+            lines.append(f"| {t[1]}/{t[2]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def natural(t):
+    """problem2 before problem10."""
+    return tuple((0, int(x), "") if x.isdigit() else (1, 0, x) for x in re.split(r"(\d+)", "/".join(t)))
+
+
+def eps(by, p, ts):
+    """Median expansions per second of search time (end-to-end wall where no search time is printed)."""
+    vals = []
+    for t in ts:
+        r = by[(p,) + t]
+        e = fnum(r["expansions"])
+        s = fnum(r["search_s"]) or fnum(r["wall_s"])
+        if e is not None and s:
+            vals.append(e / max(s, 1e-4))
+    return f"{statistics.median(vals):,.0f}" if vals else "n/a"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--time-limit", type=float, default=60, help="wall seconds per task (default 60)")
+    ap.add_argument("--memory-mb", type=int, default=4096, help="address-space limit per run (default 4096)")
+    ap.add_argument("--domains", help="comma-separated domain names to keep")
+    ap.add_argument("--planners", help="comma-separated: vilain,fd-lama-first,fd-eager-ff,pyperplan-gbf-hff")
+    ap.add_argument("--suites", default="corpus,prodg", help="corpus and/or prodg (default both)")
+    ap.add_argument("--corpus", default=str(CORPUS), help="benchmark corpus root")
+    ap.add_argument("--vilain", default=str(VILAIN), help="vilain binary")
+    ap.add_argument("--no-validate", action="store_true", help="do not check plans with `vilain validate`")
+    ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "raw.csv"), help="raw CSV to write")
+    ap.add_argument("--save-plans", metavar="DIR", help="write every plan found to DIR/planner/suite/domain/task.plan")
+    ap.add_argument("--report", nargs="+", metavar="CSV", help="only summarise existing CSVs")
+    args = ap.parse_args()
+    if args.report:
+        rows = []
+        for path in args.report:
+            with open(path, newline="") as f:
+                rows += list(csv.DictReader(f))
+        print(summary(rows))
+    else:
+        run(args)
+
+
+if __name__ == "__main__":
+    main()

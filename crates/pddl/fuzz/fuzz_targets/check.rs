@@ -1,0 +1,37 @@
+//! `domain NUL problem` → `check_sources` in both modes: no panic, every diagnostic located, and
+//! a definition rejected only with an error.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+#[path = "../src/located.rs"]
+mod located;
+
+fuzz_target!(|data: &[u8]| {
+    // No NUL: the whole input is the domain and there is no problem.
+    let (dom, prob) = match data.iter().position(|&b| b == 0) {
+        Some(i) => (&data[..i], Some(&data[i + 1..])),
+        None => (data, None),
+    };
+    let read = |name: &str, bytes: &[u8]| match pddl::source_from_bytes(name, bytes) {
+        Ok(f) => Some(f),
+        Err(d) => {
+            located::check(&[d]);
+            None
+        }
+    };
+    let Some(d) = read("domain.pddl", dom) else { return };
+    let p = match prob {
+        Some(b) => match read("problem.pddl", b) {
+            Some(p) => Some(p),
+            None => return,
+        },
+        None => None,
+    };
+    for mode in [pddl::Mode::Strict, pddl::Mode::ValCompat] {
+        let r = pddl::check_sources(&d, p.as_ref(), mode);
+        assert!(r.domain.is_some() || !r.ok(), "domain rejected without an error");
+        assert!(p.is_none() || r.problem.is_some() || !r.ok(), "problem rejected without an error");
+        located::check(&r.diagnostics);
+    }
+});

@@ -1,0 +1,101 @@
+//! State evaluators: FF (with helpful actions), h_add, h_max, goal count and blind.
+//! [`INF`] marks a dead end; only the relaxation-based ones detect them, and soundly.
+
+pub mod relaxed;
+
+use crate::task::{bit, OpId, Task};
+pub use relaxed::{CostMode, INF};
+use relaxed::{Combine, Exploration, RelaxedTask};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum HeuristicKind {
+    #[default]
+    Ff,
+    Add,
+    Max,
+    GoalCount,
+    Blind,
+}
+
+impl HeuristicKind {
+    pub fn parse(s: &str) -> Option<HeuristicKind> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "ff" => HeuristicKind::Ff,
+            "add" | "hadd" => HeuristicKind::Add,
+            "max" | "hmax" => HeuristicKind::Max,
+            "goalcount" | "goal-count" => HeuristicKind::GoalCount,
+            "blind" => HeuristicKind::Blind,
+            _ => return None,
+        })
+    }
+
+    /// Admissible: safe for optimal A*.
+    pub fn admissible(self) -> bool {
+        matches!(self, HeuristicKind::Max | HeuristicKind::Blind)
+    }
+}
+
+pub struct Heuristic {
+    kind: HeuristicKind,
+    rt: RelaxedTask,
+    ex: Exploration,
+    min_cost: u64,
+}
+
+impl Heuristic {
+    pub fn new(task: &Task, kind: HeuristicKind, mode: CostMode) -> Heuristic {
+        let rt = RelaxedTask::new(task, mode);
+        let ex = Exploration::new(&rt, task.ops.len());
+        let min_cost = match mode {
+            CostMode::Unit => 1,
+            CostMode::Real => task.ops.iter().map(|o| o.cost).min().unwrap_or(0),
+        };
+        Heuristic { kind, rt, ex, min_cost }
+    }
+
+    pub fn kind(&self) -> HeuristicKind {
+        self.kind
+    }
+
+    /// h(s), or [`INF`] for a proven dead end; helpful actions into `pref` (FF only).
+    pub fn eval(&mut self, task: &Task, s: &[u64], pref: Option<&mut Vec<OpId>>) -> u64 {
+        match self.kind {
+            HeuristicKind::Ff => {
+                let h = self.ex.explore(&self.rt, s, Combine::Add);
+                if h == INF || h == 0 {
+                    return h;
+                }
+                self.ex.relaxed_plan(&self.rt, s, pref)
+            }
+            HeuristicKind::Add => self.ex.explore(&self.rt, s, Combine::Add),
+            HeuristicKind::Max => self.ex.explore(&self.rt, s, Combine::Max),
+            HeuristicKind::GoalCount => {
+                let g = &task.goal;
+                let mut n = g.pos.iter().filter(|&&f| !bit(s, f)).count() + g.neg.iter().filter(|&&f| bit(s, f)).count();
+                if n == 0 && !task.is_goal(s) {
+                    n = 1;
+                }
+                n as u64
+            }
+            HeuristicKind::Blind => {
+                if task.is_goal(s) {
+                    0
+                } else {
+                    self.min_cost
+                }
+            }
+        }
+    }
+
+    /// Whether the goal is reachable from `s` in the delete relaxation.
+    pub fn relaxed_reachable(&mut self, s: &[u64]) -> bool {
+        self.ex.explore(&self.rt, s, Combine::Max) != INF
+    }
+
+    /// The h_max cost of every fact from the last exploration (INF = unreached).
+    pub fn fact_costs(&self) -> &[u64] {
+        &self.ex.fact_cost
+    }
+}

@@ -1,0 +1,27 @@
+//! Why a domain/problem pair cannot be compiled for planning. These are input errors (the
+//! checker reports them with locations); the planner never panics on them.
+
+use serde::Serialize;
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum PlannerError {
+    #[error("undefined predicate `{name}` in {context}")]
+    UndefinedPredicate { name: String, context: String },
+    #[error("`{name}` takes {expected} argument(s) but {found} are given in {context}")]
+    Arity { name: String, expected: usize, found: usize, context: String },
+    #[error("object `{name}` in {context} is not declared in :objects or :constants")]
+    UndefinedObject { name: String, context: String },
+    #[error("undefined type `{name}` in {context}")]
+    UndefinedType { name: String, context: String },
+    #[error("variable ?{name} in {context} is not a parameter or a quantified variable")]
+    UnboundVariable { name: String, context: String },
+    #[error("undefined function `{name}` in {context}")]
+    UndefinedFunction { name: String, context: String },
+    #[error("no value for ({name}) in :init, needed by {context}")]
+    MissingFunctionValue { name: String, context: String },
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+    #[error("the task is too large to ground: {0}")]
+    TooLarge(String),
+}

@@ -1,0 +1,74 @@
+//! `vilain check DOMAIN [PROBLEM]`: parse and check PDDL, print located diagnostics.
+
+use super::{count, exit, read_source, ColorChoice};
+use pddl::{Diagnostic, DiagnosticJson, Mode, Severity};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Check a PDDL domain and, optionally, a problem against it.
+///
+/// Diagnostics go to stderr, rustc-style, followed by a summary line; with --json, stdout gets
+/// one JSON object and nothing else: {"ok": bool, "diagnostics": [{"severity", "code",
+/// "message", "file", "line", "column", "end_line", "end_column", "symbol"?, "help"?,
+/// "notes"?}]}.
+#[derive(clap::Args)]
+#[command(after_help = super::EXIT_CODES)]
+pub struct Args {
+    /// The domain file.
+    domain: PathBuf,
+    /// A problem file to check against the domain.
+    problem: Option<PathBuf>,
+    /// Print the diagnostics as JSON on stdout (and nothing on stderr).
+    #[arg(long)]
+    json: bool,
+    /// Accept what VAL accepts (VAL's verdict, e.g. to reproduce published R_syntax figures).
+    #[arg(long)]
+    val_compat: bool,
+    /// When to colour the rendered diagnostics.
+    #[arg(long, value_enum, default_value_t, value_name = "WHEN")]
+    color: ColorChoice,
+}
+
+#[derive(Serialize)]
+struct JsonOut {
+    ok: bool,
+    diagnostics: Vec<DiagnosticJson>,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let domain = match read_source(&args.domain, "domain") {
+        Ok(d) => d,
+        Err(code) => return code,
+    };
+    let problem = match args.problem.as_deref().map(|p| read_source(p, "problem")).transpose() {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let mode = if args.val_compat { Mode::ValCompat } else { Mode::Strict };
+
+    let diagnostics = match (domain, problem) {
+        (Ok(d), None) => pddl::check_sources(&d, None, mode).diagnostics,
+        (Ok(d), Some(Ok(p))) => pddl::check_sources(&d, Some(&p), mode).diagnostics,
+        // A file that is not text cannot be checked: report why, for each such file.
+        (d, p) => d.err().into_iter().chain(p.and_then(Result::err)).collect(),
+    };
+    let errors = diagnostics.iter().filter(|d| d.is_error()).count();
+
+    if args.json {
+        let out = JsonOut { ok: errors == 0, diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect() };
+        println!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
+    } else {
+        let color = args.color.enabled();
+        for d in &diagnostics {
+            eprint!("{}", d.render(color));
+        }
+        let warnings = diagnostics.iter().filter(|d| d.severity == Severity::Warning).count();
+        let checked = match &args.problem {
+            Some(p) => format!("{} + {}", args.domain.display(), p.display()),
+            None => args.domain.display().to_string(),
+        };
+        eprintln!("checked {checked}: {}, {}", count(errors, "error"), count(warnings, "warning"));
+    }
+    ExitCode::from(if errors == 0 { exit::OK } else { exit::INPUT_ERRORS })
+}

@@ -1,0 +1,31 @@
+//! The `vilain` command-line program. Each subcommand lives in its own file under `src/cli/`;
+//! adding one takes a `pub mod` line in `cli/mod.rs`, a variant in [`Command`] and an arm in
+//! `main`.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "vilain", version, about = "Vision-language interpreter for robot task planning")]
+#[command(propagate_version = true, arg_required_else_help = true, after_help = cli::EXIT_CODES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Check(cli::check::Args),
+    // Plan(cli::plan::Args),
+    // Validate(cli::validate::Args),
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Check(args) => cli::check::run(args),
+        // Command::Plan(args) => cli::plan::run(args),
+        // Command::Validate(args) => cli::validate::run(args),
+    }
+}
