@@ -139,6 +139,8 @@ codes! {
     NoPddlFound = "no-pddl-found", Error;
     /// Reading an LLM's answer: several candidate blocks (the chosen one is reported).
     SeveralPddlBlocks = "several-pddl-blocks", Warning;
+    /// Reading an LLM's answer: the block stops before its parentheses close.
+    TruncatedAnswer = "truncated-answer", Warning;
     // ---- plan validation ----
     /// A plan file line that is not `(action arg ...)` (timestamps and `[duration]` are allowed).
     PlanSyntax = "plan-syntax", Error;

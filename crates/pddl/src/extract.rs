@@ -8,7 +8,7 @@
 //!   `(define (problem ...))` block below"). Prose is searched only when no fence holds a candidate.
 //! - **The kind is read from the header**: `(define (problem NAME)` or `(define (domain NAME)`,
 //!   case-insensitive and whitespace-tolerant. A header without a name (`(problem ...)`) is a
-//!   mention, not a candidate.
+//!   mention, not a candidate, unless it is code cut off right there.
 //! - **The last complete candidate wins**: a model that writes two problems is correcting itself.
 //! - **The end is found by balancing parentheses**, skipping `;` comments, and never across a
 //!   fence boundary. A `(define` met before the block closes ends it as truncated: the model gave
@@ -24,7 +24,7 @@
 //! endings included: the lexer treats `\r` as whitespace), so diagnostics on it map back to the
 //! answer by adding `start`. Nothing here panics or indexes out of bounds on any input.
 
-use crate::diagnostic::{Code, Diagnostic, Severity};
+use crate::diagnostic::{Code, Diagnostic};
 use crate::source::{SourceFile, Span};
 
 /// The name of the [`SourceFile`] that extraction diagnostics point into.
@@ -200,15 +200,15 @@ impl<'a> Scan<'a> {
             );
         }
         if !c.complete {
-            let mut d = Diagnostic::new(
-                Code::UnclosedParen,
-                &self.file,
-                self.span(c.start, c.end),
-                format!("the {what} block at line {line} is never closed: the answer looks truncated"),
-            )
-            .with_help("finish the block: every `(` needs its `)`");
-            d.severity = Severity::Warning;
-            warnings.push(d);
+            warnings.push(
+                Diagnostic::new(
+                    Code::TruncatedAnswer,
+                    &self.file,
+                    self.span(c.start, c.end),
+                    format!("the {what} block at line {line} is never closed: the answer looks truncated"),
+                )
+                .with_help("finish the block: every `(` needs its `)`"),
+            );
         }
         let text = self.text.get(c.start..c.end).unwrap_or_default().to_string();
         Some(Extracted { text, start: c.start, candidates: pool.len(), warnings })

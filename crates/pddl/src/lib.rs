@@ -4,9 +4,9 @@
 //! with located, named diagnostics, and prints them back canonically.
 //!
 //! Pipeline, one module each: [`source`] (text, spans, the one offset → line:column map) →
-//! [`sexpr`] (nom lexer, iterative s-expression reader, depth-capped) → [`parse`] (grammar,
+//! [`sexpr`] (nom lexer, iterative s-expression reader, depth-capped) → [`parse`](mod@parse) (grammar,
 //! with recovery) → [`ast`] → [`check`] (semantics) → [`diagnostic`] (codes, rendering, JSON).
-//! [`print`] writes canonical PDDL; [`extract`] pulls a problem out of an LLM's chat answer.
+//! [`print`](mod@print) writes canonical PDDL; [`extract`] pulls a problem out of an LLM's chat answer.
 //!
 //! May depend on: nom, ariadne, serde, thiserror, strsim. Never: async runtimes, HTTP, Python,
 //! anything about images, LLMs or robots — those live in `vilain-core`.
@@ -37,3 +37,7 @@ pub mod validate;
 pub mod normalize;
 pub mod ground;
 pub mod task;
+pub mod search;
+pub mod heuristic;
+pub mod explain;
+pub mod planner;

@@ -66,14 +66,12 @@ pub fn problem_to_string(p: &Problem) -> String {
     let mut out = format!("(define (problem {})\n  (:domain {})\n", p.name.text, p.domain.text);
     requirements(&mut out, &p.requirements);
     typed_section(&mut out, ":objects", &p.objects);
-    out.push_str("  (:init");
-    for e in &p.init {
-        let _ = write!(out, "\n    {}", init_element(e));
-    }
-    out.push_str(")\n");
+    out.push_str("  ");
+    out.push_str(&init_section(&p.init));
+    out.push('\n');
     if let Some(goal) = &p.goal {
         out.push_str("  ");
-        render(&mut out, &hang("(:goal".into(), cond_doc(goal), ")".into()), 2);
+        out.push_str(&goal_section(goal));
         out.push('\n');
     }
     if let Some(m) = &p.metric {
@@ -84,6 +82,34 @@ pub fn problem_to_string(p: &Problem) -> String {
         let _ = writeln!(out, "  (:metric {dir} {})", numeric(&m.expr));
     }
     out.push_str(")\n");
+    out
+}
+
+/// `(:objects ...)` as it appears in a problem (the first line unindented), for prompts that
+/// show one section at a time.
+pub fn objects_section(objects: &[TypedName]) -> String {
+    let mut out = String::new();
+    typed_section(&mut out, ":objects", objects);
+    if out.is_empty() {
+        return "(:objects)".to_string();
+    }
+    out.trim_start().trim_end().to_string()
+}
+
+/// `(:init ...)`, one element a line.
+pub fn init_section(init: &[InitElement]) -> String {
+    let mut out = String::from("(:init");
+    for e in init {
+        let _ = write!(out, "\n    {}", init_element(e));
+    }
+    out.push(')');
+    out
+}
+
+/// `(:goal ...)`.
+pub fn goal_section(goal: &Condition) -> String {
+    let mut out = String::new();
+    render(&mut out, &hang("(:goal".into(), cond_doc(goal), ")".into()), 2);
     out
 }
 

@@ -45,6 +45,9 @@ struct SourceInner {
     name: String,
     text: String,
     line_starts: Vec<u32>,
+    /// Per line: all ASCII, so a column is a byte difference (one-line LLM answers with
+    /// thousands of diagnostics would otherwise cost a scan of the line each).
+    line_ascii: Vec<bool>,
 }
 
 impl SourceFile {
@@ -57,7 +60,15 @@ impl SourceFile {
                 .filter(|(_, b)| *b == b'\n')
                 .map(|(i, _)| (i + 1) as u32),
         );
-        SourceFile { inner: Arc::new(SourceInner { name: name.into(), text, line_starts }) }
+        let line_ascii = line_starts
+            .iter()
+            .enumerate()
+            .map(|(i, &start)| {
+                let end = line_starts.get(i + 1).map_or(text.len(), |&e| e as usize);
+                text.as_bytes()[start as usize..end].is_ascii()
+            })
+            .collect();
+        SourceFile { inner: Arc::new(SourceInner { name: name.into(), text, line_starts, line_ascii }) }
     }
 
     pub fn name(&self) -> &str {
@@ -84,7 +95,7 @@ impl SourceFile {
             Err(i) => i - 1,
         };
         let start = self.inner.line_starts[line] as usize;
-        let column = text[start..offset].chars().count() + 1;
+        let column = if self.inner.line_ascii[line] { offset - start } else { text[start..offset].chars().count() } + 1;
         LineCol { line: line as u32 + 1, column: column as u32 }
     }
 }

@@ -116,7 +116,7 @@ fn truncated_answer_is_returned_with_a_warning() {
     let answer = format!("Here is the problem:\n```pddl\n{cut}");
     let e = ok(&answer, Want::Problem);
     assert_eq!(e.text, cut.trim_end());
-    let w = e.warnings.iter().find(|w| w.code == Code::UnclosedParen).expect("truncation warning");
+    let w = e.warnings.iter().find(|w| w.code == Code::TruncatedAnswer).expect("truncation warning");
     assert_eq!(w.severity, Severity::Warning);
     assert!(w.message.contains("truncated"), "{}", w.message);
     // The parser then says precisely what is missing.
@@ -131,7 +131,7 @@ fn complete_block_beats_a_later_truncated_one() {
     let e = ok(&answer, Want::Problem);
     assert_eq!(e.text, PROBLEM);
     assert_eq!(e.candidates, 2);
-    assert!(e.warnings.iter().all(|w| w.code != Code::UnclosedParen));
+    assert!(e.warnings.iter().all(|w| w.code != Code::TruncatedAnswer));
 }
 
 #[test]
@@ -244,7 +244,7 @@ fn sections() {
 
     let cut = extract_section("```\n(:init (at a b) (at c", "init").unwrap();
     assert_eq!(cut.text, "(:init (at a b) (at c");
-    assert!(cut.warnings.iter().any(|w| w.code == Code::UnclosedParen));
+    assert!(cut.warnings.iter().any(|w| w.code == Code::TruncatedAnswer));
 }
 
 #[test]
@@ -267,7 +267,7 @@ fn markdown_oddities() {
     // Cut right after the header, inside a fence: still handed to the parser, with a warning.
     let e = ok("```pddl\n(define (problem", Want::Problem);
     assert_eq!(e.text, "(define (problem");
-    assert!(e.warnings.iter().any(|w| w.code == Code::UnclosedParen));
+    assert!(e.warnings.iter().any(|w| w.code == Code::TruncatedAnswer));
 }
 
 #[test]
@@ -275,7 +275,7 @@ fn large_pathological_answers_stay_linear() {
     let restarts = "(define (problem p) (:init (a) ".repeat(20_000);
     let e = ok(&format!("```\n{restarts}"), Want::Problem);
     assert_eq!(e.candidates, 20_000);
-    assert!(e.warnings.iter().any(|w| w.code == Code::UnclosedParen));
+    assert!(e.warnings.iter().any(|w| w.code == Code::TruncatedAnswer));
     let opens = "(".repeat(1 << 20);
     err(&opens, Want::Problem);
     assert!(extract_section(&"(:init (:init ".repeat(50_000), "init").is_ok());

@@ -76,7 +76,7 @@ fn every_fixture_gives_its_diagnostic() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // Codes with no fixture must be ones a file cannot produce.
     // (plan-file codes have their cases in tests/validate.rs.)
-    let unreachable_by_file = [Code::InputTooLarge, Code::NoPddlFound, Code::SeveralPddlBlocks];
+    let unreachable_by_file = [Code::InputTooLarge, Code::NoPddlFound, Code::SeveralPddlBlocks, Code::TruncatedAnswer];
     let plan_codes = [
         "plan-syntax",
         "unknown-action",

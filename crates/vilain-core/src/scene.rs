@@ -1,0 +1,134 @@
+//! What the camera saw: detections (box, the text phrase that found it, score, caption) and the
+//! image size. Reads and writes ProDG's `annotated_bboxes` JSON.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One detected object.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Detection {
+    /// The name an annotator (or an earlier run) gave the box, e.g. `peg1`. The object estimator
+    /// names objects from `phrase` and the knowledge rules, so this is a hint for humans only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// The detector text query that found it, e.g. `wooden stick`.
+    pub phrase: String,
+    /// `[x1, y1, x2, y2]` in pixels.
+    pub bbox: [f64; 4],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub score: Option<f64>,
+    /// The captioner's description; empty when none was made.
+    #[serde(default)]
+    pub caption: String,
+}
+
+impl Detection {
+    pub fn center_x(&self) -> f64 {
+        (self.bbox[0] + self.bbox[2]) / 2.0
+    }
+
+    pub fn center_y(&self) -> f64 {
+        (self.bbox[1] + self.bbox[3]) / 2.0
+    }
+
+    pub fn width(&self) -> f64 {
+        self.bbox[2] - self.bbox[0]
+    }
+
+    /// The box in integer pixels, as the prompts show it.
+    pub fn int_box(&self) -> [i64; 4] {
+        self.bbox.map(|v| v as i64)
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// `[width, height]` in pixels, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_size: Option<[u32; 2]>,
+    pub detections: Vec<Detection>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read `{path}`: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("`{path}` is not a detections file: {message}")]
+    Format { path: String, message: String },
+}
+
+/// ProDG's per-box record: `{"bbox": [...], "phrase": "...", "caption": ""}`.
+#[derive(Serialize, Deserialize)]
+struct ProdgBox {
+    bbox: [f64; 4],
+    phrase: String,
+    #[serde(default)]
+    caption: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    score: Option<f64>,
+}
+
+impl Scene {
+    /// Reads either ProDG's `{label: {bbox, phrase, caption}}` or vilain's own
+    /// `{"image_size": ..., "detections": [...]}`; box order is kept as in the file.
+    pub fn from_json(text: &str, path: &str) -> Result<Scene, SceneError> {
+        let fmt = |e: serde_json::Error| SceneError::Format { path: path.to_string(), message: e.to_string() };
+        let value: serde_json::Value = serde_json::from_str(text).map_err(fmt)?;
+        if value.get("detections").is_some_and(|d| d.is_array()) {
+            return serde_json::from_value(value).map_err(fmt);
+        }
+        let serde_json::Value::Object(map) = value else {
+            return Err(SceneError::Format {
+                path: path.into(),
+                message: "expected an object of boxes keyed by label, or {\"detections\": [...]}".into(),
+            });
+        };
+        let mut detections = Vec::with_capacity(map.len());
+        for (label, v) in map {
+            let b: ProdgBox = serde_json::from_value(v)
+                .map_err(|e| SceneError::Format { path: path.into(), message: format!("box `{label}`: {e}") })?;
+            detections.push(Detection { label: Some(label), phrase: b.phrase, bbox: b.bbox, score: b.score, caption: b.caption });
+        }
+        Ok(Scene { image_size: None, detections })
+    }
+
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
+        Scene::from_json(&text, &path.display().to_string())
+    }
+
+    /// ProDG's layout, keyed by label (a box without one is keyed by its phrase and index).
+    pub fn to_prodg_json(&self) -> String {
+        let mut map = serde_json::Map::new();
+        for (i, d) in self.detections.iter().enumerate() {
+            let key = d.label.clone().unwrap_or_else(|| format!("{}_{i}", d.phrase.replace(' ', "_")));
+            let b = ProdgBox { bbox: d.bbox, phrase: d.phrase.clone(), caption: d.caption.clone(), score: d.score };
+            map.insert(key, serde_json::to_value(b).expect("plain data serializes"));
+        }
+        serde_json::to_string_pretty(&serde_json::Value::Object(map)).expect("plain data serializes")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_prodg_boxes_in_file_order_and_writes_them_back() {
+        let text = r#"{"peg2": {"bbox": [281.0, 162.5, 291.2, 305.0], "phrase": "wooden stick", "caption": ""},
+                      "peg1": {"bbox": [198, 157, 210, 317], "phrase": "wooden stick", "caption": "a stick"}}"#;
+        let s = Scene::from_json(text, "t.json").unwrap();
+        assert_eq!(s.detections[0].label.as_deref(), Some("peg2"));
+        assert_eq!(s.detections[1].caption, "a stick");
+        assert_eq!(s.detections[0].int_box(), [281, 162, 291, 305]);
+        let again = Scene::from_json(&s.to_prodg_json(), "u.json").unwrap();
+        assert_eq!(again, s);
+    }
+
+    #[test]
+    fn a_bad_file_says_which_box() {
+        let err = Scene::from_json(r#"{"bowl": {"bbox": [1, 2], "phrase": "white bowl"}}"#, "b.json").unwrap_err();
+        assert!(err.to_string().contains("box `bowl`"), "{err}");
+    }
+}
