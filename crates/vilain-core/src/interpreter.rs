@@ -211,8 +211,9 @@ impl Interpreter {
         };
 
         let objects_pddl = named.to_pddl();
+        let target = prompt::Target { scene, named: &named, instruction };
         let (mut problem, mut extract_error) = if self.options.whole {
-            let answer = self.ask(&mut trace, Stage::Whole, 0, prompt::whole(&ctx, &examples, scene, &named, instruction)).await?;
+            let answer = self.ask(&mut trace, Stage::Whole, 0, prompt::whole(&ctx, &examples, target)).await?;
             match pddl::extract::extract_definition(&answer, pddl::extract::Want::Problem) {
                 Ok(e) => (e.text, None),
                 Err(d) => (String::new(), Some(d.message)),
@@ -234,8 +235,7 @@ impl Interpreter {
         while verdict != Verdict::Solved && round < self.options.cr_rounds {
             round += 1;
             let shown = if problem.trim().is_empty() { "(no PDDL problem could be read from the answer)" } else { &problem };
-            let mut conversation =
-                prompt::repair(&ctx, &examples, scene, &named, instruction, shown, &feedback, self.options.cot);
+            let mut conversation = prompt::repair(&ctx, &examples, target, shown, &feedback, self.options.cot);
             if self.options.cot {
                 let analysis = self.ask(&mut trace, Stage::Analysis, round, conversation.clone()).await?;
                 conversation = prompt::rewrite(conversation, &analysis);

@@ -8,4 +8,19 @@
 //! May depend on: `pddl`, tokio, reqwest, serde, clap. Never on Python: the bindings
 //! (`vilain-py`) depend on this crate, not the other way round.
 //!
-//! Status: only the CLI's `check` subcommand exists so far; the interpreter modules follow.
+//! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs; [`estimate`]
+//! holds the object estimator; [`examples`] the few-shot pool; [`prompt`] the texts;
+//! [`interpreter`] the estimators' LLM calls, assembly and corrective re-prompting; [`llm`] the
+//! client. No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
+
+pub mod estimate;
+pub mod examples;
+pub mod interpreter;
+pub mod knowledge;
+pub mod llm;
+pub mod prompt;
+pub mod scene;
+
+pub use interpreter::{Interpretation, InterpretError, InterpretOptions, Interpreter, Verdict};
+pub use knowledge::Knowledge;
+pub use scene::Scene;

@@ -18,6 +18,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Check(cli::check::Args),
+    Interpret(Box<cli::interpret::Args>),
     // Plan(cli::plan::Args),
     // Validate(cli::validate::Args),
 }
@@ -25,6 +26,7 @@ enum Command {
 fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Check(args) => cli::check::run(args),
+        Command::Interpret(args) => cli::interpret::run(*args),
         // Command::Plan(args) => cli::plan::run(args),
         // Command::Validate(args) => cli::validate::run(args),
     }

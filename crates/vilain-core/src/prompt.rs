@@ -117,8 +117,17 @@ fn goal_question(s: &mut String, instruction: &str, objects: &str, init: &str) {
     );
 }
 
+/// What is being interpreted: the scene with its named boxes, and the instruction.
+#[derive(Clone, Copy)]
+pub struct Target<'a> {
+    pub scene: &'a Scene,
+    pub named: &'a Objects,
+    pub instruction: &'a str,
+}
+
 /// The examples and the target input in the whole-problem layout (ViLaIn-whole and repairs).
-fn whole_context(s: &mut String, ctx: &DomainContext<'_>, examples: &[&Example], scene: &Scene, named: &Objects, instruction: &str) {
+fn whole_context(s: &mut String, ctx: &DomainContext<'_>, examples: &[&Example], t: Target<'_>) {
+    let Target { scene, named, instruction } = t;
     s.push_str(
         "Given, for each detected object, its label, its bounding box (x1, y1, x2, y2) in pixels \
          and a caption, and an instruction, write the PDDL problem.\n",
@@ -135,9 +144,9 @@ fn whole_context(s: &mut String, ctx: &DomainContext<'_>, examples: &[&Example],
 }
 
 /// ViLaIn-whole: one prompt that writes the whole problem.
-pub fn whole(ctx: &DomainContext<'_>, examples: &[&Example], scene: &Scene, named: &Objects, instruction: &str) -> Vec<ChatMessage> {
+pub fn whole(ctx: &DomainContext<'_>, examples: &[&Example], target: Target<'_>) -> Vec<ChatMessage> {
     let mut s = String::new();
-    whole_context(&mut s, ctx, examples, scene, named, instruction);
+    whole_context(&mut s, ctx, examples, target);
     s.push_str("Write the PDDL problem, as `(define (problem ...) ...)`.\nAnswer:\n");
     conversation(s)
 }
@@ -147,15 +156,13 @@ pub fn whole(ctx: &DomainContext<'_>, examples: &[&Example], scene: &Scene, name
 pub fn repair(
     ctx: &DomainContext<'_>,
     examples: &[&Example],
-    scene: &Scene,
-    named: &Objects,
-    instruction: &str,
+    target: Target<'_>,
     problem: &str,
     errors: &str,
     cot: bool,
 ) -> Vec<ChatMessage> {
     let mut s = String::new();
-    whole_context(&mut s, ctx, examples, scene, named, instruction);
+    whole_context(&mut s, ctx, examples, target);
     let _ = writeln!(
         s,
         "You wrote this PDDL problem for the new input:\n{}\nBut the PDDL checker and planner report:\n{}",

@@ -1,13 +1,13 @@
 //! Subcommands (one module each) and what they share: exit codes, colour, reading PDDL files.
 
 pub mod check;
+pub mod interpret;
 
 use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 
 /// Exit statuses. Stable: scripts and the evaluation harness rely on them.
-#[allow(dead_code)] // UNSOLVABLE and LIMIT are for `plan`
 pub mod exit {
     /// Success: no errors (warnings allowed); for `plan`, a plan was found.
     pub const OK: u8 = 0;
@@ -15,6 +15,8 @@ pub mod exit {
     pub const INPUT_ERRORS: u8 = 1;
     /// Usage error: bad arguments or an unreadable file.
     pub const USAGE: u8 = 2;
+    /// `interpret`: the LLM could not be reached or kept failing after its retries.
+    pub const LLM: u8 = 3;
     /// `plan`: the problem was proved unsolvable.
     pub const UNSOLVABLE: u8 = 11;
     /// `plan`: a time or memory limit was reached before a plan was found.
@@ -27,6 +29,7 @@ Exit status:
   0   success: no errors (warnings allowed); for `plan`, a plan was found
   1   the input has errors (diagnostics are printed)
   2   usage error: bad arguments, or a file that cannot be read
+  3   `interpret`: the LLM could not be reached or kept failing after its retries
   11  `plan`: the problem is proved unsolvable
   12  `plan`: a time or memory limit was reached";
 

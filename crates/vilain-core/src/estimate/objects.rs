@@ -28,27 +28,32 @@ impl Objects {
         self.objects.iter().find(|o| o.detection == Some(detection)).map(|o| o.name.as_str())
     }
 
-    /// `(:objects a b - t c - u)`: grouped by type in order of first appearance.
+    /// `(:objects ...)`, printed as the example problems are, so the prompt shows one layout.
     pub fn to_pddl(&self) -> String {
-        let mut groups: Vec<(Option<&str>, Vec<&str>)> = Vec::new();
-        for o in &self.objects {
-            match groups.iter_mut().find(|(t, _)| *t == o.ty.as_deref()) {
-                Some((_, names)) => names.push(&o.name),
-                None => groups.push((o.ty.as_deref(), vec![&o.name])),
+        use pddl::ast::{Name, TypeRef, TypedName};
+        let span = pddl::Span::default();
+        let mut typed: Vec<TypedName> = self
+            .objects
+            .iter()
+            .map(|o| TypedName {
+                name: Name::new(o.name.clone(), span),
+                ty: o.ty.as_ref().map(|t| TypeRef::Name(Name::new(t.clone(), span))),
+            })
+            .collect();
+        // The printer groups runs of one type; a stable sort by first appearance of the type
+        // makes each type one run.
+        let order: Vec<Option<&String>> = self.objects.iter().map(|o| o.ty.as_ref()).fold(Vec::new(), |mut v, t| {
+            if !v.contains(&t) {
+                v.push(t);
             }
-        }
-        let mut s = String::from("(:objects\n");
-        for (ty, names) in groups {
-            s.push_str("    ");
-            s.push_str(&names.join(" "));
-            if let Some(t) = ty {
-                s.push_str(" - ");
-                s.push_str(t);
-            }
-            s.push('\n');
-        }
-        s.push(')');
-        s
+            v
+        });
+        let rank = |t: &TypedName| {
+            let key = t.ty.as_ref().map(|r| r.names()[0].text.clone());
+            order.iter().position(|o| o.cloned() == key).unwrap_or(usize::MAX)
+        };
+        typed.sort_by_key(rank);
+        pddl::print::objects_section(&typed)
     }
 }
 

@@ -1,0 +1,213 @@
+//! `vilain interpret`: instruction + scene → PDDL problem, plan and verdict, through an LLM.
+
+use super::exit;
+use vilain_core::interpreter::{InterpretOptions, Interpreter, Verdict};
+use vilain_core::knowledge::Knowledge;
+use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
+use vilain_core::scene::Scene;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(clap::Args)]
+#[command(
+    about = "Write a PDDL problem for an instruction and a scene with an LLM, repair it, and plan it",
+    after_help = "LLM: any OpenAI-compatible Chat Completions server. The URL comes from --llm-url or \
+OPENAI_BASE_URL, the key from OPENAI_API_KEY, the model from --model or OPENAI_MODEL."
+)]
+pub struct Args {
+    /// The PDDL domain.
+    #[arg(long)]
+    domain: PathBuf,
+    /// The domain knowledge file (TOML), e.g. knowledge/cooking.toml.
+    #[arg(long)]
+    knowledge: PathBuf,
+    /// Detected boxes (ProDG `annotated_bboxes` JSON, or vilain's `{"detections": [...]}`).
+    #[arg(long, conflicts_with = "image", required_unless_present = "image")]
+    detections: Option<PathBuf>,
+    /// A camera image (needs a detector; see the message this gives).
+    #[arg(long)]
+    image: Option<PathBuf>,
+    /// The instruction L, e.g. "Slice the carrot and put it in the bowl".
+    #[arg(long)]
+    instruction: String,
+    /// Chat Completions base URL (overrides OPENAI_BASE_URL).
+    #[arg(long)]
+    llm_url: Option<String>,
+    /// Model name (overrides OPENAI_MODEL).
+    #[arg(long)]
+    model: Option<String>,
+    /// Corrective re-prompting rounds.
+    #[arg(long, default_value_t = 2)]
+    cr: usize,
+    /// No chain-of-thought question before a rewrite.
+    #[arg(long)]
+    no_cot: bool,
+    /// ViLaIn-whole: one prompt writes the whole problem.
+    #[arg(long)]
+    whole: bool,
+    /// Few-shot examples per prompt (default: the knowledge file's, else 3).
+    #[arg(long)]
+    k: Option<usize>,
+    /// Seed for drawing the examples.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// An example id never to draw (repeatable), e.g. the target's own `problem3`.
+    #[arg(long = "exclude-example")]
+    exclude_examples: Vec<String>,
+    /// Planner time limit per attempt, in seconds.
+    #[arg(long, default_value_t = 10.0)]
+    time_limit: f64,
+    /// Cache LLM responses in this folder (replayable, free to repeat).
+    #[arg(long)]
+    cache: Option<PathBuf>,
+    /// How the cache is used.
+    #[arg(long, value_enum)]
+    cache_mode: Option<CacheModeArg>,
+    /// Write problem.pddl, plan and trace.json into this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of the text report.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum CacheModeArg {
+    Off,
+    ReadWrite,
+    Record,
+    Replay,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    if let Some(image) = &args.image {
+        eprintln!(
+            "error: no detector is installed, so `--image {}` cannot be read. The detector and captioner \
+             (Grounding DINO, BLIP-2) come with the Python package `vilain_models`; until then pass the \
+             boxes with `--detections BOXES.json`.",
+            image.display()
+        );
+        return ExitCode::from(exit::USAGE);
+    }
+    let mut builder = LlmConfig::builder_from_env().cli_overrides(args.llm_url.as_deref(), args.model.as_deref());
+    if let Some(dir) = &args.cache {
+        builder = builder.cache_dir(dir);
+    }
+    if let Some(mode) = args.cache_mode {
+        builder = builder.cache_mode(match mode {
+            CacheModeArg::Off => CacheMode::Off,
+            CacheModeArg::ReadWrite => CacheMode::ReadWrite,
+            CacheModeArg::Record => CacheMode::Record,
+            CacheModeArg::Replay => CacheMode::Replay,
+        });
+    }
+    let client = match builder.build().and_then(LlmClient::new) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!(
+                "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or the environment: \
+                 OPENAI_BASE_URL (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), \
+                 OPENAI_API_KEY, OPENAI_MODEL."
+            );
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let domain = match super::read_source(&args.domain, "domain") {
+        Err(code) => return code,
+        Ok(Err(d)) => {
+            eprintln!("{}", d.render(false));
+            return ExitCode::from(exit::USAGE);
+        }
+        Ok(Ok(src)) => src,
+    };
+    let knowledge = match Knowledge::load(&args.knowledge) {
+        Ok(k) => k,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let detections = args.detections.as_ref().expect("clap: --detections or --image");
+    let scene = match Scene::load(detections) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let mut options = InterpretOptions {
+        cr_rounds: args.cr,
+        cot: !args.no_cot,
+        whole: args.whole,
+        seed: args.seed,
+        exclude_examples: args.exclude_examples.clone(),
+        ..InterpretOptions::default()
+    };
+    options.k = args.k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
+    options.planner.time_limit = Some(Duration::from_secs_f64(args.time_limit.max(0.001)));
+    let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a tokio runtime");
+    let out = match runtime.block_on(interpreter.interpret(&scene, &args.instruction)) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(exit::LLM);
+        }
+    };
+    if let Some(dir) = &args.out {
+        if let Err(e) = write_out(dir, &out) {
+            eprintln!("error: cannot write into `{}`: {e}", dir.display());
+            return ExitCode::from(exit::USAGE);
+        }
+    }
+    if args.json {
+        let json = serde_json::json!({
+            "verdict": out.verdict,
+            "problem": out.problem,
+            "plan": out.plan.as_ref().map(|p| p.to_string()),
+            "feedback": out.feedback,
+            "rounds": out.trace.attempts.len().saturating_sub(1),
+            "trace": out.trace,
+        });
+        println!("{}", serde_json::to_string_pretty(&json).expect("plain data serializes"));
+    } else {
+        println!("{}", out.problem.trim_end());
+        if let Some(plan) = &out.plan {
+            println!("\n; plan\n{plan}");
+        }
+        if !out.feedback.is_empty() {
+            eprintln!("{}", out.feedback);
+        }
+        eprintln!(
+            "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
+            out.verdict,
+            out.trace.steps.len(),
+            out.trace.attempts.len().saturating_sub(1),
+            out.trace.total_ms
+        );
+    }
+    ExitCode::from(match out.verdict {
+        Verdict::Solved => exit::OK,
+        Verdict::InputErrors => exit::INPUT_ERRORS,
+        Verdict::Unsolvable => exit::UNSOLVABLE,
+        Verdict::LimitReached => exit::LIMIT,
+    })
+}
+
+fn write_out(dir: &std::path::Path, out: &vilain_core::interpreter::Interpretation) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    std::fs::write(dir.join("problem.pddl"), &out.problem)?;
+    if let Some(plan) = &out.plan {
+        std::fs::write(dir.join("plan"), plan.to_string())?;
+    }
+    let trace = serde_json::to_string_pretty(&out.trace).expect("plain data serializes");
+    std::fs::write(dir.join("trace.json"), trace)
+}

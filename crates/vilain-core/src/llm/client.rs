@@ -1,0 +1,279 @@
+//! [`LlmClient`]: the HTTP implementation of [`ChatModel`].
+//!
+//! One call = cache lookup → attempts (each under a concurrency permit and the request timeout)
+//! separated by backoff waits → cache store. The permit is taken per attempt, not per call, so a
+//! request sleeping off a 429 does not hold a slot others could use.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime};
+
+use reqwest::header::{HeaderMap, HeaderName, HeaderValue, AUTHORIZATION, CONTENT_TYPE, RETRY_AFTER};
+use tokio::sync::Semaphore;
+use tracing::Instrument;
+
+use super::cache::{CacheMode, ResponseCache};
+use super::config::{AuthStyle, LlmConfig};
+use super::retry::parse_retry_after;
+use super::wire::{error_message, parse_completion, Completion, RequestBody};
+use super::{BoxFuture, ChatModel, ChatRequest, ChatResponse, LlmError};
+
+/// An OpenAI-compatible Chat Completions client. Cheap to share: wrap it in an `Arc`.
+pub struct LlmClient {
+    config: LlmConfig,
+    http: reqwest::Client,
+    url: reqwest::Url,
+    permits: Arc<Semaphore>,
+    cache: Option<ResponseCache>,
+}
+
+impl std::fmt::Debug for LlmClient {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LlmClient").field("config", &self.config).finish_non_exhaustive()
+    }
+}
+
+/// A failed attempt, with the server's `Retry-After` when it sent one.
+type AttemptError = (LlmError, Option<Duration>);
+
+impl LlmClient {
+    /// Builds the HTTP client (timeouts, authentication header) and opens nothing yet.
+    pub fn new(config: LlmConfig) -> Result<Self, LlmError> {
+        let mut url = reqwest::Url::parse(&config.base_url).map_err(|e| LlmError::NotConfigured {
+            hint: format!(
+                "the LLM URL `{}` is not a URL ({e}); set --llm-url or OPENAI_BASE_URL",
+                config.display_url()
+            ),
+        })?;
+        url.path_segments_mut()
+            .map_err(|()| LlmError::NotConfigured {
+                hint: format!(
+                    "the LLM URL `{}` cannot take a path; set --llm-url or OPENAI_BASE_URL",
+                    config.display_url()
+                ),
+            })?
+            .pop_if_empty()
+            .extend(["chat", "completions"]);
+
+        let mut headers = HeaderMap::new();
+        if let Some(key) = &config.api_key {
+            let (name, value) = match config.auth {
+                AuthStyle::Bearer => (AUTHORIZATION, format!("Bearer {}", key.expose())),
+                AuthStyle::ApiKeyHeader => (HeaderName::from_static("api-key"), key.expose().to_string()),
+            };
+            let mut value = HeaderValue::from_str(&value).map_err(|_| LlmError::NotConfigured {
+                hint: "the API key (OPENAI_API_KEY) has characters an HTTP header cannot carry".to_string(),
+            })?;
+            // Keeps hyper and reqwest from ever printing it.
+            value.set_sensitive(true);
+            headers.insert(name, value);
+        }
+        let http = reqwest::Client::builder()
+            .default_headers(headers)
+            .connect_timeout(config.connect_timeout)
+            .timeout(config.request_timeout)
+            .user_agent(concat!("vilain/", env!("CARGO_PKG_VERSION")))
+            .build()
+            .map_err(|e| LlmError::NotConfigured {
+                hint: format!("cannot set up the HTTP client: {}", error_chain(&e)),
+            })?;
+        let cache = match (&config.cache_dir, config.cache_mode) {
+            (Some(dir), mode) if mode != CacheMode::Off => Some(ResponseCache::new(dir, mode)),
+            _ => None,
+        };
+        let permits = Arc::new(Semaphore::new(config.max_concurrency.max(1)));
+        Ok(Self { config, http, url, permits, cache })
+    }
+
+    pub fn config(&self) -> &LlmConfig {
+        &self.config
+    }
+
+    pub fn cache(&self) -> Option<&ResponseCache> {
+        self.cache.as_ref()
+    }
+
+    /// Answers `req` from the cache or the server (see [`CacheMode`] for which).
+    pub async fn chat(&self, req: &ChatRequest) -> Result<ChatResponse, LlmError> {
+        let start = Instant::now();
+        let model = self.config.model.as_str();
+        let key = self.cache.as_ref().map(|_| ResponseCache::key(model, req));
+        if let (Some(cache), Some(key)) = (&self.cache, &key) {
+            if matches!(cache.mode(), CacheMode::ReadWrite | CacheMode::Replay) {
+                if let Some(hit) = cache.get(key).await? {
+                    tracing::info!(model, key = %key, "LLM answer from cache");
+                    return Ok(ChatResponse {
+                        content: hit.content,
+                        prompt_tokens: hit.prompt_tokens,
+                        completion_tokens: hit.completion_tokens,
+                        model: hit.model.unwrap_or_else(|| model.to_string()),
+                        cached: true,
+                        attempts: 0,
+                        elapsed: start.elapsed(),
+                    });
+                }
+                if cache.mode() == CacheMode::Replay {
+                    return Err(LlmError::CacheMiss { key: key.clone() });
+                }
+            }
+        }
+
+        let (completion, attempts) = self.send_with_retries(req).await?;
+
+        if let (Some(cache), Some(key)) = (&self.cache, &key) {
+            // The answer was paid for: a full disk must not lose it, so only warn.
+            if let Err(e) = cache.put(key, model, req, &completion).await {
+                tracing::warn!(error = %e, "could not store the LLM answer in the cache");
+            }
+        }
+        Ok(ChatResponse {
+            content: completion.content,
+            prompt_tokens: completion.prompt_tokens,
+            completion_tokens: completion.completion_tokens,
+            model: completion.model.unwrap_or_else(|| model.to_string()),
+            cached: false,
+            attempts,
+            elapsed: start.elapsed(),
+        })
+    }
+
+    /// Attempts until success, a non-retryable error, or the policy's bounds. With more than
+    /// one attempt allowed, a retryable failure ends as [`LlmError::RetriesExhausted`].
+    async fn send_with_retries(&self, req: &ChatRequest) -> Result<(Completion, u32), LlmError> {
+        let policy = &self.config.retry;
+        let max_attempts = policy.max_attempts.max(1);
+        let body = serde_json::to_vec(&RequestBody::new(&self.config.model, req)).expect("request serializes");
+        tracing::debug!(
+            model = %self.config.model,
+            url = %self.config.display_url(),
+            messages = req.messages.len(),
+            chars = req.messages.iter().map(|m| m.content.len()).sum::<usize>(),
+            "LLM request"
+        );
+        tracing::trace!(body = %String::from_utf8_lossy(&body), "LLM request body");
+        let mut waited = Duration::ZERO;
+        let mut attempt = 0;
+        loop {
+            attempt += 1;
+            let span = tracing::info_span!("llm_request", model = %self.config.model, attempt);
+            let err = match self.attempt(&body).instrument(span).await {
+                Ok(c) => return Ok((c, attempt)),
+                Err((err, _)) if !err.is_retryable() => return Err(err),
+                Err((err, _)) if max_attempts == 1 => return Err(err),
+                Err((err, _)) if attempt >= max_attempts => err,
+                Err((err, retry_after)) => {
+                    let delay = policy.delay(attempt, retry_after);
+                    if waited + delay <= policy.max_total_wait {
+                        tracing::warn!(attempt, error = %err, delay_ms = delay.as_millis() as u64, "LLM request failed; retrying");
+                        tokio::time::sleep(delay).await;
+                        waited += delay;
+                        continue;
+                    }
+                    err
+                }
+            };
+            tracing::warn!(attempts = attempt, error = %err, "LLM request failed; giving up");
+            return Err(LlmError::RetriesExhausted { attempts: attempt, last: Box::new(err) });
+        }
+    }
+
+    async fn attempt(&self, body: &[u8]) -> Result<Completion, AttemptError> {
+        let _permit = self.permits.acquire().await.expect("the semaphore is never closed");
+        let t0 = Instant::now();
+        let resp = self
+            .http
+            .post(self.url.clone())
+            .header(CONTENT_TYPE, "application/json")
+            .body(body.to_vec())
+            .send()
+            .await
+            .map_err(|e| (self.transport_error(&e, false), None))?;
+        let status = resp.status().as_u16();
+        let retry_after = resp
+            .headers()
+            .get(RETRY_AFTER)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| parse_retry_after(v, SystemTime::now()));
+        let bytes = resp.bytes().await.map_err(|e| (self.transport_error(&e, true), None))?;
+        let latency_ms = t0.elapsed().as_millis() as u64;
+        if !(200..300).contains(&status) {
+            let message = self.redact(&error_message(&bytes));
+            tracing::info!(
+                status,
+                latency_ms,
+                retry_after_ms = retry_after.map(|d| d.as_millis() as u64),
+                "LLM server error"
+            );
+            return Err((LlmError::Http { status, message }, retry_after));
+        }
+        match parse_completion(&bytes) {
+            Ok(c) => {
+                tracing::info!(
+                    status,
+                    latency_ms,
+                    prompt_tokens = c.prompt_tokens,
+                    completion_tokens = c.completion_tokens,
+                    "LLM answered"
+                );
+                Ok(c)
+            }
+            Err(message) => {
+                tracing::info!(status, latency_ms, error = %message, "LLM answer unreadable");
+                Err((LlmError::InvalidResponse { message }, None))
+            }
+        }
+    }
+
+    /// Maps a reqwest failure; the URL is dropped from the message (it may carry credentials).
+    fn transport_error(&self, e: &reqwest::Error, reading_body: bool) -> LlmError {
+        if e.is_timeout() {
+            return LlmError::Timeout { after: self.config.request_timeout };
+        }
+        let chain = self.redact(&error_chain(e));
+        if reading_body {
+            LlmError::InvalidResponse { message: format!("the response body was cut off ({chain})") }
+        } else {
+            LlmError::Connection { message: format!("{} ({chain})", self.config.display_url()) }
+        }
+    }
+
+    /// Removes the API key from text that came from outside (servers echo keys in 401s).
+    fn redact(&self, text: &str) -> String {
+        match &self.config.api_key {
+            Some(k) if !k.expose().is_empty() => text.replace(k.expose(), "***"),
+            _ => text.to_string(),
+        }
+    }
+}
+
+impl ChatModel for LlmClient {
+    fn complete<'a>(&'a self, req: &'a ChatRequest) -> BoxFuture<'a, Result<ChatResponse, LlmError>> {
+        Box::pin(self.chat(req))
+    }
+
+    fn model_name(&self) -> &str {
+        &self.config.model
+    }
+}
+
+/// `e` and its sources, `: `-separated, without reqwest's URL.
+fn error_chain(e: &reqwest::Error) -> String {
+    let mut out = String::new();
+    let mut cur: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    let mut first = true;
+    while let Some(err) = cur {
+        let text = if first {
+            // reqwest's Display appends " for url (...)"; strip it rather than clone the error.
+            let t = err.to_string();
+            t.split(" for url (").next().unwrap_or_default().to_string()
+        } else {
+            err.to_string()
+        };
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+        first = false;
+        cur = err.source();
+    }
+    out
+}

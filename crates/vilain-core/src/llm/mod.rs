@@ -1,0 +1,138 @@
+//! # The LLM client
+//!
+//! An async client for the OpenAI-compatible Chat Completions API (`POST {base}/chat/completions`),
+//! which OpenAI, Azure-style gateways, vLLM, Ollama and llama.cpp servers all speak. The
+//! interpreter depends only on the object-safe [`ChatModel`] trait (it holds an
+//! `Arc<dyn ChatModel>`), so tests and other backends plug in without HTTP.
+//!
+//! [`LlmClient`] adds what a long evaluation run needs around the bare request: timeouts,
+//! retries with exponential backoff and full jitter that honour `Retry-After` ([`retry`]), a
+//! concurrency limit, an on-disk response cache with replay for reproducible runs ([`cache`]),
+//! typed errors ([`LlmError`]) and `tracing` spans per request that never carry the API key nor,
+//! at info level, the prompt.
+//!
+//! ```no_run
+//! # async fn demo() -> Result<(), vilain_core::llm::LlmError> {
+//! use vilain_core::llm::{ChatMessage, ChatModel, ChatRequest, LlmClient, LlmConfig};
+//! let config = LlmConfig::builder_from_env().cli_overrides(None, Some("gpt-4o")).build()?;
+//! let client = LlmClient::new(config)?;
+//! let reply = client.complete(&ChatRequest::new(vec![ChatMessage::user("hello")])).await?;
+//! println!("{} ({} tokens)", reply.content, reply.completion_tokens);
+//! # Ok(()) }
+//! ```
+
+pub mod cache;
+mod client;
+mod config;
+mod error;
+pub mod retry;
+mod wire;
+
+use std::future::Future;
+use std::pin::Pin;
+use std::time::Duration;
+
+pub use cache::{CacheMode, ResponseCache};
+pub use client::LlmClient;
+pub use config::{ApiKey, AuthStyle, LlmConfig, LlmConfigBuilder, DEFAULT_BASE_URL};
+pub use error::LlmError;
+pub use retry::RetryPolicy;
+
+use serde::{Deserialize, Serialize};
+
+/// A boxed, `Send` future: what [`ChatModel::complete`] returns, so the trait stays object-safe.
+pub type BoxFuture<'a, T> = Pin<Box<dyn Future<Output = T> + Send + 'a>>;
+
+/// Something that answers chat requests: the HTTP [`LlmClient`], or a test double.
+pub trait ChatModel: Send + Sync {
+    /// Sends one chat request and returns the model's answer.
+    fn complete<'a>(&'a self, req: &'a ChatRequest) -> BoxFuture<'a, Result<ChatResponse, LlmError>>;
+
+    /// The model name requests go to (for logs and reports).
+    fn model_name(&self) -> &str;
+}
+
+/// Who speaks a message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    System,
+    User,
+    Assistant,
+}
+
+/// One message of the conversation.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct ChatMessage {
+    pub role: Role,
+    pub content: String,
+}
+
+impl ChatMessage {
+    pub fn new(role: Role, content: impl Into<String>) -> Self {
+        Self { role, content: content.into() }
+    }
+    pub fn system(content: impl Into<String>) -> Self {
+        Self::new(Role::System, content)
+    }
+    pub fn user(content: impl Into<String>) -> Self {
+        Self::new(Role::User, content)
+    }
+    pub fn assistant(content: impl Into<String>) -> Self {
+        Self::new(Role::Assistant, content)
+    }
+}
+
+/// A request: the conversation and the sampling settings. Everything here is part of the cache
+/// key; the model name comes from the client's configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChatRequest {
+    pub messages: Vec<ChatMessage>,
+    /// 0 by default: the interpreter wants reproducible answers.
+    pub temperature: f32,
+    pub max_tokens: Option<u32>,
+    pub seed: Option<u64>,
+    pub stop: Option<Vec<String>>,
+}
+
+impl ChatRequest {
+    /// A request at temperature 0 with no token limit, seed or stop sequences.
+    pub fn new(messages: Vec<ChatMessage>) -> Self {
+        Self { messages, temperature: 0.0, max_tokens: None, seed: None, stop: None }
+    }
+    pub fn temperature(mut self, t: f32) -> Self {
+        self.temperature = t;
+        self
+    }
+    pub fn max_tokens(mut self, n: u32) -> Self {
+        self.max_tokens = Some(n);
+        self
+    }
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+    pub fn stop(mut self, stop: Vec<String>) -> Self {
+        self.stop = Some(stop);
+        self
+    }
+}
+
+/// The model's answer and what it cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChatResponse {
+    /// `choices[0].message.content`.
+    pub content: String,
+    /// `usage.prompt_tokens` (0 where the server reports no usage).
+    pub prompt_tokens: u32,
+    /// `usage.completion_tokens` (0 where the server reports no usage).
+    pub completion_tokens: u32,
+    /// The model the server says answered (falls back to the configured name).
+    pub model: String,
+    /// True when the answer came from the on-disk cache and no request was made.
+    pub cached: bool,
+    /// HTTP attempts made (0 for a cached answer).
+    pub attempts: u32,
+    /// Wall time of the whole call, retries and waits included.
+    pub elapsed: Duration,
+}

@@ -1,0 +1,249 @@
+//! The interpreter end to end against a real HTTP server on 127.0.0.1 that answers like an LLM:
+//! estimators, extraction from chatty answers, corrective re-prompting with the checker's and
+//! the planner's own words, retries through the real client, and cache replay.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+use support::mock_llm::{MockLlm, MockReply, RecordedRequest};
+use vilain_core::interpreter::Stage;
+use vilain_core::llm::{CacheMode, LlmClient, LlmConfig, RetryPolicy};
+use vilain_core::{InterpretOptions, Interpreter, Knowledge, Scene, Verdict};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn cooking(rel: &str) -> PathBuf {
+    root().join("data/prodg/cooking").join(rel)
+}
+
+/// Ground truth of cooking problem 1, cut into the sections the estimators answer with.
+struct Truth {
+    problem: String,
+    init: String,
+    goal: String,
+}
+
+fn truth() -> Truth {
+    let problem = std::fs::read_to_string(cooking("problems/problem1.pddl")).unwrap();
+    let src = pddl::SourceFile::new("p1", problem.clone());
+    let p = pddl::parse_problem(&src).ok().unwrap();
+    Truth {
+        init: pddl::print::init_section(&p.init),
+        goal: pddl::print::goal_section(p.goal.as_ref().unwrap()),
+        problem,
+    }
+}
+
+fn instruction() -> String {
+    std::fs::read_to_string(cooking("instructions/problem1.txt")).unwrap()
+}
+
+fn client(mock: &MockLlm, cache: Option<(&Path, CacheMode)>) -> Arc<LlmClient> {
+    let mut b = LlmConfig::builder()
+        .base_url(mock.base_url())
+        .model("mock-model")
+        .request_timeout(Duration::from_secs(5))
+        .retry(RetryPolicy {
+            max_attempts: 3,
+            base_delay: Duration::from_millis(5),
+            max_delay: Duration::from_millis(20),
+            max_retry_after: Duration::from_secs(2),
+            max_total_wait: Duration::from_secs(5),
+        });
+    if let Some((dir, mode)) = cache {
+        b = b.cache_dir(dir).cache_mode(mode);
+    }
+    Arc::new(LlmClient::new(b.build().unwrap()).unwrap())
+}
+
+fn interpreter(llm: Arc<LlmClient>, options: InterpretOptions) -> Interpreter {
+    let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
+    Interpreter::new(domain, knowledge, llm, InterpretOptions { exclude_examples: vec!["problem1".into()], ..options })
+        .unwrap()
+}
+
+fn scene() -> Scene {
+    Scene::load(&cooking("annotated_bboxes/problem1.json")).unwrap()
+}
+
+/// Which prompt a request is.
+fn stage(r: &RecordedRequest) -> &'static str {
+    let last = r.last_user_message().unwrap_or_default();
+    if last.contains("Rewrite the PDDL problem") {
+        "rewrite"
+    } else if last.contains(vilain_core::prompt::COT_QUESTION) {
+        "analysis"
+    } else if last.contains("Write the initial state") {
+        "init"
+    } else if last.contains("Write the goal") {
+        "goal"
+    } else if last.contains("Write the PDDL problem") {
+        "whole"
+    } else {
+        "unknown"
+    }
+}
+
+fn rt() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap()
+}
+
+#[test]
+fn corrective_reprompting_fixes_an_undeclared_object_in_one_round() {
+    let t = truth();
+    let (init, fixed) = (t.init.clone(), t.problem.clone());
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::prose("Here is the initial state:", &init, "Let me know if you need more."),
+        // The scene holds a cucumber; the model says tomato.
+        "goal" => MockReply::ok("(:goal (and (at tomato bowl) (is-sliced tomato)))"),
+        "analysis" => MockReply::ok("The goal names `tomato`, but the only vegetable is `cucumber`."),
+        "rewrite" => MockReply::prose("Sure, the corrected problem:", &fixed, ""),
+        other => MockReply::error(400, format!("unexpected prompt: {other}")),
+    });
+    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()));
+    let out = out.unwrap();
+    assert_eq!(out.verdict, Verdict::Solved, "{}", out.feedback);
+    assert_eq!(out.trace.attempts.len(), 2, "first attempt + one CR round");
+    let stages: Vec<Stage> = out.trace.steps.iter().map(|s| s.stage).collect();
+    assert_eq!(stages, vec![Stage::InitialState, Stage::Goal, Stage::Analysis, Stage::Rewrite]);
+    // The first attempt failed with the checker's located diagnostic, and that text was sent.
+    let first = &out.trace.attempts[0];
+    assert_eq!(first.verdict, Verdict::InputErrors);
+    assert!(first.feedback.contains("undefined-object") && first.feedback.contains("tomato"), "{}", first.feedback);
+    let requests = mock.requests();
+    assert_eq!(requests.len(), 4);
+    let analysis = requests.iter().find(|r| stage(r) == "analysis").unwrap();
+    assert!(analysis.last_user_message().unwrap().contains("undefined object `tomato`"));
+    // The rewrite request carries the model's own analysis as an assistant turn.
+    let rewrite = requests.iter().find(|r| stage(r) == "rewrite").unwrap();
+    assert!(rewrite.messages().iter().any(|(role, c)| role == "assistant" && c.contains("only vegetable")));
+    let plan = out.plan.expect("a plan");
+    assert!(plan.steps.iter().any(|s| s.action == "slice"));
+    // The plan is valid for the final problem by the independent validator.
+    let d = pddl::SourceFile::new("d", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let p = pddl::SourceFile::new("p", out.problem.clone());
+    let report = pddl::check_sources(&d, Some(&p), pddl::Mode::Strict);
+    let steps: Vec<pddl::validate::PlanStep> = pddl::validate::parse_plan(&pddl::SourceFile::new("plan", plan.to_string())).unwrap();
+    let v = pddl::validate::validate(report.domain.as_ref().unwrap(), report.problem.as_ref().unwrap(), &steps);
+    assert!(v.valid, "{v:?}");
+}
+
+#[test]
+fn the_first_try_plans_so_no_repair_is_asked() {
+    let t = truth();
+    let (init, goal) = (t.init.clone(), t.goal.clone());
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(format!("```\n{init}\n```")),
+        "goal" => MockReply::ok(goal.clone()),
+        _ => MockReply::error(400, "no repair expected"),
+    });
+    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.verdict, Verdict::Solved);
+    assert_eq!(mock.request_count(), 2);
+    assert!(out.problem.contains("(is-workspace cutting_board)"));
+}
+
+#[test]
+fn an_unsolvable_problem_sends_the_planners_explanation() {
+    let t = truth();
+    // The knife is neither carried nor anywhere: nothing can slice.
+    let init = t.init.replace("(carry b_bot knife)", "");
+    let fixed = t.problem.clone();
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(init.clone()),
+        "goal" => MockReply::ok("(:goal (and (at cucumber bowl) (is-sliced cucumber)))"),
+        "analysis" => MockReply::ok("The knife is missing from the initial state."),
+        "rewrite" => MockReply::ok(fixed.clone()),
+        _ => MockReply::error(400, "unexpected"),
+    });
+    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.trace.attempts[0].verdict, Verdict::Unsolvable);
+    let why = &out.trace.attempts[0].feedback;
+    assert!(why.contains("is-sliced cucumber"), "{why}");
+    let analysis = mock.requests().into_iter().find(|r| stage(r) == "analysis").unwrap();
+    assert!(analysis.last_user_message().unwrap().contains(why.lines().next().unwrap()));
+    assert_eq!(out.verdict, Verdict::Solved);
+}
+
+#[test]
+fn repair_gives_up_after_n_rounds_and_says_why() {
+    let mock = MockLlm::handler(|r| match stage(r) {
+        "init" => MockReply::ok("(:init (free a_bot))"),
+        "goal" => MockReply::ok("(:goal (at tomato bowl))"),
+        "rewrite" => MockReply::ok("I am sorry, I cannot help with that."),
+        _ => MockReply::error(400, "unexpected"),
+    });
+    let options = InterpretOptions { cr_rounds: 3, cot: false, ..InterpretOptions::default() };
+    let out = rt().block_on(interpreter(client(&mock, None), options).interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.verdict, Verdict::InputErrors);
+    assert_eq!(out.trace.attempts.len(), 4);
+    assert_eq!(mock.request_count(), 2 + 3, "no CoT: one rewrite per round");
+    assert!(out.feedback.contains("refusal") || out.feedback.contains("no `(define"), "{}", out.feedback);
+}
+
+#[test]
+fn server_errors_are_retried_by_the_client_underneath() {
+    let t = truth();
+    let (init, goal) = (t.init.clone(), t.goal.clone());
+    let calls = Arc::new(AtomicUsize::new(0));
+    let c = calls.clone();
+    let mock = MockLlm::handler(move |r| {
+        let n = c.fetch_add(1, Ordering::SeqCst);
+        match (n, stage(r)) {
+            (0, _) => MockReply::status(500),
+            (1, _) => MockReply::truncated(init.clone()),
+            (_, "init") => MockReply::ok(init.clone()),
+            (_, "goal") => MockReply::ok(goal.clone()),
+            _ => MockReply::error(400, "unexpected"),
+        }
+    });
+    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.verdict, Verdict::Solved);
+    assert_eq!(mock.request_count(), 4, "500, truncated, then init and goal");
+}
+
+#[test]
+fn whole_mode_reads_a_fenced_problem() {
+    let t = truth();
+    let problem = t.problem.clone();
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "whole" => MockReply::prose("Certainly! Here is the PDDL problem:", &problem, "This problem slices the cucumber."),
+        _ => MockReply::error(400, "unexpected"),
+    });
+    let options = InterpretOptions { whole: true, ..InterpretOptions::default() };
+    let out = rt().block_on(interpreter(client(&mock, None), options).interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.verdict, Verdict::Solved);
+    assert_eq!(out.problem.trim(), t.problem.trim());
+    assert_eq!(mock.request_count(), 1);
+}
+
+#[test]
+fn cache_replay_gives_the_same_problem_with_no_request() {
+    let t = truth();
+    let (init, goal) = (t.init.clone(), t.goal.clone());
+    let dir = std::env::temp_dir().join(format!("vilain-cache-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(init.clone()),
+        "goal" => MockReply::ok(goal.clone()),
+        _ => MockReply::error(400, "unexpected"),
+    });
+    let first = rt()
+        .block_on(interpreter(client(&mock, Some((&dir, CacheMode::ReadWrite))), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .unwrap();
+    assert_eq!(mock.request_count(), 2);
+    let silent = MockLlm::handler(|_| MockReply::error(500, "must not be called"));
+    let again = rt()
+        .block_on(interpreter(client(&silent, Some((&dir, CacheMode::Replay))), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .unwrap();
+    assert_eq!(silent.request_count(), 0);
+    assert_eq!(again.problem, first.problem);
+    assert!(again.trace.steps.iter().all(|s| s.cached));
+    let _ = std::fs::remove_dir_all(&dir);
+}

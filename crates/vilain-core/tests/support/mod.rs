@@ -1,0 +1,4 @@
+//! Test helpers shared by the integration tests (`mod support;` from a test file).
+#![allow(dead_code)]
+
+pub mod mock_llm;
