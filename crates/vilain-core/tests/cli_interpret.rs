@@ -1,0 +1,103 @@
+//! `vilain interpret` as a user runs it: the binary against a real HTTP server on 127.0.0.1.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use support::mock_llm::{MockLlm, MockReply};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn vilain(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vilain"));
+    c.arg("interpret").args(args).current_dir(root());
+    for k in ["OPENAI_BASE_URL", "OPENAI_API_KEY", "OPENAI_MODEL", "VILAIN_LLM_CACHE", "VILAIN_LLM_CACHE_MODE"] {
+        c.env_remove(k);
+    }
+    c
+}
+
+const BASE: &[&str] = &[
+    "--domain",
+    "data/prodg/cooking/domain.pddl",
+    "--knowledge",
+    "knowledge/cooking.toml",
+    "--instruction",
+    "Slice the cucumber and place the sliced cucumbers in a bowl.",
+    "--exclude-example",
+    "problem1",
+];
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn writes_problem_plan_and_trace_and_exits_0() {
+    let truth = std::fs::read_to_string(root().join("data/prodg/cooking/problems/problem1.pddl")).unwrap();
+    let src = pddl::SourceFile::new("p", truth);
+    let p = pddl::parse_problem(&src).ok().unwrap();
+    let (init, goal) = (pddl::print::init_section(&p.init), pddl::print::goal_section(p.goal.as_ref().unwrap()));
+    let mock = MockLlm::handler(move |r| {
+        let last = r.last_user_message().unwrap_or_default();
+        if last.contains("Write the initial state") {
+            MockReply::ok(init.clone())
+        } else {
+            MockReply::ok(goal.clone())
+        }
+    });
+    let out_dir = std::env::temp_dir().join(format!("vilain-cli-interpret-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let url = mock.base_url();
+    let out_s = out_dir.display().to_string();
+    let mut args = BASE.to_vec();
+    args.extend(["--detections", "data/prodg/cooking/annotated_bboxes/problem1.json", "--llm-url", &url]);
+    args.extend(["--model", "mock", "--json", "--out", &out_s]);
+    let o = vilain(&args).env("OPENAI_API_KEY", "sk-cli-SECRET").output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["verdict"], "solved");
+    assert!(json["plan"].as_str().unwrap().contains("(slice"));
+    for f in ["problem.pddl", "plan", "trace.json"] {
+        assert!(out_dir.join(f).is_file(), "{f} written");
+    }
+    let trace = std::fs::read_to_string(out_dir.join("trace.json")).unwrap();
+    assert!(!trace.contains("sk-cli-SECRET"), "the key never reaches the trace");
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("sk-cli-SECRET"));
+    assert_eq!(mock.requests()[0].header("authorization"), Some("Bearer sk-cli-SECRET"));
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
+
+#[test]
+fn no_llm_configured_names_the_ways_to_configure_one() {
+    let mut args = BASE.to_vec();
+    args.extend(["--detections", "data/prodg/cooking/annotated_bboxes/problem1.json"]);
+    let o = vilain(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    for way in ["--llm-url", "--model", "OPENAI_BASE_URL", "OPENAI_API_KEY"] {
+        assert!(e.contains(way), "{way} in: {e}");
+    }
+}
+
+#[test]
+fn an_image_says_no_detector_is_installed() {
+    let mut args = BASE.to_vec();
+    args.extend(["--image", "data/prodg/cooking/observations/problem1.jpg", "--llm-url", "http://127.0.0.1:9/v1"]);
+    args.extend(["--model", "m"]);
+    let o = vilain(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no detector is installed"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_unreachable_llm_exits_3() {
+    let mut args = BASE.to_vec();
+    // Port 9 (discard) on loopback: nothing listens, the connection is refused at once.
+    args.extend(["--detections", "data/prodg/cooking/annotated_bboxes/problem1.json", "--llm-url", "http://127.0.0.1:9/v1"]);
+    args.extend(["--model", "m"]);
+    let o = vilain(&args).env("VILAIN_LLM_CACHE_MODE", "off").output().unwrap();
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+}
