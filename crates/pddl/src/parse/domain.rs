@@ -24,28 +24,7 @@ impl Parser<'_> {
         };
         let mut seen: Vec<(String, Span)> = Vec::new();
         for s in sections {
-            let SExpr::List(items, _) = s else {
-                let found = s.describe();
-                self.push(
-                    self.diag(Code::StrayWord, s.span(), format!("expected a domain section such as `(:predicates ...)`, found {found}"))
-                        .with_symbol_opt(s.as_atom().map(str::to_string)),
-                );
-                continue;
-            };
-            let key = s.head().map(str::to_ascii_lowercase).unwrap_or_default();
-            let body = items.get(1..).unwrap_or_default();
-            if [":requirements", ":types", ":constants", ":predicates", ":functions"].contains(&key.as_str()) {
-                if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key) {
-                    let first = *first;
-                    self.push(
-                        self.diag(Code::DuplicateSection, s.span(), format!("`{key}` is given twice"))
-                            .with_label(self.file, first, "first given here")
-                            .with_symbol(key.clone()),
-                    );
-                    continue;
-                }
-                seen.push((key.clone(), s.span()));
-            }
+            let Some((key, body)) = self.section(s, "domain", "(:predicates ...)", &[":requirements", ":types", ":constants", ":predicates", ":functions"], &mut seen) else { continue };
             match key.as_str() {
                 ":requirements" => d.requirements = self.requirements(body),
                 ":types" => d.types = self.typed_names(body),

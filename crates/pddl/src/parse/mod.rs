@@ -305,6 +305,40 @@ impl<'f> Parser<'f> {
         }
     }
 
+    /// A `(:keyword ...)` section of a definition: its lowercase keyword and body, or `None`
+    /// (reported) for a bare word or a repeat of a section in `unique`.
+    pub(crate) fn section<'e, 'a>(
+        &mut self,
+        s: &'e SExpr<'a>,
+        kind: &str,
+        example: &str,
+        unique: &[&str],
+        seen: &mut Vec<(String, Span)>,
+    ) -> Option<(String, &'e [SExpr<'a>])> {
+        let SExpr::List(items, _) = s else {
+            let found = s.describe();
+            self.push(
+                self.diag(Code::StrayWord, s.span(), format!("expected a {kind} section such as `{example}`, found {found}"))
+                    .with_symbol_opt(s.as_atom().map(str::to_string)),
+            );
+            return None;
+        };
+        let key = s.head().map(str::to_ascii_lowercase).unwrap_or_default();
+        if unique.contains(&key.as_str()) {
+            if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key) {
+                let first = *first;
+                self.push(
+                    self.diag(Code::DuplicateSection, s.span(), format!("`{key}` is given twice"))
+                        .with_label(self.file, first, "first given here")
+                        .with_symbol(key.clone()),
+                );
+                return None;
+            }
+            seen.push((key.clone(), s.span()));
+        }
+        Some((key, items.get(1..).unwrap_or_default()))
+    }
+
     /// Reports a known-but-unsupported construct.
     pub(crate) fn unsupported(&mut self, span: Span, what: &str, symbol: &str) {
         self.push(self.diag(Code::Unsupported, span, format!("{what} is not supported by vilain"))

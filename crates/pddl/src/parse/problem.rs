@@ -23,28 +23,7 @@ impl Parser<'_> {
         };
         let mut seen: Vec<(String, Span)> = Vec::new();
         for s in sections {
-            let SExpr::List(items, _) = s else {
-                let found = s.describe();
-                self.push(
-                    self.diag(Code::StrayWord, s.span(), format!("expected a problem section such as `(:init ...)`, found {found}"))
-                        .with_symbol_opt(s.as_atom().map(str::to_string)),
-                );
-                continue;
-            };
-            let key = s.head().map(str::to_ascii_lowercase).unwrap_or_default();
-            let body = items.get(1..).unwrap_or_default();
-            if PROBLEM_SECTIONS.contains(&key.as_str()) {
-                if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key) {
-                    let first = *first;
-                    self.push(
-                        self.diag(Code::DuplicateSection, s.span(), format!("`{key}` is given twice"))
-                            .with_label(self.file, first, "first given here")
-                            .with_symbol(key.clone()),
-                    );
-                    continue;
-                }
-                seen.push((key.clone(), s.span()));
-            }
+            let Some((key, body)) = self.section(s, "problem", "(:init ...)", PROBLEM_SECTIONS, &mut seen) else { continue };
             match key.as_str() {
                 ":domain" => match body {
                     [n] => domain = self.name(n),
