@@ -192,7 +192,19 @@ impl Interpreter {
     pub async fn interpret(&self, scene: &Scene, instruction: &str) -> Result<Interpretation, InterpretError> {
         let t0 = Instant::now();
         let named = objects::estimate(scene, &self.knowledge);
-        let exclude: Vec<&str> = self.options.exclude_examples.iter().map(String::as_str).collect();
+        // The target itself is never its own example, named or not: an example with the same
+        // instruction and the same boxes is the target.
+        let same_boxes = |e: &Example| {
+            e.scene.detections.len() == scene.detections.len()
+                && e.scene.detections.iter().zip(&scene.detections).all(|(a, b)| a.bbox == b.bbox)
+        };
+        let exclude: Vec<&str> = self
+            .options
+            .exclude_examples
+            .iter()
+            .map(String::as_str)
+            .chain(self.pool.iter().filter(|e| e.instruction.trim() == instruction.trim() && same_boxes(e)).map(|e| e.id.as_str()))
+            .collect();
         let examples = examples::draw(&self.pool, self.options.k.max(1), self.options.seed, &exclude);
         let ctx = DomainContext {
             domain: &self.domain,

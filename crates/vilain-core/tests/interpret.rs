@@ -135,6 +135,24 @@ fn corrective_reprompting_fixes_an_undeclared_object_in_one_round() {
 }
 
 #[test]
+fn the_target_is_never_its_own_example_even_unnamed() {
+    let t = truth();
+    let (init, goal) = (t.init.clone(), t.goal.clone());
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(init.clone()),
+        _ => MockReply::ok(goal.clone()),
+    });
+    let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
+    // No exclusion given, and k = 9 of a pool of 10: only the target can be left out.
+    let options = InterpretOptions { k: 9, ..InterpretOptions::default() };
+    let interp = Interpreter::new(domain, knowledge, client(&mock, None), options).unwrap();
+    let out = rt().block_on(interp.interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.trace.examples.len(), 9);
+    assert!(!out.trace.examples.contains(&"problem1".to_string()), "{:?}", out.trace.examples);
+}
+
+#[test]
 fn the_first_try_plans_so_no_repair_is_asked() {
     let t = truth();
     let (init, goal) = (t.init.clone(), t.goal.clone());
