@@ -337,9 +337,12 @@ fn apply(bytes: &mut Vec<u8>, m: &Mutation) {
     }
 }
 
+/// (problem name, domain bytes, problem bytes).
+type Pair = (String, Vec<u8>, Vec<u8>);
+
 /// Every ProDG problem with its domain, read once.
-fn real_pairs() -> &'static [(String, Vec<u8>, Vec<u8>)] {
-    static PAIRS: std::sync::OnceLock<Vec<(String, Vec<u8>, Vec<u8>)>> = std::sync::OnceLock::new();
+fn real_pairs() -> &'static [Pair] {
+    static PAIRS: std::sync::OnceLock<Vec<Pair>> = std::sync::OnceLock::new();
     PAIRS.get_or_init(|| {
         prodg_pairs(&prodg())
             .into_iter()
