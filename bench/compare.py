@@ -179,7 +179,7 @@ def parse_result(planner, rc, out, cwd):
             r["status"] = "unsolved"
         elif rc is not None:
             # pyperplan parses STRIPS+typing only; its last line says what it choked on.
-            m = re.findall(r"^(\w+Error): (.*)$", out, re.M)
+            m = re.findall(r"^([\w.]*Error): (.*)$", out, re.M)
             r["status"] = f"error: {m[-1][1][:60]}" if m else f"rc={rc}"
     elif planner == "vilain":
         try:
@@ -189,7 +189,7 @@ def parse_result(planner, rc, out, cwd):
         if js is not None:
             plan = find_key(js, ["plan", "steps"])
             solved = find_key(js, ["solved"])
-            status = find_key(js, ["status", "outcome"])
+            status = find_key(js, ["status"])
             if isinstance(status, str):
                 r["status"] = status
             if isinstance(plan, list) and (solved is None or solved):
@@ -201,6 +201,9 @@ def parse_result(planner, rc, out, cwd):
             st = find_key(js, ["search_s", "search_time_s", "search_time"])
             if isinstance(st, (int, float)):
                 r["search_s"] = float(st)
+            ms = find_key(js, ["search_ms"])
+            if isinstance(ms, (int, float)):
+                r["search_s"] = ms / 1000
             cost = find_key(js, ["cost", "plan_cost"])
             if isinstance(cost, (int, float)):
                 r["plan_cost"] = float(cost)
@@ -264,7 +267,8 @@ def run(args):
                     if args.save_plans and r["plan"] is not None:
                         dest = Path(args.save_plans) / name / suite / dom / f"{task}.plan"
                         dest.parent.mkdir(parents=True, exist_ok=True)
-                        dest.write_text("\n".join(r["plan"]) + "\n")
+                        cost = f"; cost = {r['plan_cost']:g}\n" if r["plan_cost"] != "" else ""
+                        dest.write_text("\n".join(r["plan"]) + "\n" + cost)
                 row = {"suite": suite, "planner": name, "domain": dom, "task": task, "solved": r["solved"],
                        "status": r["status"], "wall_s": f"{wall:.3f}", "search_s": r["search_s"],
                        "plan_length": len(r["plan"]) if r["plan"] is not None else "",
@@ -318,9 +322,9 @@ def summary(rows):
     lines.append("")
 
     # Speed, expansions per second and plan length against each FD configuration.
-    lines.append("| planner | vs | both solve | median wall ratio | median plan length ratio | "
-                 "median expansions/s (planner) |")
-    lines.append("|---|---|---|---|---|---|")
+    lines.append("| planner | vs | both solve | median wall ratio | median search-time ratio | "
+                 "median plan length ratio | total plan length (planner / vs) | median expansions/s (planner) |")
+    lines.append("|---|---|---|---|---|---|---|---|")
     for p in planner_names:
         for b in base:
             if p == b:
@@ -330,8 +334,13 @@ def summary(rows):
                 continue
             wr = [fnum(by[(p,) + t]["wall_s"]) / max(fnum(by[(b,) + t]["wall_s"]), 1e-3) for t in both]
             lr = [fnum(by[(p,) + t]["plan_length"]) / max(fnum(by[(b,) + t]["plan_length"]), 1) for t in both]
-            lines.append(f"| {p} | {b} | {len(both)} | {statistics.median(wr):.2f} | "
-                         f"{statistics.median(lr):.2f} | {eps(by, p, both)} |")
+            sr = [fnum(by[(p,) + t]["search_s"]) / max(fnum(by[(b,) + t]["search_s"]), 1e-4) for t in both
+                  if fnum(by[(p,) + t]["search_s"]) is not None and fnum(by[(b,) + t]["search_s"]) is not None]
+            srm = f"{statistics.median(sr):.2f}" if sr else "n/a"
+            lp = sum(fnum(by[(p,) + t]["plan_length"]) for t in both)
+            lb = sum(fnum(by[(b,) + t]["plan_length"]) for t in both)
+            lines.append(f"| {p} | {b} | {len(both)} | {statistics.median(wr):.2f} | {srm} | "
+                         f"{statistics.median(lr):.2f} | {lp:.0f} / {lb:.0f} | {eps(by, p, both)} |")
     lines.append("")
     for p in planner_names:
         ts = [t for t in tasks if solved(p, t)]
@@ -358,7 +367,7 @@ def summary(rows):
                 if r is None:
                     cells += ["", ""]
                 else:
-                    cells += [str(r["plan_length"]) if solved(p, t) else r["status"], r["wall_s"]]
+                    cells += [str(r["plan_length"]) if solved(p, t) else r["status"].split(":")[0], r["wall_s"]]
             lines.append(f"| {t[1]}/{t[2]} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -437,11 +437,16 @@ fn saved_reference_plans_validate() {
             }
             let (dom, prob) = (domain_of(d), problem_of(p));
             checked += 1;
-            match parse_plan(&load(&plan)) {
+            let file = load(&plan);
+            // The planner's own cost, when compare.py recorded it as `; cost = N`.
+            let claimed = file.text().lines().find_map(|l| l.strip_prefix("; cost = ")?.parse::<f64>().ok());
+            match parse_plan(&file) {
                 Ok(steps) => {
                     let v = validate(&dom, &prob, &steps);
                     if !v.valid {
                         bad.push(format!("{}: {}", plan.display(), v.failure.unwrap().message));
+                    } else if claimed.is_some_and(|c| (c - v.cost).abs() > 1e-6) {
+                        bad.push(format!("{}: cost {} but the planner says {claimed:?}", plan.display(), v.cost));
                     }
                 }
                 Err(e) => bad.push(format!("{}: {}", plan.display(), e[0].short())),
@@ -512,4 +517,30 @@ mod never_panics {
             }
         }
     }
+}
+
+#[test]
+fn huge_quantifiers_hit_the_work_limit_instead_of_hanging() {
+    let objs: Vec<String> = (0..40).map(|i| format!("o{i}")).collect();
+    let facts: Vec<String> = objs.iter().map(|o| format!("(p {o})")).collect();
+    let d = "(define (domain big) (:requirements :adl) (:predicates (p ?x) (done))
+      (:action go :parameters () :precondition (forall (?a ?b ?c ?d ?e) (p ?a)) :effect (done)))";
+    let p = format!(
+        "(define (problem b) (:domain big) (:objects {}) (:init {}) (:goal (done)))",
+        objs.join(" "),
+        facts.join(" ")
+    );
+    let d = pddl::parse_domain(&SourceFile::new("d", d)).ok().unwrap();
+    let p = pddl::parse_problem(&SourceFile::new("p", p)).ok().unwrap();
+    let t = std::time::Instant::now();
+    let (code, step, _, _) = failure(&check(&d, &p, "(go)"));
+    assert_eq!((code, step), (Code::ValidationLimit, Some(1)));
+    assert!(t.elapsed().as_secs() < 60);
+}
+
+#[test]
+fn valid_plan_json_has_no_failure() {
+    let (d, p) = prodg_task("cooking", 1);
+    let js = serde_json::to_value(check(&d, &p, COOKING1)).unwrap();
+    assert_eq!(js, serde_json::json!({"valid": true, "cost": 5.0, "steps_executed": 5, "failure": null}));
 }

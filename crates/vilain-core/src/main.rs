@@ -19,15 +19,15 @@ struct Cli {
 enum Command {
     Check(cli::check::Args),
     Interpret(Box<cli::interpret::Args>),
-    // Plan(cli::plan::Args),
-    // Validate(cli::validate::Args),
+    Plan(cli::plan::Args),
+    Validate(cli::validate::Args),
 }
 
 fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Check(args) => cli::check::run(args),
         Command::Interpret(args) => cli::interpret::run(*args),
-        // Command::Plan(args) => cli::plan::run(args),
-        // Command::Validate(args) => cli::validate::run(args),
+        Command::Plan(args) => cli::plan::run(args),
+        Command::Validate(args) => cli::validate::run(args),
     }
 }

@@ -13,8 +13,9 @@ use std::collections::HashSet;
 /// Variable bindings, innermost last: (variable key, object key).
 pub(crate) type Env = Vec<(String, String)>;
 
-/// Atom and quantifier instantiations allowed for one step (or the goal).
-const BUDGET: u64 = 20_000_000;
+/// Atom and quantifier instantiations allowed for one step (or the goal): far above what any
+/// benchmark step needs (thousands), and a fraction of a second of work in a release build.
+const BUDGET: u64 = 2_000_000;
 
 pub(crate) struct Eval<'w> {
     pub world: &'w World,

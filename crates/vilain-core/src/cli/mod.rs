@@ -2,6 +2,8 @@
 
 pub mod check;
 pub mod interpret;
+pub mod plan;
+pub mod validate;
 
 use std::io::IsTerminal;
 use std::path::Path;

@@ -109,3 +109,40 @@ fn finish(args: &Args, v: Option<Validation>, diagnostics: Vec<Diagnostic>) -> E
     }
     ExitCode::from(if valid { exit::OK } else { exit::INPUT_ERRORS })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn prodg(rel: &str) -> String {
+        format!("{}/../../data/prodg/{rel}", env!("CARGO_MANIFEST_DIR"))
+    }
+
+    fn run_with(plan: &str, extra: &[&str]) -> ExitCode {
+        let path = std::env::temp_dir().join(format!("vilain-validate-{}-{}.plan", std::process::id(), plan.len()));
+        std::fs::write(&path, plan).unwrap();
+        let (d, p) = (prodg("cooking/domain.pddl"), prodg("cooking/problems/problem1.pddl"));
+        let mut argv = vec!["t", d.as_str(), p.as_str(), path.to_str().unwrap(), "--json"];
+        argv.extend_from_slice(extra);
+        let code = run(Cli::parse_from(argv).args);
+        let _ = std::fs::remove_file(&path);
+        code
+    }
+
+    #[test]
+    fn exit_status_follows_the_verdict() {
+        let good = "(pick a_bot cucumber counter)\n(place a_bot cucumber cutting_board)\n\
+                    (slice b_bot cucumber knife cutting_board)\n(pick a_bot cucumber cutting_board)\n\
+                    (place a_bot cucumber bowl)\n";
+        assert_eq!(run_with(good, &[]), ExitCode::from(exit::OK));
+        assert_eq!(run_with("(pick a_bot cucumber counter)\n", &[]), ExitCode::from(exit::INPUT_ERRORS));
+        assert_eq!(run_with("pick a_bot\n", &[]), ExitCode::from(exit::INPUT_ERRORS));
+    }
+}
