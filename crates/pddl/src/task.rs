@@ -104,7 +104,10 @@ impl Cond {
     pub fn holds(&self, s: &[u64]) -> bool {
         self.pos.iter().all(|&f| bit(s, f))
             && self.neg.iter().all(|&f| !bit(s, f))
-            && self.formula.as_ref().map_or(true, |g| g.eval(s))
+            && match &self.formula {
+                None => true,
+                Some(g) => g.eval(s),
+            }
     }
 }
 

@@ -125,8 +125,20 @@ mod generated {
     use proptest::prelude::*;
 
     const KEYWORDS: &[&str] = &[
-        "and", "or", "not", "imply", "exists", "forall", "when", "increase", "decrease", "assign", "scale-up",
-        "scale-down", "either", "define",
+        "and",
+        "or",
+        "not",
+        "imply",
+        "exists",
+        "forall",
+        "when",
+        "increase",
+        "decrease",
+        "assign",
+        "scale-up",
+        "scale-down",
+        "either",
+        "define",
     ];
     const S: Span = Span::new(0, 0);
 
@@ -243,7 +255,8 @@ mod generated {
 
     fn domain() -> impl Strategy<Value = Domain> {
         let predicate = (name(), typed_vars()).prop_map(|(name, params)| PredicateDecl { name, params, span: S });
-        let function = (name(), typed_vars()).prop_map(|(name, params)| FunctionDecl { name, params, ty: None, span: S });
+        let function =
+            (name(), typed_vars()).prop_map(|(name, params)| FunctionDecl { name, params, ty: None, span: S });
         let functions = (prop::collection::vec(function, 0..3), prop::option::of(name())).prop_map(|(mut fs, ty)| {
             // One type for all, or none: untyped functions may not precede typed ones.
             for f in &mut fs {

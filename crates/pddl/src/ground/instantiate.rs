@@ -4,7 +4,9 @@
 
 use super::fx::FxHashMap;
 use super::reach::{ReachResult, Rule, UNBOUND};
+use super::GroundError;
 use crate::normalize::{Arg, Conj, CostExpr, Formula, Normalized, ObjId, PlannerError};
+use crate::search::Limits;
 use crate::task::{Cond, CondEffect, FactId, GFormula, Op, Task, GOAL_SCHEMA};
 
 /// Ground residual disjunctions are split into operators up to this many disjuncts.
@@ -92,7 +94,15 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    fn quant(&mut self, vs: &[u32], i: usize, body: &Formula, b: &mut Vec<ObjId>, universal: bool, out: &mut Vec<GFormula>) {
+    fn quant(
+        &mut self,
+        vs: &[u32],
+        i: usize,
+        body: &Formula,
+        b: &mut Vec<ObjId>,
+        universal: bool,
+        out: &mut Vec<GFormula>,
+    ) {
         if i == vs.len() {
             let g = self.ground(body, b);
             out.push(g);
@@ -104,7 +114,9 @@ impl<'a> Ctx<'a> {
             b[v] = o;
             self.quant(vs, i + 1, body, b, universal, out);
             // Short-circuit: a false conjunct or a true disjunct decides.
-            if matches!(out.last(), Some(GFormula::False)) && universal || matches!(out.last(), Some(GFormula::True)) && !universal {
+            if matches!(out.last(), Some(GFormula::False)) && universal
+                || matches!(out.last(), Some(GFormula::True)) && !universal
+            {
                 break;
             }
         }
@@ -231,7 +243,10 @@ fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Resu
                             name.push(' ');
                             name.push_str(norm.universe.name(o));
                         }
-                        return Err(PlannerError::MissingFunctionValue { name, context: format!("action `{}`", s.name) });
+                        return Err(PlannerError::MissingFunctionValue {
+                            name,
+                            context: format!("action `{}`", s.name),
+                        });
                     }
                 }
             }
@@ -249,7 +264,8 @@ pub fn build_task(
     disjuncts: &[Vec<Conj>],
     reach: &ReachResult,
     is_static: &[bool],
-) -> Result<Task, PlannerError> {
+    limits: &Limits,
+) -> Result<(Task, Vec<u32>), GroundError> {
     let mut task = Task {
         schema_names: norm.schemas.iter().map(|s| s.name.clone()).collect(),
         objects: norm.universe.objects.clone(),
@@ -284,7 +300,12 @@ pub fn build_task(
     let empty: Vec<Vec<ObjId>> = Vec::new();
     let mut cx = Ctx { reach, is_static, fact_of, key: Vec::new(), doms: &empty };
     let mut b: Vec<ObjId> = Vec::new();
-    for (ri, vals) in &reach.actions {
+    for (n, (ri, vals)) in reach.actions.iter().enumerate() {
+        if n & 255 == 255 {
+            if let Some(l) = limits.check(0) {
+                return Err(GroundError::Limit(l));
+            }
+        }
         let r = &rules[*ri as usize];
         let s = &norm.schemas[r.schema];
         cx.doms = &s.vars.doms;
@@ -312,7 +333,11 @@ pub fn build_task(
             effect_instances(&mut cx, e, 0, &mut b, &mut todo);
             for (f, g) in todo {
                 if g == GFormula::True {
-                    if e.add { add.push(f) } else { del.push(f) }
+                    if e.add {
+                        add.push(f)
+                    } else {
+                        del.push(f)
+                    }
                     continue;
                 }
                 let idx = *by_cond.entry(g.clone()).or_insert_with(|| {
@@ -320,7 +345,11 @@ pub fn build_task(
                     conds.len() - 1
                 });
                 let ce = &mut conds[idx].1;
-                if e.add { ce.add.push(f) } else { ce.del.push(f) }
+                if e.add {
+                    ce.add.push(f)
+                } else {
+                    ce.del.push(f)
+                }
             }
         }
         let mut cond_effects = Vec::new();
@@ -368,11 +397,17 @@ pub fn build_task(
             task.goal = Cond { pos: vec![g], neg: vec![], formula: None };
         }
     }
-    Ok(task)
+    Ok((task, cx.fact_of))
 }
 
 /// The ground instances of one primitive effect: (fact, condition), unreachable ones dropped.
-fn effect_instances(cx: &mut Ctx, e: &crate::normalize::LEffect, i: usize, b: &mut Vec<ObjId>, out: &mut Vec<(FactId, GFormula)>) {
+fn effect_instances(
+    cx: &mut Ctx,
+    e: &crate::normalize::LEffect,
+    i: usize,
+    b: &mut Vec<ObjId>,
+    out: &mut Vec<(FactId, GFormula)>,
+) {
     if i < e.vars.len() {
         let v = e.vars[i] as usize;
         let doms = cx.doms;

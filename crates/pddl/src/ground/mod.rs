@@ -12,6 +12,7 @@ mod instantiate;
 pub mod reach;
 
 use crate::normalize::{dnf, Arg, Conj, Formula, Normalized, PlannerError};
+use crate::search::{Limit, Limits};
 use crate::task::Task;
 use reach::{Allowed, Head, ReachResult, Rule};
 use serde::Serialize;
@@ -36,12 +37,37 @@ pub struct Grounded {
     pub is_static: Vec<bool>,
     /// The relaxed-reachable atoms (static init atoms included).
     pub reach: ReachResult,
+    /// Reach atom id → task fact id (`u32::MAX` for static atoms).
+    pub fact_of: Vec<u32>,
     pub rules: Vec<Rule>,
     pub disjuncts: Vec<Vec<Conj>>,
     pub stats: GroundStats,
 }
 
+/// Why grounding stopped without a task.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GroundError {
+    Input(PlannerError),
+    /// The time limit or cancellation struck while grounding.
+    Limit(Limit),
+}
+
+impl From<PlannerError> for GroundError {
+    fn from(e: PlannerError) -> Self {
+        GroundError::Input(e)
+    }
+}
+
+/// Grounds without limits; see [`ground_with`].
 pub fn ground(norm: &Normalized) -> Result<Grounded, PlannerError> {
+    ground_with(norm, &Limits::default()).map_err(|e| match e {
+        GroundError::Input(e) => e,
+        GroundError::Limit(l) => unreachable!("no limits were set, got {l:?}"),
+    })
+}
+
+/// Grounds, checking the time limit and cancellation periodically.
+pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, GroundError> {
     let t0 = Instant::now();
     let mut is_static = vec![true; norm.preds.names.len()];
     for s in &norm.schemas {
@@ -73,7 +99,14 @@ pub fn ground(norm: &Normalized) -> Result<Grounded, PlannerError> {
             let mut vars: Vec<u32> = (0..s.n_params as u32).collect();
             vars.extend(&c.extra_vars);
             let (body, filters) = split_parts(&c.parts, &is_static);
-            rules.push(Rule { schema: si, disj: di, vars: vars.clone(), body: body.clone(), filters: filters.clone(), head: Head::Action });
+            rules.push(Rule {
+                schema: si,
+                disj: di,
+                vars: vars.clone(),
+                body: body.clone(),
+                filters: filters.clone(),
+                head: Head::Action,
+            });
             for (ei, e) in s.effects.iter().enumerate() {
                 if !e.add || (e.vars.is_empty() && e.cond == Formula::True) {
                     continue;
@@ -93,10 +126,10 @@ pub fn ground(norm: &Normalized) -> Result<Grounded, PlannerError> {
             }
         }
     }
-    let reach = reach::explore(norm, &rules, &allowed)?;
+    let reach = reach::explore(norm, &rules, &allowed, limits)?;
     let explore_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
-    let task = instantiate::build_task(norm, &rules, &disjuncts, &reach, &is_static)?;
+    let (task, fact_of) = instantiate::build_task(norm, &rules, &disjuncts, &reach, &is_static, limits)?;
     let stats = GroundStats {
         reachable_atoms: reach.index.atoms.len(),
         action_instances: reach.actions.len(),
@@ -105,7 +138,7 @@ pub fn ground(norm: &Normalized) -> Result<Grounded, PlannerError> {
         explore_ms,
         instantiate_ms: t1.elapsed().as_secs_f64() * 1e3,
     };
-    Ok(Grounded { task, is_static, reach, rules, disjuncts, stats })
+    Ok(Grounded { task, is_static, reach, fact_of, rules, disjuncts, stats })
 }
 
 /// Positive atoms join; equalities and negative static literals filter; the rest waits for

@@ -9,7 +9,9 @@
 //! over-approximation); equalities and negative static literals filter rule instances.
 
 use super::fx::{FxHashMap, FxHashSet};
+use super::GroundError;
 use crate::normalize::{Arg, Formula, Normalized, ObjId, PlannerError, PredId};
+use crate::search::Limits;
 
 pub const UNBOUND: ObjId = ObjId::MAX;
 
@@ -82,7 +84,12 @@ pub struct Allowed(pub Vec<Vec<Vec<bool>>>);
 const MAX_ATOMS: usize = 20_000_000;
 const MAX_ACTIONS: usize = 10_000_000;
 
-pub fn explore(norm: &Normalized, rules: &[Rule], allowed: &Allowed) -> Result<ReachResult, PlannerError> {
+pub fn explore(
+    norm: &Normalized,
+    rules: &[Rule],
+    allowed: &Allowed,
+    limits: &Limits,
+) -> Result<ReachResult, GroundError> {
     let mut index = AtomIndex::default();
     index.by_pred.resize(norm.preds.names.len(), Vec::new());
     for (p, args) in &norm.init {
@@ -107,7 +114,7 @@ pub fn explore(norm: &Normalized, rules: &[Rule], allowed: &Allowed) -> Result<R
     for (ri, r) in rules.iter().enumerate() {
         if r.body.is_empty() {
             let mut b = vec![UNBOUND; nvars(r)];
-            finish(norm, rules, ri, allowed, &index, &mut out, &mut b, 0);
+            finish(norm, rules, ri, &index, &mut out, &mut b, 0);
         }
     }
     commit(&mut index, &mut out);
@@ -120,15 +127,31 @@ pub fn explore(norm: &Normalized, rules: &[Rule], allowed: &Allowed) -> Result<R
             let mut b = vec![UNBOUND; nvars(r)];
             let mut undo = Vec::new();
             if unify(&r.body[pos as usize].1, &atom[1..], &mut b, &allowed.0[r.schema], &mut undo) {
-                join(norm, rules, ri as usize, &orders[ri as usize][pos as usize], 0, k as u32, allowed, &index, &mut out, &mut b);
+                join(
+                    norm,
+                    rules,
+                    ri as usize,
+                    &orders[ri as usize][pos as usize],
+                    0,
+                    k as u32,
+                    allowed,
+                    &index,
+                    &mut out,
+                    &mut b,
+                );
             }
         }
         commit(&mut index, &mut out);
+        if k & 1023 == 1023 {
+            if let Some(l) = limits.check(0) {
+                return Err(GroundError::Limit(l));
+            }
+        }
         if index.atoms.len() > MAX_ATOMS || out.actions.len() > MAX_ACTIONS {
-            return Err(PlannerError::TooLarge(format!(
+            return Err(GroundError::Input(PlannerError::TooLarge(format!(
                 "more than {} reachable atoms or {} actions",
                 MAX_ATOMS, MAX_ACTIONS
-            )));
+            ))));
         }
         k += 1;
     }
@@ -148,8 +171,11 @@ fn join_order(r: &Rule, first: usize) -> Vec<usize> {
     let mut order = Vec::new();
     while !left.is_empty() {
         let score = |i: usize| {
-            r.body[i].1.iter().filter(|a| matches!(a, Arg::Obj(_)) || matches!(a, Arg::Var(v) if bound.contains(v))).count()
-                as i64
+            r.body[i]
+                .1
+                .iter()
+                .filter(|a| matches!(a, Arg::Obj(_)) || matches!(a, Arg::Var(v) if bound.contains(v)))
+                .count() as i64
                 * 100
                 - r.body[i].1.len() as i64
         };
@@ -216,7 +242,7 @@ fn join(
 ) {
     let r = &rules[ri];
     if d == order.len() {
-        finish(norm, rules, ri, allowed, index, out, b, 0);
+        finish(norm, rules, ri, index, out, b, 0);
         return;
     }
     let (pred, args) = &r.body[order[d]];
@@ -229,11 +255,10 @@ fn join(
         };
         match index.by_arg.get(&(*pred, pos as u32, o)) {
             None => return,
-            Some(l) => {
-                if list.map_or(true, |cur| l.len() < cur.len()) {
-                    list = Some(l);
-                }
-            }
+            Some(l) => match list {
+                Some(cur) if cur.len() <= l.len() => {}
+                _ => list = Some(l),
+            },
         }
     }
     let all = &index.by_pred[*pred as usize];
@@ -256,7 +281,6 @@ fn finish(
     norm: &Normalized,
     rules: &[Rule],
     ri: usize,
-    allowed: &Allowed,
     index: &AtomIndex,
     out: &mut Out,
     b: &mut Vec<ObjId>,
@@ -268,7 +292,7 @@ fn finish(
         if b[v as usize] == UNBOUND {
             for &o in &schema.vars.doms[v as usize] {
                 b[v as usize] = o;
-                finish(norm, rules, ri, allowed, index, out, b, j + 1);
+                finish(norm, rules, ri, index, out, b, j + 1);
             }
             b[v as usize] = UNBOUND;
             return;

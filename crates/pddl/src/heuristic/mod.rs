@@ -4,8 +4,8 @@
 pub mod relaxed;
 
 use crate::task::{bit, OpId, Task};
-pub use relaxed::{CostMode, INF};
 use relaxed::{Combine, Exploration, RelaxedTask};
+pub use relaxed::{CostMode, INF};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -55,6 +55,11 @@ impl Heuristic {
         Heuristic { kind, rt, ex, min_cost }
     }
 
+    /// (relaxed operators, precondition entries, facts).
+    pub fn relaxed_size(&self) -> (usize, usize, usize) {
+        self.rt.size()
+    }
+
     pub fn kind(&self) -> HeuristicKind {
         self.kind
     }
@@ -73,7 +78,8 @@ impl Heuristic {
             HeuristicKind::Max => self.ex.explore(&self.rt, s, Combine::Max),
             HeuristicKind::GoalCount => {
                 let g = &task.goal;
-                let mut n = g.pos.iter().filter(|&&f| !bit(s, f)).count() + g.neg.iter().filter(|&&f| bit(s, f)).count();
+                let mut n =
+                    g.pos.iter().filter(|&&f| !bit(s, f)).count() + g.neg.iter().filter(|&&f| bit(s, f)).count();
                 if n == 0 && !task.is_goal(s) {
                     n = 1;
                 }
@@ -92,6 +98,11 @@ impl Heuristic {
     /// Whether the goal is reachable from `s` in the delete relaxation.
     pub fn relaxed_reachable(&mut self, s: &[u64]) -> bool {
         self.ex.explore(&self.rt, s, Combine::Max) != INF
+    }
+
+    /// Relaxed exploration of everything reachable from `s` (see [`fact_costs`](Self::fact_costs)).
+    pub fn explore_all(&mut self, s: &[u64]) {
+        self.ex.explore_all(&self.rt, s);
     }
 
     /// The h_max cost of every fact from the last exploration (INF = unreached).

@@ -22,7 +22,11 @@ pub enum CostMode {
 }
 
 pub struct RelaxedTask {
+    /// Task facts plus complement facts ("f is false") for facts used negatively.
     n_facts: usize,
+    n_task_facts: usize,
+    /// Complement fact `n_task_facts + i` stands for "not complement_of[i]".
+    complement_of: Vec<FactId>,
     /// CSR: preconditions of relaxed operator o are pre[pre_start[o]..pre_start[o+1]].
     pre_start: Vec<u32>,
     pre: Vec<FactId>,
@@ -34,14 +38,42 @@ pub struct RelaxedTask {
     /// CSR: relaxed operators with fact f as precondition.
     of_start: Vec<u32>,
     of: Vec<u32>,
+    /// Number of preconditions per relaxed operator (the counters' start values).
+    pre_count: Vec<u32>,
     no_pre: Vec<u32>,
     goal: Vec<FactId>,
 }
 
 impl RelaxedTask {
     pub fn new(task: &Task, mode: CostMode) -> RelaxedTask {
+        // Negative conditions become positive conditions on complement facts, achieved by the
+        // operators that delete the fact (the classic compilation), so that the relaxation
+        // sees what it takes to make something false.
+        let n_task = task.fact_names.len();
+        let mut comp = vec![NONE; n_task];
+        let mut complement_of = Vec::new();
+        {
+            let mut mark = |f: FactId| {
+                if comp[f as usize] == NONE {
+                    comp[f as usize] = (n_task + complement_of.len()) as u32;
+                    complement_of.push(f);
+                }
+            };
+            for op in &task.ops {
+                op.pre.neg.iter().for_each(|&f| mark(f));
+                for ce in &op.cond {
+                    ce.cond.neg.iter().for_each(|&f| mark(f));
+                }
+            }
+            task.goal.neg.iter().for_each(|&f| mark(f));
+        }
+        let comps = |fs: &[FactId]| {
+            fs.iter().filter(|&&f| comp[f as usize] != NONE).map(|&f| comp[f as usize]).collect::<Vec<_>>()
+        };
         let mut rt = RelaxedTask {
-            n_facts: task.fact_names.len(),
+            n_facts: n_task + complement_of.len(),
+            n_task_facts: n_task,
+            complement_of: complement_of.clone(),
             pre_start: vec![0],
             pre: Vec::new(),
             add_start: vec![0],
@@ -50,10 +82,11 @@ impl RelaxedTask {
             origin: Vec::new(),
             of_start: Vec::new(),
             of: Vec::new(),
+            pre_count: Vec::new(),
             no_pre: Vec::new(),
             goal: Vec::new(),
         };
-        let mut push = |rt: &mut RelaxedTask, pre: &mut Vec<FactId>, add: &[FactId], cost: u64, o: usize| {
+        let push = |rt: &mut RelaxedTask, pre: &mut Vec<FactId>, add: &[FactId], cost: u64, o: usize| {
             if add.is_empty() {
                 return;
             }
@@ -75,25 +108,32 @@ impl RelaxedTask {
             if let Some(g) = &op.pre.formula {
                 g.necessary_facts(&mut pre);
             }
-            push(&mut rt, &mut pre.clone(), &op.add, cost, o);
+            pre.extend(comps(&op.pre.neg));
+            let mut add = op.add.clone();
+            add.extend(comps(&op.del));
+            push(&mut rt, &mut pre.clone(), &add, cost, o);
             for ce in &op.cond {
                 let mut p = pre.clone();
                 p.extend(&ce.cond.pos);
                 if let Some(g) = &ce.cond.formula {
                     g.necessary_facts(&mut p);
                 }
-                push(&mut rt, &mut p, &ce.add, cost, o);
+                p.extend(comps(&ce.cond.neg));
+                let mut a = ce.add.clone();
+                a.extend(comps(&ce.del));
+                push(&mut rt, &mut p, &a, cost, o);
             }
         }
         let n_ops = rt.cost.len();
+        rt.pre_count = (0..n_ops).map(|o| rt.pre_start[o + 1] - rt.pre_start[o]).collect();
         let mut count = vec![0u32; rt.n_facts + 1];
         for o in 0..n_ops {
-            let ps = rt.pres(o);
-            if ps.is_empty() {
+            let (a, b) = (rt.pre_start[o] as usize, rt.pre_start[o + 1] as usize);
+            if a == b {
                 rt.no_pre.push(o as u32);
             }
-            for &f in ps {
-                count[f as usize + 1] += 1;
+            for i in a..b {
+                count[rt.pre[i] as usize + 1] += 1;
             }
         }
         for i in 1..count.len() {
@@ -111,6 +151,7 @@ impl RelaxedTask {
             }
         }
         rt.goal = task.goal.pos.clone();
+        rt.goal.extend(comps(&task.goal.neg));
         if let Some(g) = &task.goal.formula {
             g.necessary_facts(&mut rt.goal);
         }
@@ -123,12 +164,62 @@ impl RelaxedTask {
     fn pres(&self, o: usize) -> &[FactId] {
         &self.pre[self.pre_start[o] as usize..self.pre_start[o + 1] as usize]
     }
-    #[inline]
-    fn adds(&self, o: usize) -> &[FactId] {
-        &self.add[self.add_start[o] as usize..self.add_start[o + 1] as usize]
-    }
     pub fn n_ops(&self) -> usize {
         self.cost.len()
+    }
+
+    /// (relaxed operators, precondition entries, facts): for diagnostics and benchmarks.
+    pub fn size(&self) -> (usize, usize, usize) {
+        (self.cost.len(), self.pre.len(), self.n_facts)
+    }
+
+    /// Whether relaxed fact `f` (task fact or complement) is true in `s`.
+    #[inline]
+    pub fn holds(&self, s: &[u64], f: FactId) -> bool {
+        if (f as usize) < self.n_task_facts {
+            bit(s, f)
+        } else {
+            !bit(s, self.complement_of[f as usize - self.n_task_facts])
+        }
+    }
+}
+
+/// The priority queue of the exploration: a bucket queue for unit costs (much cheaper than the
+/// heap), the heap for general costs and for far values.
+struct Queue<'a> {
+    heap: &'a mut BinaryHeap<Reverse<(u64, u32)>>,
+    buckets: &'a mut Vec<Vec<u32>>,
+    cursor: usize,
+    unit: bool,
+}
+
+impl Queue<'_> {
+    #[inline]
+    fn push(&mut self, c: u64, f: u32) {
+        if self.unit && c < BUCKETS_MAX {
+            let c = c as usize;
+            if self.buckets.len() <= c {
+                self.buckets.resize(c + 1, Vec::new());
+            }
+            self.buckets[c].push(f);
+        } else {
+            self.heap.push(Reverse((c, f)));
+        }
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(u64, u32)> {
+        if self.unit {
+            while self.cursor < self.buckets.len() {
+                if let Some(f) = self.buckets[self.cursor].pop() {
+                    // A far value in the heap may be smaller than the next bucket: never here,
+                    // since bucket values are all below BUCKETS_MAX and heap values above.
+                    return Some((self.cursor as u64, f));
+                }
+                self.cursor += 1;
+            }
+        }
+        self.heap.pop().map(|Reverse(x)| x)
     }
 }
 
@@ -141,7 +232,6 @@ pub struct Exploration {
     heap: BinaryHeap<Reverse<(u64, u32)>>,
     /// Bucket queue for unit costs (much cheaper than the heap); far values go to the heap.
     buckets: Vec<Vec<u32>>,
-    cursor: usize,
     unit: bool,
     goal_mark: Vec<bool>,
     marked_rop: Vec<bool>,
@@ -171,7 +261,6 @@ impl Exploration {
             acc: vec![0; rt.n_ops()],
             heap: BinaryHeap::new(),
             buckets: Vec::new(),
-            cursor: 0,
             unit: rt.cost.iter().all(|&c| c <= 1),
             goal_mark: vec![false; rt.n_facts],
             marked_rop: vec![false; rt.n_ops()],
@@ -187,79 +276,111 @@ impl Exploration {
     /// Generalized Dijkstra from `s`, stopping once every goal is settled; returns the
     /// combined cost of the goals (INF if one is unreachable).
     pub fn explore(&mut self, rt: &RelaxedTask, s: &[u64], comb: Combine) -> u64 {
+        self.explore_impl(rt, s, comb, false)
+    }
+
+    /// Explores everything reachable (no early stop), for explanations.
+    pub fn explore_all(&mut self, rt: &RelaxedTask, s: &[u64]) {
+        self.explore_impl(rt, s, Combine::Max, true);
+    }
+
+    fn explore_impl(&mut self, rt: &RelaxedTask, s: &[u64], comb: Combine, full: bool) -> u64 {
         let mut goals_left = 0usize;
         for &g in &rt.goal {
-            if !bit(s, g) {
+            if !rt.holds(s, g) {
                 goals_left += 1;
             }
         }
-        if goals_left == 0 {
+        if goals_left == 0 && !full {
             return 0;
         }
-        self.fact_cost.fill(INF);
-        self.supporter.fill(NONE);
-        for o in 0..rt.n_ops() {
-            self.unsat[o] = rt.pre_start[o + 1] - rt.pre_start[o];
-        }
-        self.acc.fill(0);
-        self.cursor = 0;
+        // Local borrows: the hot loop below must not reload every vector through `self`.
+        let Exploration { fact_cost, supporter, unsat, acc, heap, buckets, unit, goal_mark, .. } = self;
+        let fact_cost = &mut fact_cost[..];
+        let supporter = &mut supporter[..];
+        let unsat = &mut unsat[..];
+        let acc = &mut acc[..];
+        let goal_mark = &mut goal_mark[..];
+        fact_cost.fill(INF);
+        supporter.fill(NONE);
+        unsat.copy_from_slice(&rt.pre_count);
+        acc.fill(0);
+        let mut q = Queue { heap, buckets, cursor: 0, unit: *unit };
         for (w, &word) in s.iter().enumerate() {
             let mut x = word;
             while x != 0 {
                 let f = (w * 64) as u32 + x.trailing_zeros();
                 x &= x - 1;
-                if (f as usize) < rt.n_facts {
-                    self.fact_cost[f as usize] = 0;
-                    self.push(0, f);
+                if (f as usize) < rt.n_task_facts {
+                    fact_cost[f as usize] = 0;
+                    q.push(0, f);
                 }
+            }
+        }
+        for (i, &f) in rt.complement_of.iter().enumerate() {
+            if !bit(s, f) {
+                let c = rt.n_task_facts + i;
+                fact_cost[c] = 0;
+                q.push(0, c as u32);
             }
         }
         for &g in &rt.goal {
-            if !bit(s, g) {
-                self.goal_mark[g as usize] = true;
+            if !rt.holds(s, g) {
+                goal_mark[g as usize] = true;
             }
         }
-        for i in 0..rt.no_pre.len() {
-            self.fire(rt, rt.no_pre[i] as usize);
+        let (of_start, of, cost, add_start, add) =
+            (&rt.of_start[..], &rt.of[..], &rt.cost[..], &rt.add_start[..], &rt.add[..]);
+        let mut fire = |o: usize, q: &mut Queue, fact_cost: &mut [u64], acc: &[u64]| {
+            let v = acc[o].saturating_add(cost[o]).min(INF);
+            for &g in &add[add_start[o] as usize..add_start[o + 1] as usize] {
+                if v < fact_cost[g as usize] {
+                    fact_cost[g as usize] = v;
+                    supporter[g as usize] = o as u32;
+                    q.push(v, g);
+                }
+            }
+        };
+        for &o in &rt.no_pre {
+            fire(o as usize, &mut q, fact_cost, acc);
         }
-        while let Some((c, f)) = self.pop() {
+        while let Some((c, f)) = q.pop() {
             let f = f as usize;
-            if c > self.fact_cost[f] {
+            if c > fact_cost[f] {
                 continue;
             }
-            if self.goal_mark[f] {
-                self.goal_mark[f] = false;
+            if goal_mark[f] {
+                goal_mark[f] = false;
                 goals_left -= 1;
-                if goals_left == 0 {
+                if goals_left == 0 && !full {
                     break;
                 }
             }
-            let (a, b) = (rt.of_start[f] as usize, rt.of_start[f + 1] as usize);
-            for i in a..b {
-                let o = rt.of[i] as usize;
-                self.acc[o] = match comb {
-                    Combine::Add => self.acc[o].saturating_add(c).min(INF),
-                    Combine::Max => self.acc[o].max(c),
+            for &o in &of[of_start[f] as usize..of_start[f + 1] as usize] {
+                let o = o as usize;
+                acc[o] = match comb {
+                    Combine::Add => acc[o].saturating_add(c).min(INF),
+                    Combine::Max => acc[o].max(c),
                 };
-                self.unsat[o] -= 1;
-                if self.unsat[o] == 0 {
-                    self.fire(rt, o);
+                unsat[o] -= 1;
+                if unsat[o] == 0 {
+                    fire(o, &mut q, fact_cost, acc);
                 }
             }
         }
-        self.heap.clear();
-        for b in &mut self.buckets {
+        q.heap.clear();
+        for b in q.buckets.iter_mut() {
             b.clear();
         }
         if goals_left > 0 {
             for &g in &rt.goal {
-                self.goal_mark[g as usize] = false;
+                goal_mark[g as usize] = false;
             }
             return INF;
         }
         let mut total = 0u64;
         for &g in &rt.goal {
-            let c = self.fact_cost[g as usize];
+            let c = fact_cost[g as usize];
             total = match comb {
                 Combine::Add => total.saturating_add(c).min(INF),
                 Combine::Max => total.max(c),
@@ -268,53 +389,13 @@ impl Exploration {
         total
     }
 
-    #[inline]
-    fn fire(&mut self, rt: &RelaxedTask, o: usize) {
-        let v = self.acc[o].saturating_add(rt.cost[o]).min(INF);
-        let (a, b) = (rt.add_start[o] as usize, rt.add_start[o + 1] as usize);
-        for i in a..b {
-            let g = rt.add[i] as usize;
-            if v < self.fact_cost[g] {
-                self.fact_cost[g] = v;
-                self.supporter[g] = o as u32;
-                self.push(v, g as u32);
-            }
-        }
-    }
-
-    #[inline]
-    fn push(&mut self, c: u64, f: u32) {
-        if self.unit && c < BUCKETS_MAX {
-            let c = c as usize;
-            if self.buckets.len() <= c {
-                self.buckets.resize(c + 1, Vec::new());
-            }
-            self.buckets[c].push(f);
-        } else {
-            self.heap.push(Reverse((c, f)));
-        }
-    }
-
-    #[inline]
-    fn pop(&mut self) -> Option<(u64, u32)> {
-        if self.unit {
-            while self.cursor < self.buckets.len() {
-                if let Some(f) = self.buckets[self.cursor].pop() {
-                    return Some((self.cursor as u64, f));
-                }
-                self.cursor += 1;
-            }
-        }
-        self.heap.pop().map(|Reverse(x)| x)
-    }
-
     /// FF: the cost of a relaxed plan built from the best supporters of the last
     /// [`explore`](Self::explore) (with [`Combine::Add`]); collects helpful actions into `pref`.
     pub fn relaxed_plan(&mut self, rt: &RelaxedTask, s: &[u64], mut pref: Option<&mut Vec<OpId>>) -> u64 {
         let mut h = 0u64;
         self.stack.clear();
         for &g in &rt.goal {
-            if !bit(s, g) {
+            if !rt.holds(s, g) {
                 self.stack.push(g);
             }
         }
@@ -339,7 +420,7 @@ impl Exploration {
             }
             let mut applicable = true;
             for &p in rt.pres(o) {
-                if !bit(s, p) {
+                if !rt.holds(s, p) {
                     applicable = false;
                     if !self.marked_fact[p as usize] {
                         self.stack.push(p);

@@ -140,17 +140,15 @@ impl Resolver<'_> {
         match t {
             Term::Var(v) => {
                 let k = v.key();
-                self.scope
-                    .iter()
-                    .rev()
-                    .find(|(n, _)| *n == k)
-                    .map(|(_, i)| Arg::Var(*i))
-                    .ok_or_else(|| PlannerError::UnboundVariable { name: v.name.clone(), context: self.context.clone() })
+                self.scope.iter().rev().find(|(n, _)| *n == k).map(|(_, i)| Arg::Var(*i)).ok_or_else(|| {
+                    PlannerError::UnboundVariable { name: v.name.clone(), context: self.context.clone() }
+                })
             }
-            Term::Name(n) => self.u.object(&n.text).map(Arg::Obj).ok_or_else(|| PlannerError::UndefinedObject {
-                name: n.text.clone(),
-                context: self.context.clone(),
-            }),
+            Term::Name(n) => self
+                .u
+                .object(&n.text)
+                .map(Arg::Obj)
+                .ok_or_else(|| PlannerError::UndefinedObject { name: n.text.clone(), context: self.context.clone() }),
         }
     }
 

@@ -61,7 +61,8 @@ pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, Plann
     let mut fn_values = HashMap::new();
     {
         let mut scratch = VarTable::default();
-        let r = Resolver { u: &universe, preds: &preds, vars: &mut scratch, scope: Vec::new(), context: ":init".into() };
+        let r =
+            Resolver { u: &universe, preds: &preds, vars: &mut scratch, scope: Vec::new(), context: ":init".into() };
         for el in &problem.init {
             match el {
                 InitElement::Atom(a) => {
@@ -81,7 +82,10 @@ pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, Plann
                         if ft.function.is("total-cost") {
                             continue;
                         }
-                        return Err(PlannerError::UndefinedFunction { name: ft.function.text.clone(), context: ":init".into() });
+                        return Err(PlannerError::UndefinedFunction {
+                            name: ft.function.text.clone(),
+                            context: ":init".into(),
+                        });
                     };
                     let mut objs = Vec::new();
                     for t in &ft.args {
@@ -101,8 +105,13 @@ pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, Plann
     let mut goal_vars = VarTable::default();
     let goal = match &problem.goal {
         Some(g) => {
-            let mut r =
-                Resolver { u: &universe, preds: &preds, vars: &mut goal_vars, scope: Vec::new(), context: "the goal".into() };
+            let mut r = Resolver {
+                u: &universe,
+                preds: &preds,
+                vars: &mut goal_vars,
+                scope: Vec::new(),
+                context: "the goal".into(),
+            };
             r.condition(g, false)?
         }
         None => Formula::True,
@@ -111,7 +120,8 @@ pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, Plann
     let use_costs = match &problem.metric {
         None => false,
         Some(m) => {
-            let is_total = matches!(&m.expr, NumericExpr::Function(f) if f.function.is("total-cost") && f.args.is_empty());
+            let is_total =
+                matches!(&m.expr, NumericExpr::Function(f) if f.function.is("total-cost") && f.args.is_empty());
             if !is_total {
                 return Err(PlannerError::Unsupported("a metric other than (total-cost)".into()));
             }

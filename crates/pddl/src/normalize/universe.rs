@@ -76,7 +76,10 @@ impl Universe {
         };
         for t in &tys {
             if !self.parents.contains_key(t) {
-                return Err(PlannerError::UndefinedType { name: t.clone(), context: format!("object `{}`", tn.name.text) });
+                return Err(PlannerError::UndefinedType {
+                    name: t.clone(),
+                    context: format!("object `{}`", tn.name.text),
+                });
             }
         }
         let id = match self.index.get(&key) {

@@ -1,0 +1,317 @@
+//! The planner facade: domain + problem → plan, proof of unsolvability with reasons, or the
+//! limit that stopped the search. What the CLI and the interpreter call.
+//!
+//! Pipeline: [`normalize`](crate::normalize) → [`ground`](crate::ground) → relaxed
+//! reachability check (unreachable goal ⇒ explained at once) → [`search`](crate::search) →
+//! plan shortening (action elimination, then a bounded A* pass that only accepts cheaper
+//! plans) → IPC output.
+
+use crate::ast::{Domain, Problem};
+use crate::explain::{self, Explanation};
+use crate::heuristic::{CostMode, Heuristic, HeuristicKind};
+pub use crate::normalize::PlannerError;
+pub use crate::search::{Limit, SearchKind};
+use crate::search::{Limits, SearchOutcome, SearchParams, SearchStats};
+use crate::task::{OpId, Task};
+use serde::Serialize;
+use std::fmt;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Debug)]
+pub struct PlannerConfig {
+    pub search: SearchKind,
+    pub heuristic: HeuristicKind,
+    /// Weight of h in weighted A*.
+    pub weight: u32,
+    /// Helpful actions as preferred operators (greedy searches with FF).
+    pub preferred: bool,
+    /// After a greedy search, shorten the plan (action elimination + a bounded uniform-cost
+    /// pass that only accepts cheaper plans).
+    pub improve: bool,
+    /// Before a greedy search, a uniform-cost search over at most this many states and for at
+    /// most [`PREPASS_TIME`]: optimal plans on small tasks (ProDG-sized: 10-disk hanoi has 59049
+    /// states) at a bounded price on large ones.
+    pub optimal_prepass: Option<usize>,
+    pub time_limit: Option<Duration>,
+    pub max_states: Option<usize>,
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            search: SearchKind::LazyGbfs,
+            heuristic: HeuristicKind::Ff,
+            weight: 2,
+            preferred: true,
+            improve: true,
+            optimal_prepass: Some(100_000),
+            time_limit: None,
+            max_states: None,
+            cancel: None,
+        }
+    }
+}
+
+pub const PREPASS_TIME: Duration = Duration::from_millis(100);
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct PlanStep {
+    pub action: String,
+    pub args: Vec<String>,
+}
+
+impl fmt::Display for PlanStep {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({}", self.action)?;
+        for a in &self.args {
+            write!(f, " {a}")?;
+        }
+        write!(f, ")")
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Plan {
+    pub steps: Vec<PlanStep>,
+    pub cost: u64,
+    /// No metric: the cost is the number of steps.
+    pub unit_cost: bool,
+}
+
+impl fmt::Display for Plan {
+    /// IPC format: one `(action args)` per line, then `; cost = N (unit cost)`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for s in &self.steps {
+            writeln!(f, "{s}")?;
+        }
+        let kind = if self.unit_cost { "unit cost" } else { "general cost" };
+        writeln!(f, "; cost = {} ({kind})", self.cost)
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "status", rename_all = "kebab-case")]
+pub enum Outcome {
+    Solved(Plan),
+    Unsolvable(Explanation),
+    LimitReached { limit: Limit },
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Stats {
+    /// Parse + check, when planning from sources ([`plan_sources`]); 0 otherwise.
+    pub parse_ms: f64,
+    pub normalize_ms: f64,
+    /// Time of an optimal pre-pass that hit its state budget (0 when it decided the task).
+    pub prepass_ms: f64,
+    pub ground_ms: f64,
+    pub search_ms: f64,
+    pub improve_ms: f64,
+    pub total_ms: f64,
+    pub reachable_atoms: usize,
+    pub facts: usize,
+    pub operators: usize,
+    pub expanded: u64,
+    pub generated: u64,
+    pub evaluated: u64,
+    pub dead_ends: u64,
+    pub states: u64,
+    pub initial_h: Option<u64>,
+    pub expansions_per_s: f64,
+    /// Length of the plan the search found, before shortening.
+    pub raw_plan_length: Option<usize>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanResult {
+    pub outcome: Outcome,
+    pub stats: Stats,
+}
+
+pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Result<PlanResult, PlannerError> {
+    let t0 = Instant::now();
+    let deadline = config.time_limit.map(|d| t0 + d);
+    let norm = crate::normalize::normalize(domain, problem)?;
+    let mut stats = Stats { normalize_ms: ms(t0), ..Stats::default() };
+    let t1 = Instant::now();
+    let limits = Limits { deadline, max_states: config.max_states, cancel: config.cancel.clone() };
+    let grounded = match crate::ground::ground_with(&norm, &limits) {
+        Ok(g) => g,
+        Err(crate::ground::GroundError::Input(e)) => return Err(e),
+        Err(crate::ground::GroundError::Limit(limit)) => {
+            stats.ground_ms = ms(t1);
+            stats.total_ms = ms(t0);
+            return Ok(PlanResult { outcome: Outcome::LimitReached { limit }, stats });
+        }
+    };
+    stats.ground_ms = ms(t1);
+    let task = &grounded.task;
+    stats.reachable_atoms = grounded.stats.reachable_atoms;
+    stats.facts = task.fact_names.len();
+    stats.operators = task.ops.len();
+
+    // Relaxed reachability first: an unreachable goal needs no search, and gets reasons.
+    let mut hmax = Heuristic::new(task, HeuristicKind::Max, CostMode::Unit);
+    // A goal that grounding already decided false (a static or never-reached atom) has no
+    // relaxed goal facts left: check it explicitly.
+    let goal_false = task.goal.formula == Some(crate::task::GFormula::False);
+    if goal_false || !hmax.relaxed_reachable(&task.init_state()) {
+        hmax.explore_all(&task.init_state());
+        let ex = explain::relaxed(&norm, &grounded, hmax.fact_costs());
+        stats.total_ms = ms(t0);
+        return Ok(PlanResult { outcome: Outcome::Unsolvable(ex), stats });
+    }
+    drop(hmax);
+
+    let params = SearchParams {
+        kind: config.search,
+        heuristic: config.heuristic,
+        weight: config.weight.max(1) as u64,
+        preferred: config.preferred,
+        bound: None,
+    };
+    let greedy = matches!(config.search, SearchKind::Gbfs | SearchKind::LazyGbfs);
+    let mut pre_out = None;
+    if let (true, Some(n)) = (greedy, config.optimal_prepass) {
+        let own = Instant::now() + PREPASS_TIME;
+        let lim = Limits {
+            max_states: Some(config.max_states.map_or(n, |m| m.min(n))),
+            deadline: Some(deadline.map_or(own, |d| d.min(own))),
+            cancel: limits.cancel.clone(),
+        };
+        let blind = SearchParams {
+            kind: SearchKind::Astar,
+            heuristic: HeuristicKind::Blind,
+            weight: 1,
+            preferred: false,
+            bound: None,
+        };
+        let (out, sst) = crate::search::search(task, &blind, &lim);
+        match out {
+            // Its own budget ran out (not the caller's deadline, not a cancellation): go greedy.
+            SearchOutcome::Limit(l)
+                if l == Limit::States || l == Limit::Time && deadline.is_none_or(|d| Instant::now() < d) =>
+            {
+                stats.prepass_ms = sst.search_ms;
+            }
+            out => pre_out = Some((out, sst)),
+        }
+    }
+    // A plan from the pre-pass is optimal: nothing to shorten.
+    let decided_by_prepass = pre_out.is_some();
+    let (out, sst) = match pre_out {
+        Some(x) => x,
+        None => crate::search::search(task, &params, &limits),
+    };
+    add_search_stats(&mut stats, &sst);
+    let outcome = match out {
+        SearchOutcome::Plan(ops, _) => {
+            stats.raw_plan_length = Some(ops.len());
+            let t2 = Instant::now();
+            let optimal =
+                matches!(config.search, SearchKind::Astar) && config.heuristic.admissible() || decided_by_prepass;
+            let ops = if config.improve && !optimal { improve(task, ops, &limits, &mut stats, t0) } else { ops };
+            stats.improve_ms = ms(t2);
+            Outcome::Solved(to_plan(task, &ops))
+        }
+        SearchOutcome::Exhausted => Outcome::Unsolvable(explain::exhausted(sst.states)),
+        SearchOutcome::Limit(l) => Outcome::LimitReached { limit: l },
+    };
+    stats.total_ms = ms(t0);
+    Ok(PlanResult { outcome, stats })
+}
+
+/// Why [`plan_sources`] produced no result.
+#[derive(Debug)]
+pub enum SourcesError {
+    /// Parse or check errors (all diagnostics, warnings included, in report order).
+    Diagnostics(Vec<crate::Diagnostic>),
+    Planner(PlannerError),
+}
+
+/// Parses and checks (strictly) a domain and a problem, then plans; `stats.parse_ms` and
+/// `stats.total_ms` include the front end.
+pub fn plan_sources(
+    domain: &crate::SourceFile,
+    problem: &crate::SourceFile,
+    config: &PlannerConfig,
+) -> Result<PlanResult, SourcesError> {
+    let t0 = Instant::now();
+    let report = crate::check_sources(domain, Some(problem), crate::Mode::Strict);
+    let ok = report.ok();
+    let (Some(d), Some(p), true) = (report.domain, report.problem, ok) else {
+        return Err(SourcesError::Diagnostics(report.diagnostics));
+    };
+    let parse_ms = ms(t0);
+    let mut r = plan(&d, &p, config).map_err(SourcesError::Planner)?;
+    r.stats.parse_ms = parse_ms;
+    r.stats.total_ms += parse_ms;
+    Ok(r)
+}
+
+fn add_search_stats(stats: &mut Stats, s: &SearchStats) {
+    stats.search_ms = s.search_ms;
+    stats.expanded = s.expanded;
+    stats.generated = s.generated;
+    stats.evaluated = s.evaluated;
+    stats.dead_ends = s.dead_ends;
+    stats.states = s.states;
+    stats.initial_h = s.initial_h;
+    stats.expansions_per_s = if s.search_ms > 0.0 { s.expanded as f64 / (s.search_ms / 1e3) } else { 0.0 };
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+pub fn plan_cost(task: &Task, ops: &[OpId]) -> u64 {
+    ops.iter().map(|&o| task.ops[o as usize].cost).sum()
+}
+
+/// Shortens a plan: greedy action elimination, then a uniform-cost search bounded by the plan's
+/// cost (only cheaper plans survive), with a state budget and a time budget scaled to the
+/// effort so far (blind search is cheap per state; h_max costs more than it prunes here).
+fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &mut Stats, t0: Instant) -> Vec<OpId> {
+    let mut best = crate::search::plan_tools::eliminate_actions(task, &ops);
+    let cost = plan_cost(task, &best);
+    let budget = (stats.states as usize * 4).clamp(20_000, 200_000);
+    let spent = t0.elapsed();
+    let own = Instant::now() + (spent * 2).max(Duration::from_millis(20));
+    let lim = Limits {
+        deadline: Some(limits.deadline.map_or(own, |d| d.min(own))),
+        max_states: Some(limits.max_states.map_or(budget, |m| m.min(budget))),
+        cancel: limits.cancel.clone(),
+    };
+    let params = SearchParams {
+        kind: SearchKind::Astar,
+        heuristic: HeuristicKind::Blind,
+        weight: 1,
+        preferred: false,
+        bound: Some(cost),
+    };
+    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &lim) {
+        if c < cost {
+            best = crate::search::plan_tools::eliminate_actions(task, &p);
+        }
+    }
+    best
+}
+
+fn to_plan(task: &Task, ops: &[OpId]) -> Plan {
+    let steps = ops
+        .iter()
+        .filter(|&&o| !task.is_synthetic(o))
+        .map(|&o| {
+            let op = &task.ops[o as usize];
+            PlanStep {
+                action: task.schema_names[op.schema as usize].clone(),
+                args: op.args.iter().map(|&a| task.objects[a as usize].clone()).collect(),
+            }
+        })
+        .collect::<Vec<_>>();
+    let cost = if task.unit_cost { steps.len() as u64 } else { plan_cost(task, ops) };
+    Plan { steps, cost, unit_cost: task.unit_cost }
+}

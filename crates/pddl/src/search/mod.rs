@@ -1,0 +1,153 @@
+//! Forward state-space search over the ground [`Task`]: eager best-first (greedy, A*,
+//! weighted A*) and lazy greedy best-first, with FF's helpful actions as preferred operators
+//! in a boosted dual queue (as Fast Downward does). Ties are broken by insertion order, so
+//! runs are deterministic. Limits (time, stored states, cancellation) are checked every few
+//! hundred expansions.
+
+mod bfs;
+mod eager;
+mod lazy;
+pub mod open;
+pub mod plan_tools;
+pub mod registry;
+pub mod succ;
+
+use crate::heuristic::HeuristicKind;
+use crate::task::{OpId, Task};
+use registry::{StateId, StateRegistry};
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SearchKind {
+    /// Eager greedy best-first search.
+    Gbfs,
+    /// Lazy greedy best-first search (deferred evaluation).
+    #[default]
+    LazyGbfs,
+    Astar,
+    /// Weighted A* (f = g + w·h).
+    Wastar,
+}
+
+impl SearchKind {
+    pub fn parse(s: &str) -> Option<SearchKind> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "gbfs" | "eager-gbfs" | "greedy" => SearchKind::Gbfs,
+            "lazy-gbfs" | "lazy" => SearchKind::LazyGbfs,
+            "astar" | "a*" => SearchKind::Astar,
+            "wastar" | "wa*" => SearchKind::Wastar,
+            _ => return None,
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Limit {
+    Time,
+    States,
+    Cancelled,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Limits {
+    pub deadline: Option<Instant>,
+    pub max_states: Option<usize>,
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Limits {
+    pub fn check(&self, states: usize) -> Option<Limit> {
+        if self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Some(Limit::Cancelled);
+        }
+        if self.max_states.is_some_and(|m| states >= m) {
+            return Some(Limit::States);
+        }
+        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Some(Limit::Time);
+        }
+        None
+    }
+}
+
+pub struct SearchParams {
+    pub kind: SearchKind,
+    pub heuristic: HeuristicKind,
+    pub weight: u64,
+    pub preferred: bool,
+    /// Prune nodes with g + h ≥ bound (plan improvement).
+    pub bound: Option<u64>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SearchOutcome {
+    Plan(Vec<OpId>, u64),
+    /// Every state reachable (and not a proven dead end) was expanded: no plan exists
+    /// (within the bound, when one is set).
+    Exhausted,
+    Limit(Limit),
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct SearchStats {
+    pub expanded: u64,
+    pub generated: u64,
+    pub evaluated: u64,
+    pub dead_ends: u64,
+    pub states: u64,
+    pub initial_h: Option<u64>,
+    pub search_ms: f64,
+}
+
+pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
+    let t0 = Instant::now();
+    let (out, mut stats) = match params.kind {
+        SearchKind::LazyGbfs => lazy::run(task, params, limits),
+        SearchKind::Astar if params.heuristic == HeuristicKind::Blind && task.unit_cost => {
+            bfs::run(task, params, limits)
+        }
+        _ => eager::run(task, params, limits),
+    };
+    stats.search_ms = t0.elapsed().as_secs_f64() * 1e3;
+    (out, stats)
+}
+
+/// Per-state search data beside the registry.
+pub(crate) struct Space {
+    pub reg: StateRegistry,
+    pub parent: Vec<StateId>,
+    pub op: Vec<OpId>,
+    pub g: Vec<u64>,
+}
+
+impl Space {
+    pub fn new(task: &Task) -> Space {
+        Space { reg: StateRegistry::new(task.words()), parent: Vec::new(), op: Vec::new(), g: Vec::new() }
+    }
+
+    /// Registers `s`; new states get the given parent data.
+    pub fn insert(&mut self, s: &[u64], parent: StateId, op: OpId, g: u64) -> (StateId, bool) {
+        let (id, new) = self.reg.insert(s);
+        if new {
+            self.parent.push(parent);
+            self.op.push(op);
+            self.g.push(g);
+        }
+        (id, new)
+    }
+
+    pub fn plan(&self, mut id: StateId) -> Vec<OpId> {
+        let mut ops = Vec::new();
+        while self.parent[id as usize] != StateId::MAX {
+            ops.push(self.op[id as usize]);
+            id = self.parent[id as usize];
+        }
+        ops.reverse();
+        ops
+    }
+}

@@ -1,0 +1,53 @@
+//! One small instance of every benchmark domain (all 21, ADL and action costs included) is
+//! solved by the default configuration, and the plan checks step by step. The whole corpus
+//! runs in release with `cargo run --release -p pddl --example planner_corpus`.
+mod common;
+mod planner_common;
+
+use common::*;
+use pddl::planner::PlannerConfig;
+use planner_common::*;
+
+#[test]
+fn one_instance_per_domain() {
+    let Some(root) = shared("benchmarks") else { return };
+    let pairs = benchmark_pairs(&root);
+    let mut domains: Vec<String> = Vec::new();
+    let cfg = PlannerConfig::default();
+    for (d, p) in &pairs {
+        let dom = p.parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
+        if domains.contains(&dom) || !p.ends_with("p02.pddl") {
+            continue;
+        }
+        domains.push(dom.clone());
+        let (dd, pp) = load_pair(d, p);
+        let (plan, r) = solve_checked(&dd, &pp, &cfg, &format!("{dom}/p02"));
+        eprintln!("{dom}/p02: {} steps, cost {}, {:.1} ms", plan.steps.len(), plan.cost, r.stats.total_ms);
+    }
+    assert_eq!(domains.len(), 21);
+}
+
+/// The whole corpus with a 10 s limit per task, every plan checked: run in release,
+/// `cargo test --release -p pddl --test planner_sample -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn whole_corpus_plans_are_valid() {
+    use pddl::planner::{plan, Outcome};
+    let Some(root) = shared("benchmarks") else { return };
+    let cfg = PlannerConfig { time_limit: Some(std::time::Duration::from_secs(10)), ..PlannerConfig::default() };
+    let (mut solved, mut total) = (0, 0);
+    for (d, p) in benchmark_pairs(&root) {
+        let (dd, pp) = load_pair(&d, &p);
+        total += 1;
+        let what = p.strip_prefix(&root).unwrap().display().to_string();
+        match plan(&dd, &pp, &cfg).unwrap_or_else(|e| panic!("{what}: {e}")).outcome {
+            Outcome::Solved(pl) => {
+                check_plan(&dd, &pp, &pl).unwrap_or_else(|e| panic!("{what}: invalid plan: {e}"));
+                solved += 1;
+            }
+            Outcome::Unsolvable(e) => panic!("{what}: claimed unsolvable: {e}"),
+            Outcome::LimitReached { .. } => eprintln!("{what}: limit reached"),
+        }
+    }
+    eprintln!("solved {solved}/{total}, every plan valid");
+}
