@@ -23,7 +23,24 @@ enum Command {
     Validate(cli::validate::Args),
 }
 
+/// `vilain plan ... | head` must end quietly when the pipe closes, as Unix tools do, instead of
+/// panicking in `println!`: restore the default SIGPIPE action that Rust's runtime ignores.
+#[cfg(unix)]
+fn restore_sigpipe() {
+    extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: setting a signal's disposition to its default before any thread starts.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    restore_sigpipe();
     match Cli::parse().command {
         Command::Check(args) => cli::check::run(args),
         Command::Interpret(args) => cli::interpret::run(*args),

@@ -1,0 +1,99 @@
+//! `vilain plan` and `vilain validate` as a user runs them: exit codes, plan files, JSON.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn vilain(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vilain")).args(args).current_dir(root()).output().unwrap()
+}
+
+fn tmp(name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("vilain-cli-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+const D: &str = "data/prodg/cooking/domain.pddl";
+const P: &str = "data/prodg/cooking/problems/problem1.pddl";
+
+#[test]
+fn plan_then_validate_round_trip() {
+    let plan_file = tmp("plan1", "");
+    let o = vilain(&["plan", D, P, "--plan-file", &plan_file]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan = std::fs::read_to_string(&plan_file).unwrap();
+    assert!(plan.contains("(slice ") && plan.contains("; cost = 5"), "{plan}");
+    let v = vilain(&["validate", D, P, &plan_file]);
+    assert_eq!(v.status.code(), Some(0), "{}", String::from_utf8_lossy(&v.stdout));
+    // Drop the slicing step: the plan fails where the sliced cucumber is needed, or at the goal.
+    let broken: String = plan.lines().filter(|l| !l.starts_with("(slice")).map(|l| format!("{l}\n")).collect();
+    let v = vilain(&["validate", D, P, &tmp("broken", &broken), "--json"]);
+    assert_eq!(v.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_slice(&v.stdout).unwrap();
+    assert_eq!(json["valid"], false, "{json}");
+    assert!(json.to_string().contains("is-sliced cucumber"), "{json}");
+}
+
+#[test]
+fn plan_json_has_the_plan_and_statistics() {
+    let o = vilain(&["plan", D, P, "--json"]);
+    assert_eq!(o.status.code(), Some(0));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let text = json.to_string();
+    for key in ["expanded", "generated", "evaluated", "ground_ms", "search_ms"] {
+        assert!(text.contains(key), "{key} in {text}");
+    }
+}
+
+#[test]
+fn unsolvable_exits_11_with_the_reason() {
+    let text = std::fs::read_to_string(root().join(P)).unwrap().replace("(carry b_bot knife)", "");
+    let o = vilain(&["plan", D, &tmp("unsolvable.pddl", &text)]);
+    assert_eq!(o.status.code(), Some(11));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("(is-sliced cucumber) is never reachable"), "{out}");
+}
+
+#[test]
+fn input_errors_exit_1_and_a_limit_exits_12() {
+    let text = std::fs::read_to_string(root().join(P)).unwrap().replace("(at cucumber counter)", "(at tomato counter)");
+    let o = vilain(&["plan", D, &tmp("bad.pddl", &text)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("undefined-object"));
+    let o = vilain(&[
+        "plan",
+        "data/prodg/hanoi/domain.pddl",
+        "data/prodg/hanoi/problems/problem8.pddl",
+        "--search",
+        "astar",
+        "--heuristic",
+        "blind",
+        "--max-states",
+        "100",
+    ]);
+    assert_eq!(o.status.code(), Some(12), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vilain"))
+        .args(["plan", "data/prodg/hanoi/domain.pddl", "data/prodg/hanoi/problems/problem8.pddl"])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    // The reader is dropped here: the pipe closes with 1022 moves still to print.
+    let out = child.wait_with_output().unwrap();
+    assert!(first.starts_with("(move"), "{first}");
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&out.stderr));
+}
