@@ -23,6 +23,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -58,6 +59,10 @@ def planners(vilain):
     pyperplan = str(VENV / "bin" / "pyperplan")
     return {
         "vilain": lambda d, p: [str(vilain), "plan", d, p, "--json"],
+        # The configuration of FD's eager_greedy([ff()]): no preferred operators, no pre-pass,
+        # no plan shortening; for expansions per second on the same search.
+        "vilain-eager-ff": lambda d, p: [str(vilain), "plan", d, p, "--json", "--search", "gbfs", "--heuristic", "ff",
+                                         "--no-preferred", "--no-prepass", "--no-improve"],
         "fd-lama-first": lambda d, p: [py, str(fd), "--plan-file", "plan.txt", "--alias", "lama-first", d, p],
         "fd-eager-ff": lambda d, p: [py, str(fd), "--plan-file", "plan.txt", d, p,
                                      "--search", "eager_greedy([ff()])"],
@@ -97,20 +102,33 @@ def limit_memory(mb):
 
 
 def run_one(argv, cwd, time_limit, memory_mb):
-    """(returncode or None on timeout, wall seconds, combined output)."""
+    """(returncode or None on timeout, wall seconds, combined output).
+
+    The wait blocks in waitpid: `Popen.wait(timeout=...)` polls with sleeps that grow to 50 ms,
+    which would add up to 50 ms to every measured time. A timer kills the run at the limit.
+    """
     log = cwd / "log.txt"
     with open(log, "wb") as f:
         t0 = time.monotonic()
         proc = subprocess.Popen(argv, cwd=cwd, stdout=f, stderr=subprocess.STDOUT,
                                 start_new_session=True, preexec_fn=limit_memory(memory_mb))
-        try:
-            rc = proc.wait(timeout=time_limit)
-        except subprocess.TimeoutExpired:
+        killed = threading.Event()
+
+        def kill():
             # The planner's own children (FD's translator and search) share its session.
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            rc = None
+            killed.set()
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+        timer = threading.Timer(time_limit, kill)
+        timer.start()
+        rc = proc.wait()
         wall = time.monotonic() - t0
+        timer.cancel()
+        if killed.is_set():
+            rc = None
     return rc, wall, log.read_text(errors="replace")
 
 
@@ -181,7 +199,7 @@ def parse_result(planner, rc, out, cwd):
             # pyperplan parses STRIPS+typing only; its last line says what it choked on.
             m = re.findall(r"^([\w.]*Error): (.*)$", out, re.M)
             r["status"] = f"error: {m[-1][1][:60]}" if m else f"rc={rc}"
-    elif planner == "vilain":
+    elif planner.startswith("vilain"):
         try:
             js = json.loads(out[out.find("{"):]) if "{" in out else None
         except ValueError:
@@ -234,9 +252,10 @@ def run(args):
             sys.exit(f"unknown planner {name}; known: {', '.join(table)}")
     if any(n.startswith("fd-") for n in wanted) and fd_script() is None:
         sys.exit("Fast Downward not found: create bench/.venv first (see bench/README.md)")
-    if "vilain" in wanted and not vilain.exists():
-        print(f"note: {vilain} does not exist; skipping vilain", file=sys.stderr)
-        wanted.remove("vilain")
+    if not vilain.exists():
+        for name in [n for n in wanted if n.startswith("vilain")]:
+            print(f"note: {vilain} does not exist; skipping {name}", file=sys.stderr)
+            wanted.remove(name)
     check = (not args.no_validate) and vilain_validates(vilain)
     tasks = []
     if "corpus" in args.suites:

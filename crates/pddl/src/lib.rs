@@ -1,16 +1,24 @@
-//! # pddl — vilain's PDDL front end
+//! # pddl — vilain's PDDL front end, planner and plan validator
 //!
 //! Reads PDDL domains and problems (as LLMs write them: badly), checks them the way VAL does but
-//! with located, named diagnostics, and prints them back canonically.
+//! with located, named diagnostics, prints them back canonically, plans them in-process and
+//! validates plans.
 //!
-//! Pipeline, one module each: [`source`] (text, spans, the one offset → line:column map) →
-//! [`sexpr`] (nom lexer, iterative s-expression reader, depth-capped) → [`parse`](mod@parse) (grammar,
-//! with recovery) → [`ast`] → [`check`] (semantics) → [`diagnostic`] (codes, rendering, JSON).
-//! [`print`](mod@print) writes canonical PDDL; [`extract`] pulls a problem out of an LLM's chat answer.
+//! Front end, one module each: [`source`] (text, spans, the one offset → line:column map) →
+//! [`sexpr`] (nom lexer, iterative s-expression reader, depth-capped) → [`parse`](mod@parse)
+//! (grammar, with recovery) → [`ast`] → [`check`] (semantics; [`report`] runs both) →
+//! [`diagnostic`] (codes, rendering, JSON). [`print`](mod@print) writes canonical PDDL;
+//! [`extract`] pulls a definition out of an LLM's chat answer.
+//!
+//! Planner, as in Fast Downward and pyperplan: [`normalize`] (ADL → conjunctive schemas) →
+//! [`ground`] (relaxed reachability with joins) → [`task`] (facts, operators, packed states) →
+//! [`search`] with [`heuristic`]s, composed by name in [`planner`]; [`explain`] says why a
+//! problem has no plan. [`validate`] simulates a plan on the lifted actions, independently of
+//! all of the planner.
 //!
 //! May depend on: nom, ariadne, serde, thiserror, strsim. Never: async runtimes, HTTP, Python,
 //! anything about images, LLMs or robots — those live in `vilain-core`.
-//! Nothing here may panic on any input: every rejection is a [`Diagnostic`].
+//! Nothing here may panic on any input: every rejection is a [`Diagnostic`] or a typed error.
 
 // Diagnostics are the error type and they are large; they sit on the cold path, and boxing them
 // would burden every builder call for no measurable gain.
@@ -19,25 +27,25 @@
 pub mod ast;
 pub mod check;
 pub mod diagnostic;
+pub mod explain;
 pub mod extract;
+pub mod ground;
+pub mod heuristic;
+pub mod normalize;
 pub mod parse;
+pub mod planner;
 pub mod print;
 mod render;
 pub mod report;
+pub mod search;
 pub mod sexpr;
 pub mod source;
+pub mod task;
+pub mod validate;
 
 pub use ast::{Definition, Domain, Problem};
+pub use check::Mode;
 pub use diagnostic::{Code, Diagnostic, DiagnosticJson, Severity};
 pub use parse::{parse, parse_domain, parse_problem, source_from_bytes, Parsed};
-pub use source::{LineCol, SourceFile, Span};
-pub use check::Mode;
 pub use report::{check_sources, Report};
-pub mod validate;
-pub mod normalize;
-pub mod ground;
-pub mod task;
-pub mod search;
-pub mod heuristic;
-pub mod explain;
-pub mod planner;
+pub use source::{LineCol, SourceFile, Span};

@@ -60,6 +60,15 @@ pub struct Args {
     /// Give up after storing this many states.
     #[arg(long, value_name = "N")]
     max_states: Option<usize>,
+    /// Greedy searches: no helpful actions as preferred operators.
+    #[arg(long)]
+    no_preferred: bool,
+    /// Greedy searches: no short optimal pre-pass before the search.
+    #[arg(long)]
+    no_prepass: bool,
+    /// Greedy searches: keep the plan as found, without shortening it.
+    #[arg(long)]
+    no_improve: bool,
     /// Also write the plan (IPC format) to this file.
     #[arg(long, value_name = "F")]
     plan_file: Option<PathBuf>,
@@ -135,6 +144,12 @@ pub fn run(args: Args) -> ExitCode {
         time_limit: args.time_limit.filter(|s| s.is_finite() && *s >= 0.0).map(Duration::from_secs_f64),
         max_states: args.max_states,
         ..PlannerConfig::default()
+    };
+    let config = PlannerConfig {
+        preferred: config.preferred && !args.no_preferred,
+        improve: config.improve && !args.no_improve,
+        optimal_prepass: config.optimal_prepass.filter(|_| !args.no_prepass),
+        ..config
     };
     let result = match plan(&dom, &prob, &config) {
         Ok(r) => r,
