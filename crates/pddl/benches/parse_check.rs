@@ -28,9 +28,12 @@ fn large_problem(blocks: usize) -> String {
     for i in 0..blocks {
         let next = (i + 1) % blocks;
         writeln!(s, "        (ontable wooden_block_{i:08})\n        (clear wooden_block_{i:08})").unwrap();
-        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})").unwrap();
+        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})")
+            .unwrap();
     }
-    s.push_str("    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n");
+    s.push_str(
+        "    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n",
+    );
     s
 }
 

@@ -14,9 +14,10 @@ pub(crate) fn render(d: &Diagnostic, color: bool) -> String {
         .with_config(config)
         .with_code(d.code.as_str())
         .with_message(&d.message)
-        .with_label(Label::new((name.clone(), d.span.range())).with_message(
-            d.symbol.as_deref().map(|s| format!("`{s}`")).unwrap_or_else(|| "here".to_string()),
-        ));
+        .with_label(
+            Label::new((name.clone(), d.span.range()))
+                .with_message(d.symbol.as_deref().map(|s| format!("`{s}`")).unwrap_or_else(|| "here".to_string())),
+        );
     let mut files = vec![(name, d.file.text().to_string())];
     for l in &d.labels {
         let lname = l.file.name().to_string();

@@ -49,7 +49,8 @@ fn every_fixture_gives_its_diagnostic() {
             Err(d) => vec![d],
             Ok(src) => match &want.domain {
                 Some(dom) => {
-                    let dsrc = source_from_bytes(&format!("fixtures/{dom}"), &std::fs::read(dir.join(dom)).unwrap()).unwrap();
+                    let dsrc =
+                        source_from_bytes(&format!("fixtures/{dom}"), &std::fs::read(dir.join(dom)).unwrap()).unwrap();
                     check_sources(&dsrc, Some(&src), Mode::Strict).diagnostics
                 }
                 None => check_sources(&src, None, Mode::Strict).diagnostics,

@@ -19,9 +19,20 @@ fn assert_located(diags: &[Diagnostic]) {
         let text = d.file.text();
         assert!(!d.message.trim().is_empty(), "empty message: {d:?}");
         assert!(d.span.start <= d.span.end, "reversed span in {}", d.short());
-        assert!(text.get(d.span.range()).is_some(), "span {:?} does not slice the text ({} bytes): {}", d.span, text.len(), d.short());
+        assert!(
+            text.get(d.span.range()).is_some(),
+            "span {:?} does not slice the text ({} bytes): {}",
+            d.span,
+            text.len(),
+            d.short()
+        );
         for l in &d.labels {
-            assert!(l.file.text().get(l.span.range()).is_some(), "label span {:?} outside its file: {}", l.span, d.short());
+            assert!(
+                l.file.text().get(l.span.range()).is_some(),
+                "label span {:?} outside its file: {}",
+                l.span,
+                d.short()
+            );
             assert!(!l.message.trim().is_empty());
         }
         let j = d.to_json();
@@ -98,9 +109,12 @@ fn large_problem(blocks: usize) -> String {
     for i in 0..blocks {
         let next = (i + 1) % blocks;
         writeln!(s, "        (ontable wooden_block_{i:08})\n        (clear wooden_block_{i:08})").unwrap();
-        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})").unwrap();
+        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})")
+            .unwrap();
     }
-    s.push_str("    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n");
+    s.push_str(
+        "    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n",
+    );
     s
 }
 
@@ -141,7 +155,8 @@ fn random_bytes() {
     for round in 0..200 {
         let len = (next() % 2000) as usize;
         // Odd rounds stay in ASCII so that the reader, not only the UTF-8 check, sees junk.
-        let bytes: Vec<u8> = (0..len).map(|_| if round % 2 == 1 { (next() % 128) as u8 } else { next() as u8 }).collect();
+        let bytes: Vec<u8> =
+            (0..len).map(|_| if round % 2 == 1 { (next() % 128) as u8 } else { next() as u8 }).collect();
         match pddl::source_from_bytes("junk.pddl", &bytes) {
             Ok(f) => {
                 read_every_way(f.text());
@@ -179,7 +194,8 @@ fn nesting_just_under_the_cap_reaches_the_builders() {
     // checker's, and Drop's) must manage it on an ordinary stack in a debug build.
     let depth = pddl::sexpr::MAX_DEPTH - 8;
     let p = blocksworld_problem();
-    for (open, close) in [("(and ", ")"), ("(not ", ")"), ("(or ", ")"), ("(forall (?z - block) ", ")"), ("(imply (clear ?z) ", ")")]
+    for (open, close) in
+        [("(and ", ")"), ("(not ", ")"), ("(or ", ")"), ("(forall (?z - block) ", ")"), ("(imply (clear ?z) ", ")")]
     {
         let deep = format!("{}(clear red_block){}", open.repeat(depth), close.repeat(depth));
         let text = p.replace(
@@ -250,7 +266,9 @@ fn huge_numbers() {
     for n in [big.as_str(), "1e999999", "-0", "0.", ".5", "--1", "1.2.3", "18446744073709551616", "NaN", "inf"] {
         read_every_way(&insert_after(&p, "(:init", &format!(" (= (total-cost) {n})")));
         read_every_way(&insert_after(&p, "(:objects", &format!(" {n} - block")));
-        read_every_way(&format!("(define (problem p) (:domain blocksworld) (:metric minimize (+ {n} (total-cost))) (:goal (clear {n})))"));
+        read_every_way(&format!(
+            "(define (problem p) (:domain blocksworld) (:metric minimize (+ {n} (total-cost))) (:goal (clear {n})))"
+        ));
     }
 }
 
@@ -282,10 +300,49 @@ enum Mutation {
 
 /// What LLM output gets wrong, and what moves the parser between its states.
 const TOKENS: &[&str] = &[
-    "(", ")", "?x", "?", "-", "- block", ":init", ":goal", "(:init", "(:objects", "(not", "(not ", "either",
-    "(either block robot)", "(and", "(or", "(forall (?y)", "(exists (?x - block)", "(when", "(=", "(increase",
-    "(define", "(domain", "(problem", "(:action", ":parameters", ":precondition", ":effect", "(:predicates",
-    "(:types", ":typing", "()", ";", "\n", " ", "0", "-1.5", "1e9", "\"", "é", "\0", "object", "total-cost",
+    "(",
+    ")",
+    "?x",
+    "?",
+    "-",
+    "- block",
+    ":init",
+    ":goal",
+    "(:init",
+    "(:objects",
+    "(not",
+    "(not ",
+    "either",
+    "(either block robot)",
+    "(and",
+    "(or",
+    "(forall (?y)",
+    "(exists (?x - block)",
+    "(when",
+    "(=",
+    "(increase",
+    "(define",
+    "(domain",
+    "(problem",
+    "(:action",
+    ":parameters",
+    ":precondition",
+    ":effect",
+    "(:predicates",
+    "(:types",
+    ":typing",
+    "()",
+    ";",
+    "\n",
+    " ",
+    "0",
+    "-1.5",
+    "1e9",
+    "\"",
+    "é",
+    "\0",
+    "object",
+    "total-cost",
 ];
 
 fn mutation() -> impl Strategy<Value = Mutation> {

@@ -42,7 +42,9 @@ pub fn load(dir: &Path, knowledge: &Knowledge) -> Result<Vec<Example>, ExamplesE
         .filter_map(|e| e.file_name().to_str()?.strip_suffix(".pddl").map(str::to_string))
         .collect();
     // problem2 before problem10.
-    ids.sort_by_key(|id| (id.trim_start_matches(|c: char| !c.is_ascii_digit()).parse::<u64>().unwrap_or(u64::MAX), id.clone()));
+    ids.sort_by_key(|id| {
+        (id.trim_start_matches(|c: char| !c.is_ascii_digit()).parse::<u64>().unwrap_or(u64::MAX), id.clone())
+    });
     let mut out = Vec::new();
     for id in ids {
         let bad = |message: String| ExamplesError::Bad { id: id.clone(), dir: dir.display().to_string(), message };
@@ -58,7 +60,8 @@ pub fn load(dir: &Path, knowledge: &Knowledge) -> Result<Vec<Example>, ExamplesE
         let problem = pddl::parse_problem(&src).ok().map_err(|d| {
             bad(d.iter().find(|d| d.is_error()).map(|d| d.short()).unwrap_or_else(|| "unreadable problem".into()))
         })?;
-        let scene = Scene::from_json(&read(&boxes_path)?, &boxes_path.display().to_string()).map_err(|e| bad(e.to_string()))?;
+        let scene =
+            Scene::from_json(&read(&boxes_path)?, &boxes_path.display().to_string()).map_err(|e| bad(e.to_string()))?;
         let goal = problem.goal.as_ref().map(pddl::print::goal_section).unwrap_or_else(|| "(:goal (and))".into());
         out.push(Example {
             instruction: read(&instruction_path)?.trim().to_string(),

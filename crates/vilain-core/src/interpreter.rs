@@ -172,7 +172,10 @@ impl Interpreter {
             _ => return Err(InterpretError::Domain(errors.join("\n"))),
         };
         if !domain.name.is(&knowledge.domain) {
-            return Err(InterpretError::DomainMismatch { knowledge: knowledge.domain.clone(), domain: domain.name.text.clone() });
+            return Err(InterpretError::DomainMismatch {
+                knowledge: knowledge.domain.clone(),
+                domain: domain.name.text.clone(),
+            });
         }
         let pool = match knowledge.examples_dir() {
             Some(dir) => examples::load(&dir, &knowledge)?,
@@ -203,7 +206,12 @@ impl Interpreter {
             .exclude_examples
             .iter()
             .map(String::as_str)
-            .chain(self.pool.iter().filter(|e| e.instruction.trim() == instruction.trim() && same_boxes(e)).map(|e| e.id.as_str()))
+            .chain(
+                self.pool
+                    .iter()
+                    .filter(|e| e.instruction.trim() == instruction.trim() && same_boxes(e))
+                    .map(|e| e.id.as_str()),
+            )
             .collect();
         let examples = examples::draw(&self.pool, self.options.k.max(1), self.options.seed, &exclude);
         let ctx = DomainContext {
@@ -231,12 +239,19 @@ impl Interpreter {
                 Err(d) => (String::new(), Some(d.message)),
             }
         } else {
-            let answer =
-                self.ask(&mut trace, Stage::InitialState, 0, prompt::initial_state(&ctx, &examples, &objects_pddl, scene, &named)).await?;
+            let answer = self
+                .ask(
+                    &mut trace,
+                    Stage::InitialState,
+                    0,
+                    prompt::initial_state(&ctx, &examples, &objects_pddl, scene, &named),
+                )
+                .await?;
             let (init, init_err) = section(&answer, "init");
             let init = self.with_facts(&init, &named);
-            let answer =
-                self.ask(&mut trace, Stage::Goal, 0, prompt::goal(&ctx, &examples, instruction, &objects_pddl, &init)).await?;
+            let answer = self
+                .ask(&mut trace, Stage::Goal, 0, prompt::goal(&ctx, &examples, instruction, &objects_pddl, &init))
+                .await?;
             let (goal, goal_err) = section(&answer, "goal");
             let err = [init_err, goal_err].into_iter().flatten().collect::<Vec<_>>();
             (assemble(&self.domain.name.text, &objects_pddl, &init, &goal), (!err.is_empty()).then(|| err.join("\n")))
@@ -246,7 +261,8 @@ impl Interpreter {
         let (mut verdict, mut feedback, mut plan) = self.judge(&mut trace, round, &problem, extract_error.take());
         while verdict != Verdict::Solved && round < self.options.cr_rounds {
             round += 1;
-            let shown = if problem.trim().is_empty() { "(no PDDL problem could be read from the answer)" } else { &problem };
+            let shown =
+                if problem.trim().is_empty() { "(no PDDL problem could be read from the answer)" } else { &problem };
             let mut conversation = prompt::repair(&ctx, &examples, target, shown, &feedback, self.options.cot);
             if self.options.cot {
                 let analysis = self.ask(&mut trace, Stage::Analysis, round, conversation.clone()).await?;
@@ -269,7 +285,13 @@ impl Interpreter {
         Ok(Interpretation { problem, verdict, plan, feedback, trace })
     }
 
-    async fn ask(&self, trace: &mut Trace, stage: Stage, round: usize, messages: Vec<ChatMessage>) -> Result<String, LlmError> {
+    async fn ask(
+        &self,
+        trace: &mut Trace,
+        stage: Stage,
+        round: usize,
+        messages: Vec<ChatMessage>,
+    ) -> Result<String, LlmError> {
         let t = Instant::now();
         let req = ChatRequest::new(messages);
         let reply = self.llm.complete(&req).await?;
@@ -289,10 +311,23 @@ impl Interpreter {
     }
 
     /// Checks P, plans it, and says what to tell the LLM if it failed.
-    fn judge(&self, trace: &mut Trace, round: usize, problem: &str, extract_error: Option<String>) -> (Verdict, String, Option<Plan>) {
+    fn judge(
+        &self,
+        trace: &mut Trace,
+        round: usize,
+        problem: &str,
+        extract_error: Option<String>,
+    ) -> (Verdict, String, Option<Plan>) {
         let t = Instant::now();
         let mut attempt = |verdict, feedback: String, check_ms, plan_ms| {
-            trace.attempts.push(Attempt { round, problem: problem.to_string(), verdict, feedback: feedback.clone(), check_ms, plan_ms });
+            trace.attempts.push(Attempt {
+                round,
+                problem: problem.to_string(),
+                verdict,
+                feedback: feedback.clone(),
+                check_ms,
+                plan_ms,
+            });
             feedback
         };
         if let Some(msg) = extract_error {

@@ -75,7 +75,11 @@ pub struct Detector {
 
 impl Default for Detector {
     fn default() -> Self {
-        Detector { queries: Vec::new(), box_threshold: default_box_threshold(), text_threshold: default_text_threshold() }
+        Detector {
+            queries: Vec::new(),
+            box_threshold: default_box_threshold(),
+            text_threshold: default_text_threshold(),
+        }
     }
 }
 
@@ -232,9 +236,10 @@ mod tests {
 
     #[test]
     fn unknown_keys_and_bad_rules_are_named() {
-        let e = Knowledge::from_toml("domain = \"d\"\n[[object]]\nphrase = \"x\"\nnmae = \"y\"\n", "k.toml", ".".into())
-            .unwrap_err()
-            .to_string();
+        let e =
+            Knowledge::from_toml("domain = \"d\"\n[[object]]\nphrase = \"x\"\nnmae = \"y\"\n", "k.toml", ".".into())
+                .unwrap_err()
+                .to_string();
         assert!(e.contains("nmae") && e.contains("line 4"), "{e}");
         let e = Knowledge::from_toml("domain = \"d\"\n[[object]]\nphrase = \"x\"\n", "k.toml", ".".into())
             .unwrap_err()

@@ -21,6 +21,6 @@ pub mod llm;
 pub mod prompt;
 pub mod scene;
 
-pub use interpreter::{Interpretation, InterpretError, InterpretOptions, Interpreter, Verdict};
+pub use interpreter::{InterpretError, InterpretOptions, Interpretation, Interpreter, Verdict};
 pub use knowledge::Knowledge;
 pub use scene::Scene;

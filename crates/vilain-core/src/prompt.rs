@@ -42,7 +42,8 @@ impl DomainContext<'_> {
                     None => format!("?{}", v.var.name),
                 })
                 .collect();
-            let _ = writeln!(out, "    ({}{}{})", p.name.text, if params.is_empty() { "" } else { " " }, params.join(" "));
+            let _ =
+                writeln!(out, "    ({}{}{})", p.name.text, if params.is_empty() { "" } else { " " }, params.join(" "));
         }
         if !self.characteristics.trim().is_empty() {
             let _ = writeln!(out, "About the objects: {}", self.characteristics.trim());
@@ -69,7 +70,13 @@ fn conversation(user: String) -> Vec<ChatMessage> {
 }
 
 /// The initial-state estimator's prompt.
-pub fn initial_state(ctx: &DomainContext<'_>, examples: &[&Example], objects: &str, scene: &Scene, named: &Objects) -> Vec<ChatMessage> {
+pub fn initial_state(
+    ctx: &DomainContext<'_>,
+    examples: &[&Example],
+    objects: &str,
+    scene: &Scene,
+    named: &Objects,
+) -> Vec<ChatMessage> {
     let mut s = String::from(
         "Given the objects in PDDL and, for each detected object, its label, its bounding box \
          (x1, y1, x2, y2) in pixels and a caption, write the initial state in PDDL.\n",
@@ -92,7 +99,13 @@ fn init_question(s: &mut String, objects: &str, scene: &Scene, named: &Objects) 
 }
 
 /// The goal estimator's prompt.
-pub fn goal(ctx: &DomainContext<'_>, examples: &[&Example], instruction: &str, objects: &str, init: &str) -> Vec<ChatMessage> {
+pub fn goal(
+    ctx: &DomainContext<'_>,
+    examples: &[&Example],
+    instruction: &str,
+    objects: &str,
+    init: &str,
+) -> Vec<ChatMessage> {
     let mut s = String::from(
         "Given an instruction, the objects in PDDL and the initial state in PDDL, write the goal \
          in PDDL.\n",
@@ -136,7 +149,8 @@ fn whole_context(s: &mut String, ctx: &DomainContext<'_>, examples: &[&Example],
     for (i, e) in examples.iter().enumerate() {
         let _ = writeln!(s, "Example {}:\nThe detected objects are:", i + 1);
         boxes(s, &e.scene, &e.named);
-        let _ = writeln!(s, "The instruction is: {}\nThe PDDL problem is:\n{}", e.instruction.trim(), e.problem.trim_end());
+        let _ =
+            writeln!(s, "The instruction is: {}\nThe PDDL problem is:\n{}", e.instruction.trim(), e.problem.trim_end());
     }
     s.push_str("Now the new input.\nThe detected objects are:\n");
     boxes(s, scene, named);

@@ -87,7 +87,13 @@ impl Scene {
         for (label, v) in map {
             let b: ProdgBox = serde_json::from_value(v)
                 .map_err(|e| SceneError::Format { path: path.into(), message: format!("box `{label}`: {e}") })?;
-            detections.push(Detection { label: Some(label), phrase: b.phrase, bbox: b.bbox, score: b.score, caption: b.caption });
+            detections.push(Detection {
+                label: Some(label),
+                phrase: b.phrase,
+                bbox: b.bbox,
+                score: b.score,
+                caption: b.caption,
+            });
         }
         Ok(Scene { image_size: None, detections })
     }

@@ -96,7 +96,12 @@ fn an_image_says_no_detector_is_installed() {
 fn an_unreachable_llm_exits_3() {
     let mut args = BASE.to_vec();
     // Port 9 (discard) on loopback: nothing listens, the connection is refused at once.
-    args.extend(["--detections", "data/prodg/cooking/annotated_bboxes/problem1.json", "--llm-url", "http://127.0.0.1:9/v1"]);
+    args.extend([
+        "--detections",
+        "data/prodg/cooking/annotated_bboxes/problem1.json",
+        "--llm-url",
+        "http://127.0.0.1:9/v1",
+    ]);
     args.extend(["--model", "m"]);
     let o = vilain(&args).env("VILAIN_LLM_CACHE_MODE", "off").output().unwrap();
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));

@@ -106,7 +106,8 @@ fn corrective_reprompting_fixes_an_undeclared_object_in_one_round() {
         "rewrite" => MockReply::prose("Sure, the corrected problem:", &fixed, ""),
         other => MockReply::error(400, format!("unexpected prompt: {other}")),
     });
-    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()));
+    let out = rt()
+        .block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()));
     let out = out.unwrap();
     assert_eq!(out.verdict, Verdict::Solved, "{}", out.feedback);
     assert_eq!(out.trace.attempts.len(), 2, "first attempt + one CR round");
@@ -129,7 +130,8 @@ fn corrective_reprompting_fixes_an_undeclared_object_in_one_round() {
     let d = pddl::SourceFile::new("d", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
     let p = pddl::SourceFile::new("p", out.problem.clone());
     let report = pddl::check_sources(&d, Some(&p), pddl::Mode::Strict);
-    let steps: Vec<pddl::validate::PlanStep> = pddl::validate::parse_plan(&pddl::SourceFile::new("plan", plan.to_string())).unwrap();
+    let steps: Vec<pddl::validate::PlanStep> =
+        pddl::validate::parse_plan(&pddl::SourceFile::new("plan", plan.to_string())).unwrap();
     let v = pddl::validate::validate(report.domain.as_ref().unwrap(), report.problem.as_ref().unwrap(), &steps);
     assert!(v.valid, "{v:?}");
 }
@@ -161,7 +163,9 @@ fn the_first_try_plans_so_no_repair_is_asked() {
         "goal" => MockReply::ok(goal.clone()),
         _ => MockReply::error(400, "no repair expected"),
     });
-    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction())).unwrap();
+    let out = rt()
+        .block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .unwrap();
     assert_eq!(out.verdict, Verdict::Solved);
     assert_eq!(mock.request_count(), 2);
     assert!(out.problem.contains("(is-workspace cutting_board)"));
@@ -180,7 +184,9 @@ fn an_unsolvable_problem_sends_the_planners_explanation() {
         "rewrite" => MockReply::ok(fixed.clone()),
         _ => MockReply::error(400, "unexpected"),
     });
-    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction())).unwrap();
+    let out = rt()
+        .block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .unwrap();
     assert_eq!(out.trace.attempts[0].verdict, Verdict::Unsolvable);
     let why = &out.trace.attempts[0].feedback;
     assert!(why.contains("is-sliced cucumber"), "{why}");
@@ -221,7 +227,9 @@ fn server_errors_are_retried_by_the_client_underneath() {
             _ => MockReply::error(400, "unexpected"),
         }
     });
-    let out = rt().block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction())).unwrap();
+    let out = rt()
+        .block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .unwrap();
     assert_eq!(out.verdict, Verdict::Solved);
     assert_eq!(mock.request_count(), 4, "500, truncated, then init and goal");
 }
@@ -231,7 +239,9 @@ fn whole_mode_reads_a_fenced_problem() {
     let t = truth();
     let problem = t.problem.clone();
     let mock = MockLlm::handler(move |r| match stage(r) {
-        "whole" => MockReply::prose("Certainly! Here is the PDDL problem:", &problem, "This problem slices the cucumber."),
+        "whole" => {
+            MockReply::prose("Certainly! Here is the PDDL problem:", &problem, "This problem slices the cucumber.")
+        }
         _ => MockReply::error(400, "unexpected"),
     });
     let options = InterpretOptions { whole: true, ..InterpretOptions::default() };
@@ -253,12 +263,18 @@ fn cache_replay_gives_the_same_problem_with_no_request() {
         _ => MockReply::error(400, "unexpected"),
     });
     let first = rt()
-        .block_on(interpreter(client(&mock, Some((&dir, CacheMode::ReadWrite))), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .block_on(
+            interpreter(client(&mock, Some((&dir, CacheMode::ReadWrite))), InterpretOptions::default())
+                .interpret(&scene(), &instruction()),
+        )
         .unwrap();
     assert_eq!(mock.request_count(), 2);
     let silent = MockLlm::handler(|_| MockReply::error(500, "must not be called"));
     let again = rt()
-        .block_on(interpreter(client(&silent, Some((&dir, CacheMode::Replay))), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .block_on(
+            interpreter(client(&silent, Some((&dir, CacheMode::Replay))), InterpretOptions::default())
+                .interpret(&scene(), &instruction()),
+        )
         .unwrap();
     assert_eq!(silent.request_count(), 0);
     assert_eq!(again.problem, first.problem);

@@ -15,10 +15,7 @@ fn truth(domain: &str, k: usize) -> BTreeSet<(String, Option<String>)> {
     let path = root().join(format!("data/prodg/{domain}/problems/problem{k}.pddl"));
     let src = pddl::SourceFile::new(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
     let p = pddl::parse_problem(&src).ok().unwrap();
-    p.objects
-        .iter()
-        .map(|o| (o.name.key(), o.ty.as_ref().map(|t| t.names()[0].key())))
-        .collect()
+    p.objects.iter().map(|o| (o.name.key(), o.ty.as_ref().map(|t| t.names()[0].key()))).collect()
 }
 
 /// ProDG's own inconsistency: blocksworld problem 7 annotates a box `orange_block` with the
@@ -31,7 +28,8 @@ fn annotated_boxes_give_the_ground_truth_objects() {
     for domain in ["cooking", "blocksworld", "hanoi"] {
         let knowledge = Knowledge::load(&root().join(format!("knowledge/{domain}.toml"))).unwrap();
         for k in 1..=10 {
-            let scene = Scene::load(&root().join(format!("data/prodg/{domain}/annotated_bboxes/problem{k}.json"))).unwrap();
+            let scene =
+                Scene::load(&root().join(format!("data/prodg/{domain}/annotated_bboxes/problem{k}.json"))).unwrap();
             let est = objects::estimate(&scene, &knowledge);
             assert!(est.warnings.is_empty(), "{domain} {k}: {:?}", est.warnings);
             let got: BTreeSet<(String, Option<String>)> =

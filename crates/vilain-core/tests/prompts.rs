@@ -57,7 +57,8 @@ fn examples_are_drawn_by_seed_and_never_the_target() {
 #[test]
 fn prompt_texts() {
     let f = cooking();
-    let ctx = DomainContext { domain: &f.domain, characteristics: &f.knowledge.characteristics, facts: &f.knowledge.facts };
+    let ctx =
+        DomainContext { domain: &f.domain, characteristics: &f.knowledge.characteristics, facts: &f.knowledge.facts };
     let ex = examples::draw(&f.pool, 2, 0, &["problem1"]);
     let named = objects::estimate(&f.scene, &f.knowledge);
     let objs = named.to_pddl();
@@ -74,5 +75,8 @@ fn prompt_texts() {
         "problem.pddl:1:72: error[undefined-object]: undefined object `tomato`",
         true,
     );
-    insta::assert_snapshot!("repair_cot", show(&prompt::rewrite(repair, "The goal names `tomato`, which is not an object.")));
+    insta::assert_snapshot!(
+        "repair_cot",
+        show(&prompt::rewrite(repair, "The goal names `tomato`, which is not an object."))
+    );
 }

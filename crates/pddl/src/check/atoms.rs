@@ -16,7 +16,11 @@ impl Checker<'_> {
                     return Some(tys.clone());
                 }
                 let (code, msg) = if self.in_problem {
-                    let where_ = if place_is_init { "`:init` holds ground atoms only" } else { "bind it with `exists` or `forall`" };
+                    let where_ = if place_is_init {
+                        "`:init` holds ground atoms only"
+                    } else {
+                        "bind it with `exists` or `forall`"
+                    };
                     (Code::UnboundVariable, format!("variable `?{}` is not bound here: {where_}", v.name))
                 } else {
                     (Code::UndefinedVariable, format!("undefined variable `?{}`", v.name))
@@ -45,8 +49,8 @@ impl Checker<'_> {
                     (Code::UndefinedConstant, "constants", "(:constants ...)")
                 };
                 let names: Vec<&str> = self.entities.values().map(|e| e.text.as_str()).collect();
-                let help = suggest(&n.text, names.iter().copied())
-                    .unwrap_or_else(|| format!("declare it in `{section}`"));
+                let help =
+                    suggest(&n.text, names.iter().copied()).unwrap_or_else(|| format!("declare it in `{section}`"));
                 let d = self
                     .diag(code, n.span, format!("undefined {} `{}`", &what[..what.len() - 1], n.text))
                     .with_symbol(&n.text)
@@ -216,7 +220,13 @@ impl Checker<'_> {
                 .diag(
                     Code::WrongArity,
                     f.span,
-                    format!("`{}` takes {} arguments ({}), found {}", decl.name.text, decl.params.len(), signature(&decl.params), f.args.len()),
+                    format!(
+                        "`{}` takes {} arguments ({}), found {}",
+                        decl.name.text,
+                        decl.params.len(),
+                        signature(&decl.params),
+                        f.args.len()
+                    ),
                 )
                 .with_symbol(&f.function.text)
                 .with_label(self.dfile, decl.span, "declared here");
@@ -230,7 +240,13 @@ impl Checker<'_> {
                         .diag(
                             Code::TypeMismatch,
                             t.span(),
-                            format!("argument {} of `{}` must be {}, found {}", i + 1, decl.name.text, self.types.describe(slot), self.types.describe(&tys)),
+                            format!(
+                                "argument {} of `{}` must be {}, found {}",
+                                i + 1,
+                                decl.name.text,
+                                self.types.describe(slot),
+                                self.types.describe(&tys)
+                            ),
                         )
                         .with_label(self.dfile, decl.span, "declared here");
                     self.emit(d);

@@ -51,24 +51,34 @@ impl<'a> Checker<'a> {
             let key = c.name.key();
             if let Some(prev) = self.entities.get(&key) {
                 let (code, msg) = if prev.types != types {
-                    (Code::ConflictingTypes, format!("constant `{}` is declared twice with different types", c.name.text))
+                    (
+                        Code::ConflictingTypes,
+                        format!("constant `{}` is declared twice with different types", c.name.text),
+                    )
                 } else {
                     (Code::DuplicateConstant, format!("constant `{}` is declared twice", c.name.text))
                 };
-                diags.push(
-                    self.diag(code, c.name.span, msg).with_symbol(&c.name.text).with_label(self.dfile, prev.span, "first declared here"),
-                );
+                diags.push(self.diag(code, c.name.span, msg).with_symbol(&c.name.text).with_label(
+                    self.dfile,
+                    prev.span,
+                    "first declared here",
+                ));
                 continue;
             }
-            self.entities.insert(key, Entity { text: c.name.text.clone(), types, span: c.name.span, is_constant: true });
+            self.entities
+                .insert(key, Entity { text: c.name.text.clone(), types, span: c.name.span, is_constant: true });
         }
         // Predicates and functions.
         for p in &d.predicates {
             if let Some(prev) = self.predicates.get(&p.name.key()) {
                 diags.push(
-                    self.diag(Code::DuplicatePredicate, p.name.span, format!("predicate `{}` is declared twice", p.name.text))
-                        .with_symbol(&p.name.text)
-                        .with_label(self.dfile, prev.span, "first declared here"),
+                    self.diag(
+                        Code::DuplicatePredicate,
+                        p.name.span,
+                        format!("predicate `{}` is declared twice", p.name.text),
+                    )
+                    .with_symbol(&p.name.text)
+                    .with_label(self.dfile, prev.span, "first declared here"),
                 );
                 continue;
             }
@@ -79,17 +89,25 @@ impl<'a> Checker<'a> {
         for f in &d.functions {
             if let Some(prev) = self.functions.get(&f.name.key()) {
                 diags.push(
-                    self.diag(Code::DuplicateFunction, f.name.span, format!("function `{}` is declared twice", f.name.text))
-                        .with_symbol(&f.name.text)
-                        .with_label(self.dfile, prev.span, "first declared here"),
+                    self.diag(
+                        Code::DuplicateFunction,
+                        f.name.span,
+                        format!("function `{}` is declared twice", f.name.text),
+                    )
+                    .with_symbol(&f.name.text)
+                    .with_label(self.dfile, prev.span, "first declared here"),
                 );
                 continue;
             }
             if let Some(ty) = &f.ty {
                 if !ty.is("number") {
                     diags.push(
-                        self.diag(Code::Unsupported, ty.span, format!("function `{}` has type `{}`: only `number` is supported", f.name.text, ty.text))
-                            .with_symbol(&ty.text),
+                        self.diag(
+                            Code::Unsupported,
+                            ty.span,
+                            format!("function `{}` has type `{}`: only `number` is supported", f.name.text, ty.text),
+                        )
+                        .with_symbol(&ty.text),
                     );
                 }
             }

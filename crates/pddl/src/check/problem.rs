@@ -12,7 +12,10 @@ impl Checker<'_> {
                 .diag(
                     Code::DomainMismatch,
                     p.domain.span,
-                    format!("the problem is for domain `{}`, but the domain is `{}`", p.domain.text, self.domain.name.text),
+                    format!(
+                        "the problem is for domain `{}`, but the domain is `{}`",
+                        p.domain.text, self.domain.name.text
+                    ),
                 )
                 .with_symbol(&p.domain.text)
                 .with_label(self.dfile, self.domain.name.span, "domain named here");
@@ -32,7 +35,11 @@ impl Checker<'_> {
                 }
             } else {
                 let d = self
-                    .diag(Code::UnsupportedMetric, m.span, "the only supported metric is `(:metric minimize (total-cost))`")
+                    .diag(
+                        Code::UnsupportedMetric,
+                        m.span,
+                        "the only supported metric is `(:metric minimize (total-cost))`",
+                    )
                     .with_symbol(":metric");
                 self.emit(d);
             }
@@ -71,7 +78,8 @@ impl Checker<'_> {
                 self.emit(d.with_symbol(&o.name.text));
                 continue;
             }
-            self.entities.insert(key, Entity { text: o.name.text.clone(), types, span: o.name.span, is_constant: false });
+            self.entities
+                .insert(key, Entity { text: o.name.text.clone(), types, span: o.name.span, is_constant: false });
         }
     }
 
@@ -96,7 +104,11 @@ impl Checker<'_> {
                 InitElement::Not(a, span) => {
                     self.atom(a, true);
                     let d = self
-                        .diag(Code::NegativeInitFact, *span, "`(not ...)` in `:init` has no effect: facts not listed are false")
+                        .diag(
+                            Code::NegativeInitFact,
+                            *span,
+                            "`(not ...)` in `:init` has no effect: facts not listed are false",
+                        )
                         .with_symbol(self.file.slice(a.span));
                     self.emit(d);
                 }

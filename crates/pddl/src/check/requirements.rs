@@ -29,9 +29,7 @@ impl Requirements {
                     R::UniversalPreconditions,
                     R::ConditionalEffects,
                 ]),
-                R::QuantifiedPreconditions => {
-                    enabled.extend([R::ExistentialPreconditions, R::UniversalPreconditions])
-                }
+                R::QuantifiedPreconditions => enabled.extend([R::ExistentialPreconditions, R::UniversalPreconditions]),
                 _ => {}
             }
         }
@@ -46,25 +44,21 @@ impl Requirements {
         self.enabled.contains(&kind)
     }
 
-    pub(crate) fn require(
-        &mut self,
-        kind: R,
-        feature: &str,
-        file: &SourceFile,
-        span: Span,
-        out: &mut Vec<Diagnostic>,
-    ) {
+    pub(crate) fn require(&mut self, kind: R, feature: &str, file: &SourceFile, span: Span, out: &mut Vec<Diagnostic>) {
         if self.has(kind) || !self.reported.insert(kind) {
             return;
         }
-        let flag = crate::ast::RequirementKind::SUPPORTED
-            .iter()
-            .find(|(_, k)| *k == kind)
-            .map_or(":strips", |(f, _)| *f);
+        let flag =
+            crate::ast::RequirementKind::SUPPORTED.iter().find(|(_, k)| *k == kind).map_or(":strips", |(f, _)| *f);
         out.push(
-            Diagnostic::new(Code::UndeclaredRequirement, file, span, format!("{feature} needs the requirement `{flag}`"))
-                .with_symbol(flag)
-                .with_help(format!("add `{flag}` to the domain's `(:requirements ...)`")),
+            Diagnostic::new(
+                Code::UndeclaredRequirement,
+                file,
+                span,
+                format!("{feature} needs the requirement `{flag}`"),
+            )
+            .with_symbol(flag)
+            .with_help(format!("add `{flag}` to the domain's `(:requirements ...)`")),
         );
     }
 

@@ -90,12 +90,7 @@ impl Types {
 
     /// Types on a cycle of the parent relation, each once.
     pub(crate) fn cyclic(&self) -> Vec<String> {
-        let mut out: Vec<String> = self
-            .parents
-            .keys()
-            .filter(|t| self.ancestors[*t].contains(t))
-            .cloned()
-            .collect();
+        let mut out: Vec<String> = self.parents.keys().filter(|t| self.ancestors[*t].contains(t)).cloned().collect();
         out.sort();
         out
     }

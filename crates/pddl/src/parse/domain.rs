@@ -24,7 +24,15 @@ impl Parser<'_> {
         };
         let mut seen: Vec<(String, Span)> = Vec::new();
         for s in sections {
-            let Some((key, body)) = self.section(s, "domain", "(:predicates ...)", &[":requirements", ":types", ":constants", ":predicates", ":functions"], &mut seen) else { continue };
+            let Some((key, body)) = self.section(
+                s,
+                "domain",
+                "(:predicates ...)",
+                &[":requirements", ":types", ":constants", ":predicates", ":functions"],
+                &mut seen,
+            ) else {
+                continue;
+            };
             match key.as_str() {
                 ":requirements" => d.requirements = self.requirements(body),
                 ":types" => d.types = self.typed_names(body),
@@ -128,8 +136,8 @@ impl Parser<'_> {
             };
             let key_lower = key.to_ascii_lowercase();
             let Some(value) = rest.get(1) else {
-                self.error(Code::ExpectedList, key_expr.span(), format!("`{key}` must be followed by a value")).symbol =
-                    Some(key.to_string());
+                self.error(Code::ExpectedList, key_expr.span(), format!("`{key}` must be followed by a value"))
+                    .symbol = Some(key.to_string());
                 break;
             };
             rest = &rest[2..];

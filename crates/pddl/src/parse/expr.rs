@@ -56,8 +56,12 @@ impl Parser<'_> {
             }
             SExpr::List(_, span) => {
                 let found = e.describe();
-                self.error(Code::MalformedTypedList, *span, format!("expected a type or `(either ...)`, found {found}"))
-                    .symbol = e.head().map(str::to_string);
+                self.error(
+                    Code::MalformedTypedList,
+                    *span,
+                    format!("expected a type or `(either ...)`, found {found}"),
+                )
+                .symbol = e.head().map(str::to_string);
                 None
             }
         }
@@ -199,8 +203,12 @@ impl Parser<'_> {
                 let [inner] = self.exact::<1>(args, span, "not", "one atom")?;
                 if inner.head().is_some_and(|h| ["and", "not", "or"].iter().any(|k| h.eq_ignore_ascii_case(k))) {
                     let h = inner.head().unwrap_or_default();
-                    self.error(Code::UnexpectedForm, inner.span(), format!("`(not ({h} ...))` in an effect: only an atom can be deleted"))
-                        .symbol = Some(h.to_string());
+                    self.error(
+                        Code::UnexpectedForm,
+                        inner.span(),
+                        format!("`(not ({h} ...))` in an effect: only an atom can be deleted"),
+                    )
+                    .symbol = Some(h.to_string());
                     return None;
                 }
                 Some(Effect::Delete(self.atom(inner)?, span))
@@ -292,7 +300,11 @@ impl Parser<'_> {
         self.error(
             Code::UnexpectedForm,
             span,
-            format!("`({head} ...)` takes {what}, found {} argument{}", args.len(), if args.len() == 1 { "" } else { "s" }),
+            format!(
+                "`({head} ...)` takes {what}, found {} argument{}",
+                args.len(),
+                if args.len() == 1 { "" } else { "s" }
+            ),
         )
         .symbol = Some(head.to_string());
         None

@@ -155,8 +155,8 @@ impl<'f> Parser<'f> {
         };
         if let Some(f) = forms[..i].first() {
             let found = f.describe();
-            self.error(Code::ExpectedDefine, f.span(), format!("text before `(define ...)`: found {found}"))
-                .symbol = f.as_atom().or(f.head()).map(str::to_string);
+            self.error(Code::ExpectedDefine, f.span(), format!("text before `(define ...)`: found {found}")).symbol =
+                f.as_atom().or(f.head()).map(str::to_string);
         }
         let trailing_start = forms.get(i + 1).map(|f| f.span().start).or_else(|| {
             // Only stray `)` may follow: find the first non-trivia byte after the definition.
@@ -179,13 +179,15 @@ impl<'f> Parser<'f> {
         });
         if let Some(start) = trailing_start {
             let snippet: String = self.file.text()[start as usize..].chars().take(30).collect();
-            self.push(self.diag(
-                Code::TrailingText,
-                Span::new(start, text_len),
-                "text after the closing parenthesis of the definition",
-            )
-            .with_help("remove everything after the `)` that closes `(define ...)`")
-            .with_symbol_opt(Some(snippet.trim().to_string())));
+            self.push(
+                self.diag(
+                    Code::TrailingText,
+                    Span::new(start, text_len),
+                    "text after the closing parenthesis of the definition",
+                )
+                .with_help("remove everything after the `)` that closes `(define ...)`")
+                .with_symbol_opt(Some(snippet.trim().to_string())),
+            );
         }
         let SExpr::List(items, span) = &forms[i] else { unreachable!("head() implies a list") };
         let span = *span;
@@ -197,8 +199,12 @@ impl<'f> Parser<'f> {
         let name = match header {
             SExpr::List(h, _) if h.len() == 2 => self.name(&h[1]),
             SExpr::List(h, hspan) if h.len() > 2 => {
-                self.error(Code::UnexpectedForm, h[2].span(), format!("unexpected {} after the name", h[2].describe()))
-                    .span = h[2].span().cover(*hspan);
+                self.error(
+                    Code::UnexpectedForm,
+                    h[2].span(),
+                    format!("unexpected {} after the name", h[2].describe()),
+                )
+                .span = h[2].span().cover(*hspan);
                 self.name(&h[1])
             }
             _ => None,
@@ -267,7 +273,8 @@ impl<'f> Parser<'f> {
             }
             _ => {
                 let found = e.describe();
-                let d = self.error(Code::ExpectedVariable, e.span(), format!("expected a variable `?name`, found {found}"));
+                let d =
+                    self.error(Code::ExpectedVariable, e.span(), format!("expected a variable `?name`, found {found}"));
                 d.symbol = e.as_atom().map(str::to_string);
                 if e.as_atom().is_some_and(is_name) {
                     d.help = Some(format!("write `?{}`", sexpr::clip(e.as_atom().unwrap_or_default())));
@@ -318,8 +325,12 @@ impl<'f> Parser<'f> {
         let SExpr::List(items, _) = s else {
             let found = s.describe();
             self.push(
-                self.diag(Code::StrayWord, s.span(), format!("expected a {kind} section such as `{example}`, found {found}"))
-                    .with_symbol_opt(s.as_atom().map(str::to_string)),
+                self.diag(
+                    Code::StrayWord,
+                    s.span(),
+                    format!("expected a {kind} section such as `{example}`, found {found}"),
+                )
+                .with_symbol_opt(s.as_atom().map(str::to_string)),
             );
             return None;
         };
@@ -341,9 +352,11 @@ impl<'f> Parser<'f> {
 
     /// Reports a known-but-unsupported construct.
     pub(crate) fn unsupported(&mut self, span: Span, what: &str, symbol: &str) {
-        self.push(self.diag(Code::Unsupported, span, format!("{what} is not supported by vilain"))
-            .with_note("vilain plans with classical PDDL (STRIPS, ADL, action costs)")
-            .with_symbol_opt(Some(symbol.to_string())));
+        self.push(
+            self.diag(Code::Unsupported, span, format!("{what} is not supported by vilain"))
+                .with_note("vilain plans with classical PDDL (STRIPS, ADL, action costs)")
+                .with_symbol_opt(Some(symbol.to_string())),
+        );
     }
 
     /// Reports an unknown keyword with the nearest known one.
@@ -351,9 +364,11 @@ impl<'f> Parser<'f> {
         let word = e.head().or(e.as_atom()).unwrap_or("");
         let help = crate::diagnostic::suggest(word, known.iter().copied());
         let list = known.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
-        self.push(self.diag(Code::UnknownKeyword, e.span(), format!("unknown {where_} `{}`", sexpr::clip(word)))
-            .with_note(format!("expected one of {list}"))
-            .with_symbol_opt(Some(word.to_string())));
+        self.push(
+            self.diag(Code::UnknownKeyword, e.span(), format!("unknown {where_} `{}`", sexpr::clip(word)))
+                .with_note(format!("expected one of {list}"))
+                .with_symbol_opt(Some(word.to_string())),
+        );
         if let (Some(h), Some(d)) = (help, self.diags.last_mut()) {
             d.help = Some(h);
         }

@@ -23,7 +23,9 @@ impl Parser<'_> {
         };
         let mut seen: Vec<(String, Span)> = Vec::new();
         for s in sections {
-            let Some((key, body)) = self.section(s, "problem", "(:init ...)", PROBLEM_SECTIONS, &mut seen) else { continue };
+            let Some((key, body)) = self.section(s, "problem", "(:init ...)", PROBLEM_SECTIONS, &mut seen) else {
+                continue;
+            };
             match key.as_str() {
                 ":domain" => match body {
                     [n] => domain = self.name(n),
@@ -84,13 +86,19 @@ impl Parser<'_> {
                 let v = self.number(v);
                 Some(InitElement::Assign(f?, v?, *span))
             }
-            (Some("at"), SExpr::List(items, span)) if items.get(1).and_then(SExpr::as_atom).and_then(super::parse_number).is_some() => {
+            (Some("at"), SExpr::List(items, span))
+                if items.get(1).and_then(SExpr::as_atom).and_then(super::parse_number).is_some() =>
+            {
                 self.unsupported(*span, "timed initial literals", "at");
                 None
             }
             (Some(h @ ("and" | "or" | "forall" | "exists" | "when")), SExpr::List(_, span)) => {
-                self.error(Code::UnexpectedForm, *span, format!("`({h} ...)` in `:init`: the initial state is a list of ground atoms"))
-                    .symbol = Some(h.to_string());
+                self.error(
+                    Code::UnexpectedForm,
+                    *span,
+                    format!("`({h} ...)` in `:init`: the initial state is a list of ground atoms"),
+                )
+                .symbol = Some(h.to_string());
                 None
             }
             _ => self.atom(e).map(InitElement::Atom),
@@ -104,8 +112,12 @@ impl Parser<'_> {
             Some("maximize") => Optimization::Maximize,
             _ => {
                 let found = dir.describe();
-                self.error(Code::UnexpectedForm, dir.span(), format!("expected `minimize` or `maximize`, found {found}"))
-                    .symbol = dir.as_atom().map(str::to_string);
+                self.error(
+                    Code::UnexpectedForm,
+                    dir.span(),
+                    format!("expected `minimize` or `maximize`, found {found}"),
+                )
+                .symbol = dir.as_atom().map(str::to_string);
                 return None;
             }
         };

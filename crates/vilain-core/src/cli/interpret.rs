@@ -1,14 +1,14 @@
 //! `vilain interpret`: instruction + scene → PDDL problem, plan and verdict, through an LLM.
 
 use super::exit;
-use vilain_core::interpreter::{InterpretOptions, Interpreter, Verdict};
-use vilain_core::knowledge::Knowledge;
-use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
-use vilain_core::scene::Scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
+use vilain_core::interpreter::{InterpretOptions, Interpreter, Verdict};
+use vilain_core::knowledge::Knowledge;
+use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
+use vilain_core::scene::Scene;
 
 #[derive(clap::Args)]
 #[command(

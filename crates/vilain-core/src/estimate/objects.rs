@@ -137,8 +137,11 @@ pub fn estimate(scene: &Scene, knowledge: &Knowledge) -> Objects {
 
 /// A PDDL name from free text: `black robotic gripper` → `black_robotic_gripper`.
 fn sanitize(phrase: &str, index: usize) -> String {
-    let s: String =
-        phrase.trim().chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c.to_ascii_lowercase() } else { '_' }).collect();
+    let s: String = phrase
+        .trim()
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c.to_ascii_lowercase() } else { '_' })
+        .collect();
     if s.chars().next().is_some_and(|c| c.is_ascii_alphabetic()) {
         s
     } else {
