@@ -5,7 +5,6 @@
 //! shared data is absent), which is what the planner reads, and one ~10 MB generated problem,
 //! which shows how the front end scales. Results and the command line are in BENCHMARKS.md.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use std::fmt::Write as _;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -14,27 +13,6 @@ mod common;
 
 fn read(name: &str, bytes: &[u8]) -> pddl::SourceFile {
     pddl::source_from_bytes(name, bytes).expect("UTF-8 input")
-}
-
-/// A ProDG blocksworld problem grown to `blocks` blocks with four init atoms per block
-/// (the same generator as `tests/robustness.rs`).
-fn large_problem(blocks: usize) -> String {
-    let mut s = String::with_capacity(blocks * 200);
-    s.push_str("(define (problem blocksworld-large)\n    (:domain blocksworld)\n    (:objects\n");
-    for i in 0..blocks {
-        writeln!(s, "        wooden_block_{i:08} - block").unwrap();
-    }
-    s.push_str("        robot - robot\n    )\n    (:init\n        (handempty robot)\n");
-    for i in 0..blocks {
-        let next = (i + 1) % blocks;
-        writeln!(s, "        (ontable wooden_block_{i:08})\n        (clear wooden_block_{i:08})").unwrap();
-        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})")
-            .unwrap();
-    }
-    s.push_str(
-        "    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n",
-    );
-    s
 }
 
 fn corpus(c: &mut Criterion) {
@@ -84,7 +62,7 @@ fn corpus(c: &mut Criterion) {
 
 fn large(c: &mut Criterion) {
     let domain = std::fs::read(common::prodg().join("blocksworld/domain.pddl")).unwrap();
-    let problem = large_problem(50_000).into_bytes();
+    let problem = common::large_problem(50_000).into_bytes();
     let r = pddl::check_sources(&read("d", &domain), Some(&read("p", &problem)), pddl::Mode::Strict);
     let atoms = r.problem.as_ref().map_or(0, |p| p.init.len());
     eprintln!("large problem: {} bytes, {atoms} init atoms, ok = {}", problem.len(), r.ok());

@@ -2,6 +2,9 @@
 //! per-task time limit and prints one line per task plus coverage per domain.
 //!
 //! cargo run --release -p pddl --example planner_corpus -- [ROOT] [LIMIT_S] [FILTER] [SEARCH] [HEURISTIC]
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use pddl::planner::{plan, Outcome, PlannerConfig};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -69,7 +72,7 @@ fn main() {
                 };
                 format!(
                     "{what} | parse {parse_ms:.1} norm {:.1} ground {:.1} search {:.1} improve {:.1} ms | facts {} ops {} exp {} eval {} dead {} ({:.0} exp/s)",
-                    s.normalize_ms, s.ground_ms, s.search_ms, s.improve_ms, s.facts, s.operators, s.expanded, s.evaluated, s.dead_ends, s.expansions_per_s
+                    s.normalize_ms, s.ground_ms, s.search.search_ms, s.improve_ms, s.facts, s.operators, s.search.expanded, s.search.evaluated, s.search.dead_ends, s.expansions_per_s
                 )
             }
         };
@@ -85,34 +88,11 @@ fn main() {
     println!("  total                {s}/{n}  wall {:.1}s", t_all.elapsed().as_secs_f64());
 }
 
+/// The benchmark corpus layout, or ProDG's (a folder with `problems/` inside).
 fn pairs(root: &Path) -> Vec<(PathBuf, PathBuf)> {
-    let mut out = Vec::new();
-    let mut dirs: Vec<_> =
-        std::fs::read_dir(root).unwrap().flatten().map(|e| e.path()).filter(|p| p.is_dir()).collect();
-    dirs.sort();
-    for d in dirs {
-        if d.join("problems").is_dir() {
-            // ProDG layout: <domain>/domain.pddl, <domain>/problems/problemN.pddl
-            for k in 1..=10 {
-                out.push((d.join("domain.pddl"), d.join(format!("problems/problem{k}.pddl"))));
-            }
-            continue;
-        }
-        let mut probs: Vec<_> = std::fs::read_dir(&d)
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| {
-                let n = p.file_name().unwrap().to_string_lossy().to_string();
-                n.starts_with('p') && !n.contains("domain") && n.ends_with(".pddl")
-            })
-            .collect();
-        probs.sort();
-        for p in probs {
-            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-            let own = d.join(format!("{stem}-domain.pddl"));
-            out.push((if own.exists() { own } else { d.join("domain.pddl") }, p));
-        }
+    if root.join("cooking/problems").is_dir() {
+        common::prodg_pairs(root)
+    } else {
+        common::benchmark_pairs(root)
     }
-    out
 }

@@ -1,31 +1,15 @@
 //! Grounds every benchmark task and prints sizes and times (development aid).
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::path::Path;
 use std::time::Instant;
 
 fn main() {
     let root = std::env::args().nth(1).unwrap_or_else(|| "../shared/benchmarks".into());
     let filter = std::env::args().nth(2).unwrap_or_default();
-    let mut dirs: Vec<_> =
-        std::fs::read_dir(&root).unwrap().flatten().map(|e| e.path()).filter(|p| p.is_dir()).collect();
-    dirs.sort();
-    for d in dirs {
-        let mut probs: Vec<_> = std::fs::read_dir(&d)
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| {
-                let n = p.file_name().unwrap().to_string_lossy().to_string();
-                n.starts_with('p') && !n.contains("domain") && n.ends_with(".pddl")
-            })
-            .collect();
-        probs.sort();
-        for p in probs {
-            if !p.display().to_string().contains(&filter) {
-                continue;
-            }
-            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-            let own = d.join(format!("{stem}-domain.pddl"));
-            let dom = if own.exists() { own } else { d.join("domain.pddl") };
+    for (dom, p) in common::benchmark_pairs(Path::new(&root)) {
+        if p.display().to_string().contains(&filter) {
             run(&dom, &p);
         }
     }

@@ -108,18 +108,14 @@ pub struct Stats {
     /// Time of an optimal pre-pass that hit its state budget (0 when it decided the task).
     pub prepass_ms: f64,
     pub ground_ms: f64,
-    pub search_ms: f64,
     pub improve_ms: f64,
     pub total_ms: f64,
     pub reachable_atoms: usize,
     pub facts: usize,
     pub operators: usize,
-    pub expanded: u64,
-    pub generated: u64,
-    pub evaluated: u64,
-    pub dead_ends: u64,
-    pub states: u64,
-    pub initial_h: Option<u64>,
+    /// The main search's own counters (its `search_ms` included), flattened into the JSON.
+    #[serde(flatten)]
+    pub search: SearchStats,
     pub expansions_per_s: f64,
     /// Length of the plan the search found, before shortening.
     pub raw_plan_length: Option<usize>,
@@ -253,13 +249,7 @@ pub fn plan_sources(
 }
 
 fn add_search_stats(stats: &mut Stats, s: &SearchStats) {
-    stats.search_ms = s.search_ms;
-    stats.expanded = s.expanded;
-    stats.generated = s.generated;
-    stats.evaluated = s.evaluated;
-    stats.dead_ends = s.dead_ends;
-    stats.states = s.states;
-    stats.initial_h = s.initial_h;
+    stats.search = s.clone();
     stats.expansions_per_s = if s.search_ms > 0.0 { s.expanded as f64 / (s.search_ms / 1e3) } else { 0.0 };
 }
 
@@ -277,7 +267,7 @@ pub fn plan_cost(task: &Task, ops: &[OpId]) -> u64 {
 fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &mut Stats, t0: Instant) -> Vec<OpId> {
     let mut best = crate::search::plan_tools::eliminate_actions(task, &ops);
     let cost = plan_cost(task, &best);
-    let budget = (stats.states as usize * 4).clamp(20_000, 200_000);
+    let budget = (stats.search.states as usize * 4).clamp(20_000, 200_000);
     let spent = t0.elapsed();
     let own = Instant::now() + (spent * 2).max(Duration::from_millis(20));
     let lim = Limits {

@@ -3,7 +3,7 @@
 use crate::ast::{Domain, Problem};
 use crate::check::{self, Mode};
 use crate::diagnostic::{has_errors, Diagnostic};
-use crate::parse::{parse_domain, parse_problem};
+use crate::parse::{parse_domain, parse_problem, Parsed};
 use crate::source::SourceFile;
 
 /// Everything known about a domain (and optionally a problem) after parsing and checking.
@@ -26,16 +26,17 @@ impl Report {
 pub fn check_sources(domain: &SourceFile, problem: Option<&SourceFile>, mode: Mode) -> Report {
     let pd = parse_domain(domain);
     let mut diagnostics = pd.diagnostics;
-    if let Some(d) = &pd.value {
-        diagnostics.extend(check::check_domain(d, domain, mode));
-    }
+    let pp = problem.map(|pf| (pf, parse_problem(pf)));
+    let (domain_checks, problem_checks) = match (&pd.value, &pp) {
+        (Some(d), Some((pf, Parsed { value: Some(p), .. }))) => check::check_domain_and_problem(d, domain, p, pf, mode),
+        (Some(d), _) => (check::check_domain(d, domain, mode), Vec::new()),
+        (None, _) => (Vec::new(), Vec::new()),
+    };
+    diagnostics.extend(domain_checks);
     let mut prob = None;
-    if let Some(pf) = problem {
-        let pp = parse_problem(pf);
+    if let Some((_, pp)) = pp {
         diagnostics.extend(pp.diagnostics);
-        if let (Some(d), Some(p)) = (&pd.value, &pp.value) {
-            diagnostics.extend(check::check_problem(d, domain, p, pf, mode));
-        }
+        diagnostics.extend(problem_checks);
         prob = pp.value;
     }
     if mode == Mode::ValCompat {

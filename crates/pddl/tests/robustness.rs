@@ -10,7 +10,6 @@ mod common;
 use common::*;
 use pddl::{Code, Diagnostic, Mode, SourceFile};
 use proptest::prelude::*;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Every diagnostic points into its file, and its line:column is what counting by hand gives.
@@ -95,27 +94,6 @@ fn blocksworld_problem() -> String {
 fn insert_after(text: &str, at: &str, what: &str) -> String {
     let i = text.find(at).expect("anchor present") + at.len();
     format!("{}{what}{}", &text[..i], &text[i..])
-}
-
-/// A ProDG blocksworld problem grown to `blocks` blocks with four init atoms per block: the shape
-/// of a large real problem, valid against the shipped domain. (Duplicated in benches/parse_check.rs.)
-fn large_problem(blocks: usize) -> String {
-    let mut s = String::with_capacity(blocks * 200);
-    s.push_str("(define (problem blocksworld-large)\n    (:domain blocksworld)\n    (:objects\n");
-    for i in 0..blocks {
-        writeln!(s, "        wooden_block_{i:08} - block").unwrap();
-    }
-    s.push_str("        robot - robot\n    )\n    (:init\n        (handempty robot)\n");
-    for i in 0..blocks {
-        let next = (i + 1) % blocks;
-        writeln!(s, "        (ontable wooden_block_{i:08})\n        (clear wooden_block_{i:08})").unwrap();
-        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})")
-            .unwrap();
-    }
-    s.push_str(
-        "    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n",
-    );
-    s
 }
 
 #[test]

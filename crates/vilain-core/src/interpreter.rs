@@ -334,24 +334,36 @@ impl Interpreter {
             return (Verdict::InputErrors, attempt(Verdict::InputErrors, msg, 0.0, 0.0), None);
         }
         let file = pddl::SourceFile::new("problem.pddl", problem);
-        let report = pddl::check_sources(&self.domain_file, Some(&file), pddl::Mode::Strict);
-        let check_ms = ms(t);
-        if !report.ok() || report.problem.is_none() {
-            let errors: Vec<String> = report
-                .diagnostics
-                .iter()
-                .filter(|d| d.is_error())
-                .take(self.options.max_diagnostics)
-                .map(|d| d.render(false).trim_end().to_string())
-                .collect();
-            let more = report.diagnostics.iter().filter(|d| d.is_error()).count().saturating_sub(errors.len());
-            let mut text = errors.join("\n");
-            if more > 0 {
-                text.push_str(&format!("\n... and {more} more errors"));
-            }
-            return (Verdict::InputErrors, attempt(Verdict::InputErrors, text, check_ms, 0.0), None);
+        // The domain was parsed and checked once, in `new`: only the problem is read here.
+        let parsed = pddl::parse_problem(&file);
+        let mut diagnostics = parsed.diagnostics;
+        if let Some(p) = &parsed.value {
+            diagnostics.extend(pddl::check::check_problem(
+                &self.domain,
+                &self.domain_file,
+                p,
+                &file,
+                pddl::Mode::Strict,
+            ));
         }
-        let p = report.problem.as_ref().expect("checked above");
+        let check_ms = ms(t);
+        let errors: Vec<&pddl::Diagnostic> = diagnostics.iter().filter(|d| d.is_error()).collect();
+        let p = match &parsed.value {
+            Some(p) if errors.is_empty() => p,
+            _ => {
+                let shown: Vec<String> = errors
+                    .iter()
+                    .take(self.options.max_diagnostics)
+                    .map(|d| d.render(false).trim_end().to_string())
+                    .collect();
+                let mut text = shown.join("\n");
+                let more = errors.len() - shown.len();
+                if more > 0 {
+                    text.push_str(&format!("\n... and {more} more errors"));
+                }
+                return (Verdict::InputErrors, attempt(Verdict::InputErrors, text, check_ms, 0.0), None);
+            }
+        };
         let t = Instant::now();
         let result = pddl::planner::plan(&self.domain, p, &self.options.planner);
         let plan_ms = ms(t);

@@ -29,10 +29,27 @@ pub enum Mode {
 
 /// Checks a domain on its own.
 pub fn check_domain(domain: &Domain, file: &SourceFile, mode: Mode) -> Vec<Diagnostic> {
-    let mut c = Checker::new(domain, file, file, mode, &[]);
+    let mut c = Checker::new(domain, file, file, mode, &[], false);
     c.domain_declarations(true);
     c.actions();
     c.diags
+}
+
+/// Both checks with one set of symbol tables: the domain's diagnostics, then the problem's.
+pub(crate) fn check_domain_and_problem(
+    domain: &Domain,
+    domain_file: &SourceFile,
+    problem: &Problem,
+    problem_file: &SourceFile,
+    mode: Mode,
+) -> (Vec<Diagnostic>, Vec<Diagnostic>) {
+    let mut c = Checker::new(domain, domain_file, domain_file, mode, &[], false);
+    c.domain_declarations(true);
+    c.actions();
+    let domain_diags = std::mem::take(&mut c.diags);
+    c.enter_problem(problem_file, &problem.requirements);
+    c.problem(problem);
+    (domain_diags, c.diags)
 }
 
 /// Checks a problem against its domain (the domain's own diagnostics are not repeated).
@@ -43,7 +60,7 @@ pub fn check_problem(
     problem_file: &SourceFile,
     mode: Mode,
 ) -> Vec<Diagnostic> {
-    let mut c = Checker::new(domain, domain_file, problem_file, mode, &problem.requirements);
+    let mut c = Checker::new(domain, domain_file, problem_file, mode, &problem.requirements, true);
     c.domain_declarations(false);
     c.problem(problem);
     c.diags
@@ -91,6 +108,7 @@ impl<'a> Checker<'a> {
         file: &'a SourceFile,
         mode: Mode,
         extra_reqs: &[crate::ast::Requirement],
+        in_problem: bool,
     ) -> Self {
         Checker {
             mode,
@@ -103,12 +121,20 @@ impl<'a> Checker<'a> {
             functions: HashMap::new(),
             entities: HashMap::new(),
             scope: Vec::new(),
-            in_problem: !std::ptr::eq(dfile, file),
+            in_problem,
             diags: Vec::new(),
         }
     }
 
-    /// Reports in the domain file only when `report` (a problem check does not repeat them).
+    /// Switches from the domain's declarations and actions to a problem of it: the symbol
+    /// tables stay, requirements are the domain's and the problem's, reports start afresh.
+    fn enter_problem(&mut self, file: &'a SourceFile, problem_reqs: &[crate::ast::Requirement]) {
+        self.file = file;
+        self.in_problem = true;
+        self.reqs = Requirements::new(self.domain.requirements.iter().chain(problem_reqs));
+        self.scope.clear();
+    }
+
     pub(crate) fn emit(&mut self, d: Diagnostic) {
         self.diags.push(d);
     }

@@ -1,6 +1,7 @@
 //! Locations of the data the integration tests read.
 #![allow(dead_code)]
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 pub fn repo_root() -> PathBuf {
@@ -63,4 +64,25 @@ pub fn prodg_pairs(root: &Path) -> Vec<(PathBuf, PathBuf)> {
 pub fn load(path: &Path) -> pddl::SourceFile {
     let bytes = std::fs::read(path).unwrap();
     pddl::source_from_bytes(&path.display().to_string(), &bytes).unwrap()
+}
+
+/// A ProDG blocksworld problem grown to `blocks` blocks with four init atoms per block: the shape
+/// of a large real problem, valid against the shipped domain.
+pub fn large_problem(blocks: usize) -> String {
+    let mut s = String::with_capacity(blocks * 200);
+    s.push_str("(define (problem blocksworld-large)\n    (:domain blocksworld)\n    (:objects\n");
+    for i in 0..blocks {
+        writeln!(s, "        wooden_block_{i:08} - block").unwrap();
+    }
+    s.push_str("        robot - robot\n    )\n    (:init\n        (handempty robot)\n");
+    for i in 0..blocks {
+        let next = (i + 1) % blocks;
+        writeln!(s, "        (ontable wooden_block_{i:08})\n        (clear wooden_block_{i:08})").unwrap();
+        writeln!(s, "        (on wooden_block_{i:08} wooden_block_{next:08})\n        (holding wooden_block_{i:08})")
+            .unwrap();
+    }
+    s.push_str(
+        "    )\n    (:goal (and (on wooden_block_00000001 wooden_block_00000000) (clear wooden_block_00000001)))\n)\n",
+    );
+    s
 }

@@ -179,11 +179,11 @@ pub fn run(args: Args) -> ExitCode {
     let s = &result.stats;
     println!(
         "; time: parse+check {parse_check_ms:.1} ms, normalize {:.1} ms, ground {:.1} ms, optimal pre-pass {:.1} ms, search {:.1} ms, improve {:.1} ms, total {:.1} ms",
-        s.normalize_ms, s.ground_ms, s.prepass_ms, s.search_ms, s.improve_ms, s.total_ms + parse_check_ms
+        s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.total_ms + parse_check_ms
     );
     println!(
         "; task: {} facts, {} operators; search: {} expanded, {} generated, {} evaluated, {} states ({:.0} expansions/s)",
-        s.facts, s.operators, s.expanded, s.generated, s.evaluated, s.states, s.expansions_per_s
+        s.facts, s.operators, s.search.expanded, s.search.generated, s.search.evaluated, s.search.states, s.expansions_per_s
     );
     if let (Outcome::Solved(p), Some(raw)) = (&result.outcome, s.raw_plan_length) {
         if raw != p.steps.len() {

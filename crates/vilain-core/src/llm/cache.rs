@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::wire::Completion;
-use super::{ChatMessage, ChatRequest, LlmError};
+use super::{ChatRequest, LlmError};
 
 /// How the client uses the cache.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -47,17 +47,6 @@ impl FromStr for CacheMode {
 
 /// Bumped when the key material or the file layout changes, so old entries are not misread.
 const FORMAT_VERSION: u32 = 1;
-
-#[derive(Serialize)]
-struct KeyMaterial<'a> {
-    v: u32,
-    model: &'a str,
-    messages: &'a [ChatMessage],
-    temperature: f32,
-    max_tokens: Option<u32>,
-    seed: Option<u64>,
-    stop: Option<&'a [String]>,
-}
 
 /// A stored answer. The request is kept for people reading the cache; only `response` is used.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -97,17 +86,10 @@ impl ResponseCache {
         &self.dir
     }
 
-    /// The sha256 (lower-case hex) of what determines the answer.
+    /// The sha256 (lower-case hex) of what determines the answer: the format version and the
+    /// very body sent to the server (model, messages, sampling settings; never the URL or key).
     pub fn key(model: &str, req: &ChatRequest) -> String {
-        let material = KeyMaterial {
-            v: FORMAT_VERSION,
-            model,
-            messages: &req.messages,
-            temperature: req.temperature,
-            max_tokens: req.max_tokens,
-            seed: req.seed,
-            stop: req.stop.as_deref(),
-        };
+        let material = (FORMAT_VERSION, super::wire::RequestBody::new(model, req));
         let bytes = serde_json::to_vec(&material).expect("key material serializes");
         Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect()
     }
