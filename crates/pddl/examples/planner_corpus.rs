@@ -71,8 +71,8 @@ fn main() {
                     Outcome::LimitReached { limit } => format!("LIMIT {limit:?}"),
                 };
                 format!(
-                    "{what} | parse {parse_ms:.1} norm {:.1} ground {:.1} search {:.1} improve {:.1} ms | facts {} ops {} exp {} eval {} dead {} ({:.0} exp/s)",
-                    s.normalize_ms, s.ground_ms, s.search.search_ms, s.improve_ms, s.facts, s.operators, s.search.expanded, s.search.evaluated, s.search.dead_ends, s.expansions_per_s
+                    "{what} | parse {parse_ms:.1} norm {:.1} ground {:.1} prepass {:.1} search {:.1} improve {:.1} ms | facts {} ops {} exp {} eval {} dead {} ({:.0} exp/s)",
+                    s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.facts, s.operators, s.search.expanded, s.search.evaluated, s.search.dead_ends, s.expansions_per_s
                 )
             }
         };

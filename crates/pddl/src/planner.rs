@@ -30,10 +30,11 @@ pub struct PlannerConfig {
     /// After a greedy search, shorten the plan (action elimination + a bounded uniform-cost
     /// pass that only accepts cheaper plans).
     pub improve: bool,
-    /// Before a greedy search, a uniform-cost search over at most this many states and for at
-    /// most [`PREPASS_TIME`]: optimal plans on small tasks (ProDG-sized: 10-disk hanoi has 59049
-    /// states) at a bounded price on large ones.
-    pub optimal_prepass: Option<usize>,
+    /// Before a greedy search, a breadth-first (uniform-cost) search within this budget:
+    /// optimal plans on small tasks (ProDG-sized: 10-disk hanoi has 59049 states) at a bounded
+    /// price on large ones. A budget of work, not of time, so the result does not depend on
+    /// how busy the machine is.
+    pub optimal_prepass: Option<Budget>,
     pub time_limit: Option<Duration>,
     pub max_states: Option<usize>,
     pub cancel: Option<Arc<AtomicBool>>,
@@ -47,7 +48,7 @@ impl Default for PlannerConfig {
             weight: 2,
             preferred: true,
             improve: true,
-            optimal_prepass: Some(100_000),
+            optimal_prepass: Some(Budget::PREPASS),
             time_limit: None,
             max_states: None,
             cancel: None,
@@ -55,7 +56,27 @@ impl Default for PlannerConfig {
     }
 }
 
-pub const PREPASS_TIME: Duration = Duration::from_millis(100);
+/// A budget of search work: stored states and generated successors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    pub states: usize,
+    pub generated: u64,
+}
+
+impl Budget {
+    /// Enough for every ProDG task (10-disk hanoi: 59k states, 173k successors); on tasks it
+    /// does not decide, ~25 ms of a 2-core laptop-class machine (measured on the corpus).
+    pub const PREPASS: Budget = Budget { states: 100_000, generated: 250_000 };
+
+    fn limits(self, outer: &Limits) -> Limits {
+        Limits {
+            deadline: outer.deadline,
+            max_states: Some(outer.max_states.map_or(self.states, |m| m.min(self.states))),
+            max_generated: Some(outer.max_generated.map_or(self.generated, |m| m.min(self.generated))),
+            cancel: outer.cancel.clone(),
+        }
+    }
+}
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct PlanStep {
@@ -133,7 +154,8 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
     let norm = crate::normalize::normalize(domain, problem)?;
     let mut stats = Stats { normalize_ms: ms(t0), ..Stats::default() };
     let t1 = Instant::now();
-    let limits = Limits { deadline, max_states: config.max_states, cancel: config.cancel.clone() };
+    let limits =
+        Limits { deadline, max_states: config.max_states, max_generated: None, cancel: config.cancel.clone() };
     let grounded = match crate::ground::ground_with(&norm, &limits) {
         Ok(g) => g,
         Err(crate::ground::GroundError::Input(e)) => return Err(e),
@@ -171,13 +193,7 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
     };
     let greedy = matches!(config.search, SearchKind::Gbfs | SearchKind::LazyGbfs);
     let mut pre_out = None;
-    if let (true, Some(n)) = (greedy, config.optimal_prepass) {
-        let own = Instant::now() + PREPASS_TIME;
-        let lim = Limits {
-            max_states: Some(config.max_states.map_or(n, |m| m.min(n))),
-            deadline: Some(deadline.map_or(own, |d| d.min(own))),
-            cancel: limits.cancel.clone(),
-        };
+    if let (true, Some(budget)) = (greedy, config.optimal_prepass) {
         let blind = SearchParams {
             kind: SearchKind::Astar,
             heuristic: HeuristicKind::Blind,
@@ -185,14 +201,11 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
             preferred: false,
             bound: None,
         };
-        let (out, sst) = crate::search::search(task, &blind, &lim);
+        let (out, sst) = crate::search::search(task, &blind, &budget.limits(&limits));
         match out {
             // Its own budget ran out (not the caller's deadline, not a cancellation): go greedy.
-            SearchOutcome::Limit(l)
-                if l == Limit::States || l == Limit::Time && deadline.is_none_or(|d| Instant::now() < d) =>
-            {
-                stats.prepass_ms = sst.search_ms;
-            }
+            // A caller's state limit below the budget ends the greedy search too, and says so.
+            SearchOutcome::Limit(Limit::States | Limit::Generated) => stats.prepass_ms = sst.search_ms,
             out => pre_out = Some((out, sst)),
         }
     }
@@ -209,7 +222,7 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
             let t2 = Instant::now();
             let optimal =
                 matches!(config.search, SearchKind::Astar) && config.heuristic.admissible() || decided_by_prepass;
-            let ops = if config.improve && !optimal { improve(task, ops, &limits, &mut stats, t0) } else { ops };
+            let ops = if config.improve && !optimal { improve(task, ops, &limits, &stats) } else { ops };
             stats.improve_ms = ms(t2);
             Outcome::Solved(to_plan(task, &ops))
         }
@@ -262,18 +275,14 @@ pub fn plan_cost(task: &Task, ops: &[OpId]) -> u64 {
 }
 
 /// Shortens a plan: greedy action elimination, then a uniform-cost search bounded by the plan's
-/// cost (only cheaper plans survive), with a state budget and a time budget scaled to the
-/// effort so far (blind search is cheap per state; h_max costs more than it prunes here).
-fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &mut Stats, t0: Instant) -> Vec<OpId> {
+/// cost (only cheaper plans survive), with a work budget scaled to the search so far (blind
+/// search is cheap per state; h_max costs more than it prunes here).
+fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &Stats) -> Vec<OpId> {
     let mut best = crate::search::plan_tools::eliminate_actions(task, &ops);
     let cost = plan_cost(task, &best);
-    let budget = (stats.search.states as usize * 4).clamp(20_000, 200_000);
-    let spent = t0.elapsed();
-    let own = Instant::now() + (spent * 2).max(Duration::from_millis(20));
-    let lim = Limits {
-        deadline: Some(limits.deadline.map_or(own, |d| d.min(own))),
-        max_states: Some(limits.max_states.map_or(budget, |m| m.min(budget))),
-        cancel: limits.cancel.clone(),
+    let budget = Budget {
+        states: (stats.search.states as usize * 4).clamp(20_000, 200_000),
+        generated: (stats.search.generated * 2).clamp(100_000, 2_000_000),
     };
     let params = SearchParams {
         kind: SearchKind::Astar,
@@ -282,7 +291,7 @@ fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &mut Stats, t0: 
         preferred: false,
         bound: Some(cost),
     };
-    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &lim) {
+    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &budget.limits(limits)) {
         if c < cost {
             best = crate::search::plan_tools::eliminate_actions(task, &p);
         }

@@ -1,12 +1,29 @@
 //! Breadth-first search for unit-cost tasks: what A* with the blind heuristic does, without a
-//! heap or evaluations (a FIFO of state ids, goal test at generation). Optimal in plan length.
+//! heap or evaluations (goal test at generation). Optimal in plan length.
+//!
+//! The registry hands out ids in insertion order and breadth-first search inserts states in
+//! the order it must expand them, so the FIFO is the id counter itself. The loop is compiled
+//! once per state width up to four words (constant-length states unroll copying, hashing and
+//! comparing: most of the work on ProDG-sized tasks), and once for any width.
 
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
+use crate::ground::fx::hash_words;
 use crate::task::Task;
-use std::collections::VecDeque;
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
+    match task.words() {
+        1 => run_w::<1>(task, p, limits),
+        2 => run_w::<2>(task, p, limits),
+        3 => run_w::<3>(task, p, limits),
+        4 => run_w::<4>(task, p, limits),
+        _ => run_w::<0>(task, p, limits),
+    }
+}
+
+/// `W` words per state; 0: as many as the task needs.
+fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
+    let w = if W == 0 { task.words() } else { W };
     let succ = SuccessorGenerator::new(task);
     let mut sp = Space::new(task);
     let mut st = SearchStats::default();
@@ -17,12 +34,12 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
         st.states = 1;
         return (SearchOutcome::Plan(Vec::new(), 0), st);
     }
-    let mut queue = VecDeque::from([0u32]);
-    let (mut cur, mut next, mut ops) = (s0.clone(), s0, Vec::new());
-    while let Some(id) = queue.pop_front() {
+    let (mut cur, mut next, mut ops, mut hashes) = (s0.clone(), Vec::new(), Vec::new(), Vec::new());
+    let mut id = 0u32;
+    while (id as usize) < sp.reg.len() {
         st.expanded += 1;
         if st.expanded & 255 == 0 {
-            if let Some(l) = limits.check(sp.reg.len()) {
+            if let Some(l) = limits.check(sp.reg.len(), st.generated) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Limit(l), st);
             }
@@ -31,20 +48,29 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
         if p.bound.is_some_and(|b| g >= b) {
             break;
         }
-        cur.copy_from_slice(sp.reg.get(id));
-        succ.applicable(task, &cur, &mut ops);
-        for &o in &ops {
-            task.apply(o, &cur, &mut next);
+        let cur = &mut cur[..w];
+        cur.copy_from_slice(&sp.reg.get(id)[..w]);
+        succ.applicable(task, cur, &mut ops);
+        // All successors first, their table slots prefetched, then the lookups.
+        next.resize(ops.len() * w, 0);
+        hashes.clear();
+        for (k, &o) in ops.iter().enumerate() {
+            let out = &mut next[k * w..][..w];
+            succ.apply(task, o, cur, out);
+            let h = hash_words(out);
+            sp.reg.prefetch(h);
+            hashes.push(h);
+        }
+        for (k, &o) in ops.iter().enumerate() {
+            let out = &next[k * w..][..w];
             st.generated += 1;
-            let (t, new) = sp.insert(&next, id, o, g);
-            if new {
-                if task.is_goal(&next) {
-                    st.states = sp.reg.len() as u64;
-                    return (SearchOutcome::Plan(sp.plan(t), g), st);
-                }
-                queue.push_back(t);
+            let (t, new) = sp.insert_hashed(out, hashes[k], id, o, g);
+            if new && task.is_goal(out) {
+                st.states = sp.reg.len() as u64;
+                return (SearchOutcome::Plan(sp.plan(t), g), st);
             }
         }
+        id += 1;
     }
     st.states = sp.reg.len() as u64;
     (SearchOutcome::Exhausted, st)

@@ -51,7 +51,7 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
     while let Some(id) = open.pop() {
         iter += 1;
         if iter & 7 == 0 {
-            if let Some(l) = limits.check(sp.reg.len()) {
+            if let Some(l) = limits.check(sp.reg.len(), st.generated) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Limit(l), st);
             }
@@ -74,7 +74,7 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
         succ.applicable(task, &cur, &mut ops);
         let g = sp.g[id as usize];
         for &o in &ops {
-            task.apply(o, &cur, &mut next);
+            succ.apply(task, o, &cur, &mut next);
             st.generated += 1;
             let ng = g + task.ops[o as usize].cost;
             let (t, new) = sp.insert(&next, id, o, ng);

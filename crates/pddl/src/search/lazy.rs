@@ -77,14 +77,14 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
         }
         iter += 1;
         if iter & 63 == 0 {
-            if let Some(l) = limits.check(sp.reg.len()) {
+            if let Some(l) = limits.check(sp.reg.len(), st.generated) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Limit(l), st);
             }
         }
         let Some((parent, o)) = open.pop() else { break };
         cur.copy_from_slice(sp.reg.get(parent));
-        task.apply(o, &cur, &mut next);
+        succ.apply(task, o, &cur, &mut next);
         st.generated += 1;
         let ng = sp.g[parent as usize] + task.ops[o as usize].cost;
         let (t, new) = sp.insert(&next, parent, o, ng);

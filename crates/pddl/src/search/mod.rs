@@ -1,8 +1,8 @@
 //! Forward state-space search over the ground [`Task`]: eager best-first (greedy, A*,
 //! weighted A*) and lazy greedy best-first, with FF's helpful actions as preferred operators
 //! in a boosted dual queue (as Fast Downward does). Ties are broken by insertion order, so
-//! runs are deterministic. Limits (time, stored states, cancellation) are checked every few
-//! hundred expansions.
+//! runs are deterministic. Limits (time, stored states, generated successors, cancellation)
+//! are checked every few hundred expansions.
 
 mod bfs;
 mod eager;
@@ -50,6 +50,9 @@ impl SearchKind {
 pub enum Limit {
     Time,
     States,
+    /// A budget of generated successors (the planner's internal phases use it: a budget of
+    /// work, unlike a time budget, gives the same result on a loaded machine).
+    Generated,
     Cancelled,
 }
 
@@ -57,16 +60,22 @@ pub enum Limit {
 pub struct Limits {
     pub deadline: Option<Instant>,
     pub max_states: Option<usize>,
+    pub max_generated: Option<u64>,
     pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Limits {
-    pub fn check(&self, states: usize) -> Option<Limit> {
+    /// Searches call this at fixed points of their loop (every so many expansions), so the
+    /// state and successor budgets stop a given search at the same place on every run.
+    pub fn check(&self, states: usize, generated: u64) -> Option<Limit> {
         if self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Some(Limit::Cancelled);
         }
         if self.max_states.is_some_and(|m| states >= m) {
             return Some(Limit::States);
+        }
+        if self.max_generated.is_some_and(|m| generated >= m) {
+            return Some(Limit::Generated);
         }
         if self.deadline.is_some_and(|d| Instant::now() >= d) {
             return Some(Limit::Time);
@@ -132,7 +141,11 @@ impl Space {
 
     /// Registers `s`; new states get the given parent data.
     pub fn insert(&mut self, s: &[u64], parent: StateId, op: OpId, g: u64) -> (StateId, bool) {
-        let (id, new) = self.reg.insert(s);
+        self.insert_hashed(s, crate::ground::fx::hash_words(s), parent, op, g)
+    }
+
+    pub fn insert_hashed(&mut self, s: &[u64], h: u64, parent: StateId, op: OpId, g: u64) -> (StateId, bool) {
+        let (id, new) = self.reg.insert_hashed(s, h);
         if new {
             self.parent.push(parent);
             self.op.push(op);
@@ -149,5 +162,21 @@ impl Space {
         }
         ops.reverse();
         ops
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_of_work_stop_at_their_count() {
+        let l = Limits { max_states: Some(10), max_generated: Some(100), ..Limits::default() };
+        assert_eq!(l.check(9, 99), None);
+        assert_eq!(l.check(10, 0), Some(Limit::States));
+        assert_eq!(l.check(0, 100), Some(Limit::Generated));
+        let cancel = Arc::new(AtomicBool::new(true));
+        let l = Limits { cancel: Some(cancel), ..l };
+        assert_eq!(l.check(10, 100), Some(Limit::Cancelled), "cancellation comes first");
     }
 }

@@ -9,23 +9,29 @@ pub type StateId = u32;
 pub struct StateRegistry {
     words: usize,
     arena: Vec<u64>,
-    hashes: Vec<u64>,
-    /// Slots hold `id + 1`; 0 is empty.
-    table: Vec<u32>,
+    len: usize,
+    /// Slots hold the hash's high half above `id + 1`; 0 is empty. Probing compares the
+    /// hash half in the slot itself, without a second memory access per probe.
+    table: Vec<u64>,
     mask: usize,
+}
+
+#[inline]
+fn slot(h: u64, id: StateId) -> u64 {
+    (h & 0xffff_ffff_0000_0000) | (id as u64 + 1)
 }
 
 impl StateRegistry {
     pub fn new(words: usize) -> StateRegistry {
-        StateRegistry { words, arena: Vec::new(), hashes: Vec::new(), table: vec![0; 1024], mask: 1023 }
+        StateRegistry { words, arena: Vec::new(), len: 0, table: vec![0; 1024], mask: 1023 }
     }
 
     pub fn len(&self) -> usize {
-        self.hashes.len()
+        self.len
     }
 
     pub fn is_empty(&self) -> bool {
-        self.hashes.is_empty()
+        self.len == 0
     }
 
     #[inline]
@@ -35,25 +41,55 @@ impl StateRegistry {
     }
 
     /// The id of `s`, and whether it was new.
+    #[inline]
     pub fn insert(&mut self, s: &[u64]) -> (StateId, bool) {
-        let h = hash_words(s);
+        self.insert_hashed(s, hash_words(s))
+    }
+
+    /// Hints the cache that an insert of hash `h` comes soon. Probing a table larger than
+    /// the cache is the search's main memory stall; a search that hashes a state's successors
+    /// first and prefetches their slots waits for them all at once instead of one by one.
+    #[inline]
+    pub fn prefetch(&self, h: u64) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let p = self.table.as_ptr().wrapping_add(h as usize & self.mask);
+            // SAFETY: a prefetch is only a hint: it never faults, whatever the address, and
+            // reads nothing the program sees. SSE is part of the x86_64 baseline.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p as *const i8) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = h;
+    }
+
+    /// [`insert`](Self::insert) with `h == hash_words(s)` already computed.
+    #[inline]
+    pub fn insert_hashed(&mut self, s: &[u64], h: u64) -> (StateId, bool) {
+        debug_assert_eq!(h, hash_words(s));
+        let tag = h & 0xffff_ffff_0000_0000;
         let mut i = h as usize & self.mask;
         loop {
-            let slot = self.table[i];
-            if slot == 0 {
+            let e = self.table[i];
+            if e == 0 {
                 break;
             }
-            let id = slot - 1;
-            if self.hashes[id as usize] == h && self.get(id) == s {
-                return (id, false);
+            if e & 0xffff_ffff_0000_0000 == tag {
+                let id = (e as u32).wrapping_sub(1);
+                // Word by word: states are a few words, and a memcmp call costs more.
+                if self.get(id).iter().zip(s).all(|(a, b)| a == b) {
+                    return (id, false);
+                }
             }
             i = (i + 1) & self.mask;
         }
-        let id = self.hashes.len() as StateId;
-        self.arena.extend_from_slice(s);
-        self.hashes.push(h);
-        self.table[i] = id + 1;
-        if self.hashes.len() * 2 > self.table.len() {
+        let id = self.len as StateId;
+        for &w in s {
+            self.arena.push(w);
+        }
+        self.len += 1;
+        self.table[i] = slot(h, id);
+        if self.len * 2 > self.table.len() {
             self.grow();
         }
         (id, true)
@@ -63,17 +99,20 @@ impl StateRegistry {
         let n = self.table.len() * 2;
         self.table = vec![0; n];
         self.mask = n - 1;
-        for (id, &h) in self.hashes.iter().enumerate() {
+        // Hashes are recomputed rather than stored: a few words each, and one array less to
+        // keep in cache during the search.
+        for id in 0..self.len {
+            let h = hash_words(self.get(id as StateId));
             let mut i = h as usize & self.mask;
             while self.table[i] != 0 {
                 i = (i + 1) & self.mask;
             }
-            self.table[i] = id as u32 + 1;
+            self.table[i] = slot(h, id as StateId);
         }
     }
 
     /// Bytes held, for the memory statistics.
     pub fn bytes(&self) -> usize {
-        self.arena.capacity() * 8 + self.hashes.capacity() * 8 + self.table.capacity() * 4
+        self.arena.capacity() * 8 + self.table.capacity() * 8
     }
 }

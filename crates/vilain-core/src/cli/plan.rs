@@ -151,10 +151,13 @@ pub fn run(args: Args) -> ExitCode {
         optimal_prepass: config.optimal_prepass.filter(|_| !args.no_prepass),
         ..config
     };
-    let result = match plan(&dom, &prob, &config) {
+    let mut result = match plan(&dom, &prob, &config) {
         Ok(r) => r,
         Err(e) => return input_errors(&args, &diagnostics, Some(e.to_string())),
     };
+    // The front end ran here, not in `plan`: count it, so that the statistics add up.
+    result.stats.parse_ms = parse_check_ms;
+    result.stats.total_ms += parse_check_ms;
     if let (Outcome::Solved(p), Some(f)) = (&result.outcome, &args.plan_file) {
         if let Err(e) = std::fs::write(f, p.to_string()) {
             eprintln!("error: cannot write plan file `{}`: {e}", f.display());
@@ -179,7 +182,7 @@ pub fn run(args: Args) -> ExitCode {
     let s = &result.stats;
     println!(
         "; time: parse+check {parse_check_ms:.1} ms, normalize {:.1} ms, ground {:.1} ms, optimal pre-pass {:.1} ms, search {:.1} ms, improve {:.1} ms, total {:.1} ms",
-        s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.total_ms + parse_check_ms
+        s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.total_ms
     );
     println!(
         "; task: {} facts, {} operators; search: {} expanded, {} generated, {} evaluated, {} states ({:.0} expansions/s)",
