@@ -96,12 +96,18 @@ def prodg_tasks(root):
 
 
 def limit_memory(mb):
-    def f():
-        resource.setrlimit(resource.RLIMIT_AS, (mb << 20, mb << 20))
-    return f
+    """Caps the address space of this process, and so of every planner it starts (children
+    inherit the limit). Set once here rather than in a `preexec_fn`: a `preexec_fn` makes
+    Python fork instead of vfork, which added 1.9 ms to every measured run (measured on the
+    cooking problems: 4.5 ms against 2.6 ms end to end), more than vilain's own time."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    want = mb << 20
+    if hard != resource.RLIM_INFINITY:
+        want = min(want, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (want, hard))
 
 
-def run_one(argv, cwd, time_limit, memory_mb):
+def run_one(argv, cwd, time_limit):
     """(returncode or None on timeout, wall seconds, combined output).
 
     The wait blocks in waitpid: `Popen.wait(timeout=...)` polls with sleeps that grow to 50 ms,
@@ -111,7 +117,7 @@ def run_one(argv, cwd, time_limit, memory_mb):
     with open(log, "wb") as f:
         t0 = time.monotonic()
         proc = subprocess.Popen(argv, cwd=cwd, stdout=f, stderr=subprocess.STDOUT,
-                                start_new_session=True, preexec_fn=limit_memory(memory_mb))
+                                start_new_session=True)
         killed = threading.Event()
 
         def kill():
@@ -265,6 +271,7 @@ def run(args):
     if args.domains:
         keep = set(args.domains.split(","))
         tasks = [t for t in tasks if t[1] in keep]
+    limit_memory(args.memory_mb)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -277,8 +284,7 @@ def run(args):
                     cwd = Path(tmp)
                     shutil.copy(dfile, cwd / "d.pddl")
                     shutil.copy(pfile, cwd / "p.pddl")
-                    rc, wall, text = run_one(table[name]("d.pddl", "p.pddl"), cwd, args.time_limit,
-                                             args.memory_mb)
+                    rc, wall, text = run_one(table[name]("d.pddl", "p.pddl"), cwd, args.time_limit)
                     r = parse_result(name, rc, text, cwd)
                     valid = ""
                     if check and r["plan"] is not None:

@@ -37,6 +37,9 @@ pub struct PlannerConfig {
     pub optimal_prepass: Option<Budget>,
     pub time_limit: Option<Duration>,
     pub max_states: Option<usize>,
+    /// Bytes the search may hold (states, open lists), counted by capacity. Plan for growth
+    /// beyond it: a vector that doubles at the last checkpoint may reach twice this.
+    pub max_memory: Option<usize>,
     pub cancel: Option<Arc<AtomicBool>>,
 }
 
@@ -51,6 +54,7 @@ impl Default for PlannerConfig {
             optimal_prepass: Some(Budget::PREPASS),
             time_limit: None,
             max_states: None,
+            max_memory: None,
             cancel: None,
         }
     }
@@ -64,8 +68,9 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// Enough for every ProDG task (10-disk hanoi: 59k states, 173k successors); on tasks it
-    /// does not decide, ~25 ms of a 2-core laptop-class machine (measured on the corpus).
+    /// Enough for every ProDG task (10-disk hanoi: 59k states, 173k successors). On the 242
+    /// corpus tasks it does not decide it costs a median 22 ms, at most 122 ms (grid p05), on
+    /// the project's 2-core machine (`examples/planner_corpus.rs`, 2026-12-13).
     pub const PREPASS: Budget = Budget { states: 100_000, generated: 250_000 };
 
     fn limits(self, outer: &Limits) -> Limits {
@@ -73,6 +78,7 @@ impl Budget {
             deadline: outer.deadline,
             max_states: Some(outer.max_states.map_or(self.states, |m| m.min(self.states))),
             max_generated: Some(outer.max_generated.map_or(self.generated, |m| m.min(self.generated))),
+            max_bytes: outer.max_bytes,
             cancel: outer.cancel.clone(),
         }
     }
@@ -154,8 +160,13 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
     let norm = crate::normalize::normalize(domain, problem)?;
     let mut stats = Stats { normalize_ms: ms(t0), ..Stats::default() };
     let t1 = Instant::now();
-    let limits =
-        Limits { deadline, max_states: config.max_states, max_generated: None, cancel: config.cancel.clone() };
+    let limits = Limits {
+        deadline,
+        max_states: config.max_states,
+        max_generated: None,
+        max_bytes: config.max_memory,
+        cancel: config.cancel.clone(),
+    };
     let grounded = match crate::ground::ground_with(&norm, &limits) {
         Ok(g) => g,
         Err(crate::ground::GroundError::Input(e)) => return Err(e),

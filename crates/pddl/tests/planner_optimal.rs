@@ -102,6 +102,18 @@ fn limits_stop_the_search() {
     };
     let r = plan(&d, &p, &cfg).unwrap();
     assert!(matches!(r.outcome, Outcome::LimitReached { limit: Limit::States }), "{:?}", r.outcome);
+    // A memory limit, for each search kind (the lazy search's open list is counted too).
+    for search in [SearchKind::Astar, SearchKind::Gbfs, SearchKind::LazyGbfs] {
+        let cfg = PlannerConfig {
+            search,
+            heuristic: HeuristicKind::Blind,
+            optimal_prepass: None,
+            max_memory: Some(64 << 10),
+            ..PlannerConfig::default()
+        };
+        let r = plan(&d, &p, &cfg).unwrap();
+        assert!(matches!(r.outcome, Outcome::LimitReached { limit: Limit::Memory }), "{search:?}: {:?}", r.outcome);
+    }
     let cancel = Arc::new(AtomicBool::new(true));
     let cfg = PlannerConfig {
         search: SearchKind::Astar,

@@ -55,7 +55,8 @@ fn same_configuration_same_result_under_load() {
     };
     // The default, and a pre-pass budget too small for the big hanoi problems, so that the
     // greedy search and the shortening pass run too.
-    let small = PlannerConfig { optimal_prepass: Some(Budget { states: 500, generated: 1500 }), ..PlannerConfig::default() };
+    let small =
+        PlannerConfig { optimal_prepass: Some(Budget { states: 500, generated: 1500 }), ..PlannerConfig::default() };
     for cfg in [PlannerConfig::default(), small] {
         for (d, p) in prodg_pairs(&prodg()) {
             let (dom, prob) = load_pair(&d, &p);

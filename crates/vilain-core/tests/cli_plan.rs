@@ -79,6 +79,16 @@ fn input_errors_exit_1_and_a_limit_exits_12() {
         "100",
     ]);
     assert_eq!(o.status.code(), Some(12), "{}", String::from_utf8_lossy(&o.stdout));
+    let o = vilain(&[
+        "plan",
+        "data/prodg/hanoi/domain.pddl",
+        "data/prodg/hanoi/problems/problem8.pddl",
+        "--no-prepass",
+        "--max-memory",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(12), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("; no plan: memory limit reached"));
 }
 
 #[test]

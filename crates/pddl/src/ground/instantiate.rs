@@ -302,7 +302,7 @@ pub fn build_task(
     let mut b: Vec<ObjId> = Vec::new();
     for (n, (ri, vals)) in reach.actions.iter().enumerate() {
         if n & 255 == 255 {
-            if let Some(l) = limits.check(0, 0) {
+            if let Some(l) = limits.check(Default::default()) {
                 return Err(GroundError::Limit(l));
             }
         }

@@ -143,7 +143,7 @@ pub fn explore(
         }
         commit(&mut index, &mut out);
         if k & 1023 == 1023 {
-            if let Some(l) = limits.check(0, 0) {
+            if let Some(l) = limits.check(Default::default()) {
                 return Err(GroundError::Limit(l));
             }
         }

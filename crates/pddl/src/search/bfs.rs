@@ -39,7 +39,7 @@ fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (Sea
     while (id as usize) < sp.reg.len() {
         st.expanded += 1;
         if st.expanded & 255 == 0 {
-            if let Some(l) = limits.check(sp.reg.len(), st.generated) {
+            if let Some(l) = limits.check(sp.usage(st.generated, 0)) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Limit(l), st);
             }

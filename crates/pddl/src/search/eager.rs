@@ -51,7 +51,8 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
     while let Some(id) = open.pop() {
         iter += 1;
         if iter & 7 == 0 {
-            if let Some(l) = limits.check(sp.reg.len(), st.generated) {
+            if let Some(l) = limits.check(sp.usage(st.generated, open.bytes() + hv.capacity() * 8 + closed.capacity()))
+            {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Limit(l), st);
             }

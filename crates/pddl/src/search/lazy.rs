@@ -8,7 +8,7 @@ use super::open::Alternation;
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
-use crate::task::Task;
+use crate::task::{OpId, Task};
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let use_pref = p.preferred && p.heuristic == HeuristicKind::Ff;
@@ -20,7 +20,11 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
     let succ = SuccessorGenerator::new(task);
     let mut sp = Space::new(task);
     let mut st = SearchStats::default();
-    let mut open: Alternation<(u32, u32)> = Alternation::new();
+    // Queue entries are runs of a state's successors (all with the parent's key) in `runs`:
+    // one entry per expanded state and 4 bytes per successor, where one entry per successor
+    // took 2 GB on a satellite task whose states have ~5000 applicable operators.
+    let mut open: Alternation<Run> = Alternation::new();
+    let mut runs: Vec<OpId> = Vec::new();
 
     let s0 = task.init_state();
     sp.insert(&s0, u32::MAX, u32::MAX, 0);
@@ -64,25 +68,29 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
                 } else {
                     0
                 };
-                for &o in &ops {
+                if !ops.is_empty() {
+                    let all = Run::push(&mut runs, id, ops.iter().copied());
                     if use_gc {
-                        open.queues[2].push(gc, hv, (id, o));
+                        open.queues[2].push(gc, hv, all);
                     }
-                    open.queues[0].push(hv, 0, (id, o));
-                    if use_pref && pref.binary_search(&o).is_ok() {
-                        open.queues[1].push(hv, 0, (id, o));
+                    open.queues[0].push(hv, 0, all);
+                    if use_pref {
+                        let p = Run::push(&mut runs, id, ops.iter().copied().filter(|o| pref.binary_search(o).is_ok()));
+                        if p.from < p.to {
+                            open.queues[1].push(hv, 0, p);
+                        }
                     }
                 }
             }
         }
         iter += 1;
         if iter & 63 == 0 {
-            if let Some(l) = limits.check(sp.reg.len(), st.generated) {
+            if let Some(l) = limits.check(sp.usage(st.generated, open.bytes() + runs.capacity() * 4)) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Limit(l), st);
             }
         }
-        let Some((parent, o)) = open.pop() else { break };
+        let Some((parent, o)) = open.pop_step(|r| r.step(&runs)) else { break };
         cur.copy_from_slice(sp.reg.get(parent));
         succ.apply(task, o, &cur, &mut next);
         st.generated += 1;
@@ -94,4 +102,27 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
     }
     st.states = sp.reg.len() as u64;
     (SearchOutcome::Exhausted, st)
+}
+
+/// The successors of `parent` still to generate: `runs[from..to]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Run {
+    parent: u32,
+    from: u32,
+    to: u32,
+}
+
+impl Run {
+    fn push(runs: &mut Vec<OpId>, parent: u32, ops: impl Iterator<Item = OpId>) -> Run {
+        let from = runs.len() as u32;
+        runs.extend(ops);
+        Run { parent, from, to: runs.len() as u32 }
+    }
+
+    /// The next successor, and whether the run is used up.
+    fn step(&mut self, runs: &[OpId]) -> ((u32, OpId), bool) {
+        let o = runs[self.from as usize];
+        self.from += 1;
+        ((self.parent, o), self.from == self.to)
+    }
 }

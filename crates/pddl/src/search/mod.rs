@@ -1,12 +1,13 @@
 //! Forward state-space search over the ground [`Task`]: eager best-first (greedy, A*,
 //! weighted A*) and lazy greedy best-first, with FF's helpful actions as preferred operators
 //! in a boosted dual queue (as Fast Downward does). Ties are broken by insertion order, so
-//! runs are deterministic. Limits (time, stored states, generated successors, cancellation)
-//! are checked every few hundred expansions.
+//! runs are deterministic. Limits (time, stored states, generated successors, memory,
+//! cancellation) are checked every few hundred expansions.
 
 mod bfs;
 mod eager;
 mod lazy;
+mod masks;
 pub mod open;
 pub mod plan_tools;
 pub mod registry;
@@ -53,6 +54,8 @@ pub enum Limit {
     /// A budget of generated successors (the planner's internal phases use it: a budget of
     /// work, unlike a time budget, gives the same result on a loaded machine).
     Generated,
+    /// The search's own memory (states, open lists) reached its limit.
+    Memory,
     Cancelled,
 }
 
@@ -61,21 +64,35 @@ pub struct Limits {
     pub deadline: Option<Instant>,
     pub max_states: Option<usize>,
     pub max_generated: Option<u64>,
+    /// Bytes the search's data structures may hold (their capacity, so a growing vector's
+    /// next doubling is the caller's margin to keep).
+    pub max_bytes: Option<usize>,
     pub cancel: Option<Arc<AtomicBool>>,
+}
+
+/// What a search holds at one of its checkpoints.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Usage {
+    pub states: usize,
+    pub generated: u64,
+    pub bytes: usize,
 }
 
 impl Limits {
     /// Searches call this at fixed points of their loop (every so many expansions), so the
     /// state and successor budgets stop a given search at the same place on every run.
-    pub fn check(&self, states: usize, generated: u64) -> Option<Limit> {
+    pub fn check(&self, u: Usage) -> Option<Limit> {
         if self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Some(Limit::Cancelled);
         }
-        if self.max_states.is_some_and(|m| states >= m) {
+        if self.max_states.is_some_and(|m| u.states >= m) {
             return Some(Limit::States);
         }
-        if self.max_generated.is_some_and(|m| generated >= m) {
+        if self.max_generated.is_some_and(|m| u.generated >= m) {
             return Some(Limit::Generated);
+        }
+        if self.max_bytes.is_some_and(|m| u.bytes >= m) {
+            return Some(Limit::Memory);
         }
         if self.deadline.is_some_and(|d| Instant::now() >= d) {
             return Some(Limit::Time);
@@ -154,6 +171,16 @@ impl Space {
         (id, new)
     }
 
+    /// Bytes held by the states and their search data.
+    pub fn bytes(&self) -> usize {
+        self.reg.bytes() + self.parent.capacity() * 4 + self.op.capacity() * 4 + self.g.capacity() * 8
+    }
+
+    /// The usage at a checkpoint, with `extra` bytes the search holds besides.
+    pub fn usage(&self, generated: u64, extra: usize) -> Usage {
+        Usage { states: self.reg.len(), generated, bytes: self.bytes() + extra }
+    }
+
     pub fn plan(&self, mut id: StateId) -> Vec<OpId> {
         let mut ops = Vec::new();
         while self.parent[id as usize] != StateId::MAX {
@@ -171,12 +198,14 @@ mod tests {
 
     #[test]
     fn budgets_of_work_stop_at_their_count() {
-        let l = Limits { max_states: Some(10), max_generated: Some(100), ..Limits::default() };
-        assert_eq!(l.check(9, 99), None);
-        assert_eq!(l.check(10, 0), Some(Limit::States));
-        assert_eq!(l.check(0, 100), Some(Limit::Generated));
+        let l = Limits { max_states: Some(10), max_generated: Some(100), max_bytes: Some(1000), ..Limits::default() };
+        let u = |states, generated, bytes| Usage { states, generated, bytes };
+        assert_eq!(l.check(u(9, 99, 999)), None);
+        assert_eq!(l.check(u(10, 0, 0)), Some(Limit::States));
+        assert_eq!(l.check(u(0, 100, 0)), Some(Limit::Generated));
+        assert_eq!(l.check(u(0, 0, 1000)), Some(Limit::Memory));
         let cancel = Arc::new(AtomicBool::new(true));
         let l = Limits { cancel: Some(cancel), ..l };
-        assert_eq!(l.check(10, 100), Some(Limit::Cancelled), "cancellation comes first");
+        assert_eq!(l.check(u(10, 100, 1000)), Some(Limit::Cancelled), "cancellation comes first");
     }
 }

@@ -2,6 +2,7 @@
 //! FD's boosted alternation between the regular and the preferred-operator queue.
 
 use std::cmp::Reverse;
+use std::collections::binary_heap::PeekMut;
 use std::collections::BinaryHeap;
 
 /// Min-heap on (key, tie, insertion order).
@@ -21,8 +22,23 @@ impl<T: Ord> Heap<T> {
     pub fn pop(&mut self) -> Option<T> {
         self.heap.pop().map(|Reverse((_, _, _, t))| t)
     }
+    /// One step of the least item: `step` advances it in place and says whether it is used up
+    /// (then it leaves the heap). An item that stands for a run of entries pushed at once with
+    /// one key (a lazy search's successors of one state) is served in exactly the order those
+    /// entries would be, at the memory of one.
+    pub fn pop_step<R>(&mut self, step: impl FnOnce(&mut T) -> (R, bool)) -> Option<R> {
+        let mut top = self.heap.peek_mut()?;
+        let (r, done) = step(&mut top.0 .3);
+        if done {
+            PeekMut::pop(top);
+        }
+        Some(r)
+    }
     pub fn is_empty(&self) -> bool {
         self.heap.is_empty()
+    }
+    pub fn bytes(&self) -> usize {
+        self.heap.capacity() * std::mem::size_of::<Reverse<(u64, u64, u64, T)>>()
     }
 }
 
@@ -47,14 +63,29 @@ impl<T: Ord> Alternation<T> {
         Alternation { queues: [Heap::new(), Heap::new(), Heap::new()], priority: [0, 0, 0] }
     }
 
+    pub fn bytes(&self) -> usize {
+        self.queues.iter().map(Heap::bytes).sum()
+    }
+
     pub fn boost(&mut self) {
         self.priority[1] -= BOOST;
     }
 
     pub fn pop(&mut self) -> Option<T> {
+        let best = self.next()?;
+        self.queues[best].pop()
+    }
+
+    /// [`Heap::pop_step`] on the queue whose turn it is.
+    pub fn pop_step<R>(&mut self, step: impl FnOnce(&mut T) -> (R, bool)) -> Option<R> {
+        let best = self.next()?;
+        self.queues[best].pop_step(step)
+    }
+
+    fn next(&mut self) -> Option<usize> {
         let best = (0..3).filter(|&i| !self.queues[i].is_empty()).min_by_key(|&i| (self.priority[i], i))?;
         self.priority[best] += 1;
-        self.queues[best].pop()
+        Some(best)
     }
 }
 

@@ -10,26 +10,9 @@
 //! `(word, must-be-set, must-be-clear)` triples, one memory stream per bucket, because chasing
 //! each operator's fact lists was most of the search's time on small tasks.
 
+use super::masks::{intersect, subtract, word_effects, word_tests, WordEffect, WordTest};
 use crate::task::{Cond, FactId, OpId, Task};
 use std::collections::HashMap;
-
-/// `s[word] & (set | clear) == set`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct WordTest {
-    word: u32,
-    set: u64,
-    clear: u64,
-}
-
-impl WordTest {
-    /// Passes on every state.
-    const NONE: WordTest = WordTest { word: 0, set: 0, clear: 0 };
-
-    #[inline]
-    fn passes(&self, s: &[u64]) -> bool {
-        s[self.word as usize] & (self.set | self.clear) == self.set
-    }
-}
 
 /// A condition: its first word test inline (most conditions of small tasks fit one word, and
 /// the inline test saves an indirection per operator), the others as a range into `tests`.
@@ -76,16 +59,14 @@ struct Bucket {
 }
 
 impl Bucket {
-    const EMPTY: Bucket =
-        Bucket { from: 0, to: 0, common: Test { first: WordTest::NONE, from: 0, to: 0 }, switch_word: 0, switch_mask: 0, switch_from: 0 };
-}
-
-/// `out[word] = (out[word] & !clear) | set`: deletes, then adds (add wins, as in PDDL).
-#[derive(Clone, Copy, Debug)]
-struct WordEffect {
-    word: u32,
-    clear: u64,
-    set: u64,
+    const EMPTY: Bucket = Bucket {
+        from: 0,
+        to: 0,
+        common: Test { first: WordTest::NONE, from: 0, to: 0 },
+        switch_word: 0,
+        switch_mask: 0,
+        switch_from: 0,
+    };
 }
 
 pub struct SuccessorGenerator {
@@ -101,64 +82,6 @@ pub struct SuccessorGenerator {
     /// Per operator: range into `effects`; `None` for conditional effects (the slow path).
     effect_range: Vec<Option<(u32, u32)>>,
     effects: Vec<WordEffect>,
-}
-
-fn word_tests(pos: &[FactId], neg: &[FactId]) -> Vec<WordTest> {
-    let mut map: Vec<WordTest> = Vec::new();
-    let mut add = |f: FactId, positive: bool| {
-        let word = f >> 6;
-        let bit = 1u64 << (f & 63);
-        let i = match map.iter().position(|t| t.word == word) {
-            Some(i) => i,
-            None => {
-                map.push(WordTest { word, set: 0, clear: 0 });
-                map.len() - 1
-            }
-        };
-        if positive {
-            map[i].set |= bit;
-        } else {
-            map[i].clear |= bit;
-        }
-    };
-    pos.iter().for_each(|&f| add(f, true));
-    neg.iter().for_each(|&f| add(f, false));
-    map.sort_by_key(|t| t.word);
-    map
-}
-
-/// The tests that every list in `all` contains (bitwise, per word).
-fn intersect(all: &[Vec<WordTest>]) -> Vec<WordTest> {
-    let Some((first, rest)) = all.split_first() else { return Vec::new() };
-    let mut out = first.clone();
-    for t in rest {
-        for c in &mut out {
-            match t.iter().find(|x| x.word == c.word) {
-                Some(x) => {
-                    c.set &= x.set;
-                    c.clear &= x.clear;
-                }
-                None => {
-                    c.set = 0;
-                    c.clear = 0;
-                }
-            }
-        }
-    }
-    out.retain(|c| c.set | c.clear != 0);
-    out
-}
-
-fn subtract(t: &[WordTest], common: &[WordTest]) -> Vec<WordTest> {
-    let mut out: Vec<WordTest> = t
-        .iter()
-        .map(|x| match common.iter().find(|c| c.word == x.word) {
-            Some(c) => WordTest { word: x.word, set: x.set & !c.set, clear: x.clear & !c.clear },
-            None => *x,
-        })
-        .collect();
-    out.retain(|c| c.set | c.clear != 0);
-    out
 }
 
 /// The one fact an operator of a switch needs besides its bucket's tests, as a bit of its word.
@@ -225,7 +148,9 @@ impl SuccessorGenerator {
             let rest: Vec<Vec<WordTest>> = own.iter().map(|t| subtract(t, &common_tests)).collect();
             let single_bit = |i: usize| {
                 let r = &rest[i];
-                (r.len() == 1 && r[0].clear == 0 && r[0].set.count_ones() == 1
+                (r.len() == 1
+                    && r[0].clear == 0
+                    && r[0].set.count_ones() == 1
                     && task.ops[ops[i] as usize].pre.formula.is_none())
                 .then(|| r[0].word)
             };
@@ -246,10 +171,8 @@ impl SuccessorGenerator {
                 }
             }
             let to = g.entries.len() as u32;
-            let mut switched: Vec<(u32, OpId)> = (0..ops.len())
-                .filter(|&i| in_switch(i))
-                .map(|i| (rest_bit(&own[i], &common_tests), ops[i]))
-                .collect();
+            let mut switched: Vec<(u32, OpId)> =
+                (0..ops.len()).filter(|&i| in_switch(i)).map(|i| (rest_bit(&own[i], &common_tests), ops[i])).collect();
             switched.sort_by_key(|&(bit, _)| bit);
             let switch_mask = switched.iter().fold(0u64, |m, &(bit, _)| m | 1 << bit);
             let switch_from = g.switch_start.len() as u32;
@@ -264,38 +187,12 @@ impl SuccessorGenerator {
             if f < n {
                 g.keyed[f >> 6] |= 1 << (f & 63);
             }
-            g.buckets[f] = Bucket {
-                from,
-                to,
-                common,
-                switch_word: switch_word.unwrap_or(0),
-                switch_mask,
-                switch_from,
-            };
+            g.buckets[f] = Bucket { from, to, common, switch_word: switch_word.unwrap_or(0), switch_mask, switch_from };
         }
         for o in &task.ops {
             if o.cond.is_empty() {
                 let from = g.effects.len() as u32;
-                let mut eff: Vec<WordEffect> = Vec::new();
-                let mut put = |f: FactId, add: bool| {
-                    let word = f >> 6;
-                    let bit = 1u64 << (f & 63);
-                    let i = match eff.iter().position(|e| e.word == word) {
-                        Some(i) => i,
-                        None => {
-                            eff.push(WordEffect { word, clear: 0, set: 0 });
-                            eff.len() - 1
-                        }
-                    };
-                    if add {
-                        eff[i].set |= bit;
-                    } else {
-                        eff[i].clear |= bit;
-                    }
-                };
-                o.del.iter().for_each(|&f| put(f, false));
-                o.add.iter().for_each(|&f| put(f, true));
-                g.effects.extend(eff);
+                g.effects.extend(word_effects(&o.add, &o.del));
                 g.effect_range.push(Some((from, g.effects.len() as u32)));
             } else {
                 g.effect_range.push(None);

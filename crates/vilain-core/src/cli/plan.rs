@@ -60,6 +60,10 @@ pub struct Args {
     /// Give up after storing this many states.
     #[arg(long, value_name = "N")]
     max_states: Option<usize>,
+    /// Give up when the search holds this many MiB (default: half the process's address-space
+    /// limit, `ulimit -v`, when one is set; none otherwise).
+    #[arg(long, value_name = "MIB")]
+    max_memory: Option<u64>,
     /// Greedy searches: no helpful actions as preferred operators.
     #[arg(long)]
     no_preferred: bool,
@@ -143,6 +147,7 @@ pub fn run(args: Args) -> ExitCode {
         weight: args.weight,
         time_limit: args.time_limit.filter(|s| s.is_finite() && *s >= 0.0).map(Duration::from_secs_f64),
         max_states: args.max_states,
+        max_memory: args.max_memory.map(|m| (m as usize).saturating_mul(1 << 20)).or_else(address_space_half),
         ..PlannerConfig::default()
     };
     let config = PlannerConfig {
@@ -214,4 +219,14 @@ fn input_errors(args: &Args, diagnostics: &[Diagnostic], message: Option<String>
         }
     }
     ExitCode::from(exit::INPUT_ERRORS)
+}
+
+/// Half the soft address-space limit (Linux, from /proc/self/limits), so that the search stops
+/// with "memory limit reached" instead of an allocation failure aborting the process; the
+/// other half is the margin for vectors that double and for everything else.
+fn address_space_half() -> Option<usize> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits.lines().find(|l| l.starts_with("Max address space"))?;
+    let soft: usize = line.split_whitespace().nth(3)?.parse().ok()?;
+    Some(soft / 2)
 }
