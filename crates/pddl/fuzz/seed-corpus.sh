@@ -1,12 +1,12 @@
 #!/bin/sh
-# Seeds corpus/parse and corpus/check (gitignored) from the real files: every ProDG domain and
+# Seeds corpus/parse, corpus/check and corpus/plan (gitignored) from the real files: every ProDG domain and
 # problem, plus the benchmark corpus's files under 16 KB when ../../../../shared/benchmarks exists
 # (bigger seeds only slow libFuzzer down). `check` seeds are `domain NUL problem`.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$here/../../..
 bench=$root/../shared/benchmarks
-mkdir -p "$here/corpus/parse" "$here/corpus/check"
+mkdir -p "$here/corpus/parse" "$here/corpus/check" "$here/corpus/plan"
 n=0
 pair() { # domain problem
     n=$((n + 1))
@@ -25,4 +25,8 @@ if [ -d "$bench" ]; then
         if [ $(($(wc -c < "$dom") + $(wc -c < "$prob"))) -lt 16384 ]; then pair "$dom" "$prob"; fi
     done
 fi
-echo "seeded $n pairs into $here/corpus"
+# `plan` validates against cooking problem 1: its optimal plan, and a variant with comments,
+# a timestamp prefix, other case and a step that fails.
+printf '(pick a_bot cucumber counter)\n(place a_bot cucumber cutting_board)\n(slice b_bot cucumber knife cutting_board)\n(pick a_bot cucumber cutting_board)\n(place a_bot cucumber bowl)\n' > "$here/corpus/plan/valid.plan"
+printf '; plan\n0.000: (PICK a_bot cucumber counter) [1]\n(slice b_bot cucumber knife cutting_board)\n; cost = 2 (unit cost)\n' > "$here/corpus/plan/failing.plan"
+echo "seeded $n pairs and 2 plans into $here/corpus"
