@@ -4,7 +4,7 @@
 //!    [`DNF_LIMIT`]); top-level existentials become hidden parameters, as in FD's translator.
 //! 2. [`reach::explore`] computes the reachable atoms and action instances (rules: one per
 //!    disjunct, one per conditional/quantified add effect).
-//! 3. [`instantiate`] substitutes each instance, expands quantifiers over typed objects,
+//! 3. `instantiate` substitutes each instance, expands quantifiers over typed objects,
 //!    evaluates static atoms and equalities, and drops what can never hold.
 
 pub mod fx;
