@@ -146,28 +146,10 @@ FD_STATUS = {0: "solved", 10: "translate-unsolvable", 11: "unsolvable", 12: "uns
              22: "out-of-memory", 23: "timeout", 24: "timeout-and-memory"}
 
 
-def find_key(obj, names):
-    """First value under any of `names`, searched depth-first (vilain's JSON layout may evolve)."""
-    if isinstance(obj, dict):
-        for k in names:
-            if k in obj:
-                return obj[k]
-        for v in obj.values():
-            r = find_key(v, names)
-            if r is not None:
-                return r
-    return None
-
-
-def step_text(s):
-    if isinstance(s, str):
-        s = s.strip()
-        return s if s.startswith("(") else f"({s})"
-    if isinstance(s, dict):
-        name = s.get("action") or s.get("name") or ""
-        args = s.get("args") or s.get("arguments") or []
-        return "(" + " ".join([name] + list(args)) + ")"
-    return str(s)
+def last(pattern, text, conv):
+    """`conv` of the last match of `pattern`'s group in `text`, or "" (the CSV's empty cell)."""
+    m = re.findall(pattern, text)
+    return conv(m[-1]) if m else ""
 
 
 def parse_result(planner, rc, out, cwd):
@@ -177,24 +159,14 @@ def parse_result(planner, rc, out, cwd):
     if planner.startswith("fd-"):
         if rc is not None:
             r["status"] = FD_STATUS.get(rc, f"rc={rc}")
-        m = re.findall(r"Expanded (\d+) state", out)
-        if m:
-            r["expansions"] = int(m[-1])
-        m = re.findall(r"Search time: ([\d.]+)s", out)
-        if m:
-            r["search_s"] = float(m[-1])
-        m = re.findall(r"Plan cost: ([\d.]+)", out)
-        if m:
-            r["plan_cost"] = float(m[-1])
+        r["expansions"] = last(r"Expanded (\d+) state", out, int)
+        r["search_s"] = last(r"Search time: ([\d.]+)s", out, float)
+        r["plan_cost"] = last(r"Plan cost: ([\d.]+)", out, float)
         if rc == 0 and (cwd / "plan.txt").exists():
             r["plan"] = plan_lines((cwd / "plan.txt").read_text())
     elif planner.startswith("pyperplan"):
-        m = re.findall(r"(\d+) Nodes expanded", out)
-        if m:
-            r["expansions"] = int(m[-1])
-        m = re.findall(r"Search time: ([\d.]+)", out)
-        if m:
-            r["search_s"] = float(m[-1])
+        r["expansions"] = last(r"(\d+) Nodes expanded", out, int)
+        r["search_s"] = last(r"Search time: ([\d.]+)", out, float)
         soln = cwd / "p.pddl.soln"
         if rc == 0 and soln.exists():
             r["plan"] = plan_lines(soln.read_text())
@@ -206,31 +178,22 @@ def parse_result(planner, rc, out, cwd):
             m = re.findall(r"^([\w.]*Error): (.*)$", out, re.M)
             r["status"] = f"error: {m[-1][1][:60]}" if m else f"rc={rc}"
     elif planner.startswith("vilain"):
+        # `vilain plan --json`: {"outcome": {"status", "steps", "cost", ...}, "stats": {...}},
+        # or {"status": "input-errors", "diagnostics": [...]}.
         try:
             js = json.loads(out[out.find("{"):]) if "{" in out else None
         except ValueError:
             js = None
-        if js is not None:
-            plan = find_key(js, ["plan", "steps"])
-            solved = find_key(js, ["solved"])
-            status = find_key(js, ["status"])
-            if isinstance(status, str):
-                r["status"] = status
-            if isinstance(plan, list) and (solved is None or solved):
-                r["plan"] = [step_text(s) for s in plan]
-                r["status"] = "solved"
-            exp = find_key(js, ["expansions", "expanded"])
-            if isinstance(exp, (int, float)):
-                r["expansions"] = int(exp)
-            st = find_key(js, ["search_s", "search_time_s", "search_time"])
-            if isinstance(st, (int, float)):
-                r["search_s"] = float(st)
-            ms = find_key(js, ["search_ms"])
-            if isinstance(ms, (int, float)):
-                r["search_s"] = ms / 1000
-            cost = find_key(js, ["cost", "plan_cost"])
-            if isinstance(cost, (int, float)):
-                r["plan_cost"] = float(cost)
+        if isinstance(js, dict):
+            outcome, stats = js.get("outcome", js), js.get("stats", {})
+            r["status"] = outcome.get("status", r["status"])
+            if r["status"] == "solved":
+                r["plan"] = ["(" + " ".join([s["action"], *s["args"]]) + ")" for s in outcome["steps"]]
+                r["plan_cost"] = float(outcome["cost"])
+            if "expanded" in stats:
+                r["expansions"] = int(stats["expanded"])
+            if "search_ms" in stats:
+                r["search_s"] = stats["search_ms"] / 1000
     if r["plan"] is not None:
         r["solved"] = 1
     return r

@@ -5,6 +5,7 @@
 //! static facts were evaluated away during grounding. Semantics follow PDDL: conditions are
 //! read in the state before the action, deletes are applied before adds (add wins).
 
+use crate::normalize::formula::{junction, Part};
 use crate::normalize::{ObjId, PredId};
 use serde::Serialize;
 
@@ -33,37 +34,23 @@ impl GFormula {
     }
 
     pub fn and(parts: Vec<GFormula>) -> GFormula {
-        let mut out = Vec::with_capacity(parts.len());
-        for p in parts {
-            match p {
-                GFormula::True => {}
-                GFormula::False => return GFormula::False,
-                GFormula::And(xs) => out.extend(xs),
-                p => out.push(p),
-            }
-        }
-        match out.len() {
-            0 => GFormula::True,
-            1 => out.pop().unwrap(),
-            _ => GFormula::And(out),
-        }
+        let part = |p| match p {
+            GFormula::True => Part::Neutral,
+            GFormula::False => Part::Absorbing,
+            GFormula::And(xs) => Part::Nested(xs),
+            p => Part::Keep(p),
+        };
+        junction(parts, part, GFormula::True, GFormula::False, GFormula::And)
     }
 
     pub fn or(parts: Vec<GFormula>) -> GFormula {
-        let mut out = Vec::with_capacity(parts.len());
-        for p in parts {
-            match p {
-                GFormula::False => {}
-                GFormula::True => return GFormula::True,
-                GFormula::Or(xs) => out.extend(xs),
-                p => out.push(p),
-            }
-        }
-        match out.len() {
-            0 => GFormula::False,
-            1 => out.pop().unwrap(),
-            _ => GFormula::Or(out),
-        }
+        let part = |p| match p {
+            GFormula::False => Part::Neutral,
+            GFormula::True => Part::Absorbing,
+            GFormula::Or(xs) => Part::Nested(xs),
+            p => Part::Keep(p),
+        };
+        junction(parts, part, GFormula::False, GFormula::True, GFormula::Or)
     }
 
     /// Positive literals every model must satisfy (the top-level conjuncts): a relaxation.

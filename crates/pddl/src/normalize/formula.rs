@@ -32,37 +32,23 @@ pub enum Formula {
 
 impl Formula {
     pub fn and(parts: Vec<Formula>) -> Formula {
-        let mut out = Vec::with_capacity(parts.len());
-        for p in parts {
-            match p {
-                Formula::True => {}
-                Formula::False => return Formula::False,
-                Formula::And(xs) => out.extend(xs),
-                p => out.push(p),
-            }
-        }
-        match out.len() {
-            0 => Formula::True,
-            1 => out.pop().unwrap(),
-            _ => Formula::And(out),
-        }
+        let part = |p| match p {
+            Formula::True => Part::Neutral,
+            Formula::False => Part::Absorbing,
+            Formula::And(xs) => Part::Nested(xs),
+            p => Part::Keep(p),
+        };
+        junction(parts, part, Formula::True, Formula::False, Formula::And)
     }
 
     pub fn or(parts: Vec<Formula>) -> Formula {
-        let mut out = Vec::with_capacity(parts.len());
-        for p in parts {
-            match p {
-                Formula::False => {}
-                Formula::True => return Formula::True,
-                Formula::Or(xs) => out.extend(xs),
-                p => out.push(p),
-            }
-        }
-        match out.len() {
-            0 => Formula::False,
-            1 => out.pop().unwrap(),
-            _ => Formula::Or(out),
-        }
+        let part = |p| match p {
+            Formula::False => Part::Neutral,
+            Formula::True => Part::Absorbing,
+            Formula::Or(xs) => Part::Nested(xs),
+            p => Part::Keep(p),
+        };
+        junction(parts, part, Formula::False, Formula::True, Formula::Or)
     }
 }
 
@@ -289,5 +275,41 @@ fn flatten(f: &Formula, c: &mut Conj) {
             flatten(b, c);
         }
         f => c.parts.push(f.clone()),
+    }
+}
+
+/// What one part does to a conjunction or disjunction being built.
+pub(crate) enum Part<F> {
+    /// `true` in a conjunction, `false` in a disjunction: it vanishes.
+    Neutral,
+    /// `false` in a conjunction, `true` in a disjunction: it decides the whole.
+    Absorbing,
+    /// A junction of the same kind: its parts are spliced in.
+    Nested(Vec<F>),
+    Keep(F),
+}
+
+/// A flattened junction of `parts`: no parts left is `neutral`, one is itself. Shared by the
+/// lifted [`Formula`] and the ground [`GFormula`](crate::task::GFormula).
+pub(crate) fn junction<F>(
+    parts: Vec<F>,
+    part: impl Fn(F) -> Part<F>,
+    neutral: F,
+    absorbing: F,
+    make: impl FnOnce(Vec<F>) -> F,
+) -> F {
+    let mut out = Vec::with_capacity(parts.len());
+    for p in parts {
+        match part(p) {
+            Part::Neutral => {}
+            Part::Absorbing => return absorbing,
+            Part::Nested(xs) => out.extend(xs),
+            Part::Keep(p) => out.push(p),
+        }
+    }
+    match out.len() {
+        0 => neutral,
+        1 => out.pop().unwrap(),
+        _ => make(out),
     }
 }

@@ -24,10 +24,10 @@ struct Test {
 }
 
 impl Test {
-    fn new(mut t: Vec<WordTest>, tests: &mut Vec<WordTest>) -> Test {
-        let first = if t.is_empty() { WordTest::NONE } else { t.remove(0) };
+    fn new(t: &[WordTest], tests: &mut Vec<WordTest>) -> Test {
+        let (first, more) = t.split_first().map_or((WordTest::NONE, &[][..]), |(f, m)| (*f, m));
         let from = tests.len() as u32;
-        tests.extend(t);
+        tests.extend_from_slice(more);
         Test { first, from, to: tests.len() as u32 }
     }
 }
@@ -82,11 +82,6 @@ pub struct SuccessorGenerator {
     /// Per operator: range into `effects`; `None` for conditional effects (the slow path).
     effect_range: Vec<Option<(u32, u32)>>,
     effects: Vec<WordEffect>,
-}
-
-/// The one fact an operator of a switch needs besides its bucket's tests, as a bit of its word.
-fn rest_bit(own: &[WordTest], common: &[WordTest]) -> u32 {
-    subtract(own, common)[0].set.trailing_zeros()
 }
 
 fn key_fact(task: &Task, cond: &Cond, per_pred: &HashMap<u32, usize>, users: &[u32]) -> Option<FactId> {
@@ -167,12 +162,12 @@ impl SuccessorGenerator {
             for (i, (&o, t)) in ops.iter().zip(&rest).enumerate() {
                 if !in_switch(i) {
                     let formula = task.ops[o as usize].pre.formula.is_some();
-                    g.entries.push(Entry { op: o, test: Test::new(t.clone(), &mut g.tests), formula });
+                    g.entries.push(Entry { op: o, test: Test::new(t, &mut g.tests), formula });
                 }
             }
             let to = g.entries.len() as u32;
             let mut switched: Vec<(u32, OpId)> =
-                (0..ops.len()).filter(|&i| in_switch(i)).map(|i| (rest_bit(&own[i], &common_tests), ops[i])).collect();
+                (0..ops.len()).filter(|&i| in_switch(i)).map(|i| (rest[i][0].set.trailing_zeros(), ops[i])).collect();
             switched.sort_by_key(|&(bit, _)| bit);
             let switch_mask = switched.iter().fold(0u64, |m, &(bit, _)| m | 1 << bit);
             let switch_from = g.switch_start.len() as u32;
@@ -183,7 +178,7 @@ impl SuccessorGenerator {
                 g.switch_ops.push(o);
             }
             g.switch_start.push(g.switch_ops.len() as u32);
-            let common = Test::new(common_tests, &mut g.tests);
+            let common = Test::new(&common_tests, &mut g.tests);
             if f < n {
                 g.keyed[f >> 6] |= 1 << (f & 63);
             }
