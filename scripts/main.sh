@@ -17,7 +17,7 @@ problem=$dir/problems/problem$n.pddl
 out=${VILAIN_OUT:-target/main-job}
 mkdir -p "$out"
 
-cargo build --release --quiet -p vilain-core --bin vilain
+cargo build --release --quiet -p vilain-cli --bin vilain
 vilain=target/release/vilain
 
 echo "== vilain check $domain $problem"

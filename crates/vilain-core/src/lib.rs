@@ -2,11 +2,11 @@
 //!
 //! Turns a robot instruction and a camera image into a checked PDDL problem: scenes, knowledge
 //! files, estimators, prompts, the async LLM client, corrective re-prompting (feeding the
-//! [`pddl`] checker's diagnostics back to the model), metrics and the ProDG evaluation; and the
-//! `vilain` command-line program (`src/main.rs`, one file per subcommand under `src/cli/`).
+//! [`pddl`] checker's diagnostics back to the model), metrics and the ProDG evaluation. The
+//! `vilain` program is `crates/vilain-cli`, which only parses arguments and prints.
 //!
-//! May depend on: `pddl`, tokio, reqwest, serde, clap. Never on Python: the bindings
-//! (`vilain-py`) depend on this crate, not the other way round.
+//! May depend on: `pddl`, tokio, reqwest, serde. Never on clap (the CLI's) or on Python: the
+//! bindings (`vilain-py`) depend on this crate, not the other way round.
 //!
 //! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs; [`estimate`]
 //! holds the object estimator; [`examples`] the few-shot pool; [`prompt`] the texts;

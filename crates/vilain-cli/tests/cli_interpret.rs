@@ -1,5 +1,6 @@
 //! `vilain interpret` as a user runs it: the binary against a real HTTP server on 127.0.0.1.
 
+#[path = "../../vilain-core/tests/support/mod.rs"]
 mod support;
 
 use std::path::{Path, PathBuf};

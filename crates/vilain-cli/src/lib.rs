@@ -1,0 +1,73 @@
+//! # vilain-cli — the `vilain` command-line program
+//!
+//! Argument parsing (clap) and printing, nothing else: every default and decision lives in
+//! `pddl` and `vilain-core`, so the Python wheel's `vilain` command, which calls [`run`]
+//! through the bindings, and a robot stack embedding the crates get the same behaviour.
+//!
+//! May depend on: `pddl`, `vilain-core`, clap, serde_json, tokio. It is the only crate that
+//! depends on clap. Never: planning, checking or prompting logic of its own.
+//!
+//! Each subcommand lives in its own file under `src/cli/`; adding one takes a `pub mod` line in
+//! `cli/mod.rs`, a variant in [`Command`] and an arm in [`run`].
+
+mod cli;
+
+pub use cli::exit;
+
+use clap::{Parser, Subcommand};
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "vilain", version, about = "Vision-language interpreter for robot task planning")]
+#[command(propagate_version = true, arg_required_else_help = true, after_help = cli::EXIT_CODES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Check(cli::check::Args),
+    Interpret(Box<cli::interpret::Args>),
+    Plan(cli::plan::Args),
+    Validate(cli::validate::Args),
+}
+
+/// `vilain plan ... | head` must end quietly when the pipe closes, as Unix tools do, instead of
+/// panicking in `println!`: restore the default SIGPIPE action that Rust's runtime ignores.
+/// Called by the binary's `main` only: a host process (Python) keeps its own signal handling.
+#[cfg(unix)]
+pub fn restore_sigpipe() {
+    extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: setting a signal's disposition to its default before any thread starts.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
+/// Runs the `vilain` program on `args` (the program name first, as in `std::env::args_os`) and
+/// returns its exit status (see [`exit`]). Usage errors and `--help` print as clap prints them.
+pub fn run<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { exit::USAGE } else { exit::OK });
+        }
+    };
+    match cli.command {
+        Command::Check(args) => cli::check::run(args),
+        Command::Interpret(args) => cli::interpret::run(*args),
+        Command::Plan(args) => cli::plan::run(args),
+        Command::Validate(args) => cli::validate::run(args),
+    }
+}
