@@ -31,6 +31,10 @@ pub enum ExamplesError {
     Io { path: String, source: std::io::Error },
     #[error("example `{id}` in `{dir}`: {message}")]
     Bad { id: String, dir: String, message: String },
+    /// An example problem that does not check against the domain: it would teach the model
+    /// the mistake.
+    #[error("example `{id}` does not fit the domain:\n{}", .diagnostics.iter().map(|d| d.short()).collect::<Vec<_>>().join("\n"))]
+    Invalid { id: String, diagnostics: Vec<pddl::Diagnostic> },
 }
 
 /// Loads every `problems/*.pddl` that has its instruction and boxes beside it.
@@ -75,6 +79,23 @@ pub fn load(dir: &Path, knowledge: &Knowledge) -> Result<Vec<Example>, ExamplesE
         });
     }
     Ok(out)
+}
+
+/// Checks every example problem against the domain (strictly), before any LLM call.
+pub fn check(pool: &[Example], domain: &pddl::Domain, domain_file: &pddl::SourceFile) -> Result<(), ExamplesError> {
+    for e in pool {
+        let file = pddl::SourceFile::new(format!("{}.pddl", e.id), e.problem.as_str());
+        let parsed = pddl::parse_problem(&file);
+        let mut found = parsed.diagnostics;
+        if let Some(p) = &parsed.value {
+            found.extend(pddl::check::check_problem(domain, domain_file, p, &file, pddl::Mode::Strict));
+        }
+        let errors: Vec<pddl::Diagnostic> = found.into_iter().filter(|d| d.is_error()).collect();
+        if !errors.is_empty() {
+            return Err(ExamplesError::Invalid { id: e.id.clone(), diagnostics: errors });
+        }
+    }
+    Ok(())
 }
 
 /// `k` examples drawn by `seed`, never the ones in `exclude`, in pool order. The same seed and

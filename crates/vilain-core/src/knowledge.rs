@@ -60,6 +60,9 @@ pub struct Knowledge {
     /// The folder the file was read from; relative paths resolve against it.
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// The file as named when loaded, for messages.
+    #[serde(skip)]
+    pub file: String,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -160,6 +163,9 @@ pub enum KnowledgeError {
     Syntax { path: String, message: String },
     #[error("knowledge file `{path}`: {message}")]
     Invalid { path: String, message: String },
+    /// An entry that names something the domain does not have (checked before any LLM call).
+    #[error("knowledge file `{path}`: {entry}: {message} `{symbol}`")]
+    Domain { path: String, entry: String, symbol: String, message: String },
 }
 
 impl Knowledge {
@@ -174,6 +180,7 @@ impl Knowledge {
         let mut k: Knowledge =
             toml::from_str(text).map_err(|e| KnowledgeError::Syntax { path: path.into(), message: e.to_string() })?;
         k.base_dir = base_dir;
+        k.file = path.to_string();
         k.validate().map_err(|message| KnowledgeError::Invalid { path: path.into(), message })?;
         Ok(k)
     }
@@ -207,6 +214,61 @@ impl Knowledge {
         Ok(())
     }
 
+    /// Checks the file against the domain: every object type is a domain type, and every fact
+    /// is a ground atom of a domain predicate, with its arity, over objects the rules can name
+    /// (or the domain's constants). A typo here would otherwise reach the model as its mistake.
+    pub fn check_against(&self, domain: &pddl::Domain) -> Result<(), KnowledgeError> {
+        let err = |entry: String, symbol: &str, message: &str| KnowledgeError::Domain {
+            path: self.file.clone(),
+            entry,
+            symbol: symbol.to_string(),
+            message: message.to_string(),
+        };
+        let is_type = |t: &str| t.eq_ignore_ascii_case("object") || domain.types.iter().any(|d| d.name.is(t));
+        let rule_types = self.objects.iter().map(|r| (format!("[[object]] `{}`", r.phrase), &r.ty));
+        let fixed_types = self.fixed_objects.iter().map(|f| (format!("[[fixed_object]] `{}`", f.name), &f.ty));
+        for (entry, ty) in rule_types.chain(fixed_types) {
+            if let Some(t) = ty.as_deref().filter(|t| !is_type(t)) {
+                return Err(err(entry, t, "type not in the domain:"));
+            }
+        }
+        for (i, fact) in self.facts.iter().enumerate() {
+            let entry = format!("facts[{i}] `{}`", fact.trim());
+            let inner = fact.trim().strip_prefix('(').and_then(|f| f.strip_suffix(')'));
+            let words: Vec<&str> = inner.map(|f| f.split_whitespace().collect()).unwrap_or_default();
+            let Some((pred, args)) = words.split_first().filter(|_| !inner.unwrap_or("(").contains(['(', ')'])) else {
+                return Err(err(entry, fact.trim(), "a fact is one ground atom, `(predicate object ...)`, not"));
+            };
+            let Some(decl) = domain.predicates.iter().find(|p| p.name.is(pred)) else {
+                return Err(err(entry, pred, "predicate not in the domain:"));
+            };
+            if decl.params.len() != args.len() {
+                let message = format!("takes {} argument(s), {} given:", decl.params.len(), args.len());
+                return Err(err(entry, pred, &message));
+            }
+            if let Some(a) = args.iter().find(|a| !self.can_name(a, domain)) {
+                return Err(err(entry, a, "no [[object]], [[fixed_object]] or domain constant can be"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether some object of some scene can have this name: a fixed object, a rule's name or
+    /// names (numbered `name2` too), or a constant of the domain.
+    fn can_name(&self, object: &str, domain: &pddl::Domain) -> bool {
+        let numbered = |base: &str| {
+            object.len() > base.len()
+                && object[..base.len()].eq_ignore_ascii_case(base)
+                && object[base.len()..].chars().all(|c| c.is_ascii_digit())
+        };
+        self.fixed_objects.iter().any(|f| f.name.eq_ignore_ascii_case(object))
+            || domain.constants.iter().any(|c| c.name.is(object))
+            || self
+                .objects
+                .iter()
+                .any(|r| r.name.iter().chain(&r.names).any(|n| n.eq_ignore_ascii_case(object) || numbered(n)))
+    }
+
     /// The detector's text queries: explicit, or one per object rule.
     pub fn queries(&self) -> Vec<String> {
         if self.detector.queries.is_empty() {
@@ -233,6 +295,47 @@ fn is_pddl_name(s: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn cooking_domain() -> pddl::Domain {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/prodg/cooking/domain.pddl");
+        let src = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(path).unwrap());
+        pddl::parse_domain(&src).ok().unwrap()
+    }
+
+    fn cooking_with(from: &str, to: &str) -> Result<(), KnowledgeError> {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../knowledge/cooking.toml");
+        let text = std::fs::read_to_string(path).unwrap();
+        assert!(text.contains(from), "fixture lost `{from}`");
+        let k = Knowledge::from_toml(&text.replacen(from, to, 1), "cooking.toml", ".".into()).unwrap();
+        k.check_against(&cooking_domain())
+    }
+
+    #[test]
+    fn the_shipped_knowledge_files_fit_their_domains() {
+        for d in ["cooking", "blocksworld", "hanoi"] {
+            let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+            let k = Knowledge::load(format!("{root}/knowledge/{d}.toml").as_ref()).unwrap();
+            let src = std::fs::read_to_string(format!("{root}/data/prodg/{d}/domain.pddl")).unwrap();
+            let domain = pddl::parse_domain(&pddl::SourceFile::new("domain.pddl", src)).ok().unwrap();
+            k.check_against(&domain).unwrap_or_else(|e| panic!("{d}: {e}"));
+        }
+    }
+
+    #[test]
+    fn a_knowledge_file_that_does_not_fit_the_domain_names_the_entry_and_the_symbol() {
+        let e = cooking_with("type = \"vegetable\"", "type = \"vegetabel\"").unwrap_err();
+        let KnowledgeError::Domain { ref entry, ref symbol, ref path, .. } = e else { panic!("{e:?}") };
+        assert_eq!((path.as_str(), symbol.as_str()), ("cooking.toml", "vegetabel"));
+        assert!(entry.starts_with("[[object]]"), "{e}");
+        let e = cooking_with("(is-workspace cutting_board)", "(is-workspce cutting_board)").unwrap_err();
+        assert!(e.to_string().contains("facts[0]") && e.to_string().contains("`is-workspce`"), "{e}");
+        let e = cooking_with("(is-workspace cutting_board)", "(is-workspace cutting_bord)").unwrap_err();
+        assert!(e.to_string().contains("`cutting_bord`"), "{e}");
+        let e = cooking_with("(is-workspace cutting_board)", "(is-workspace)").unwrap_err();
+        assert!(e.to_string().contains("takes 1 argument(s), 0 given"), "{e}");
+        let e = cooking_with("(is-workspace cutting_board)", "(not (is-workspace cutting_board))").unwrap_err();
+        assert!(e.to_string().contains("one ground atom"), "{e}");
+    }
 
     #[test]
     fn unknown_keys_and_bad_rules_are_named() {

@@ -8,10 +8,12 @@
 //! May depend on: `pddl`, tokio, reqwest, serde. Never on clap (the CLI's) or on Python: the
 //! bindings (`vilain-py`) depend on this crate, not the other way round.
 //!
-//! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs; [`estimate`]
-//! holds the object estimator; [`examples`] the few-shot pool; [`prompt`] the texts;
-//! [`interpreter`] the estimators' LLM calls, assembly and corrective re-prompting; [`llm`] the
-//! client. No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
+//! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs, both checked
+//! before any LLM call; [`estimate`] holds one module per estimator (objects, init, goal,
+//! whole); [`examples`] the few-shot pool; [`prompt`] the texts; [`refine`] corrective
+//! re-prompting (judge, feedback, repair); [`trace`] the record of a run, as serde data;
+//! [`interpreter`] the short orchestration of them all; [`llm`] the client. No domain-specific
+//! code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
 pub mod examples;
@@ -19,8 +21,11 @@ pub mod interpreter;
 pub mod knowledge;
 pub mod llm;
 pub mod prompt;
+pub mod refine;
 pub mod scene;
+pub mod trace;
 
-pub use interpreter::{InterpretError, InterpretOptions, Interpretation, Interpreter, Verdict};
+pub use interpreter::{InterpretError, InterpretOptions, Interpretation, Interpreter};
 pub use knowledge::Knowledge;
 pub use scene::Scene;
+pub use trace::{Attempt, Trace, TraceDiagnostic, Verdict};

@@ -55,7 +55,16 @@ pub enum SceneError {
     Io { path: String, source: std::io::Error },
     #[error("`{path}` is not a detections file: {message}")]
     Format { path: String, message: String },
+    /// A box no detector can give: the first such, by its index in the file's order.
+    #[error("`{path}`: box {index}{}: {reason}", .label.as_deref().map(|l| format!(" (`{l}`)")).unwrap_or_default())]
+    BadBox { path: String, index: usize, label: Option<String>, reason: String },
+    #[error("`{path}` has {count} boxes; at most {max} are accepted (each goes into every prompt)")]
+    TooManyBoxes { path: String, count: usize, max: usize },
 }
+
+/// The most boxes a scene may hold. A tabletop scene has tens; thousands are a detector run
+/// amok, and every box is a line of every prompt.
+pub const MAX_DETECTIONS: usize = 256;
 
 /// ProDG's per-box record: `{"bbox": [...], "phrase": "...", "caption": ""}`.
 #[derive(Serialize, Deserialize)]
@@ -98,10 +107,48 @@ impl Scene {
         Ok(Scene { image_size: None, detections })
     }
 
+    /// Rejects what no camera shows: more than [`MAX_DETECTIONS`] boxes, coordinates that are
+    /// not finite or negative, `x2 <= x1` or `y2 <= y1` (zero area included), boxes past the
+    /// image size when it is known, and empty phrases.
+    pub fn validate(&self, path: &str) -> Result<(), SceneError> {
+        if self.detections.len() > MAX_DETECTIONS {
+            return Err(SceneError::TooManyBoxes {
+                path: path.into(),
+                count: self.detections.len(),
+                max: MAX_DETECTIONS,
+            });
+        }
+        for (index, d) in self.detections.iter().enumerate() {
+            let [x1, y1, x2, y2] = d.bbox;
+            let reason = if d.bbox.iter().any(|v| !v.is_finite()) {
+                Some("a coordinate is not a finite number".to_string())
+            } else if d.bbox.iter().any(|&v| v < 0.0) {
+                Some(format!("negative coordinate in {:?}", d.bbox))
+            } else if x2 <= x1 {
+                Some(format!("x2 ({x2}) is not right of x1 ({x1})"))
+            } else if y2 <= y1 {
+                Some(format!("y2 ({y2}) is not below y1 ({y1})"))
+            } else if let Some([w, h]) = self.image_size.filter(|&[w, h]| x2 > f64::from(w) || y2 > f64::from(h)) {
+                Some(format!("{:?} reaches past the {w}x{h} image", d.bbox))
+            } else if d.phrase.trim().is_empty() {
+                Some("the phrase is empty".to_string())
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(SceneError::BadBox { path: path.into(), index, label: d.label.clone(), reason });
+            }
+        }
+        Ok(())
+    }
+
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
-        Scene::from_json(&text, &path.display().to_string())
+        let name = path.display().to_string();
+        let scene = Scene::from_json(&text, &name)?;
+        scene.validate(&name)?;
+        Ok(scene)
     }
 
     /// ProDG's layout, keyed by label (a box without one is keyed by its phrase and index).
@@ -130,6 +177,55 @@ mod tests {
         assert_eq!(s.detections[0].int_box(), [281, 162, 291, 305]);
         let again = Scene::from_json(&s.to_prodg_json(), "u.json").unwrap();
         assert_eq!(again, s);
+    }
+
+    fn one_box(bbox: &str) -> Result<(), SceneError> {
+        let s = Scene::from_json(&format!(r#"{{"a": {{"bbox": [1, 1, 5, 5], "phrase": "x"}}, "bowl": {{"bbox": {bbox}, "phrase": "white bowl"}}}}"#), "b.json").unwrap();
+        s.validate("b.json")
+    }
+
+    #[test]
+    fn impossible_boxes_are_rejected_with_their_index_and_reason() {
+        assert!(one_box("[10, 20, 30, 40]").is_ok());
+        for (bbox, reason) in [
+            ("[-3, 20, 30, 40]", "negative coordinate"),
+            ("[30, 20, 10, 40]", "x2 (10) is not right of x1 (30)"),
+            ("[10, 20, 10, 40]", "x2 (10) is not right of x1 (10)"),
+            ("[10, 40, 30, 40]", "y2 (40) is not below y1 (40)"),
+        ] {
+            let e = one_box(bbox).unwrap_err().to_string();
+            assert!(e.contains("box 1 (`bowl`)") && e.contains(reason), "{bbox}: {e}");
+        }
+        let mut s = Scene::from_json(r#"{"a": {"bbox": [1, 1, 600, 5], "phrase": "x"}}"#, "c.json").unwrap();
+        s.image_size = Some([512, 512]);
+        assert!(s.validate("c.json").unwrap_err().to_string().contains("past the 512x512 image"));
+    }
+
+    #[test]
+    fn ten_thousand_boxes_are_refused_and_the_cap_is_said() {
+        let d = Detection {
+            label: None,
+            phrase: "x".into(),
+            bbox: [1.0, 1.0, 2.0, 2.0],
+            score: None,
+            caption: String::new(),
+        };
+        let s = Scene { image_size: None, detections: vec![d; 10_000] };
+        let e = s.validate("many.json").unwrap_err().to_string();
+        assert!(e.contains("10000 boxes") && e.contains(&format!("at most {MAX_DETECTIONS}")), "{e}");
+    }
+
+    #[test]
+    fn every_prodg_scene_is_accepted() {
+        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/prodg");
+        let mut n = 0;
+        for d in ["cooking", "blocksworld", "hanoi"] {
+            for f in std::fs::read_dir(format!("{root}/{d}/annotated_bboxes")).unwrap().flatten() {
+                Scene::load(&f.path()).unwrap_or_else(|e| panic!("{e}"));
+                n += 1;
+            }
+        }
+        assert!(n >= 30, "{n}");
     }
 
     #[test]

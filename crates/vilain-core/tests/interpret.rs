@@ -147,7 +147,7 @@ fn the_target_is_never_its_own_example_even_unnamed() {
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
     let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
     // No exclusion given, and k = 9 of a pool of 10: only the target can be left out.
-    let options = InterpretOptions { k: 9, ..InterpretOptions::default() };
+    let options = InterpretOptions { k: Some(9), ..InterpretOptions::default() };
     let interp = Interpreter::new(domain, knowledge, client(&mock, None), options).unwrap();
     let out = rt().block_on(interp.interpret(&scene(), &instruction())).unwrap();
     assert_eq!(out.trace.examples.len(), 9);

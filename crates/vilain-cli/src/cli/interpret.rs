@@ -145,7 +145,8 @@ pub fn run(args: Args) -> ExitCode {
         exclude_examples: args.exclude_examples.clone(),
         ..InterpretOptions::default()
     };
-    options.k = args.k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
+    // None: the library falls back to the knowledge file's k, then its default.
+    options.k = args.k;
     options.planner.time_limit = Some(Duration::from_secs_f64(args.time_limit.max(0.001)));
     let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
         Ok(i) => i,

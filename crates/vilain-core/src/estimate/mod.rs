@@ -1,4 +1,42 @@
-//! The three estimators of ViLaIn: objects (rules, no LLM), initial state and goal (few-shot
-//! LLM prompts), and the whole-problem variant.
+//! The estimators of ViLaIn, one module each: [`objects`] (rules, no LLM), [`init`] and [`goal`]
+//! (few-shot LLM prompts), and [`whole`] (ViLaIn-whole: the problem in one prompt). The
+//! geometric and pattern estimators that need no LLM sit beside them.
+//!
+//! An LLM estimator builds its prompt ([`crate::prompt`]), asks through the trace's recorder
+//! and reads its part out of the answer, keeping what the reader said ([`Part::diagnostics`]):
+//! a missing section is an error the model is told about, several candidate blocks or a cut-off
+//! answer are warnings kept in the trace.
 
+pub mod goal;
+pub mod init;
 pub mod objects;
+pub mod whole;
+
+use crate::trace::TraceDiagnostic;
+
+/// A piece of P read out of an answer, and what reading it found.
+#[derive(Clone, Debug)]
+pub struct Part {
+    pub text: String,
+    pub diagnostics: Vec<TraceDiagnostic>,
+}
+
+/// `(:name ...)` out of an answer; an empty `(:name)` and the error when there is none.
+pub(crate) fn read_section(answer: &str, name: &str) -> Part {
+    match pddl::extract::extract_section(answer, name) {
+        Ok(e) => Part { text: e.text, diagnostics: e.warnings.iter().map(TraceDiagnostic::from_pddl).collect() },
+        Err(d) => {
+            let mut d = TraceDiagnostic::from_pddl(&d);
+            d.message = format!("the {name} answer: {}", d.message);
+            Part { text: format!("(:{name})"), diagnostics: vec![d] }
+        }
+    }
+}
+
+/// The `(define (problem ...))` out of an answer; `None` and the error when there is none.
+pub(crate) fn read_problem(answer: &str) -> (Option<String>, Vec<TraceDiagnostic>) {
+    match pddl::extract::extract_definition(answer, pddl::extract::Want::Problem) {
+        Ok(e) => (Some(e.text), e.warnings.iter().map(TraceDiagnostic::from_pddl).collect()),
+        Err(d) => (None, vec![TraceDiagnostic::from_pddl(&d)]),
+    }
+}

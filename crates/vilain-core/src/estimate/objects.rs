@@ -4,9 +4,9 @@
 
 use crate::knowledge::{Knowledge, Numbering, Order};
 use crate::scene::Scene;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneObject {
     pub name: String,
     /// `None` in an untyped domain.
@@ -15,7 +15,7 @@ pub struct SceneObject {
     pub detection: Option<usize>,
 }
 
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Objects {
     pub objects: Vec<SceneObject>,
     /// What did not fit the rules (shown to the user; the objects are still made).

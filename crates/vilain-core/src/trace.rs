@@ -1,0 +1,284 @@
+//! The trace of one interpretation, as data: every LLM call ([`Step`]) and every judged problem
+//! ([`Attempt`]) with its diagnostics, the planner's verdict and explanation, and the limit hit.
+//!
+//! Why data and not text: the Python bindings expose the trace as Python objects through serde,
+//! the evaluation counts diagnostic codes and verdicts per CR round from it, and the repair
+//! prompt is *rendered* from it ([`crate::refine::feedback`]), so what the model was told and what
+//! the record says cannot drift apart. Field names are a stable contract (`trace.json`): add
+//! fields, never rename one. Every type here round-trips through serde.
+
+use crate::estimate::objects::Objects;
+use crate::llm::ChatMessage;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Where P stands after a round.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// P checks and a plan was found.
+    Solved,
+    /// P does not read or check (diagnostics), or no PDDL was found in the answer.
+    InputErrors,
+    /// P checks but has no plan (the planner's explanation).
+    Unsolvable,
+    /// The planner ran out of time or memory.
+    LimitReached,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stage {
+    InitialState,
+    Goal,
+    Whole,
+    /// Chain-of-thought: "what part causes this error?"
+    Analysis,
+    Rewrite,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+/// Codes the interpreter itself gives, beside the [`pddl::Code`]s of the checker and the answer
+/// reader. Stable strings, like pddl's.
+pub mod codes {
+    /// The initial-state answer was `(:init)` with nothing in it.
+    pub const EMPTY_INIT: &str = "empty-init";
+    /// The planner refused the problem (a normalization error after a clean check).
+    pub const PLANNER_ERROR: &str = "planner-error";
+}
+
+/// One diagnostic, as data. `file` is a bare name (`problem.pddl`, `domain.pddl`,
+/// `<llm answer>`), never a local path; `line` and `column` are 1-based.
+// category: after merge — `pddl::Code::category()` (branch frontend) gives each code its
+// category; until then the evaluation counts by `code`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TraceDiagnostic {
+    /// The stable code: a [`pddl::Code`] string (`undefined-object`) or one of [`codes`].
+    pub code: String,
+    pub severity: Severity,
+    pub message: String,
+    pub file: String,
+    pub line: u32,
+    pub column: u32,
+    pub end_line: u32,
+    pub end_column: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symbol: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub help: Option<String>,
+}
+
+impl TraceDiagnostic {
+    /// A diagnostic of the PDDL front end. The file keeps only its name past the last `/`: a
+    /// local path never reaches a prompt or a record.
+    pub fn from_pddl(d: &pddl::Diagnostic) -> Self {
+        let j = d.to_json();
+        TraceDiagnostic {
+            code: j.code.as_str().to_string(),
+            severity: match j.severity {
+                pddl::Severity::Error => Severity::Error,
+                pddl::Severity::Warning => Severity::Warning,
+            },
+            message: j.message,
+            file: bare_name(&j.file).to_string(),
+            line: j.line,
+            column: j.column,
+            end_line: j.end_line,
+            end_column: j.end_column,
+            symbol: j.symbol,
+            help: j.help,
+        }
+    }
+
+    /// A diagnostic of the interpreter's own, about a whole file.
+    pub fn note(code: &str, severity: Severity, file: &str, message: impl Into<String>) -> Self {
+        TraceDiagnostic {
+            code: code.to_string(),
+            severity,
+            message: message.into(),
+            file: file.to_string(),
+            line: 1,
+            column: 1,
+            end_line: 1,
+            end_column: 1,
+            symbol: None,
+            help: None,
+        }
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+
+    /// `problem.pddl:3:12: error[undefined-object]: undefined object `tomato``.
+    pub fn short(&self) -> String {
+        let sev = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        format!("{}:{}:{}: {sev}[{}]: {}", self.file, self.line, self.column, self.code, self.message)
+    }
+}
+
+impl std::fmt::Display for TraceDiagnostic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.short())?;
+        if let Some(help) = &self.help {
+            write!(f, " ({help})")?;
+        }
+        Ok(())
+    }
+}
+
+/// `/home/me/domain.pddl` → `domain.pddl`.
+pub(crate) fn bare_name(path: &str) -> &str {
+    path.rsplit(['/', '\\']).next().unwrap_or(path)
+}
+
+/// Why the planner found no plan for a problem that checks.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Explanation {
+    /// `goal-unreachable` or `exhausted`.
+    pub kind: String,
+    pub summary: String,
+    /// One line per unreachable goal atom.
+    pub reasons: Vec<String>,
+}
+
+impl Explanation {
+    pub fn from_pddl(e: &pddl::explain::Explanation) -> Self {
+        let kind = match e.kind {
+            pddl::explain::ExplanationKind::GoalUnreachable => "goal-unreachable",
+            pddl::explain::ExplanationKind::Exhausted { .. } => "exhausted",
+        };
+        Explanation { kind: kind.to_string(), summary: e.summary.clone(), reasons: e.reasons.clone() }
+    }
+}
+
+impl std::fmt::Display for Explanation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.summary)?;
+        for r in &self.reasons {
+            write!(f, "\n  {r}")?;
+        }
+        Ok(())
+    }
+}
+
+/// One LLM call and what came of it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Step {
+    pub stage: Stage,
+    /// 0 for the first attempt, then the CR round.
+    pub round: usize,
+    pub messages: Vec<ChatMessage>,
+    pub answer: String,
+    pub elapsed_ms: f64,
+    pub prompt_tokens: u32,
+    pub completion_tokens: u32,
+    pub cached: bool,
+}
+
+/// A problem that was judged, and the judgement.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Attempt {
+    pub round: usize,
+    pub problem: String,
+    pub verdict: Verdict,
+    /// Reading the answers, checking P: errors and warnings, in the order they were found.
+    pub diagnostics: Vec<TraceDiagnostic>,
+    /// The planner's explanation when P checks but has no plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub explanation: Option<Explanation>,
+    /// The planner limit hit (`time`, `states`, `memory`, ...), as pddl names it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<String>,
+    /// Steps of the plan found.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_length: Option<usize>,
+    /// What was sent back to the LLM in the next round: rendered from the fields above.
+    pub feedback: String,
+    pub check_ms: f64,
+    pub plan_ms: f64,
+}
+
+impl Attempt {
+    pub fn errors(&self) -> impl Iterator<Item = &TraceDiagnostic> {
+        self.diagnostics.iter().filter(|d| d.is_error())
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Trace {
+    pub model: String,
+    pub examples: Vec<String>,
+    pub objects: Objects,
+    pub steps: Vec<Step>,
+    pub attempts: Vec<Attempt>,
+    pub total_ms: f64,
+    pub prompt_tokens: u64,
+    pub completion_tokens: u64,
+}
+
+impl Trace {
+    /// How many diagnostics of each code the attempt of `round` had (warnings included).
+    pub fn code_counts(&self, round: usize) -> BTreeMap<String, usize> {
+        let mut out = BTreeMap::new();
+        for d in self.attempts.iter().filter(|a| a.round == round).flat_map(|a| &a.diagnostics) {
+            *out.entry(d.code.clone()).or_insert(0) += 1;
+        }
+        out
+    }
+
+    /// The verdict of each round, in order.
+    pub fn verdicts(&self) -> Vec<Verdict> {
+        self.attempts.iter().map(|a| a.verdict).collect()
+    }
+}
+
+/// Makes the LLM calls of one interpretation and records each as a [`Step`]: the one door the
+/// estimators and CR go through, so no call escapes the trace.
+pub(crate) struct Recorder<'a> {
+    llm: &'a dyn crate::llm::ChatModel,
+    pub trace: Trace,
+}
+
+impl<'a> Recorder<'a> {
+    pub fn new(llm: &'a dyn crate::llm::ChatModel, trace: Trace) -> Self {
+        Recorder { llm, trace }
+    }
+
+    pub async fn ask(
+        &mut self,
+        stage: Stage,
+        round: usize,
+        messages: Vec<ChatMessage>,
+    ) -> Result<String, crate::llm::LlmError> {
+        let t = std::time::Instant::now();
+        let req = crate::llm::ChatRequest::new(messages);
+        let reply = self.llm.complete(&req).await?;
+        self.trace.prompt_tokens += u64::from(reply.prompt_tokens);
+        self.trace.completion_tokens += u64::from(reply.completion_tokens);
+        self.trace.steps.push(Step {
+            stage,
+            round,
+            messages: req.messages,
+            answer: reply.content.clone(),
+            elapsed_ms: ms(t),
+            prompt_tokens: reply.prompt_tokens,
+            completion_tokens: reply.completion_tokens,
+            cached: reply.cached,
+        });
+        Ok(reply.content)
+    }
+}
+
+pub(crate) fn ms(t: std::time::Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
