@@ -218,9 +218,101 @@ async fn total_wait_is_bounded() {
     let t0 = Instant::now();
     let err =
         LlmClient::new(builder(&mock).retry(policy).build().unwrap()).unwrap().chat(&request()).await.unwrap_err();
-    assert!(matches!(err, LlmError::RetriesExhausted { attempts: 1, .. }), "{err:?}");
+    assert!(matches!(err, LlmError::GaveUp { attempts: 1, .. }), "{err:?}");
+    assert!(err.to_string().contains("Retry-After"), "{err}");
     assert!(t0.elapsed() < Duration::from_millis(900));
     assert_eq!(mock.request_count(), 1);
+}
+
+#[tokio::test]
+async fn a_server_that_never_answers_is_cut_at_the_deadline_and_logged() {
+    let capture = capture();
+    // Accepts, then says nothing for 30 s; each attempt times out at 200 ms, the call at 700 ms.
+    let mock = MockLlm::script(std::iter::repeat_n(MockReply::delay(Duration::from_secs(30), "late"), 10));
+    let config = builder(&mock)
+        .request_timeout(Duration::from_millis(200))
+        .deadline(Duration::from_millis(700))
+        .retry(fast_retry(20))
+        .build()
+        .unwrap();
+    let t0 = Instant::now();
+    let err = LlmClient::new(config).unwrap().chat(&request()).await.unwrap_err();
+    let elapsed = t0.elapsed();
+    assert!(matches!(err, LlmError::GaveUp { .. }), "{err:?}");
+    assert!(err.to_string().contains("deadline"), "{err}");
+    assert!(elapsed >= Duration::from_millis(650) && elapsed < Duration::from_millis(2500), "{elapsed:?}");
+    let info = capture.info.lock().unwrap().clone();
+    assert!(info.contains("waiting, then retrying") && info.contains("delay_ms="), "retries not logged: {info}");
+    assert!(info.contains("giving up"), "{info}");
+}
+
+#[tokio::test]
+async fn a_retry_after_past_the_deadline_gives_up_at_once() {
+    let mock = MockLlm::script([MockReply::too_many(Some(100_000)), MockReply::ok("never")]);
+    // The policy would wait 60 s (its cap) four times; the deadline is 5 s.
+    let policy = RetryPolicy {
+        max_retry_after: Duration::from_secs(60),
+        max_total_wait: Duration::from_secs(300),
+        ..fast_retry(5)
+    };
+    let config = builder(&mock).retry(policy.clone()).deadline(Duration::from_secs(5)).build().unwrap();
+    let t0 = Instant::now();
+    let err = LlmClient::new(config).unwrap().chat(&request()).await.unwrap_err();
+    assert!(t0.elapsed() < Duration::from_secs(1), "{:?}", t0.elapsed());
+    assert!(matches!(err, LlmError::GaveUp { attempts: 1, .. }), "{err:?}");
+    assert!(err.to_string().contains("past the deadline") && err.to_string().contains("HTTP 429"), "{err}");
+    assert_eq!(mock.request_count(), 1);
+    // Without a deadline, a Retry-After beyond the policy's cap ends the call at once too.
+    let mock = MockLlm::script([MockReply::too_many(Some(100_000)), MockReply::ok("never")]);
+    let t0 = Instant::now();
+    let err =
+        LlmClient::new(builder(&mock).retry(policy).build().unwrap()).unwrap().chat(&request()).await.unwrap_err();
+    assert!(t0.elapsed() < Duration::from_secs(1), "{:?}", t0.elapsed());
+    assert!(err.to_string().contains("Retry-After"), "{err}");
+}
+
+#[test]
+fn timeouts_from_the_environment() {
+    let env = |k: &str| match k {
+        "OPENAI_MODEL" => Some("m".to_string()),
+        "VILAIN_LLM_TIMEOUT" => Some("2.5".to_string()),
+        "VILAIN_LLM_DEADLINE" => Some("30".to_string()),
+        _ => None,
+    };
+    let c = LlmConfigBuilder::from_env_with(env).base_url("http://127.0.0.1:9/v1").build().unwrap();
+    assert_eq!((c.request_timeout, c.deadline), (Duration::from_millis(2500), Some(Duration::from_secs(30))));
+    let bad = |k: &str| (k == "VILAIN_LLM_DEADLINE").then(|| "soon".to_string());
+    let e = LlmConfigBuilder::from_env_with(bad).model("m").base_url("http://127.0.0.1:9/v1").build().unwrap_err();
+    assert!(e.to_string().contains("VILAIN_LLM_DEADLINE is `soon`"), "{e}");
+}
+
+#[tokio::test]
+async fn a_cache_that_cannot_be_written_is_refused_before_any_request() {
+    let mock = MockLlm::script([MockReply::ok("x")]);
+    let file = temp_dir("cache-file").join("regular");
+    std::fs::write(&file, "not a directory").unwrap();
+    for (dir, says) in
+        [(file.clone(), "is a file, not a directory"), (PathBuf::from("/proc/vilain-cache"), "cannot create")]
+    {
+        let err = LlmClient::new(builder(&mock).cache_dir(&dir).build().unwrap()).unwrap_err();
+        assert!(matches!(err, LlmError::Cache { .. }) && err.to_string().contains(says), "{}: {err}", dir.display());
+    }
+    let missing = temp_dir("cache-missing").join("nothing-here");
+    let err =
+        LlmClient::new(builder(&mock).cache_dir(&missing).cache_mode(CacheMode::Replay).build().unwrap()).unwrap_err();
+    assert!(err.to_string().contains("does not exist"), "{err}");
+    assert_eq!(mock.request_count(), 0);
+}
+
+#[tokio::test]
+async fn a_key_echoed_in_an_answer_is_redacted_everywhere() {
+    let dir = temp_dir("echo");
+    let mock = MockLlm::script([MockReply::ok(format!("(:init (free a_bot)) ; your key is {KEY}"))]);
+    let client = LlmClient::new(builder(&mock).cache_dir(&dir).build().unwrap()).unwrap();
+    let resp = client.chat(&request()).await.unwrap();
+    assert_eq!(resp.content, "(:init (free a_bot)) ; your key is ***");
+    let cached = read_all(&dir);
+    assert!(cached.contains("your key is ***") && !cached.contains(KEY), "{cached}");
 }
 
 #[tokio::test]

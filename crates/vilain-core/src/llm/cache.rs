@@ -74,8 +74,16 @@ pub struct ResponseCache {
 }
 
 impl ResponseCache {
+    /// A cache handle, unchecked: see [`ResponseCache::open`].
     pub fn new(dir: impl Into<PathBuf>, mode: CacheMode) -> Self {
         Self { dir: dir.into(), mode }
+    }
+
+    /// A cache handle on a directory that [`check_cache_dir`] accepts for `mode`.
+    pub fn open(dir: impl Into<PathBuf>, mode: CacheMode) -> Result<Self, LlmError> {
+        let dir = dir.into();
+        check_cache_dir(&dir, mode)?;
+        Ok(Self { dir, mode })
     }
 
     pub fn mode(&self) -> CacheMode {
@@ -151,6 +159,37 @@ impl ResponseCache {
         }
         Ok(())
     }
+}
+
+/// Whether `dir` can serve as a cache in `mode`, found before any LLM call: a regular file, or
+/// a place that cannot be created or written (`/proc/...`, a read-only mount), would otherwise
+/// lose every answer paid for, with only a warning per store. Replay only reads, so there the
+/// directory must exist and need not be writable. Creates the directory in the other modes.
+pub fn check_cache_dir(dir: &Path, mode: CacheMode) -> Result<(), LlmError> {
+    let bad = |message: String| LlmError::Cache { message };
+    if mode == CacheMode::Off {
+        return Ok(());
+    }
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => return Err(bad(format!("`{}` is a file, not a directory", dir.display()))),
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound && mode == CacheMode::Replay => {
+            return Err(bad(format!(
+                "`{}` does not exist, and replay only reads a cache recorded before",
+                dir.display()
+            )));
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(cache_error("read", dir, e)),
+    }
+    if mode == CacheMode::Replay {
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir).map_err(|e| cache_error("create the directory", dir, e))?;
+    let probe = dir.join(format!(".vilain-write-test.{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| cache_error("write into", dir, e))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
 }
 
 fn cache_error(what: &str, path: &Path, e: std::io::Error) -> LlmError {

@@ -36,7 +36,8 @@ impl std::fmt::Debug for LlmClient {
 type AttemptError = (LlmError, Option<Duration>);
 
 impl LlmClient {
-    /// Builds the HTTP client (timeouts, authentication header) and opens nothing yet.
+    /// Builds the HTTP client (timeouts, authentication header) and checks the cache directory
+    /// ([`super::cache::check_cache_dir`]); no request is made.
     pub fn new(config: LlmConfig) -> Result<Self, LlmError> {
         let mut url = reqwest::Url::parse(&config.base_url).map_err(|e| LlmError::NotConfigured {
             hint: format!(
@@ -77,7 +78,7 @@ impl LlmClient {
                 hint: format!("cannot set up the HTTP client: {}", error_chain(&e)),
             })?;
         let cache = match (&config.cache_dir, config.cache_mode) {
-            (Some(dir), mode) if mode != CacheMode::Off => Some(ResponseCache::new(dir, mode)),
+            (Some(dir), mode) if mode != CacheMode::Off => Some(ResponseCache::open(dir, mode)?),
             _ => None,
         };
         let permits = Arc::new(Semaphore::new(config.max_concurrency.max(1)));
@@ -137,10 +138,13 @@ impl LlmClient {
     }
 
     /// Attempts until success, a non-retryable error, or the policy's bounds. With more than
-    /// one attempt allowed, a retryable failure ends as [`LlmError::RetriesExhausted`].
+    /// one attempt allowed, a retryable failure ends as [`LlmError::RetriesExhausted`]. With a
+    /// deadline, each attempt is cut at what is left of it, and a wait that would pass it ends
+    /// the call at once as [`LlmError::GaveUp`]. Every retry and wait is logged (warn).
     async fn send_with_retries(&self, req: &ChatRequest) -> Result<(Completion, u32), LlmError> {
         let policy = &self.config.retry;
         let max_attempts = policy.max_attempts.max(1);
+        let start = Instant::now();
         let body = serde_json::to_vec(&RequestBody::new(&self.config.model, req)).expect("request serializes");
         tracing::debug!(
             model = %self.config.model,
@@ -150,20 +154,63 @@ impl LlmClient {
             "LLM request"
         );
         tracing::trace!(body = %String::from_utf8_lossy(&body), "LLM request body");
+        let gave_up = |attempts: u32, reason: String| {
+            tracing::warn!(attempts, elapsed_ms = start.elapsed().as_millis() as u64, %reason, "LLM call: giving up");
+            LlmError::GaveUp { attempts, elapsed: start.elapsed(), reason }
+        };
         let mut waited = Duration::ZERO;
         let mut attempt = 0;
         loop {
             attempt += 1;
             let span = tracing::info_span!("llm_request", model = %self.config.model, attempt);
-            let err = match self.attempt(&body).instrument(span).await {
+            let outcome = match self.config.deadline {
+                None => self.attempt(&body).instrument(span).await,
+                Some(deadline) => {
+                    let left = deadline.saturating_sub(start.elapsed());
+                    match tokio::time::timeout(left, self.attempt(&body).instrument(span)).await {
+                        Ok(outcome) => outcome,
+                        Err(_) => {
+                            return Err(gave_up(attempt, format!("no answer within the {deadline:?} deadline")));
+                        }
+                    }
+                }
+            };
+            let err = match outcome {
                 Ok(c) => return Ok((c, attempt)),
                 Err((err, _)) if !err.is_retryable() => return Err(err),
                 Err((err, _)) if max_attempts == 1 => return Err(err),
                 Err((err, _)) if attempt >= max_attempts => err,
                 Err((err, retry_after)) => {
                     let delay = policy.delay(attempt, retry_after);
-                    if waited + delay <= policy.max_total_wait {
-                        tracing::warn!(attempt, error = %err, delay_ms = delay.as_millis() as u64, "LLM request failed; retrying");
+                    // What the server asked for, not the capped wait: waiting 60 s to ask again
+                    // a server that said "in 28 hours" only wastes the minute.
+                    let asked = retry_after.unwrap_or(delay).max(delay);
+                    let left_total = policy.max_total_wait.saturating_sub(waited);
+                    let left_deadline = self.config.deadline.map(|d| d.saturating_sub(start.elapsed()));
+                    if let Some(left) = left_deadline.filter(|left| asked > *left) {
+                        return Err(gave_up(
+                            attempt,
+                            format!("{err}; the next try would be in {asked:?}, past the deadline ({left:?} left)"),
+                        ));
+                    }
+                    if retry_after.is_some_and(|ra| ra > policy.max_retry_after || ra > left_total) {
+                        return Err(gave_up(
+                            attempt,
+                            format!(
+                                "{err}; the server asks to wait {asked:?} (Retry-After), more than the {:?} \
+                                 allowed",
+                                policy.max_retry_after.min(left_total)
+                            ),
+                        ));
+                    }
+                    if delay <= left_total {
+                        tracing::warn!(
+                            attempt,
+                            error = %err,
+                            delay_ms = delay.as_millis() as u64,
+                            retry_after = retry_after.is_some(),
+                            "LLM request failed; waiting, then retrying"
+                        );
                         tokio::time::sleep(delay).await;
                         waited += delay;
                         continue;
@@ -206,7 +253,10 @@ impl LlmClient {
             return Err((LlmError::Http { status, message }, retry_after));
         }
         match parse_completion(&bytes) {
-            Ok(c) => {
+            Ok(mut c) => {
+                // A model may echo the key (it saw it in a tool output, a prompt injection): the
+                // answer goes to stdout, the trace and the cache, so the key is cut here.
+                c.content = self.redact(&c.content);
                 tracing::info!(
                     status,
                     latency_ms,

@@ -66,6 +66,9 @@ pub struct LlmConfig {
     pub connect_timeout: Duration,
     /// Limit on one whole attempt (connect, send, wait, read the body).
     pub request_timeout: Duration,
+    /// Limit on one whole call, every attempt and wait included; `None`: bounded only by the
+    /// retry policy. A `Retry-After` that would pass it ends the call at once.
+    pub deadline: Option<Duration>,
     pub retry: RetryPolicy,
     /// Requests in flight at once, over all tasks sharing the client.
     pub max_concurrency: usize,
@@ -83,6 +86,7 @@ impl fmt::Debug for LlmConfig {
             .field("model", &self.model)
             .field("connect_timeout", &self.connect_timeout)
             .field("request_timeout", &self.request_timeout)
+            .field("deadline", &self.deadline)
             .field("retry", &self.retry)
             .field("max_concurrency", &self.max_concurrency)
             .field("cache_dir", &self.cache_dir)
@@ -122,6 +126,7 @@ pub struct LlmConfigBuilder {
     model: Option<String>,
     connect_timeout: Option<Duration>,
     request_timeout: Option<Duration>,
+    deadline: Option<Duration>,
     retry: Option<RetryPolicy>,
     max_concurrency: Option<usize>,
     cache_dir: Option<PathBuf>,
@@ -147,7 +152,8 @@ const DEFAULT_CONCURRENCY: usize = 4;
 impl LlmConfigBuilder {
     /// A builder filled by `lookup` (an environment): `OPENAI_BASE_URL`, `OPENAI_API_KEY`,
     /// `OPENAI_MODEL`, `VILAIN_LLM_AUTH` (`bearer` | `api-key`), `VILAIN_LLM_CACHE` (a directory)
-    /// and `VILAIN_LLM_CACHE_MODE` (`off` | `read-write` | `record` | `replay`). Empty values
+    /// `VILAIN_LLM_CACHE_MODE` (`off` | `read-write` | `record` | `replay`), `VILAIN_LLM_TIMEOUT`
+    /// (seconds per attempt) and `VILAIN_LLM_DEADLINE` (seconds per call). Empty values
     /// count as unset. Taking a closure keeps tests off the process-global environment.
     pub fn from_env_with(lookup: impl Fn(&str) -> Option<String>) -> Self {
         let get = |k: &str| lookup(k).map(|v| v.trim().to_string()).filter(|v| !v.is_empty());
@@ -168,8 +174,22 @@ impl LlmConfigBuilder {
                 None
             }
         });
+        let mut seconds = |name: &str| {
+            let v = get(name)?;
+            match v.parse::<f64>() {
+                Ok(s) if s.is_finite() && s > 0.0 && s < 1e9 => Some(Duration::from_secs_f64(s)),
+                _ => {
+                    invalid = Some(format!("{name} is `{v}`, not a positive number of seconds"));
+                    None
+                }
+            }
+        };
+        let request_timeout = seconds("VILAIN_LLM_TIMEOUT");
+        let deadline = seconds("VILAIN_LLM_DEADLINE");
         Self {
             base_url: get("OPENAI_BASE_URL"),
+            request_timeout,
+            deadline,
             api_key: get("OPENAI_API_KEY").map(ApiKey),
             auth,
             model: get("OPENAI_MODEL"),
@@ -217,6 +237,11 @@ impl LlmConfigBuilder {
     }
     pub fn request_timeout(mut self, t: Duration) -> Self {
         self.request_timeout = Some(t);
+        self
+    }
+    /// The most one call may take, retries and waits included.
+    pub fn deadline(mut self, t: Duration) -> Self {
+        self.deadline = Some(t);
         self
     }
     pub fn retry(mut self, policy: RetryPolicy) -> Self {
@@ -272,6 +297,7 @@ impl LlmConfigBuilder {
             model,
             connect_timeout: self.connect_timeout.unwrap_or(DEFAULT_TIMEOUT),
             request_timeout: self.request_timeout.unwrap_or(DEFAULT_TIMEOUT),
+            deadline: self.deadline,
             retry: self.retry.unwrap_or_default(),
             max_concurrency,
             cache_dir: self.cache_dir,

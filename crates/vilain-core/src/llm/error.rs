@@ -21,6 +21,10 @@ pub enum LlmError {
     /// Every attempt failed with a retryable error, or the total wait ran out.
     #[error("LLM request failed after {attempts} attempt(s): {last}")]
     RetriesExhausted { attempts: u32, last: Box<LlmError> },
+    /// The call stopped early: its deadline ran out, or a `Retry-After` asked for longer than
+    /// the deadline or the retry policy allows. `reason` says which, and the last error.
+    #[error("LLM call gave up after {attempts} attempt(s) and {elapsed:?}: {reason}")]
+    GaveUp { attempts: u32, elapsed: Duration, reason: String },
     /// The client cannot be set up; `hint` says how to configure it.
     #[error("LLM not configured: {hint}")]
     NotConfigured { hint: String },
