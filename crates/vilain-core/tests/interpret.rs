@@ -117,10 +117,27 @@ fn corrective_reprompting_fixes_an_undeclared_object_in_one_round() {
     let first = &out.trace.attempts[0];
     assert_eq!(first.verdict, Verdict::InputErrors);
     assert!(first.feedback.contains("undefined-object") && first.feedback.contains("tomato"), "{}", first.feedback);
+    // The diagnostic is data: code, file, and where `tomato` is in the assembled problem.
+    let (line, col) = first
+        .problem
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("tomato").map(|c| (i as u32 + 1, c as u32 + 1)))
+        .unwrap();
+    let d = first.errors().next().unwrap();
+    assert_eq!((d.code.as_str(), d.file.as_str(), d.line, d.column), ("undefined-object", "problem.pddl", line, col));
+    assert_eq!((d.end_line, d.end_column, d.symbol.as_deref()), (line, col + 6, Some("tomato")));
+    assert_eq!(out.trace.code_counts(0).get("undefined-object"), Some(&2), "tomato twice in the goal");
+    assert!(out.trace.code_counts(1).is_empty());
     let requests = mock.requests();
     assert_eq!(requests.len(), 4);
     let analysis = requests.iter().find(|r| stage(r) == "analysis").unwrap();
-    assert!(analysis.last_user_message().unwrap().contains("undefined object `tomato`"));
+    let shown = analysis.last_user_message().unwrap();
+    assert!(
+        shown.contains(&format!("problem.pddl:{line}:{col}: error[undefined-object]: undefined object `tomato`")),
+        "{shown}"
+    );
+    assert!(shown.contains(&first.feedback), "the prompt shows the feedback rendered from the data");
     // The rewrite request carries the model's own analysis as an assistant turn.
     let rewrite = requests.iter().find(|r| stage(r) == "rewrite").unwrap();
     assert!(rewrite.messages().iter().any(|(role, c)| role == "assistant" && c.contains("only vegetable")));
@@ -280,4 +297,129 @@ fn cache_replay_gives_the_same_problem_with_no_request() {
     assert_eq!(again.problem, first.problem);
     assert!(again.trace.steps.iter().all(|s| s.cached));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A round whose P uses a predicate with the wrong arity: the checker points into the domain too.
+fn wrong_arity_mock() -> MockLlm {
+    let t = truth();
+    let (init, fixed) = (t.init.clone(), t.problem.clone());
+    MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(init.clone()),
+        "goal" => MockReply::ok("(:goal (and (at cucumber) (is-sliced cucumber)))"),
+        "analysis" => MockReply::ok("`at` takes two arguments."),
+        "rewrite" => MockReply::ok(fixed.clone()),
+        _ => MockReply::error(400, "unexpected"),
+    })
+}
+
+fn interpreter_with_domain_named(name: &str, llm: Arc<LlmClient>) -> Interpreter {
+    let domain = pddl::SourceFile::new(name, std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
+    let options = InterpretOptions { exclude_examples: vec!["problem1".into()], ..InterpretOptions::default() };
+    Interpreter::new(domain, knowledge, llm, options).unwrap()
+}
+
+#[test]
+fn no_local_path_reaches_a_prompt_and_replay_hits_from_another_path() {
+    let dir = std::env::temp_dir().join(format!("vilain-path-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let absolute = cooking("domain.pddl").canonicalize().unwrap().display().to_string();
+    let mock = wrong_arity_mock();
+    let first = rt()
+        .block_on(
+            interpreter_with_domain_named(&absolute, client(&mock, Some((&dir, CacheMode::ReadWrite))))
+                .interpret(&scene(), &instruction()),
+        )
+        .unwrap();
+    assert_eq!(first.trace.attempts[0].errors().next().unwrap().code, "wrong-arity");
+    assert_eq!(first.verdict, Verdict::Solved);
+    let home = root().canonicalize().unwrap().display().to_string();
+    for r in mock.requests() {
+        for (_, content) in r.messages() {
+            assert!(!content.contains(&home), "a local path in a prompt: {content}");
+        }
+    }
+    // The same run from a relative path replays from the cache, every call a hit.
+    let silent = MockLlm::handler(|_| MockReply::error(500, "must not be called"));
+    let again = rt()
+        .block_on(
+            interpreter_with_domain_named(
+                "data/prodg/cooking/domain.pddl",
+                client(&silent, Some((&dir, CacheMode::Replay))),
+            )
+            .interpret(&scene(), &instruction()),
+        )
+        .unwrap();
+    assert_eq!((silent.request_count(), again.problem), (0, first.problem));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_trace_round_trips_through_serde() {
+    let out = rt()
+        .block_on(
+            interpreter(client(&wrong_arity_mock(), None), InterpretOptions::default())
+                .interpret(&scene(), &instruction()),
+        )
+        .unwrap();
+    let json = serde_json::to_value(&out.trace).unwrap();
+    let back: vilain_core::Trace = serde_json::from_value(json.clone()).unwrap();
+    assert_eq!(serde_json::to_value(&back).unwrap(), json);
+    assert_eq!(json["attempts"][0]["diagnostics"][0]["code"], "wrong-arity");
+    assert_eq!(json["attempts"][0]["diagnostics"][0]["file"], "problem.pddl");
+    assert_eq!(json["attempts"][1]["verdict"], "solved");
+    assert_eq!(back.verdicts(), vec![Verdict::InputErrors, Verdict::Solved]);
+}
+
+#[test]
+fn several_blocks_and_an_empty_init_are_warnings_in_the_trace() {
+    let t = truth();
+    let (goal, problem) = (t.goal.clone(), t.problem.clone());
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok("(:init)"),
+        "goal" => MockReply::ok(goal.clone()),
+        "analysis" => MockReply::ok("The initial state is empty."),
+        // A first try, then the corrected one: the last wins, and the trace says so.
+        "rewrite" => MockReply::ok(format!(
+            "```pddl\n{}\n```\nOops, corrected:\n```pddl\n{problem}\n```",
+            problem.replace("cucumber", "tomato")
+        )),
+        _ => MockReply::error(400, "unexpected"),
+    });
+    let out = rt()
+        .block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&scene(), &instruction()))
+        .unwrap();
+    assert_eq!(out.verdict, Verdict::Solved, "{}", out.feedback);
+    assert!(out.trace.attempts[0].diagnostics.iter().any(|d| d.code == "empty-init" && !d.is_error()));
+    assert!(out.trace.attempts[1].diagnostics.iter().any(|d| d.code == "several-pddl-blocks" && !d.is_error()));
+    assert_eq!(out.trace.code_counts(1).get("several-pddl-blocks"), Some(&1));
+    assert!(!out.problem.contains("tomato"), "the last block won");
+}
+
+#[test]
+fn a_knowledge_type_not_in_the_domain_is_refused_before_any_call() {
+    let mock = MockLlm::handler(|_| MockReply::ok("(:init)"));
+    let text = std::fs::read_to_string(root().join("knowledge/cooking.toml")).unwrap();
+    let text = text.replacen("type = \"vegetable\"", "type = \"vegetabl\"", 1);
+    let knowledge = Knowledge::from_toml(&text, "cooking.toml", root().join("knowledge")).unwrap();
+    let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let err = Interpreter::new(domain, knowledge, client(&mock, None), InterpretOptions::default()).err().unwrap();
+    let text = err.to_string();
+    assert!(text.contains("cooking.toml") && text.contains("[[object]]") && text.contains("`vegetabl`"), "{text}");
+    assert_eq!(mock.request_count(), 0);
+}
+
+#[test]
+fn an_impossible_box_is_refused_before_any_call() {
+    let mock = MockLlm::handler(|_| MockReply::ok("(:init)"));
+    let mut s = scene();
+    s.detections[2].bbox = [300.0, 10.0, 200.0, 50.0];
+    let err = rt()
+        .block_on(interpreter(client(&mock, None), InterpretOptions::default()).interpret(&s, &instruction()))
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("box 2") && err.to_string().contains("x2 (200) is not right of x1 (300)"),
+        "{err}"
+    );
+    assert_eq!(mock.request_count(), 0);
 }

@@ -38,6 +38,12 @@ pub struct Args {
     /// Model name (overrides OPENAI_MODEL).
     #[arg(long)]
     model: Option<String>,
+    /// Seconds one LLM request may take before it is retried (default 120, or VILAIN_LLM_TIMEOUT).
+    #[arg(long, value_name = "S", value_parser = seconds)]
+    request_timeout: Option<Duration>,
+    /// Seconds one LLM call may take, retries and waits included (or VILAIN_LLM_DEADLINE).
+    #[arg(long, value_name = "S", value_parser = seconds)]
+    deadline: Option<Duration>,
     /// Corrective re-prompting rounds.
     #[arg(long, default_value_t = 2)]
     cr: usize,
@@ -92,6 +98,12 @@ pub fn run(args: Args) -> ExitCode {
         return ExitCode::from(exit::USAGE);
     }
     let mut builder = LlmConfig::builder_from_env().cli_overrides(args.llm_url.as_deref(), args.model.as_deref());
+    if let Some(t) = args.request_timeout {
+        builder = builder.request_timeout(t);
+    }
+    if let Some(t) = args.deadline {
+        builder = builder.deadline(t);
+    }
     if let Some(dir) = &args.cache {
         builder = builder.cache_dir(dir);
     }
@@ -201,6 +213,13 @@ pub fn run(args: Args) -> ExitCode {
         Verdict::Unsolvable => exit::UNSOLVABLE,
         Verdict::LimitReached => exit::LIMIT,
     })
+}
+
+fn seconds(s: &str) -> Result<Duration, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(Duration::from_secs_f64(v)),
+        _ => Err(format!("`{s}` is not a positive number of seconds")),
+    }
 }
 
 fn write_out(dir: &std::path::Path, out: &vilain_core::interpreter::Interpretation) -> std::io::Result<()> {
