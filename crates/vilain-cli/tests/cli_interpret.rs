@@ -67,6 +67,7 @@ fn writes_problem_plan_and_trace_and_exits_0() {
     let trace = std::fs::read_to_string(out_dir.join("trace.json")).unwrap();
     assert!(!trace.contains("sk-cli-SECRET"), "the key never reaches the trace");
     assert!(!String::from_utf8_lossy(&o.stdout).contains("sk-cli-SECRET"));
+    assert!(!stderr(&o).contains("sk-cli-SECRET"), "the key never reaches stderr");
     assert_eq!(mock.requests()[0].header("authorization"), Some("Bearer sk-cli-SECRET"));
     let _ = std::fs::remove_dir_all(&out_dir);
 }
