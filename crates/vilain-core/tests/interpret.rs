@@ -423,3 +423,47 @@ fn an_impossible_box_is_refused_before_any_call() {
     );
     assert_eq!(mock.request_count(), 0);
 }
+
+#[test]
+fn the_knowledge_files_k_is_the_librarys_fallback() {
+    let t = truth();
+    let (init, goal) = (t.init.clone(), t.goal.clone());
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(init.clone()),
+        _ => MockReply::ok(goal.clone()),
+    });
+    let text = std::fs::read_to_string(root().join("knowledge/cooking.toml")).unwrap().replace("k = 3", "k = 5");
+    let knowledge = Knowledge::from_toml(&text, "cooking.toml", root().join("knowledge")).unwrap();
+    let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let options = InterpretOptions { exclude_examples: vec!["problem1".into()], ..InterpretOptions::default() };
+    let interp = Interpreter::new(domain.clone(), knowledge.clone(), client(&mock, None), options.clone()).unwrap();
+    assert_eq!(interp.options().k, Some(5));
+    let out = rt().block_on(interp.interpret(&scene(), &instruction())).unwrap();
+    assert_eq!(out.trace.examples.len(), 5);
+    // An explicit k wins over the file's.
+    let explicit = InterpretOptions { k: Some(2), ..options };
+    assert_eq!(Interpreter::new(domain, knowledge, client(&mock, None), explicit).unwrap().options().k, Some(2));
+}
+
+#[test]
+fn an_example_that_does_not_fit_the_domain_is_refused_before_any_call() {
+    let dir = std::env::temp_dir().join(format!("vilain-bad-examples-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for sub in ["problems", "instructions", "annotated_bboxes"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    let good = std::fs::read_to_string(cooking("problems/problem1.pddl")).unwrap();
+    std::fs::write(dir.join("problems/problem1.pddl"), good.replacen("(is-workspace", "(is-worksapce", 1)).unwrap();
+    std::fs::copy(cooking("instructions/problem1.txt"), dir.join("instructions/problem1.txt")).unwrap();
+    std::fs::copy(cooking("annotated_bboxes/problem1.json"), dir.join("annotated_bboxes/problem1.json")).unwrap();
+    let text = std::fs::read_to_string(root().join("knowledge/cooking.toml")).unwrap();
+    let text = text.replace("dir = \"../data/prodg/cooking\"", &format!("dir = {:?}", dir.display().to_string()));
+    let knowledge = Knowledge::from_toml(&text, "cooking.toml", root().join("knowledge")).unwrap();
+    let mock = MockLlm::handler(|_| MockReply::ok("(:init)"));
+    let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
+    let err = Interpreter::new(domain, knowledge, client(&mock, None), InterpretOptions::default()).err().unwrap();
+    let shown = err.to_string();
+    assert!(shown.contains("example `problem1`") && shown.contains("undefined-predicate"), "{shown}");
+    assert_eq!(mock.request_count(), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
