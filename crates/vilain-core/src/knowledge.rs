@@ -1,6 +1,8 @@
 //! Domain knowledge D_K, one TOML file per domain: what the detector looks for, how boxes become
 //! PDDL objects, facts that always hold, free-text hints for the prompts, and where the few-shot
 //! examples live. A new domain is a new PDDL file and a new knowledge file, never new code.
+//! [`Knowledge::check_against`] checks a file against its domain (types, fact predicates,
+//! arities and objects) before any LLM call: a typo here is the user's, not the model's.
 //!
 //! Schema (every key but `domain` optional; unknown keys are errors, so typos do not pass):
 //!
