@@ -45,7 +45,8 @@ pub enum Severity {
 }
 
 /// Codes the interpreter itself gives, beside the [`pddl::Code`]s of the checker and the answer
-/// reader. Stable strings, like pddl's.
+/// reader. Stable strings, like pddl's. Their categories, for when `pddl::Code::category()`
+/// lands: `empty-init` is answer extraction, `planner-error` is plan.
 pub mod codes {
     /// The initial-state answer was `(:init)` with nothing in it.
     pub const EMPTY_INIT: &str = "empty-init";

@@ -3,8 +3,9 @@
 //! Exponential backoff with *full jitter* (a uniformly random wait in `[0, min(max_delay,
 //! base_delay * 2^n)]`): many evaluation workers hitting one rate-limited server spread out
 //! instead of retrying in lockstep. A server's `Retry-After` (seconds or an HTTP date) wins over
-//! the backoff, capped by `max_retry_after` so a misconfigured server cannot stall a run; the
-//! sum of all waits is bounded by `max_total_wait`.
+//! the backoff; one longer than `max_retry_after`, than what is left of `max_total_wait` (the
+//! bound on the sum of all waits) or than the client's deadline ends the call at once with
+//! [`super::LlmError::GaveUp`] rather than a wait that cannot help.
 
 use std::collections::hash_map::RandomState;
 use std::hash::{BuildHasher, Hasher};
@@ -20,7 +21,7 @@ pub struct RetryPolicy {
     pub base_delay: Duration,
     /// Ceiling of the exponential backoff. Default 30 s.
     pub max_delay: Duration,
-    /// Ceiling on a server's `Retry-After`. Default 60 s.
+    /// The longest `Retry-After` waited for; a longer one ends the call. Default 60 s.
     pub max_retry_after: Duration,
     /// Ceiling on the sum of all waits of one call; past it the call gives up. Default 300 s.
     pub max_total_wait: Duration,
