@@ -168,19 +168,8 @@ impl Interpreter {
             facts: &self.knowledge.facts,
         };
         let target = Target { scene, named: &named, instruction };
-        let mut rec = Recorder::new(
-            self.llm.as_ref(),
-            Trace {
-                model: self.llm.model_name().to_string(),
-                examples: examples.iter().map(|e| e.id.clone()).collect(),
-                objects: named.clone(),
-                steps: Vec::new(),
-                attempts: Vec::new(),
-                total_ms: 0.0,
-                prompt_tokens: 0,
-                completion_tokens: 0,
-            },
-        );
+        let ids = examples.iter().map(|e| e.id.clone()).collect();
+        let mut rec = Recorder::new(self.llm.as_ref(), Trace::new(self.llm.model_name(), ids, named.clone()));
 
         // P = (O, I, G): O by rules, I and G by the LLM (or all of P at once).
         let objects_pddl = named.to_pddl();

@@ -228,6 +228,20 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// An empty trace for a run with this model, these examples and these objects.
+    pub fn new(model: &str, examples: Vec<String>, objects: Objects) -> Self {
+        Trace {
+            model: model.to_string(),
+            examples,
+            objects,
+            steps: Vec::new(),
+            attempts: Vec::new(),
+            total_ms: 0.0,
+            prompt_tokens: 0,
+            completion_tokens: 0,
+        }
+    }
+
     /// How many diagnostics of each code the attempt of `round` had (warnings included).
     pub fn code_counts(&self, round: usize) -> BTreeMap<String, usize> {
         let mut out = BTreeMap::new();
