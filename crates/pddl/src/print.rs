@@ -240,7 +240,7 @@ fn action(out: &mut String, a: &Action) {
     out.push_str(")\n");
 }
 
-fn init_element(e: &InitElement) -> String {
+pub fn init_element(e: &InitElement) -> String {
     match e {
         InitElement::Atom(a) => atom_to_string(a),
         InitElement::Not(a, _) => format!("(not {})", atom_to_string(a)),

@@ -31,6 +31,7 @@ enum Command {
     Check(cli::check::Args),
     Interpret(Box<cli::interpret::Args>),
     Plan(cli::plan::Args),
+    Score(cli::score::Args),
     Validate(cli::validate::Args),
 }
 
@@ -68,6 +69,7 @@ where
         Command::Check(args) => cli::check::run(args),
         Command::Interpret(args) => cli::interpret::run(*args),
         Command::Plan(args) => cli::plan::run(args),
+        Command::Score(args) => cli::score::run(args),
         Command::Validate(args) => cli::validate::run(args),
     }
 }

@@ -14,6 +14,7 @@
 //! client. No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
+pub mod eval;
 pub mod examples;
 pub mod interpreter;
 pub mod knowledge;

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod interpret;
 pub mod plan;
+pub mod score;
 pub mod validate;
 
 use std::io::IsTerminal;

@@ -1,0 +1,101 @@
+//! `vilain score`: the paper's metrics for a directory of generated problems.
+
+use super::exit;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+use vilain_core::eval::score::PlanVerdict;
+use vilain_core::eval::{score_dir, Compat, ScoreOptions};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum CompatArg {
+    /// vilain's rules: strict checker, parts compared on the parsed problem.
+    Default,
+    /// The paper's rules: VAL's verdict and the original script's string extraction.
+    Paper,
+}
+
+/// Score generated problems against ProDG's ground truth: R_syntax, R_plan, R_part (objects,
+/// initial state, goal) and R_all.
+///
+/// GENERATED holds `problemK.pddl` for K = 1..10·repeat; generation K is scored against
+/// ground-truth problem ceil(K / repeat) of DATA/DOMAIN/problems.
+#[derive(clap::Args)]
+#[command(after_help = super::EXIT_CODES)]
+pub struct Args {
+    /// The dataset root (holds DOMAIN/domain.pddl and DOMAIN/problems/).
+    #[arg(long)]
+    data: PathBuf,
+    /// The domain's folder name, e.g. cooking.
+    #[arg(long)]
+    domain: String,
+    /// The folder of generated problems.
+    #[arg(long)]
+    generated: PathBuf,
+    /// Generations per ground-truth problem.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    repeat: u32,
+    /// Whose rules decide.
+    #[arg(long, value_enum, default_value = "default")]
+    compat: CompatArg,
+    /// Planner time limit per problem, in seconds (R_plan).
+    #[arg(long, value_name = "S", default_value_t = 60)]
+    time_limit: u64,
+    /// Print the metrics and one row per problem as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let options = ScoreOptions {
+        repeat: args.repeat as usize,
+        compat: match args.compat {
+            CompatArg::Default => Compat::Default,
+            CompatArg::Paper => Compat::Paper,
+        },
+        time_limit: Duration::from_secs(args.time_limit),
+    };
+    let report = match score_dir(&args.data, &args.domain, &args.generated, &options) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report).expect("plain data serializes"));
+        return ExitCode::from(exit::OK);
+    }
+    let m = &report.metrics;
+    let c = &m.counts;
+    println!("{} ({} problems, {:?} rules)", report.domain, c.problems, report.compat);
+    println!("R_syntax    {:.2}  ({}/{})", m.r_syntax, c.syntax_ok, c.problems);
+    println!("R_plan      {:.2}  ({}/{})", m.r_plan, c.plan_ok, c.problems);
+    println!("R_part (O)  {:.4}  ({}/{})", m.r_part_objects, c.objects_matched, c.objects_total);
+    println!("R_part (I)  {:.4}  ({}/{})", m.r_part_init, c.init_matched, c.init_total);
+    println!("R_part (G)  {:.4}  ({}/{})", m.r_part_goal, c.goal_matched, c.goal_total);
+    println!("R_all       {:.2}  ({}/{})", m.r_all, c.all_matched, c.problems);
+    for r in report.rows.iter().filter(|r| !r.complete || !r.syntax_ok || !matches!(r.plan, PlanVerdict::Valid { .. }))
+    {
+        let verdict = match &r.plan {
+            PlanVerdict::Valid { steps } => format!("plan valid ({steps} steps)"),
+            PlanVerdict::Rejected => "rejected".into(),
+            PlanVerdict::Unsolvable { .. } => "unsolvable".into(),
+            PlanVerdict::LimitReached { limit } => format!("{limit} limit reached"),
+            PlanVerdict::Invalid { .. } => "plan invalid".into(),
+            PlanVerdict::PlannerError { .. } => "planner error".into(),
+            PlanVerdict::Missing => "missing".into(),
+        };
+        let missing = r.missing.objects.len() + r.missing.init.len() + r.missing.goal.len();
+        let mut codes = r.codes.clone();
+        codes.dedup();
+        println!(
+            "problem{} (truth {}): {verdict}; {missing} parts missing, {} extra{}",
+            r.k,
+            r.ground_truth,
+            r.extra.objects.len() + r.extra.init.len() + r.extra.goal.len(),
+            if codes.is_empty() { String::new() } else { format!("; {}", codes.join(", ")) }
+        );
+    }
+    ExitCode::from(exit::OK)
+}

@@ -1,0 +1,345 @@
+//! `vilain score`: a directory of generated problems against ProDG's ground truth.
+//!
+//! Layout (the paper's): `DATA/<domain>/domain.pddl`, `DATA/<domain>/problems/problemN.pddl`
+//! (N = 1..n), and `GENERATED/problemK.pddl` for K = 1..n·repeat, where generation K belongs to
+//! ground-truth problem ceil(K / repeat). A generated file that is missing counts as a failure
+//! everywhere (the row says so).
+//!
+//! R_plan: in the default mode, the strict checker accepts the problem and the embedded planner
+//! finds a plan that the validator accepts. With [`Compat::Paper`], VAL's rule: the problem passes
+//! the VAL-compatible verdict and one of the plans recorded beside the problems
+//! (`GENERATED/../plans/problemK.*`, as the paper's pipeline writes Fast Downward's plans) is
+//! valid; when no `plans` folder exists, the embedded planner stands in for Fast Downward (its
+//! plan must pass the strict checker, as Fast Downward's translator would require).
+
+use super::{paper, Compat, Parts};
+use pddl::planner::{Outcome, PlannerConfig};
+use pddl::{Mode, SourceFile};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+#[derive(Clone, Debug)]
+pub struct ScoreOptions {
+    /// Generations per ground-truth problem.
+    pub repeat: usize,
+    pub compat: Compat,
+    /// Planner time limit per problem (R_plan).
+    pub time_limit: Duration,
+}
+
+impl Default for ScoreOptions {
+    fn default() -> Self {
+        ScoreOptions { repeat: 10, compat: Compat::Default, time_limit: Duration::from_secs(60) }
+    }
+}
+
+/// Why scoring could not start (a generated problem that is bad is scored, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum ScoreError {
+    #[error("cannot read {what} `{path}`: {source}")]
+    Io { what: &'static str, path: PathBuf, source: std::io::Error },
+    #[error("no ground-truth problems (`problem1.pddl`, ...) in `{0}`")]
+    NoGroundTruth(PathBuf),
+    #[error("ground-truth problem `{path}` does not parse: {message}")]
+    BadGroundTruth { path: PathBuf, message: String },
+    #[error("--repeat must be at least 1")]
+    ZeroRepeat,
+}
+
+/// Numerators and denominators behind [`Metrics`], so that exact fractions can be asserted.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Counts {
+    pub problems: usize,
+    pub syntax_ok: usize,
+    pub plan_ok: usize,
+    pub objects_matched: usize,
+    pub objects_total: usize,
+    pub init_matched: usize,
+    pub init_total: usize,
+    pub goal_matched: usize,
+    pub goal_total: usize,
+    pub all_matched: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Metrics {
+    pub r_syntax: f64,
+    pub r_plan: f64,
+    pub r_part_objects: f64,
+    pub r_part_init: f64,
+    pub r_part_goal: f64,
+    pub r_all: f64,
+    pub counts: Counts,
+}
+
+impl Metrics {
+    fn from_counts(c: Counts) -> Metrics {
+        let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+        Metrics {
+            r_syntax: ratio(c.syntax_ok, c.problems),
+            r_plan: ratio(c.plan_ok, c.problems),
+            r_part_objects: ratio(c.objects_matched, c.objects_total),
+            r_part_init: ratio(c.init_matched, c.init_total),
+            r_part_goal: ratio(c.goal_matched, c.goal_total),
+            r_all: ratio(c.all_matched, c.problems),
+            counts: c,
+        }
+    }
+}
+
+/// The planner's and validator's verdict on one generated problem.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "verdict", rename_all = "kebab-case")]
+pub enum PlanVerdict {
+    /// A plan was found (or recorded) and the validator accepts it.
+    Valid {
+        steps: usize,
+    },
+    /// The checker rejected the problem, so it was not planned.
+    Rejected,
+    Unsolvable {
+        explanation: String,
+    },
+    LimitReached {
+        limit: String,
+    },
+    /// The planner found a plan that the validator rejects, or no recorded plan is valid.
+    Invalid {
+        reason: String,
+    },
+    PlannerError {
+        message: String,
+    },
+    /// The generated file is missing or unreadable.
+    Missing,
+}
+
+/// One generated problem's scores.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProblemRow {
+    /// K in `problemK.pddl`.
+    pub k: usize,
+    /// N of the ground-truth problem it is scored against.
+    pub ground_truth: usize,
+    pub syntax_ok: bool,
+    /// The diagnostic codes the checker gave (in the mode's checker), in report order.
+    pub codes: Vec<String>,
+    pub plan: PlanVerdict,
+    /// Ground-truth parts not in the generated problem.
+    pub missing: Parts,
+    /// Generated parts not in the ground truth.
+    pub extra: Parts,
+    /// Every ground-truth part is present (counts toward R_all).
+    pub complete: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ScoreReport {
+    pub domain: String,
+    pub compat: Compat,
+    pub repeat: usize,
+    pub metrics: Metrics,
+    pub rows: Vec<ProblemRow>,
+}
+
+/// Scores `generated/problemK.pddl` against `data/<domain>/`.
+pub fn score_dir(
+    data: &Path,
+    domain: &str,
+    generated: &Path,
+    options: &ScoreOptions,
+) -> Result<ScoreReport, ScoreError> {
+    if options.repeat == 0 {
+        return Err(ScoreError::ZeroRepeat);
+    }
+    let dir = data.join(domain);
+    let domain_path = dir.join("domain.pddl");
+    let domain_text = read(&domain_path, "domain file")?;
+    let domain_file = SourceFile::new("domain.pddl", domain_text);
+    let truth = ground_truth(&dir.join("problems"), options.compat)?;
+    let plans_dir =
+        generated.parent().map(|p| p.join("plans")).filter(|p| options.compat == Compat::Paper && p.is_dir());
+    let mut rows = Vec::with_capacity(truth.len() * options.repeat);
+    for (i, gt) in truth.iter().enumerate() {
+        for r in 0..options.repeat {
+            let k = i * options.repeat + r + 1;
+            let path = generated.join(format!("problem{k}.pddl"));
+            rows.push(score_one(k, i + 1, gt, &domain_file, &path, plans_dir.as_deref(), options));
+        }
+    }
+    let mut c = Counts { problems: rows.len(), ..Counts::default() };
+    for (row, gt) in rows.iter().zip(truth.iter().flat_map(|t| std::iter::repeat_n(t, options.repeat))) {
+        c.syntax_ok += row.syntax_ok as usize;
+        c.plan_ok += matches!(row.plan, PlanVerdict::Valid { .. }) as usize;
+        c.objects_total += gt.objects.len();
+        c.init_total += gt.init.len();
+        c.goal_total += gt.goal.len();
+        c.objects_matched += gt.objects.len() - row.missing.objects.len();
+        c.init_matched += gt.init.len() - row.missing.init.len();
+        c.goal_matched += gt.goal.len() - row.missing.goal.len();
+        c.all_matched += row.complete as usize;
+    }
+    Ok(ScoreReport {
+        domain: domain.to_string(),
+        compat: options.compat,
+        repeat: options.repeat,
+        metrics: Metrics::from_counts(c),
+        rows,
+    })
+}
+
+fn read(path: &Path, what: &'static str) -> Result<String, ScoreError> {
+    std::fs::read_to_string(path).map_err(|source| ScoreError::Io { what, path: path.to_path_buf(), source })
+}
+
+/// `problem1.pddl`, `problem2.pddl`, ... up to the first number missing.
+fn ground_truth(dir: &Path, compat: Compat) -> Result<Vec<Parts>, ScoreError> {
+    let mut out = Vec::new();
+    loop {
+        let path = dir.join(format!("problem{}.pddl", out.len() + 1));
+        if !path.is_file() {
+            break;
+        }
+        let text = read(&path, "ground-truth problem")?;
+        let parts = match compat {
+            Compat::Paper => paper::parts(&text),
+            Compat::Default => {
+                Parts::parsed(&SourceFile::new("problem.pddl", text)).ok_or_else(|| ScoreError::BadGroundTruth {
+                    path: path.clone(),
+                    message: "parse errors (run `vilain check` on it)".into(),
+                })?
+            }
+        };
+        out.push(parts);
+    }
+    if out.is_empty() {
+        return Err(ScoreError::NoGroundTruth(dir.to_path_buf()));
+    }
+    Ok(out)
+}
+
+fn score_one(
+    k: usize,
+    ground_truth: usize,
+    gt: &Parts,
+    domain: &SourceFile,
+    path: &Path,
+    plans_dir: Option<&Path>,
+    options: &ScoreOptions,
+) -> ProblemRow {
+    // Read as Python does (lossy is not Python's behaviour, but a file that is not UTF-8 still
+    // gets rows instead of aborting the whole run; the checker reports it as not text).
+    let text = match std::fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(_) => {
+            return ProblemRow {
+                k,
+                ground_truth,
+                syntax_ok: false,
+                codes: Vec::new(),
+                plan: PlanVerdict::Missing,
+                missing: gt.clone(),
+                extra: Parts::default(),
+                complete: false,
+            }
+        }
+    };
+    let file_name = format!("problem{k}.pddl");
+    let problem = match pddl::source_from_bytes(&file_name, &text) {
+        Ok(f) => f,
+        Err(d) => {
+            return ProblemRow {
+                k,
+                ground_truth,
+                syntax_ok: false,
+                codes: vec![d.code.to_string()],
+                plan: PlanVerdict::Rejected,
+                missing: gt.clone(),
+                extra: Parts::default(),
+                complete: false,
+            }
+        }
+    };
+    let mode = if options.compat == Compat::Paper { Mode::ValCompat } else { Mode::Strict };
+    let report = pddl::check_sources(domain, Some(&problem), mode);
+    let syntax_ok = report.ok();
+    let codes = report.diagnostics.iter().map(|d| d.code.to_string()).collect();
+    let plan = match (options.compat, plans_dir) {
+        (Compat::Paper, Some(dir)) if syntax_ok => recorded_plans(domain, &problem, dir, k),
+        (Compat::Paper, _) if !syntax_ok => PlanVerdict::Rejected,
+        _ => plan_and_validate(domain, &problem, options.time_limit),
+    };
+    let generated = match options.compat {
+        Compat::Paper => paper::parts(problem.text()),
+        Compat::Default => Parts::parsed(&problem).unwrap_or_default(),
+    };
+    let missing = difference(gt, &generated);
+    let extra = difference(&generated, gt);
+    let complete = missing.objects.is_empty() && missing.init.is_empty() && missing.goal.is_empty();
+    ProblemRow { k, ground_truth, syntax_ok, codes, plan, missing, extra, complete }
+}
+
+/// The parts of `a` that `b` does not contain (membership, as the paper's `in`).
+fn difference(a: &Parts, b: &Parts) -> Parts {
+    let minus = |x: &[String], y: &[String]| x.iter().filter(|s| !y.contains(s)).cloned().collect();
+    Parts { objects: minus(&a.objects, &b.objects), init: minus(&a.init, &b.init), goal: minus(&a.goal, &b.goal) }
+}
+
+fn plan_and_validate(domain: &SourceFile, problem: &SourceFile, time_limit: Duration) -> PlanVerdict {
+    let config = PlannerConfig { time_limit: Some(time_limit), ..PlannerConfig::default() };
+    match pddl::planner::plan_sources(domain, problem, &config) {
+        Err(pddl::planner::SourcesError::Diagnostics(_)) => PlanVerdict::Rejected,
+        Err(pddl::planner::SourcesError::Planner(e)) => PlanVerdict::PlannerError { message: e.to_string() },
+        Ok(r) => match r.outcome {
+            Outcome::Solved(p) => {
+                let plan_file = SourceFile::new("plan", p.to_string());
+                validate_plan(domain, problem, &plan_file)
+            }
+            Outcome::Unsolvable(e) => PlanVerdict::Unsolvable { explanation: e.to_string() },
+            Outcome::LimitReached { limit } => PlanVerdict::LimitReached { limit: format!("{limit:?}").to_lowercase() },
+        },
+    }
+}
+
+/// The paper's R_plan: some recorded plan `problemK.*` (not `.sas`) is valid.
+fn recorded_plans(domain: &SourceFile, problem: &SourceFile, dir: &Path, k: usize) -> PlanVerdict {
+    let prefix = format!("problem{k}.");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(&prefix) && !n.ends_with("sas"))
+        })
+        .collect();
+    files.sort();
+    let mut last = PlanVerdict::Invalid { reason: "no plan was recorded".into() };
+    for f in files {
+        let Ok(text) = std::fs::read_to_string(&f) else { continue };
+        let name = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        match validate_plan(domain, problem, &SourceFile::new(name, text)) {
+            v @ PlanVerdict::Valid { .. } => return v,
+            other => last = other,
+        }
+    }
+    last
+}
+
+fn validate_plan(domain: &SourceFile, problem: &SourceFile, plan_file: &SourceFile) -> PlanVerdict {
+    let report = pddl::check_sources(domain, Some(problem), Mode::Strict);
+    let (Some(d), Some(p)) = (report.domain, report.problem) else {
+        return PlanVerdict::Rejected;
+    };
+    let steps = match pddl::validate::parse_plan(plan_file) {
+        Ok(s) => s,
+        Err(ds) => return PlanVerdict::Invalid { reason: ds.first().map_or_else(String::new, |d| d.message.clone()) },
+    };
+    let v = pddl::validate::validate_in(&d, &p, plan_file, &steps);
+    if v.valid {
+        PlanVerdict::Valid { steps: steps.len() }
+    } else {
+        PlanVerdict::Invalid { reason: v.failure.map_or_else(|| "invalid".into(), |f| f.message) }
+    }
+}
