@@ -29,6 +29,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Check(cli::check::Args),
+    Eval(Box<cli::eval::Args>),
     Interpret(Box<cli::interpret::Args>),
     Plan(cli::plan::Args),
     Score(cli::score::Args),
@@ -67,6 +68,7 @@ where
     };
     match cli.command {
         Command::Check(args) => cli::check::run(args),
+        Command::Eval(args) => cli::eval::run_cmd(*args),
         Command::Interpret(args) => cli::interpret::run(*args),
         Command::Plan(args) => cli::plan::run(args),
         Command::Score(args) => cli::score::run(args),

@@ -75,7 +75,7 @@ pub enum InterpretError {
 }
 
 /// Where P stands after a round.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// P checks and a plan was found.

@@ -1,6 +1,7 @@
 //! Subcommands (one module each) and what they share: exit codes, colour, reading PDDL files.
 
 pub mod check;
+pub mod eval;
 pub mod interpret;
 pub mod plan;
 pub mod score;

@@ -1,0 +1,207 @@
+//! `vilain eval`: the paper's protocol on a ProDG domain, then the scores of every CR step.
+
+use super::exit;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use vilain_core::eval::run::{run, EvalConfig, EvalError, EvalEvent, EvalPaths, EvalSummary};
+use vilain_core::llm::{LlmClient, LlmConfig};
+
+/// Run the ProDG protocol with an LLM: `repeat` generations for each problem, each with
+/// `examples` few-shot examples drawn by a fixed seed from the other problems, up to `cr`
+/// rounds of corrective re-prompting; then score every step.
+///
+/// A killed run started again with the same arguments resumes where it stopped; other
+/// arguments into the same --out are refused.
+#[derive(clap::Args)]
+#[command(after_help = super::EXIT_CODES)]
+pub struct Args {
+    /// The dataset root (holds DOMAIN/domain.pddl, problems/, instructions/, annotated_bboxes/).
+    #[arg(long)]
+    data: PathBuf,
+    /// The domain's folder name, e.g. cooking.
+    #[arg(long)]
+    domain: String,
+    /// The knowledge file (default: knowledge/DOMAIN.toml).
+    #[arg(long)]
+    knowledge: Option<PathBuf>,
+    /// Where the boxes come from.
+    #[arg(long, default_value = "annotated")]
+    boxes: String,
+    /// Generations per problem.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    repeat: u32,
+    /// Few-shot examples per prompt.
+    #[arg(long, default_value_t = 3)]
+    examples: usize,
+    /// Corrective re-prompting rounds.
+    #[arg(long, default_value_t = 2)]
+    cr: usize,
+    /// ViLaIn-whole: one prompt writes the whole problem.
+    #[arg(long)]
+    whole: bool,
+    /// No chain-of-thought question before a rewrite.
+    #[arg(long)]
+    no_cot: bool,
+    /// Base seed for the draws of examples (generation K uses seed + K).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Planner time limit per attempt, in seconds.
+    #[arg(long, default_value_t = 10.0)]
+    time_limit: f64,
+    /// LLM calls in flight at once.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    concurrency: u32,
+    /// Chat Completions base URL (overrides OPENAI_BASE_URL).
+    #[arg(long)]
+    llm_url: Option<String>,
+    /// Model name (overrides OPENAI_MODEL).
+    #[arg(long)]
+    model: Option<String>,
+    /// Cache LLM responses in this folder.
+    #[arg(long)]
+    cache: Option<PathBuf>,
+    /// The results folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run_cmd(args: Args) -> ExitCode {
+    if args.boxes != "annotated" {
+        eprintln!(
+            "error: --boxes {}: only `annotated` boxes can be evaluated from the Rust binary for now; run the detector \
+             (`python -m vilain_models detect`) and evaluate its boxes through the Python package",
+            args.boxes
+        );
+        return ExitCode::from(exit::USAGE);
+    }
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0 && args.time_limit < 1e9) {
+        eprintln!("error: --time-limit must be a positive number of seconds, got {}", args.time_limit);
+        return ExitCode::from(exit::USAGE);
+    }
+    let mut builder = LlmConfig::builder_from_env()
+        .cli_overrides(args.llm_url.as_deref(), args.model.as_deref())
+        .max_concurrency(args.concurrency as usize);
+    if let Some(dir) = &args.cache {
+        builder = builder.cache_dir(dir);
+    }
+    let client = match builder.build().and_then(LlmClient::new) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or OPENAI_BASE_URL, OPENAI_API_KEY, OPENAI_MODEL.");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let config = EvalConfig {
+        domain: args.domain.clone(),
+        model: client.config().model.clone(),
+        boxes: args.boxes.clone(),
+        repeat: args.repeat as usize,
+        examples: args.examples,
+        cr_rounds: args.cr,
+        whole: args.whole,
+        cot: !args.no_cot,
+        seed: args.seed,
+        time_limit_s: args.time_limit,
+    };
+    let paths = EvalPaths {
+        data: args.data.clone(),
+        knowledge: args.knowledge.clone().unwrap_or_else(|| PathBuf::from(format!("knowledge/{}.toml", args.domain))),
+        out: args.out.clone(),
+    };
+    let progress = Progress::new();
+    let on_event = {
+        let progress = progress.clone();
+        Arc::new(move |e: EvalEvent| progress.event(e))
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().expect("a tokio runtime");
+    let result = runtime.block_on(run(&config, &paths, Arc::new(client), args.concurrency as usize, on_event));
+    progress.finish();
+    match result {
+        Ok(summary) => {
+            let summary_path = args.out.join("summary.json");
+            let text = serde_json::to_string_pretty(&summary).expect("plain data serializes");
+            if let Err(e) = std::fs::write(&summary_path, &text) {
+                eprintln!("error: cannot write `{}`: {e}", summary_path.display());
+                return ExitCode::from(exit::USAGE);
+            }
+            if args.json {
+                println!("{text}");
+            } else {
+                print_summary(&summary);
+            }
+            ExitCode::from(exit::OK)
+        }
+        Err(e @ EvalError::Generations { .. }) => {
+            eprintln!("error: {e}");
+            ExitCode::from(exit::LLM)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(exit::USAGE)
+        }
+    }
+}
+
+fn print_summary(s: &EvalSummary) {
+    println!(
+        "{} — {} ({} generations per problem, {} examples)",
+        s.config.domain, s.config.model, s.config.repeat, s.config.examples
+    );
+    println!(
+        "{:<14} {:>8} {:>6} {:>10} {:>10} {:>10} {:>6}",
+        "step", "R_syntax", "R_plan", "R_part(O)", "R_part(I)", "R_part(G)", "R_all"
+    );
+    for st in &s.steps {
+        let m = &st.default.metrics;
+        println!(
+            "{:<14} {:>8.2} {:>6.2} {:>10.4} {:>10.4} {:>10.4} {:>6.2}",
+            st.step, m.r_syntax, m.r_plan, m.r_part_objects, m.r_part_init, m.r_part_goal, m.r_all
+        );
+    }
+    for (round, verdicts) in s.verdicts_per_round.iter().enumerate() {
+        let v: Vec<String> = verdicts.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        println!("round {round}: {}", v.join(", "));
+    }
+}
+
+/// A progress bar with ETA on a terminal; one plain line per generation otherwise.
+#[derive(Clone)]
+struct Progress {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress {
+    fn new() -> Progress {
+        Progress { bar: std::io::stderr().is_terminal().then(ProgressBar::no_length) }
+    }
+
+    fn event(&self, e: EvalEvent) {
+        match (&self.bar, e) {
+            (Some(bar), EvalEvent::Started { total, done }) => {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+                bar.set_style(
+                    ProgressStyle::with_template("{bar:40} {pos}/{len} generations, {elapsed} elapsed, ETA {eta}")
+                        .expect("a valid template"),
+                );
+            }
+            (Some(bar), EvalEvent::Finished { .. }) => bar.inc(1),
+            (Some(bar), EvalEvent::Failed { k, error }) => bar.println(format!("problem{k}: failed: {error}")),
+            (None, EvalEvent::Started { total, done }) => eprintln!("eval: {total} generations, {done} already done"),
+            (None, EvalEvent::Finished { k, verdict }) => eprintln!("eval: problem{k}: {verdict:?}"),
+            (None, EvalEvent::Failed { k, error }) => eprintln!("eval: problem{k}: failed: {error}"),
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

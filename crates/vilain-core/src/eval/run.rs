@@ -1,0 +1,396 @@
+//! `vilain eval`: the paper's protocol end to end, resumable and concurrent.
+//!
+//! For each ground-truth problem N of a domain, `repeat` generations; generation K (1-based,
+//! K = (N-1)·repeat + r) draws its few-shot examples with seed `seed + K` from the other problems.
+//! Each finished generation writes, in this order: the problem of every CR step
+//! (`OUT/<step>/problems/problemK.pddl`, steps `plain`, `refine_once`, `refine_twice`, ... as the
+//! paper publishes them; a generation that needed fewer rounds keeps its last problem in the later
+//! steps, as the paper's refinement does), its trace (`OUT/traces/problemK.json`), and then one
+//! line in `OUT/results.jsonl`. The line is the commit point: a run killed at any moment and
+//! started again redoes exactly the generations without a line, and a half-written last line is
+//! dropped. `OUT/config.json` pins the configuration: a changed one is refused rather than mixed
+//! into old results.
+//!
+//! LLM calls run concurrently up to a limit. A generation whose LLM keeps failing is not recorded
+//! (so a rerun retries it) and makes the run end with an error after the others finish.
+
+use super::score::{score_dir, ScoreOptions, ScoreReport};
+use super::Compat;
+use crate::interpreter::{InterpretError, InterpretOptions, Interpreter, Verdict};
+use crate::knowledge::Knowledge;
+use crate::llm::ChatModel;
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// What identifies a run: results made under another configuration are never mixed in.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalConfig {
+    pub domain: String,
+    pub model: String,
+    /// Where the boxes come from: `annotated` (the dataset's) or a detector's name.
+    pub boxes: String,
+    pub repeat: usize,
+    pub examples: usize,
+    pub cr_rounds: usize,
+    pub whole: bool,
+    pub cot: bool,
+    pub seed: u64,
+    /// Planner time limit per attempt, seconds.
+    pub time_limit_s: f64,
+}
+
+/// Where things are (not part of the configuration's identity: a moved checkout resumes).
+#[derive(Clone, Debug)]
+pub struct EvalPaths {
+    /// The dataset root: `DATA/<domain>/{domain.pddl,problems,instructions,annotated_bboxes}`.
+    pub data: PathBuf,
+    pub knowledge: PathBuf,
+    pub out: PathBuf,
+}
+
+/// One CR round of one generation, as recorded.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoundRecord {
+    pub round: usize,
+    pub verdict: Verdict,
+    /// The strict checker's diagnostic codes on this round's problem, in report order.
+    pub codes: Vec<String>,
+}
+
+/// One line of `results.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationRecord {
+    pub k: usize,
+    pub ground_truth: usize,
+    pub seed: u64,
+    pub verdict: Verdict,
+    pub rounds: Vec<RoundRecord>,
+    pub elapsed_ms: f64,
+    pub prompt_tokens: u64,
+    pub completion_tokens: u64,
+}
+
+/// What a caller is told as the run goes (for a progress bar or log lines).
+#[derive(Clone, Debug)]
+pub enum EvalEvent {
+    /// `done` of `total` generations were already recorded by an earlier run.
+    Started {
+        total: usize,
+        done: usize,
+    },
+    Finished {
+        k: usize,
+        verdict: Verdict,
+    },
+    Failed {
+        k: usize,
+        error: String,
+    },
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error("`{path}`: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("`{}` holds results of another configuration ({fields}); use another --out or remove it", path.display())]
+    ConfigChanged { path: PathBuf, fields: String },
+    #[error("`{}` is not a configuration vilain wrote: {message}", path.display())]
+    BadConfig { path: PathBuf, message: String },
+    #[error("no ground-truth problems in `{}`", .0.display())]
+    NoProblems(PathBuf),
+    #[error(transparent)]
+    Setup(#[from] InterpretError),
+    #[error("{failed} of {total} generations failed (the LLM kept failing; rerun to retry them): first: {first}")]
+    Generations { failed: usize, total: usize, first: String },
+    #[error(transparent)]
+    Score(#[from] super::ScoreError),
+}
+
+/// The scores of every CR step, and what each round's problems got wrong.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalSummary {
+    pub config: EvalConfig,
+    pub steps: Vec<StepScores>,
+    /// Per CR round: diagnostic code → how many problems of that round have it.
+    pub codes_per_round: Vec<BTreeMap<String, usize>>,
+    /// Per CR round: verdict → count.
+    pub verdicts_per_round: Vec<BTreeMap<String, usize>>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StepScores {
+    pub step: String,
+    pub default: ScoreReport,
+    pub paper: ScoreReport,
+}
+
+/// The paper's names for the problems after 0, 1, 2, ... CR rounds.
+pub fn step_name(round: usize) -> String {
+    match round {
+        0 => "plain".into(),
+        1 => "refine_once".into(),
+        2 => "refine_twice".into(),
+        n => format!("refine_{n}"),
+    }
+}
+
+fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, EvalError> {
+    r.map_err(|source| EvalError::Io { path: path.to_path_buf(), source })
+}
+
+/// Writes `text` to `path` through a temporary file and a rename: never half a file.
+fn write_atomic(path: &Path, text: &str) -> Result<(), EvalError> {
+    if let Some(dir) = path.parent() {
+        io(dir, std::fs::create_dir_all(dir))?;
+    }
+    let tmp = path.with_extension("tmp");
+    io(&tmp, std::fs::write(&tmp, text))?;
+    io(path, std::fs::rename(&tmp, path))
+}
+
+/// Checks or writes `OUT/config.json`.
+fn pin_config(out: &Path, config: &EvalConfig) -> Result<(), EvalError> {
+    let path = out.join("config.json");
+    match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            let old: EvalConfig = serde_json::from_str(&text)
+                .map_err(|e| EvalError::BadConfig { path: path.clone(), message: e.to_string() })?;
+            if &old != config {
+                let (a, b) =
+                    (serde_json::to_value(&old).unwrap_or_default(), serde_json::to_value(config).unwrap_or_default());
+                let fields: Vec<String> = b
+                    .as_object()
+                    .into_iter()
+                    .flatten()
+                    .filter(|(k, v)| a.get(k.as_str()) != Some(v))
+                    .map(|(k, v)| format!("{k}: {} then, {v} now", a.get(k.as_str()).cloned().unwrap_or_default()))
+                    .collect();
+                return Err(EvalError::ConfigChanged { path, fields: fields.join("; ") });
+            }
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            write_atomic(&path, &(serde_json::to_string_pretty(config).expect("plain data") + "\n"))
+        }
+        Err(e) => Err(EvalError::Io { path, source: e }),
+    }
+}
+
+/// Reads the records of earlier runs; drops (and truncates away) a half-written last line.
+pub fn read_results(path: &Path) -> Result<Vec<GenerationRecord>, EvalError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(EvalError::Io { path: path.to_path_buf(), source: e }),
+    };
+    let mut out = Vec::new();
+    let mut good_len = 0;
+    for line in text.split_inclusive('\n') {
+        let complete = line.ends_with('\n');
+        match serde_json::from_str::<GenerationRecord>(line.trim_end()) {
+            Ok(r) if complete => {
+                out.push(r);
+                good_len += line.len();
+            }
+            _ => break,
+        }
+    }
+    if good_len < text.len() {
+        let f = io(path, std::fs::OpenOptions::new().write(true).open(path))?;
+        io(path, f.set_len(good_len as u64))?;
+    }
+    Ok(out)
+}
+
+/// Runs (or resumes) the evaluation and scores every step.
+pub async fn run(
+    config: &EvalConfig,
+    paths: &EvalPaths,
+    llm: Arc<dyn ChatModel>,
+    concurrency: usize,
+    on_event: Arc<dyn Fn(EvalEvent) + Send + Sync>,
+) -> Result<EvalSummary, EvalError> {
+    let dir = paths.data.join(&config.domain);
+    let domain_path = dir.join("domain.pddl");
+    let domain_text = io(&domain_path, std::fs::read_to_string(&domain_path))?;
+    let domain_file = pddl::SourceFile::new("domain.pddl", domain_text);
+    let knowledge = Knowledge::load(&paths.knowledge).map_err(InterpretError::from)?;
+    let n = (1..).take_while(|i| dir.join(format!("problems/problem{i}.pddl")).is_file()).count();
+    if n == 0 {
+        return Err(EvalError::NoProblems(dir.join("problems")));
+    }
+    io(&paths.out, std::fs::create_dir_all(&paths.out))?;
+    pin_config(&paths.out, config)?;
+    let results_path = paths.out.join("results.jsonl");
+    let done: BTreeSet<usize> = read_results(&results_path)?.iter().map(|r| r.k).collect();
+    let total = n * config.repeat;
+    on_event(EvalEvent::Started { total, done: done.len() });
+
+    // Inputs per ground-truth problem, read once.
+    let mut inputs = Vec::with_capacity(n);
+    for i in 1..=n {
+        let scene =
+            Scene::load(&dir.join(format!("annotated_bboxes/problem{i}.json"))).map_err(InterpretError::from)?;
+        let ipath = dir.join(format!("instructions/problem{i}.txt"));
+        let instruction = io(&ipath, std::fs::read_to_string(&ipath))?.trim().to_string();
+        inputs.push((scene, instruction));
+    }
+    let inputs = Arc::new(inputs);
+    let results = Arc::new(Mutex::new(io(
+        &results_path,
+        std::fs::OpenOptions::new().create(true).append(true).open(&results_path),
+    )?));
+    let semaphore = Arc::new(tokio::sync::Semaphore::new(concurrency.max(1)));
+    let mut tasks = tokio::task::JoinSet::new();
+    for k in (1..=total).filter(|k| !done.contains(k)) {
+        let ground_truth = (k - 1) / config.repeat + 1;
+        let options = InterpretOptions {
+            k: config.examples,
+            seed: config.seed.wrapping_add(k as u64),
+            cr_rounds: config.cr_rounds,
+            cot: config.cot,
+            whole: config.whole,
+            exclude_examples: vec![format!("problem{ground_truth}")],
+            planner: pddl::planner::PlannerConfig {
+                time_limit: Some(Duration::from_secs_f64(config.time_limit_s)),
+                ..pddl::planner::PlannerConfig::default()
+            },
+            ..InterpretOptions::default()
+        };
+        let interpreter = Interpreter::new(domain_file.clone(), knowledge.clone(), llm.clone(), options)?;
+        let (inputs, semaphore, results, on_event) =
+            (inputs.clone(), semaphore.clone(), results.clone(), on_event.clone());
+        let (out, cr_rounds, seed) = (paths.out.clone(), config.cr_rounds, config.seed.wrapping_add(k as u64));
+        let domain_file = domain_file.clone();
+        tasks.spawn(async move {
+            let _permit = semaphore.acquire_owned().await.expect("the semaphore is never closed");
+            let (scene, instruction) = &inputs[ground_truth - 1];
+            let t0 = Instant::now();
+            let result = interpreter.interpret(scene, instruction).await;
+            let record = match result {
+                Ok(interp) => {
+                    let record = record_of(k, ground_truth, seed, &interp, &domain_file, t0);
+                    commit(&out, k, cr_rounds, &interp, &record, &results).map(|()| record)
+                }
+                Err(e) => Err(e.to_string()),
+            };
+            match &record {
+                Ok(r) => on_event(EvalEvent::Finished { k, verdict: r.verdict }),
+                Err(e) => on_event(EvalEvent::Failed { k, error: e.clone() }),
+            }
+            record
+        });
+    }
+    let mut failures = Vec::new();
+    while let Some(joined) = tasks.join_next().await {
+        match joined {
+            Ok(Ok(_)) => {}
+            Ok(Err(e)) => failures.push(e),
+            Err(e) => failures.push(format!("a generation's task failed: {e}")),
+        }
+    }
+    if !failures.is_empty() {
+        return Err(EvalError::Generations { failed: failures.len(), total, first: failures.swap_remove(0) });
+    }
+    summarize(config, paths, &read_results(&results_path)?)
+}
+
+fn record_of(
+    k: usize,
+    ground_truth: usize,
+    seed: u64,
+    interp: &crate::interpreter::Interpretation,
+    domain: &pddl::SourceFile,
+    t0: Instant,
+) -> GenerationRecord {
+    let rounds = interp
+        .trace
+        .attempts
+        .iter()
+        .map(|a| {
+            let problem = pddl::SourceFile::new("problem.pddl", a.problem.clone());
+            let report = pddl::check_sources(domain, Some(&problem), pddl::Mode::Strict);
+            RoundRecord {
+                round: a.round,
+                verdict: a.verdict,
+                codes: report.diagnostics.iter().map(|d| d.code.to_string()).collect(),
+            }
+        })
+        .collect();
+    GenerationRecord {
+        k,
+        ground_truth,
+        seed,
+        verdict: interp.verdict,
+        rounds,
+        elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
+        prompt_tokens: interp.trace.prompt_tokens,
+        completion_tokens: interp.trace.completion_tokens,
+    }
+}
+
+/// Writes a finished generation's files, then its line (the commit point).
+fn commit(
+    out: &Path,
+    k: usize,
+    cr_rounds: usize,
+    interp: &crate::interpreter::Interpretation,
+    record: &GenerationRecord,
+    results: &Mutex<std::fs::File>,
+) -> Result<(), String> {
+    let attempts = &interp.trace.attempts;
+    for round in 0..=cr_rounds {
+        let problem = attempts.get(round).or(attempts.last()).map_or(interp.problem.as_str(), |a| a.problem.as_str());
+        write_atomic(&out.join(step_name(round)).join(format!("problems/problem{k}.pddl")), problem)
+            .map_err(|e| e.to_string())?;
+    }
+    let trace = serde_json::to_string_pretty(&interp.trace).expect("plain data serializes");
+    write_atomic(&out.join(format!("traces/problem{k}.json")), &trace).map_err(|e| e.to_string())?;
+    let mut line = serde_json::to_string(record).expect("plain data serializes");
+    line.push('\n');
+    let mut f = results.lock().unwrap_or_else(|p| p.into_inner());
+    // One write of the whole line on an O_APPEND file: lines never interleave.
+    f.write_all(line.as_bytes()).and_then(|()| f.flush()).map_err(|e| format!("results.jsonl: {e}"))
+}
+
+/// Scores every step of a finished run (both rules) and counts codes and verdicts per round.
+pub fn summarize(
+    config: &EvalConfig,
+    paths: &EvalPaths,
+    records: &[GenerationRecord],
+) -> Result<EvalSummary, EvalError> {
+    let mut steps = Vec::new();
+    for round in 0..=config.cr_rounds {
+        let step = step_name(round);
+        let generated = paths.out.join(&step).join("problems");
+        let score = |compat| {
+            let options = ScoreOptions {
+                repeat: config.repeat,
+                compat,
+                time_limit: Duration::from_secs_f64(config.time_limit_s),
+            };
+            score_dir(&paths.data, &config.domain, &generated, &options)
+        };
+        steps.push(StepScores { step, default: score(Compat::Default)?, paper: score(Compat::Paper)? });
+    }
+    let mut codes_per_round = vec![BTreeMap::new(); config.cr_rounds + 1];
+    let mut verdicts_per_round = vec![BTreeMap::new(); config.cr_rounds + 1];
+    for r in records {
+        for round in 0..=config.cr_rounds {
+            // A generation that stopped early keeps its last round in the later steps.
+            let Some(rr) = r.rounds.get(round).or(r.rounds.last()) else { continue };
+            for code in rr.codes.iter().collect::<BTreeSet<_>>() {
+                *codes_per_round[round].entry(code.clone()).or_insert(0) += 1;
+            }
+            let v =
+                serde_json::to_value(rr.verdict).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+            *verdicts_per_round[round].entry(v).or_insert(0) += 1;
+        }
+    }
+    Ok(EvalSummary { config: config.clone(), steps, codes_per_round, verdicts_per_round })
+}
