@@ -120,6 +120,71 @@ fn a_killed_run_resumes_to_the_same_scores_as_an_unbroken_one() {
     for step in ["plain", "refine_once", "refine_twice"] {
         assert!(whole.join(step).join("problems/problem20.pddl").is_file(), "{step}");
     }
+    let md = std::fs::read_to_string(whole.join("report.md")).unwrap();
+    assert!(md.contains("| refine_twice (paper, GPT-4) | 0.99 | 0.99 | 1.00 | 0.93 | 0.93 | 0.71 |"), "{md}");
+    assert!(md.contains("| plain | 0.50 [0.50] | 0.50 [0.50] |"), "{md}");
+    assert!(md.contains("- round 0: input-errors 10, solved 10; codes: `undefined-object` 10"), "{md}");
+    check_html_in_chromium(&whole.join("report.html"));
+}
+
+/// Chromium: Debian's `chromium` (or `chromium-headless-shell`); CI installs it.
+fn chromium() -> Option<PathBuf> {
+    let found = ["chromium-headless-shell", "chromium", "/usr/lib/chromium/headless_shell", "chromium-browser"]
+        .iter()
+        .map(PathBuf::from)
+        .find(|p| Command::new(p).arg("--version").output().is_ok_and(|o| o.status.success()));
+    if found.is_none() {
+        assert!(std::env::var_os("CI").is_none(), "CI must install chromium (Debian's chromium-headless-shell)");
+        eprintln!("skipping the rendering check: no chromium (apt-get install chromium-headless-shell)");
+    }
+    found
+}
+
+/// The report renders offline: a screenshot that is not blank, every image decoded, no console
+/// message at all.
+fn check_html_in_chromium(html: &Path) {
+    let Some(chrome) = chromium() else { return };
+    let dir = html.parent().unwrap();
+    let png = dir.join("report.png");
+    let url = format!("file://{}", html.canonicalize().unwrap().display());
+    let common =
+        ["--headless", "--no-sandbox", "--disable-gpu", "--disable-extensions", "--allow-file-access-from-files"];
+    let shot = Command::new(&chrome)
+        .args(common)
+        .args(["--enable-logging=stderr", "--v=0", "--window-size=1200,1600"])
+        .arg(format!("--screenshot={}", png.display()))
+        .arg(&url)
+        .output()
+        .unwrap();
+    assert!(shot.status.success(), "{}", String::from_utf8_lossy(&shot.stderr));
+    let log = String::from_utf8_lossy(&shot.stderr);
+    assert!(!log.contains("CONSOLE"), "console messages: {log}");
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let pixels = &buf[..info.buffer_size()];
+    let distinct: std::collections::HashSet<&[u8]> = pixels.chunks(info.color_type.samples()).collect();
+    assert!(distinct.len() > 50, "the screenshot looks blank: {} colours", distinct.len());
+    // Every embedded image decodes: chromium's DOM after load, with a script that counts them.
+    let probe = dir.join("probe.html");
+    let page = std::fs::read_to_string(html).unwrap().replace(
+        "</body>",
+        "<script>addEventListener('load',()=>{const im=[...document.querySelectorAll('image')];         Promise.all(im.map(i=>new Promise(r=>{const x=new Image();x.onload=()=>r(x.naturalWidth>0);x.onerror=()=>r(false);x.src=i.getAttribute('href');})))         .then(ok=>{document.body.dataset.images=ok.filter(Boolean).length+'/'+im.length;});});</script></body>",
+    );
+    std::fs::write(&probe, page).unwrap();
+    let dom = Command::new(&chrome)
+        .args(common)
+        .args(["--virtual-time-budget=5000", "--dump-dom"])
+        .arg(format!("file://{}", probe.canonicalize().unwrap().display()))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        dom.contains("data-images=\"10/10\""),
+        "images loaded: {}",
+        dom.split("data-images=").nth(1).map_or("none", |s| &s[..20.min(s.len())])
+    );
 }
 
 #[test]

@@ -6,6 +6,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use vilain_core::eval::report;
 use vilain_core::eval::run::{run, EvalConfig, EvalError, EvalEvent, EvalPaths, EvalSummary};
 use vilain_core::llm::{LlmClient, LlmConfig};
 
@@ -124,11 +125,18 @@ pub fn run_cmd(args: Args) -> ExitCode {
     progress.finish();
     match result {
         Ok(summary) => {
-            let summary_path = args.out.join("summary.json");
             let text = serde_json::to_string_pretty(&summary).expect("plain data serializes");
-            if let Err(e) = std::fs::write(&summary_path, &text) {
-                eprintln!("error: cannot write `{}`: {e}", summary_path.display());
-                return ExitCode::from(exit::USAGE);
+            let files = [
+                ("summary.json", text.clone()),
+                ("report.md", report::markdown(&summary)),
+                ("report.html", report::html(&summary, &args.data)),
+            ];
+            for (name, content) in files {
+                let path = args.out.join(name);
+                if let Err(e) = std::fs::write(&path, content) {
+                    eprintln!("error: cannot write `{}`: {e}", path.display());
+                    return ExitCode::from(exit::USAGE);
+                }
             }
             if args.json {
                 println!("{text}");

@@ -12,6 +12,7 @@
 
 pub mod paper;
 pub mod parts;
+pub mod report;
 pub mod run;
 pub mod score;
 

@@ -1,0 +1,278 @@
+//! The evaluation report: `report.md` and a self-contained `report.html` (opens offline: the
+//! scene images are embedded, the plot is inline SVG, no script or style is fetched).
+//!
+//! Both show the metrics per CR step beside the paper's GPT-4 numbers, the metrics over the CR
+//! rounds (a plot in the HTML), the diagnostic codes per round, the problems with missing or extra
+//! parts, and (HTML) each scene's image with its boxes and labels drawn over it.
+
+use super::run::EvalSummary;
+use super::score::{Metrics, PlanVerdict};
+use crate::scene::Scene;
+use base64::Engine as _;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The paper's GPT-4 numbers (Shirai et al., ICRA 2024, Table I): R_syntax, R_plan, R_part O, I,
+/// G, R_all, for (domain, step).
+pub const PAPER_GPT4: &[(&str, &str, [Option<f64>; 6])] = &[
+    ("cooking", "plain", [Some(0.60), Some(0.18), None, None, None, Some(0.09)]),
+    ("cooking", "refine_once", [Some(0.99), Some(0.94), None, None, None, Some(0.68)]),
+    ("cooking", "refine_twice", [Some(0.99), Some(0.99), Some(1.00), Some(0.93), Some(0.93), Some(0.71)]),
+    ("blocksworld", "refine_twice", [Some(0.99), Some(0.94), Some(0.98), Some(0.79), Some(0.89), Some(0.36)]),
+    ("hanoi", "refine_twice", [Some(1.00), Some(0.58), Some(0.89), Some(0.46), Some(0.33), Some(0.12)]),
+];
+
+const NAMES: [&str; 6] = ["R_syntax", "R_plan", "R_part (O)", "R_part (I)", "R_part (G)", "R_all"];
+
+fn values(m: &Metrics) -> [f64; 6] {
+    [m.r_syntax, m.r_plan, m.r_part_objects, m.r_part_init, m.r_part_goal, m.r_all]
+}
+
+fn paper_row(domain: &str, step: &str) -> Option<[Option<f64>; 6]> {
+    PAPER_GPT4.iter().find(|(d, s, _)| *d == domain && *s == step).map(|(_, _, v)| *v)
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "–".to_string(), |v| format!("{v:.2}"))
+}
+
+fn verdict_text(v: &PlanVerdict) -> String {
+    match v {
+        PlanVerdict::Valid { steps } => format!("plan valid ({steps} steps)"),
+        PlanVerdict::Rejected => "rejected by the checker".into(),
+        PlanVerdict::Unsolvable { .. } => "unsolvable".into(),
+        PlanVerdict::LimitReached { limit } => format!("{limit} limit"),
+        PlanVerdict::Invalid { reason } => format!("plan invalid: {reason}"),
+        PlanVerdict::PlannerError { message } => format!("planner error: {message}"),
+        PlanVerdict::Missing => "missing".into(),
+    }
+}
+
+/// `report.md`.
+pub fn markdown(s: &EvalSummary) -> String {
+    let mut o = String::new();
+    let c = &s.config;
+    let _ = writeln!(o, "# vilain eval: {} with {}\n", c.domain, c.model);
+    let _ = writeln!(
+        o,
+        "{} generations per problem, {} few-shot examples, {} CR rounds{}{}, boxes: {}, seed {}.\n",
+        c.repeat,
+        c.examples,
+        c.cr_rounds,
+        if c.cot { " with chain-of-thought" } else { "" },
+        if c.whole { ", ViLaIn-whole" } else { "" },
+        c.boxes,
+        c.seed
+    );
+    let _ = writeln!(o, "## Metrics (vilain's rules; the paper's rules in brackets; GPT-4 in the paper)\n");
+    let _ = writeln!(o, "| step | {} |", NAMES.join(" | "));
+    let _ = writeln!(o, "|---|{}", "---|".repeat(6));
+    for st in &s.steps {
+        let (d, p) = (values(&st.default.metrics), values(&st.paper.metrics));
+        let cells: Vec<String> = d.iter().zip(p).map(|(d, p)| format!("{d:.2} [{p:.2}]")).collect();
+        let _ = writeln!(o, "| {} | {} |", st.step, cells.join(" | "));
+        if let Some(paper) = paper_row(&c.domain, &st.step) {
+            let cells: Vec<String> = paper.iter().map(|v| fmt_opt(*v)).collect();
+            let _ = writeln!(o, "| {} (paper, GPT-4) | {} |", st.step, cells.join(" | "));
+        }
+    }
+    let _ = writeln!(o, "\n## Diagnostic codes and verdicts per CR round\n");
+    for (round, (codes, verdicts)) in s.codes_per_round.iter().zip(&s.verdicts_per_round).enumerate() {
+        let codes: Vec<String> = codes.iter().map(|(k, n)| format!("`{k}` {n}")).collect();
+        let verdicts: Vec<String> = verdicts.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        let _ = writeln!(
+            o,
+            "- round {round}: {}; codes: {}",
+            verdicts.join(", "),
+            if codes.is_empty() { "none".into() } else { codes.join(", ") }
+        );
+    }
+    if let Some(last) = s.steps.last() {
+        let _ = writeln!(o, "\n## Problems with missing or extra parts after `{}`\n", last.step);
+        let _ = writeln!(o, "| problem | truth | verdict | missing | extra |\n|---|---|---|---|---|");
+        for r in last.default.rows.iter().filter(|r| !r.complete || !matches!(r.plan, PlanVerdict::Valid { .. })) {
+            let join = |p: &super::Parts| {
+                [&p.objects[..], &p.init[..], &p.goal[..]]
+                    .concat()
+                    .iter()
+                    .map(|x| format!("`{x}`"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            let _ = writeln!(
+                o,
+                "| problem{} | {} | {} | {} | {} |",
+                r.k,
+                r.ground_truth,
+                verdict_text(&r.plan).replace('|', "\\|"),
+                join(&r.missing),
+                join(&r.extra)
+            );
+        }
+    }
+    o
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// An inline SVG line plot of the six metrics over the CR steps.
+fn plot(s: &EvalSummary) -> String {
+    let (w, h, pad) = (560.0, 300.0, 40.0);
+    let n = s.steps.len().max(2) - 1;
+    let x = |i: usize| pad + (w - 2.0 * pad) * i as f64 / n as f64;
+    let y = |v: f64| h - pad - (h - 2.0 * pad) * v;
+    let colors = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#111111"];
+    let mut o = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="metrics over CR rounds">"#
+    );
+    let _ = write!(o, r##"<rect width="100%" height="100%" fill="#fff"/>"##);
+    for t in 0..=4 {
+        let v = t as f64 / 4.0;
+        let _ = write!(
+            o,
+            r##"<line x1="{pad}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/><text x="8" y="{}" font-size="11">{v:.2}</text>"##,
+            w - pad,
+            y(v),
+            y(v) + 4.0
+        );
+    }
+    for (i, st) in s.steps.iter().enumerate() {
+        let _ = write!(
+            o,
+            r#"<text x="{}" y="{}" font-size="11" text-anchor="middle">{}</text>"#,
+            x(i),
+            h - 12.0,
+            esc(&st.step)
+        );
+    }
+    for (m, color) in colors.iter().enumerate() {
+        let pts: Vec<String> = s
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, st)| format!("{:.1},{:.1}", x(i), y(values(&st.default.metrics)[m])))
+            .collect();
+        let _ = write!(o, r#"<polyline fill="none" stroke="{color}" stroke-width="2" points="{}"/>"#, pts.join(" "));
+        let _ = write!(
+            o,
+            r#"<text x="{}" y="{}" font-size="11" fill="{color}">{}</text>"#,
+            pad + 8.0 + 80.0 * m as f64,
+            14.0,
+            NAMES[m]
+        );
+    }
+    o.push_str("</svg>");
+    o
+}
+
+/// One scene: the image with its boxes and labels drawn over it (the image embedded).
+fn scene_figure(image: &Path, scene: &Scene, title: &str) -> Option<String> {
+    let bytes = std::fs::read(image).ok()?;
+    let size = imagesize::blob_size(&bytes).ok()?;
+    let mime = if bytes.starts_with(b"\x89PNG") { "image/png" } else { "image/jpeg" };
+    let data = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    let (w, h) = (size.width, size.height);
+    let mut o = format!(
+        r#"<figure><svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="320"><image class="scene" href="data:{mime};base64,{data}" width="{w}" height="{h}"/>"#
+    );
+    for d in &scene.detections {
+        let [x1, y1, x2, y2] = d.bbox;
+        let _ = write!(
+            o,
+            r##"<rect x="{x1:.1}" y="{y1:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#ff0" stroke-width="2"/><text x="{x1:.1}" y="{:.1}" font-size="20" font-weight="bold" fill="#ff0" stroke="#000" stroke-width="0.8">{}</text>"##,
+            x2 - x1,
+            y2 - y1,
+            (y1 - 4.0).max(18.0),
+            esc(d.label.as_deref().unwrap_or(&d.phrase))
+        );
+    }
+    let _ = write!(o, "</svg><figcaption>{}</figcaption></figure>", esc(title));
+    Some(o)
+}
+
+/// `report.html`: self-contained. `data` is the dataset root (for the scene images and boxes).
+pub fn html(s: &EvalSummary, data: &Path) -> String {
+    let c = &s.config;
+    let mut o = String::from("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">");
+    let _ = write!(o, "<title>vilain eval: {} with {}</title>", esc(&c.domain), esc(&c.model));
+    o.push_str(
+        "<style>body{font:14px/1.4 system-ui,sans-serif;margin:24px;color:#111}table{border-collapse:collapse;margin:8px 0}\
+         td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}td.l,th.l{text-align:left}tr.paper td{color:#666;font-style:italic}\
+         figure{display:inline-block;margin:6px}code{font-size:12px}.bad{color:#b00}</style></head><body>",
+    );
+    let _ = write!(o, "<h1>vilain eval: {} with <code>{}</code></h1>", esc(&c.domain), esc(&c.model));
+    let _ = write!(
+        o,
+        "<p>{} generations per problem, {} examples, {} CR rounds, boxes: {}.</p>",
+        c.repeat,
+        c.examples,
+        c.cr_rounds,
+        esc(&c.boxes)
+    );
+    o.push_str("<h2>Metrics</h2><table><tr><th class=\"l\">step</th>");
+    for n in NAMES {
+        let _ = write!(o, "<th>{n}</th>");
+    }
+    o.push_str("</tr>");
+    for st in &s.steps {
+        let _ = write!(o, "<tr><td class=\"l\">{}</td>", esc(&st.step));
+        for (d, p) in values(&st.default.metrics).iter().zip(values(&st.paper.metrics)) {
+            let _ = write!(o, "<td>{d:.2} <small>[{p:.2}]</small></td>");
+        }
+        o.push_str("</tr>");
+        if let Some(paper) = paper_row(&c.domain, &st.step) {
+            let _ = write!(o, "<tr class=\"paper\"><td class=\"l\">{} (paper, GPT-4)</td>", esc(&st.step));
+            for v in paper {
+                let _ = write!(o, "<td>{}</td>", fmt_opt(v));
+            }
+            o.push_str("</tr>");
+        }
+    }
+    o.push_str("</table><p><small>vilain's rules; in brackets the paper's rules (VAL's verdict, string extraction).</small></p>");
+    let _ = write!(o, "<h2>Over the CR rounds</h2>{}", plot(s));
+    o.push_str("<h2>Codes per round</h2><ul>");
+    for (round, codes) in s.codes_per_round.iter().enumerate() {
+        let codes: Vec<String> = codes.iter().map(|(k, n)| format!("<code>{}</code> {n}", esc(k))).collect();
+        let _ =
+            write!(o, "<li>round {round}: {}</li>", if codes.is_empty() { "none".into() } else { codes.join(", ") });
+    }
+    o.push_str("</ul>");
+    if let Some(last) = s.steps.last() {
+        let _ = write!(o, "<h2>Problems with missing or extra parts after {}</h2><table><tr><th>problem</th><th>truth</th><th class=\"l\">verdict</th><th class=\"l\">missing</th><th class=\"l\">extra</th></tr>", esc(&last.step));
+        for r in last.default.rows.iter().filter(|r| !r.complete || !matches!(r.plan, PlanVerdict::Valid { .. })) {
+            let join = |p: &super::Parts| {
+                [&p.objects[..], &p.init[..], &p.goal[..]]
+                    .concat()
+                    .iter()
+                    .map(|x| format!("<code>{}</code>", esc(x)))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            let _ = write!(
+                o,
+                "<tr><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l bad\">{}</td><td class=\"l\">{}</td></tr>",
+                r.k,
+                r.ground_truth,
+                esc(&verdict_text(&r.plan)),
+                join(&r.missing),
+                join(&r.extra)
+            );
+        }
+        o.push_str("</table>");
+    }
+    o.push_str("<h2>Scenes</h2>");
+    let dir = data.join(&c.domain);
+    for n in 1.. {
+        let boxes = dir.join(format!("annotated_bboxes/problem{n}.json"));
+        let Ok(scene) = Scene::load(&boxes) else { break };
+        let image =
+            ["jpg", "png"].iter().map(|e| dir.join(format!("observations/problem{n}.{e}"))).find(|p| p.is_file());
+        if let Some(fig) = image.and_then(|i| scene_figure(&i, &scene, &format!("problem{n}"))) {
+            o.push_str(&fig);
+        }
+    }
+    o.push_str("</body></html>\n");
+    o
+}
