@@ -29,8 +29,10 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Check(cli::check::Args),
+    Eval(Box<cli::eval::Args>),
     Interpret(Box<cli::interpret::Args>),
     Plan(cli::plan::Args),
+    Score(cli::score::Args),
     Validate(cli::validate::Args),
 }
 
@@ -66,8 +68,10 @@ where
     };
     match cli.command {
         Command::Check(args) => cli::check::run(args),
+        Command::Eval(args) => cli::eval::run_cmd(*args),
         Command::Interpret(args) => cli::interpret::run(*args),
         Command::Plan(args) => cli::plan::run(args),
+        Command::Score(args) => cli::score::run(args),
         Command::Validate(args) => cli::validate::run(args),
     }
 }

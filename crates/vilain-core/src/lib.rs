@@ -16,6 +16,7 @@
 //! code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
+pub mod eval;
 pub mod examples;
 pub mod interpreter;
 pub mod knowledge;

@@ -1,8 +1,10 @@
 //! Subcommands (one module each) and what they share: exit codes, colour, reading PDDL files.
 
 pub mod check;
+pub mod eval;
 pub mod interpret;
 pub mod plan;
+pub mod score;
 pub mod validate;
 
 use std::io::IsTerminal;
