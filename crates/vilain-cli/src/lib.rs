@@ -13,6 +13,7 @@
 mod cli;
 
 pub use cli::exit;
+pub use cli::exit::ExitStatus;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -51,23 +52,32 @@ pub fn restore_sigpipe() {
 }
 
 /// Runs the `vilain` program on `args` (the program name first, as in `std::env::args_os`) and
-/// returns its exit status (see [`exit`]). Usage errors and `--help` print as clap prints them.
+/// returns its exit status (see [`ExitStatus`]). Usage errors and `--help` print as clap prints
+/// them. Never panics on output: a failed write to stdout or stderr gives exit status 4.
 pub fn run<I, T>(args: I) -> ExitCode
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
-        Ok(cli) => cli,
+    cli::output::reset();
+    let code = match Cli::try_parse_from(args) {
+        Ok(cli) => match cli.command {
+            Command::Check(args) => cli::check::run(args),
+            Command::Interpret(args) => cli::interpret::run(*args),
+            Command::Plan(args) => cli::plan::run(args),
+            Command::Validate(args) => cli::validate::run(args),
+        },
         Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { exit::USAGE } else { exit::OK });
+            let (stream, status) = if e.use_stderr() {
+                (cli::output::Stream::Stderr, ExitStatus::Usage)
+            } else {
+                (cli::output::Stream::Stdout, ExitStatus::Ok)
+            };
+            if let Err(io) = e.print() {
+                cli::output::record(stream, io);
+            }
+            status.into()
         }
     };
-    match cli.command {
-        Command::Check(args) => cli::check::run(args),
-        Command::Interpret(args) => cli::interpret::run(*args),
-        Command::Plan(args) => cli::plan::run(args),
-        Command::Validate(args) => cli::validate::run(args),
-    }
+    cli::output::finish(code)
 }

@@ -57,18 +57,18 @@ pub fn run(args: Args) -> ExitCode {
 
     if args.json {
         let out = JsonOut { ok: errors == 0, diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect() };
-        println!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
+        outln!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
     } else {
         let color = args.color.enabled();
         for d in &diagnostics {
-            eprint!("{}", d.render(color));
+            err!("{}", d.render(color));
         }
         let warnings = diagnostics.iter().filter(|d| d.severity == Severity::Warning).count();
         let checked = match &args.problem {
             Some(p) => format!("{} + {}", args.domain.display(), p.display()),
             None => args.domain.display().to_string(),
         };
-        eprintln!("checked {checked}: {}, {}", count(errors, "error"), count(warnings, "warning"));
+        errln!("checked {checked}: {}, {}", count(errors, "error"), count(warnings, "warning"));
     }
     ExitCode::from(if errors == 0 { exit::OK } else { exit::INPUT_ERRORS })
 }

@@ -83,7 +83,7 @@ enum CacheModeArg {
 
 pub fn run(args: Args) -> ExitCode {
     if let Some(image) = &args.image {
-        eprintln!(
+        errln!(
             "error: no detector is installed, so `--image {}` cannot be read. The detector and captioner \
              (Grounding DINO, BLIP-2) come with the Python package `vilain_models`; until then pass the \
              boxes with `--detections BOXES.json`.",
@@ -106,7 +106,7 @@ pub fn run(args: Args) -> ExitCode {
     let client = match builder.build().and_then(LlmClient::new) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!(
+            errln!(
                 "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or the environment: \
                  OPENAI_BASE_URL (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), \
                  OPENAI_API_KEY, OPENAI_MODEL."
@@ -117,7 +117,7 @@ pub fn run(args: Args) -> ExitCode {
     let domain = match super::read_source(&args.domain, "domain") {
         Err(code) => return code,
         Ok(Err(d)) => {
-            eprintln!("{}", d.render(false));
+            errln!("{}", d.render(false));
             return ExitCode::from(exit::USAGE);
         }
         Ok(Ok(src)) => src,
@@ -125,7 +125,7 @@ pub fn run(args: Args) -> ExitCode {
     let knowledge = match Knowledge::load(&args.knowledge) {
         Ok(k) => k,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
@@ -133,7 +133,7 @@ pub fn run(args: Args) -> ExitCode {
     let scene = match Scene::load(detections) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
@@ -150,7 +150,7 @@ pub fn run(args: Args) -> ExitCode {
     let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
         Ok(i) => i,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
@@ -158,13 +158,13 @@ pub fn run(args: Args) -> ExitCode {
     let out = match runtime.block_on(interpreter.interpret(&scene, &args.instruction)) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::LLM);
         }
     };
     if let Some(dir) = &args.out {
         if let Err(e) = write_out(dir, &out) {
-            eprintln!("error: cannot write into `{}`: {e}", dir.display());
+            errln!("error: cannot write into `{}`: {e}", dir.display());
             return ExitCode::from(exit::USAGE);
         }
     }
@@ -177,16 +177,16 @@ pub fn run(args: Args) -> ExitCode {
             "rounds": out.trace.attempts.len().saturating_sub(1),
             "trace": out.trace,
         });
-        println!("{}", serde_json::to_string_pretty(&json).expect("plain data serializes"));
+        outln!("{}", serde_json::to_string_pretty(&json).expect("plain data serializes"));
     } else {
-        println!("{}", out.problem.trim_end());
+        outln!("{}", out.problem.trim_end());
         if let Some(plan) = &out.plan {
-            println!("\n; plan\n{plan}");
+            outln!("\n; plan\n{plan}");
         }
         if !out.feedback.is_empty() {
-            eprintln!("{}", out.feedback);
+            errln!("{}", out.feedback);
         }
-        eprintln!(
+        errln!(
             "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
             out.verdict,
             out.trace.steps.len(),

@@ -165,7 +165,7 @@ pub fn run(args: Args) -> ExitCode {
     result.stats.total_ms += parse_check_ms;
     if let (Outcome::Solved(p), Some(f)) = (&result.outcome, &args.plan_file) {
         if let Err(e) = std::fs::write(f, p.to_string()) {
-            eprintln!("error: cannot write plan file `{}`: {e}", f.display());
+            errln!("error: cannot write plan file `{}`: {e}", f.display());
             return ExitCode::from(exit::USAGE);
         }
     }
@@ -176,26 +176,26 @@ pub fn run(args: Args) -> ExitCode {
     };
     if args.json {
         let out = JsonOut { result: &result, parse_check_ms };
-        println!("{}", serde_json::to_string(&out).expect("results serialize"));
+        outln!("{}", serde_json::to_string(&out).expect("results serialize"));
         return ExitCode::from(code);
     }
     match &result.outcome {
-        Outcome::Solved(p) => print!("{p}"),
-        Outcome::Unsolvable(e) => println!("; {}", e.to_string().replace('\n', "\n;")),
-        Outcome::LimitReached { limit } => println!("; no plan: {} limit reached", format!("{limit:?}").to_lowercase()),
+        Outcome::Solved(p) => out!("{p}"),
+        Outcome::Unsolvable(e) => outln!("; {}", e.to_string().replace('\n', "\n;")),
+        Outcome::LimitReached { limit } => outln!("; no plan: {} limit reached", format!("{limit:?}").to_lowercase()),
     }
     let s = &result.stats;
-    println!(
+    outln!(
         "; time: parse+check {parse_check_ms:.1} ms, normalize {:.1} ms, ground {:.1} ms, optimal pre-pass {:.1} ms, search {:.1} ms, improve {:.1} ms, total {:.1} ms",
         s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.total_ms
     );
-    println!(
+    outln!(
         "; task: {} facts, {} operators; search: {} expanded, {} generated, {} evaluated, {} states ({:.0} expansions/s)",
         s.facts, s.operators, s.search.expanded, s.search.generated, s.search.evaluated, s.search.states, s.expansions_per_s
     );
     if let (Outcome::Solved(p), Some(raw)) = (&result.outcome, s.raw_plan_length) {
         if raw != p.steps.len() {
-            println!("; plan shortened from {raw} to {} steps", p.steps.len());
+            outln!("; plan shortened from {raw} to {} steps", p.steps.len());
         }
     }
     ExitCode::from(code)
@@ -208,14 +208,14 @@ fn input_errors(args: &Args, diagnostics: &[Diagnostic], message: Option<String>
             diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect(),
             message,
         };
-        println!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
+        outln!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
     } else {
         let color = args.color.enabled();
         for d in diagnostics.iter().filter(|d| d.is_error()) {
-            eprint!("{}", d.render(color));
+            err!("{}", d.render(color));
         }
         if let Some(m) = message {
-            eprintln!("error: {m}");
+            errln!("error: {m}");
         }
     }
     ExitCode::from(exit::INPUT_ERRORS)

@@ -85,25 +85,25 @@ fn finish(args: &Args, v: Option<Validation>, diagnostics: Vec<Diagnostic>) -> E
     if args.json {
         let validation = v.unwrap_or(Validation { valid: false, cost: 0.0, steps_executed: 0, failure: None });
         let out = JsonOut { validation, diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect() };
-        println!("{}", serde_json::to_string(&out).expect("verdict serializes"));
+        outln!("{}", serde_json::to_string(&out).expect("verdict serializes"));
     } else {
         let color = args.color.enabled();
         for d in &diagnostics {
-            eprint!("{}", d.render(color));
+            err!("{}", d.render(color));
         }
         match &v {
             Some(v) if v.valid => {
-                eprintln!("plan valid: {}, cost {}", count(v.steps_executed, "step"), v.cost);
+                errln!("plan valid: {}, cost {}", count(v.steps_executed, "step"), v.cost);
             }
             Some(v) => {
                 if let Some(f) = &v.failure {
-                    eprint!("{}", f.diagnostic.render(color));
-                    eprintln!("plan invalid: {}", f.message);
+                    err!("{}", f.diagnostic.render(color));
+                    errln!("plan invalid: {}", f.message);
                 }
             }
             None => {
                 let errors = diagnostics.iter().filter(|d| d.is_error()).count();
-                eprintln!("plan not validated: {}", count(errors, "error"));
+                errln!("plan not validated: {}", count(errors, "error"));
             }
         }
     }
