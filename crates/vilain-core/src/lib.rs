@@ -11,13 +11,15 @@
 //! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs; [`estimate`]
 //! holds the object estimator; [`examples`] the few-shot pool; [`prompt`] the texts;
 //! [`interpreter`] the estimators' LLM calls, assembly and corrective re-prompting; [`llm`] the
-//! client. No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
+//! client; [`output`] the `--out` folder and the `--json` shape of a result. No
+//! domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
 pub mod examples;
 pub mod interpreter;
 pub mod knowledge;
 pub mod llm;
+pub mod output;
 pub mod prompt;
 pub mod scene;
 

@@ -8,6 +8,7 @@ use std::time::Duration;
 use vilain_core::interpreter::{InterpretOptions, Interpreter, Verdict};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
+use vilain_core::output::OutputDir;
 use vilain_core::scene::Scene;
 
 #[derive(clap::Args)]
@@ -154,6 +155,14 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(exit::USAGE);
         }
     };
+    // Checked before any LLM call: a destination that cannot take the results costs nothing.
+    let out_dir = match args.out.as_deref().map(OutputDir::prepare).transpose() {
+        Ok(d) => d,
+        Err(e) => {
+            errln!("error: --out: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a tokio runtime");
     let out = match runtime.block_on(interpreter.interpret(&scene, &args.instruction)) {
         Ok(o) => o,
@@ -162,22 +171,16 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(exit::LLM);
         }
     };
-    if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &out) {
-            errln!("error: cannot write into `{}`: {e}", dir.display());
-            return ExitCode::from(exit::USAGE);
+    // A folder that fails now does not cost the result: it is still printed, then exit 4.
+    let out_failed = match out_dir.map(|d| d.commit(&out)) {
+        Some(Err(e)) => {
+            errln!("error: --out: {e}");
+            true
         }
-    }
+        _ => false,
+    };
     if args.json {
-        let json = serde_json::json!({
-            "verdict": out.verdict,
-            "problem": out.problem,
-            "plan": out.plan.as_ref().map(|p| p.to_string()),
-            "feedback": out.feedback,
-            "rounds": out.trace.attempts.len().saturating_sub(1),
-            "trace": out.trace,
-        });
-        outln!("{}", serde_json::to_string_pretty(&json).expect("plain data serializes"));
+        outln!("{}", serde_json::to_string_pretty(&out.to_json()).expect("plain data serializes"));
     } else {
         outln!("{}", out.problem.trim_end());
         if let Some(plan) = &out.plan {
@@ -190,9 +193,12 @@ pub fn run(args: Args) -> ExitCode {
             "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
             out.verdict,
             out.trace.steps.len(),
-            out.trace.attempts.len().saturating_sub(1),
+            out.rounds(),
             out.trace.total_ms
         );
+    }
+    if out_failed {
+        return ExitCode::from(exit::OUTPUT);
     }
     ExitCode::from(match out.verdict {
         Verdict::Solved => exit::OK,
@@ -200,14 +206,4 @@ pub fn run(args: Args) -> ExitCode {
         Verdict::Unsolvable => exit::UNSOLVABLE,
         Verdict::LimitReached => exit::LIMIT,
     })
-}
-
-fn write_out(dir: &std::path::Path, out: &vilain_core::interpreter::Interpretation) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(dir.join("problem.pddl"), &out.problem)?;
-    if let Some(plan) = &out.plan {
-        std::fs::write(dir.join("plan"), plan.to_string())?;
-    }
-    let trace = serde_json::to_string_pretty(&out.trace).expect("plain data serializes");
-    std::fs::write(dir.join("trace.json"), trace)
 }
