@@ -47,5 +47,5 @@ pub use ast::{Definition, Domain, Problem};
 pub use check::Mode;
 pub use diagnostic::{Code, Diagnostic, DiagnosticJson, Severity};
 pub use parse::{parse, parse_domain, parse_problem, source_from_bytes, Parsed};
-pub use report::{check_sources, Report};
+pub use report::{check_read, check_sources, CheckJson, Report};
 pub use source::{LineCol, SourceFile, Span};

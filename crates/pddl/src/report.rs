@@ -2,9 +2,10 @@
 
 use crate::ast::{Domain, Problem};
 use crate::check::{self, Mode};
-use crate::diagnostic::{has_errors, Diagnostic};
+use crate::diagnostic::{has_errors, Diagnostic, DiagnosticJson};
 use crate::parse::{parse_domain, parse_problem, Parsed};
 use crate::source::SourceFile;
+use serde::Serialize;
 
 /// Everything known about a domain (and optionally a problem) after parsing and checking.
 #[derive(Debug)]
@@ -19,6 +20,11 @@ impl Report {
     /// No errors. Under [`Mode::ValCompat`] every diagnostic is an error, so this is VAL's verdict.
     pub fn ok(&self) -> bool {
         !has_errors(&self.diagnostics)
+    }
+
+    /// The shape of `vilain check --json` (see [`CheckJson`]).
+    pub fn to_json(&self) -> CheckJson {
+        CheckJson::new(&self.diagnostics)
     }
 }
 
@@ -47,4 +53,33 @@ pub fn check_sources(domain: &SourceFile, problem: Option<&SourceFile>, mode: Mo
         }
     }
     Report { domain: pd.value, problem: prob, diagnostics }
+}
+
+/// [`check_sources`] on files as [`crate::source_from_bytes`] read them: a file that is not
+/// text (invalid UTF-8, too large) cannot be checked, and its diagnostic is the verdict, one for
+/// each such file.
+pub fn check_read(
+    domain: &Result<SourceFile, Diagnostic>,
+    problem: Option<&Result<SourceFile, Diagnostic>>,
+    mode: Mode,
+) -> Vec<Diagnostic> {
+    match (domain, problem) {
+        (Ok(d), None) => check_sources(d, None, mode).diagnostics,
+        (Ok(d), Some(Ok(p))) => check_sources(d, Some(p), mode).diagnostics,
+        (d, p) => d.as_ref().err().into_iter().chain(p.and_then(|p| p.as_ref().err())).cloned().collect(),
+    }
+}
+
+/// The JSON object of `vilain check --json` and of the bindings' check result:
+/// `{"ok": bool, "diagnostics": [DiagnosticJson...]}`, `ok` when no diagnostic is an error.
+#[derive(Clone, Debug, Serialize, PartialEq, Eq)]
+pub struct CheckJson {
+    pub ok: bool,
+    pub diagnostics: Vec<DiagnosticJson>,
+}
+
+impl CheckJson {
+    pub fn new(diagnostics: &[Diagnostic]) -> CheckJson {
+        CheckJson { ok: !has_errors(diagnostics), diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect() }
+    }
 }

@@ -1,8 +1,7 @@
 //! `vilain check DOMAIN [PROBLEM]`: parse and check PDDL, print located diagnostics.
 
 use super::{count, exit, read_source, ColorChoice};
-use pddl::{Diagnostic, DiagnosticJson, Mode, Severity};
-use serde::Serialize;
+use pddl::{Mode, Severity};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -30,12 +29,6 @@ pub struct Args {
     color: ColorChoice,
 }
 
-#[derive(Serialize)]
-struct JsonOut {
-    ok: bool,
-    diagnostics: Vec<DiagnosticJson>,
-}
-
 pub fn run(args: Args) -> ExitCode {
     let domain = match read_source(&args.domain, "domain") {
         Ok(d) => d,
@@ -47,17 +40,11 @@ pub fn run(args: Args) -> ExitCode {
     };
     let mode = if args.val_compat { Mode::ValCompat } else { Mode::Strict };
 
-    let diagnostics = match (domain, problem) {
-        (Ok(d), None) => pddl::check_sources(&d, None, mode).diagnostics,
-        (Ok(d), Some(Ok(p))) => pddl::check_sources(&d, Some(&p), mode).diagnostics,
-        // A file that is not text cannot be checked: report why, for each such file.
-        (d, p) => d.err().into_iter().chain(p.and_then(Result::err)).collect(),
-    };
+    let diagnostics = pddl::check_read(&domain, problem.as_ref(), mode);
     let errors = diagnostics.iter().filter(|d| d.is_error()).count();
 
     if args.json {
-        let out = JsonOut { ok: errors == 0, diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect() };
-        outln!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
+        outln!("{}", serde_json::to_string(&pddl::CheckJson::new(&diagnostics)).expect("diagnostics serialize"));
     } else {
         let color = args.color.enabled();
         for d in &diagnostics {
