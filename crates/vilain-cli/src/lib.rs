@@ -4,8 +4,8 @@
 //! `pddl` and `vilain-core`, so the Python wheel's `vilain` command, which calls [`run`]
 //! through the bindings, and a robot stack embedding the crates get the same behaviour.
 //!
-//! May depend on: `pddl`, `vilain-core`, clap, serde_json, tokio. It is the only crate that
-//! depends on clap. Never: planning, checking or prompting logic of its own.
+//! May depend on: `pddl`, `vilain-core`, clap, serde_json, tokio, tracing-subscriber (logs on
+//! stderr). It is the only crate that depends on clap. Never: planning, checking or prompting logic of its own.
 //!
 //! Each subcommand lives in its own file under `src/cli/`; adding one takes a `pub mod` line in
 //! `cli/mod.rs`, a variant in [`Command`] and an arm in [`run`].
@@ -23,6 +23,10 @@ use std::process::ExitCode;
 #[command(name = "vilain", version, about = "Vision-language interpreter for robot task planning")]
 #[command(propagate_version = true, arg_required_else_help = true, after_help = cli::EXIT_CODES)]
 struct Cli {
+    /// Log more on stderr: -v info (LLM requests), -vv debug, -vvv trace. RUST_LOG, when set,
+    /// chooses instead (e.g. RUST_LOG=vilain_core=debug). Default: warnings (retries, waits).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
 }
@@ -61,12 +65,15 @@ where
 {
     cli::output::reset();
     let code = match Cli::try_parse_from(args) {
-        Ok(cli) => match cli.command {
-            Command::Check(args) => cli::check::run(args),
-            Command::Interpret(args) => cli::interpret::run(*args),
-            Command::Plan(args) => cli::plan::run(args),
-            Command::Validate(args) => cli::validate::run(args),
-        },
+        Ok(cli) => {
+            let _logging = cli::logging::init(cli.verbose);
+            match cli.command {
+                Command::Check(args) => cli::check::run(args),
+                Command::Interpret(args) => cli::interpret::run(*args),
+                Command::Plan(args) => cli::plan::run(args),
+                Command::Validate(args) => cli::validate::run(args),
+            }
+        }
         Err(e) => {
             let (stream, status) = if e.use_stderr() {
                 (cli::output::Stream::Stderr, ExitStatus::Usage)

@@ -8,6 +8,7 @@ pub mod output;
 pub mod check;
 pub mod exit;
 pub mod interpret;
+pub mod logging;
 pub mod plan;
 pub mod validate;
 
