@@ -19,7 +19,9 @@ fn the_readme_table_is_the_codes() {
 
 #[test]
 fn every_help_shows_the_table() {
-    for args in [&["--help"][..], &["check", "--help"], &["plan", "--help"], &["validate", "--help"]] {
+    for args in
+        [&["--help"][..], &["check", "--help"], &["plan", "--help"], &["validate", "--help"], &["interpret", "--help"]]
+    {
         let out = Command::new(env!("CARGO_BIN_EXE_vilain")).args(args).output().unwrap();
         assert_eq!(out.status.code(), Some(0));
         let help = String::from_utf8_lossy(&out.stdout);

@@ -58,6 +58,17 @@ impl Default for InterpretOptions {
     }
 }
 
+impl InterpretOptions {
+    /// The defaults for a domain: `k` is the knowledge file's (`[examples] k`) when it sets one.
+    pub fn for_knowledge(knowledge: &Knowledge) -> Self {
+        let mut options = InterpretOptions::default();
+        if let Some(examples) = &knowledge.examples {
+            options.k = examples.k;
+        }
+        options
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum InterpretError {
     #[error("domain: {0}")]

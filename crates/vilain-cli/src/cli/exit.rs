@@ -76,6 +76,18 @@ impl ExitStatus {
     }
 }
 
+/// `interpret`'s status: the verdict on the last problem, as `plan` would give it.
+impl From<vilain_core::Verdict> for ExitStatus {
+    fn from(verdict: vilain_core::Verdict) -> ExitStatus {
+        match verdict {
+            vilain_core::Verdict::Solved => ExitStatus::Ok,
+            vilain_core::Verdict::InputErrors => ExitStatus::InputErrors,
+            vilain_core::Verdict::Unsolvable => ExitStatus::Unsolvable,
+            vilain_core::Verdict::LimitReached => ExitStatus::Limit,
+        }
+    }
+}
+
 impl From<ExitStatus> for ExitCode {
     fn from(status: ExitStatus) -> ExitCode {
         ExitCode::from(status.code())
@@ -90,6 +102,11 @@ pub const LLM: u8 = ExitStatus::Llm.code();
 pub const OUTPUT: u8 = ExitStatus::Output.code();
 pub const UNSOLVABLE: u8 = ExitStatus::Unsolvable.code();
 pub const LIMIT: u8 = ExitStatus::Limit.code();
+
+/// `text`, then the exit-status table: the `after_help` of a subcommand with more to say.
+pub fn after_table(text: &str) -> String {
+    format!("{text}\n\n{}", ExitStatus::help_table())
+}
 
 /// The `--help` table, generated from [`ExitStatus`] when clap builds the help: a unit value so
 /// that `#[command(after_help = EXIT_CODES)]` works where a `String` cannot be a constant.

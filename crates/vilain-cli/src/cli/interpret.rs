@@ -1,11 +1,11 @@
 //! `vilain interpret`: instruction + scene → PDDL problem, plan and verdict, through an LLM.
 
-use super::exit;
+use super::exit::{self, ExitStatus};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
-use vilain_core::interpreter::{InterpretOptions, Interpreter, Verdict};
+use vilain_core::interpreter::{InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
 use vilain_core::output::OutputDir;
@@ -14,8 +14,8 @@ use vilain_core::scene::Scene;
 #[derive(clap::Args)]
 #[command(
     about = "Write a PDDL problem for an instruction and a scene with an LLM, repair it, and plan it",
-    after_help = "LLM: any OpenAI-compatible Chat Completions server. The URL comes from --llm-url or \
-OPENAI_BASE_URL, the key from OPENAI_API_KEY, the model from --model or OPENAI_MODEL."
+    after_help = super::exit::after_table("LLM: any OpenAI-compatible Chat Completions server. The URL comes from --llm-url or \
+OPENAI_BASE_URL, the key from OPENAI_API_KEY, the model from --model or OPENAI_MODEL.")
 )]
 pub struct Args {
     /// The PDDL domain.
@@ -40,7 +40,7 @@ pub struct Args {
     #[arg(long)]
     model: Option<String>,
     /// Corrective re-prompting rounds.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = InterpretOptions::default().cr_rounds)]
     cr: usize,
     /// No chain-of-thought question before a rewrite.
     #[arg(long)]
@@ -52,7 +52,7 @@ pub struct Args {
     #[arg(long)]
     k: Option<usize>,
     /// Seed for drawing the examples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = InterpretOptions::default().seed)]
     seed: u64,
     /// An example id never to draw (repeatable), e.g. the target's own `problem3`.
     #[arg(long = "exclude-example")]
@@ -138,15 +138,16 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(exit::USAGE);
         }
     };
+    let defaults = InterpretOptions::for_knowledge(&knowledge);
     let mut options = InterpretOptions {
+        k: args.k.unwrap_or(defaults.k),
         cr_rounds: args.cr,
         cot: !args.no_cot,
         whole: args.whole,
         seed: args.seed,
         exclude_examples: args.exclude_examples.clone(),
-        ..InterpretOptions::default()
+        ..defaults
     };
-    options.k = args.k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
     options.planner.time_limit = Some(Duration::from_secs_f64(args.time_limit.max(0.001)));
     let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
         Ok(i) => i,
@@ -200,10 +201,5 @@ pub fn run(args: Args) -> ExitCode {
     if out_failed {
         return ExitCode::from(exit::OUTPUT);
     }
-    ExitCode::from(match out.verdict {
-        Verdict::Solved => exit::OK,
-        Verdict::InputErrors => exit::INPUT_ERRORS,
-        Verdict::Unsolvable => exit::UNSOLVABLE,
-        Verdict::LimitReached => exit::LIMIT,
-    })
+    ExitStatus::from(out.verdict).into()
 }
