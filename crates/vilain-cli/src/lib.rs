@@ -10,6 +10,9 @@
 //! Each subcommand lives in its own file under `src/cli/`; adding one takes a `pub mod` line in
 //! `cli/mod.rs`, a variant in [`Command`] and an arm in [`run`].
 
+// `println!` and friends panic when the output cannot be written: print through `cli::output`.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
 mod cli;
 
 pub use cli::exit;
