@@ -90,7 +90,7 @@ impl OutputDir {
         if let Some(parent) = staging.parent() {
             fs::create_dir_all(parent).map_err(io_error("create the folder", parent))?;
         }
-        fs::create_dir(&staging).map_err(io_error("create the staging folder", &staging))?;
+        fs::create_dir(&staging).map_err(io_error("create a staging folder beside", dest))?;
         Ok(OutputDir { dest: dest.to_path_buf(), staging })
     }
 
