@@ -4,15 +4,19 @@
 //! `pddl` and `vilain-core`, so the Python wheel's `vilain` command, which calls [`run`]
 //! through the bindings, and a robot stack embedding the crates get the same behaviour.
 //!
-//! May depend on: `pddl`, `vilain-core`, clap, serde_json, tokio. It is the only crate that
-//! depends on clap. Never: planning, checking or prompting logic of its own.
+//! May depend on: `pddl`, `vilain-core`, clap, serde_json, tokio, tracing-subscriber (logs on
+//! stderr). It is the only crate that depends on clap. Never: planning, checking or prompting logic of its own.
 //!
 //! Each subcommand lives in its own file under `src/cli/`; adding one takes a `pub mod` line in
 //! `cli/mod.rs`, a variant in [`Command`] and an arm in [`run`].
 
+// `println!` and friends panic when the output cannot be written: print through `cli::output`.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
 mod cli;
 
 pub use cli::exit;
+pub use cli::exit::ExitStatus;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -22,6 +26,10 @@ use std::process::ExitCode;
 #[command(name = "vilain", version, about = "Vision-language interpreter for robot task planning")]
 #[command(propagate_version = true, arg_required_else_help = true, after_help = cli::EXIT_CODES)]
 struct Cli {
+    /// Log more on stderr: -v info (LLM requests), -vv debug, -vvv trace. RUST_LOG, when set,
+    /// chooses instead (e.g. RUST_LOG=vilain_core=debug). Default: warnings (retries, waits).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
 }
@@ -53,25 +61,37 @@ pub fn restore_sigpipe() {
 }
 
 /// Runs the `vilain` program on `args` (the program name first, as in `std::env::args_os`) and
-/// returns its exit status (see [`exit`]). Usage errors and `--help` print as clap prints them.
+/// returns its exit status (see [`ExitStatus`]). Usage errors and `--help` print as clap prints
+/// them. Never panics on output: a failed write to stdout or stderr gives exit status 4.
 pub fn run<I, T>(args: I) -> ExitCode
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
-        Ok(cli) => cli,
+    cli::output::reset();
+    let code = match Cli::try_parse_from(args) {
+        Ok(cli) => {
+            let _logging = cli::logging::init(cli.verbose);
+            match cli.command {
+                Command::Check(args) => cli::check::run(args),
+                Command::Eval(args) => cli::eval::run_cmd(*args),
+                Command::Interpret(args) => cli::interpret::run(*args),
+                Command::Plan(args) => cli::plan::run(args),
+                Command::Score(args) => cli::score::run(args),
+                Command::Validate(args) => cli::validate::run(args),
+            }
+        }
         Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { exit::USAGE } else { exit::OK });
+            let (stream, status) = if e.use_stderr() {
+                (cli::output::Stream::Stderr, ExitStatus::Usage)
+            } else {
+                (cli::output::Stream::Stdout, ExitStatus::Ok)
+            };
+            if let Err(io) = e.print() {
+                cli::output::record(stream, io);
+            }
+            status.into()
         }
     };
-    match cli.command {
-        Command::Check(args) => cli::check::run(args),
-        Command::Eval(args) => cli::eval::run_cmd(*args),
-        Command::Interpret(args) => cli::interpret::run(*args),
-        Command::Plan(args) => cli::plan::run(args),
-        Command::Score(args) => cli::score::run(args),
-        Command::Validate(args) => cli::validate::run(args),
-    }
+    cli::output::finish(code)
 }

@@ -12,7 +12,8 @@
 //! before any LLM call; [`estimate`] holds one module per estimator (objects, init, goal,
 //! whole); [`examples`] the few-shot pool; [`prompt`] the texts; [`refine`] corrective
 //! re-prompting (judge, feedback, repair); [`trace`] the record of a run, as serde data;
-//! [`interpreter`] the short orchestration of them all; [`llm`] the client. No domain-specific
+//! [`interpreter`] the short orchestration of them all; [`llm`] the client; [`output`] the `--out` folder and the
+//! `--json` shape of a result; [`eval`] the ProDG scores, runs and reports. No domain-specific
 //! code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
@@ -21,6 +22,7 @@ pub mod examples;
 pub mod interpreter;
 pub mod knowledge;
 pub mod llm;
+pub mod output;
 pub mod prompt;
 pub mod refine;
 pub mod scene;

@@ -74,7 +74,7 @@ pub struct Args {
 
 pub fn run_cmd(args: Args) -> ExitCode {
     if args.boxes != "annotated" {
-        eprintln!(
+        errln!(
             "error: --boxes {}: only `annotated` boxes can be evaluated from the Rust binary for now; run the detector \
              (`python -m vilain_models detect`) and evaluate its boxes through the Python package",
             args.boxes
@@ -82,7 +82,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
         return ExitCode::from(exit::USAGE);
     }
     if !(args.time_limit.is_finite() && args.time_limit > 0.0 && args.time_limit < 1e9) {
-        eprintln!("error: --time-limit must be a positive number of seconds, got {}", args.time_limit);
+        errln!("error: --time-limit must be a positive number of seconds, got {}", args.time_limit);
         return ExitCode::from(exit::USAGE);
     }
     let mut builder = LlmConfig::builder_from_env()
@@ -94,7 +94,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
     let client = match builder.build().and_then(LlmClient::new) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or OPENAI_BASE_URL, OPENAI_API_KEY, OPENAI_MODEL.");
+            errln!("error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or OPENAI_BASE_URL, OPENAI_API_KEY, OPENAI_MODEL.");
             return ExitCode::from(exit::USAGE);
         }
     };
@@ -134,47 +134,62 @@ pub fn run_cmd(args: Args) -> ExitCode {
             for (name, content) in files {
                 let path = args.out.join(name);
                 if let Err(e) = std::fs::write(&path, content) {
-                    eprintln!("error: cannot write `{}`: {e}", path.display());
+                    errln!("error: cannot write `{}`: {e}", path.display());
                     return ExitCode::from(exit::USAGE);
                 }
             }
             if args.json {
-                println!("{text}");
+                outln!("{text}");
             } else {
                 print_summary(&summary);
             }
             ExitCode::from(exit::OK)
         }
         Err(e @ EvalError::Generations { .. }) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             ExitCode::from(exit::LLM)
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             ExitCode::from(exit::USAGE)
         }
     }
 }
 
 fn print_summary(s: &EvalSummary) {
-    println!(
+    outln!(
         "{} — {} ({} generations per problem, {} examples)",
-        s.config.domain, s.config.model, s.config.repeat, s.config.examples
+        s.config.domain,
+        s.config.model,
+        s.config.repeat,
+        s.config.examples
     );
-    println!(
+    outln!(
         "{:<14} {:>8} {:>6} {:>10} {:>10} {:>10} {:>6}",
-        "step", "R_syntax", "R_plan", "R_part(O)", "R_part(I)", "R_part(G)", "R_all"
+        "step",
+        "R_syntax",
+        "R_plan",
+        "R_part(O)",
+        "R_part(I)",
+        "R_part(G)",
+        "R_all"
     );
     for st in &s.steps {
         let m = &st.default.metrics;
-        println!(
+        outln!(
             "{:<14} {:>8.2} {:>6.2} {:>10.4} {:>10.4} {:>10.4} {:>6.2}",
-            st.step, m.r_syntax, m.r_plan, m.r_part_objects, m.r_part_init, m.r_part_goal, m.r_all
+            st.step,
+            m.r_syntax,
+            m.r_plan,
+            m.r_part_objects,
+            m.r_part_init,
+            m.r_part_goal,
+            m.r_all
         );
     }
     for (round, verdicts) in s.verdicts_per_round.iter().enumerate() {
         let v: Vec<String> = verdicts.iter().map(|(k, n)| format!("{k} {n}")).collect();
-        println!("round {round}: {}", v.join(", "));
+        outln!("round {round}: {}", v.join(", "));
     }
 }
 
@@ -201,9 +216,9 @@ impl Progress {
             }
             (Some(bar), EvalEvent::Finished { .. }) => bar.inc(1),
             (Some(bar), EvalEvent::Failed { k, error }) => bar.println(format!("problem{k}: failed: {error}")),
-            (None, EvalEvent::Started { total, done }) => eprintln!("eval: {total} generations, {done} already done"),
-            (None, EvalEvent::Finished { k, verdict }) => eprintln!("eval: problem{k}: {verdict:?}"),
-            (None, EvalEvent::Failed { k, error }) => eprintln!("eval: problem{k}: failed: {error}"),
+            (None, EvalEvent::Started { total, done }) => errln!("eval: {total} generations, {done} already done"),
+            (None, EvalEvent::Finished { k, verdict }) => errln!("eval: problem{k}: {verdict:?}"),
+            (None, EvalEvent::Failed { k, error }) => errln!("eval: problem{k}: failed: {error}"),
         }
     }
 

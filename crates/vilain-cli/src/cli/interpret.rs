@@ -1,20 +1,21 @@
 //! `vilain interpret`: instruction + scene → PDDL problem, plan and verdict, through an LLM.
 
-use super::exit;
+use super::exit::{self, ExitStatus};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
-use vilain_core::interpreter::{InterpretOptions, Interpreter, Verdict};
+use vilain_core::interpreter::{InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
+use vilain_core::output::OutputDir;
 use vilain_core::scene::Scene;
 
 #[derive(clap::Args)]
 #[command(
     about = "Write a PDDL problem for an instruction and a scene with an LLM, repair it, and plan it",
-    after_help = "LLM: any OpenAI-compatible Chat Completions server. The URL comes from --llm-url or \
-OPENAI_BASE_URL, the key from OPENAI_API_KEY, the model from --model or OPENAI_MODEL."
+    after_help = super::exit::after_table("LLM: any OpenAI-compatible Chat Completions server. The URL comes from --llm-url or \
+OPENAI_BASE_URL, the key from OPENAI_API_KEY, the model from --model or OPENAI_MODEL.")
 )]
 pub struct Args {
     /// The PDDL domain.
@@ -45,7 +46,7 @@ pub struct Args {
     #[arg(long, value_name = "S", value_parser = seconds)]
     deadline: Option<Duration>,
     /// Corrective re-prompting rounds.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = InterpretOptions::default().cr_rounds)]
     cr: usize,
     /// No chain-of-thought question before a rewrite.
     #[arg(long)]
@@ -57,7 +58,7 @@ pub struct Args {
     #[arg(long)]
     k: Option<usize>,
     /// Seed for drawing the examples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = InterpretOptions::default().seed)]
     seed: u64,
     /// An example id never to draw (repeatable), e.g. the target's own `problem3`.
     #[arg(long = "exclude-example")]
@@ -89,7 +90,7 @@ enum CacheModeArg {
 
 pub fn run(args: Args) -> ExitCode {
     if let Some(image) = &args.image {
-        eprintln!(
+        errln!(
             "error: no detector is installed, so `--image {}` cannot be read. The detector and captioner \
              (Grounding DINO, BLIP-2) come with the Python package `vilain_models`; until then pass the \
              boxes with `--detections BOXES.json`.",
@@ -118,7 +119,7 @@ pub fn run(args: Args) -> ExitCode {
     let client = match builder.build().and_then(LlmClient::new) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!(
+            errln!(
                 "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or the environment: \
                  OPENAI_BASE_URL (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), \
                  OPENAI_API_KEY, OPENAI_MODEL."
@@ -129,7 +130,7 @@ pub fn run(args: Args) -> ExitCode {
     let domain = match super::read_source(&args.domain, "domain") {
         Err(code) => return code,
         Ok(Err(d)) => {
-            eprintln!("{}", d.render(false));
+            errln!("{}", d.render(false));
             return ExitCode::from(exit::USAGE);
         }
         Ok(Ok(src)) => src,
@@ -137,7 +138,7 @@ pub fn run(args: Args) -> ExitCode {
     let knowledge = match Knowledge::load(&args.knowledge) {
         Ok(k) => k,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
@@ -145,11 +146,13 @@ pub fn run(args: Args) -> ExitCode {
     let scene = match Scene::load(detections) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
     let mut options = InterpretOptions {
+        // None: the library falls back to the knowledge file's k, then its default.
+        k: args.k,
         cr_rounds: args.cr,
         cot: !args.no_cot,
         whole: args.whole,
@@ -157,13 +160,19 @@ pub fn run(args: Args) -> ExitCode {
         exclude_examples: args.exclude_examples.clone(),
         ..InterpretOptions::default()
     };
-    // None: the library falls back to the knowledge file's k, then its default.
-    options.k = args.k;
     options.planner.time_limit = Some(Duration::from_secs_f64(args.time_limit.max(0.001)));
     let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
         Ok(i) => i,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    // Checked before any LLM call: a destination that cannot take the results costs nothing.
+    let out_dir = match args.out.as_deref().map(OutputDir::prepare).transpose() {
+        Ok(d) => d,
+        Err(e) => {
+            errln!("error: --out: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
@@ -171,48 +180,40 @@ pub fn run(args: Args) -> ExitCode {
     let out = match runtime.block_on(interpreter.interpret(&scene, &args.instruction)) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::LLM);
         }
     };
-    if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &out) {
-            eprintln!("error: cannot write into `{}`: {e}", dir.display());
-            return ExitCode::from(exit::USAGE);
+    // A folder that fails now does not cost the result: it is still printed, then exit 4.
+    let out_failed = match out_dir.map(|d| d.commit(&out)) {
+        Some(Err(e)) => {
+            errln!("error: --out: {e}");
+            true
         }
-    }
+        _ => false,
+    };
     if args.json {
-        let json = serde_json::json!({
-            "verdict": out.verdict,
-            "problem": out.problem,
-            "plan": out.plan.as_ref().map(|p| p.to_string()),
-            "feedback": out.feedback,
-            "rounds": out.trace.attempts.len().saturating_sub(1),
-            "trace": out.trace,
-        });
-        println!("{}", serde_json::to_string_pretty(&json).expect("plain data serializes"));
+        outln!("{}", serde_json::to_string_pretty(&out.to_json()).expect("plain data serializes"));
     } else {
-        println!("{}", out.problem.trim_end());
+        outln!("{}", out.problem.trim_end());
         if let Some(plan) = &out.plan {
-            println!("\n; plan\n{plan}");
+            outln!("\n; plan\n{plan}");
         }
         if !out.feedback.is_empty() {
-            eprintln!("{}", out.feedback);
+            errln!("{}", out.feedback);
         }
-        eprintln!(
+        errln!(
             "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
             out.verdict,
             out.trace.steps.len(),
-            out.trace.attempts.len().saturating_sub(1),
+            out.rounds(),
             out.trace.total_ms
         );
     }
-    ExitCode::from(match out.verdict {
-        Verdict::Solved => exit::OK,
-        Verdict::InputErrors => exit::INPUT_ERRORS,
-        Verdict::Unsolvable => exit::UNSOLVABLE,
-        Verdict::LimitReached => exit::LIMIT,
-    })
+    if out_failed {
+        return ExitCode::from(exit::OUTPUT);
+    }
+    ExitStatus::from(out.verdict).into()
 }
 
 fn seconds(s: &str) -> Result<Duration, String> {
@@ -220,14 +221,4 @@ fn seconds(s: &str) -> Result<Duration, String> {
         Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(Duration::from_secs_f64(v)),
         _ => Err(format!("`{s}` is not a positive number of seconds")),
     }
-}
-
-fn write_out(dir: &std::path::Path, out: &vilain_core::interpreter::Interpretation) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(dir.join("problem.pddl"), &out.problem)?;
-    if let Some(plan) = &out.plan {
-        std::fs::write(dir.join("plan"), plan.to_string())?;
-    }
-    let trace = serde_json::to_string_pretty(&out.trace).expect("plain data serializes");
-    std::fs::write(dir.join("trace.json"), trace)
 }

@@ -58,23 +58,23 @@ pub fn run(args: Args) -> ExitCode {
     let report = match score_dir(&args.data, &args.domain, &args.generated, &options) {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::from(exit::USAGE);
         }
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).expect("plain data serializes"));
+        outln!("{}", serde_json::to_string_pretty(&report).expect("plain data serializes"));
         return ExitCode::from(exit::OK);
     }
     let m = &report.metrics;
     let c = &m.counts;
-    println!("{} ({} problems, {:?} rules)", report.domain, c.problems, report.compat);
-    println!("R_syntax    {:.2}  ({}/{})", m.r_syntax, c.syntax_ok, c.problems);
-    println!("R_plan      {:.2}  ({}/{})", m.r_plan, c.plan_ok, c.problems);
-    println!("R_part (O)  {:.4}  ({}/{})", m.r_part_objects, c.objects_matched, c.objects_total);
-    println!("R_part (I)  {:.4}  ({}/{})", m.r_part_init, c.init_matched, c.init_total);
-    println!("R_part (G)  {:.4}  ({}/{})", m.r_part_goal, c.goal_matched, c.goal_total);
-    println!("R_all       {:.2}  ({}/{})", m.r_all, c.all_matched, c.problems);
+    outln!("{} ({} problems, {:?} rules)", report.domain, c.problems, report.compat);
+    outln!("R_syntax    {:.2}  ({}/{})", m.r_syntax, c.syntax_ok, c.problems);
+    outln!("R_plan      {:.2}  ({}/{})", m.r_plan, c.plan_ok, c.problems);
+    outln!("R_part (O)  {:.4}  ({}/{})", m.r_part_objects, c.objects_matched, c.objects_total);
+    outln!("R_part (I)  {:.4}  ({}/{})", m.r_part_init, c.init_matched, c.init_total);
+    outln!("R_part (G)  {:.4}  ({}/{})", m.r_part_goal, c.goal_matched, c.goal_total);
+    outln!("R_all       {:.2}  ({}/{})", m.r_all, c.all_matched, c.problems);
     for r in report.rows.iter().filter(|r| !r.complete || !r.syntax_ok || !matches!(r.plan, PlanVerdict::Valid { .. }))
     {
         let verdict = match &r.plan {
@@ -89,7 +89,7 @@ pub fn run(args: Args) -> ExitCode {
         let missing = r.missing.objects.len() + r.missing.init.len() + r.missing.goal.len();
         let mut codes = r.codes.clone();
         codes.dedup();
-        println!(
+        outln!(
             "problem{} (truth {}): {verdict}; {missing} parts missing, {} extra{}",
             r.k,
             r.ground_truth,
