@@ -23,8 +23,47 @@ impl Severity {
     }
 }
 
+/// What a diagnostic is about: where in the pipeline the mistake sits. Stable lowercase strings
+/// (`input`, `syntax`, `semantic`, `extraction`, `plan`): the bindings build their exception
+/// hierarchy on them and the interpreter counts codes per category in each corrective round.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Category {
+    /// The bytes themselves: encoding, size, emptiness.
+    Input,
+    /// Parentheses, grammar, keywords, section layout.
+    Syntax,
+    /// Names, arities, types, requirements, duplicates.
+    Semantic,
+    /// Pulling a PDDL block out of an LLM's chat answer.
+    Extraction,
+    /// A plan file and its validation.
+    Plan,
+}
+
+impl Category {
+    pub const ALL: &'static [Category] =
+        &[Category::Input, Category::Syntax, Category::Semantic, Category::Extraction, Category::Plan];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Category::Input => "input",
+            Category::Syntax => "syntax",
+            Category::Semantic => "semantic",
+            Category::Extraction => "extraction",
+            Category::Plan => "plan",
+        }
+    }
+}
+
+impl fmt::Display for Category {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 macro_rules! codes {
-    ($( $(#[$doc:meta])* $variant:ident = $text:literal, $sev:ident; )*) => {
+    ($( $(#[$doc:meta])* $variant:ident = $text:literal, $sev:ident, $cat:ident; )*) => {
         /// Every diagnostic vilain's PDDL front end can emit.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Code {
@@ -43,6 +82,24 @@ macro_rules! codes {
                 match self { $(Code::$variant => Severity::$sev,)* }
             }
 
+            /// The category, fixed per code (the table below lists it beside the severity).
+            pub fn category(self) -> Category {
+                match self { $(Code::$variant => Category::$cat,)* }
+            }
+
+            /// Deviations from PDDL that Fast Downward, VAL and the planner accept: warnings by
+            /// default, errors under `check --strict`.
+            pub fn is_tolerated(self) -> bool {
+                matches!(
+                    self,
+                    Code::UndeclaredRequirement
+                        | Code::MultipleParents
+                        | Code::MissingSpace
+                        | Code::SectionOrder
+                        | Code::ReservedWord
+                )
+            }
+
             pub fn parse(s: &str) -> Option<Code> {
                 match s { $($text => Some(Code::$variant),)* _ => None }
             }
@@ -53,113 +110,124 @@ macro_rules! codes {
 codes! {
     // ---- input ----
     /// The file is not valid UTF-8.
-    InvalidUtf8 = "invalid-utf8", Error;
+    InvalidUtf8 = "invalid-utf8", Error, Input;
     /// The file holds nothing but whitespace and comments.
-    EmptyInput = "empty-input", Error;
+    EmptyInput = "empty-input", Error, Input;
     /// The file is larger than the parser accepts.
-    InputTooLarge = "input-too-large", Error;
+    InputTooLarge = "input-too-large", Error, Input;
     // ---- s-expressions ----
     /// A `(` that is never closed.
-    UnclosedParen = "unclosed-paren", Error;
+    UnclosedParen = "unclosed-paren", Error, Syntax;
     /// A `)` with no matching `(`.
-    UnmatchedParen = "unmatched-paren", Error;
+    UnmatchedParen = "unmatched-paren", Error, Syntax;
     /// Parentheses nested deeper than the parser's limit.
-    NestingTooDeep = "nesting-too-deep", Error;
+    NestingTooDeep = "nesting-too-deep", Error, Syntax;
     /// Text after the closing parenthesis of the definition.
-    TrailingText = "trailing-text", Error;
+    TrailingText = "trailing-text", Error, Syntax;
     // ---- structure ----
     /// The file does not start with `(define ...)`.
-    ExpectedDefine = "expected-define", Error;
+    ExpectedDefine = "expected-define", Error, Syntax;
     /// A form other than the one the grammar allows here.
-    UnexpectedForm = "unexpected-form", Error;
+    UnexpectedForm = "unexpected-form", Error, Syntax;
     /// A name (identifier) was expected.
-    ExpectedName = "expected-name", Error;
+    ExpectedName = "expected-name", Error, Syntax;
     /// A variable (`?x`) was expected.
-    ExpectedVariable = "expected-variable", Error;
+    ExpectedVariable = "expected-variable", Error, Syntax;
     /// A number was expected.
-    ExpectedNumber = "expected-number", Error;
+    ExpectedNumber = "expected-number", Error, Syntax;
     /// A parenthesised list was expected.
-    ExpectedList = "expected-list", Error;
+    ExpectedList = "expected-list", Error, Syntax;
     /// A keyword the grammar does not know, e.g. `:precondtion`.
-    UnknownKeyword = "unknown-keyword", Error;
+    UnknownKeyword = "unknown-keyword", Error, Syntax;
     /// A section given twice, e.g. two `:init`.
-    DuplicateSection = "duplicate-section", Error;
+    DuplicateSection = "duplicate-section", Error, Syntax;
     /// A section the file must have, e.g. a problem without `(:domain ...)`.
-    MissingSection = "missing-section", Error;
+    MissingSection = "missing-section", Error, Syntax;
     /// Valid PDDL that vilain does not support (`:derived`, durative actions, numeric fluents).
-    Unsupported = "unsupported", Error;
+    Unsupported = "unsupported", Error, Syntax;
     /// An unknown requirement flag.
-    UnknownRequirement = "unknown-requirement", Error;
+    UnknownRequirement = "unknown-requirement", Error, Syntax;
     /// A typed list with `-` not followed by exactly one type.
-    MalformedTypedList = "malformed-typed-list", Error;
+    MalformedTypedList = "malformed-typed-list", Error, Syntax;
     /// A bare word between sections, where `(:section ...)` belongs.
-    StrayWord = "stray-word", Error;
+    StrayWord = "stray-word", Error, Syntax;
+    /// A name written against a variable, `(aircraft?a)`: read as `(aircraft ?a)`, as VAL and
+    /// Fast Downward read it. A planner-tolerated deviation (a warning unless `--strict`).
+    MissingSpace = "missing-space", Warning, Syntax;
+    /// Sections out of PDDL's order (`:requirements` first, actions after every declaration).
+    SectionOrder = "section-order", Warning, Syntax;
+    /// An object or constant named with one of PDDL's reserved words (`and`, `not`, `either`...).
+    ReservedWord = "reserved-word", Warning, Syntax;
     // ---- semantics ----
-    UndefinedType = "undefined-type", Error;
-    UndefinedPredicate = "undefined-predicate", Error;
-    UndefinedFunction = "undefined-function", Error;
-    UndefinedConstant = "undefined-constant", Error;
-    UndefinedObject = "undefined-object", Error;
+    UndefinedType = "undefined-type", Error, Semantic;
+    UndefinedPredicate = "undefined-predicate", Error, Semantic;
+    UndefinedFunction = "undefined-function", Error, Semantic;
+    UndefinedConstant = "undefined-constant", Error, Semantic;
+    UndefinedObject = "undefined-object", Error, Semantic;
     /// A variable used in an action that is neither a parameter nor quantified.
-    UndefinedVariable = "undefined-variable", Error;
+    UndefinedVariable = "undefined-variable", Error, Semantic;
     /// A variable in a problem's `:init` or an unquantified variable in its goal.
-    UnboundVariable = "unbound-variable", Error;
-    WrongArity = "wrong-arity", Error;
-    TypeMismatch = "type-mismatch", Error;
-    DuplicateType = "duplicate-type", Error;
-    DuplicatePredicate = "duplicate-predicate", Error;
-    DuplicateFunction = "duplicate-function", Error;
-    DuplicateAction = "duplicate-action", Error;
-    DuplicateConstant = "duplicate-constant", Error;
-    DuplicateObject = "duplicate-object", Error;
-    DuplicateParameter = "duplicate-parameter", Error;
+    UnboundVariable = "unbound-variable", Error, Semantic;
+    WrongArity = "wrong-arity", Error, Semantic;
+    TypeMismatch = "type-mismatch", Error, Semantic;
+    DuplicateType = "duplicate-type", Error, Semantic;
+    DuplicatePredicate = "duplicate-predicate", Error, Semantic;
+    DuplicateFunction = "duplicate-function", Error, Semantic;
+    DuplicateAction = "duplicate-action", Error, Semantic;
+    DuplicateConstant = "duplicate-constant", Error, Semantic;
+    DuplicateObject = "duplicate-object", Error, Semantic;
+    DuplicateParameter = "duplicate-parameter", Error, Semantic;
     /// An object declared twice with different types.
-    ConflictingTypes = "conflicting-types", Error;
+    ConflictingTypes = "conflicting-types", Error, Semantic;
     /// A problem object with the name of a domain constant.
-    ObjectRepeatsConstant = "object-repeats-constant", Error;
+    ObjectRepeatsConstant = "object-repeats-constant", Error, Semantic;
     /// A type that is (transitively) its own parent.
-    CyclicTypes = "cyclic-types", Error;
-    /// A language feature used without the requirement that enables it.
-    UndeclaredRequirement = "undeclared-requirement", Error;
+    CyclicTypes = "cyclic-types", Error, Semantic;
+    /// A language feature used without the requirement that enables it. Planners and VAL accept
+    /// it, so it is a warning unless `--strict`.
+    UndeclaredRequirement = "undeclared-requirement", Warning, Semantic;
+    /// A type declared under two parents (`area - object` and `area - surface`): multiple
+    /// inheritance, which VAL and Fast Downward accept. A warning unless `--strict`.
+    MultipleParents = "multiple-parents", Warning, Semantic;
     /// `(:domain X)` names a domain other than the one given.
-    DomainMismatch = "domain-mismatch", Error;
+    DomainMismatch = "domain-mismatch", Error, Semantic;
     /// `(:requirements ...)` names the same flag twice.
-    DuplicateRequirement = "duplicate-requirement", Warning;
+    DuplicateRequirement = "duplicate-requirement", Warning, Semantic;
     /// The same atom listed twice in `:init`.
-    DuplicateInitFact = "duplicate-init-fact", Warning;
+    DuplicateInitFact = "duplicate-init-fact", Warning, Semantic;
     /// `(not ...)` in `:init`: the closed-world assumption already makes it false.
-    NegativeInitFact = "negative-init-fact", Warning;
+    NegativeInitFact = "negative-init-fact", Warning, Semantic;
     /// A function given two values in `:init`.
-    DuplicateFunctionValue = "duplicate-function-value", Error;
+    DuplicateFunctionValue = "duplicate-function-value", Error, Semantic;
     /// Action costs must be non-negative numbers.
-    NegativeCost = "negative-cost", Error;
+    NegativeCost = "negative-cost", Error, Semantic;
     /// The metric is something other than `minimize (total-cost)`.
-    UnsupportedMetric = "unsupported-metric", Error;
+    UnsupportedMetric = "unsupported-metric", Error, Semantic;
     /// Reading an LLM's answer: no `(define ...)` block in it.
-    NoPddlFound = "no-pddl-found", Error;
+    NoPddlFound = "no-pddl-found", Error, Extraction;
     /// Reading an LLM's answer: several candidate blocks (the chosen one is reported).
-    SeveralPddlBlocks = "several-pddl-blocks", Warning;
+    SeveralPddlBlocks = "several-pddl-blocks", Warning, Extraction;
     /// Reading an LLM's answer: the block stops before its parentheses close.
-    TruncatedAnswer = "truncated-answer", Warning;
+    TruncatedAnswer = "truncated-answer", Warning, Extraction;
     // ---- plan validation ----
     /// A plan file line that is not `(action arg ...)` (timestamps and `[duration]` are allowed).
-    PlanSyntax = "plan-syntax", Error;
+    PlanSyntax = "plan-syntax", Error, Plan;
     /// A plan step names an action the domain does not define.
-    UnknownAction = "unknown-action", Error;
+    UnknownAction = "unknown-action", Error, Plan;
     /// A plan step gives more or fewer arguments than the action has parameters.
-    PlanWrongArity = "plan-wrong-arity", Error;
+    PlanWrongArity = "plan-wrong-arity", Error, Plan;
     /// A plan step's argument is neither a problem object nor a domain constant.
-    PlanUndeclaredObject = "plan-undeclared-object", Error;
+    PlanUndeclaredObject = "plan-undeclared-object", Error, Plan;
     /// A plan step's argument is not of its parameter's type.
-    PlanTypeMismatch = "plan-type-mismatch", Error;
+    PlanTypeMismatch = "plan-type-mismatch", Error, Plan;
     /// A plan step whose precondition does not hold in the state it is applied in.
-    PreconditionViolated = "precondition-violated", Error;
+    PreconditionViolated = "precondition-violated", Error, Plan;
     /// The plan runs to its end but the goal does not hold.
-    GoalNotReached = "goal-not-reached", Error;
+    GoalNotReached = "goal-not-reached", Error, Plan;
     /// A step's cost is a function value that `:init` does not give.
-    UndefinedCost = "undefined-cost", Error;
+    UndefinedCost = "undefined-cost", Error, Plan;
     /// A quantifier too large to evaluate within the validator's work limit.
-    ValidationLimit = "validation-limit", Error;
+    ValidationLimit = "validation-limit", Error, Plan;
 }
 
 impl fmt::Display for Code {
@@ -253,6 +321,7 @@ impl Diagnostic {
         DiagnosticJson {
             severity: self.severity,
             code: self.code,
+            category: self.code.category(),
             message: self.message.clone(),
             file: self.file.name().to_string(),
             line: start.line,
@@ -295,6 +364,7 @@ impl Diagnostic {
 pub struct DiagnosticJson {
     pub severity: Severity,
     pub code: Code,
+    pub category: Category,
     pub message: String,
     pub file: String,
     pub line: u32,
@@ -315,12 +385,20 @@ pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
 }
 
 /// "did you mean `x`?" for the closest candidate, if one is close enough to be a likely typo.
+///
+/// Equally near candidates are decided by name, never by the order they come in: callers pass
+/// hash-map iterations, and a suggestion must not change from one run to the next (prompts and
+/// the LLM cache key depend on it).
 pub fn suggest<'a>(wanted: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
     let wanted = wanted.to_ascii_lowercase();
     let mut best: Option<(f64, &str)> = None;
     for c in candidates {
         let score = strsim::jaro_winkler(&wanted, &c.to_ascii_lowercase());
-        if best.is_none_or(|(b, _)| score > b) {
+        let better = match best {
+            None => true,
+            Some((b, bc)) => score > b || (score == b && c < bc),
+        };
+        if better {
             best = Some((score, c));
         }
     }

@@ -44,8 +44,8 @@ pub mod task;
 pub mod validate;
 
 pub use ast::{Definition, Domain, Problem};
-pub use check::Mode;
-pub use diagnostic::{Code, Diagnostic, DiagnosticJson, Severity};
+pub use check::{CheckOptions, Mode};
+pub use diagnostic::{Category, Code, Diagnostic, DiagnosticJson, Severity};
 pub use parse::{parse, parse_domain, parse_problem, source_from_bytes, Parsed};
-pub use report::{check_sources, Report};
+pub use report::{check_sources, check_sources_with, Report};
 pub use source::{LineCol, SourceFile, Span};

@@ -1,8 +1,8 @@
 //! One call from source text to verdict: parse, check, collect.
 
 use crate::ast::{Domain, Problem};
-use crate::check::{self, Mode};
-use crate::diagnostic::{has_errors, Diagnostic};
+use crate::check::{self, val::Origin, CheckOptions, Mode};
+use crate::diagnostic::{has_errors, Diagnostic, Severity};
 use crate::parse::{parse_domain, parse_problem, Parsed};
 use crate::source::SourceFile;
 
@@ -22,29 +22,53 @@ impl Report {
     }
 }
 
-/// Parses and checks a domain and, if given, a problem against it.
+/// Parses and checks a domain and, if given, a problem against it (planner-tolerated
+/// deviations as warnings; see [`check_sources_with`] for `--strict`).
 pub fn check_sources(domain: &SourceFile, problem: Option<&SourceFile>, mode: Mode) -> Report {
+    check_sources_with(domain, problem, mode.into())
+}
+
+/// [`check_sources`] with every option.
+pub fn check_sources_with(domain: &SourceFile, problem: Option<&SourceFile>, opts: CheckOptions) -> Report {
+    let mode = opts.mode;
     let pd = parse_domain(domain);
-    let mut diagnostics = pd.diagnostics;
+    let mut tagged: Vec<(Origin, Diagnostic)> = tag(Origin::DomainParse, pd.diagnostics).collect();
     let pp = problem.map(|pf| (pf, parse_problem(pf)));
     let (domain_checks, problem_checks) = match (&pd.value, &pp) {
         (Some(d), Some((pf, Parsed { value: Some(p), .. }))) => check::check_domain_and_problem(d, domain, p, pf, mode),
         (Some(d), _) => (check::check_domain(d, domain, mode), Vec::new()),
         (None, _) => (Vec::new(), Vec::new()),
     };
-    diagnostics.extend(domain_checks);
+    tagged.extend(tag(Origin::DomainCheck, domain_checks));
     let mut prob = None;
     if let Some((_, pp)) = pp {
-        diagnostics.extend(pp.diagnostics);
-        diagnostics.extend(problem_checks);
+        tagged.extend(tag(Origin::ProblemParse, pp.diagnostics));
+        tagged.extend(tag(Origin::ProblemCheck, problem_checks));
         prob = pp.value;
     }
-    if mode == Mode::ValCompat {
-        diagnostics.retain(|d| !check::val_ignores(d));
-        // R_syntax counts any output of VAL, warnings too, as a rejection.
-        for d in &mut diagnostics {
-            d.severity = crate::diagnostic::Severity::Error;
-        }
-    }
+    let diagnostics = match mode {
+        // What VAL rejects for, as errors: under this mode `ok()` is VAL's verdict.
+        Mode::ValCompat => tagged
+            .into_iter()
+            .filter(|(origin, d)| check::val::rejects(d, *origin, pd.value.as_ref()))
+            .map(|(_, mut d)| {
+                d.severity = Severity::Error;
+                d
+            })
+            .collect(),
+        Mode::Strict => tagged
+            .into_iter()
+            .map(|(_, mut d)| {
+                if opts.strict && d.code.is_tolerated() {
+                    d.severity = Severity::Error;
+                }
+                d
+            })
+            .collect(),
+    };
     Report { domain: pd.value, problem: prob, diagnostics }
+}
+
+fn tag(origin: Origin, diags: Vec<Diagnostic>) -> impl Iterator<Item = (Origin, Diagnostic)> {
+    diags.into_iter().map(move |d| (origin, d))
 }

@@ -153,7 +153,28 @@ pub fn read<'a>(file: &SourceFile, text: &'a str) -> (Vec<SExpr<'a>>, Vec<Diagno
                         .with_symbol(")"),
                 ),
             },
-            Tok::Word(w) => push(&mut stack, &mut top, SExpr::Atom(w, Span::new(start, end))),
+            Tok::Word(w) => match split_at_variables(w) {
+                None => push(&mut stack, &mut top, SExpr::Atom(w, Span::new(start, end))),
+                Some(parts) => {
+                    let written = clip(w);
+                    let spaced = parts.iter().map(|(_, p)| *p).collect::<Vec<_>>().join(" ");
+                    diags.push(
+                        Diagnostic::new(
+                            Code::MissingSpace,
+                            file,
+                            Span::new(start, end),
+                            format!("`{written}`: a name runs into a variable without a space"),
+                        )
+                        .with_symbol(w)
+                        .with_help(format!("write `{}`", clip(&spaced)))
+                        .with_note("read as that, as VAL and Fast Downward read it"),
+                    );
+                    for (o, p) in parts {
+                        let s = start + o as u32;
+                        push(&mut stack, &mut top, SExpr::Atom(p, Span::new(s, s + p.len() as u32)));
+                    }
+                }
+            },
         }
     }
     let eof = text.len() as u32;
@@ -171,6 +192,21 @@ pub fn read<'a>(file: &SourceFile, text: &'a str) -> (Vec<SExpr<'a>>, Vec<Diagno
         push(&mut stack, &mut top, list);
     }
     (top, diags)
+}
+
+/// `aircraft?a` → `aircraft`, `?a` (VAL's lexer ends a name at `?`): the pieces with their byte
+/// offsets, or `None` for a word that is one token. A bare `?` piece keeps the word whole: it
+/// is no variable, and the grammar's message about the whole word is the clearer one.
+fn split_at_variables(w: &str) -> Option<Vec<(usize, &str)>> {
+    if !w[1..].contains('?') {
+        return None;
+    }
+    let mut cuts: Vec<usize> = w.match_indices('?').map(|(i, _)| i).filter(|&i| i > 0).collect();
+    cuts.insert(0, 0);
+    cuts.push(w.len());
+    let parts: Vec<(usize, &str)> = cuts.windows(2).map(|c| (c[0], &w[c[0]..c[1]])).collect();
+    let name_like = |p: &str| p.trim_start_matches('?').chars().next().is_some_and(|c| c.is_ascii_alphabetic());
+    parts.iter().all(|(_, p)| name_like(p)).then_some(parts)
 }
 
 fn push<'a>(stack: &mut [(u32, Vec<SExpr<'a>>)], top: &mut Vec<SExpr<'a>>, e: SExpr<'a>) {

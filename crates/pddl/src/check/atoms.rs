@@ -1,7 +1,7 @@
 //! Terms, atoms, conditions and effects: names resolved, arities and types compared, the
 //! requirements each construct needs recorded.
 
-use super::{types::Types, Checker, Mode};
+use super::{types::Types, Checker};
 use crate::ast::{Atom, Condition, Effect, FunctionTerm, NumericExpr, RequirementKind as R, Term, TypedVar};
 use crate::diagnostic::{list_candidates, suggest, Code};
 use crate::source::Span;
@@ -38,10 +38,6 @@ impl Checker<'_> {
                 let key = n.key();
                 if let Some(e) = self.entities.get(&key) {
                     return Some(e.types.clone());
-                }
-                // VAL does no atom checking in an untyped domain: undeclared objects pass there.
-                if self.in_problem && self.mode == Mode::ValCompat && !self.reqs.has(R::Typing) {
-                    return Some(vec![super::types::OBJECT.to_string()]);
                 }
                 let (code, what, section) = if self.in_problem {
                     (Code::UndefinedObject, "objects", "(:objects ...)")

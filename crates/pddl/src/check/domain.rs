@@ -21,16 +21,31 @@ impl<'a> Checker<'a> {
             }
         }
         // Types.
-        let mut seen: HashMap<String, Span> = HashMap::new();
+        // type key → (first declaration, its parents).
+        let mut seen: HashMap<String, (Span, Vec<String>)> = HashMap::new();
         for t in &d.types {
-            if let Some(first) = seen.get(&t.name.key()) {
-                diags.push(
-                    self.diag(Code::DuplicateType, t.name.span, format!("type `{}` is declared twice", t.name.text))
-                        .with_symbol(&t.name.text)
-                        .with_label(self.dfile, *first, "first declared here"),
-                );
+            let parents = super::types::Types::keys(t.ty.as_ref());
+            if let Some((first, first_parents)) = seen.get(&t.name.key()) {
+                let name = &t.name.text;
+                let d = if *first_parents != parents {
+                    // Multiple inheritance: both parents hold (the table merges them).
+                    self.diag(
+                        Code::MultipleParents,
+                        t.name.span,
+                        format!(
+                            "type `{name}` is declared under {} and under {}",
+                            self.types.describe(first_parents),
+                            self.types.describe(&parents)
+                        ),
+                    )
+                    .with_help(format!("declare `{name}` once, under the one parent it needs"))
+                    .with_note("read as a subtype of both, as VAL and Fast Downward read it")
+                } else {
+                    self.diag(Code::DuplicateType, t.name.span, format!("type `{name}` is declared twice"))
+                };
+                diags.push(d.with_symbol(name).with_label(self.dfile, *first, "first declared here"));
             } else {
-                seen.insert(t.name.key(), t.name.span);
+                seen.insert(t.name.key(), (t.name.span, parents));
             }
         }
         if !d.types.is_empty() && report {

@@ -10,6 +10,7 @@ mod domain;
 mod problem;
 mod requirements;
 mod types;
+pub(crate) mod val;
 
 use crate::ast::{Domain, FunctionDecl, PredicateDecl, Problem, TypedName};
 use crate::diagnostic::{Code, Diagnostic};
@@ -20,11 +21,28 @@ use types::Types;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Mode {
-    /// PDDL as specified; every leniency of VAL is an error.
+    /// PDDL's verdict (the default): every leniency of VAL is reported. Deviations that planners
+    /// tolerate ([`Code::is_tolerated`]) are warnings unless [`CheckOptions::strict`] is set.
     #[default]
     Strict,
-    /// Exactly VAL's verdict (see `crates/pddl/README.md` for the differences).
+    /// Exactly VAL's verdict (the rules in `check/val.rs`, listed in `crates/pddl/README.md`).
     ValCompat,
+}
+
+/// How to check: which verdict, and whether planner-tolerated deviations are errors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckOptions {
+    pub mode: Mode,
+    /// `check --strict`: undeclared requirements, a type under two parents, a name run into a
+    /// variable, sections out of order and reserved words as names become errors. No effect
+    /// under [`Mode::ValCompat`], which does what VAL does.
+    pub strict: bool,
+}
+
+impl From<Mode> for CheckOptions {
+    fn from(mode: Mode) -> Self {
+        CheckOptions { mode, strict: false }
+    }
 }
 
 /// Checks a domain on its own.
@@ -66,14 +84,6 @@ pub fn check_problem(
     c.diags
 }
 
-/// Diagnostics that VAL never emits (its leniencies): dropped from a VAL-compatible verdict.
-///
-/// `StrayWord` is inferred from one observation (GPT-4's hanoi problem 35 leaves the token
-/// `<|endofchunk|>` between `(:goal ...)` and the closing `)`, and VAL prints nothing).
-pub fn val_ignores(d: &Diagnostic) -> bool {
-    matches!(d.code, Code::TrailingText | Code::DomainMismatch | Code::StrayWord)
-}
-
 /// A declared object or constant.
 #[derive(Clone, Debug)]
 pub(crate) struct Entity {
@@ -84,7 +94,6 @@ pub(crate) struct Entity {
 }
 
 pub(crate) struct Checker<'a> {
-    pub(crate) mode: Mode,
     pub(crate) domain: &'a Domain,
     pub(crate) dfile: &'a SourceFile,
     /// The file under check: the domain's, or the problem's.
@@ -111,7 +120,6 @@ impl<'a> Checker<'a> {
         in_problem: bool,
     ) -> Self {
         Checker {
-            mode,
             domain,
             dfile,
             file,

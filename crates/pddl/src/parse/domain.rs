@@ -23,6 +23,7 @@ impl Parser<'_> {
             span,
         };
         let mut seen: Vec<(String, Span)> = Vec::new();
+        let mut order = SectionOrder::default();
         for s in sections {
             let Some((key, body)) = self.section(
                 s,
@@ -33,10 +34,16 @@ impl Parser<'_> {
             ) else {
                 continue;
             };
+            if let Some(d) = order.next(self, &key, s) {
+                self.push(d);
+            }
             match key.as_str() {
                 ":requirements" => d.requirements = self.requirements(body),
                 ":types" => d.types = self.typed_names(body),
-                ":constants" => d.constants = self.typed_names(body),
+                ":constants" => {
+                    d.constants = self.typed_names(body);
+                    self.reserved_names(&d.constants, "constant");
+                }
                 ":predicates" => {
                     d.predicates = body.iter().filter_map(|p| self.predicate_decl(p)).collect();
                 }
@@ -173,4 +180,46 @@ impl Parser<'_> {
 /// `()` and `(and)` as a precondition mean "no precondition".
 fn is_empty_and(c: &Condition) -> bool {
     matches!(c, Condition::And(items, _) if items.is_empty())
+}
+
+/// PDDL's section order, as far as it matters: `:requirements` before anything it enables, and
+/// actions after every declaration (VAL's grammar reads declarations, then structures only).
+#[derive(Default)]
+struct SectionOrder {
+    /// The first section other than `:requirements`.
+    first_other: Option<(String, Span)>,
+    /// The first action-like section.
+    first_action: Option<(String, Span)>,
+}
+
+impl SectionOrder {
+    fn next(&mut self, p: &Parser<'_>, key: &str, s: &SExpr<'_>) -> Option<crate::diagnostic::Diagnostic> {
+        let structure = matches!(key, ":action" | ":derived" | ":durative-action");
+        let declaration = matches!(key, ":types" | ":constants" | ":predicates" | ":functions");
+        let late = if key == ":requirements" {
+            self.first_other.clone()
+        } else if declaration {
+            self.first_action.clone()
+        } else {
+            None
+        };
+        if self.first_other.is_none() && key != ":requirements" {
+            self.first_other = Some((key.to_string(), s.span()));
+        }
+        if self.first_action.is_none() && structure {
+            self.first_action = Some((key.to_string(), s.span()));
+        }
+        let (before, at) = late?;
+        let rule = if key == ":requirements" {
+            "`(:requirements ...)` comes first"
+        } else {
+            "declarations come before the actions"
+        };
+        Some(
+            p.diag(Code::SectionOrder, s.span(), format!("`({key} ...)` after `({before} ...)`: {rule}"))
+                .with_symbol(key)
+                .with_label(p.file, at, format!("`({before} ...)` is here"))
+                .with_help(format!("move `({key} ...)` before `({before} ...)`")),
+        )
+    }
 }

@@ -359,6 +359,21 @@ impl<'f> Parser<'f> {
         );
     }
 
+    /// Warns about declared names that VAL's lexer reads as keywords (`and`, `not`, `either`...):
+    /// VAL rejects such a file, other planners do not.
+    pub(crate) fn reserved_names(&mut self, names: &[crate::ast::TypedName], what: &str) {
+        for n in names {
+            if RESERVED.iter().any(|r| n.name.text.eq_ignore_ascii_case(r)) {
+                let d = self
+                    .diag(Code::ReservedWord, n.name.span, format!("{what} `{}` is named with a reserved word", n.name.text))
+                    .with_symbol(&n.name.text)
+                    .with_help(format!("rename it, e.g. `{}_1`", n.name.text))
+                    .with_note("PDDL keywords cannot name objects; VAL rejects the file");
+                self.push(d);
+            }
+        }
+    }
+
     /// Reports an unknown keyword with the nearest known one.
     pub(crate) fn unknown_keyword(&mut self, e: &SExpr<'_>, where_: &str, known: &[&str]) {
         let word = e.head().or(e.as_atom()).unwrap_or("");
@@ -374,6 +389,14 @@ impl<'f> Parser<'f> {
         }
     }
 }
+
+/// The words VAL's lexer (`pddl+.l`) turns into keyword tokens, so that they cannot be names.
+const RESERVED: &[&str] = &[
+    "define", "domain", "problem", "and", "or", "not", "imply", "exists", "forall", "when", "either",
+    "number", "minimize", "maximize", "increase", "decrease", "assign", "scale-up", "scale-down",
+    "preference", "always", "sometime", "within", "at-most-once", "sometime-after", "sometime-before",
+    "always-within", "hold-during", "hold-after", "after", "is-violated", "total-time", "duration", "name", "supply-demand",
+];
 
 pub(crate) fn is_name(t: &str) -> bool {
     let mut chars = t.chars();

@@ -35,7 +35,10 @@ impl Parser<'_> {
                     }
                 },
                 ":requirements" => p.requirements = self.requirements(body),
-                ":objects" => p.objects = self.typed_names(body),
+                ":objects" => {
+                    p.objects = self.typed_names(body);
+                    self.reserved_names(&p.objects, "object");
+                }
                 ":init" => p.init = body.iter().filter_map(|e| self.init_element(e)).collect(),
                 ":goal" => match body {
                     [g] => p.goal = self.condition(g),

@@ -1,7 +1,7 @@
 //! `vilain check DOMAIN [PROBLEM]`: parse and check PDDL, print located diagnostics.
 
 use super::{count, exit, read_source, ColorChoice};
-use pddl::{Diagnostic, DiagnosticJson, Mode, Severity};
+use pddl::{CheckOptions, Diagnostic, DiagnosticJson, Mode, Severity};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,7 +10,7 @@ use std::process::ExitCode;
 ///
 /// Diagnostics go to stderr, rustc-style, followed by a summary line; with --json, stdout gets
 /// one JSON object and nothing else: {"ok": bool, "diagnostics": [{"severity", "code",
-/// "message", "file", "line", "column", "end_line", "end_column", "symbol"?, "help"?,
+/// "category", "message", "file", "line", "column", "end_line", "end_column", "symbol"?, "help"?,
 /// "notes"?}]}.
 #[derive(clap::Args)]
 #[command(after_help = super::EXIT_CODES)]
@@ -23,8 +23,12 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Accept what VAL accepts (VAL's verdict, e.g. to reproduce published R_syntax figures).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "strict")]
     val_compat: bool,
+    /// Make errors of what planners tolerate: undeclared requirements, a type under two
+    /// parents, a name run into a variable (`(aircraft?a)`), sections out of order.
+    #[arg(long)]
+    strict: bool,
     /// When to colour the rendered diagnostics.
     #[arg(long, value_enum, default_value_t, value_name = "WHEN")]
     color: ColorChoice,
@@ -46,10 +50,11 @@ pub fn run(args: Args) -> ExitCode {
         Err(code) => return code,
     };
     let mode = if args.val_compat { Mode::ValCompat } else { Mode::Strict };
+    let opts = CheckOptions { mode, strict: args.strict };
 
     let diagnostics = match (domain, problem) {
-        (Ok(d), None) => pddl::check_sources(&d, None, mode).diagnostics,
-        (Ok(d), Some(Ok(p))) => pddl::check_sources(&d, Some(&p), mode).diagnostics,
+        (Ok(d), None) => pddl::check_sources_with(&d, None, opts).diagnostics,
+        (Ok(d), Some(Ok(p))) => pddl::check_sources_with(&d, Some(&p), opts).diagnostics,
         // A file that is not text cannot be checked: report why, for each such file.
         (d, p) => d.err().into_iter().chain(p.and_then(Result::err)).collect(),
     };
