@@ -46,7 +46,12 @@ fn val_compat_matches_val_on_all_300() {
     assert!(wrong.is_empty(), "{} disagreements:\n{}", wrong.len(), wrong.join("\n"));
 }
 
-/// The default verdict differs from VAL's only through the documented leniencies.
+/// The default verdict differs from VAL's only through the documented leniencies, and by exactly
+/// the numbers in crates/pddl/README.md. How 80 comes about: hanoi is the one untyped ProDG
+/// domain, and VAL checks no atom of an untyped domain's problem; 80 of GPT-4's hanoi problems
+/// name objects they never declare (one of them, problem 35, also leaves `<|endofchunk|>` before
+/// the last `)`, a syntax error VAL does not see there either). VAL accepts all 80; the default
+/// verdict rejects them. No problem goes the other way: VAL rejects nothing that we accept.
 #[test]
 fn strict_differs_only_by_documented_leniencies() {
     let Some(root) = shared("prodg-gpt4-plain") else { return };
@@ -67,19 +72,13 @@ fn strict_differs_only_by_documented_leniencies() {
         } else {
             stricter += 1;
         }
-        let explained = if c.val_ok {
-            // VAL accepts, we reject: undeclared objects in an untyped domain, text after the
-            // end, a `(:domain X)` naming another domain.
-            r.diagnostics.iter().filter(|d| d.is_error()).all(|d| {
-                matches!(d.code, Code::TrailingText | Code::DomainMismatch | Code::StrayWord)
-                    || (d.code == Code::UndefinedObject && c.domain == "hanoi")
-            })
-        } else {
-            // VAL rejects, we accept: a parentless type is no `object` for VAL, or VAL printed
-            // a warning for something that is not an error.
-            let v = run(&root, c, Mode::ValCompat);
-            v.diagnostics.iter().all(|d| d.code == Code::TypeMismatch || !d.is_error())
-        };
+        // VAL accepts, we reject: only what the untyped hanoi domain lets through.
+        let explained = c.val_ok
+            && c.domain == "hanoi"
+            && r.diagnostics
+                .iter()
+                .filter(|d| d.is_error())
+                .all(|d| matches!(d.code, Code::UndefinedObject | Code::StrayWord));
         if !explained {
             let msgs = r.diagnostics.iter().map(|d| d.short()).collect::<Vec<_>>().join(" | ");
             unexplained.push(format!("{} {}: VAL {} strict {} {}", c.domain, c.k, c.val_ok, ours, msgs));
@@ -87,4 +86,5 @@ fn strict_differs_only_by_documented_leniencies() {
     }
     eprintln!("strict vs VAL: {lenient} accepted by VAL only, {stricter} rejected by VAL only");
     assert!(unexplained.is_empty(), "{}", unexplained.join("\n"));
+    assert_eq!((lenient, stricter), (80, 0), "the counts crates/pddl/README.md states");
 }

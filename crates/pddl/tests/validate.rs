@@ -403,7 +403,12 @@ fn gpt4_plans_agree_with_val() {
     for i in 0..3 {
         eprintln!("agreement with VAL plan_ok, {}: {}/{total}; differ: {:?}", modes[i], agree[i], differ[i]);
     }
-    assert!(total > 0);
+    // The claim in crates/pddl/README.md: checked first (either verdict), then simulated, the
+    // problems agree with VAL's `Plan valid` on all 72. (Simulation alone differs only where VAL
+    // rejects the problem itself, asserted in the loop.)
+    assert_eq!(total, 72, "GPT-4 problems with Fast Downward plans");
+    assert_eq!(agree[1], total, "strict check + simulation vs VAL plan_ok: {:?}", differ[1]);
+    assert_eq!(agree[2], total, "val-compat check + simulation vs VAL plan_ok: {:?}", differ[2]);
 }
 
 /// Every plan a reference planner found must validate: `bench/compare.py --save-plans DIR` writes

@@ -13,15 +13,18 @@ pub fn prodg() -> PathBuf {
     repo_root().join("data/prodg")
 }
 
-/// `../shared/<name>` beside the checkout, or `None` (the caller prints why it skips).
+/// `../shared/<name>` beside the checkout, or `None` (the test skips, saying why). Under CI
+/// (the `CI` variable set) the data must be there: a missing copy fails the test instead of
+/// letting it pass without having run.
 pub fn shared(name: &str) -> Option<PathBuf> {
     let p = repo_root().join("../shared").join(name);
     if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found (the shared data sits beside the checkout)", p.display());
-        None
+        return Some(p);
     }
+    let why = format!("{} not found (the shared data sits beside the checkout)", p.display());
+    assert!(std::env::var_os("CI").is_none(), "CI is set and {why}");
+    eprintln!("skipping: {why}");
+    None
 }
 
 /// (domain file, problem file) for every instance of the benchmark corpus.
