@@ -425,3 +425,53 @@ pub fn list_candidates<'a>(what: &str, candidates: impl IntoIterator<Item = &'a 
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_code_has_a_category_with_a_stable_name() {
+        let names: Vec<&str> = Category::ALL.iter().map(|c| c.as_str()).collect();
+        assert_eq!(names, ["input", "syntax", "semantic", "extraction", "plan"]);
+        for c in Code::ALL {
+            let cat = c.category();
+            assert!(Category::ALL.contains(&cat), "{c}");
+            // The serialized form is the stable string.
+            assert_eq!(serde_json::to_value(cat).unwrap(), cat.as_str(), "{c}");
+        }
+        let samples = [
+            (Code::InvalidUtf8, Category::Input),
+            (Code::UnclosedParen, Category::Syntax),
+            (Code::StrayWord, Category::Syntax),
+            (Code::UndefinedPredicate, Category::Semantic),
+            (Code::NoPddlFound, Category::Extraction),
+            (Code::TruncatedAnswer, Category::Extraction),
+            (Code::PreconditionViolated, Category::Plan),
+        ];
+        for (code, cat) in samples {
+            assert_eq!(code.category(), cat, "{code}");
+        }
+        // Every category is used by some code.
+        for cat in Category::ALL {
+            assert!(Code::ALL.iter().any(|c| c.category() == *cat), "{cat}");
+        }
+    }
+
+    #[test]
+    fn json_carries_the_category() {
+        let f = SourceFile::new("t", "(p)");
+        let d = Diagnostic::new(Code::UndefinedPredicate, &f, Span::new(1, 2), "undefined predicate `p`");
+        let v = serde_json::to_value(d.to_json()).unwrap();
+        assert_eq!(v["category"], "semantic");
+        assert_eq!(v["code"], "undefined-predicate");
+    }
+
+    #[test]
+    fn equally_near_suggestions_are_decided_by_name() {
+        let orders = [["peg1", "peg2", "peg3"], ["peg3", "peg1", "peg2"], ["peg2", "peg3", "peg1"]];
+        for o in orders {
+            assert_eq!(suggest("peg4", o).as_deref(), Some("did you mean `peg1`?"), "{o:?}");
+        }
+    }
+}

@@ -426,3 +426,26 @@ proptest! {
         }
     }
 }
+
+/// Issue 9 item 7: `peg4` is equally near `peg1`, `peg2` and `peg3`; the suggestion must not
+/// depend on hash-map order (it did: three different answers in twelve runs).
+#[test]
+fn did_you_mean_is_the_same_on_every_run() {
+    let domain = SourceFile::new(
+        "d.pddl",
+        "(define (domain hanoi) (:requirements :typing) (:types peg)
+           (:predicates (clear ?p - peg)))",
+    );
+    let problem = SourceFile::new(
+        "p.pddl",
+        "(define (problem p) (:domain hanoi) (:objects peg1 peg2 peg3 - peg) (:init (clear peg4)) (:goal (clear peg1)))",
+    );
+    let helps: std::collections::BTreeSet<Option<String>> = (0..40)
+        .map(|_| {
+            let r = pddl::check_sources(&domain, Some(&problem), Mode::Strict);
+            let d = r.diagnostics.iter().find(|d| d.code == Code::UndefinedObject).expect("undefined peg4");
+            d.help.clone()
+        })
+        .collect();
+    assert_eq!(helps.into_iter().collect::<Vec<_>>(), vec![Some("did you mean `peg1`?".to_string())]);
+}
