@@ -57,14 +57,29 @@ impl<'a> SExpr<'a> {
     }
 }
 
-/// A word as messages quote it: a megabyte-long name must not make a megabyte-long message.
+/// A word as messages quote it: a megabyte-long name must not make a megabyte-long message, and
+/// an invisible character (NUL, a byte-order mark, a zero-width space) must show as an escape,
+/// not as "found ``".
 pub(crate) fn clip(t: &str) -> String {
-    if t.chars().count() > 40 {
-        let s: String = t.chars().take(40).collect();
-        format!("{s}...")
-    } else {
-        t.to_string()
+    const SHOWN: usize = 40;
+    let mut s = String::new();
+    for (i, c) in t.chars().enumerate() {
+        if i == SHOWN {
+            s.push_str("...");
+            break;
+        }
+        if is_invisible(c) {
+            s.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            s.push(c);
+        }
     }
+    s
+}
+
+/// Characters that print as nothing (or as a line break) in a terminal or a prompt.
+pub(crate) fn is_invisible(c: char) -> bool {
+    c.is_control() || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2064}' | '\u{feff}')
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,9 +89,9 @@ enum Tok<'a> {
     Word(&'a str),
 }
 
-/// Whitespace and `;` comments.
+/// Whitespace and `;` comments (to the end of the line, whichever line break ends it).
 fn trivia(input: &str) -> IResult<&str, ()> {
-    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n'))))))).parse(input)
+    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n' || c == '\r'))))))).parse(input)
 }
 
 /// A word runs until whitespace, a parenthesis or a comment; its shape is judged later, where the
@@ -198,7 +213,7 @@ pub fn read<'a>(file: &SourceFile, text: &'a str) -> (Vec<SExpr<'a>>, Vec<Diagno
 /// offsets, or `None` for a word that is one token. A bare `?` piece keeps the word whole: it
 /// is no variable, and the grammar's message about the whole word is the clearer one.
 fn split_at_variables(w: &str) -> Option<Vec<(usize, &str)>> {
-    if !w[1..].contains('?') {
+    if !w.bytes().skip(1).any(|b| b == b'?') {
         return None;
     }
     let mut cuts: Vec<usize> = w.match_indices('?').map(|(i, _)| i).filter(|&i| i > 0).collect();

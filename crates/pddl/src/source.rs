@@ -53,8 +53,16 @@ struct SourceInner {
 impl SourceFile {
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> Self {
         let text = text.into();
+        // A line ends at `\n`, `\r\n`, or a lone `\r` (old Mac files, and some LLM output).
+        let bytes = text.as_bytes();
         let mut line_starts = vec![0u32];
-        line_starts.extend(text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| (i + 1) as u32));
+        line_starts.extend(
+            bytes
+                .iter()
+                .enumerate()
+                .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')))
+                .map(|(i, _)| (i + 1) as u32),
+        );
         let line_ascii = line_starts
             .iter()
             .enumerate()
@@ -112,5 +120,14 @@ mod tests {
         // Offset inside 'é' snaps back to it.
         assert_eq!(f.line_col(5), LineCol { line: 2, column: 2 });
         assert_eq!(f.line_col(999), LineCol { line: 3, column: 1 });
+    }
+
+    #[test]
+    fn a_lone_carriage_return_ends_a_line() {
+        let f = SourceFile::new("t", "ab\rcd\r\nef");
+        assert_eq!(f.line_col(3), LineCol { line: 2, column: 1 });
+        assert_eq!(f.line_col(4), LineCol { line: 2, column: 2 });
+        // `\r\n` is one line break.
+        assert_eq!(f.line_col(7), LineCol { line: 3, column: 1 });
     }
 }

@@ -38,7 +38,8 @@ fn assert_located(diags: &[Diagnostic]) {
         assert!((j.line, j.column) <= (j.end_line, j.end_column), "end before start: {}", d.short());
         // The recount is linear in the offset: do it for the first few, which is where bugs show.
         if i < 20 {
-            let before = &text[..d.span.start as usize];
+            // Lines end at `\n`, `\r\n` or a lone `\r`: count them as `\n` after folding.
+            let before = text[..d.span.start as usize].replace("\r\n", "\n").replace('\r', "\n");
             let line = before.matches('\n').count() as u32 + 1;
             let column = before.rsplit('\n').next().unwrap_or("").chars().count() as u32 + 1;
             assert_eq!((j.line, j.column), (line, column), "wrong line:column for {}", d.short());
@@ -421,7 +422,10 @@ proptest! {
         for mode in [Mode::Strict, Mode::ValCompat] {
             let r = pddl::check_sources(&d, Some(&p), mode);
             prop_assert!(r.domain.is_some() || !r.ok(), "domain rejected without an error");
-            prop_assert!(r.problem.is_some() || !r.ok(), "problem rejected without an error");
+            // Except where VAL itself says nothing: an untyped domain's problem that does not
+            // parse (VAL's type checker returns before it looks; src/check/val.rs).
+            let val_blind = mode == Mode::ValCompat && r.domain.as_ref().is_some_and(|d| d.types.is_empty());
+            prop_assert!(r.problem.is_some() || !r.ok() || val_blind, "problem rejected without an error");
             assert_located(&r.diagnostics);
         }
     }
@@ -448,4 +452,34 @@ fn did_you_mean_is_the_same_on_every_run() {
         })
         .collect();
     assert_eq!(helps.into_iter().collect::<Vec<_>>(), vec![Some("did you mean `peg1`?".to_string())]);
+}
+
+/// Issue 9: with CR-only line endings everything was on line 1, and a `;` comment ran to the
+/// end of the file.
+#[test]
+fn carriage_return_line_endings() {
+    let text = "(define (domain d) ; a comment\r  (:predicates (p))\r  (:action a :parameters () :precondition (q) :effect (p)))\r";
+    let f = SourceFile::new("cr.pddl", text);
+    let r = pddl::check_sources(&f, None, Mode::Strict);
+    assert_eq!(codes(&r.diagnostics), vec![Code::UndefinedPredicate], "{:?}", r.diagnostics);
+    let at = f.line_col(r.diagnostics[0].span.start);
+    assert_eq!((at.line, at.column), (3, 44));
+    assert_located(&r.diagnostics);
+    // The rendered snippet shows the third line, not the whole file.
+    let shown = r.diagnostics[0].render(false);
+    assert!(shown.contains(" 3 │") && !shown.contains("a comment"), "{shown}");
+}
+
+/// Issue 9: a BOM or a NUL was reported as "found ``"; it must show escaped.
+#[test]
+fn invisible_characters_are_shown_escaped() {
+    let r = pddl::check_sources(&SourceFile::new("bom.pddl", "\u{feff}(define (domain d))"), None, Mode::Strict);
+    assert_eq!(codes(&r.diagnostics), vec![Code::ExpectedDefine]);
+    assert!(r.diagnostics[0].message.contains("found `\\u{feff}`"), "{}", r.diagnostics[0].message);
+    assert!(r.diagnostics[0].help.as_deref().is_some_and(|h| h.contains("byte-order mark")));
+    let r =
+        pddl::check_sources(&SourceFile::new("nul.pddl", "(define (domain d) \0 (:predicates (p)))"), None, Mode::Strict);
+    assert_eq!(codes(&r.diagnostics), vec![Code::StrayWord]);
+    assert!(r.diagnostics[0].message.contains("found `\\u{0}`"), "{}", r.diagnostics[0].message);
+    assert!(!r.diagnostics[0].message.contains('\0'));
 }

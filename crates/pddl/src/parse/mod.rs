@@ -155,8 +155,11 @@ impl<'f> Parser<'f> {
         };
         if let Some(f) = forms[..i].first() {
             let found = f.describe();
-            self.error(Code::ExpectedDefine, f.span(), format!("text before `(define ...)`: found {found}")).symbol =
-                f.as_atom().or(f.head()).map(str::to_string);
+            let d = self.error(Code::ExpectedDefine, f.span(), format!("text before `(define ...)`: found {found}"));
+            d.symbol = f.as_atom().or(f.head()).map(str::to_string);
+            if f.as_atom().is_some_and(|a| a.starts_with('\u{feff}')) {
+                d.help = Some("save the file without a byte-order mark (BOM)".into());
+            }
         }
         let trailing_start = forms.get(i + 1).map(|f| f.span().start).or_else(|| {
             // Only stray `)` may follow: find the first non-trivia byte after the definition.
@@ -166,7 +169,7 @@ impl<'f> Parser<'f> {
             rest.char_indices()
                 .find(|&(_, c)| {
                     if in_comment {
-                        in_comment = c != '\n';
+                        in_comment = c != '\n' && c != '\r';
                         return false;
                     }
                     if c == ';' {
