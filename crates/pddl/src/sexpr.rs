@@ -77,6 +77,12 @@ pub(crate) fn clip(t: &str) -> String {
     s
 }
 
+/// A stretch of a source line as a snippet shows it: an invisible character becomes `�`, one
+/// column wide, so that the underline stays aligned.
+pub(crate) fn clip_line(t: &str) -> String {
+    t.chars().map(|c| if is_invisible(c) && c != '\t' { '\u{fffd}' } else { c }).collect()
+}
+
 /// Characters that print as nothing (or as a line break) in a terminal or a prompt.
 pub(crate) fn is_invisible(c: char) -> bool {
     c.is_control() || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2064}' | '\u{feff}')

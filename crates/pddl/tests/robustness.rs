@@ -483,3 +483,22 @@ fn invisible_characters_are_shown_escaped() {
     assert!(r.diagnostics[0].message.contains("found `\\u{0}`"), "{}", r.diagnostics[0].message);
     assert!(!r.diagnostics[0].message.contains('\0'));
 }
+
+/// Issue 9: a 50 000-deep goal on one line echoed the whole 300 KB line in the report.
+#[test]
+fn a_report_on_a_huge_line_shows_a_window_of_it() {
+    let goal = format!("{}(on a b){}", "(and ".repeat(50_000), ")".repeat(50_000));
+    let text = format!("(define (problem p) (:domain d) (:objects a b) (:init) (:goal {goal}))");
+    let f = SourceFile::new("deep.pddl", text.clone());
+    let r = pddl::check_sources(&f, None, Mode::Strict);
+    let d = r.diagnostics.iter().find(|d| d.code == Code::NestingTooDeep).expect("nesting-too-deep");
+    let shown = d.render(false);
+    assert!(shown.len() < 2_000, "{} bytes", shown.len());
+    let lc = f.line_col(d.span.start);
+    assert!(shown.contains(&format!("deep.pddl:1:{}", lc.column)), "{shown}");
+    assert!(shown.contains("^") && shown.contains(&format!("is {} characters long", text.len())), "{shown}");
+    // Every diagnostic of the file renders small.
+    for d in &r.diagnostics {
+        assert!(d.render(false).len() < 2_000, "{}", d.short());
+    }
+}
