@@ -502,3 +502,21 @@ fn a_report_on_a_huge_line_shows_a_window_of_it() {
         assert!(d.render(false).len() < 2_000, "{}", d.short());
     }
 }
+
+/// Issue 9: an extra `)` inside `:init` gave a cascade ("unknown problem section", "no
+/// (:goal)", "trailing text") instead of one error at that parenthesis.
+#[test]
+fn an_extra_paren_in_init_is_one_error_at_it() {
+    let dom = SourceFile::new("d.pddl", std::fs::read_to_string(blocksworld_domain()).unwrap());
+    let p = blocksworld_problem();
+    let at = p.find("(:init").unwrap();
+    let close = at + p[at..].find(')').unwrap(); // after the first fact
+    let broken = format!("{}){}", &p[..=close], &p[close + 1..]);
+    let f = SourceFile::new("p.pddl", broken);
+    let r = pddl::check_sources(&dom, Some(&f), Mode::Strict);
+    let errors: Vec<_> = r.diagnostics.iter().filter(|d| d.is_error()).collect();
+    assert_eq!(errors.len(), 1, "{:?}", r.diagnostics.iter().map(|d| d.short()).collect::<Vec<_>>());
+    assert_eq!(errors[0].code, Code::UnmatchedParen);
+    assert_eq!(errors[0].span.start as usize, close + 1);
+    assert!(r.problem.is_some_and(|p| p.goal.is_some()), "the rest of the file is still read");
+}

@@ -64,8 +64,52 @@ pub fn parse(file: &SourceFile) -> Parsed<Definition> {
     let text = file.text();
     let mut p = Parser { file, diags: Vec::new() };
     let (forms, read_diags) = sexpr::read(file, text);
+    if let Some(at) = early_close(&forms, &read_diags) {
+        // Read again without that `)`: a space in its place keeps every offset, so the spans
+        // still point into the file as written.
+        let mut patched = text.to_string();
+        patched.replace_range(at as usize..at as usize + 1, " ");
+        let (forms2, mut read_diags2) = sexpr::read(file, &patched);
+        if early_close(&forms2, &read_diags2).is_none() && forms2.len() < forms.len() {
+            let section = enclosing_section(&forms, at).unwrap_or_else(|| "a section".into());
+            read_diags2.insert(
+                0,
+                Diagnostic::new(Code::UnmatchedParen, file, Span::new(at, at + 1), format!("extra `)`: it closes {section} early"))
+                    .with_symbol(")")
+                    .with_help("remove this `)`")
+                    .with_note("what follows it was read as if outside the section; the file has one `)` too many"),
+            );
+            let value = p.definition(&forms2, read_diags2);
+            return Parsed { value, diagnostics: p.diags };
+        }
+    }
     let value = p.definition(&forms, read_diags);
     Parsed { value, diagnostics: p.diags }
+}
+
+/// The offset of a `)` that closed a section too early, if the file shows that shape: the
+/// definition is followed by more forms and a stray `)`, and one of its items is not a
+/// `(:keyword ...)` section. The culprit is the `)` that closed the item before it.
+fn early_close(forms: &[SExpr<'_>], read_diags: &[Diagnostic]) -> Option<u32> {
+    let i = forms.iter().position(|f| f.head().is_some_and(|h| h.eq_ignore_ascii_case("define")))?;
+    let end = forms[i].span().end;
+    let stray_close = read_diags.iter().any(|d| d.code == Code::UnmatchedParen && d.span.start >= end);
+    if forms.len() == i + 1 || !stray_close {
+        return None;
+    }
+    let SExpr::List(items, _) = &forms[i] else { return None };
+    let sections = items.get(2..)?;
+    let j = sections.iter().position(|s| !matches!(s, SExpr::List(..)) || !s.head().is_some_and(|h| h.starts_with(':')))?;
+    let prev = sections.get(j.checked_sub(1)?)?;
+    matches!(prev, SExpr::List(..)).then(|| prev.span().end - 1)
+}
+
+/// "`(:init ...)`" for the section whose closing `)` is at `at`.
+fn enclosing_section(forms: &[SExpr<'_>], at: u32) -> Option<String> {
+    let define = forms.iter().find(|f| f.head().is_some_and(|h| h.eq_ignore_ascii_case("define")))?;
+    let SExpr::List(items, _) = define else { return None };
+    let s = items.iter().find(|s| s.span().end == at + 1)?;
+    Some(format!("`({} ...)`", sexpr::clip(s.head()?)))
 }
 
 pub fn parse_domain(file: &SourceFile) -> Parsed<Domain> {
