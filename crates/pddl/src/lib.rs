@@ -7,7 +7,7 @@
 //! Front end, one module each: [`source`] (text, spans, the one offset → line:column map) →
 //! [`sexpr`] (nom lexer, iterative s-expression reader, depth-capped) → [`parse`](mod@parse)
 //! (grammar, with recovery) → [`ast`] → [`check`] (semantics; [`report`] runs both) →
-//! [`diagnostic`] (codes, rendering, JSON). [`print`](mod@print) writes canonical PDDL;
+//! [`diagnostic`] (codes, categories, rendering, JSON). [`print`](mod@print) writes canonical PDDL;
 //! [`extract`] pulls a definition out of an LLM's chat answer.
 //!
 //! Planner, as in Fast Downward and pyperplan: [`normalize`] (ADL → conjunctive schemas) →
