@@ -211,3 +211,23 @@ fn help_documents_exit_statuses() {
         }
     }
 }
+
+/// `--strict` makes errors of what planners tolerate; each JSON diagnostic names its category.
+#[test]
+fn strict_makes_tolerated_deviations_errors() {
+    let domain = temp_file(
+        "neg.pddl",
+        "(define (domain d) (:requirements :strips) (:predicates (p) (q))
+           (:action a :parameters () :precondition (not (p)) :effect (q)))",
+    );
+    let problem = temp_file("neg-p.pddl", "(define (problem x) (:domain d) (:init) (:goal (q)))");
+    let default = check(&domain, &problem, &["--json"]);
+    assert_eq!(code(&default), 0);
+    let v = json(&default);
+    let hits = with_code(&v, "undeclared-requirement");
+    assert_eq!(hits[0]["severity"], "warning");
+    assert_eq!(hits[0]["category"], "semantic");
+    let strict = check(&domain, &problem, &["--json", "--strict"]);
+    assert_ne!(code(&strict), 0);
+    assert_eq!(with_code(&json(&strict), "undeclared-requirement")[0]["severity"], "error");
+}
