@@ -93,16 +93,29 @@ fn render_window(d: &Diagnostic) -> String {
         Severity::Error => "Error",
         Severity::Warning => "Warning",
     };
-    let mut out = format!("[{}] {kind}: {}\n   ╭─[ {}:{}:{} ]\n   │\n", d.code, d.message, d.file.name(), lc.line, lc.column);
+    let mut out =
+        format!("[{}] {kind}: {}\n   ╭─[ {}:{}:{} ]\n   │\n", d.code, d.message, d.file.name(), lc.line, lc.column);
     let (text, mark, line) = window(&d.file, d.span);
     let label = d.symbol.as_deref().map(|s| format!("`{}`", crate::sexpr::clip(s))).unwrap_or_else(|| "here".into());
     let _ = writeln!(out, "{line:>2} │ {text}\n   │ {mark} {label}");
     for l in &d.labels {
         let (text, mark, line) = window(&l.file, l.span);
         let at = l.file.line_col(l.span.start);
-        let _ = writeln!(out, "   ├─[ {}:{}:{} ]\n{line:>2} │ {text}\n   │ {mark} {}", l.file.name(), at.line, at.column, l.message);
+        let _ = writeln!(
+            out,
+            "   ├─[ {}:{}:{} ]\n{line:>2} │ {text}\n   │ {mark} {}",
+            l.file.name(),
+            at.line,
+            at.column,
+            l.message
+        );
     }
-    let _ = writeln!(out, "   │ Note: line {} is {} characters long; a window of it is shown", lc.line, line_of(&d.file, d.span.start).chars().count());
+    let _ = writeln!(
+        out,
+        "   │ Note: line {} is {} characters long; a window of it is shown",
+        lc.line,
+        line_of(&d.file, d.span.start).chars().count()
+    );
     if let Some(help) = &d.help {
         let _ = writeln!(out, "   │ Help: {help}");
     }

@@ -85,7 +85,8 @@ pub(crate) fn clip_line(t: &str) -> String {
 
 /// Characters that print as nothing (or as a line break) in a terminal or a prompt.
 pub(crate) fn is_invisible(c: char) -> bool {
-    c.is_control() || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2064}' | '\u{feff}')
+    c.is_control()
+        || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2064}' | '\u{feff}')
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,7 +98,8 @@ enum Tok<'a> {
 
 /// Whitespace and `;` comments (to the end of the line, whichever line break ends it).
 fn trivia(input: &str) -> IResult<&str, ()> {
-    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n' || c == '\r'))))))).parse(input)
+    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n' || c == '\r')))))))
+        .parse(input)
 }
 
 /// A word runs until whitespace, a parenthesis or a comment; its shape is judged later, where the

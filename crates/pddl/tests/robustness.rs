@@ -477,8 +477,11 @@ fn invisible_characters_are_shown_escaped() {
     assert_eq!(codes(&r.diagnostics), vec![Code::ExpectedDefine]);
     assert!(r.diagnostics[0].message.contains("found `\\u{feff}`"), "{}", r.diagnostics[0].message);
     assert!(r.diagnostics[0].help.as_deref().is_some_and(|h| h.contains("byte-order mark")));
-    let r =
-        pddl::check_sources(&SourceFile::new("nul.pddl", "(define (domain d) \0 (:predicates (p)))"), None, Mode::Strict);
+    let r = pddl::check_sources(
+        &SourceFile::new("nul.pddl", "(define (domain d) \0 (:predicates (p)))"),
+        None,
+        Mode::Strict,
+    );
     assert_eq!(codes(&r.diagnostics), vec![Code::StrayWord]);
     assert!(r.diagnostics[0].message.contains("found `\\u{0}`"), "{}", r.diagnostics[0].message);
     assert!(!r.diagnostics[0].message.contains('\0'));

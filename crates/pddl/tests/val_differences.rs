@@ -152,8 +152,10 @@ fn a_stray_word_in_a_domain() {
 /// The grammar reads declarations, then actions only (`c_structure_defs` ends `c_preamble`).
 #[test]
 fn an_action_before_the_predicates() {
-    let (d, _) =
-        files("(define (domain d) (:action a :parameters () :precondition (p) :effect (q)) (:predicates (p) (q)))", None);
+    let (d, _) = files(
+        "(define (domain d) (:action a :parameters () :precondition (p) :effect (q)) (:predicates (p) (q)))",
+        None,
+    );
     let default = check_sources(&d, None, Mode::Strict);
     assert!(default.ok(), "planners read any order: {:?}", default.diagnostics);
     assert_eq!(default.diagnostics[0].code, Code::SectionOrder);

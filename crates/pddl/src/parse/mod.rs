@@ -74,10 +74,15 @@ pub fn parse(file: &SourceFile) -> Parsed<Definition> {
             let section = enclosing_section(&forms, at).unwrap_or_else(|| "a section".into());
             read_diags2.insert(
                 0,
-                Diagnostic::new(Code::UnmatchedParen, file, Span::new(at, at + 1), format!("extra `)`: it closes {section} early"))
-                    .with_symbol(")")
-                    .with_help("remove this `)`")
-                    .with_note("what follows it was read as if outside the section; the file has one `)` too many"),
+                Diagnostic::new(
+                    Code::UnmatchedParen,
+                    file,
+                    Span::new(at, at + 1),
+                    format!("extra `)`: it closes {section} early"),
+                )
+                .with_symbol(")")
+                .with_help("remove this `)`")
+                .with_note("what follows it was read as if outside the section; the file has one `)` too many"),
             );
             let value = p.definition(&forms2, read_diags2);
             return Parsed { value, diagnostics: p.diags };
@@ -99,7 +104,8 @@ fn early_close(forms: &[SExpr<'_>], read_diags: &[Diagnostic]) -> Option<u32> {
     }
     let SExpr::List(items, _) = &forms[i] else { return None };
     let sections = items.get(2..)?;
-    let j = sections.iter().position(|s| !matches!(s, SExpr::List(..)) || !s.head().is_some_and(|h| h.starts_with(':')))?;
+    let j =
+        sections.iter().position(|s| !matches!(s, SExpr::List(..)) || !s.head().is_some_and(|h| h.starts_with(':')))?;
     let prev = sections.get(j.checked_sub(1)?)?;
     matches!(prev, SExpr::List(..)).then(|| prev.span().end - 1)
 }
@@ -412,7 +418,11 @@ impl<'f> Parser<'f> {
         for n in names {
             if RESERVED.iter().any(|r| n.name.text.eq_ignore_ascii_case(r)) {
                 let d = self
-                    .diag(Code::ReservedWord, n.name.span, format!("{what} `{}` is named with a reserved word", n.name.text))
+                    .diag(
+                        Code::ReservedWord,
+                        n.name.span,
+                        format!("{what} `{}` is named with a reserved word", n.name.text),
+                    )
                     .with_symbol(&n.name.text)
                     .with_help(format!("rename it, e.g. `{}_1`", n.name.text))
                     .with_note("PDDL keywords cannot name objects; VAL rejects the file");
@@ -439,10 +449,41 @@ impl<'f> Parser<'f> {
 
 /// The words VAL's lexer (`pddl+.l`) turns into keyword tokens, so that they cannot be names.
 const RESERVED: &[&str] = &[
-    "define", "domain", "problem", "and", "or", "not", "imply", "exists", "forall", "when", "either",
-    "number", "minimize", "maximize", "increase", "decrease", "assign", "scale-up", "scale-down",
-    "preference", "always", "sometime", "within", "at-most-once", "sometime-after", "sometime-before",
-    "always-within", "hold-during", "hold-after", "after", "is-violated", "total-time", "duration", "name", "supply-demand",
+    "define",
+    "domain",
+    "problem",
+    "and",
+    "or",
+    "not",
+    "imply",
+    "exists",
+    "forall",
+    "when",
+    "either",
+    "number",
+    "minimize",
+    "maximize",
+    "increase",
+    "decrease",
+    "assign",
+    "scale-up",
+    "scale-down",
+    "preference",
+    "always",
+    "sometime",
+    "within",
+    "at-most-once",
+    "sometime-after",
+    "sometime-before",
+    "always-within",
+    "hold-during",
+    "hold-after",
+    "after",
+    "is-violated",
+    "total-time",
+    "duration",
+    "name",
+    "supply-demand",
 ];
 
 pub(crate) fn is_name(t: &str) -> bool {
