@@ -28,10 +28,18 @@ fuzz_target!(|data: &[u8]| {
         },
         None => None,
     };
-    for mode in [pddl::Mode::Strict, pddl::Mode::ValCompat] {
-        let r = pddl::check_sources(&d, p.as_ref(), mode);
+    let modes = [pddl::Mode::Strict, pddl::Mode::ValCompat];
+    for opts in modes
+        .into_iter()
+        .map(pddl::CheckOptions::from)
+        .chain([pddl::CheckOptions { strict: true, ..Default::default() }])
+    {
+        let r = pddl::check_sources_with(&d, p.as_ref(), opts);
         assert!(r.domain.is_some() || !r.ok(), "domain rejected without an error");
-        assert!(p.is_none() || r.problem.is_some() || !r.ok(), "problem rejected without an error");
+        // VAL says nothing about a problem that does not parse when the domain has no
+        // `(:types ...)` (src/check/val.rs): only there may a lost problem pass.
+        let val_blind = opts.mode == pddl::Mode::ValCompat && r.domain.as_ref().is_some_and(|d| d.types.is_empty());
+        assert!(p.is_none() || r.problem.is_some() || !r.ok() || val_blind, "problem rejected without an error");
         located::check(&r.diagnostics);
     }
 });
