@@ -7,7 +7,7 @@
 //! Front end, one module each: [`source`] (text, spans, the one offset → line:column map) →
 //! [`sexpr`] (nom lexer, iterative s-expression reader, depth-capped) → [`parse`](mod@parse)
 //! (grammar, with recovery) → [`ast`] → [`check`] (semantics; [`report`] runs both) →
-//! [`diagnostic`] (codes, rendering, JSON). [`print`](mod@print) writes canonical PDDL;
+//! [`diagnostic`] (codes, categories, rendering, JSON). [`print`](mod@print) writes canonical PDDL;
 //! [`extract`] pulls a definition out of an LLM's chat answer.
 //!
 //! Planner, as in Fast Downward and pyperplan: [`normalize`] (ADL → conjunctive schemas) →
@@ -44,8 +44,8 @@ pub mod task;
 pub mod validate;
 
 pub use ast::{Definition, Domain, Problem};
-pub use check::Mode;
-pub use diagnostic::{Code, Diagnostic, DiagnosticJson, Severity};
+pub use check::{CheckOptions, Mode};
+pub use diagnostic::{Category, Code, Diagnostic, DiagnosticJson, Severity};
 pub use parse::{parse, parse_domain, parse_problem, source_from_bytes, Parsed};
-pub use report::{check_read, check_sources, CheckJson, Report};
+pub use report::{check_read, check_sources, check_sources_with, CheckJson, Report};
 pub use source::{LineCol, SourceFile, Span};

@@ -57,14 +57,36 @@ impl<'a> SExpr<'a> {
     }
 }
 
-/// A word as messages quote it: a megabyte-long name must not make a megabyte-long message.
+/// A word as messages quote it: a megabyte-long name must not make a megabyte-long message, and
+/// an invisible character (NUL, a byte-order mark, a zero-width space) must show as an escape,
+/// not as "found ``".
 pub(crate) fn clip(t: &str) -> String {
-    if t.chars().count() > 40 {
-        let s: String = t.chars().take(40).collect();
-        format!("{s}...")
-    } else {
-        t.to_string()
+    const SHOWN: usize = 40;
+    let mut s = String::new();
+    for (i, c) in t.chars().enumerate() {
+        if i == SHOWN {
+            s.push_str("...");
+            break;
+        }
+        if is_invisible(c) {
+            s.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            s.push(c);
+        }
     }
+    s
+}
+
+/// A stretch of a source line as a snippet shows it: an invisible character becomes `�`, one
+/// column wide, so that the underline stays aligned.
+pub(crate) fn clip_line(t: &str) -> String {
+    t.chars().map(|c| if is_invisible(c) && c != '\t' { '\u{fffd}' } else { c }).collect()
+}
+
+/// Characters that print as nothing (or as a line break) in a terminal or a prompt.
+pub(crate) fn is_invisible(c: char) -> bool {
+    c.is_control()
+        || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2064}' | '\u{feff}')
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,9 +96,10 @@ enum Tok<'a> {
     Word(&'a str),
 }
 
-/// Whitespace and `;` comments.
+/// Whitespace and `;` comments (to the end of the line, whichever line break ends it).
 fn trivia(input: &str) -> IResult<&str, ()> {
-    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n'))))))).parse(input)
+    value((), many0_count(alt((multispace1, recognize(pair(char(';'), take_till(|c| c == '\n' || c == '\r')))))))
+        .parse(input)
 }
 
 /// A word runs until whitespace, a parenthesis or a comment; its shape is judged later, where the
@@ -153,7 +176,28 @@ pub fn read<'a>(file: &SourceFile, text: &'a str) -> (Vec<SExpr<'a>>, Vec<Diagno
                         .with_symbol(")"),
                 ),
             },
-            Tok::Word(w) => push(&mut stack, &mut top, SExpr::Atom(w, Span::new(start, end))),
+            Tok::Word(w) => match split_at_variables(w) {
+                None => push(&mut stack, &mut top, SExpr::Atom(w, Span::new(start, end))),
+                Some(parts) => {
+                    let written = clip(w);
+                    let spaced = parts.iter().map(|(_, p)| *p).collect::<Vec<_>>().join(" ");
+                    diags.push(
+                        Diagnostic::new(
+                            Code::MissingSpace,
+                            file,
+                            Span::new(start, end),
+                            format!("`{written}`: a name runs into a variable without a space"),
+                        )
+                        .with_symbol(w)
+                        .with_help(format!("write `{}`", clip(&spaced)))
+                        .with_note("read as that, as VAL and Fast Downward read it"),
+                    );
+                    for (o, p) in parts {
+                        let s = start + o as u32;
+                        push(&mut stack, &mut top, SExpr::Atom(p, Span::new(s, s + p.len() as u32)));
+                    }
+                }
+            },
         }
     }
     let eof = text.len() as u32;
@@ -171,6 +215,21 @@ pub fn read<'a>(file: &SourceFile, text: &'a str) -> (Vec<SExpr<'a>>, Vec<Diagno
         push(&mut stack, &mut top, list);
     }
     (top, diags)
+}
+
+/// `aircraft?a` → `aircraft`, `?a` (VAL's lexer ends a name at `?`): the pieces with their byte
+/// offsets, or `None` for a word that is one token. A bare `?` piece keeps the word whole: it
+/// is no variable, and the grammar's message about the whole word is the clearer one.
+fn split_at_variables(w: &str) -> Option<Vec<(usize, &str)>> {
+    if !w.bytes().skip(1).any(|b| b == b'?') {
+        return None;
+    }
+    let mut cuts: Vec<usize> = w.match_indices('?').map(|(i, _)| i).filter(|&i| i > 0).collect();
+    cuts.insert(0, 0);
+    cuts.push(w.len());
+    let parts: Vec<(usize, &str)> = cuts.windows(2).map(|c| (c[0], &w[c[0]..c[1]])).collect();
+    let name_like = |p: &str| p.trim_start_matches('?').chars().next().is_some_and(|c| c.is_ascii_alphabetic());
+    parts.iter().all(|(_, p)| name_like(p)).then_some(parts)
 }
 
 fn push<'a>(stack: &mut [(u32, Vec<SExpr<'a>>)], top: &mut Vec<SExpr<'a>>, e: SExpr<'a>) {

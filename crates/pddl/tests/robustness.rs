@@ -38,7 +38,8 @@ fn assert_located(diags: &[Diagnostic]) {
         assert!((j.line, j.column) <= (j.end_line, j.end_column), "end before start: {}", d.short());
         // The recount is linear in the offset: do it for the first few, which is where bugs show.
         if i < 20 {
-            let before = &text[..d.span.start as usize];
+            // Lines end at `\n`, `\r\n` or a lone `\r`: count them as `\n` after folding.
+            let before = text[..d.span.start as usize].replace("\r\n", "\n").replace('\r', "\n");
             let line = before.matches('\n').count() as u32 + 1;
             let column = before.rsplit('\n').next().unwrap_or("").chars().count() as u32 + 1;
             assert_eq!((j.line, j.column), (line, column), "wrong line:column for {}", d.short());
@@ -421,8 +422,104 @@ proptest! {
         for mode in [Mode::Strict, Mode::ValCompat] {
             let r = pddl::check_sources(&d, Some(&p), mode);
             prop_assert!(r.domain.is_some() || !r.ok(), "domain rejected without an error");
-            prop_assert!(r.problem.is_some() || !r.ok(), "problem rejected without an error");
+            // Except where VAL itself says nothing: an untyped domain's problem that does not
+            // parse (VAL's type checker returns before it looks; src/check/val.rs).
+            let val_blind = mode == Mode::ValCompat && r.domain.as_ref().is_some_and(|d| d.types.is_empty());
+            prop_assert!(r.problem.is_some() || !r.ok() || val_blind, "problem rejected without an error");
             assert_located(&r.diagnostics);
         }
     }
+}
+
+/// Issue 9 item 7: `peg4` is equally near `peg1`, `peg2` and `peg3`; the suggestion must not
+/// depend on hash-map order (it did: three different answers in twelve runs).
+#[test]
+fn did_you_mean_is_the_same_on_every_run() {
+    let domain = SourceFile::new(
+        "d.pddl",
+        "(define (domain hanoi) (:requirements :typing) (:types peg)
+           (:predicates (clear ?p - peg)))",
+    );
+    let problem = SourceFile::new(
+        "p.pddl",
+        "(define (problem p) (:domain hanoi) (:objects peg1 peg2 peg3 - peg) (:init (clear peg4)) (:goal (clear peg1)))",
+    );
+    let helps: std::collections::BTreeSet<Option<String>> = (0..40)
+        .map(|_| {
+            let r = pddl::check_sources(&domain, Some(&problem), Mode::Strict);
+            let d = r.diagnostics.iter().find(|d| d.code == Code::UndefinedObject).expect("undefined peg4");
+            d.help.clone()
+        })
+        .collect();
+    assert_eq!(helps.into_iter().collect::<Vec<_>>(), vec![Some("did you mean `peg1`?".to_string())]);
+}
+
+/// Issue 9: with CR-only line endings everything was on line 1, and a `;` comment ran to the
+/// end of the file.
+#[test]
+fn carriage_return_line_endings() {
+    let text = "(define (domain d) ; a comment\r  (:predicates (p))\r  (:action a :parameters () :precondition (q) :effect (p)))\r";
+    let f = SourceFile::new("cr.pddl", text);
+    let r = pddl::check_sources(&f, None, Mode::Strict);
+    assert_eq!(codes(&r.diagnostics), vec![Code::UndefinedPredicate], "{:?}", r.diagnostics);
+    let at = f.line_col(r.diagnostics[0].span.start);
+    assert_eq!((at.line, at.column), (3, 44));
+    assert_located(&r.diagnostics);
+    // The rendered snippet shows the third line, not the whole file.
+    let shown = r.diagnostics[0].render(false);
+    assert!(shown.contains(" 3 │") && !shown.contains("a comment"), "{shown}");
+}
+
+/// Issue 9: a BOM or a NUL was reported as "found ``"; it must show escaped.
+#[test]
+fn invisible_characters_are_shown_escaped() {
+    let r = pddl::check_sources(&SourceFile::new("bom.pddl", "\u{feff}(define (domain d))"), None, Mode::Strict);
+    assert_eq!(codes(&r.diagnostics), vec![Code::ExpectedDefine]);
+    assert!(r.diagnostics[0].message.contains("found `\\u{feff}`"), "{}", r.diagnostics[0].message);
+    assert!(r.diagnostics[0].help.as_deref().is_some_and(|h| h.contains("byte-order mark")));
+    let r = pddl::check_sources(
+        &SourceFile::new("nul.pddl", "(define (domain d) \0 (:predicates (p)))"),
+        None,
+        Mode::Strict,
+    );
+    assert_eq!(codes(&r.diagnostics), vec![Code::StrayWord]);
+    assert!(r.diagnostics[0].message.contains("found `\\u{0}`"), "{}", r.diagnostics[0].message);
+    assert!(!r.diagnostics[0].message.contains('\0'));
+}
+
+/// Issue 9: a 50 000-deep goal on one line echoed the whole 300 KB line in the report.
+#[test]
+fn a_report_on_a_huge_line_shows_a_window_of_it() {
+    let goal = format!("{}(on a b){}", "(and ".repeat(50_000), ")".repeat(50_000));
+    let text = format!("(define (problem p) (:domain d) (:objects a b) (:init) (:goal {goal}))");
+    let f = SourceFile::new("deep.pddl", text.clone());
+    let r = pddl::check_sources(&f, None, Mode::Strict);
+    let d = r.diagnostics.iter().find(|d| d.code == Code::NestingTooDeep).expect("nesting-too-deep");
+    let shown = d.render(false);
+    assert!(shown.len() < 2_000, "{} bytes", shown.len());
+    let lc = f.line_col(d.span.start);
+    assert!(shown.contains(&format!("deep.pddl:1:{}", lc.column)), "{shown}");
+    assert!(shown.contains("^") && shown.contains(&format!("is {} characters long", text.len())), "{shown}");
+    // Every diagnostic of the file renders small.
+    for d in &r.diagnostics {
+        assert!(d.render(false).len() < 2_000, "{}", d.short());
+    }
+}
+
+/// Issue 9: an extra `)` inside `:init` gave a cascade ("unknown problem section", "no
+/// (:goal)", "trailing text") instead of one error at that parenthesis.
+#[test]
+fn an_extra_paren_in_init_is_one_error_at_it() {
+    let dom = SourceFile::new("d.pddl", std::fs::read_to_string(blocksworld_domain()).unwrap());
+    let p = blocksworld_problem();
+    let at = p.find("(:init").unwrap();
+    let close = at + p[at..].find(')').unwrap(); // after the first fact
+    let broken = format!("{}){}", &p[..=close], &p[close + 1..]);
+    let f = SourceFile::new("p.pddl", broken);
+    let r = pddl::check_sources(&dom, Some(&f), Mode::Strict);
+    let errors: Vec<_> = r.diagnostics.iter().filter(|d| d.is_error()).collect();
+    assert_eq!(errors.len(), 1, "{:?}", r.diagnostics.iter().map(|d| d.short()).collect::<Vec<_>>());
+    assert_eq!(errors[0].code, Code::UnmatchedParen);
+    assert_eq!(errors[0].span.start as usize, close + 1);
+    assert!(r.problem.is_some_and(|p| p.goal.is_some()), "the rest of the file is still read");
 }

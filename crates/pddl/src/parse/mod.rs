@@ -64,8 +64,58 @@ pub fn parse(file: &SourceFile) -> Parsed<Definition> {
     let text = file.text();
     let mut p = Parser { file, diags: Vec::new() };
     let (forms, read_diags) = sexpr::read(file, text);
+    if let Some(at) = early_close(&forms, &read_diags) {
+        // Read again without that `)`: a space in its place keeps every offset, so the spans
+        // still point into the file as written.
+        let mut patched = text.to_string();
+        patched.replace_range(at as usize..at as usize + 1, " ");
+        let (forms2, mut read_diags2) = sexpr::read(file, &patched);
+        if early_close(&forms2, &read_diags2).is_none() && forms2.len() < forms.len() {
+            let section = enclosing_section(&forms, at).unwrap_or_else(|| "a section".into());
+            read_diags2.insert(
+                0,
+                Diagnostic::new(
+                    Code::UnmatchedParen,
+                    file,
+                    Span::new(at, at + 1),
+                    format!("extra `)`: it closes {section} early"),
+                )
+                .with_symbol(")")
+                .with_help("remove this `)`")
+                .with_note("what follows it was read as if outside the section; the file has one `)` too many"),
+            );
+            let value = p.definition(&forms2, read_diags2);
+            return Parsed { value, diagnostics: p.diags };
+        }
+    }
     let value = p.definition(&forms, read_diags);
     Parsed { value, diagnostics: p.diags }
+}
+
+/// The offset of a `)` that closed a section too early, if the file shows that shape: the
+/// definition is followed by more forms and a stray `)`, and one of its items is not a
+/// `(:keyword ...)` section. The culprit is the `)` that closed the item before it.
+fn early_close(forms: &[SExpr<'_>], read_diags: &[Diagnostic]) -> Option<u32> {
+    let i = forms.iter().position(|f| f.head().is_some_and(|h| h.eq_ignore_ascii_case("define")))?;
+    let end = forms[i].span().end;
+    let stray_close = read_diags.iter().any(|d| d.code == Code::UnmatchedParen && d.span.start >= end);
+    if forms.len() == i + 1 || !stray_close {
+        return None;
+    }
+    let SExpr::List(items, _) = &forms[i] else { return None };
+    let sections = items.get(2..)?;
+    let j =
+        sections.iter().position(|s| !matches!(s, SExpr::List(..)) || !s.head().is_some_and(|h| h.starts_with(':')))?;
+    let prev = sections.get(j.checked_sub(1)?)?;
+    matches!(prev, SExpr::List(..)).then(|| prev.span().end - 1)
+}
+
+/// "`(:init ...)`" for the section whose closing `)` is at `at`.
+fn enclosing_section(forms: &[SExpr<'_>], at: u32) -> Option<String> {
+    let define = forms.iter().find(|f| f.head().is_some_and(|h| h.eq_ignore_ascii_case("define")))?;
+    let SExpr::List(items, _) = define else { return None };
+    let s = items.iter().find(|s| s.span().end == at + 1)?;
+    Some(format!("`({} ...)`", sexpr::clip(s.head()?)))
 }
 
 pub fn parse_domain(file: &SourceFile) -> Parsed<Domain> {
@@ -155,8 +205,11 @@ impl<'f> Parser<'f> {
         };
         if let Some(f) = forms[..i].first() {
             let found = f.describe();
-            self.error(Code::ExpectedDefine, f.span(), format!("text before `(define ...)`: found {found}")).symbol =
-                f.as_atom().or(f.head()).map(str::to_string);
+            let d = self.error(Code::ExpectedDefine, f.span(), format!("text before `(define ...)`: found {found}"));
+            d.symbol = f.as_atom().or(f.head()).map(str::to_string);
+            if f.as_atom().is_some_and(|a| a.starts_with('\u{feff}')) {
+                d.help = Some("save the file without a byte-order mark (BOM)".into());
+            }
         }
         let trailing_start = forms.get(i + 1).map(|f| f.span().start).or_else(|| {
             // Only stray `)` may follow: find the first non-trivia byte after the definition.
@@ -166,7 +219,7 @@ impl<'f> Parser<'f> {
             rest.char_indices()
                 .find(|&(_, c)| {
                     if in_comment {
-                        in_comment = c != '\n';
+                        in_comment = c != '\n' && c != '\r';
                         return false;
                     }
                     if c == ';' {
@@ -359,6 +412,25 @@ impl<'f> Parser<'f> {
         );
     }
 
+    /// Warns about declared names that VAL's lexer reads as keywords (`and`, `not`, `either`...):
+    /// VAL rejects such a file, other planners do not.
+    pub(crate) fn reserved_names(&mut self, names: &[crate::ast::TypedName], what: &str) {
+        for n in names {
+            if RESERVED.iter().any(|r| n.name.text.eq_ignore_ascii_case(r)) {
+                let d = self
+                    .diag(
+                        Code::ReservedWord,
+                        n.name.span,
+                        format!("{what} `{}` is named with a reserved word", n.name.text),
+                    )
+                    .with_symbol(&n.name.text)
+                    .with_help(format!("rename it, e.g. `{}_1`", n.name.text))
+                    .with_note("PDDL keywords cannot name objects; VAL rejects the file");
+                self.push(d);
+            }
+        }
+    }
+
     /// Reports an unknown keyword with the nearest known one.
     pub(crate) fn unknown_keyword(&mut self, e: &SExpr<'_>, where_: &str, known: &[&str]) {
         let word = e.head().or(e.as_atom()).unwrap_or("");
@@ -374,6 +446,45 @@ impl<'f> Parser<'f> {
         }
     }
 }
+
+/// The words VAL's lexer (`pddl+.l`) turns into keyword tokens, so that they cannot be names.
+const RESERVED: &[&str] = &[
+    "define",
+    "domain",
+    "problem",
+    "and",
+    "or",
+    "not",
+    "imply",
+    "exists",
+    "forall",
+    "when",
+    "either",
+    "number",
+    "minimize",
+    "maximize",
+    "increase",
+    "decrease",
+    "assign",
+    "scale-up",
+    "scale-down",
+    "preference",
+    "always",
+    "sometime",
+    "within",
+    "at-most-once",
+    "sometime-after",
+    "sometime-before",
+    "always-within",
+    "hold-during",
+    "hold-after",
+    "after",
+    "is-violated",
+    "total-time",
+    "duration",
+    "name",
+    "supply-demand",
+];
 
 pub(crate) fn is_name(t: &str) -> bool {
     let mut chars = t.chars();

@@ -1,7 +1,7 @@
 //! `vilain check DOMAIN [PROBLEM]`: parse and check PDDL, print located diagnostics.
 
 use super::{count, exit, read_source, ColorChoice};
-use pddl::{Mode, Severity};
+use pddl::{CheckOptions, Mode, Severity};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -9,7 +9,7 @@ use std::process::ExitCode;
 ///
 /// Diagnostics go to stderr, rustc-style, followed by a summary line; with --json, stdout gets
 /// one JSON object and nothing else: {"ok": bool, "diagnostics": [{"severity", "code",
-/// "message", "file", "line", "column", "end_line", "end_column", "symbol"?, "help"?,
+/// "category", "message", "file", "line", "column", "end_line", "end_column", "symbol"?, "help"?,
 /// "notes"?}]}.
 #[derive(clap::Args)]
 #[command(after_help = super::EXIT_CODES)]
@@ -22,8 +22,12 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Accept what VAL accepts (VAL's verdict, e.g. to reproduce published R_syntax figures).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "strict")]
     val_compat: bool,
+    /// Make errors of what planners tolerate: undeclared requirements, a type under two
+    /// parents, a name run into a variable (`(aircraft?a)`), sections out of order.
+    #[arg(long)]
+    strict: bool,
     /// When to colour the rendered diagnostics.
     #[arg(long, value_enum, default_value_t, value_name = "WHEN")]
     color: ColorChoice,
@@ -39,8 +43,9 @@ pub fn run(args: Args) -> ExitCode {
         Err(code) => return code,
     };
     let mode = if args.val_compat { Mode::ValCompat } else { Mode::Strict };
+    let opts = CheckOptions { mode, strict: args.strict };
 
-    let diagnostics = pddl::check_read(&domain, problem.as_ref(), mode);
+    let diagnostics = pddl::check_read(&domain, problem.as_ref(), opts);
     let errors = diagnostics.iter().filter(|d| d.is_error()).count();
 
     if args.json {
