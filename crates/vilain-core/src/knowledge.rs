@@ -57,6 +57,17 @@ pub struct Knowledge {
     pub fixed_objects: Vec<FixedObject>,
     #[serde(default)]
     pub examples: Option<Examples>,
+    /// `[classes]`: named groups of objects for the offline estimators' rules, e.g.
+    /// `disk = ["green disk", "blue disk"]` (members are detector phrases, PDDL types or other
+    /// classes). See [`crate::estimate::vocabulary`].
+    #[serde(default)]
+    pub classes: std::collections::BTreeMap<String, Vec<String>>,
+    /// `[init]`: the geometric initial-state rules ([`crate::estimate::geometric_init`]).
+    #[serde(default)]
+    pub init: Option<crate::estimate::geometric_init::InitRules>,
+    /// `[goal]`: the instruction grammar's domain words ([`crate::estimate::pattern_goal`]).
+    #[serde(default)]
+    pub goal: Option<crate::estimate::pattern_goal::GoalGrammar>,
     /// The folder the file was read from; relative paths resolve against it.
     #[serde(skip)]
     pub base_dir: PathBuf,

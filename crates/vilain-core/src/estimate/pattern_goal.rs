@@ -1,0 +1,4 @@
+//! placeholder
+use serde::{Deserialize, Serialize};
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+pub struct GoalGrammar {}
