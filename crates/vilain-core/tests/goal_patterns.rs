@@ -107,3 +107,135 @@ fn the_sliced_state_the_instruction_implies_is_evidence_for_the_initial_state() 
     assert!(described.contains(&"tomato") && described.contains(&"cucumber"), "{g:?}");
     assert!(g.evidence.asked.contains("(is-sliced cucumber)") && !g.evidence.asked.contains("(is-sliced tomato)"));
 }
+
+/// (domain, scene, instruction, expected goal): worded as people word these tasks, none of them
+/// ProDG's sentences.
+const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
+    ("cooking", 2, "Cut the tomato, then put it into the bowl.", &["(is-sliced tomato)", "(at tomato bowl)"]),
+    ("cooking", 3, "Dice the carrot. Place the carrot in the dish.", &["(is-sliced carrot)", "(at carrot bowl)"]),
+    (
+        "cooking",
+        6,
+        "Chop both the carrot and the cucumber and put them in the bowl",
+        &["(is-sliced carrot)", "(is-sliced cucumber)", "(at carrot bowl)", "(at cucumber bowl)"],
+    ),
+    (
+        "cooking",
+        7,
+        "Please slice the cucumber, the carrot and the tomato, then move all of them to the bowl.",
+        &["(is-sliced cucumber)", "(is-sliced carrot)", "(is-sliced tomato)", "(at cucumber bowl)", "(at carrot bowl)", "(at tomato bowl)"],
+    ),
+    (
+        "cooking",
+        8,
+        "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.",
+        &["(at tomato bowl)", "(at cucumber bowl)", "(is-sliced tomato)", "(is-sliced cucumber)"],
+    ),
+    ("cooking", 1, "Place the cucumber in the bowl once you have sliced it", &["(at cucumber bowl)", "(is-sliced cucumber)"]),
+    ("cooking", 4, "Put the whole carrot on the cutting board.", &["(at carrot cutting_board)"]),
+    (
+        "blocksworld",
+        1,
+        "Stack the pink block on the red one, the red on the yellow, and the yellow on the green.",
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
+    ),
+    (
+        "blocksworld",
+        1,
+        "Build a tower from bottom to top: green, yellow, red, pink.",
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
+    ),
+    (
+        "blocksworld",
+        2,
+        "Put the red cube on top of the blue cube, the blue on the purple and the purple on the pink",
+        &["(on red_block blue_block)", "(on blue_block purple_block)", "(on purple_block pink_block)"],
+    ),
+    (
+        "blocksworld",
+        3,
+        "Make two towers; yellow on green on pink, and red on purple.",
+        &["(on yellow_block green_block)", "(on green_block pink_block)", "(on red_block purple_block)"],
+    ),
+    ("blocksworld", 6, "Place the purple block under the pink one.", &["(on pink_block purple_block)"]),
+    (
+        "blocksworld",
+        9,
+        "From top to bottom, stack purple, blue, green, yellow, red and orange.",
+        &[
+            "(on purple_block blue_block)",
+            "(on blue_block green_block)",
+            "(on green_block yellow_block)",
+            "(on yellow_block red_block)",
+            "(on red_block orange_block)",
+        ],
+    ),
+    ("hanoi", 1, "Transfer every disk onto the third peg, larger disks at the bottom.", &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"]),
+    ("hanoi", 1, "Move the whole tower to the middle rod.", &["(on pink_disk1 peg2)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"]),
+    ("hanoi", 3, "Put all the discs on peg 3", &["(on orange_disk2 peg3)", "(on orange_disk1 orange_disk2)"]),
+    (
+        "hanoi",
+        4,
+        "Move both disks to the leftmost peg, keeping smaller ones on top.",
+        &["(on orange_disk1 peg1)", "(on green_disk1 orange_disk1)"],
+    ),
+    ("hanoi", 4, "Put the green disk on the orange disk.", &["(on green_disk1 orange_disk1)"]),
+];
+
+#[test]
+fn held_out_paraphrases_give_the_expected_goals() {
+    let mut wrong = Vec::new();
+    for (name, n, text, want) in PARAPHRASES {
+        let d = domain(name);
+        match read(&d, &things(&d, name, *n), text) {
+            Ok(g) if atoms(&g) == set(want) => {}
+            Ok(g) => wrong.push(format!("{name} {n} `{text}`: got {:?} ({:?})", g.atoms, g.patterns)),
+            Err(e) => wrong.push(format!("{name} {n} `{text}`: {e}")),
+        }
+    }
+    assert!(wrong.is_empty(), "{} of {} wrong:\n{}", wrong.len(), PARAPHRASES.len(), wrong.join("\n"));
+}
+
+#[test]
+fn already_sliced_is_evidence_even_when_slicing_is_asked() {
+    let d = domain("cooking");
+    let g = read(&d, &things(&d, "cooking", 8), "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.").unwrap();
+    let t: Vec<_> = g.evidence.described.iter().filter(|x| x.object == "tomato").collect();
+    assert!(t.len() == 1 && t[0].already, "{g:?}");
+    assert!(!g.evidence.described.iter().any(|x| x.object == "cucumber"), "the adjective does not reach `the cucumber`: {g:?}");
+}
+
+#[test]
+fn a_missing_relation_word_in_a_chain_is_read_as_a_list_and_said() {
+    let d = domain("blocksworld");
+    let g = read(&d, &things(&d, "blocksworld", 4), "orange over yellow over blue purple over red").unwrap();
+    assert!(atoms(&g).contains("(on blue_block purple_block)"), "{g:?}");
+    assert!(g.warnings.iter().any(|w| w.contains("`blue purple`")), "{:?}", g.warnings);
+}
+
+#[test]
+fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
+    let cases: &[(&str, usize, &str, GoalErrorKind, Option<&str>)] = &[
+        ("cooking", 1, "Make me a sandwich", GoalErrorKind::UnknownWord, Some("sandwich")),
+        ("cooking", 1, "Slice the potato and put it in the bowl", GoalErrorKind::UnknownWord, Some("potato")),
+        ("cooking", 4, "Put the vegetable in the bowl", GoalErrorKind::Ambiguous, Some("the vegetable")),
+        ("blocksworld", 1, "Put the block on the red block", GoalErrorKind::Ambiguous, Some("the block")),
+        ("blocksworld", 1, "pink over", GoalErrorKind::Incomplete, None),
+        ("hanoi", 1, "Move all disks to the rightmost peg with larger disks on top", GoalErrorKind::Contradiction, None),
+        ("hanoi", 1, "", GoalErrorKind::NoGoal, None),
+        ("cooking", 1, "Slice it", GoalErrorKind::Incomplete, Some("it")),
+    ];
+    for (name, n, text, kind, symbol) in cases {
+        let d = domain(name);
+        let e = read(&d, &things(&d, name, *n), text).unwrap_err();
+        assert_eq!(e.kind, *kind, "`{text}`: {e}");
+        if let Some(s) = symbol {
+            assert_eq!(e.symbol.as_deref(), Some(*s), "`{text}`: {e}");
+            assert!(e.at.is_some(), "`{text}`: {e}");
+        }
+        let shown = e.to_string();
+        assert!(shown.contains("--llm-url") && shown.contains("OPENAI_BASE_URL") && shown.contains(kind.code()), "{shown}");
+    }
+    let e = pattern_goal::estimate(None, &[], "anything").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::NoGrammar);
+}

@@ -148,19 +148,23 @@ impl PatternGoal {
 
 const PLACE_VERBS: &[&str] = &[
     "put", "place", "move", "transfer", "set", "drop", "bring", "stack", "pile", "build", "create", "make", "arrange",
-    "get", "lay", "position", "carry", "shift", "relocate", "load", "stick", "form", "assemble", "leave", "have",
+    "get", "lay", "position", "carry", "shift", "relocate", "load", "stick", "form", "assemble", "leave",
 ];
+/// Before a participle, an action verb's adjective is the verb: "once you have sliced it".
+const AUX: &[&str] = &["have", "has", "had", "been", "being", "is", "are", "was", "were", "got", "gotten"];
 const FILLERS: &[&str] = &[
     "please", "of", "up", "too", "also", "so", "that", "is", "are", "be", "one", "ones", "only", "just", "there",
     "them", "it", "can", "you", "could", "would", "will", "kindly", "to", "into", "me", "for", "us", "each", "other",
-    "new", "respectively", "order", "following", "in",
+    "new", "respectively", "order", "following", "in", "have", "has", "had", "been", "being", "was", "were", "got",
+    "gotten", "then",
 ];
 const DETERMINERS: &[&str] = &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
 const QUANT_ALL: &[&str] = &["all", "every", "each", "whole", "entire", "both"];
 const PRONOUNS: &[&str] = &["it", "them", "they", "those", "these", "both"];
 const CONJ: &[&str] = &["and", "&", "plus"];
-const THEN: &[&str] = &["then", "next", "afterwards", "after", "before", "finally", "first", "lastly", "later"];
-const CONSTRAINT: &[&str] = &["while", "keeping", "keep", "ensuring", "ensure", "making", "such", "obeying", "following"];
+const THEN: &[&str] =
+    &["then", "next", "afterwards", "after", "before", "finally", "first", "lastly", "later", "once", "when"];
+const CONSTRAINT: &[&str] = &["while", "keeping", "keep", "ensuring", "ensure", "making", "such", "obeying", "with"];
 const COLLECTIVE: &[&str] = &["tower", "towers", "stack", "stacks", "pile", "piles", "everything"];
 const BIG: &[&str] = &["large", "larger", "largest", "big", "bigger", "biggest", "wide", "wider", "widest"];
 const SMALL: &[&str] = &["small", "smaller", "smallest", "little", "narrow", "narrower", "narrowest", "tiny"];
@@ -406,7 +410,11 @@ impl<'a> Vocab<'a> {
                 Kind::Conj
             } else if c == "already" {
                 Kind::Already
-            } else if let Some(a) = self.adjective(&c) {
+            } else if let Some(a) =
+                self.adjective(&c).filter(|_| out.last().is_some_and(|t| AUX.contains(&t.text.as_str())))
+            {
+                Kind::Action(a)
+            } else if let Some(a) = self.adjective(&c).filter(|_| prev_is_np || self.action(&c).is_none()) {
                 Kind::Adjective(a)
             } else if let Some(rels) = self.phrases.iter().find(|(p, _)| p.len() == 1 && p[0] == c).map(|(_, r)| r.clone()) {
                 Kind::Relation(rels)
@@ -434,7 +442,8 @@ impl<'a> Vocab<'a> {
                 Kind::Noun { word: s, plural: true }
             } else if let Some(n) = number(&c).filter(|_| out.last().is_some_and(|t| matches!(t.kind, Kind::Noun { .. }))) {
                 Kind::Number(n)
-            } else if FILLERS.contains(&c.as_str()) || COLLECTIVE.contains(&c.as_str()) {
+            } else if FILLERS.contains(&c.as_str()) || COLLECTIVE.contains(&c.as_str()) || number(&c).is_some() {
+                // A count before a noun ("two stacks") says nothing the list does not.
                 Kind::Filler
             } else {
                 Kind::Unknown
@@ -935,8 +944,12 @@ impl Reader<'_> {
                 format!("`{text}` contradicts the domain's stacking order (widest at the bottom)"),
             ));
         }
-        self.r.warnings.push(format!("constraint `{text}` read as no goal"));
-        Ok(())
+        Err(err(
+            GoalErrorKind::Incomplete,
+            toks.first().map(|t| t.col),
+            Some(&text),
+            format!("`{text}` reads as a condition, and only size orders (\"larger disks below\") are understood"),
+        ))
     }
 }
 
