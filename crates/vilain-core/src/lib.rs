@@ -11,13 +11,15 @@
 //! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs; [`estimate`]
 //! holds the object estimator; [`examples`] the few-shot pool; [`prompt`] the texts;
 //! [`interpreter`] the estimators' LLM calls, assembly and corrective re-prompting; [`llm`] the
-//! client. No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
+//! client; [`offline`] the chain with no LLM (geometric initial state, instruction grammar,
+//! planner, validator) and the cross-check of an LLM's initial state. No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
 pub mod examples;
 pub mod interpreter;
 pub mod knowledge;
 pub mod llm;
+pub mod offline;
 pub mod prompt;
 pub mod scene;
 

@@ -1,0 +1,432 @@
+//! The offline chain: image boxes → objects (knowledge rules) → initial state (geometry) → goal
+//! (instruction grammar) → planner → validator, with no LLM and no model weights. What
+//! `vilain interpret` runs when no LLM is configured. With an LLM, [`cross_check`] compares
+//! the model's initial state with the geometric one and returns located disagreements in the
+//! scene's terms, for the corrective re-prompt; [`InitPolicy`] says which side decides.
+//!
+//! ```no_run
+//! # fn demo() -> Result<(), Box<dyn std::error::Error>> {
+//! use vilain_core::{offline, Knowledge, Scene};
+//! let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string("data/prodg/hanoi/domain.pddl")?);
+//! let knowledge = Knowledge::load("knowledge/hanoi.toml".as_ref())?;
+//! let scene = Scene::load("data/prodg/hanoi/annotated_bboxes/problem1.json".as_ref())?;
+//! let out = offline::interpret(&domain, &knowledge, &scene, "Move all disks to the rightmost peg", &Default::default())?;
+//! println!("{}\n{}", out.problem, out.plan.map(|p| p.to_string()).unwrap_or_default());
+//! # Ok(()) }
+//! ```
+
+use crate::estimate::geometric_init::{self, GeometricInit, RuleError};
+use crate::estimate::objects::{self, Objects};
+use crate::estimate::pattern_goal::{self, GoalError, PatternGoal};
+use crate::estimate::spatial::{self, Rect};
+use crate::estimate::vocabulary::{self, Thing};
+use crate::knowledge::Knowledge;
+use crate::scene::Scene;
+use crate::Verdict;
+use pddl::planner::{Outcome, Plan, PlannerConfig};
+use serde::Serialize;
+use std::collections::BTreeSet;
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Debug)]
+pub struct OfflineOptions {
+    pub planner: PlannerConfig,
+}
+
+impl Default for OfflineOptions {
+    fn default() -> Self {
+        OfflineOptions { planner: PlannerConfig { time_limit: Some(Duration::from_secs(10)), ..PlannerConfig::default() } }
+    }
+}
+
+/// Which estimator produced a part of the problem, as shown to the user and in the trace.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Provenance {
+    /// `objects`, `init` or `goal`.
+    pub part: &'static str,
+    /// `knowledge rules`, `geometry`, `pattern ...`.
+    pub estimator: String,
+    /// Per atom or clause, which rule or pattern made it.
+    pub details: Vec<String>,
+}
+
+impl std::fmt::Display for Provenance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.part, self.estimator)
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Validated {
+    pub valid: bool,
+    /// The validator's message when invalid.
+    pub message: String,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Timings {
+    /// Objects, initial state, goal and assembly: the chain before planning.
+    pub estimate_ms: f64,
+    pub check_ms: f64,
+    pub plan_ms: f64,
+    pub validate_ms: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct OfflineInterpretation {
+    pub problem: String,
+    pub objects: Objects,
+    pub init: GeometricInit,
+    pub goal: PatternGoal,
+    pub provenance: Vec<Provenance>,
+    pub verdict: Verdict,
+    pub plan: Option<Plan>,
+    /// The planner's explanation or limit when no plan was found.
+    pub feedback: String,
+    /// The independent validator's verdict on the plan.
+    pub validation: Option<Validated>,
+    /// Everything the estimators could not decide, in one list.
+    pub warnings: Vec<String>,
+    pub timings: Timings,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum OfflineError {
+    #[error("domain: {0}")]
+    Domain(String),
+    #[error("knowledge file is for domain `{knowledge}`, the domain is `{domain}`")]
+    DomainMismatch { knowledge: String, domain: String },
+    #[error("the knowledge file has no [init] rules: the offline chain cannot estimate an initial state; {}", pattern_goal::LLM_HINT)]
+    NoInitRules,
+    #[error(transparent)]
+    Rules(#[from] RuleError),
+    #[error(transparent)]
+    Goal(#[from] GoalError),
+    /// The assembled problem does not check: the knowledge rules emit something the domain
+    /// does not declare.
+    #[error("the offline problem does not check against the domain (fix the knowledge rules):\n{0}")]
+    Problem(String),
+    #[error("planner: {0}")]
+    Planner(String),
+}
+
+impl OfflineError {
+    /// Stable codes, for the CLI's JSON and the trace.
+    pub fn code(&self) -> &'static str {
+        match self {
+            OfflineError::Domain(_) => "offline-domain",
+            OfflineError::DomainMismatch { .. } => "offline-domain-mismatch",
+            OfflineError::NoInitRules => "offline-no-init-rules",
+            OfflineError::Rules(_) => "offline-bad-rule",
+            OfflineError::Goal(e) => e.kind.code(),
+            OfflineError::Problem(_) => "offline-problem-invalid",
+            OfflineError::Planner(_) => "offline-planner",
+        }
+    }
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// P from its three parts, indented as the examples are.
+pub fn assemble(domain: &str, objects: &str, init: &str, goal: &str) -> String {
+    let indent = |s: &str| s.trim().lines().map(|l| format!("  {l}")).collect::<Vec<_>>().join("\n");
+    format!(
+        "(define (problem {domain}-offline)\n  (:domain {domain})\n{}\n{}\n{}\n)\n",
+        indent(objects),
+        indent(init),
+        indent(goal)
+    )
+}
+
+/// The estimators without planning: objects, things, goal, init.
+pub fn estimate(
+    domain: &pddl::Domain,
+    knowledge: &Knowledge,
+    scene: &Scene,
+    instruction: &str,
+) -> Result<(Objects, Vec<Thing>, GeometricInit, PatternGoal), OfflineError> {
+    let rules = knowledge.init.as_ref().ok_or(OfflineError::NoInitRules)?;
+    let objs = objects::estimate(scene, knowledge);
+    let things = vocabulary::things(&objs, scene, knowledge, Some(domain));
+    // The goal first: what the instruction says about the objects' state feeds the init.
+    let goal = pattern_goal::estimate(knowledge.goal.as_ref(), &things, instruction)?;
+    let init = geometric_init::estimate(rules, &knowledge.facts, &things, &goal.evidence)?;
+    Ok((objs, things, init, goal))
+}
+
+pub fn interpret(
+    domain_file: &pddl::SourceFile,
+    knowledge: &Knowledge,
+    scene: &Scene,
+    instruction: &str,
+    options: &OfflineOptions,
+) -> Result<OfflineInterpretation, OfflineError> {
+    let t0 = Instant::now();
+    let parsed = pddl::parse_domain(domain_file);
+    let errors: Vec<String> = parsed.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.short()).collect();
+    let domain = match parsed.value {
+        Some(d) if errors.is_empty() => d,
+        _ => return Err(OfflineError::Domain(errors.join("\n"))),
+    };
+    if !domain.name.is(&knowledge.domain) {
+        return Err(OfflineError::DomainMismatch { knowledge: knowledge.domain.clone(), domain: domain.name.text.clone() });
+    }
+    let (objs, _things, init, goal) = estimate(&domain, knowledge, scene, instruction)?;
+    let problem = assemble(&domain.name.text, &objs.to_pddl(), &init.to_pddl(), &goal.to_pddl());
+    let estimate_ms = ms(t0);
+
+    let t = Instant::now();
+    let file = pddl::SourceFile::new("problem.pddl", problem.clone());
+    let report = pddl::check_sources(domain_file, Some(&file), pddl::Mode::Strict);
+    let check_ms = ms(t);
+    let p = match (report.ok(), report.problem) {
+        (true, Some(p)) => p,
+        _ => {
+            let shown: Vec<String> = report.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.render(false)).collect();
+            return Err(OfflineError::Problem(shown.join("\n")));
+        }
+    };
+
+    let t = Instant::now();
+    let result = pddl::planner::plan(&domain, &p, &options.planner).map_err(|e| OfflineError::Planner(e.to_string()))?;
+    let plan_ms = ms(t);
+    let (verdict, plan, feedback) = match result.outcome {
+        Outcome::Solved(plan) => (Verdict::Solved, Some(plan), String::new()),
+        Outcome::Unsolvable(why) => (Verdict::Unsolvable, None, why.to_string()),
+        Outcome::LimitReached { limit } => {
+            (Verdict::LimitReached, None, format!("the planner found no plan before a limit was reached ({limit:?})"))
+        }
+    };
+
+    // The validator reads the plan as text, as it would a plan file: independent of the planner.
+    let t = Instant::now();
+    let validation = plan.as_ref().map(|plan| {
+        let text = plan.to_string();
+        let pf = pddl::SourceFile::new("plan", text);
+        match pddl::validate::parse_plan(&pf) {
+            Ok(steps) => {
+                let v = pddl::validate::validate_in(&domain, &p, &pf, &steps);
+                Validated { valid: v.valid, message: v.failure.map(|f| f.message).unwrap_or_default() }
+            }
+            Err(d) => Validated { valid: false, message: d.iter().map(|d| d.short()).collect::<Vec<_>>().join("; ") },
+        }
+    });
+    let validate_ms = ms(t);
+
+    let provenance = vec![
+        Provenance { part: "objects", estimator: "knowledge rules".into(), details: Vec::new() },
+        Provenance {
+            part: "init",
+            estimator: "geometry".into(),
+            details: init.atoms.iter().map(|a| format!("{} <- {}", a.atom, a.source)).collect(),
+        },
+        Provenance {
+            part: "goal",
+            estimator: format!("pattern `{}`", goal.patterns.join("; ")),
+            details: goal.patterns.clone(),
+        },
+    ];
+    let warnings = objs.warnings.iter().chain(&init.warnings).chain(&goal.warnings).cloned().collect();
+    Ok(OfflineInterpretation {
+        problem,
+        objects: objs,
+        init,
+        goal,
+        provenance,
+        verdict,
+        plan,
+        feedback,
+        validation,
+        warnings,
+        timings: Timings { estimate_ms, check_ms, plan_ms, validate_ms },
+    })
+}
+
+// ---- cross-checking another initial state ------------------------------------------------
+
+/// Which initial state the problem uses when an LLM also wrote one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitPolicy {
+    /// The geometric one; the LLM's is only cross-checked.
+    Geometry,
+    /// The LLM's; disagreements go into the corrective re-prompt as warnings.
+    #[default]
+    Llm,
+    /// Atoms both give, plus atoms whose predicate the geometric rules never emit (the LLM
+    /// alone speaks to them).
+    Agreement,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// The other init states it; the boxes do not show it.
+    OnlyOther,
+    /// The boxes show it; the other init leaves it out.
+    OnlyGeometry,
+}
+
+/// One located disagreement, ready for the CR prompt.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Disagreement {
+    pub atom: String,
+    pub side: Side,
+    /// 1-based line and column of the atom in the other init's text (`OnlyOther`).
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+    /// In the scene's terms: "you wrote (on red_block blue_block) but red_block's box is beside
+    /// blue_block's, not above it".
+    pub message: String,
+}
+
+/// The atoms of an `(:init ...)` text (or a bare list of atoms) with their offsets; `(not ...)`
+/// and numeric parts are skipped.
+fn atoms_with_offsets(text: &str) -> Vec<(String, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'(' {
+            let close = text[i + 1..].find(')').map(|c| i + 1 + c);
+            let open_inner = text[i + 1..].find('(').map(|c| i + 1 + c);
+            if let Some(c) = close.filter(|&c| open_inner.is_none_or(|o| o > c)) {
+                let inner: Vec<&str> = text[i + 1..c].split_whitespace().collect();
+                if inner.first().is_some_and(|p| !p.starts_with(':') && !matches!(*p, "=" | "not" | "and")) {
+                    out.push((format!("({})", inner.join(" ").to_ascii_lowercase()), i));
+                }
+                i = c;
+            }
+        }
+        i += 1;
+    }
+    out
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(offset, |n| offset - n - 1) + 1;
+    (line, col)
+}
+
+/// How two boxes stand, in words.
+fn describe(a: &Thing, b: &Thing, ra: &Rect, rb: &Rect, all: &[Rect]) -> String {
+    let t = spatial::Tolerances::default();
+    let (an, bn) = (&a.name, &b.name);
+    if spatial::on(ra, rb, all, &t) {
+        format!("{an}'s box rests on {bn}'s")
+    } else if spatial::on(rb, ra, all, &t) {
+        format!("{an}'s box is under {bn}'s, not above it")
+    } else if spatial::left_of(ra, rb, &t) {
+        format!("{an}'s box is beside {bn}'s (to its left), not above it")
+    } else if spatial::left_of(rb, ra, &t) {
+        format!("{an}'s box is beside {bn}'s (to its right), not above it")
+    } else if ra.cy() < rb.cy() {
+        format!("{an}'s box is above {bn}'s but not resting directly on it")
+    } else {
+        format!("{an}'s box is below {bn}'s")
+    }
+}
+
+fn args(atom: &str) -> Vec<&str> {
+    atom.trim_matches(|c| c == '(' || c == ')').split_whitespace().skip(1).collect()
+}
+
+fn predicate(atom: &str) -> &str {
+    atom.trim_matches(|c| c == '(' || c == ')').split_whitespace().next().unwrap_or("")
+}
+
+/// Disagreements between the geometric init and another one (an LLM's `(:init ...)` text),
+/// on the predicates the geometric rules emit; sorted: the other's atoms in text order, then
+/// the missing ones in the geometric order.
+pub fn cross_check(geometric: &GeometricInit, other_init: &str, things: &[Thing]) -> Vec<Disagreement> {
+    let covered: BTreeSet<&str> = geometric.atoms.iter().map(|a| predicate(&a.atom)).collect();
+    let other = atoms_with_offsets(other_init);
+    let other_set: BTreeSet<&str> = other.iter().map(|(a, _)| a.as_str()).collect();
+    let all: Vec<Rect> = things.iter().filter_map(Thing::rect).collect();
+    let thing = |n: &str| things.iter().find(|t| t.name.eq_ignore_ascii_case(n));
+    let mut out = Vec::new();
+    for (atom, offset) in &other {
+        if geometric.contains(atom) || !covered.contains(predicate(atom)) {
+            continue;
+        }
+        let (line, column) = line_col(other_init, *offset);
+        let a = args(atom);
+        let why = match (a.first().and_then(|n| thing(n)), a.get(1).and_then(|n| thing(n))) {
+            (Some(x), Some(y)) => match (x.rect(), y.rect()) {
+                (Some(rx), Some(ry)) => describe(x, y, &rx, &ry, &all),
+                _ => format!("{} or {} has no box, and the rules do not give it", x.name, y.name),
+            },
+            _ => {
+                let instead: Vec<&str> = geometric
+                    .atoms
+                    .iter()
+                    .filter(|g| predicate(&g.atom) == predicate(atom) && args(&g.atom).first() == a.first())
+                    .map(|g| g.atom.as_str())
+                    .collect();
+                if instead.is_empty() {
+                    format!("the boxes do not show it ({} is not among the geometric facts)", predicate(atom))
+                } else {
+                    format!("the boxes give {} instead", instead.join(" "))
+                }
+            }
+        };
+        out.push(Disagreement {
+            atom: atom.clone(),
+            side: Side::OnlyOther,
+            line: Some(line),
+            column: Some(column),
+            message: format!("you wrote {atom} but {why}"),
+        });
+    }
+    for g in &geometric.atoms {
+        if other_set.contains(g.atom.as_str()) {
+            continue;
+        }
+        let a = args(&g.atom);
+        let why = match (a.first().and_then(|n| thing(n)), a.get(1).and_then(|n| thing(n))) {
+            (Some(x), Some(y)) if x.rect().is_some() && y.rect().is_some() => {
+                describe(x, y, &x.rect().expect("checked"), &y.rect().expect("checked"), &all)
+            }
+            _ => format!("it follows from {}", g.source),
+        };
+        out.push(Disagreement {
+            atom: g.atom.clone(),
+            side: Side::OnlyGeometry,
+            line: None,
+            column: None,
+            message: format!("you left out {} but {why}", g.atom),
+        });
+    }
+    out
+}
+
+/// The initial state under a policy: atoms, one per line, as `(:init ...)`.
+pub fn decide_init(policy: InitPolicy, geometric: &GeometricInit, other_init: &str) -> String {
+    let other: Vec<String> = atoms_with_offsets(other_init).into_iter().map(|(a, _)| a).collect();
+    let covered: BTreeSet<&str> = geometric.atoms.iter().map(|a| predicate(&a.atom)).collect();
+    let atoms: Vec<String> = match policy {
+        InitPolicy::Geometry => geometric.atoms.iter().map(|a| a.atom.clone()).collect(),
+        InitPolicy::Llm => other,
+        InitPolicy::Agreement => {
+            let mut v: Vec<String> =
+                geometric.atoms.iter().filter(|g| other.contains(&g.atom)).map(|g| g.atom.clone()).collect();
+            for a in other.iter().filter(|a| !covered.contains(predicate(a))) {
+                if !v.contains(a) {
+                    v.push(a.clone());
+                }
+            }
+            v
+        }
+    };
+    let mut s = String::from("(:init");
+    for a in atoms {
+        s.push_str("\n    ");
+        s.push_str(&a);
+    }
+    s.push_str("\n)");
+    s
+}

@@ -1,0 +1,165 @@
+//! The offline chain on all 30 ProDG problems (annotated boxes, no LLM): a plan is found and the
+//! validator accepts it, and the objects, initial state and goal equal the ground truth in the
+//! counts asserted here (atom sets compared after parsing both problems with `pddl`). And the
+//! cross-check of another initial state: located disagreements in the scene's terms.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use vilain_core::offline::{self, InitPolicy, Side};
+use vilain_core::{Knowledge, Scene, Verdict};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+struct Parts {
+    objects: BTreeSet<String>,
+    init: BTreeSet<String>,
+    goal: BTreeSet<String>,
+}
+
+fn parts(text: &str) -> Parts {
+    let src = pddl::SourceFile::new("p.pddl", text.to_string());
+    let p = pddl::parse_problem(&src).value.unwrap();
+    let objects = p
+        .objects
+        .iter()
+        .map(|o| format!("{} - {}", o.name.key(), o.ty.as_ref().map(|t| t.names()[0].key()).unwrap_or_default()))
+        .collect();
+    let init = p
+        .init
+        .iter()
+        .filter_map(|e| match e {
+            pddl::ast::InitElement::Atom(a) => Some(pddl::print::atom_to_string(a).to_ascii_lowercase()),
+            _ => None,
+        })
+        .collect();
+    let mut goal = BTreeSet::new();
+    let mut stack = vec![p.goal.unwrap()];
+    while let Some(c) = stack.pop() {
+        match c {
+            pddl::ast::Condition::And(v, _) => stack.extend(v),
+            pddl::ast::Condition::Atom(a) => {
+                goal.insert(pddl::print::atom_to_string(&a).to_ascii_lowercase());
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    Parts { objects, init, goal }
+}
+
+fn load(name: &str) -> (pddl::SourceFile, Knowledge) {
+    let dir = root().join("data/prodg").join(name);
+    let d = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
+    (d, Knowledge::load(&root().join(format!("knowledge/{name}.toml"))).unwrap())
+}
+
+fn run(name: &str, n: usize) -> offline::OfflineInterpretation {
+    let (d, k) = load(name);
+    let dir = root().join("data/prodg").join(name);
+    let scene = Scene::load(&dir.join(format!("annotated_bboxes/problem{n}.json"))).unwrap();
+    let text = std::fs::read_to_string(dir.join(format!("instructions/problem{n}.txt"))).unwrap();
+    offline::interpret(&d, &k, &scene, &text, &offline::OfflineOptions::default())
+        .unwrap_or_else(|e| panic!("{name} {n}: {e}"))
+}
+
+#[test]
+fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_truth() {
+    // Exact matches per domain (objects, init, goal), of the problems that plan:
+    // - blocksworld 7 does not run: the box phrased "orange block" is blue_block in the ground
+    //   truth, and the grammar refuses the instruction's `blue`, which names nothing in the scene;
+    // - blocksworld 3: the ground truth adds `clear` for the stack tops, which the instruction
+    //   does not ask for (and problems 6, 8, 10 do not have): G differs.
+    let expected = [("cooking", (10, 10, 10)), ("blocksworld", (9, 9, 8)), ("hanoi", (10, 10, 10))];
+    for (name, (eo, ei, eg)) in expected {
+        let (mut o, mut i, mut g) = (0, 0, 0);
+        for n in 1..=10 {
+            if (name, n) == ("blocksworld", 7) {
+                // The instruction names a blue block that the scene does not have: no goal, said.
+                let (d, k) = load(name);
+                let dir = root().join("data/prodg").join(name);
+                let scene = Scene::load(&dir.join("annotated_bboxes/problem7.json")).unwrap();
+                let text = std::fs::read_to_string(dir.join("instructions/problem7.txt")).unwrap();
+                let e = offline::interpret(&d, &k, &scene, &text, &Default::default()).unwrap_err();
+                assert_eq!(e.code(), "goal-unknown-word", "{e}");
+                continue;
+            }
+            let out = run(name, n);
+            assert_eq!(out.verdict, Verdict::Solved, "{name} {n}: {}\n{}", out.feedback, out.problem);
+            let v = out.validation.as_ref().unwrap();
+            assert!(v.valid, "{name} {n}: {}", v.message);
+            // blocksworld 4 says "blue purple" for "blue over purple": read as a chain, and said.
+            if (name, n) == ("blocksworld", 4) {
+                assert!(out.warnings.len() == 1 && out.warnings[0].contains("`blue purple`"), "{:?}", out.warnings);
+            } else {
+                assert!(out.warnings.is_empty(), "{name} {n}: {:?}", out.warnings);
+            }
+            let truth = std::fs::read_to_string(root().join(format!("data/prodg/{name}/problems/problem{n}.pddl"))).unwrap();
+            let (got, want) = (parts(&out.problem), parts(&truth));
+            o += usize::from(got.objects == want.objects);
+            i += usize::from(got.init == want.init);
+            g += usize::from(got.goal == want.goal);
+        }
+        assert_eq!((o, i, g), (eo, ei, eg), "{name}: exact matches (objects, init, goal)");
+    }
+}
+
+#[test]
+fn each_part_says_which_estimator_made_it() {
+    let out = run("cooking", 8);
+    let shown: Vec<String> = out.provenance.iter().map(|p| p.to_string()).collect();
+    assert_eq!(shown[0], "objects: knowledge rules");
+    assert_eq!(shown[1], "init: geometry");
+    assert!(shown[2].starts_with("goal: pattern `action `slice` on cucumber"), "{shown:?}");
+    // The tomato's sliced state comes from the instruction, and the trace says so.
+    assert!(
+        out.provenance[1].details.iter().any(|d| d.starts_with("(is-sliced tomato) <- state: the instruction calls tomato")),
+        "{:?}",
+        out.provenance[1].details
+    );
+    assert!(out.init.contains("(carry b_bot knife)") && out.init.contains("(at tomato cutting_board)"));
+}
+
+#[test]
+fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
+    // blocksworld 2: pink on purple on blue; red alone on the table.
+    let (d, k) = load("blocksworld");
+    let dir = root().join("data/prodg/blocksworld");
+    let scene = Scene::load(&dir.join("annotated_bboxes/problem2.json")).unwrap();
+    let domain = pddl::parse_domain(&d).value.unwrap();
+    let (_, things, geo, _) = offline::estimate(&domain, &k, &scene, "red over blue").unwrap();
+    let llm = "(:init\n    (ontable blue_block) (ontable red_block)\n    (on red_block blue_block)\n    (on pink_block purple_block)\n    (clear pink_block) (handempty robot))";
+    let found = offline::cross_check(&geo, llm, &things);
+    let wrong = found.iter().find(|x| x.atom == "(on red_block blue_block)").unwrap();
+    assert_eq!((wrong.side, wrong.line, wrong.column), (Side::OnlyOther, Some(3), Some(5)));
+    assert_eq!(wrong.message, "you wrote (on red_block blue_block) but red_block's box is beside blue_block's (to its right), not above it");
+    let missing = found.iter().find(|x| x.atom == "(on purple_block blue_block)").unwrap();
+    assert_eq!(missing.side, Side::OnlyGeometry);
+    assert_eq!(missing.message, "you left out (on purple_block blue_block) but purple_block's box rests on blue_block's");
+    assert!(found.iter().any(|x| x.atom == "(clear red_block)" && x.side == Side::OnlyGeometry));
+    assert!(!found.iter().any(|x| x.atom == "(on pink_block purple_block)"), "agreed atoms are not reported");
+    // An agreeing init has no disagreement.
+    assert!(offline::cross_check(&geo, &geo.to_pddl(), &things).is_empty());
+
+    let by = |p| offline::decide_init(p, &geo, llm);
+    assert_eq!(by(InitPolicy::Geometry), geo.to_pddl());
+    assert!(by(InitPolicy::Llm).contains("(on red_block blue_block)"));
+    let agreed = by(InitPolicy::Agreement);
+    assert!(agreed.contains("(on pink_block purple_block)") && !agreed.contains("(on red_block blue_block)"));
+}
+
+#[test]
+fn no_rules_or_an_unreadable_goal_is_a_named_error() {
+    let (d, mut k) = load("hanoi");
+    let scene = Scene::load(&root().join("data/prodg/hanoi/annotated_bboxes/problem1.json")).unwrap();
+    let e = offline::interpret(&d, &k, &scene, "Juggle the disks", &Default::default()).unwrap_err();
+    assert_eq!(e.code(), "goal-unknown-word");
+    assert!(e.to_string().contains("`juggle`") && e.to_string().contains("--llm-url"), "{e}");
+    k.init = None;
+    let e = offline::interpret(&d, &k, &scene, "Move all disks to peg 3", &Default::default()).unwrap_err();
+    assert_eq!(e.code(), "offline-no-init-rules");
+    let (c, _) = load("cooking");
+    let (_, k) = load("hanoi");
+    let e = offline::interpret(&c, &k, &scene, "x", &Default::default()).unwrap_err();
+    assert_eq!(e.code(), "offline-domain-mismatch");
+}
