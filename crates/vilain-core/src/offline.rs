@@ -35,7 +35,9 @@ pub struct OfflineOptions {
 
 impl Default for OfflineOptions {
     fn default() -> Self {
-        OfflineOptions { planner: PlannerConfig { time_limit: Some(Duration::from_secs(10)), ..PlannerConfig::default() } }
+        OfflineOptions {
+            planner: PlannerConfig { time_limit: Some(Duration::from_secs(10)), ..PlannerConfig::default() },
+        }
     }
 }
 
@@ -44,7 +46,7 @@ impl Default for OfflineOptions {
 pub struct Provenance {
     /// `objects`, `init` or `goal`.
     pub part: &'static str,
-    /// `knowledge rules`, `geometry`, `pattern ...`.
+    /// `knowledge rules`, `geometry`, `pattern: <the constructions read>`.
     pub estimator: String,
     /// Per atom or clause, which rule or pattern made it.
     pub details: Vec<String>,
@@ -96,7 +98,10 @@ pub enum OfflineError {
     Domain(String),
     #[error("knowledge file is for domain `{knowledge}`, the domain is `{domain}`")]
     DomainMismatch { knowledge: String, domain: String },
-    #[error("the knowledge file has no [init] rules: the offline chain cannot estimate an initial state; {}", pattern_goal::LLM_HINT)]
+    #[error(
+        "the knowledge file has no [init] rules: the offline chain cannot estimate an initial state; {}",
+        pattern_goal::LLM_HINT
+    )]
     NoInitRules,
     #[error(transparent)]
     Rules(#[from] RuleError),
@@ -171,7 +176,10 @@ pub fn interpret(
         _ => return Err(OfflineError::Domain(errors.join("\n"))),
     };
     if !domain.name.is(&knowledge.domain) {
-        return Err(OfflineError::DomainMismatch { knowledge: knowledge.domain.clone(), domain: domain.name.text.clone() });
+        return Err(OfflineError::DomainMismatch {
+            knowledge: knowledge.domain.clone(),
+            domain: domain.name.text.clone(),
+        });
     }
     let (objs, _things, init, goal) = estimate(&domain, knowledge, scene, instruction)?;
     let problem = assemble(&domain.name.text, &objs.to_pddl(), &init.to_pddl(), &goal.to_pddl());
@@ -184,13 +192,15 @@ pub fn interpret(
     let p = match (report.ok(), report.problem) {
         (true, Some(p)) => p,
         _ => {
-            let shown: Vec<String> = report.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.render(false)).collect();
+            let shown: Vec<String> =
+                report.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.render(false)).collect();
             return Err(OfflineError::Problem(shown.join("\n")));
         }
     };
 
     let t = Instant::now();
-    let result = pddl::planner::plan(&domain, &p, &options.planner).map_err(|e| OfflineError::Planner(e.to_string()))?;
+    let result =
+        pddl::planner::plan(&domain, &p, &options.planner).map_err(|e| OfflineError::Planner(e.to_string()))?;
     let plan_ms = ms(t);
     let (verdict, plan, feedback) = match result.outcome {
         Outcome::Solved(plan) => (Verdict::Solved, Some(plan), String::new()),
@@ -224,7 +234,7 @@ pub fn interpret(
         },
         Provenance {
             part: "goal",
-            estimator: format!("pattern `{}`", goal.patterns.join("; ")),
+            estimator: format!("pattern: {}", goal.patterns.join("; ")),
             details: goal.patterns.clone(),
         },
     ];

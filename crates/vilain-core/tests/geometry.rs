@@ -18,7 +18,8 @@ fn r(x1: f64, y1: f64, x2: f64, y2: f64) -> Rect {
     Rect::new([x1, y1, x2, y2])
 }
 
-const T: Tolerances = Tolerances { touch: 0.35, overlap: 0.5, margin: 0.05, held: 0.3, overlaps: 0.1, same_width: 0.02 };
+const T: Tolerances =
+    Tolerances { touch: 0.35, overlap: 0.5, margin: 0.05, held: 0.3, overlaps: 0.1, same_width: 0.02 };
 
 #[test]
 fn default_tolerances_are_the_documented_ones() {
@@ -42,7 +43,7 @@ fn a_stack_of_three_is_two_on_relations_and_nothing_skips_a_level() {
 #[test]
 fn a_block_beside_another_is_left_of_it_and_not_on_it() {
     let (a, b) = (r(100., 100., 140., 140.), r(150., 100., 190., 140.));
-    assert!(spatial::left_of(&a, &b, &T) && spatial::left_of(&b, &a, &T) == false);
+    assert!(spatial::left_of(&a, &b, &T) && !spatial::left_of(&b, &a, &T));
     assert!(!spatial::on(&a, &b, &[], &T) && !spatial::on(&b, &a, &[], &T));
     assert!(spatial::lowest(&a, &[a, b], &T) && spatial::lowest(&b, &[a, b], &T), "side by side: both lowest");
 }
@@ -216,7 +217,13 @@ fn all_pairs_statics_from_widths_and_near_equal_disks_are_named_not_guessed() {
     let g = run(&k, &scene);
     assert_eq!(
         atoms(&g),
-        set(&["(smaller disk2 disk1)", "(smaller disk3 disk1)", "(smaller peg1 disk1)", "(smaller peg1 disk2)", "(smaller peg1 disk3)"])
+        set(&[
+            "(smaller disk2 disk1)",
+            "(smaller disk3 disk1)",
+            "(smaller peg1 disk1)",
+            "(smaller peg1 disk2)",
+            "(smaller peg1 disk3)"
+        ])
     );
     assert_eq!(g.warnings.len(), 1, "{:?}", g.warnings);
     assert!(g.warnings[0].contains("disk2") && g.warnings[0].contains("disk3") && g.warnings[0].contains("near-equal"));
@@ -253,12 +260,38 @@ fn parse_init(path: &Path) -> BTreeSet<String> {
 }
 
 /// Problems whose ground-truth init the annotated boxes cannot give, and why.
-const INIT_EXCEPTIONS: &[(&str, usize, &str)] = &[
-    ("blocksworld", 7, "dataset error: the box phrased \"orange block\" is blue_block in the ground truth"),
-    ("cooking", 8, "the tomato is sliced: said by the instruction, not the boxes (tests/offline.rs)"),
-    ("cooking", 9, "the cucumber is sliced: said by the instruction, not the boxes (tests/offline.rs)"),
-    ("cooking", 10, "the carrot is sliced: said by the instruction, not the boxes (tests/offline.rs)"),
-];
+const INIT_EXCEPTIONS: &[(&str, usize, &str)] =
+    &[("blocksworld", 7, "dataset error: the box phrased \"orange block\" is blue_block in the ground truth")];
+
+/// Cooking 8-10 start with a vegetable already sliced, which no box shows: the instruction says
+/// it ("place the sliced cucumbers and tomatoes" when only the cucumber is to be sliced). Without
+/// that evidence the estimator falls back to the default, whole, and does not guess.
+#[test]
+fn a_sliced_vegetable_comes_from_the_instruction_never_from_a_guess() {
+    let k = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
+    let dir = root().join("data/prodg/cooking");
+    let dsrc = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
+    let d = pddl::parse_domain(&dsrc).value.unwrap();
+    let scene = Scene::load(&dir.join("annotated_bboxes/problem8.json")).unwrap();
+    let things = vocabulary::things(&objects::estimate(&scene, &k), &scene, &k, Some(&d));
+    let rules = k.init.as_ref().unwrap();
+    let blind = geometric_init::estimate(rules, &k.facts, &things, &Evidence::default()).unwrap();
+    assert!(blind.contains("(is-whole tomato)") && !blind.contains("(is-sliced tomato)"));
+    let text = "Put the sliced tomato in the bowl";
+    let told = vilain_core::estimate::pattern_goal::estimate(k.goal.as_ref(), &things, text).unwrap();
+    let g = geometric_init::estimate(rules, &k.facts, &things, &told.evidence).unwrap();
+    assert!(g.contains("(is-sliced tomato)") && !g.contains("(is-whole tomato)"), "{g:?}");
+    // Asked to slice it: it is not sliced yet, whatever the later clause calls it.
+    let text = "Slice the tomato and put the sliced tomato in the bowl";
+    let asked = vilain_core::estimate::pattern_goal::estimate(k.goal.as_ref(), &things, text).unwrap();
+    let g = geometric_init::estimate(rules, &k.facts, &things, &asked.evidence).unwrap();
+    assert!(g.contains("(is-whole tomato)") && !g.contains("(is-sliced tomato)"), "{g:?}");
+    // A caption says it too.
+    let mut captioned = things.clone();
+    captioned.iter_mut().find(|t| t.name == "tomato").unwrap().caption = "a sliced red tomato".into();
+    let g = geometric_init::estimate(rules, &k.facts, &captioned, &Evidence::default()).unwrap();
+    assert!(g.atoms.iter().any(|a| a.atom == "(is-sliced tomato)" && a.source.contains("caption")), "{g:?}");
+}
 
 #[test]
 fn prodg_annotated_boxes_give_the_ground_truth_init() {
@@ -272,7 +305,13 @@ fn prodg_annotated_boxes_give_the_ground_truth_init() {
             let scene = Scene::load(&dir.join(format!("annotated_bboxes/problem{n}.json"))).unwrap();
             let objs = objects::estimate(&scene, &k);
             let things = vocabulary::things(&objs, &scene, &k, Some(&d));
-            let g = geometric_init::estimate(k.init.as_ref().unwrap(), &k.facts, &things, &Evidence::default()).unwrap();
+            // What the instruction says of the objects' state (cooking 8-10); blocksworld 7's
+            // instruction names a block the scene lacks and gives none.
+            let text = std::fs::read_to_string(dir.join(format!("instructions/problem{n}.txt"))).unwrap();
+            let evidence = vilain_core::estimate::pattern_goal::estimate(k.goal.as_ref(), &things, &text)
+                .map(|g| g.evidence)
+                .unwrap_or_default();
+            let g = geometric_init::estimate(k.init.as_ref().unwrap(), &k.facts, &things, &evidence).unwrap();
             assert!(g.warnings.is_empty(), "{domain} {n}: {:?}", g.warnings);
             let (got, want) = (atoms(&g), parse_init(&dir.join(format!("problems/problem{n}.pddl"))));
             if got != want {

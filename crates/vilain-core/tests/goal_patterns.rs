@@ -5,9 +5,9 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use vilain_core::estimate::objects;
 use vilain_core::estimate::pattern_goal::{self, GoalErrorKind, PatternGoal};
 use vilain_core::estimate::vocabulary::{self, Thing};
-use vilain_core::estimate::objects;
 use vilain_core::{Knowledge, Scene};
 
 fn root() -> PathBuf {
@@ -78,7 +78,8 @@ fn prodg_instructions_give_the_ground_truth_goals() {
     for name in ["cooking", "blocksworld", "hanoi"] {
         let d = domain(name);
         for n in 1..=10 {
-            let text = std::fs::read_to_string(root().join(format!("data/prodg/{name}/instructions/problem{n}.txt"))).unwrap();
+            let text =
+                std::fs::read_to_string(root().join(format!("data/prodg/{name}/instructions/problem{n}.txt"))).unwrap();
             let ts = things(&d, name, n);
             match read(&d, &ts, &text) {
                 Ok(g) => {
@@ -102,7 +103,9 @@ fn prodg_instructions_give_the_ground_truth_goals() {
 #[test]
 fn the_sliced_state_the_instruction_implies_is_evidence_for_the_initial_state() {
     let d = domain("cooking");
-    let g = read(&d, &things(&d, "cooking", 8), "Slice the cucumber and place the sliced cucumbers and tomatoes in a bowl").unwrap();
+    let g =
+        read(&d, &things(&d, "cooking", 8), "Slice the cucumber and place the sliced cucumbers and tomatoes in a bowl")
+            .unwrap();
     let described: Vec<&str> = g.evidence.described.iter().map(|x| x.object.as_str()).collect();
     assert!(described.contains(&"tomato") && described.contains(&"cucumber"), "{g:?}");
     assert!(g.evidence.asked.contains("(is-sliced cucumber)") && !g.evidence.asked.contains("(is-sliced tomato)"));
@@ -123,7 +126,14 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
         "cooking",
         7,
         "Please slice the cucumber, the carrot and the tomato, then move all of them to the bowl.",
-        &["(is-sliced cucumber)", "(is-sliced carrot)", "(is-sliced tomato)", "(at cucumber bowl)", "(at carrot bowl)", "(at tomato bowl)"],
+        &[
+            "(is-sliced cucumber)",
+            "(is-sliced carrot)",
+            "(is-sliced tomato)",
+            "(at cucumber bowl)",
+            "(at carrot bowl)",
+            "(at tomato bowl)",
+        ],
     ),
     (
         "cooking",
@@ -131,7 +141,12 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
         "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.",
         &["(at tomato bowl)", "(at cucumber bowl)", "(is-sliced tomato)", "(is-sliced cucumber)"],
     ),
-    ("cooking", 1, "Place the cucumber in the bowl once you have sliced it", &["(at cucumber bowl)", "(is-sliced cucumber)"]),
+    (
+        "cooking",
+        1,
+        "Place the cucumber in the bowl once you have sliced it",
+        &["(at cucumber bowl)", "(is-sliced cucumber)"],
+    ),
     ("cooking", 4, "Put the whole carrot on the cutting board.", &["(at carrot cutting_board)"]),
     (
         "blocksworld",
@@ -170,8 +185,18 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
             "(on red_block orange_block)",
         ],
     ),
-    ("hanoi", 1, "Transfer every disk onto the third peg, larger disks at the bottom.", &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"]),
-    ("hanoi", 1, "Move the whole tower to the middle rod.", &["(on pink_disk1 peg2)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"]),
+    (
+        "hanoi",
+        1,
+        "Transfer every disk onto the third peg, larger disks at the bottom.",
+        &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    (
+        "hanoi",
+        1,
+        "Move the whole tower to the middle rod.",
+        &["(on pink_disk1 peg2)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
     ("hanoi", 3, "Put all the discs on peg 3", &["(on orange_disk2 peg3)", "(on orange_disk1 orange_disk2)"]),
     (
         "hanoi",
@@ -199,10 +224,18 @@ fn held_out_paraphrases_give_the_expected_goals() {
 #[test]
 fn already_sliced_is_evidence_even_when_slicing_is_asked() {
     let d = domain("cooking");
-    let g = read(&d, &things(&d, "cooking", 8), "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.").unwrap();
+    let g = read(
+        &d,
+        &things(&d, "cooking", 8),
+        "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.",
+    )
+    .unwrap();
     let t: Vec<_> = g.evidence.described.iter().filter(|x| x.object == "tomato").collect();
     assert!(t.len() == 1 && t[0].already, "{g:?}");
-    assert!(!g.evidence.described.iter().any(|x| x.object == "cucumber"), "the adjective does not reach `the cucumber`: {g:?}");
+    assert!(
+        !g.evidence.described.iter().any(|x| x.object == "cucumber"),
+        "the adjective does not reach `the cucumber`: {g:?}"
+    );
 }
 
 #[test]
@@ -221,7 +254,13 @@ fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
         ("cooking", 4, "Put the vegetable in the bowl", GoalErrorKind::Ambiguous, Some("the vegetable")),
         ("blocksworld", 1, "Put the block on the red block", GoalErrorKind::Ambiguous, Some("the block")),
         ("blocksworld", 1, "pink over", GoalErrorKind::Incomplete, None),
-        ("hanoi", 1, "Move all disks to the rightmost peg with larger disks on top", GoalErrorKind::Contradiction, None),
+        (
+            "hanoi",
+            1,
+            "Move all disks to the rightmost peg with larger disks on top",
+            GoalErrorKind::Contradiction,
+            None,
+        ),
         ("hanoi", 1, "", GoalErrorKind::NoGoal, None),
         ("cooking", 1, "Slice it", GoalErrorKind::Incomplete, Some("it")),
     ];
@@ -234,7 +273,10 @@ fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
             assert!(e.at.is_some(), "`{text}`: {e}");
         }
         let shown = e.to_string();
-        assert!(shown.contains("--llm-url") && shown.contains("OPENAI_BASE_URL") && shown.contains(kind.code()), "{shown}");
+        assert!(
+            shown.contains("--llm-url") && shown.contains("OPENAI_BASE_URL") && shown.contains(kind.code()),
+            "{shown}"
+        );
     }
     let e = pattern_goal::estimate(None, &[], "anything").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::NoGrammar);

@@ -94,7 +94,8 @@ fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_trut
             } else {
                 assert!(out.warnings.is_empty(), "{name} {n}: {:?}", out.warnings);
             }
-            let truth = std::fs::read_to_string(root().join(format!("data/prodg/{name}/problems/problem{n}.pddl"))).unwrap();
+            let truth =
+                std::fs::read_to_string(root().join(format!("data/prodg/{name}/problems/problem{n}.pddl"))).unwrap();
             let (got, want) = (parts(&out.problem), parts(&truth));
             o += usize::from(got.objects == want.objects);
             i += usize::from(got.init == want.init);
@@ -110,10 +111,13 @@ fn each_part_says_which_estimator_made_it() {
     let shown: Vec<String> = out.provenance.iter().map(|p| p.to_string()).collect();
     assert_eq!(shown[0], "objects: knowledge rules");
     assert_eq!(shown[1], "init: geometry");
-    assert!(shown[2].starts_with("goal: pattern `action `slice` on cucumber"), "{shown:?}");
+    assert!(shown[2].starts_with("goal: pattern: action `slice` on cucumber"), "{shown:?}");
     // The tomato's sliced state comes from the instruction, and the trace says so.
     assert!(
-        out.provenance[1].details.iter().any(|d| d.starts_with("(is-sliced tomato) <- state: the instruction calls tomato")),
+        out.provenance[1]
+            .details
+            .iter()
+            .any(|d| d.starts_with("(is-sliced tomato) <- state: the instruction calls tomato")),
         "{:?}",
         out.provenance[1].details
     );
@@ -132,10 +136,16 @@ fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
     let found = offline::cross_check(&geo, llm, &things);
     let wrong = found.iter().find(|x| x.atom == "(on red_block blue_block)").unwrap();
     assert_eq!((wrong.side, wrong.line, wrong.column), (Side::OnlyOther, Some(3), Some(5)));
-    assert_eq!(wrong.message, "you wrote (on red_block blue_block) but red_block's box is beside blue_block's (to its right), not above it");
+    assert_eq!(
+        wrong.message,
+        "you wrote (on red_block blue_block) but red_block's box is beside blue_block's (to its right), not above it"
+    );
     let missing = found.iter().find(|x| x.atom == "(on purple_block blue_block)").unwrap();
     assert_eq!(missing.side, Side::OnlyGeometry);
-    assert_eq!(missing.message, "you left out (on purple_block blue_block) but purple_block's box rests on blue_block's");
+    assert_eq!(
+        missing.message,
+        "you left out (on purple_block blue_block) but purple_block's box rests on blue_block's"
+    );
     assert!(found.iter().any(|x| x.atom == "(clear red_block)" && x.side == Side::OnlyGeometry));
     assert!(!found.iter().any(|x| x.atom == "(on pink_block purple_block)"), "agreed atoms are not reported");
     // An agreeing init has no disagreement.

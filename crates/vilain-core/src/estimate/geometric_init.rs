@@ -239,8 +239,9 @@ impl InitRules {
         };
         let mut out = Vec::new();
         for (i, r) in self.rules.iter().enumerate() {
-            if r.vars.is_empty() {
-                return Err(err("rule", i, "vars", "needs at least one variable".into()));
+            // Bindings grow as objects^variables: three keep a 100-object scene at 10^6.
+            if r.vars.is_empty() || r.vars.len() > 3 {
+                return Err(err("rule", i, "vars", format!("needs one to three variables, has {}", r.vars.len())));
             }
             let when = match &r.when {
                 Some(w) => parse_when(w, &r.vars).map_err(|m| err("rule", i, "when", m))?,
@@ -358,8 +359,9 @@ impl Engine<'_> {
                 (Some(a), Some(b)) => self.rel(lit.rel, a, b),
                 (Some(a), None) => (0..self.things.len()).any(|c| c != a && self.rel(lit.rel, a, c)),
                 (None, Some(b)) => (0..self.things.len()).any(|c| c != b && self.rel(lit.rel, c, b)),
-                (None, None) => (0..self.things.len())
-                    .any(|c| (0..self.things.len()).any(|d| c != d && self.rel(lit.rel, c, d))),
+                (None, None) => {
+                    (0..self.things.len()).any(|c| (0..self.things.len()).any(|d| c != d && self.rel(lit.rel, c, d)))
+                }
             }
         };
         holds != lit.negated
@@ -428,7 +430,8 @@ pub fn estimate(
             let mut best: BTreeMap<Vec<(&str, usize)>, BTreeMap<&str, usize>> = BTreeMap::new();
             let area = |b: &BTreeMap<&str, usize>| engine.rects[b[one.as_str()]].map_or(f64::INFINITY, |r| r.area());
             for b in hits {
-                let key: Vec<(&str, usize)> = b.iter().filter(|(k, _)| **k != one.as_str()).map(|(k, v)| (*k, *v)).collect();
+                let key: Vec<(&str, usize)> =
+                    b.iter().filter(|(k, _)| **k != one.as_str()).map(|(k, v)| (*k, *v)).collect();
                 match best.get(&key) {
                     Some(prev) if area(prev) <= area(&b) => {}
                     _ => {
@@ -461,7 +464,8 @@ pub fn estimate(
                 push(&mut out, atom, format!("state: caption says \"{w}\""));
             } else if let Some(d) = said {
                 let how = if d.already { "already " } else { "" };
-                let source = format!("state: the instruction calls {} \"{how}{}\" and does not ask for it", t.name, d.word);
+                let source =
+                    format!("state: the instruction calls {} \"{how}{}\" and does not ask for it", t.name, d.word);
                 push(&mut out, atom, source);
             } else if let Some(d) = &default {
                 push(&mut out, render(d, &binding, things), "state: default".into());

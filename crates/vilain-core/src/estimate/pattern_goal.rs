@@ -153,12 +153,54 @@ const PLACE_VERBS: &[&str] = &[
 /// Before a participle, an action verb's adjective is the verb: "once you have sliced it".
 const AUX: &[&str] = &["have", "has", "had", "been", "being", "is", "are", "was", "were", "got", "gotten"];
 const FILLERS: &[&str] = &[
-    "please", "of", "up", "too", "also", "so", "that", "is", "are", "be", "one", "ones", "only", "just", "there",
-    "them", "it", "can", "you", "could", "would", "will", "kindly", "to", "into", "me", "for", "us", "each", "other",
-    "new", "respectively", "order", "following", "in", "have", "has", "had", "been", "being", "was", "were", "got",
-    "gotten", "then",
+    "please",
+    "of",
+    "up",
+    "too",
+    "also",
+    "so",
+    "that",
+    "is",
+    "are",
+    "be",
+    "one",
+    "ones",
+    "only",
+    "just",
+    "there",
+    "them",
+    "it",
+    "can",
+    "you",
+    "could",
+    "would",
+    "will",
+    "kindly",
+    "to",
+    "into",
+    "me",
+    "for",
+    "us",
+    "each",
+    "other",
+    "new",
+    "respectively",
+    "order",
+    "following",
+    "in",
+    "have",
+    "has",
+    "had",
+    "been",
+    "being",
+    "was",
+    "were",
+    "got",
+    "gotten",
+    "then",
 ];
-const DETERMINERS: &[&str] = &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
+const DETERMINERS: &[&str] =
+    &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
 const QUANT_ALL: &[&str] = &["all", "every", "each", "whole", "entire", "both"];
 const PRONOUNS: &[&str] = &["it", "them", "they", "those", "these", "both"];
 const CONJ: &[&str] = &["and", "&", "plus"];
@@ -383,20 +425,28 @@ impl<'a> Vocab<'a> {
                 (Some("bottom-up"), ..) => Some((1, Kind::Order(Order::BottomToTop))),
                 (Some("as"), Some("well"), Some("as"), _) => Some((3, Kind::Conj)),
                 (Some("after"), Some("that"), ..) | (Some("and"), Some("then"), ..) => Some((2, Kind::Then)),
-                (Some("so"), Some("that"), ..) | (Some("such"), Some("that"), ..) | (Some("making"), Some("sure"), ..) => {
-                    Some((2, Kind::Constraint))
-                }
+                (Some("so"), Some("that"), ..)
+                | (Some("such"), Some("that"), ..)
+                | (Some("making"), Some("sure"), ..) => Some((2, Kind::Constraint)),
                 _ => None,
             };
             if let Some((n, kind)) = fixed {
-                out.push(Tok { text: words[i..i + n].iter().map(|(w, _)| w.as_str()).collect::<Vec<_>>().join(" "), col, kind });
+                out.push(Tok {
+                    text: words[i..i + n].iter().map(|(w, _)| w.as_str()).collect::<Vec<_>>().join(" "),
+                    col,
+                    kind,
+                });
                 i += n;
                 continue;
             }
             if let Some((len, rels)) = self.phrases.iter().find(|(p, _)| {
                 p.len() > 1 && p.iter().enumerate().all(|(k, pw)| here(k).is_some_and(|w| self.canonical(w) == *pw))
             }) {
-                out.push(Tok { text: words[i..i + len.len()].iter().map(|(w, _)| w.as_str()).collect::<Vec<_>>().join(" "), col, kind: Kind::Relation(rels.clone()) });
+                out.push(Tok {
+                    text: words[i..i + len.len()].iter().map(|(w, _)| w.as_str()).collect::<Vec<_>>().join(" "),
+                    col,
+                    kind: Kind::Relation(rels.clone()),
+                });
                 i += len.len();
                 continue;
             }
@@ -416,9 +466,11 @@ impl<'a> Vocab<'a> {
                 Kind::Action(a)
             } else if let Some(a) = self.adjective(&c).filter(|_| prev_is_np || self.action(&c).is_none()) {
                 Kind::Adjective(a)
-            } else if let Some(rels) = self.phrases.iter().find(|(p, _)| p.len() == 1 && p[0] == c).map(|(_, r)| r.clone()) {
+            } else if let Some(rels) =
+                self.phrases.iter().find(|(p, _)| p.len() == 1 && p[0] == c).map(|(_, r)| r.clone())
+            {
                 Kind::Relation(rels)
-            } else if self.is_noun(&c) && !(PLACE_VERBS.contains(&c.as_str()) && !prev_is_np) {
+            } else if (prev_is_np || !PLACE_VERBS.contains(&c.as_str())) && self.is_noun(&c) {
                 Kind::Noun { word: c, plural: false }
             } else if let Some(a) = self.action(&c).filter(|_| !prev_is_np) {
                 Kind::Action(a)
@@ -432,7 +484,9 @@ impl<'a> Vocab<'a> {
                 Kind::Det { all: QUANT_ALL.contains(&c.as_str()) }
             } else if PRONOUNS.contains(&c.as_str()) {
                 Kind::Pronoun
-            } else if let Some(o) = ordinal(&c).filter(|_| !(c == "first" && here(1).is_none_or(|n| !self.starts_np(n)))) {
+            } else if let Some(o) =
+                ordinal(&c).filter(|_| !(c == "first" && here(1).is_none_or(|n| !self.starts_np(n))))
+            {
                 Kind::Ordinal(o)
             } else if THEN.contains(&c.as_str()) {
                 Kind::Then
@@ -440,7 +494,9 @@ impl<'a> Vocab<'a> {
                 Kind::Constraint
             } else if let Some(s) = singulars(&c).into_iter().map(|s| self.canonical(&s)).find(|s| self.is_noun(s)) {
                 Kind::Noun { word: s, plural: true }
-            } else if let Some(n) = number(&c).filter(|_| out.last().is_some_and(|t| matches!(t.kind, Kind::Noun { .. }))) {
+            } else if let Some(n) =
+                number(&c).filter(|_| out.last().is_some_and(|t| matches!(t.kind, Kind::Noun { .. })))
+            {
                 Kind::Number(n)
             } else if FILLERS.contains(&c.as_str()) || COLLECTIVE.contains(&c.as_str()) || number(&c).is_some() {
                 // A count before a noun ("two stacks") says nothing the list does not.
@@ -615,7 +671,8 @@ impl Resolver<'_> {
         }
         let mut c = self.candidates(&np.nouns, class);
         if c.is_empty() && np.nouns.len() > 1 {
-            let parts: Vec<Vec<usize>> = np.nouns.iter().map(|w| self.candidates(std::slice::from_ref(w), class)).collect();
+            let parts: Vec<Vec<usize>> =
+                np.nouns.iter().map(|w| self.candidates(std::slice::from_ref(w), class)).collect();
             if parts.iter().all(|p| p.len() == 1) {
                 let names: Vec<&str> = parts.iter().map(|p| self.things[p[0]].name.as_str()).collect();
                 self.warnings.push(format!(
@@ -659,7 +716,12 @@ impl Resolver<'_> {
             };
             c = match pick {
                 Some(i) => vec![i],
-                None => return Err(e(GoalErrorKind::Ambiguous, format!("`{}` does not pick one of {} objects", np.text, c.len()))),
+                None => {
+                    return Err(e(
+                        GoalErrorKind::Ambiguous,
+                        format!("`{}` does not pick one of {} objects", np.text, c.len()),
+                    ))
+                }
             };
         }
         if c.len() > 1 && !(np.plural || np.all || np.collective) {
@@ -724,19 +786,21 @@ impl Reader<'_> {
     fn action(&mut self, a: usize, els: &[El], verb: &Tok) -> Result<(), GoalError> {
         let action = &self.g.actions[a];
         let mut list = Vec::new();
+        // Only called without relations; an order word means nothing to an action.
         for el in els {
-            match el {
-                El::Np(np) => {
-                    for objs in self.r.resolve(np, &action.class)? {
-                        list.push((np.clone(), objs));
-                    }
+            if let El::Np(np) = el {
+                for objs in self.r.resolve(np, &action.class)? {
+                    list.push((np.clone(), objs));
                 }
-                // Only called without relations; an order word means nothing to an action.
-                _ => {}
             }
         }
         if list.is_empty() {
-            return Err(err(GoalErrorKind::Incomplete, Some(verb.col), Some(&verb.text), format!("`{}` names no object", verb.text)));
+            return Err(err(
+                GoalErrorKind::Incomplete,
+                Some(verb.col),
+                Some(&verb.text),
+                format!("`{}` names no object", verb.text),
+            ));
         }
         let objs: Vec<usize> = list.iter().flat_map(|(_, o)| o.clone()).collect();
         for &i in &objs {
@@ -767,7 +831,9 @@ impl Reader<'_> {
             match res {
                 Ok(()) => {
                     if order.is_some() {
-                        self.r.warnings.push("an order (\"from bottom to top\") beside explicit relations is ignored".into());
+                        self.r
+                            .warnings
+                            .push("an order (\"from bottom to top\") beside explicit relations is ignored".into());
                     }
                     return Ok(());
                 }
@@ -796,14 +862,20 @@ impl Reader<'_> {
                 }
             }
         }
-        let right: Vec<&Np> = els[at + 1..].iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None }).collect();
+        let right: Vec<&Np> =
+            els[at + 1..].iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None }).collect();
         if left.is_empty() || right.len() != 1 {
             return Err(incomplete(format!("`{text}` needs one or more objects before it and one place after it")));
         }
         let target = self.r.resolve(right[0], &rel.y)?;
         let [target] = target.as_slice() else { return Err(incomplete(format!("one place after `{text}`"))) };
         let [y] = target.as_slice() else {
-            return Err(err(GoalErrorKind::Ambiguous, Some(right[0].col), Some(&right[0].text), format!("`{}` is more than one place", right[0].text)));
+            return Err(err(
+                GoalErrorKind::Ambiguous,
+                Some(right[0].col),
+                Some(&right[0].text),
+                format!("`{}` is more than one place", right[0].text),
+            ));
         };
         let xs: Vec<usize> = left.iter().flat_map(|(_, o)| o.clone()).filter(|x| x != y).collect();
         let emit = rel.emit.clone();
@@ -850,8 +922,21 @@ impl Reader<'_> {
                         let parts = self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))?;
                         for (k, objs) in parts.iter().enumerate() {
                             let [o] = objs.as_slice() else {
-                                return Err(err(GoalErrorKind::Ambiguous, Some(np.col), Some(&np.text), format!("`{}` in a chain must be one object", np.text)));
+                                return Err(err(
+                                    GoalErrorKind::Ambiguous,
+                                    Some(np.col),
+                                    Some(&np.text),
+                                    format!("`{}` in a chain must be one object", np.text),
+                                ));
                             };
+                            if !expect_np && k == 0 {
+                                self.r.warnings.push(format!(
+                                    "no relation word before `{}` at column {}; read as `{}`",
+                                    np.text,
+                                    np.col,
+                                    rel.words.first().map(String::as_str).unwrap_or("the chain's relation")
+                                ));
+                            }
                             if !expect_np || k > 0 {
                                 reversed_at.push(false);
                             }
@@ -862,7 +947,12 @@ impl Reader<'_> {
                     }
                     El::Rel(rs, text, col) => {
                         if expect_np {
-                            return Err(err(GoalErrorKind::Incomplete, Some(*col), Some(text), format!("`{text}` has no object before it")));
+                            return Err(err(
+                                GoalErrorKind::Incomplete,
+                                Some(*col),
+                                Some(text),
+                                format!("`{text}` has no object before it"),
+                            ));
                         }
                         // The segment's own relation word decides each link's direction.
                         let this = rs.iter().map(|&i| &self.g.relations[i]).find(|r| r.chain).ok_or_else(|| {
@@ -883,7 +973,8 @@ impl Reader<'_> {
                 ));
             }
             for (k, pair) in items.windows(2).enumerate() {
-                let (a, b) = if reversed_at.get(k).copied().unwrap_or(false) { (pair[1], pair[0]) } else { (pair[0], pair[1]) };
+                let (a, b) =
+                    if reversed_at.get(k).copied().unwrap_or(false) { (pair[1], pair[0]) } else { (pair[0], pair[1]) };
                 let atom = fill(&rel.emit, &self.name(a), Some(&self.name(b)));
                 self.push(atom);
             }
@@ -898,7 +989,12 @@ impl Reader<'_> {
     /// "from bottom to top: green, yellow, red" with no relation word: the first chain relation.
     fn ordered(&mut self, els: &[El], order: Order) -> Result<(), GoalError> {
         let Some(ri) = self.g.relations.iter().position(|r| r.chain) else {
-            return Err(err(GoalErrorKind::Incomplete, None, None, "an order without relation words, and no chain relation in [goal]".into()));
+            return Err(err(
+                GoalErrorKind::Incomplete,
+                None,
+                None,
+                "an order without relation words, and no chain relation in [goal]".into(),
+            ));
         };
         let rel = self.g.relations[ri].clone();
         let mut items = Vec::new();
@@ -964,12 +1060,14 @@ fn clauses(toks: &[Tok]) -> (Vec<Vec<Tok>>, Vec<Tok>) {
             continue;
         }
         let cur = out.last_mut().expect("non-empty");
-        let has_content = cur.iter().any(|t| !matches!(t.kind, Kind::Then | Kind::Conj | Kind::Punct(_) | Kind::Filler));
+        let has_content =
+            cur.iter().any(|t| !matches!(t.kind, Kind::Then | Kind::Conj | Kind::Punct(_) | Kind::Filler));
         let verb = matches!(t.kind, Kind::Action(_) | Kind::Place);
         let next_verb = toks.get(i + 1).is_some_and(|n| matches!(n.kind, Kind::Action(_) | Kind::Place))
             || (toks.get(i + 1).is_some_and(|n| n.kind == Kind::Conj)
                 && toks.get(i + 2).is_some_and(|n| matches!(n.kind, Kind::Action(_) | Kind::Place)));
-        let only_order = cur.iter().all(|t| matches!(t.kind, Kind::Order(_) | Kind::Punct(_) | Kind::Filler | Kind::Then));
+        let only_order =
+            cur.iter().all(|t| matches!(t.kind, Kind::Order(_) | Kind::Punct(_) | Kind::Filler | Kind::Then));
         if (t.kind == Kind::Then || verb) && has_content && !only_order {
             out.push(vec![t.clone()]);
         } else if (t.kind == Kind::Conj || t.kind == Kind::Punct(',')) && next_verb && has_content && !only_order {
@@ -999,8 +1097,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             Some(c) => (&sentence[..c], &sentence[c + 1..]),
             None => (&sentence[..0], sentence),
         };
-        let mut order =
-            header.iter().find_map(|t| if let Kind::Order(o) = t.kind { Some(o) } else { None });
+        let mut order = header.iter().find_map(|t| if let Kind::Order(o) = t.kind { Some(o) } else { None });
         for t in header.iter().filter(|t| t.kind == Kind::Unknown) {
             reader.r.warnings.push(format!("word `{}` at column {} in a heading is ignored", t.text, t.col));
         }
