@@ -205,6 +205,46 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
         &["(on orange_disk1 peg1)", "(on green_disk1 orange_disk1)"],
     ),
     ("hanoi", 4, "Put the green disk on the orange disk.", &["(on green_disk1 orange_disk1)"]),
+    (
+        "hanoi",
+        1,
+        "Move every ring to the right pole",
+        &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    (
+        "hanoi",
+        1,
+        "Move the disks from the first peg to the last peg",
+        &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    ("blocksworld", 1, "I want the pink block on top of the red block", &["(on pink_block red_block)"]),
+    ("blocksworld", 5, "Put the green block on the table", &["(ontable green_block)"]),
+    (
+        "blocksworld",
+        1,
+        "Place pink onto red, then red onto yellow, then yellow onto green",
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
+    ),
+    (
+        "cooking",
+        7,
+        "Slice all the vegetables and put them in the bowl",
+        &[
+            "(is-sliced cucumber)",
+            "(is-sliced carrot)",
+            "(is-sliced tomato)",
+            "(at cucumber bowl)",
+            "(at carrot bowl)",
+            "(at tomato bowl)",
+        ],
+    ),
+    ("cooking", 4, "Chop the carrot into the bowl", &["(is-sliced carrot)", "(at carrot bowl)"]),
+    (
+        "cooking",
+        4,
+        "Slice the carrot and the tomato, put the carrot in the bowl and the tomato on the cutting board",
+        &["(is-sliced carrot)", "(is-sliced tomato)", "(at carrot bowl)", "(at tomato cutting_board)"],
+    ),
 ];
 
 #[test]
@@ -263,6 +303,9 @@ fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
         ),
         ("hanoi", 1, "", GoalErrorKind::NoGoal, None),
         ("cooking", 1, "Slice it", GoalErrorKind::Incomplete, Some("it")),
+        // Negation is not understood: refused, not read as "slice the carrot".
+        ("cooking", 4, "Don't slice the carrot", GoalErrorKind::UnknownWord, Some("dont")),
+        ("blocksworld", 1, "Rebuild the tower", GoalErrorKind::UnknownWord, Some("rebuild")),
     ];
     for (name, n, text, kind, symbol) in cases {
         let d = domain(name);

@@ -20,7 +20,16 @@
 //! emit = "(at ?x ?y)"
 //! chain = false                # true: "A over B over C" = A over B, B over C
 //! stack = "widest-first"       # several x onto one y: a tower, the widest at the bottom
+//!
+//! [[goal.surface]]             # a place that is no object: "on the table"
+//! words = ["table", "floor"]
+//! class = "block"
+//! emit = "(ontable ?x)"
 //! ```
+//!
+//! Clauses split at "then", "after", a second verb, ";" and "."; "the carrot in the bowl and the
+//! tomato on the board" is two placements; "from the first peg" names a source and is no goal;
+//! a heading before ":" only contributes an order ("from bottom to top").
 //!
 //! Objects are named by the words of their detector phrase, their PDDL name, their classes and
 //! the synonyms: "the pink one", "pink", "the rightmost peg", "peg 3", "all disks", "the tower".
@@ -41,6 +50,17 @@ pub struct GoalGrammar {
     pub actions: Vec<ActionWords>,
     #[serde(default, rename = "relation")]
     pub relations: Vec<RelationWords>,
+    #[serde(default, rename = "surface")]
+    pub surfaces: Vec<SurfaceWords>,
+}
+
+/// A place that is no object: "on the table" → `(ontable ?x)`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceWords {
+    pub words: Vec<String>,
+    pub class: String,
+    pub emit: String,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -154,6 +174,17 @@ const PLACE_VERBS: &[&str] = &[
 const AUX: &[&str] = &["have", "has", "had", "been", "being", "is", "are", "was", "were", "got", "gotten"];
 const FILLERS: &[&str] = &[
     "please",
+    "i",
+    "we",
+    "want",
+    "wants",
+    "like",
+    "need",
+    "needs",
+    "should",
+    "must",
+    "let",
+    "lets",
     "of",
     "up",
     "too",
@@ -266,12 +297,19 @@ enum Kind {
     Already,
     Relation(Vec<usize>),
     Order(Order),
-    Det { all: bool },
+    Det {
+        all: bool,
+    },
     Pronoun,
     Ordinal(Ordinal),
     Number(usize),
-    Noun { word: String, plural: bool },
+    Noun {
+        word: String,
+        plural: bool,
+    },
     Collective,
+    /// "from the first peg": the phrase after it names where things are now, not a goal.
+    From,
     Filler,
     Unknown,
 }
@@ -397,7 +435,11 @@ impl<'a> Vocab<'a> {
     }
 
     fn is_noun(&self, w: &str) -> bool {
-        self.bags.iter().any(|b| b.contains(w))
+        self.bags.iter().any(|b| b.contains(w)) || self.surface(w).is_some()
+    }
+
+    fn surface(&self, w: &str) -> Option<usize> {
+        self.g.surfaces.iter().position(|s| s.words.iter().any(|x| x.eq_ignore_ascii_case(w)))
     }
 
     fn action(&self, w: &str) -> Option<usize> {
@@ -456,6 +498,8 @@ impl<'a> Vocab<'a> {
             });
             let kind = if w.len() == 1 && ",.;:!?".contains(w.as_str()) {
                 Kind::Punct(w.chars().next().expect("one char"))
+            } else if c == "from" {
+                Kind::From
             } else if w == "&" || CONJ.contains(&c.as_str()) {
                 Kind::Conj
             } else if c == "already" {
@@ -557,9 +601,13 @@ fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
     let mut out = Vec::new();
     let mut np: Option<Np> = None;
     let mut already = false;
-    let flush = |np: &mut Option<Np>, out: &mut Vec<El>| {
+    // Inside "from ...": the phrase is read (unknown words still fail) and then dropped.
+    let mut source = false;
+    let flush = |np: &mut Option<Np>, out: &mut Vec<El>, source: &mut bool| {
         if let Some(n) = np.take() {
-            out.push(El::Np(n));
+            if !std::mem::take(source) {
+                out.push(El::Np(n));
+            }
         }
     };
     for t in toks {
@@ -570,7 +618,7 @@ fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Det { all } => {
                 // A determiner after a noun begins the next phrase ("the red the blue" is two).
                 if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) {
-                    flush(&mut np, &mut out);
+                    flush(&mut np, &mut out, &mut source);
                 }
                 let n = starts(&mut np, t.col);
                 n.all |= *all;
@@ -579,7 +627,7 @@ fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Already => already = true,
             Kind::Adjective(a) => {
                 if np.as_ref().is_some_and(|n| !n.nouns.is_empty()) {
-                    flush(&mut np, &mut out);
+                    flush(&mut np, &mut out, &mut source);
                 }
                 starts(&mut np, t.col).adjectives.push((*a, t.text.clone(), already));
                 already = false;
@@ -597,18 +645,22 @@ fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 n.pronoun = true;
             }
             Kind::Relation(r) => {
-                flush(&mut np, &mut out);
+                flush(&mut np, &mut out, &mut source);
                 out.push(El::Rel(r.clone(), t.text.clone(), t.col));
             }
             Kind::Conj | Kind::Punct(',') => {
-                flush(&mut np, &mut out);
+                flush(&mut np, &mut out, &mut source);
                 if !matches!(out.last(), Some(El::Conj) | None) {
                     out.push(El::Conj);
                 }
             }
             Kind::Order(o) => {
-                flush(&mut np, &mut out);
+                flush(&mut np, &mut out, &mut source);
                 out.push(El::Order(*o));
+            }
+            Kind::From => {
+                flush(&mut np, &mut out, &mut source);
+                source = true;
             }
             Kind::Filler | Kind::Place | Kind::Action(_) | Kind::Then | Kind::Punct(_) | Kind::Constraint => {}
             Kind::Unknown => {
@@ -627,7 +679,7 @@ fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             n.text.push_str(&t.text);
         }
     }
-    flush(&mut np, &mut out);
+    flush(&mut np, &mut out, &mut source);
     while matches!(out.last(), Some(El::Conj)) {
         out.pop();
     }
@@ -824,10 +876,45 @@ impl Reader<'_> {
                 _ => None,
             })
             .expect("called with a relation");
+        let rel_count = els.iter().filter(|e| matches!(e, El::Rel(..))).count();
+        if rel_count > 1 && rels.iter().all(|&ri| !self.g.relations[ri].chain) {
+            // "the carrot in the bowl and the tomato on the board": one placement per group;
+            // a group without a relation word joins the next ("the carrot and the tomato in ...").
+            let mut pending: Vec<El> = Vec::new();
+            for group in els.split(|e| matches!(e, El::Conj)) {
+                if !pending.is_empty() {
+                    pending.push(El::Conj);
+                }
+                pending.extend(group.iter().cloned());
+                if group.iter().any(|e| matches!(e, El::Rel(..))) {
+                    self.relation(&std::mem::take(&mut pending), order)?;
+                }
+            }
+            if !pending.is_empty() {
+                return Err(err(
+                    GoalErrorKind::Incomplete,
+                    Some(col),
+                    Some(&text),
+                    "objects after the last place have no place".into(),
+                ));
+            }
+            return Ok(());
+        }
+        // "put the green block on the table": a surface ends a placement, never a chain.
+        let ends_on_surface =
+            els.iter().rev().find_map(|e| if let El::Np(n) = e { Some(n) } else { None }).is_some_and(|n| {
+                n.nouns
+                    .last()
+                    .is_some_and(|w| self.g.surfaces.iter().any(|s| s.words.iter().any(|x| x.eq_ignore_ascii_case(w))))
+            });
         let mut first = None;
         for &ri in &rels {
             let saved = (self.out.clone(), self.r.last.clone(), self.r.warnings.len());
-            let res = if self.g.relations[ri].chain { self.chain(ri, els) } else { self.place(ri, els, &text, col) };
+            let res = if self.g.relations[ri].chain && !ends_on_surface {
+                self.chain(ri, els)
+            } else {
+                self.place(ri, els, &text, col)
+            };
             match res {
                 Ok(()) => {
                     if order.is_some() {
@@ -866,6 +953,26 @@ impl Reader<'_> {
             els[at + 1..].iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None }).collect();
         if left.is_empty() || right.len() != 1 {
             return Err(incomplete(format!("`{text}` needs one or more objects before it and one place after it")));
+        }
+        let surface = right[0]
+            .nouns
+            .last()
+            .and_then(|w| self.g.surfaces.iter().find(|s| s.words.iter().any(|x| x.eq_ignore_ascii_case(w))));
+        if let Some(surface) = surface {
+            let xs: Vec<usize> =
+                left.iter().flat_map(|(_, o)| o.clone()).filter(|&x| self.r.things[x].is(&surface.class)).collect();
+            if xs.is_empty() {
+                return Err(incomplete(format!("nothing before `{text}` can go on `{}`", right[0].text)));
+            }
+            for &x in &xs {
+                let atom = fill(&surface.emit, &self.name(x), None);
+                self.push(atom);
+            }
+            let names: Vec<String> = xs.iter().map(|&i| self.name(i)).collect();
+            self.out.patterns.push(format!("surface `{}`: {}", right[0].text, names.join(", ")));
+            self.adjectives(&left);
+            self.r.last = xs;
+            return Ok(());
         }
         let target = self.r.resolve(right[0], &rel.y)?;
         let [target] = target.as_slice() else { return Err(incomplete(format!("one place after `{text}`"))) };
@@ -1118,7 +1225,14 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                     let Kind::Action(a) = v.kind else { unreachable!("matched an action") };
                     reader.action(a, &els, v)?
                 }
-                (_, true, o) => reader.relation(&els, o)?,
+                (Some(v), true, o) => {
+                    // "chop the carrot into the bowl": the action on what is placed, and the place.
+                    let Kind::Action(a) = v.kind else { unreachable!("matched an action") };
+                    let at = els.iter().position(|e| matches!(e, El::Rel(..))).expect("has a relation");
+                    reader.action(a, &els[..at], v)?;
+                    reader.relation(&els, o)?
+                }
+                (None, true, o) => reader.relation(&els, o)?,
                 (None, false, Some(o)) => reader.ordered(&els, o)?,
                 (None, false, None) => {
                     let first = clause.first().expect("non-empty clause");
