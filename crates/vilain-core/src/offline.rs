@@ -15,10 +15,9 @@
 //! # Ok(()) }
 //! ```
 
-use crate::estimate::geometric_init::{self, GeometricInit, RuleError};
+use crate::estimate::geometric_init::{self, GeometricInit, InitRules, RuleError};
 use crate::estimate::objects::{self, Objects};
 use crate::estimate::pattern_goal::{self, GoalError, PatternGoal};
-use crate::estimate::spatial::{self, Rect};
 use crate::estimate::vocabulary::{self, Thing};
 use crate::knowledge::Knowledge;
 use crate::scene::Scene;
@@ -322,25 +321,6 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// How two boxes stand, in words.
-fn describe(a: &Thing, b: &Thing, ra: &Rect, rb: &Rect, all: &[Rect]) -> String {
-    let t = spatial::Tolerances::default();
-    let (an, bn) = (&a.name, &b.name);
-    if spatial::on(ra, rb, all, &t) {
-        format!("{an}'s box rests on {bn}'s")
-    } else if spatial::on(rb, ra, all, &t) {
-        format!("{an}'s box is under {bn}'s, not above it")
-    } else if spatial::left_of(ra, rb, &t) {
-        format!("{an}'s box is beside {bn}'s (to its left), not above it")
-    } else if spatial::left_of(rb, ra, &t) {
-        format!("{an}'s box is beside {bn}'s (to its right), not above it")
-    } else if ra.cy() < rb.cy() {
-        format!("{an}'s box is above {bn}'s but not resting directly on it")
-    } else {
-        format!("{an}'s box is below {bn}'s")
-    }
-}
-
 fn args(atom: &str) -> Vec<&str> {
     atom.trim_matches(|c| c == '(' || c == ')').split_whitespace().skip(1).collect()
 }
@@ -350,40 +330,36 @@ fn predicate(atom: &str) -> &str {
 }
 
 /// Disagreements between the geometric init and another one (an LLM's `(:init ...)` text),
-/// on the predicates the geometric rules emit; sorted: the other's atoms in text order, then
-/// the missing ones in the geometric order.
-pub fn cross_check(geometric: &GeometricInit, other_init: &str, things: &[Thing]) -> Vec<Disagreement> {
+/// on the predicates the geometric rules emit, explained by the rules' relations in the
+/// scene's terms; the other's atoms in text order, then the missing ones in geometric order.
+pub fn cross_check(
+    rules: &InitRules,
+    geometric: &GeometricInit,
+    other_init: &str,
+    things: &[Thing],
+) -> Vec<Disagreement> {
     let covered: BTreeSet<&str> = geometric.atoms.iter().map(|a| predicate(&a.atom)).collect();
     let other = atoms_with_offsets(other_init);
     let other_set: BTreeSet<&str> = other.iter().map(|(a, _)| a.as_str()).collect();
-    let all: Vec<Rect> = things.iter().filter_map(Thing::rect).collect();
-    let thing = |n: &str| things.iter().find(|t| t.name.eq_ignore_ascii_case(n));
     let mut out = Vec::new();
     for (atom, offset) in &other {
         if geometric.contains(atom) || !covered.contains(predicate(atom)) {
             continue;
         }
         let (line, column) = line_col(other_init, *offset);
-        let a = args(atom);
-        let why = match (a.first().and_then(|n| thing(n)), a.get(1).and_then(|n| thing(n))) {
-            (Some(x), Some(y)) => match (x.rect(), y.rect()) {
-                (Some(rx), Some(ry)) => describe(x, y, &rx, &ry, &all),
-                _ => format!("{} or {} has no box, and the rules do not give it", x.name, y.name),
-            },
-            _ => {
-                let instead: Vec<&str> = geometric
-                    .atoms
-                    .iter()
-                    .filter(|g| predicate(&g.atom) == predicate(atom) && args(&g.atom).first() == a.first())
-                    .map(|g| g.atom.as_str())
-                    .collect();
-                if instead.is_empty() {
-                    format!("the boxes do not show it ({} is not among the geometric facts)", predicate(atom))
-                } else {
-                    format!("the boxes give {} instead", instead.join(" "))
-                }
+        let why = rules.why_not(things, atom, geometric).unwrap_or_else(|| {
+            let instead: Vec<&str> = geometric
+                .atoms
+                .iter()
+                .filter(|g| predicate(&g.atom) == predicate(atom) && args(&g.atom).first() == args(atom).first())
+                .map(|g| g.atom.as_str())
+                .collect();
+            if instead.is_empty() {
+                "the boxes do not show it".to_string()
+            } else {
+                format!("the boxes give {} instead", instead.join(" "))
             }
-        };
+        });
         out.push(Disagreement {
             atom: atom.clone(),
             side: Side::OnlyOther,
@@ -392,26 +368,28 @@ pub fn cross_check(geometric: &GeometricInit, other_init: &str, things: &[Thing]
             message: format!("you wrote {atom} but {why}"),
         });
     }
-    for g in &geometric.atoms {
-        if other_set.contains(g.atom.as_str()) {
-            continue;
-        }
-        let a = args(&g.atom);
-        let why = match (a.first().and_then(|n| thing(n)), a.get(1).and_then(|n| thing(n))) {
-            (Some(x), Some(y)) if x.rect().is_some() && y.rect().is_some() => {
-                describe(x, y, &x.rect().expect("checked"), &y.rect().expect("checked"), &all)
-            }
-            _ => format!("it follows from {}", g.source),
-        };
+    for g in geometric.atoms.iter().filter(|g| !other_set.contains(g.atom.as_str())) {
         out.push(Disagreement {
             atom: g.atom.clone(),
             side: Side::OnlyGeometry,
             line: None,
             column: None,
-            message: format!("you left out {} but {why}", g.atom),
+            message: format!("you left out {} but {}", g.atom, rules.why(things, g)),
         });
     }
     out
+}
+
+/// The disagreements as the warnings block of a corrective re-prompt, one per line, located.
+pub fn render_disagreements(found: &[Disagreement]) -> String {
+    found
+        .iter()
+        .map(|d| match (d.line, d.column) {
+            (Some(l), Some(c)) => format!("warning: init line {l}, column {c}: {}", d.message),
+            _ => format!("warning: init: {}", d.message),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The initial state under a policy: atoms, one per line, as `(:init ...)`.

@@ -133,7 +133,8 @@ fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
     let domain = pddl::parse_domain(&d).value.unwrap();
     let (_, things, geo, _) = offline::estimate(&domain, &k, &scene, "red over blue").unwrap();
     let llm = "(:init\n    (ontable blue_block) (ontable red_block)\n    (on red_block blue_block)\n    (on pink_block purple_block)\n    (clear pink_block) (handempty robot))";
-    let found = offline::cross_check(&geo, llm, &things);
+    let rules = k.init.as_ref().unwrap();
+    let found = offline::cross_check(rules, &geo, llm, &things);
     let wrong = found.iter().find(|x| x.atom == "(on red_block blue_block)").unwrap();
     assert_eq!((wrong.side, wrong.line, wrong.column), (Side::OnlyOther, Some(3), Some(5)));
     assert_eq!(
@@ -146,10 +147,15 @@ fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
         missing.message,
         "you left out (on purple_block blue_block) but purple_block's box rests on blue_block's"
     );
-    assert!(found.iter().any(|x| x.atom == "(clear red_block)" && x.side == Side::OnlyGeometry));
+    let clear = found.iter().find(|x| x.atom == "(clear red_block)").unwrap();
+    assert_eq!(clear.message, "you left out (clear red_block) but the boxes give no (on _ red_block)");
+    let clear_pink = found.iter().find(|x| x.atom == "(clear purple_block)");
+    assert!(clear_pink.is_none(), "neither side has it: {found:?}");
+    let prompt = offline::render_disagreements(&found);
+    assert!(prompt.starts_with("warning: init line 3, column 5: you wrote (on red_block blue_block)"), "{prompt}");
     assert!(!found.iter().any(|x| x.atom == "(on pink_block purple_block)"), "agreed atoms are not reported");
     // An agreeing init has no disagreement.
-    assert!(offline::cross_check(&geo, &geo.to_pddl(), &things).is_empty());
+    assert!(offline::cross_check(rules, &geo, &geo.to_pddl(), &things).is_empty());
 
     let by = |p| offline::decide_init(p, &geo, llm);
     assert_eq!(by(InitPolicy::Geometry), geo.to_pddl());
@@ -172,4 +178,29 @@ fn no_rules_or_an_unreadable_goal_is_a_named_error() {
     let (_, k) = load("hanoi");
     let e = offline::interpret(&c, &k, &scene, "x", &Default::default()).unwrap_err();
     assert_eq!(e.code(), "offline-domain-mismatch");
+}
+
+#[test]
+fn cross_check_explains_hanoi_size_facts_by_the_widths() {
+    let (d, k) = load("hanoi");
+    let scene = Scene::load(&root().join("data/prodg/hanoi/annotated_bboxes/problem1.json")).unwrap();
+    let domain = pddl::parse_domain(&d).value.unwrap();
+    let (_, things, geo, _) = offline::estimate(&domain, &k, &scene, "Move all disks to peg 3").unwrap();
+    // The LLM reversed one size fact and put the top disk on the peg.
+    let llm = "(smaller green_disk1 blue_disk1) (on green_disk1 peg1)";
+    let found = offline::cross_check(k.init.as_ref().unwrap(), &geo, llm, &things);
+    let size = found.iter().find(|x| x.atom == "(smaller green_disk1 blue_disk1)").unwrap();
+    assert_eq!(
+        size.message,
+        "you wrote (smaller green_disk1 blue_disk1) but green_disk1's box is not wider than blue_disk1's (56 vs 74 px)"
+    );
+    let peg = found.iter().find(|x| x.atom == "(on green_disk1 peg1)").unwrap();
+    assert_eq!(peg.message, "you wrote (on green_disk1 peg1) but green_disk1's box rests on blue_disk1's");
+    let missing = found.iter().find(|x| x.atom == "(smaller blue_disk1 green_disk1)").unwrap();
+    assert_eq!(
+        missing.message,
+        "you left out (smaller blue_disk1 green_disk1) but blue_disk1's box is wider than green_disk1's (74 vs 56 px)"
+    );
+    let all_pairs = found.iter().find(|x| x.atom == "(smaller peg1 green_disk1)").unwrap();
+    assert_eq!(all_pairs.message, "you left out (smaller peg1 green_disk1) but rule 5 gives it for every peg and disk");
 }

@@ -105,6 +105,9 @@ pub struct InitAtom {
     pub atom: String,
     /// Which rule made it: `rule 1 on(a, b)`, `fact`, `state: caption "sliced"`.
     pub source: String,
+    /// The 0-based `[[init.rule]]` that made it, when a rule did.
+    #[serde(skip)]
+    pub rule: Option<usize>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -406,7 +409,7 @@ pub fn estimate(
     let mut out = GeometricInit::default();
     let push = |out: &mut GeometricInit, atom: String, source: String| {
         if !out.contains(&atom) {
-            out.atoms.push(InitAtom { atom, source });
+            out.atoms.push(InitAtom { atom, source, rule: None });
         }
     };
     for (i, c) in compiled.iter().enumerate() {
@@ -444,7 +447,11 @@ pub fn estimate(
             hits = kept;
         }
         for b in hits {
+            let before = out.atoms.len();
             push(&mut out, render(&c.emit, &b, things), source.clone());
+            if out.atoms.len() > before {
+                out.atoms[before].rule = Some(i);
+            }
         }
     }
     let a: BTreeMap<String, String> = [("a".to_string(), String::new())].into();
@@ -482,4 +489,177 @@ pub fn estimate(
     }
     out.warnings = engine.warnings.into_iter().collect();
     Ok(out)
+}
+
+// ---- explanations, for the cross-check of another initial state ---------------------------
+
+/// How a relation stands between two things' boxes, in words.
+fn phrase(e: &Engine<'_>, rel: Relation, x: usize, y: usize, holds: bool) -> String {
+    let (xn, yn) = (&e.things[x].name, &e.things[y].name);
+    let (Some(rx), Some(ry)) = (e.rects[x], e.rects[y]) else {
+        let boxless = if e.rects[x].is_none() { xn } else { yn };
+        return format!("{boxless} has no box");
+    };
+    let not = if holds { "" } else { "not " };
+    match rel {
+        Relation::On if holds => format!("{xn}'s box rests on {yn}'s"),
+        Relation::On => {
+            if spatial::on(&ry, &rx, &e.all, &e.tol) {
+                format!("{xn}'s box is under {yn}'s, not above it")
+            } else if spatial::left_of(&rx, &ry, &e.tol) {
+                format!("{xn}'s box is beside {yn}'s (to its left), not above it")
+            } else if spatial::left_of(&ry, &rx, &e.tol) {
+                format!("{xn}'s box is beside {yn}'s (to its right), not above it")
+            } else if rx.cy() < ry.cy() {
+                format!("{xn}'s box is above {yn}'s but not resting directly on it")
+            } else {
+                format!("{xn}'s box is below {yn}'s")
+            }
+        }
+        Relation::Wider | Relation::Narrower => {
+            let word = if rel == Relation::Wider { "wider" } else { "narrower" };
+            format!("{xn}'s box is {not}{word} than {yn}'s ({:.0} vs {:.0} px)", rx.width(), ry.width())
+        }
+        Relation::In => format!("{xn}'s box does {}lie in {yn}'s", if holds { "" } else { "not " }),
+        Relation::Around => format!("{xn}'s box is {not}around {yn}'s"),
+        Relation::Held => format!("{xn}'s box is {not}held by {yn}'s"),
+        Relation::Overlaps => format!("{xn}'s box {}overlap {yn}'s", if holds { "does " } else { "does not " }),
+        Relation::LeftOf => format!("{xn}'s box is {not}beside {yn}'s, to its left"),
+        Relation::RightOf => format!("{xn}'s box is {not}beside {yn}'s, to its right"),
+        Relation::Lowest => String::new(),
+    }
+}
+
+impl InitRules {
+    fn engine<'a>(&self, things: &'a [Thing]) -> Engine<'a> {
+        Engine {
+            things,
+            rects: things.iter().map(Thing::rect).collect(),
+            all: things.iter().filter_map(Thing::rect).collect(),
+            tol: self.tolerance,
+            warnings: BTreeSet::new(),
+        }
+    }
+
+    /// Why `atom` holds by the boxes: the relation of the rule that made it, in the scene's terms.
+    pub fn why(&self, things: &[Thing], atom: &InitAtom) -> String {
+        let (Some(i), Ok(compiled)) = (atom.rule, self.compile()) else {
+            return format!("it follows from {}", atom.source);
+        };
+        let c = &compiled[i];
+        let Some(b) = bind(&c.emit, &atom.atom, things) else { return format!("it follows from {}", atom.source) };
+        let e = self.engine(things);
+        for l in c.when.iter().filter(|l| !l.negated && l.rel != Relation::Lowest) {
+            if let (Arg::Var(x), Arg::Var(y)) = (&l.args[0], &l.args[1]) {
+                if let (Some(&x), Some(&y)) = (b.get(x.as_str()), b.get(y.as_str())) {
+                    return phrase(&e, l.rel, x, y, true);
+                }
+            }
+        }
+        if let Some(u) = c.rule.unless.first() {
+            return format!("the boxes give no {}", u.replace("?", "").replace_all_vars(&b, things));
+        }
+        let classes: Vec<&str> = c.rule.vars.values().map(String::as_str).collect();
+        format!("rule {} gives it for every {}", i + 1, classes.join(" and "))
+    }
+
+    /// Why the boxes do not give `atom`: the first condition that fails in the first rule that
+    /// emits its predicate; `None` when no rule does.
+    pub fn why_not(&self, things: &[Thing], atom: &str, emitted: &GeometricInit) -> Option<String> {
+        let compiled = self.compile().ok()?;
+        let mut e = self.engine(things);
+        let mut wrong_class = None;
+        for c in compiled.iter() {
+            let Some(b) = bind(&c.emit, atom, things) else { continue };
+            if b.len() != c.rule.vars.len() {
+                continue;
+            }
+            // A rule for other classes (hanoi's disk-on-disk rule for a disk on a peg) is not the one.
+            if let Some((v, class)) = c.rule.vars.iter().find(|(v, class)| !things[b[v.as_str()]].is(class)) {
+                wrong_class.get_or_insert(format!("{} (`?{v}`) is not a {class}", things[b[v.as_str()]].name));
+                continue;
+            }
+            for l in &c.when {
+                if e.literal(l, c.rule, &b) {
+                    continue;
+                }
+                let var = |a: &Arg| if let Arg::Var(v) = a { b.get(v.as_str()).copied() } else { None };
+                return Some(match (l.rel, var(&l.args[0]), l.args.get(1).and_then(var)) {
+                    (Relation::Lowest, Some(x), _) => {
+                        format!("{}'s box is not the lowest: another box is under it", things[x].name)
+                    }
+                    (rel, Some(x), Some(y)) => phrase(&e, rel, x, y, l.negated),
+                    (rel, Some(x), None) if l.negated => {
+                        match (0..things.len()).find(|&z| z != x && e.rel(rel, x, z)) {
+                            Some(z) => phrase(&e, rel, x, z, true),
+                            None => format!("`{}` fails", rel.name()),
+                        }
+                    }
+                    (rel, None, Some(y)) if l.negated => {
+                        match (0..things.len()).find(|&z| z != y && e.rel(rel, z, y)) {
+                            Some(z) => phrase(&e, rel, z, y, true),
+                            None => format!("`{}` fails", rel.name()),
+                        }
+                    }
+                    (rel, _, _) => format!("no box stands in `{}` to it", rel.name()),
+                });
+            }
+            if let Some(hit) =
+                c.unless.iter().find_map(|p| emitted.atoms.iter().find(|a| matches(p, &a.atom, &b, things)))
+            {
+                return Some(format!("the boxes give {}", hit.atom));
+            }
+            if let Some(one) = &c.rule.one {
+                return Some(format!("a smaller box is the {one} of this rule"));
+            }
+        }
+        wrong_class
+    }
+}
+
+/// The binding an atom gives an emit pattern's variables (`None` when it does not fit).
+fn bind<'p>(p: &'p Pattern, atom: &str, things: &[Thing]) -> Option<BTreeMap<&'p str, usize>> {
+    let inner = atom.trim_start_matches('(').trim_end_matches(')');
+    let mut words = inner.split_whitespace();
+    if words.next()? != p.predicate {
+        return None;
+    }
+    let args: Vec<&str> = words.collect();
+    if args.len() != p.args.len() {
+        return None;
+    }
+    let mut b = BTreeMap::new();
+    for (pa, a) in p.args.iter().zip(args) {
+        match pa {
+            PatArg::Var(v) => {
+                let i = things.iter().position(|t| t.name.eq_ignore_ascii_case(a))?;
+                if b.insert(v.as_str(), i).is_some_and(|j| j != i) {
+                    return None;
+                }
+            }
+            PatArg::Const(c) if c != a => return None,
+            _ => {}
+        }
+    }
+    Some(b)
+}
+
+trait FillVars {
+    fn replace_all_vars(&self, b: &BTreeMap<&str, usize>, things: &[Thing]) -> String;
+}
+
+impl FillVars for String {
+    /// `(on _ a)` with a bound → `(on _ red_block)`.
+    fn replace_all_vars(&self, b: &BTreeMap<&str, usize>, things: &[Thing]) -> String {
+        self.split_whitespace()
+            .map(|w| {
+                let core = w.trim_matches(|c| c == '(' || c == ')');
+                match b.get(core) {
+                    Some(&i) => w.replace(core, &things[i].name.to_ascii_lowercase()),
+                    None => w.to_string(),
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
 }
