@@ -303,6 +303,7 @@ fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
         ),
         ("hanoi", 1, "", GoalErrorKind::NoGoal, None),
         ("cooking", 1, "Slice it", GoalErrorKind::Incomplete, Some("it")),
+        ("cooking", 4, "Put the carrot in the bowl in the cutting board", GoalErrorKind::Incomplete, Some("in")),
         // Negation is not understood: refused, not read as "slice the carrot".
         ("cooking", 4, "Don't slice the carrot", GoalErrorKind::UnknownWord, Some("dont")),
         ("blocksworld", 1, "Rebuild the tower", GoalErrorKind::UnknownWord, Some("rebuild")),
@@ -323,4 +324,74 @@ fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
     }
     let e = pattern_goal::estimate(None, &[], "anything").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::NoGrammar);
+}
+
+/// Random word salad over the grammar's and the scene's words: every sentence gets an answer
+/// (a goal or a named error), never a panic or a hang.
+#[test]
+fn word_salad_never_panics() {
+    let words = [
+        "slice",
+        "the",
+        "tomato",
+        "and",
+        "put",
+        "it",
+        "in",
+        "on",
+        "over",
+        "under",
+        "bowl",
+        "all",
+        "disks",
+        "peg",
+        "3",
+        ",",
+        ".",
+        ":",
+        ";",
+        "then",
+        "both",
+        "them",
+        "from",
+        "bottom",
+        "to",
+        "top",
+        "sliced",
+        "already",
+        "red",
+        "blue",
+        "block",
+        "rightmost",
+        "third",
+        "while",
+        "larger",
+        "below",
+        "table",
+        "cucumbers",
+        "after",
+        "slicing",
+        "tower",
+        "first",
+        "one",
+        "of",
+        "a",
+    ];
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |n: usize| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((state >> 33) as usize) % n
+    };
+    for (name, n) in [("cooking", 4), ("blocksworld", 2), ("hanoi", 5)] {
+        let d = domain(name);
+        let ts = things(&d, name, n);
+        for _ in 0..1000 {
+            let len = 1 + next(14);
+            let text: Vec<&str> = (0..len).map(|_| words[next(words.len())]).collect();
+            let text = text.join(" ");
+            if let Err(e) = read(&d, &ts, &text) {
+                assert!(e.to_string().contains("--llm-url"), "{text}: {e}");
+            }
+        }
+    }
 }

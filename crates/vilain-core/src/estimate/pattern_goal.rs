@@ -886,8 +886,18 @@ impl Reader<'_> {
                     pending.push(El::Conj);
                 }
                 pending.extend(group.iter().cloned());
-                if group.iter().any(|e| matches!(e, El::Rel(..))) {
-                    self.relation(&std::mem::take(&mut pending), order)?;
+                match group.iter().filter(|e| matches!(e, El::Rel(..))).count() {
+                    0 => {}
+                    // Each group is read with one relation word, so this never recurses again.
+                    1 => self.relation(&std::mem::take(&mut pending), order)?,
+                    _ => {
+                        return Err(err(
+                            GoalErrorKind::Incomplete,
+                            Some(col),
+                            Some(&text),
+                            format!("`{text}` does not chain"),
+                        ))
+                    }
                 }
             }
             if !pending.is_empty() {
