@@ -1,0 +1,221 @@
+//! Noun phrases and clause elements from tokens, and their resolution to the scene's objects
+//! (ordinals, numbers, plurals, pronouns, run-together names).
+
+use super::words::{Kind, Order, Ordinal, Tok};
+use super::{GoalError, GoalErrorKind};
+use crate::estimate::vocabulary::Thing;
+use std::collections::BTreeSet;
+
+#[derive(Clone, Debug, Default)]
+pub(super) struct Np {
+    pub(super) col: usize,
+    pub(super) text: String,
+    pub(super) all: bool,
+    /// Has its own determiner (so an earlier adjective does not reach it).
+    pub(super) det: bool,
+    pub(super) adjectives: Vec<(usize, String, bool)>,
+    pub(super) ordinal: Option<Ordinal>,
+    pub(super) number: Option<usize>,
+    pub(super) nouns: Vec<String>,
+    pub(super) plural: bool,
+    pub(super) collective: bool,
+    pub(super) pronoun: bool,
+}
+
+#[derive(Clone, Debug)]
+pub(super) enum El {
+    Np(Np),
+    Rel(Vec<usize>, String, usize),
+    Conj,
+    Order(Order),
+}
+
+pub(super) fn err(kind: GoalErrorKind, at: Option<usize>, symbol: Option<&str>, message: String) -> GoalError {
+    GoalError { kind, at, symbol: symbol.map(str::to_string), message }
+}
+
+/// Groups a clause's tokens into noun phrases, relations and conjunctions.
+pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
+    let mut out = Vec::new();
+    let mut np: Option<Np> = None;
+    let mut already = false;
+    // Inside "from ...": the phrase is read (unknown words still fail) and then dropped.
+    let mut source = false;
+    let flush = |np: &mut Option<Np>, out: &mut Vec<El>, source: &mut bool| {
+        if let Some(n) = np.take() {
+            if !std::mem::take(source) {
+                out.push(El::Np(n));
+            }
+        }
+    };
+    for t in toks {
+        fn starts(np: &mut Option<Np>, col: usize) -> &mut Np {
+            np.get_or_insert_with(|| Np { col, ..Np::default() })
+        }
+        match &t.kind {
+            Kind::Det { all } => {
+                // A determiner after a noun begins the next phrase ("the red the blue" is two).
+                if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) {
+                    flush(&mut np, &mut out, &mut source);
+                }
+                let n = starts(&mut np, t.col);
+                n.all |= *all;
+                n.det = true;
+            }
+            Kind::Already => already = true,
+            Kind::Adjective(a) => {
+                if np.as_ref().is_some_and(|n| !n.nouns.is_empty()) {
+                    flush(&mut np, &mut out, &mut source);
+                }
+                starts(&mut np, t.col).adjectives.push((*a, t.text.clone(), already));
+                already = false;
+            }
+            Kind::Ordinal(o) => starts(&mut np, t.col).ordinal = Some(*o),
+            Kind::Number(k) => starts(&mut np, t.col).number = Some(*k),
+            Kind::Noun { word, plural } => {
+                let n = starts(&mut np, t.col);
+                n.nouns.push(word.clone());
+                n.plural |= *plural;
+            }
+            Kind::Collective => starts(&mut np, t.col).collective = true,
+            Kind::Pronoun => {
+                let n = starts(&mut np, t.col);
+                n.pronoun = true;
+            }
+            Kind::Relation(r) => {
+                flush(&mut np, &mut out, &mut source);
+                out.push(El::Rel(r.clone(), t.text.clone(), t.col));
+            }
+            Kind::Conj | Kind::Punct(',') => {
+                flush(&mut np, &mut out, &mut source);
+                if !matches!(out.last(), Some(El::Conj) | None) {
+                    out.push(El::Conj);
+                }
+            }
+            Kind::Order(o) => {
+                flush(&mut np, &mut out, &mut source);
+                out.push(El::Order(*o));
+            }
+            Kind::From => {
+                flush(&mut np, &mut out, &mut source);
+                source = true;
+            }
+            Kind::Filler | Kind::Place | Kind::Action(_) | Kind::Then | Kind::Punct(_) | Kind::Constraint => {}
+            Kind::Unknown => {
+                return Err(err(
+                    GoalErrorKind::UnknownWord,
+                    Some(t.col),
+                    Some(&t.text),
+                    format!("the word `{}` names nothing in the scene and is not one of the grammar's words", t.text),
+                ))
+            }
+        }
+        if let Some(n) = np.as_mut() {
+            if !n.text.is_empty() {
+                n.text.push(' ');
+            }
+            n.text.push_str(&t.text);
+        }
+    }
+    flush(&mut np, &mut out, &mut source);
+    while matches!(out.last(), Some(El::Conj)) {
+        out.pop();
+    }
+    Ok(out)
+}
+
+pub(super) struct Resolver<'a> {
+    pub(super) things: &'a [Thing],
+    pub(super) bags: &'a [BTreeSet<String>],
+    /// The objects of the last clause, for "it" and "them".
+    pub(super) last: Vec<usize>,
+    pub(super) warnings: Vec<String>,
+}
+
+impl Resolver<'_> {
+    pub(super) fn width(&self, i: usize) -> f64 {
+        self.things[i].rect().map_or(0.0, |r| r.width())
+    }
+
+    pub(super) fn cx(&self, i: usize) -> f64 {
+        self.things[i].rect().map_or(f64::INFINITY, |r| r.cx())
+    }
+
+    pub(super) fn candidates(&self, nouns: &[String], class: &str) -> Vec<usize> {
+        (0..self.things.len())
+            .filter(|&i| self.things[i].is(class) && nouns.iter().all(|w| self.bags[i].contains(w)))
+            .collect()
+    }
+
+    /// The objects a phrase names, among those of `class`. Several phrases come back when the
+    /// words are two objects run together ("blue purple", a missing "over").
+    pub(super) fn resolve(&mut self, np: &Np, class: &str) -> Result<Vec<Vec<usize>>, GoalError> {
+        let e = |kind, m: String| err(kind, Some(np.col), Some(&np.text), m);
+        if np.pronoun {
+            if self.last.is_empty() {
+                return Err(e(GoalErrorKind::Incomplete, format!("`{}` refers to nothing before it", np.text)));
+            }
+            return Ok(vec![self.last.clone()]);
+        }
+        let mut c = self.candidates(&np.nouns, class);
+        if c.is_empty() && np.nouns.len() > 1 {
+            let parts: Vec<Vec<usize>> =
+                np.nouns.iter().map(|w| self.candidates(std::slice::from_ref(w), class)).collect();
+            if parts.iter().all(|p| p.len() == 1) {
+                let names: Vec<&str> = parts.iter().map(|p| self.things[p[0]].name.as_str()).collect();
+                self.warnings.push(format!(
+                    "`{}` at column {} names {} objects with nothing between them; read as a list: {}",
+                    np.text,
+                    np.col,
+                    parts.len(),
+                    names.join(", ")
+                ));
+                return Ok(parts);
+            }
+        }
+        if c.is_empty() {
+            return Err(e(GoalErrorKind::NoObject, format!("`{}` names no {class} in the scene", np.text)));
+        }
+        if let Some(k) = np.number {
+            let named: Vec<usize> =
+                c.iter().copied().filter(|&i| self.things[i].name.ends_with(&k.to_string())).collect();
+            c = if named.len() == 1 {
+                named
+            } else {
+                c.sort_by(|a, b| self.cx(*a).total_cmp(&self.cx(*b)));
+                c.get(k - 1).map(|&i| vec![i]).unwrap_or_default()
+            };
+            if c.is_empty() {
+                return Err(e(GoalErrorKind::NoObject, format!("there is no number {k} among `{}`", np.text)));
+            }
+        }
+        if let Some(o) = np.ordinal {
+            let by_x = |r: &Self, mut v: Vec<usize>| {
+                v.sort_by(|a, b| r.cx(*a).total_cmp(&r.cx(*b)));
+                v
+            };
+            let pick = match o {
+                Ordinal::Nth(k) => by_x(self, c.clone()).get(k - 1).copied(),
+                Ordinal::Last => by_x(self, c.clone()).last().copied(),
+                Ordinal::Middle if c.len() % 2 == 1 => Some(by_x(self, c.clone())[c.len() / 2]),
+                Ordinal::Middle => None,
+                Ordinal::Widest => c.iter().copied().max_by(|a, b| self.width(*a).total_cmp(&self.width(*b))),
+                Ordinal::Narrowest => c.iter().copied().min_by(|a, b| self.width(*a).total_cmp(&self.width(*b))),
+            };
+            c = match pick {
+                Some(i) => vec![i],
+                None => {
+                    return Err(e(
+                        GoalErrorKind::Ambiguous,
+                        format!("`{}` does not pick one of {} objects", np.text, c.len()),
+                    ))
+                }
+            };
+        }
+        if c.len() > 1 && !(np.plural || np.all || np.collective) {
+            let names: Vec<&str> = c.iter().map(|&i| self.things[i].name.as_str()).collect();
+            return Err(e(GoalErrorKind::Ambiguous, format!("`{}` could be any of {}", np.text, names.join(", "))));
+        }
+        Ok(vec![c])
+    }
+}

@@ -1,0 +1,387 @@
+//! The constructions: actions on objects, placements, chains, ordered lists, stacks,
+//! surfaces, and size constraints, each writing goal atoms and the evidence for the init.
+
+use super::phrases::{err, El, Np, Resolver};
+use super::words::{Order, Tok, BIG, DOWN, SMALL, UP};
+use super::{GoalError, GoalErrorKind, GoalGrammar, PatternGoal, StackOrder};
+use crate::estimate::geometric_init::Described;
+
+pub(super) struct Reader<'a> {
+    pub(super) g: &'a GoalGrammar,
+    pub(super) r: Resolver<'a>,
+    pub(super) out: PatternGoal,
+}
+
+pub(super) fn fill(template: &str, x: &str, y: Option<&str>) -> String {
+    let t = template.to_ascii_lowercase().replace("?x", &x.to_ascii_lowercase());
+    match y {
+        Some(y) => t.replace("?y", &y.to_ascii_lowercase()),
+        None => t,
+    }
+}
+
+impl Reader<'_> {
+    pub(super) fn push(&mut self, atom: String) {
+        if !self.out.atoms.contains(&atom) {
+            self.out.atoms.push(atom);
+        }
+    }
+
+    pub(super) fn name(&self, i: usize) -> String {
+        self.r.things[i].name.to_ascii_lowercase()
+    }
+
+    /// Adjectives of a list: each phrase's own, and an earlier one's for a phrase without a
+    /// determiner ("the sliced cucumbers and tomatoes").
+    pub(super) fn adjectives(&mut self, list: &[(Np, Vec<usize>)]) {
+        let mut carried: Vec<(usize, String, bool)> = Vec::new();
+        for (np, objs) in list {
+            if !np.adjectives.is_empty() {
+                carried = np.adjectives.clone();
+            } else if np.det {
+                carried.clear();
+            }
+            for (a, word, already) in carried.clone() {
+                let action = &self.g.actions[a];
+                for &i in objs {
+                    if !self.r.things[i].is(&action.class) {
+                        continue;
+                    }
+                    let atom = fill(&action.emit, &self.name(i), None);
+                    self.push(atom);
+                    self.out.evidence.described.push(Described { object: self.name(i), word: word.clone(), already });
+                }
+            }
+        }
+    }
+
+    pub(super) fn action(&mut self, a: usize, els: &[El], verb: &Tok) -> Result<(), GoalError> {
+        let action = &self.g.actions[a];
+        let mut list = Vec::new();
+        // Only called without relations; an order word means nothing to an action.
+        for el in els {
+            if let El::Np(np) = el {
+                for objs in self.r.resolve(np, &action.class)? {
+                    list.push((np.clone(), objs));
+                }
+            }
+        }
+        if list.is_empty() {
+            return Err(err(
+                GoalErrorKind::Incomplete,
+                Some(verb.col),
+                Some(&verb.text),
+                format!("`{}` names no object", verb.text),
+            ));
+        }
+        let objs: Vec<usize> = list.iter().flat_map(|(_, o)| o.clone()).collect();
+        for &i in &objs {
+            let atom = fill(&action.emit, &self.name(i), None);
+            self.out.evidence.asked.insert(atom.clone());
+            self.push(atom);
+        }
+        self.adjectives(&list);
+        let names: Vec<String> = objs.iter().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("action `{}` on {}", verb.text, names.join(", ")));
+        self.r.last = objs;
+        Ok(())
+    }
+
+    /// Relations: "X and Y in Z", chains "A over B over C, D over E", stacks "all disks to P".
+    pub(super) fn relation(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
+        let (rels, text, col) = els
+            .iter()
+            .find_map(|e| match e {
+                El::Rel(r, t, c) => Some((r.clone(), t.clone(), *c)),
+                _ => None,
+            })
+            .expect("called with a relation");
+        let rel_count = els.iter().filter(|e| matches!(e, El::Rel(..))).count();
+        if rel_count > 1 && rels.iter().all(|&ri| !self.g.relations[ri].chain) {
+            // "the carrot in the bowl and the tomato on the board": one placement per group;
+            // a group without a relation word joins the next ("the carrot and the tomato in ...").
+            let mut pending: Vec<El> = Vec::new();
+            for group in els.split(|e| matches!(e, El::Conj)) {
+                if !pending.is_empty() {
+                    pending.push(El::Conj);
+                }
+                pending.extend(group.iter().cloned());
+                match group.iter().filter(|e| matches!(e, El::Rel(..))).count() {
+                    0 => {}
+                    // Each group is read with one relation word, so this never recurses again.
+                    1 => self.relation(&std::mem::take(&mut pending), order)?,
+                    _ => {
+                        return Err(err(
+                            GoalErrorKind::Incomplete,
+                            Some(col),
+                            Some(&text),
+                            format!("`{text}` does not chain"),
+                        ))
+                    }
+                }
+            }
+            if !pending.is_empty() {
+                return Err(err(
+                    GoalErrorKind::Incomplete,
+                    Some(col),
+                    Some(&text),
+                    "objects after the last place have no place".into(),
+                ));
+            }
+            return Ok(());
+        }
+        // "put the green block on the table": a surface ends a placement, never a chain.
+        let ends_on_surface =
+            els.iter().rev().find_map(|e| if let El::Np(n) = e { Some(n) } else { None }).is_some_and(|n| {
+                n.nouns
+                    .last()
+                    .is_some_and(|w| self.g.surfaces.iter().any(|s| s.words.iter().any(|x| x.eq_ignore_ascii_case(w))))
+            });
+        let mut first = None;
+        for &ri in &rels {
+            let saved = (self.out.clone(), self.r.last.clone(), self.r.warnings.len());
+            let res = if self.g.relations[ri].chain && !ends_on_surface {
+                self.chain(ri, els)
+            } else {
+                self.place(ri, els, &text, col)
+            };
+            match res {
+                Ok(()) => {
+                    if order.is_some() {
+                        self.r
+                            .warnings
+                            .push("an order (\"from bottom to top\") beside explicit relations is ignored".into());
+                    }
+                    return Ok(());
+                }
+                Err(e) => {
+                    (self.out, self.r.last) = (saved.0, saved.1);
+                    self.r.warnings.truncate(saved.2);
+                    first.get_or_insert(e);
+                }
+            }
+        }
+        Err(first.expect("a relation word has at least one relation"))
+    }
+
+    pub(super) fn place(&mut self, ri: usize, els: &[El], text: &str, col: usize) -> Result<(), GoalError> {
+        let rel = &self.g.relations[ri];
+        let at = els.iter().position(|e| matches!(e, El::Rel(..))).expect("has a relation");
+        let incomplete = |m: String| err(GoalErrorKind::Incomplete, Some(col), Some(text), m);
+        if els[at + 1..].iter().any(|e| matches!(e, El::Rel(..))) {
+            return Err(incomplete(format!("`{text}` does not chain")));
+        }
+        let mut left = Vec::new();
+        for el in &els[..at] {
+            if let El::Np(np) = el {
+                for objs in self.r.resolve(np, &rel.x)? {
+                    left.push((np.clone(), objs));
+                }
+            }
+        }
+        let right: Vec<&Np> =
+            els[at + 1..].iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None }).collect();
+        if left.is_empty() || right.len() != 1 {
+            return Err(incomplete(format!("`{text}` needs one or more objects before it and one place after it")));
+        }
+        let surface = right[0]
+            .nouns
+            .last()
+            .and_then(|w| self.g.surfaces.iter().find(|s| s.words.iter().any(|x| x.eq_ignore_ascii_case(w))));
+        if let Some(surface) = surface {
+            let xs: Vec<usize> =
+                left.iter().flat_map(|(_, o)| o.clone()).filter(|&x| self.r.things[x].is(&surface.class)).collect();
+            if xs.is_empty() {
+                return Err(incomplete(format!("nothing before `{text}` can go on `{}`", right[0].text)));
+            }
+            for &x in &xs {
+                let atom = fill(&surface.emit, &self.name(x), None);
+                self.push(atom);
+            }
+            let names: Vec<String> = xs.iter().map(|&i| self.name(i)).collect();
+            self.out.patterns.push(format!("surface `{}`: {}", right[0].text, names.join(", ")));
+            self.adjectives(&left);
+            self.r.last = xs;
+            return Ok(());
+        }
+        let target = self.r.resolve(right[0], &rel.y)?;
+        let [target] = target.as_slice() else { return Err(incomplete(format!("one place after `{text}`"))) };
+        let [y] = target.as_slice() else {
+            return Err(err(
+                GoalErrorKind::Ambiguous,
+                Some(right[0].col),
+                Some(&right[0].text),
+                format!("`{}` is more than one place", right[0].text),
+            ));
+        };
+        let xs: Vec<usize> = left.iter().flat_map(|(_, o)| o.clone()).filter(|x| x != y).collect();
+        let emit = rel.emit.clone();
+        let yname = self.name(*y);
+        match rel.stack {
+            Some(StackOrder::WidestFirst) if xs.len() > 1 => {
+                let mut tower = xs.clone();
+                tower.sort_by(|a, b| self.r.width(*b).total_cmp(&self.r.width(*a)));
+                let mut below = yname.clone();
+                for &x in &tower {
+                    let atom = fill(&emit, &self.name(x), Some(&below));
+                    self.push(atom);
+                    below = self.name(x);
+                }
+                let names: Vec<String> = tower.iter().map(|&i| self.name(i)).collect();
+                self.out.patterns.push(format!("stack `{text}` on {yname}, widest first: {}", names.join(", ")));
+            }
+            _ => {
+                for &x in &xs {
+                    let atom = fill(&emit, &self.name(x), Some(&yname));
+                    self.push(atom);
+                }
+                let names: Vec<String> = xs.iter().map(|&i| self.name(i)).collect();
+                self.out.patterns.push(format!("relation `{text}`: {} → {yname}", names.join(", ")));
+            }
+        }
+        self.adjectives(&left);
+        self.r.last = xs;
+        Ok(())
+    }
+
+    pub(super) fn chain(&mut self, ri: usize, els: &[El]) -> Result<(), GoalError> {
+        let rel = self.g.relations[ri].clone();
+        // Segments between conjunctions; each is Np (Rel Np)+.
+        let mut all = Vec::new();
+        for seg in els.split(|e| matches!(e, El::Conj)) {
+            let mut items: Vec<usize> = Vec::new();
+            let mut reversed_at: Vec<bool> = Vec::new();
+            let mut expect_np = true;
+            let mut seg_words = Vec::new();
+            for el in seg {
+                match el {
+                    El::Np(np) => {
+                        let parts = self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))?;
+                        for (k, objs) in parts.iter().enumerate() {
+                            let [o] = objs.as_slice() else {
+                                return Err(err(
+                                    GoalErrorKind::Ambiguous,
+                                    Some(np.col),
+                                    Some(&np.text),
+                                    format!("`{}` in a chain must be one object", np.text),
+                                ));
+                            };
+                            if !expect_np && k == 0 {
+                                self.r.warnings.push(format!(
+                                    "no relation word before `{}` at column {}; read as `{}`",
+                                    np.text,
+                                    np.col,
+                                    rel.words.first().map(String::as_str).unwrap_or("the chain's relation")
+                                ));
+                            }
+                            if !expect_np || k > 0 {
+                                reversed_at.push(false);
+                            }
+                            items.push(*o);
+                        }
+                        seg_words.push(np.text.clone());
+                        expect_np = false;
+                    }
+                    El::Rel(rs, text, col) => {
+                        if expect_np {
+                            return Err(err(
+                                GoalErrorKind::Incomplete,
+                                Some(*col),
+                                Some(text),
+                                format!("`{text}` has no object before it"),
+                            ));
+                        }
+                        // The segment's own relation word decides each link's direction.
+                        let this = rs.iter().map(|&i| &self.g.relations[i]).find(|r| r.chain).ok_or_else(|| {
+                            err(GoalErrorKind::Incomplete, Some(*col), Some(text), format!("`{text}` does not chain"))
+                        })?;
+                        reversed_at.push(this.emit.replace(' ', "") != rel.emit.replace(' ', ""));
+                        expect_np = true;
+                    }
+                    _ => {}
+                }
+            }
+            if items.len() < 2 || expect_np {
+                return Err(err(
+                    GoalErrorKind::Incomplete,
+                    None,
+                    Some(&seg_words.join(" ")),
+                    format!("`{}` is not a chain of objects joined by relation words", seg_words.join(" ")),
+                ));
+            }
+            for (k, pair) in items.windows(2).enumerate() {
+                let (a, b) =
+                    if reversed_at.get(k).copied().unwrap_or(false) { (pair[1], pair[0]) } else { (pair[0], pair[1]) };
+                let atom = fill(&rel.emit, &self.name(a), Some(&self.name(b)));
+                self.push(atom);
+            }
+            let names: Vec<String> = items.iter().map(|&i| self.name(i)).collect();
+            self.out.patterns.push(format!("chain: {}", names.join(" / ")));
+            all.extend(items);
+        }
+        self.r.last = all;
+        Ok(())
+    }
+
+    /// "from bottom to top: green, yellow, red" with no relation word: the first chain relation.
+    pub(super) fn ordered(&mut self, els: &[El], order: Order) -> Result<(), GoalError> {
+        let Some(ri) = self.g.relations.iter().position(|r| r.chain) else {
+            return Err(err(
+                GoalErrorKind::Incomplete,
+                None,
+                None,
+                "an order without relation words, and no chain relation in [goal]".into(),
+            ));
+        };
+        let rel = self.g.relations[ri].clone();
+        let mut items = Vec::new();
+        for el in els {
+            if let El::Np(np) = el {
+                for objs in self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))? {
+                    items.extend(objs);
+                }
+            }
+        }
+        if items.len() < 2 {
+            return Err(err(GoalErrorKind::Incomplete, None, None, "an order needs at least two objects".into()));
+        }
+        if order == Order::BottomToTop {
+            items.reverse();
+        }
+        for pair in items.windows(2) {
+            let atom = fill(&rel.emit, &self.name(pair[0]), Some(&self.name(pair[1])));
+            self.push(atom);
+        }
+        let names: Vec<String> = items.iter().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("ordered list, top first: {}", names.join(" / ")));
+        self.r.last = items;
+        Ok(())
+    }
+
+    /// "while keeping larger disks below": checked against the stack order, never a goal.
+    pub(super) fn constraint(&mut self, toks: &[Tok]) -> Result<(), GoalError> {
+        let has = |set: &[&str]| toks.iter().any(|t| set.contains(&t.text.as_str()));
+        let text: Vec<&str> = toks.iter().map(|t| t.text.as_str()).collect();
+        let text = text.join(" ");
+        let stacks = self.g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
+        let (big, small, down, up) = (has(BIG), has(SMALL), has(DOWN), has(UP));
+        if stacks && ((big && down) || (small && up)) {
+            self.out.patterns.push(format!("constraint `{text}`: agrees with widest-first stacking"));
+            return Ok(());
+        }
+        if stacks && ((big && up) || (small && down)) {
+            return Err(err(
+                GoalErrorKind::Contradiction,
+                toks.first().map(|t| t.col),
+                Some(&text),
+                format!("`{text}` contradicts the domain's stacking order (widest at the bottom)"),
+            ));
+        }
+        Err(err(
+            GoalErrorKind::Incomplete,
+            toks.first().map(|t| t.col),
+            Some(&text),
+            format!("`{text}` reads as a condition, and only size orders (\"larger disks below\") are understood"),
+        ))
+    }
+}
