@@ -13,7 +13,9 @@
 //! whole); [`examples`] the few-shot pool; [`prompt`] the texts; [`refine`] corrective
 //! re-prompting (judge, feedback, repair); [`trace`] the record of a run, as serde data;
 //! [`interpreter`] the short orchestration of them all; [`llm`] the client; [`output`] the `--out` folder and the
-//! `--json` shape of a result; [`eval`] the ProDG scores, runs and reports. No domain-specific
+//! `--json` shape of a result; [`eval`] the ProDG scores, runs and reports; [`offline`] the
+//! chain with no LLM (geometric initial state, instruction grammar, planner, validator) and the
+//! cross-check of an LLM's initial state. No domain-specific
 //! code anywhere: a domain is a PDDL file and a knowledge file.
 
 pub mod estimate;
@@ -22,6 +24,7 @@ pub mod examples;
 pub mod interpreter;
 pub mod knowledge;
 pub mod llm;
+pub mod offline;
 pub mod output;
 pub mod prompt;
 pub mod refine;

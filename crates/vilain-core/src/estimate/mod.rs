@@ -1,15 +1,21 @@
 //! The estimators of ViLaIn, one module each: [`objects`] (rules, no LLM), [`init`] and [`goal`]
-//! (few-shot LLM prompts), and [`whole`] (ViLaIn-whole: the problem in one prompt). The
-//! geometric and pattern estimators that need no LLM sit beside them.
+//! (few-shot LLM prompts), and [`whole`] (ViLaIn-whole: the problem in one prompt). The offline
+//! ones, with no LLM: [`spatial`] relations between boxes and the [`vocabulary`] of classes feed
+//! [`geometric_init`] (rules from the knowledge file) and [`pattern_goal`] (an instruction grammar
+//! over the domain's words).
 //!
 //! An LLM estimator builds its prompt ([`crate::prompt`]), asks through the trace's recorder
 //! and reads its part out of the answer, keeping what the reader said ([`Part::diagnostics`]):
 //! a missing section is an error the model is told about, several candidate blocks or a cut-off
 //! answer are warnings kept in the trace.
 
+pub mod geometric_init;
 pub mod goal;
 pub mod init;
 pub mod objects;
+pub mod pattern_goal;
+pub mod spatial;
+pub mod vocabulary;
 pub mod whole;
 
 use crate::trace::TraceDiagnostic;

@@ -1,0 +1,397 @@
+//! The instruction grammar: ProDG's 30 instructions give their ground-truth goals, and
+//! held-out paraphrases written here (synonyms, reordered clauses, lists, "both", "already
+//! sliced", orders, pronouns) give the goals a person would expect. Unreadable instructions get
+//! a plain error that points to the LLM options.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use vilain_core::estimate::objects;
+use vilain_core::estimate::pattern_goal::{self, GoalErrorKind, PatternGoal};
+use vilain_core::estimate::vocabulary::{self, Thing};
+use vilain_core::{Knowledge, Scene};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+struct Domain {
+    knowledge: Knowledge,
+    pddl: pddl::Domain,
+}
+
+fn domain(name: &str) -> Domain {
+    let dir = root().join("data/prodg").join(name);
+    let knowledge = Knowledge::load(&root().join(format!("knowledge/{name}.toml"))).unwrap();
+    let src = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
+    Domain { knowledge, pddl: pddl::parse_domain(&src).value.unwrap() }
+}
+
+fn things(d: &Domain, name: &str, n: usize) -> Vec<Thing> {
+    let scene = Scene::load(&root().join(format!("data/prodg/{name}/annotated_bboxes/problem{n}.json"))).unwrap();
+    let objs = objects::estimate(&scene, &d.knowledge);
+    vocabulary::things(&objs, &scene, &d.knowledge, Some(&d.pddl))
+}
+
+fn read(d: &Domain, things: &[Thing], text: &str) -> Result<PatternGoal, pattern_goal::GoalError> {
+    pattern_goal::estimate(d.knowledge.goal.as_ref(), things, text)
+}
+
+fn truth_goal(name: &str, n: usize) -> BTreeSet<String> {
+    let path = root().join(format!("data/prodg/{name}/problems/problem{n}.pddl"));
+    let src = pddl::SourceFile::new(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
+    let p = pddl::parse_problem(&src).value.unwrap();
+    let mut out = BTreeSet::new();
+    let mut stack = vec![p.goal.unwrap()];
+    while let Some(c) = stack.pop() {
+        match c {
+            pddl::ast::Condition::And(v, _) => stack.extend(v),
+            pddl::ast::Condition::Atom(a) => {
+                out.insert(pddl::print::atom_to_string(&a).to_ascii_lowercase());
+            }
+            other => panic!("unexpected goal part {other:?}"),
+        }
+    }
+    out
+}
+
+fn set(items: &[&str]) -> BTreeSet<String> {
+    items.iter().map(|s| s.to_string()).collect()
+}
+
+fn atoms(g: &PatternGoal) -> BTreeSet<String> {
+    g.atoms.iter().cloned().collect()
+}
+
+/// Goals ProDG's instructions do not say, and why.
+const GOAL_EXCEPTIONS: &[(&str, usize, &str)] = &[
+    // The ground truth adds (clear red_block) (clear yellow_block), the tops of the two stacks;
+    // the instruction does not ask for it and the other two-stack problems (6, 8, 10) omit it.
+    ("blocksworld", 3, "ground truth adds clear for the stack tops, unlike problems 6, 8, 10"),
+    // The instruction's blue block is the box annotated "orange block" (tests/objects.rs): the
+    // scene has no blue block, and the grammar says so rather than guess.
+    ("blocksworld", 7, "dataset error: no blue block in the scene"),
+];
+
+#[test]
+fn prodg_instructions_give_the_ground_truth_goals() {
+    let mut wrong = Vec::new();
+    for name in ["cooking", "blocksworld", "hanoi"] {
+        let d = domain(name);
+        for n in 1..=10 {
+            let text =
+                std::fs::read_to_string(root().join(format!("data/prodg/{name}/instructions/problem{n}.txt"))).unwrap();
+            let ts = things(&d, name, n);
+            match read(&d, &ts, &text) {
+                Ok(g) => {
+                    let want = truth_goal(name, n);
+                    if atoms(&g) != want {
+                        wrong.push((name, n, format!("got {:?}, want {want:?}", g.atoms)));
+                    }
+                }
+                Err(e) => wrong.push((name, n, e.to_string())),
+            }
+        }
+    }
+    let unexpected: Vec<_> =
+        wrong.iter().filter(|(d, n, _)| !GOAL_EXCEPTIONS.iter().any(|(ed, en, _)| ed == d && en == n)).collect();
+    assert!(unexpected.is_empty(), "{unexpected:#?}");
+    assert_eq!(wrong.len(), GOAL_EXCEPTIONS.len(), "an exception went away: {wrong:?}");
+    assert!(wrong[0].2.contains("(clear red_block)"), "{wrong:?}");
+    assert!(wrong[1].2.contains("goal-unknown-word") && wrong[1].2.contains("`blue`"), "{wrong:?}");
+}
+
+#[test]
+fn the_sliced_state_the_instruction_implies_is_evidence_for_the_initial_state() {
+    let d = domain("cooking");
+    let g =
+        read(&d, &things(&d, "cooking", 8), "Slice the cucumber and place the sliced cucumbers and tomatoes in a bowl")
+            .unwrap();
+    let described: Vec<&str> = g.evidence.described.iter().map(|x| x.object.as_str()).collect();
+    assert!(described.contains(&"tomato") && described.contains(&"cucumber"), "{g:?}");
+    assert!(g.evidence.asked.contains("(is-sliced cucumber)") && !g.evidence.asked.contains("(is-sliced tomato)"));
+}
+
+/// (domain, scene, instruction, expected goal): worded as people word these tasks, none of them
+/// ProDG's sentences.
+const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
+    ("cooking", 2, "Cut the tomato, then put it into the bowl.", &["(is-sliced tomato)", "(at tomato bowl)"]),
+    ("cooking", 3, "Dice the carrot. Place the carrot in the dish.", &["(is-sliced carrot)", "(at carrot bowl)"]),
+    (
+        "cooking",
+        6,
+        "Chop both the carrot and the cucumber and put them in the bowl",
+        &["(is-sliced carrot)", "(is-sliced cucumber)", "(at carrot bowl)", "(at cucumber bowl)"],
+    ),
+    (
+        "cooking",
+        7,
+        "Please slice the cucumber, the carrot and the tomato, then move all of them to the bowl.",
+        &[
+            "(is-sliced cucumber)",
+            "(is-sliced carrot)",
+            "(is-sliced tomato)",
+            "(at cucumber bowl)",
+            "(at carrot bowl)",
+            "(at tomato bowl)",
+        ],
+    ),
+    (
+        "cooking",
+        8,
+        "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.",
+        &["(at tomato bowl)", "(at cucumber bowl)", "(is-sliced tomato)", "(is-sliced cucumber)"],
+    ),
+    (
+        "cooking",
+        1,
+        "Place the cucumber in the bowl once you have sliced it",
+        &["(at cucumber bowl)", "(is-sliced cucumber)"],
+    ),
+    ("cooking", 4, "Put the whole carrot on the cutting board.", &["(at carrot cutting_board)"]),
+    (
+        "blocksworld",
+        1,
+        "Stack the pink block on the red one, the red on the yellow, and the yellow on the green.",
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
+    ),
+    (
+        "blocksworld",
+        1,
+        "Build a tower from bottom to top: green, yellow, red, pink.",
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
+    ),
+    (
+        "blocksworld",
+        2,
+        "Put the red cube on top of the blue cube, the blue on the purple and the purple on the pink",
+        &["(on red_block blue_block)", "(on blue_block purple_block)", "(on purple_block pink_block)"],
+    ),
+    (
+        "blocksworld",
+        3,
+        "Make two towers; yellow on green on pink, and red on purple.",
+        &["(on yellow_block green_block)", "(on green_block pink_block)", "(on red_block purple_block)"],
+    ),
+    ("blocksworld", 6, "Place the purple block under the pink one.", &["(on pink_block purple_block)"]),
+    (
+        "blocksworld",
+        9,
+        "From top to bottom, stack purple, blue, green, yellow, red and orange.",
+        &[
+            "(on purple_block blue_block)",
+            "(on blue_block green_block)",
+            "(on green_block yellow_block)",
+            "(on yellow_block red_block)",
+            "(on red_block orange_block)",
+        ],
+    ),
+    (
+        "hanoi",
+        1,
+        "Transfer every disk onto the third peg, larger disks at the bottom.",
+        &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    (
+        "hanoi",
+        1,
+        "Move the whole tower to the middle rod.",
+        &["(on pink_disk1 peg2)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    ("hanoi", 3, "Put all the discs on peg 3", &["(on orange_disk2 peg3)", "(on orange_disk1 orange_disk2)"]),
+    (
+        "hanoi",
+        4,
+        "Move both disks to the leftmost peg, keeping smaller ones on top.",
+        &["(on orange_disk1 peg1)", "(on green_disk1 orange_disk1)"],
+    ),
+    ("hanoi", 4, "Put the green disk on the orange disk.", &["(on green_disk1 orange_disk1)"]),
+    (
+        "hanoi",
+        1,
+        "Move every ring to the right pole",
+        &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    (
+        "hanoi",
+        1,
+        "Move the disks from the first peg to the last peg",
+        &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
+    ),
+    ("blocksworld", 1, "I want the pink block on top of the red block", &["(on pink_block red_block)"]),
+    ("blocksworld", 5, "Put the green block on the table", &["(ontable green_block)"]),
+    (
+        "blocksworld",
+        1,
+        "Place pink onto red, then red onto yellow, then yellow onto green",
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
+    ),
+    (
+        "cooking",
+        7,
+        "Slice all the vegetables and put them in the bowl",
+        &[
+            "(is-sliced cucumber)",
+            "(is-sliced carrot)",
+            "(is-sliced tomato)",
+            "(at cucumber bowl)",
+            "(at carrot bowl)",
+            "(at tomato bowl)",
+        ],
+    ),
+    ("cooking", 4, "Chop the carrot into the bowl", &["(is-sliced carrot)", "(at carrot bowl)"]),
+    (
+        "cooking",
+        4,
+        "Slice the carrot and the tomato, put the carrot in the bowl and the tomato on the cutting board",
+        &["(is-sliced carrot)", "(is-sliced tomato)", "(at carrot bowl)", "(at tomato cutting_board)"],
+    ),
+];
+
+#[test]
+fn held_out_paraphrases_give_the_expected_goals() {
+    let mut wrong = Vec::new();
+    for (name, n, text, want) in PARAPHRASES {
+        let d = domain(name);
+        match read(&d, &things(&d, name, *n), text) {
+            Ok(g) if atoms(&g) == set(want) => {}
+            Ok(g) => wrong.push(format!("{name} {n} `{text}`: got {:?} ({:?})", g.atoms, g.patterns)),
+            Err(e) => wrong.push(format!("{name} {n} `{text}`: {e}")),
+        }
+    }
+    assert!(wrong.is_empty(), "{} of {} wrong:\n{}", wrong.len(), PARAPHRASES.len(), wrong.join("\n"));
+}
+
+#[test]
+fn already_sliced_is_evidence_even_when_slicing_is_asked() {
+    let d = domain("cooking");
+    let g = read(
+        &d,
+        &things(&d, "cooking", 8),
+        "Put the already sliced tomato and the cucumber into the bowl after slicing the cucumber.",
+    )
+    .unwrap();
+    let t: Vec<_> = g.evidence.described.iter().filter(|x| x.object == "tomato").collect();
+    assert!(t.len() == 1 && t[0].already, "{g:?}");
+    assert!(
+        !g.evidence.described.iter().any(|x| x.object == "cucumber"),
+        "the adjective does not reach `the cucumber`: {g:?}"
+    );
+}
+
+#[test]
+fn a_missing_relation_word_in_a_chain_is_read_as_a_list_and_said() {
+    let d = domain("blocksworld");
+    let g = read(&d, &things(&d, "blocksworld", 4), "orange over yellow over blue purple over red").unwrap();
+    assert!(atoms(&g).contains("(on blue_block purple_block)"), "{g:?}");
+    assert!(g.warnings.iter().any(|w| w.contains("`blue purple`")), "{:?}", g.warnings);
+}
+
+#[test]
+fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
+    let cases: &[(&str, usize, &str, GoalErrorKind, Option<&str>)] = &[
+        ("cooking", 1, "Make me a sandwich", GoalErrorKind::UnknownWord, Some("sandwich")),
+        ("cooking", 1, "Slice the potato and put it in the bowl", GoalErrorKind::UnknownWord, Some("potato")),
+        ("cooking", 4, "Put the vegetable in the bowl", GoalErrorKind::Ambiguous, Some("the vegetable")),
+        ("blocksworld", 1, "Put the block on the red block", GoalErrorKind::Ambiguous, Some("the block")),
+        ("blocksworld", 1, "pink over", GoalErrorKind::Incomplete, None),
+        (
+            "hanoi",
+            1,
+            "Move all disks to the rightmost peg with larger disks on top",
+            GoalErrorKind::Contradiction,
+            None,
+        ),
+        ("hanoi", 1, "", GoalErrorKind::NoGoal, None),
+        ("cooking", 1, "Slice it", GoalErrorKind::Incomplete, Some("it")),
+        ("cooking", 4, "Put the carrot in the bowl in the cutting board", GoalErrorKind::Incomplete, Some("in")),
+        // Negation is not understood: refused, not read as "slice the carrot".
+        ("cooking", 4, "Don't slice the carrot", GoalErrorKind::UnknownWord, Some("dont")),
+        ("blocksworld", 1, "Rebuild the tower", GoalErrorKind::UnknownWord, Some("rebuild")),
+    ];
+    for (name, n, text, kind, symbol) in cases {
+        let d = domain(name);
+        let e = read(&d, &things(&d, name, *n), text).unwrap_err();
+        assert_eq!(e.kind, *kind, "`{text}`: {e}");
+        if let Some(s) = symbol {
+            assert_eq!(e.symbol.as_deref(), Some(*s), "`{text}`: {e}");
+            assert!(e.at.is_some(), "`{text}`: {e}");
+        }
+        let shown = e.to_string();
+        assert!(
+            shown.contains("--llm-url") && shown.contains("OPENAI_BASE_URL") && shown.contains(kind.code()),
+            "{shown}"
+        );
+    }
+    let e = pattern_goal::estimate(None, &[], "anything").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::NoGrammar);
+}
+
+/// Random word salad over the grammar's and the scene's words: every sentence gets an answer
+/// (a goal or a named error), never a panic or a hang.
+#[test]
+fn word_salad_never_panics() {
+    let words = [
+        "slice",
+        "the",
+        "tomato",
+        "and",
+        "put",
+        "it",
+        "in",
+        "on",
+        "over",
+        "under",
+        "bowl",
+        "all",
+        "disks",
+        "peg",
+        "3",
+        ",",
+        ".",
+        ":",
+        ";",
+        "then",
+        "both",
+        "them",
+        "from",
+        "bottom",
+        "to",
+        "top",
+        "sliced",
+        "already",
+        "red",
+        "blue",
+        "block",
+        "rightmost",
+        "third",
+        "while",
+        "larger",
+        "below",
+        "table",
+        "cucumbers",
+        "after",
+        "slicing",
+        "tower",
+        "first",
+        "one",
+        "of",
+        "a",
+    ];
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |n: usize| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((state >> 33) as usize) % n
+    };
+    for (name, n) in [("cooking", 4), ("blocksworld", 2), ("hanoi", 5)] {
+        let d = domain(name);
+        let ts = things(&d, name, n);
+        for _ in 0..1000 {
+            let len = 1 + next(14);
+            let text: Vec<&str> = (0..len).map(|_| words[next(words.len())]).collect();
+            let text = text.join(" ");
+            if let Err(e) = read(&d, &ts, &text) {
+                assert!(e.to_string().contains("--llm-url"), "{text}: {e}");
+            }
+        }
+    }
+}
