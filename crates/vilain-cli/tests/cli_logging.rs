@@ -55,7 +55,7 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-const RETRY: &str = "LLM request failed; retrying";
+const RETRY: &str = "LLM request failed; waiting, then retrying";
 const REQUEST: &str = "LLM request model=mock";
 
 #[test]

@@ -147,9 +147,10 @@ mod tests {
         let p = parts("(:objects a ) b (c - t (:init (p a) (:goal (p a)))");
         assert_eq!(p.objects, ["a - t", " - t", "b - t", "(c - t"]);
         assert_eq!(parts("(:objects a - - b (:init").objects, ["a - -", "b"]);
-        // The last (:goal bounds the init; the first (:goal starts the goal.
+        // The last (:goal bounds the init (so the first goal's atom is read as init), and the
+        // count stops it at the first unmatched `)`; the first (:goal starts the goal.
         let p = parts("(:objects x (:init (p x) (:goal (q x)) (r x) (:goal (s x))");
-        assert_eq!(p.init, ["(p x)", "(q x)", "(r x)"]);
+        assert_eq!(p.init, ["(p x)", "(q x)"]);
         assert_eq!(p.goal, ["(q x)"]);
         // `(and` is removed once, as a substring.
         assert_eq!(parts("(:goal (android a))").goal, ["(roid a)"]);
