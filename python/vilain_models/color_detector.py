@@ -1,0 +1,253 @@
+"""ColorDetector: coloured objects found with OpenCV alone, no weights.
+
+The knowledge file's phrases say what to look for ("green disk", "wooden stick"): a colour word
+picks the colour's prototypes and a shape word the shape hint, both read from `color_table.toml`.
+Each pixel takes the nearest prototype among the colours that the phrases name (so "pink" only
+has to be told apart from the colours that are actually in play), connected regions become
+boxes, and the shape hint keeps the ones of a plausible form. Phrases without a colour word are
+not this detector's to find and give no detection.
+
+Every size is a fraction of the image, and brightness is normalised first, so the same table
+works on other photo sizes and lighting.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+import numpy.typing as npt
+
+from .contract import ColorOrder, Detection, ImageInput, load_rgb
+
+U8 = npt.NDArray[np.uint8]
+
+
+@dataclass(frozen=True)
+class Shape:
+    name: str
+    words: tuple[str, ...]
+    min_aspect: float
+    max_aspect: float
+    min_area: float
+    vertical: bool
+
+
+@dataclass(frozen=True)
+class ColorTable:
+    """The colour prototypes and shape hints (see color_table.toml for their meaning)."""
+
+    colors: dict[str, tuple[tuple[float, float, float], ...]]
+    color_words: dict[str, str]
+    shapes: dict[str, Shape]
+    shape_words: dict[str, str]
+    pixel: dict[str, float]
+
+    @classmethod
+    def from_toml(cls, text: str) -> ColorTable:
+        doc = tomllib.loads(text)
+        colors: dict[str, tuple[tuple[float, float, float], ...]] = {}
+        color_words: dict[str, str] = {}
+        for name, entry in doc["color"].items():
+            colors[name] = tuple((float(p[0]), float(p[1]), float(p[2])) for p in entry["prototypes"])
+            for w in entry.get("words", [name]):
+                color_words[w] = name
+        shapes: dict[str, Shape] = {}
+        shape_words: dict[str, str] = {}
+        for name, entry in doc["shape"].items():
+            shapes[name] = Shape(
+                name,
+                tuple(entry["words"]),
+                float(entry["min_aspect"]),
+                float(entry["max_aspect"]),
+                float(entry["min_area"]),
+                bool(entry.get("vertical", False)),
+            )
+            for w in entry["words"]:
+                shape_words[w] = name
+        return cls(colors, color_words, shapes, shape_words, {k: float(v) for k, v in doc["pixel"].items()})
+
+    @classmethod
+    def default(cls) -> ColorTable:
+        return cls.from_toml(resources.files(__package__).joinpath("color_table.toml").read_text("utf-8"))
+
+    def parse(self, phrase: str) -> tuple[str | None, Shape]:
+        """The colour and shape a phrase names; the shape is `any` without a shape word."""
+        color = None
+        shape = self.shapes["any"]
+        for word in phrase.lower().replace("-", " ").split():
+            if word in self.color_words and color is None:
+                color = self.color_words[word]
+            if word in self.shape_words:
+                shape = self.shapes[self.shape_words[word]]
+        return color, shape
+
+
+class ColorDetector:
+    """Finds the coloured objects that the phrases name. No weights; OpenCV and numpy only."""
+
+    def __init__(self, table: ColorTable | None = None) -> None:
+        self.table = table or ColorTable.default()
+        # One lookup table per set of colours in play, built on first use and reused.
+        self._luts: dict[tuple[str, ...], U8] = {}
+
+    def detect(
+        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+    ) -> list[Detection]:
+        import cv2
+
+        rgb = load_rgb(image, color_order)
+        h, w = rgb.shape[:2]
+        parsed = [(p, *self.table.parse(p)) for p in phrases]
+        colors = sorted({c for _, c, _ in parsed if c is not None})
+        if not colors:
+            return []
+        labels = self._classify(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), tuple(colors))
+        out: list[Detection] = []
+        for phrase, color, shape in parsed:
+            if color is None:
+                continue
+            mask = (labels == colors.index(color) + 1).astype(np.uint8)
+            if shape.vertical:
+                others = ((labels != 0) & (mask == 0)).astype(np.uint8)
+                boxes = _vertical_boxes(mask, others, shape)
+            else:
+                boxes = _blob_boxes(mask, shape)
+            for (x1, y1, x2, y2), score in boxes:
+                out.append(Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), score))
+        return out
+
+    def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
+        """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
+        px = self.table.pixel
+        s = hsv[:, :, 1].astype(np.uint16)
+        v = hsv[:, :, 2]
+        chroma = (s * v.astype(np.uint16)) // 255
+        floor = max(px["min_chroma"], px["chroma_over_median"] * float(np.median(chroma)))
+        p99 = max(float(np.percentile(v, 99)), 1.0)
+        gain = px["reference_value"] / p99
+        v_lut = np.clip(np.arange(256) * gain, 0, 255).astype(np.uint8)
+        v_norm = cv2_lut(v, v_lut)
+        lut = self._luts.get(colors)
+        if lut is None:
+            lut = self._luts[colors] = _build_class_lut(self.table, colors)
+        labels = lut[hsv[:, :, 0].astype(np.intp), (hsv[:, :, 1] >> 2).astype(np.intp), (v_norm >> 2).astype(np.intp)]
+        labels[chroma < floor] = 0
+        return labels
+
+
+def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
+    import cv2
+
+    return np.asarray(cv2.LUT(channel, table), dtype=np.uint8)
+
+
+def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:
+    """(H, S/4, V/4) → class, so that classifying an image is one table lookup per pixel."""
+    px = table.pixel
+    hue = np.arange(180, dtype=np.float32)[:, None, None]
+    sat = (np.arange(64, dtype=np.float32) * 4 + 2)[None, :, None]
+    val = (np.arange(64, dtype=np.float32) * 4 + 2)[None, None, :]
+    best = np.full((180, 64, 64), np.inf, dtype=np.float32)
+    label = np.zeros((180, 64, 64), dtype=np.uint8)
+    for i, c in enumerate(colors):
+        for ph, ps, pv in table.colors[c]:
+            dh = np.abs(hue - ph)
+            dh = np.minimum(dh, 180 - dh)
+            d = np.sqrt((dh / px["hue_scale"]) ** 2 + ((sat - ps) / px["sat_scale"]) ** 2 + ((val - pv) / px["val_scale"]) ** 2)
+            closer = d < best
+            best = np.where(closer, d, best)
+            label = np.where(closer, np.uint8(i + 1), label)
+    label[best > px["max_distance"]] = 0
+    return label
+
+
+BoxScore = tuple[tuple[int, int, int, int], float]
+
+
+def _clean(mask: U8) -> U8:
+    import cv2
+
+    k = max(1, round(min(mask.shape) / 170))
+    kernel = np.ones((k, k), np.uint8)
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
+    return np.asarray(cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
+
+
+def _blob_boxes(mask: U8, shape: Shape) -> list[BoxScore]:
+    import cv2
+
+    h, w = mask.shape
+    n, _, stats, _ = cv2.connectedComponentsWithStats(_clean(mask), connectivity=8)
+    out: list[BoxScore] = []
+    for i in range(1, n):
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        if area < shape.min_area * h * w:
+            continue
+        if not shape.min_aspect <= bw / bh <= shape.max_aspect:
+            continue
+        out.append(((x, y, x + bw, y + bh), min(1.0, area / (bw * bh))))
+    return out
+
+
+def _vertical_boxes(mask: U8, others: U8, shape: Shape) -> list[BoxScore]:
+    """Thin upright objects (pegs): what survives a vertical opening once the wide regions of the
+    colour (their support, a base) are taken out. A part whose lower end meets another object
+    continues behind it down to the support's top: a peg threaded through a stack of disks shows
+    only its tip."""
+    import cv2
+
+    h, w = mask.shape
+    mask = _clean(mask)
+    wide = max(3, round(0.08 * w))
+    horiz = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wide), np.uint8))
+    support_top = _support_top(horiz)
+    grown = cv2.dilate(horiz, np.ones((3, 3), np.uint8))
+    stub = max(3, round(0.015 * h))
+    cand = cv2.morphologyEx((mask & (1 - grown)).astype(np.uint8), cv2.MORPH_OPEN, np.ones((stub, 1), np.uint8))
+    n, _, stats, _ = cv2.connectedComponentsWithStats(cand, connectivity=8)
+    parts: list[list[int]] = []
+    for i in range(1, n):
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        bottom = y + bh
+        gap = max(2, round(0.01 * h))
+        below = others[bottom : bottom + gap, x : x + bw]
+        if support_top is not None and support_top > bottom and below.size and below.mean() > 0.5:
+            bottom = support_top
+        parts.append([x, y, x + bw, bottom, area])
+    # Pieces of one stick seen between occluders share their columns: one box for them.
+    parts.sort()
+    merged: list[list[int]] = []
+    for p in parts:
+        q = merged[-1] if merged else None
+        if q is not None and min(p[2], q[2]) - max(p[0], q[0]) > 0.5 * min(p[2] - p[0], q[2] - q[0]):
+            q[:] = [min(p[0], q[0]), min(p[1], q[1]), max(p[2], q[2]), max(p[3], q[3]), p[4] + q[4]]
+        else:
+            merged.append(p)
+    out: list[BoxScore] = []
+    for x1, y1, x2, y2, area in merged:
+        bw, bh = x2 - x1, y2 - y1
+        if bw * bh < shape.min_area * h * w or bw / bh > shape.max_aspect:
+            continue
+        out.append(((x1, y1, x2, y2), min(1.0, area / (bw * bh))))
+    return out
+
+
+def _support_top(horiz: U8) -> int | None:
+    """The row of the top edge of the largest wide region (median over its columns)."""
+    import cv2
+
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(horiz, connectivity=8)
+    if n < 2:
+        return None
+    i = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    cols = lab == i
+    has = cols.any(axis=0)
+    if not has.any():
+        return None
+    tops = np.argmax(cols, axis=0)[has]
+    return int(math.floor(float(np.median(tops))))

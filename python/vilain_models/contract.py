@@ -1,0 +1,139 @@
+"""The detector / captioner contract that the interpreter consumes.
+
+A detector takes an image and the knowledge file's phrases and returns `Detection`s: the phrase
+that found the object, a pixel box `[x1, y1, x2, y2]` in the original image and a score. A
+captioner takes an image and boxes and returns one caption per box. Phrases are never turned into
+PDDL names here: the Rust core does that with the knowledge rules, so every detector (these ones
+or a user's own) gives the same names for the same boxes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, Protocol, Union, runtime_checkable
+
+import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from PIL.Image import Image as PILImage
+
+ColorOrder = Literal["bgr", "rgb"]
+ImageInput = Union[str, "os.PathLike[str]", npt.NDArray[np.uint8], "PILImage"]
+Box = tuple[float, float, float, float]
+
+
+class ImageError(ValueError):
+    """An image that cannot be read, or an array whose channel order was not said."""
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One object found on the image."""
+
+    phrase: str
+    box: Box
+    score: float = 1.0
+    caption: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The record `vilain interpret --detections` reads (crates/vilain-core/src/scene.rs)."""
+        return {
+            "phrase": self.phrase,
+            "bbox": [round(float(v), 2) for v in self.box],
+            "score": round(float(self.score), 4),
+            "caption": self.caption,
+        }
+
+
+@runtime_checkable
+class Detector(Protocol):
+    """Finds the objects that the phrases name. `color_order` is required for numpy arrays."""
+
+    def detect(
+        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+    ) -> list[Detection]: ...
+
+
+@runtime_checkable
+class Captioner(Protocol):
+    """Describes each box: one caption per detection, in the same order."""
+
+    def caption(
+        self,
+        image: ImageInput,
+        detections: Sequence[Detection],
+        *,
+        color_order: ColorOrder | None = None,
+    ) -> list[str]: ...
+
+
+def load_rgb(image: ImageInput, color_order: ColorOrder | None = None) -> npt.NDArray[np.uint8]:
+    """The image as an RGB uint8 array of shape (H, W, 3).
+
+    A numpy array must say its channel order: OpenCV gives BGR, PIL and most others RGB, and
+    guessing would silently swap red and blue.
+    """
+    if isinstance(image, (str, os.PathLike)):
+        return _read_path(Path(image))
+    if isinstance(image, np.ndarray):
+        if color_order not in ("bgr", "rgb"):
+            raise ImageError(
+                "a numpy image needs color_order='bgr' (OpenCV) or color_order='rgb' (PIL, matplotlib)"
+            )
+        arr = image
+        if arr.dtype != np.uint8:
+            raise ImageError(f"a numpy image must be uint8, got {arr.dtype}")
+        if arr.ndim == 2:
+            arr = np.repeat(arr[:, :, None], 3, axis=2)
+        if arr.ndim != 3 or arr.shape[2] not in (3, 4):
+            raise ImageError(f"a numpy image must be (H, W, 3) or (H, W, 4), got {arr.shape}")
+        arr = arr[:, :, :3]
+        if color_order == "bgr":
+            arr = arr[:, :, ::-1]
+        return np.ascontiguousarray(arr)
+    if hasattr(image, "convert") and hasattr(image, "size"):  # a PIL image, without importing PIL
+        return np.ascontiguousarray(np.asarray(image.convert("RGB"), dtype=np.uint8))
+    raise ImageError(f"unsupported image type {type(image).__name__}: give a path, a numpy array or a PIL image")
+
+
+def _read_path(path: Path) -> npt.NDArray[np.uint8]:
+    import cv2
+
+    if not path.is_file():
+        raise ImageError(f"{path}: no such image file")
+    # imdecode over bytes rather than imread: imread returns None silently on non-ASCII paths.
+    data = np.fromfile(str(path), dtype=np.uint8)
+    bgr = cv2.imdecode(data, cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise ImageError(f"{path}: not an image OpenCV can decode")
+    return np.ascontiguousarray(bgr[:, :, ::-1])
+
+
+def to_json(detections: Sequence[Detection], image_size: tuple[int, int] | None = None) -> str:
+    """vilain's detections file: `{"image_size": [w, h], "detections": [...]}`."""
+    doc: dict[str, Any] = {}
+    if image_size is not None:
+        doc["image_size"] = [int(image_size[0]), int(image_size[1])]
+    doc["detections"] = [d.to_dict() for d in detections]
+    return json.dumps(doc, indent=2) + "\n"
+
+
+def from_json(text: str) -> list[Detection]:
+    """Reads vilain's layout or ProDG's `{label: {bbox, phrase, caption}}`, in file order."""
+    doc = json.loads(text)
+    records = doc["detections"] if isinstance(doc, dict) and isinstance(doc.get("detections"), list) else None
+    if records is None:
+        if not isinstance(doc, dict):
+            raise ValueError("expected an object of boxes keyed by label, or {'detections': [...]}")
+        records = list(doc.values())
+    out = []
+    for r in records:
+        x1, y1, x2, y2 = (float(v) for v in r["bbox"])
+        score = r.get("score")
+        out.append(Detection(str(r["phrase"]), (x1, y1, x2, y2), 1.0 if score is None else float(score), r.get("caption", "")))
+    return out
