@@ -35,6 +35,7 @@ class Shape:
     max_aspect: float
     min_area: float
     vertical: bool
+    stacks: bool
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,7 @@ class ColorTable:
                 float(entry["max_aspect"]),
                 float(entry["min_area"]),
                 bool(entry.get("vertical", False)),
+                bool(entry.get("stacks", False)),
             )
             for w in entry["words"]:
                 shape_words[w] = name
@@ -107,7 +109,8 @@ class ColorDetector:
         if not colors:
             return []
         labels = self._classify(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), tuple(colors))
-        out: list[Detection] = []
+        found: list[tuple[Detection, int]] = []
+        upright: list[Detection] = []
         for phrase, color, shape in parsed:
             if color is None:
                 continue
@@ -118,8 +121,12 @@ class ColorDetector:
             else:
                 boxes = _blob_boxes(mask, shape)
             for (x1, y1, x2, y2), score in boxes:
-                out.append(Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), score))
-        return out
+                det = Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), round(score, 4))
+                if shape.vertical:  # behind the others by nature: not a fringe
+                    upright.append(det)
+                else:
+                    found.append((det, round(score * (x2 - x1) * (y2 - y1))))
+        return upright + _one_per_place(found, (h, w))
 
     def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
         """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
@@ -182,16 +189,61 @@ def _blob_boxes(mask: U8, shape: Shape) -> list[BoxScore]:
     import cv2
 
     h, w = mask.shape
-    n, _, stats, _ = cv2.connectedComponentsWithStats(_clean(mask), connectivity=8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(_clean(mask), connectivity=8)
     out: list[BoxScore] = []
     for i in range(1, n):
         x, y, bw, bh, area = (int(v) for v in stats[i])
         if area < shape.min_area * h * w:
             continue
-        if not shape.min_aspect <= bw / bh <= shape.max_aspect:
-            continue
-        out.append(((x, y, x + bw, y + bh), min(1.0, area / (bw * bh))))
+        pieces = [(x, y, bw, bh, area)]
+        if shape.stacks:
+            pieces = _split_stack(lab[y : y + bh, x : x + bw] == i, x, y)
+        for px, py, pw, ph, parea in pieces:
+            if parea >= shape.min_area * h * w and shape.min_aspect <= pw / ph <= shape.max_aspect:
+                out.append(((px, py, px + pw, py + ph), min(1.0, parea / (pw * ph))))
     return out
+
+
+def _split_stack(region: npt.NDArray[np.bool_], x0: int, y0: int) -> list[tuple[int, int, int, int, int]]:
+    """A region of one colour that is several objects stacked (two disks of one colour on each
+    other): split it at the row where its width steps up most, when even the widest rows above are
+    narrower than the part below (a disk's own top face and hole do not make such a step)."""
+    hgt = len(region)
+    any_row = region.any(axis=1)
+    first = np.where(any_row, np.argmax(region, axis=1), 0)
+    last = np.where(any_row, region.shape[1] - 1 - np.argmax(region[:, ::-1], axis=1), -1)
+    extent = (last - first + 1).astype(np.float64)
+    lo, hi = round(0.25 * hgt), round(0.75 * hgt)
+    if hgt >= 8 and hi > lo:
+        step = max(1, round(0.08 * hgt))
+        jumps = [float(np.median(extent[c : c + step + 1]) - np.median(extent[max(0, c - step - 1) : c])) for c in range(lo, hi)]
+        cut = lo + int(np.argmax(jumps))
+        # The widest rows above (a disk's top face is as wide as the disk) against the rows below.
+        above, below = float(np.percentile(extent[:cut], 90)), float(np.median(extent[cut:]))
+        if max(jumps) > 0 and above < 0.9 * below:
+            return _split_stack(region[:cut], x0, y0) + _split_stack(region[cut:], x0, y0 + cut)
+    ys, xs = np.nonzero(region)
+    if ys.size == 0:
+        return []
+    x1, x2, y1, y2 = int(xs.min()), int(xs.max()) + 1, int(ys.min()), int(ys.max()) + 1
+    return [(x0 + x1, y0 + y1, x2 - x1, y2 - y1, int(ys.size))]
+
+
+def _one_per_place(found: list[tuple[Detection, int]], size: tuple[int, int]) -> list[Detection]:
+    """Drops a detection whose box lies mostly inside boxes of larger detections: the fringe where
+    two colours meet takes a third colour's hue (yellow over pink reads orange), and a region can
+    split between two close colours. The larger region is the object."""
+    h, w = size
+    taken = np.zeros((h, w), dtype=bool)
+    keep: set[int] = set()
+    for k in sorted(range(len(found)), key=lambda k: -found[k][1]):
+        x1, y1, x2, y2 = (int(round(v)) for v in found[k][0].box)
+        box = taken[y1:y2, x1:x2]
+        if box.size and box.mean() >= 0.6:
+            continue
+        keep.add(k)
+        taken[y1:y2, x1:x2] = True
+    return [d for k, (d, _) in enumerate(found) if k in keep]
 
 
 def _vertical_boxes(mask: U8, others: U8, shape: Shape) -> list[BoxScore]:
