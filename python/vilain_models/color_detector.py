@@ -176,10 +176,15 @@ def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:
 BoxScore = tuple[tuple[int, int, int, int], float]
 
 
+def _odd(size: float) -> int:
+    """A kernel size: odd, so that its anchor is its centre (an even kernel shifts the boxes)."""
+    return max(1, round(size)) | 1
+
+
 def _clean(mask: U8) -> U8:
     import cv2
 
-    k = max(1, round(min(mask.shape) / 170))
+    k = _odd(min(mask.shape) / 170)
     kernel = np.ones((k, k), np.uint8)
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
     return np.asarray(cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
@@ -255,11 +260,11 @@ def _vertical_boxes(mask: U8, others: U8, shape: Shape) -> list[BoxScore]:
 
     h, w = mask.shape
     mask = _clean(mask)
-    wide = max(3, round(0.08 * w))
+    wide = _odd(0.08 * w)
     horiz = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wide), np.uint8))
     support_top = _support_top(horiz)
     grown = cv2.dilate(horiz, np.ones((3, 3), np.uint8))
-    stub = max(3, round(0.015 * h))
+    stub = _odd(0.015 * h)
     cand = cv2.morphologyEx((mask & (1 - grown)).astype(np.uint8), cv2.MORPH_OPEN, np.ones((stub, 1), np.uint8))
     n, _, stats, _ = cv2.connectedComponentsWithStats(cand, connectivity=8)
     parts: list[list[int]] = []

@@ -1,0 +1,102 @@
+"""ColorDetector on every ProDG blocksworld and hanoi image, and on changed copies of them (other
+light, blur, JPEG quality, size) made here: photos taken the same way but not in the dataset.
+
+The goals of the issue: hanoi boxes recall and precision >= 0.95 at IoU 0.5 against the
+annotations; what each block or disk rests on equal to the annotations' on >= 18 of 20 problems
+(the offset blocksworld boxes still stack as the ground truth does)."""
+
+from __future__ import annotations
+
+import tomllib
+
+import cv2
+import numpy as np
+import pytest
+
+import prodg
+from vilain_models import ColorDetector, ColorTable, Detection
+
+DETECTOR = ColorDetector()
+
+
+def phrases(domain: str) -> list[str]:
+    with open(prodg.ROOT / "knowledge" / f"{domain}.toml", "rb") as f:
+        return [o["phrase"] for o in tomllib.load(f)["object"]]
+
+
+def score(kind: str | None) -> tuple[prodg.BoxScore, int, list[str]]:
+    boxes, right, wrong = prodg.BoxScore(), 0, []
+    for domain, i in prodg.PROBLEMS:
+        bgr = cv2.imread(str(prodg.image_path(domain, i)))
+        f = 1.0
+        if kind is not None:
+            bgr, f = prodg.perturb(bgr, kind)
+        found = prodg.scaled(DETECTOR.detect(bgr, phrases(domain), color_order="bgr"), 1 / f)
+        truth = prodg.annotations(domain, i)
+        if domain == "hanoi":
+            boxes.add(found, truth)
+        if prodg.same_supports(found, truth):
+            right += 1
+        else:
+            wrong.append(f"{domain}{i}")
+    return boxes, right, wrong
+
+
+def test_prodg_images_meet_the_goals() -> None:
+    boxes, right, wrong = score(None)
+    assert boxes.recall >= 0.95 and boxes.precision >= 0.95, (boxes.recall, boxes.precision)
+    assert right >= 18, wrong
+
+
+# Held-out conditions. The table was never tuned to these; the bar is a little lower than on the
+# dataset itself, and a failure here means the detector leans on one lighting or size.
+@pytest.mark.parametrize("kind", ["darker", "brighter", "gamma", "blur", "jpeg", "larger", "smaller"])
+def test_changed_photos_still_work(kind: str) -> None:
+    boxes, right, wrong = score(kind)
+    assert boxes.recall >= 0.88 and boxes.precision >= 0.88, (kind, boxes.recall, boxes.precision)
+    assert right >= 15, (kind, wrong)
+
+
+def test_phrases_without_a_colour_word_find_nothing() -> None:
+    img = str(prodg.image_path("hanoi", 1))
+    assert DETECTOR.detect(img, ["kitchen knife", "tomato"]) == []
+
+
+def test_only_the_named_colours_are_looked_for() -> None:
+    img = str(prodg.image_path("hanoi", 1))
+    found = DETECTOR.detect(img, ["green disk"])
+    assert [d.phrase for d in found] == ["green disk"]
+
+
+def test_a_synthetic_scene_gives_pixel_boxes_on_a_non_square_image() -> None:
+    img = np.full((300, 640, 3), 30, np.uint8)  # dark background, BGR
+    cv2.rectangle(img, (100, 150), (159, 209), (40, 40, 200), -1)  # red block 60x60
+    cv2.rectangle(img, (400, 50), (449, 99), (200, 100, 20), -1)  # blue block 50x50
+    found = DETECTOR.detect(img, ["red block", "blue block", "green block"], color_order="bgr")
+    by = {d.phrase: d for d in found}
+    assert set(by) == {"red block", "blue block"}
+    assert prodg.iou(by["red block"].box, (100, 150, 160, 210)) > 0.9
+    assert prodg.iou(by["blue block"].box, (400, 50, 450, 100)) > 0.9
+    # The same pixels given as RGB are another scene: blue and red swap.
+    swapped = {d.phrase for d in DETECTOR.detect(img, ["red block", "blue block"], color_order="rgb")}
+    assert swapped == {"red block", "blue block"}
+    rgb_found = DETECTOR.detect(img, ["red block"], color_order="rgb")
+    assert prodg.iou(rgb_found[0].box, (400, 50, 450, 100)) > 0.9
+
+
+def test_results_are_deterministic() -> None:
+    img = str(prodg.image_path("hanoi", 7))
+    assert DETECTOR.detect(img, phrases("hanoi")) == ColorDetector().detect(img, phrases("hanoi"))
+
+
+def test_a_new_colour_is_data_not_code() -> None:
+    toml = (prodg.ROOT / "python" / "vilain_models" / "color_table.toml").read_text()
+    toml += '\n[color.teal]\nprototypes = [[88, 200, 200]]\n'
+    det = ColorDetector(ColorTable.from_toml(toml))
+    img = np.full((200, 200, 3), 25, np.uint8)
+    hsv = np.uint8([[[88, 200, 200]]])
+    bgr = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0, 0]
+    img[50:110, 60:120] = bgr
+    found = det.detect(img, ["teal block"], color_order="bgr")
+    assert found and isinstance(found[0], Detection)
+    assert prodg.iou(found[0].box, (60, 50, 120, 110)) > 0.9

@@ -1,0 +1,61 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vilain_models import ColorDetector, Detection, Detector, ImageError, from_json, load_rgb, to_json
+
+
+def test_a_numpy_image_must_say_its_channel_order() -> None:
+    arr = np.zeros((4, 6, 3), np.uint8)
+    with pytest.raises(ImageError, match="color_order"):
+        load_rgb(arr)
+
+
+def test_bgr_and_rgb_arrays_and_pil_give_the_same_rgb() -> None:
+    rgb = np.zeros((4, 6, 3), np.uint8)
+    rgb[..., 0] = 200  # red
+    assert (load_rgb(rgb[..., ::-1].copy(), "bgr") == rgb).all()
+    assert (load_rgb(rgb, "rgb") == rgb).all()
+    pil = pytest.importorskip("PIL.Image")
+    assert (load_rgb(pil.fromarray(rgb)) == rgb).all()
+
+
+def test_a_missing_or_broken_image_names_the_path(tmp_path: Path) -> None:
+    with pytest.raises(ImageError, match="no such image"):
+        load_rgb(tmp_path / "absent.jpg")
+    bad = tmp_path / "bad.jpg"
+    bad.write_bytes(b"not a jpeg")
+    with pytest.raises(ImageError, match="bad.jpg"):
+        load_rgb(bad)
+
+
+def test_detections_json_is_what_vilain_interpret_reads() -> None:
+    dets = [Detection("wooden stick", (1.0, 2.0, 3.5, 4.25), 0.5, "a stick")]
+    text = to_json(dets, (512, 384))
+    doc = json.loads(text)
+    assert doc == {
+        "image_size": [512, 384],
+        "detections": [{"phrase": "wooden stick", "bbox": [1.0, 2.0, 3.5, 4.25], "score": 0.5, "caption": "a stick"}],
+    }
+    assert from_json(text) == dets
+
+
+def test_prodg_boxes_read_in_file_order() -> None:
+    text = '{"peg2": {"bbox": [5, 6, 7, 8], "phrase": "wooden stick", "caption": ""}, "peg1": {"bbox": [1, 2, 3, 4], "phrase": "wooden stick"}}'
+    assert [d.box for d in from_json(text)] == [(5, 6, 7, 8), (1, 2, 3, 4)]
+
+
+def test_color_detector_meets_the_protocol() -> None:
+    assert isinstance(ColorDetector(), Detector)
+
+
+def test_a_user_detector_meets_the_protocol() -> None:
+    class Mine:
+        def detect(self, image: object, phrases: object, *, color_order: object = None) -> list[Detection]:
+            return []
+
+    assert isinstance(Mine(), Detector)
