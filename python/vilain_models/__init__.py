@@ -1,5 +1,63 @@
-"""vilain_models: perception for vilain (detectors and captioners)."""
-from .color_detector import ColorDetector, ColorTable
-from .contract import Captioner, Detection, Detector, ImageError, from_json, load_rgb, to_json
+"""# vilain_models — perception for vilain
 
-__all__ = ["Captioner", "ColorDetector", "ColorTable", "Detection", "Detector", "ImageError", "from_json", "load_rgb", "to_json"]
+Architecture: a detector turns an image and the knowledge file's phrases into detections
+(phrase, pixel box, score); a captioner adds one caption per box; the Rust core (through the
+`vilain` bindings or `vilain interpret --detections`) names the objects from the phrases with the
+knowledge rules. Nothing here maps phrases to PDDL names.
+
+- `contract`: the `Detector` / `Captioner` protocols, `Detection`, image loading, detections JSON.
+- `color_detector` + `color_table.toml`: `ColorDetector`, OpenCV only, no weights (the default).
+- `grounding_dino`, `owlv2`, `blip2`: transformers models; `runtime` finds local weights and the
+  device. torch is imported only when one of them is built, never by `import vilain_models`.
+- `cli` (`python -m vilain_models detect`): what `vilain interpret --image` runs.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from .contract import Captioner, Detection, Detector, ImageError, from_json, load_rgb, to_json
+from .errors import KnowledgeError, MissingWeights, ModelError, ModelsNotInstalled
+
+if TYPE_CHECKING:
+    from .blip2 import Blip2Captioner
+    from .color_detector import ColorDetector, ColorTable
+    from .grounding_dino import GroundingDinoDetector
+    from .owlv2 import Owlv2Detector
+
+# Loaded on first use: the neural ones import torch, and cv2 is the `vision` extra.
+_LAZY = {
+    "ColorDetector": "color_detector",
+    "ColorTable": "color_detector",
+    "GroundingDinoDetector": "grounding_dino",
+    "Owlv2Detector": "owlv2",
+    "Blip2Captioner": "blip2",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'vilain_models' has no attribute {name!r}")
+
+
+__all__ = [
+    "Blip2Captioner",
+    "Captioner",
+    "ColorDetector",
+    "ColorTable",
+    "Detection",
+    "Detector",
+    "GroundingDinoDetector",
+    "ImageError",
+    "KnowledgeError",
+    "MissingWeights",
+    "ModelError",
+    "ModelsNotInstalled",
+    "Owlv2Detector",
+    "from_json",
+    "load_rgb",
+    "to_json",
+]

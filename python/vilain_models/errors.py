@@ -1,0 +1,28 @@
+"""Closed set of perception errors, each with a stable code and the CLI exit status it maps to."""
+
+from __future__ import annotations
+
+
+class ModelError(Exception):
+    """Base of the errors below; `code` is stable across releases, `exit_status` is the CLI's."""
+
+    code = "model"
+    exit_status = 4
+
+
+class ModelsNotInstalled(ModelError):
+    """torch / transformers (the `models` extra) are not importable."""
+
+    code = "models-not-installed"
+
+
+class MissingWeights(ModelError):
+    """A model's weights are neither in the given folder nor in the local Hugging Face cache."""
+
+    code = "missing-weights"
+
+
+class KnowledgeError(ValueError):
+    """A knowledge file that cannot be read for its phrases."""
+
+    code = "knowledge"

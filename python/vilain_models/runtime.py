@@ -1,0 +1,91 @@
+"""What the neural models share: importing torch and transformers only when a model is built,
+finding weights on this machine only (never the network), and choosing the device.
+
+Weights come from `model_dir` when given (a folder written by `save_pretrained` or
+`huggingface-cli download --local-dir`), else from the local Hugging Face cache, always with
+`local_files_only=True` and HF_HUB_OFFLINE set while loading, so nothing downloads at run time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from .errors import MissingWeights, ModelsNotInstalled
+
+INSTALL = "pip install 'vilain[models]'  (torch, transformers, pillow)"
+
+
+def import_models() -> tuple[Any, Any]:
+    """(torch, transformers), or ModelsNotInstalled saying how to install them."""
+    try:
+        import torch
+        import transformers
+    except ImportError as e:
+        raise ModelsNotInstalled(f"the neural models need torch and transformers ({e.name} is missing): {INSTALL}") from e
+    return torch, transformers
+
+
+def download_hint(model_id: str) -> str:
+    return (
+        f"on a machine with network access run `huggingface-cli download {model_id} --local-dir DIR`, "
+        f"copy DIR here and pass --model-dir DIR (or model_dir=DIR); or fill this machine's Hugging Face cache "
+        f"with `huggingface-cli download {model_id}`"
+    )
+
+
+def resolve_weights(model_id: str, model_dir: str | os.PathLike[str] | None) -> str:
+    """The local folder or cached repo id to load `model_id` from; MissingWeights when absent."""
+    if model_dir is not None:
+        folder = Path(model_dir)
+        if not (folder / "config.json").is_file():
+            raise MissingWeights(f"no weights for {model_id} in `{folder}` (no config.json there): {download_hint(model_id)}")
+        return str(folder)
+    try:
+        from huggingface_hub import try_to_load_from_cache
+    except ImportError as e:
+        raise ModelsNotInstalled(f"huggingface_hub is missing: {INSTALL}") from e
+    found = try_to_load_from_cache(model_id, "config.json")
+    if not isinstance(found, str):
+        raise MissingWeights(f"no weights for {model_id} in the local Hugging Face cache: {download_hint(model_id)}")
+    return model_id
+
+
+@contextlib.contextmanager
+def offline() -> Iterator[None]:
+    """Loading with the hub switched off, so a missing file fails instead of downloading."""
+    saved = {k: os.environ.get(k) for k in ("HF_HUB_OFFLINE", "TRANSFORMERS_OFFLINE")}
+    os.environ["HF_HUB_OFFLINE"] = "1"
+    os.environ["TRANSFORMERS_OFFLINE"] = "1"
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def pick_device(device: str | None) -> tuple[Any, Any]:
+    """(torch.device, dtype): CUDA in half precision when present, else CPU in float32.
+    `device` ("cpu", "cuda", "cuda:1", "auto"/None) overrides the choice."""
+    torch, _ = import_models()
+    if device in (None, "auto"):
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+    dev = torch.device(device)
+    dtype = torch.float16 if dev.type == "cuda" else torch.float32
+    return dev, dtype
+
+
+def load_pretrained(cls: Any, model_id: str, model_dir: str | os.PathLike[str] | None, **kwargs: Any) -> Any:
+    """`cls.from_pretrained` on local files only, with a MissingWeights naming the model."""
+    source = resolve_weights(model_id, model_dir)
+    with offline():
+        try:
+            return cls.from_pretrained(source, local_files_only=True, **kwargs)
+        except OSError as e:
+            raise MissingWeights(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
