@@ -1,0 +1,85 @@
+"""GroundingDinoDetector: Grounding DINO through transformers' zero-shot object detection classes.
+
+The text query is the phrases joined as Grounding DINO and the paper write it ("green disk .
+blue disk ."). A box is kept when its best token score passes `box_threshold`; it takes the
+phrase whose tokens score highest, when that passes `text_threshold` (0.35 and 0.25, the paper's
+defaults), so each box gives one detection with one of the given phrases, never a fragment or a
+merge of two. Boxes come back in pixels of the original image.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+from .boxes import cxcywh_to_pixels
+from .contract import ColorOrder, Detection, ImageInput, load_rgb
+from .runtime import import_models, load_pretrained, pick_device
+
+DEFAULT_MODEL = "IDEA-Research/grounding-dino-tiny"
+
+
+def text_query(phrases: Sequence[str]) -> str:
+    """`green disk . blue disk .`: lower case, each phrase closed by a full stop."""
+    return " ".join(f"{p.strip().lower()} ." for p in phrases)
+
+
+def phrase_token_spans(tokenizer: Any, phrases: Sequence[str]) -> list[tuple[int, int]]:
+    """Where each phrase's tokens sit in the tokenized `text_query(phrases)` ([CLS] first)."""
+    spans = []
+    pos = 1  # after [CLS]
+    for p in phrases:
+        n = len(tokenizer(p.strip().lower(), add_special_tokens=False)["input_ids"])
+        spans.append((pos, pos + n))
+        pos += n + len(tokenizer(".", add_special_tokens=False)["input_ids"])
+    return spans
+
+
+class GroundingDinoDetector:
+    def __init__(
+        self,
+        model: str = DEFAULT_MODEL,
+        *,
+        model_dir: str | os.PathLike[str] | None = None,
+        device: str | None = None,
+        box_threshold: float = 0.35,
+        text_threshold: float = 0.25,
+    ) -> None:
+        torch, transformers = import_models()
+        self._torch = torch
+        self.model_id = model
+        self.box_threshold = box_threshold
+        self.text_threshold = text_threshold
+        self.device, self.dtype = pick_device(device)
+        self.processor = load_pretrained(transformers.AutoProcessor, model, model_dir)
+        net = load_pretrained(transformers.AutoModelForZeroShotObjectDetection, model, model_dir)
+        self.model = net.to(self.device, self.dtype).eval()
+
+    def detect(
+        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+    ) -> list[Detection]:
+        if not phrases:
+            return []
+        torch = self._torch
+        rgb = load_rgb(image, color_order)
+        h, w = rgb.shape[:2]
+        inputs = self.processor(images=rgb, text=text_query(phrases), return_tensors="pt")
+        inputs = {k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in inputs.items()}
+        with torch.inference_mode():
+            out = self.model(**inputs)
+        probs = out.logits[0].float().sigmoid()  # (queries, tokens)
+        boxes = out.pred_boxes[0].float()
+        spans = phrase_token_spans(self.processor.tokenizer, phrases)
+        n_tokens = probs.shape[1]
+        keep = probs.max(dim=1).values > self.box_threshold
+        found = []
+        for q in torch.nonzero(keep).flatten().tolist():
+            scores = [float(probs[q, a:b].max()) if a < min(b, n_tokens) else 0.0 for a, b in spans]
+            best = max(range(len(phrases)), key=lambda i: (scores[i], -i))
+            if scores[best] <= self.text_threshold:
+                continue
+            (box,) = cxcywh_to_pixels([boxes[q].tolist()], (w, h), (w, h))
+            found.append(Detection(phrases[best], box, round(float(probs[q].max()), 4)))
+        # Best first, ties by position: the same image always lists its boxes in one order.
+        return sorted(found, key=lambda d: (-d.score, d.box))

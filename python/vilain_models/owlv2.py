@@ -1,0 +1,58 @@
+"""Owlv2Detector: OWLv2 through transformers, with the same contract as GroundingDinoDetector.
+
+OWLv2 scores each box against each phrase separately; a box takes its best phrase when that
+score passes `box_threshold` (OWLv2's scores run lower than Grounding DINO's; 0.1 is the usual
+cut). The processor pads the image to a square at the bottom and right, so the boxes are scaled
+by the longer side, then clipped to the original image.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+from .boxes import cxcywh_to_pixels
+from .contract import ColorOrder, Detection, ImageInput, load_rgb
+from .runtime import import_models, load_pretrained, pick_device
+
+DEFAULT_MODEL = "google/owlv2-base-patch16-ensemble"
+
+
+class Owlv2Detector:
+    def __init__(
+        self,
+        model: str = DEFAULT_MODEL,
+        *,
+        model_dir: str | os.PathLike[str] | None = None,
+        device: str | None = None,
+        box_threshold: float = 0.1,
+    ) -> None:
+        torch, transformers = import_models()
+        self._torch = torch
+        self.model_id = model
+        self.box_threshold = box_threshold
+        self.device, self.dtype = pick_device(device)
+        self.processor = load_pretrained(transformers.Owlv2Processor, model, model_dir)
+        net = load_pretrained(transformers.Owlv2ForObjectDetection, model, model_dir)
+        self.model = net.to(self.device, self.dtype).eval()
+
+    def detect(
+        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+    ) -> list[Detection]:
+        if not phrases:
+            return []
+        torch = self._torch
+        rgb = load_rgb(image, color_order)
+        h, w = rgb.shape[:2]
+        inputs = self.processor(text=[[p.strip().lower() for p in phrases]], images=rgb, return_tensors="pt")
+        inputs = {k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in inputs.items()}
+        with torch.inference_mode():
+            out = self.model(**inputs)
+        probs = out.logits[0].float().sigmoid()  # (boxes, phrases)
+        scores, labels = probs.max(dim=1)
+        side = float(max(w, h))
+        found = []
+        for q in torch.nonzero(scores > self.box_threshold).flatten().tolist():
+            (box,) = cxcywh_to_pixels([out.pred_boxes[0, q].float().tolist()], (side, side), (w, h))
+            found.append(Detection(phrases[int(labels[q])], box, round(float(scores[q]), 4)))
+        return sorted(found, key=lambda d: (-d.score, d.box))

@@ -1,0 +1,73 @@
+"""What the interpreter needs, through the Rust core (the `vilain` binary, found as VILAIN_BIN,
+target/{release,debug}/vilain or on PATH; skips without it outside CI): ColorDetector's boxes
+give the ground truth's `(:objects ...)` by the knowledge rules, and what each block or disk rests
+on equals the ground truth's `on`/`ontable` facts, on >= 18 of the 20 problems. And one run end to
+end: image -> `python -m vilain_models detect` -> `vilain interpret` -> a solved, planned problem,
+against a Chat Completions server on 127.0.0.1."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import core
+import prodg
+from conftest import require
+from mock_llm import MockLlm, last_user
+from test_color_detector import DETECTOR, phrases
+from vilain_models import from_json
+
+
+def binary() -> str:
+    b = core.vilain_binary()
+    require(b is not None, "the vilain binary is not built (cargo build -p vilain-cli)")
+    assert b is not None
+    return b
+
+
+def test_objects_and_on_facts_through_the_core(tmp_path: Path) -> None:
+    exe = binary()
+    objects_right, on_right, wrong = 0, 0, []
+    for domain, i in prodg.PROBLEMS:
+        dets = DETECTOR.detect(str(prodg.image_path(domain, i)), phrases(domain))
+        reading = core.interpret(exe, domain, i, dets, tmp_path)
+        truth = prodg.truth_pddl(domain, i)
+        objects_ok = reading.objects == prodg.truth_objects(truth)
+        on_ok = len(reading.names) == len(dets) and prodg.on_facts(reading.names, dets) == prodg.truth_on_facts(truth)
+        objects_right += objects_ok
+        on_right += on_ok
+        if not (objects_ok and on_ok):
+            wrong.append(f"{domain}{i}")
+    assert objects_right >= 18 and on_right >= 18, (objects_right, on_right, wrong)
+
+
+def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
+    exe = binary()
+    image = prodg.image_path("hanoi", 1)
+    knowledge = prodg.ROOT / "knowledge" / "hanoi.toml"
+    boxes = tmp_path / "detections.json"
+    env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"))
+    r = subprocess.run(
+        [sys.executable, "-m", "vilain_models", "detect", "--image", str(image), "--knowledge", str(knowledge)]
+        + ["--detector", "color", "--out", str(boxes)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stderr
+    assert len(from_json(boxes.read_text())) == 6
+    init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
+    with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
+        args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl"), "--knowledge", str(knowledge)]
+        args += ["--detections", str(boxes), "--instruction", (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text()]
+        args += ["--llm-url", llm.url, "--model", "mock", "--json", "--exclude-example", "problem1"]
+        out = subprocess.run(args, capture_output=True, text=True, timeout=120, cwd=prodg.ROOT)
+        assert llm.requests, "the interpreter asked the LLM"
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["verdict"] == "solved" and "(move" in doc["plan"]
+    assert prodg.truth_objects(doc["problem"]) == prodg.truth_objects(prodg.truth_pddl("hanoi", 1))

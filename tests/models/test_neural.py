@@ -1,0 +1,169 @@
+"""Grounding DINO, OWLv2 and BLIP-2 from tiny random configs, saved and loaded through the code
+users run. Needs the `models` extra (torch, transformers): skips without it outside CI, fails in
+CI (scripts/install-models-deps.sh installs it)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from conftest import require
+from vilain_models import Detection, MissingWeights
+from vilain_models.boxes import cxcywh_to_pixels
+
+HAVE_MODELS = all(importlib.util.find_spec(m) is not None for m in ("torch", "transformers"))
+PHRASES = ["green disk", "blue disk", "wooden stick"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def models_installed() -> None:
+    require(HAVE_MODELS, "torch and transformers are not installed (scripts/install-models-deps.sh)")
+
+
+@pytest.fixture(scope="module")
+def image() -> np.ndarray:
+    rng = np.random.default_rng(0)
+    return rng.integers(0, 255, (120, 200, 3), dtype=np.uint8)  # non-square, RGB
+
+
+@pytest.fixture(scope="module")
+def dino_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    import tiny_models
+
+    return tiny_models.save_grounding_dino(tmp_path_factory.mktemp("gdino"))
+
+
+@pytest.fixture(scope="module")
+def owl_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    import tiny_models
+
+    return tiny_models.save_owlv2(tmp_path_factory.mktemp("owlv2"))
+
+
+@pytest.fixture(scope="module")
+def blip_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    import tiny_models
+
+    return tiny_models.save_blip2(tmp_path_factory.mktemp("blip2"))
+
+
+def inside(d: Detection, w: int, h: int) -> bool:
+    x1, y1, x2, y2 = d.box
+    return 0 <= x1 <= x2 <= w and 0 <= y1 <= y2 <= h
+
+
+def test_box_conversion_to_pixels_of_a_non_square_image() -> None:
+    # Grounding DINO: 1.0 is the image's own width and height.
+    assert cxcywh_to_pixels([(0.5, 0.5, 0.5, 0.5)], (200, 100), (200, 100)) == [(50.0, 25.0, 150.0, 75.0)]
+    # OWLv2: the image padded to a 200x200 square at the bottom; boxes clipped to the image.
+    assert cxcywh_to_pixels([(0.5, 0.25, 0.5, 0.5)], (200, 200), (200, 100)) == [(50.0, 0.0, 150.0, 100.0)]
+
+
+def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: np.ndarray) -> None:
+    import torch
+
+    from vilain_models import GroundingDinoDetector
+    from vilain_models.grounding_dino import text_query
+
+    det = GroundingDinoDetector(model_dir=dino_dir, device="cpu", box_threshold=0.0, text_threshold=0.0)
+    found = det.detect(image, PHRASES, color_order="rgb")
+    assert len(found) == det.model.config.num_queries  # every query box once
+    assert all(d.phrase in PHRASES and inside(d, 200, 120) for d in found)
+    # transformers' own post-processing gives the same pixel boxes.
+    inputs = det.processor(images=image, text=text_query(PHRASES), return_tensors="pt")
+    with torch.inference_mode():
+        out = det.model(**inputs)
+    ref = det.processor.post_process_grounded_object_detection(
+        out, inputs["input_ids"], threshold=0.0, text_threshold=0.0, target_sizes=[(120, 200)]
+    )[0]["boxes"]
+    ours = sorted(tuple(round(v, 2) for v in d.box) for d in found)
+    theirs = sorted(tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120))) for b in ref.tolist())
+    assert ours == theirs
+
+
+def test_grounding_dino_thresholds(dino_dir: Path, image: np.ndarray) -> None:
+    from vilain_models import GroundingDinoDetector
+
+    det = GroundingDinoDetector(model_dir=dino_dir, device="cpu")
+    assert (det.box_threshold, det.text_threshold) == (0.35, 0.25)
+    scores = [d.score for d in GroundingDinoDetector(model_dir=dino_dir, box_threshold=0.0, text_threshold=0.0).detect(image, PHRASES, color_order="rgb")]
+    cut = sorted(scores)[len(scores) // 2]
+    det.box_threshold, det.text_threshold = cut, 0.0
+    kept = det.detect(image, PHRASES, color_order="rgb")
+    assert len(kept) == sum(s > cut for s in scores) and all(d.score > cut for d in kept)
+    det.box_threshold = 1.0
+    assert det.detect(image, PHRASES, color_order="rgb") == []
+
+
+def test_owlv2_boxes_labels_and_threshold(owl_dir: Path, image: np.ndarray) -> None:
+    from vilain_models import Owlv2Detector
+
+    det = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0)
+    found = det.detect(image, PHRASES, color_order="rgb")
+    assert len(found) == (64 // 16) ** 2  # one per patch box
+    assert all(d.phrase in PHRASES and inside(d, 200, 120) for d in found)
+    det.box_threshold = 1.0
+    assert det.detect(image, PHRASES, color_order="rgb") == []
+
+
+def test_blip2_one_caption_per_box_batched(blip_dir: Path, image: np.ndarray) -> None:
+    from vilain_models import Blip2Captioner
+
+    dets = [Detection(p, (10.0 * i, 5.0, 10.0 * i + 60, 90.0)) for i, p in enumerate(["green disk", "blue disk", "pink disk"])]
+    one = Blip2Captioner(model_dir=blip_dir, device="cpu", batch_size=1, max_new_tokens=4)
+    all_at_once = Blip2Captioner(model_dir=blip_dir, device="cpu", batch_size=8, max_new_tokens=4)
+    a = one.caption(image, dets, color_order="rgb")
+    b = all_at_once.caption(image, dets, color_order="rgb")
+    assert len(a) == len(b) == 3 and all(isinstance(c, str) for c in a)
+    assert a == b  # batching changes nothing (left padding, attention mask)
+
+
+def test_blip2_prompt_is_the_papers() -> None:
+    from vilain_models.blip2 import PROMPT
+
+    assert PROMPT.format(phrase="carrot") == "Question: describe this carrot? Answer:"
+
+
+def test_missing_weights_name_the_model_and_the_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from vilain_models import Blip2Captioner, GroundingDinoDetector, Owlv2Detector
+
+    with pytest.raises(MissingWeights, match=r"IDEA-Research/grounding-dino-tiny.*huggingface-cli download"):
+        GroundingDinoDetector(model_dir=tmp_path / "absent")
+    monkeypatch.setenv("HF_HOME", str(tmp_path / "empty-cache"))
+    monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "empty-cache" / "hub"))
+    for cls, name in ((Owlv2Detector, "owlv2"), (Blip2Captioner, "blip2")):
+        with pytest.raises(MissingWeights, match=rf"{name}.*cache.*huggingface-cli download"):
+            cls()
+
+
+def test_device_choice_cuda_half_when_present(monkeypatch: pytest.MonkeyPatch) -> None:
+    import torch
+
+    from vilain_models.runtime import pick_device
+
+    assert pick_device("cpu") == (torch.device("cpu"), torch.float32)
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    assert pick_device(None) == (torch.device("cuda"), torch.float16)
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    assert pick_device("auto") == (torch.device("cpu"), torch.float32)
+
+
+def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
+    try:
+        import vilain  # type: ignore[import-not-found, unused-ignore]
+    except ImportError:
+        vilain = None
+    require(vilain is not None, "the vilain bindings are not installed")
+    from vilain_models import GroundingDinoDetector
+
+    found = GroundingDinoDetector(model_dir=dino_dir, box_threshold=0.0, text_threshold=0.0).detect(
+        image, PHRASES, color_order="rgb"
+    )
+    k: Any = vilain.Knowledge(str(Path(__file__).parents[2] / "knowledge" / "hanoi.toml"))
+    scene = vilain.Scene.from_detections([{"phrase": d.phrase, "bbox": list(d.box), "score": d.score} for d in found])
+    names = [n for n, _ in k.objects(scene)]
+    assert len(names) == len(found) and len(set(names)) == len(names)
