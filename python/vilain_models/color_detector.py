@@ -235,20 +235,33 @@ def _split_stack(region: npt.NDArray[np.bool_], x0: int, y0: int) -> list[tuple[
 
 
 def _one_per_place(found: list[tuple[Detection, int]], size: tuple[int, int]) -> list[Detection]:
-    """Drops a detection whose box lies mostly inside boxes of larger detections: the fringe where
-    two colours meet takes a third colour's hue (yellow over pink reads orange), and a region can
-    split between two close colours. The larger region is the object."""
+    """Drops a detection whose box lies 80% or more inside boxes of larger detections, or
+    overlaps one of them at IoU > 0.5: the fringe where two colours meet takes a third colour's
+    hue (yellow over pink reads orange), and one object's lit and shaded faces can fall into two
+    close colours. The larger region is the object. Stacked objects overlap far less than that."""
     h, w = size
     taken = np.zeros((h, w), dtype=bool)
-    keep: set[int] = set()
+    kept: list[int] = []
     for k in sorted(range(len(found)), key=lambda k: -found[k][1]):
-        x1, y1, x2, y2 = (int(round(v)) for v in found[k][0].box)
-        box = taken[y1:y2, x1:x2]
-        if box.size and box.mean() >= 0.6:
+        box = found[k][0].box
+        x1, y1, x2, y2 = (int(round(v)) for v in box)
+        inside = taken[y1:y2, x1:x2]
+        if inside.size and inside.mean() >= 0.8:
             continue
-        keep.add(k)
+        if any(_iou(box, found[j][0].box) > 0.5 for j in kept):
+            continue
+        kept.append(k)
         taken[y1:y2, x1:x2] = True
+    keep = set(kept)
     return [d for k, (d, _) in enumerate(found) if k in keep]
+
+
+def _iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
+    iw, ih = min(a[2], b[2]) - max(a[0], b[0]), min(a[3], b[3]) - max(a[1], b[1])
+    if iw <= 0 or ih <= 0:
+        return 0.0
+    inter = iw * ih
+    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
 
 
 def _vertical_boxes(mask: U8, others: U8, shape: Shape) -> list[BoxScore]:
@@ -264,7 +277,7 @@ def _vertical_boxes(mask: U8, others: U8, shape: Shape) -> list[BoxScore]:
     horiz = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wide), np.uint8))
     support_top = _support_top(horiz)
     grown = cv2.dilate(horiz, np.ones((3, 3), np.uint8))
-    stub = _odd(0.015 * h)
+    stub = _odd(0.008 * h)
     cand = cv2.morphologyEx((mask & (1 - grown)).astype(np.uint8), cv2.MORPH_OPEN, np.ones((stub, 1), np.uint8))
     n, _, stats, _ = cv2.connectedComponentsWithStats(cand, connectivity=8)
     parts: list[list[int]] = []
