@@ -80,6 +80,6 @@ class GroundingDinoDetector:
             if scores[best] <= self.text_threshold:
                 continue
             (box,) = cxcywh_to_pixels([boxes[q].tolist()], (w, h), (w, h))
-            found.append(Detection(phrases[best], box, round(float(probs[q].max()), 4)))
+            found.append(Detection(phrases[best], box, float(probs[q].max())))
         # Best first, ties by position: the same image always lists its boxes in one order.
         return sorted(found, key=lambda d: (-d.score, d.box))

@@ -44,7 +44,8 @@ class Owlv2Detector:
         torch = self._torch
         rgb = load_rgb(image, color_order)
         h, w = rgb.shape[:2]
-        inputs = self.processor(text=[[p.strip().lower() for p in phrases]], images=rgb, return_tensors="pt")
+        queries = [[p.strip().lower() for p in phrases]]
+        inputs = self.processor(text=queries, images=rgb, return_tensors="pt", padding=True)
         inputs = {k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in inputs.items()}
         with torch.inference_mode():
             out = self.model(**inputs)
@@ -54,5 +55,5 @@ class Owlv2Detector:
         found = []
         for q in torch.nonzero(scores > self.box_threshold).flatten().tolist():
             (box,) = cxcywh_to_pixels([out.pred_boxes[0, q].float().tolist()], (side, side), (w, h))
-            found.append(Detection(phrases[int(labels[q])], box, round(float(scores[q]), 4)))
+            found.append(Detection(phrases[int(labels[q])], box, float(scores[q])))
         return sorted(found, key=lambda d: (-d.score, d.box))

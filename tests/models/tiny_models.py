@@ -20,10 +20,13 @@ def bert_tokenizer() -> Any:
 def clip_tokenizer() -> Any:
     from transformers import CLIPTokenizer
 
-    vocab = {"<|startoftext|>": 0, "<|endoftext|>": 1}
+    # As in CLIP's own vocabulary: id 0 is an ordinary token (OWL masks out queries that start
+    # with id 0) and the end token has the largest id (CLIP pools the text at the largest id).
+    vocab = {"!": 0, "<|startoftext|>": 1}
     for c in "abcdefghijklmnopqrstuvwxyz.?:":
         vocab[c] = len(vocab)
         vocab[c + "</w>"] = len(vocab)
+    vocab["<|endoftext|>"] = len(vocab)
     return CLIPTokenizer(vocab=vocab, merges=[])
 
 
@@ -58,11 +61,11 @@ def save_grounding_dino(folder: Path) -> Path:
         "vocab_size": tok.vocab_size,
     }
     config = GroundingDinoConfig(
-        d_model=16,
+        d_model=32,  # GroupNorm in the input projections takes 32 groups
         encoder_layers=1,
-        decoder_layers=1,
-        encoder_attention_heads=2,
-        decoder_attention_heads=2,
+        decoder_layers=2,  # with one, transformers finds no box heads to tie and refuses
+        encoder_attention_heads=4,
+        decoder_attention_heads=4,
         encoder_ffn_dim=8,
         decoder_ffn_dim=8,
         num_queries=20,
@@ -94,9 +97,9 @@ def save_owlv2(folder: Path) -> Path:
             "num_hidden_layers": 1,
             "num_attention_heads": 2,
             "max_position_embeddings": 32,
-            "bos_token_id": 0,
-            "eos_token_id": 1,
-            "pad_token_id": 1,
+            "bos_token_id": 1,
+            "eos_token_id": len(tok) - 1,
+            "pad_token_id": len(tok) - 1,
         },
         vision_config={
             "hidden_size": 16,
