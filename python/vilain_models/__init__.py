@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from .contract import Captioner, Detection, Detector, ImageError, from_json, load_rgb, to_json
-from .errors import KnowledgeError, MissingWeights, ModelError, ModelsNotInstalled
+from .errors import KnowledgeError, MissingWeightsError, ModelError, ModelsNotInstalledError
 
 if TYPE_CHECKING:
     from .blip2 import Blip2Captioner
@@ -53,9 +53,9 @@ __all__ = [
     "GroundingDinoDetector",
     "ImageError",
     "KnowledgeError",
-    "MissingWeights",
+    "MissingWeightsError",
     "ModelError",
-    "ModelsNotInstalled",
+    "ModelsNotInstalledError",
     "Owlv2Detector",
     "from_json",
     "load_rgb",

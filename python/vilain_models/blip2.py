@@ -50,7 +50,7 @@ class Blip2Captioner:
         crops, prompts = [], []
         for d in detections:
             x1, y1 = max(0, int(d.box[0])), max(0, int(d.box[1]))
-            x2, y2 = min(w, max(x1 + 1, int(round(d.box[2])))), min(h, max(y1 + 1, int(round(d.box[3]))))
+            x2, y2 = min(w, max(x1 + 1, round(d.box[2]))), min(h, max(y1 + 1, round(d.box[3])))
             crops.append(rgb[y1:y2, x1:x2])
             prompts.append(PROMPT.format(phrase=d.phrase.strip()))
         captions: list[str] = []
@@ -58,10 +58,13 @@ class Blip2Captioner:
             captions += self._batch(crops[start : start + self.batch_size], prompts[start : start + self.batch_size])
         return captions
 
-    def _batch(self, crops: list[object], prompts: list[str]) -> list[str]:
+    def _batch(self, crops: Sequence[object], prompts: Sequence[str]) -> list[str]:
         torch = self._torch
-        inputs = self.processor(images=crops, text=prompts, return_tensors="pt", padding=True)
-        inputs = {k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in inputs.items()}
+        inputs = self.processor(images=list(crops), text=list(prompts), return_tensors="pt", padding=True)
+        inputs = {
+            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device))
+            for k, v in inputs.items()
+        }
         with torch.inference_mode():
             out = self.model.generate(**inputs, max_new_tokens=self.max_new_tokens, do_sample=False)
         n = inputs["input_ids"].shape[1]

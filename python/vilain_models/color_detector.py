@@ -108,19 +108,25 @@ class ColorDetector:
         colors = sorted({c for _, c, _ in parsed if c is not None})
         if not colors:
             return []
-        labels = self._classify(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), tuple(colors))
+        labels = self._classify(np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8), tuple(colors))
         found: list[tuple[Detection, int]] = []
         upright: list[Detection] = []
         for phrase, color, shape in parsed:
             if color is None:
                 continue
-            mask = (labels == colors.index(color) + 1).astype(np.uint8)
+            full = labels == colors.index(color) + 1
+            # Work on the part of the image where the colour is, with a margin wider than any
+            # kernel, so that the morphology gives what it gives on the whole image, faster.
+            x0, y0, x9, y9 = _bounds(full, margin=_odd(0.08 * max(h, w)) + 4)
+            if x9 <= x0:
+                continue
+            mask = full[y0:y9, x0:x9].astype(np.uint8)
             if shape.vertical:
-                others = ((labels != 0) & (mask == 0)).astype(np.uint8)
-                boxes = _vertical_boxes(mask, others, shape)
+                others = ((labels[y0:y9, x0:x9] != 0) & (mask == 0)).astype(np.uint8)
+                boxes = _vertical_boxes(mask, others, shape, (h, w))
             else:
-                boxes = _blob_boxes(mask, shape)
-            for (x1, y1, x2, y2), score in boxes:
+                boxes = _blob_boxes(mask, shape, (h, w))
+            for (x1, y1, x2, y2), score in (((b[0] + x0, b[1] + y0, b[2] + x0, b[3] + y0), sc) for b, sc in boxes):
                 det = Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), round(score, 4))
                 if shape.vertical:  # behind the others by nature: not a fringe
                     upright.append(det)
@@ -142,7 +148,8 @@ class ColorDetector:
         lut = self._luts.get(colors)
         if lut is None:
             lut = self._luts[colors] = _build_class_lut(self.table, colors)
-        labels = lut[hsv[:, :, 0].astype(np.intp), (hsv[:, :, 1] >> 2).astype(np.intp), (v_norm >> 2).astype(np.intp)]
+        index = hsv[:, :, 0].astype(np.int32) * 4096 + (hsv[:, :, 1] >> 2).astype(np.int32) * 64 + (v_norm >> 2)
+        labels = lut.ravel()[index]
         labels[chroma < floor] = 0
         return labels
 
@@ -165,7 +172,9 @@ def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:
         for ph, ps, pv in table.colors[c]:
             dh = np.abs(hue - ph)
             dh = np.minimum(dh, 180 - dh)
-            d = np.sqrt((dh / px["hue_scale"]) ** 2 + ((sat - ps) / px["sat_scale"]) ** 2 + ((val - pv) / px["val_scale"]) ** 2)
+            d = np.sqrt(
+                (dh / px["hue_scale"]) ** 2 + ((sat - ps) / px["sat_scale"]) ** 2 + ((val - pv) / px["val_scale"]) ** 2
+            )
             closer = d < best
             best = np.where(closer, d, best)
             label = np.where(closer, np.uint8(i + 1), label)
@@ -181,20 +190,34 @@ def _odd(size: float) -> int:
     return max(1, round(size)) | 1
 
 
-def _clean(mask: U8) -> U8:
+def _clean(mask: U8, size: tuple[int, int]) -> U8:
     import cv2
 
-    k = _odd(min(mask.shape) / 170)
+    k = _odd(min(size) / 170)
     kernel = np.ones((k, k), np.uint8)
-    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
-    return np.asarray(cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
+    opened = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
+    return np.asarray(cv2.morphologyEx(opened, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
 
 
-def _blob_boxes(mask: U8, shape: Shape) -> list[BoxScore]:
+def _bounds(mask: npt.NDArray[np.bool_], margin: int) -> tuple[int, int, int, int]:
+    """(x0, y0, x9, y9): the rows and columns holding `mask`, grown by `margin`, in the image."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return 0, 0, 0, 0
+    h, w = mask.shape
+    return (
+        max(0, int(cols[0]) - margin),
+        max(0, int(rows[0]) - margin),
+        min(w, int(cols[-1]) + 1 + margin),
+        min(h, int(rows[-1]) + 1 + margin),
+    )
+
+
+def _blob_boxes(mask: U8, shape: Shape, size: tuple[int, int]) -> list[BoxScore]:
     import cv2
 
-    h, w = mask.shape
-    n, lab, stats, _ = cv2.connectedComponentsWithStats(_clean(mask), connectivity=8)
+    h, w = size
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(_clean(mask, size), connectivity=8)
     out: list[BoxScore] = []
     for i in range(1, n):
         x, y, bw, bh, area = (int(v) for v in stats[i])
@@ -221,11 +244,15 @@ def _split_stack(region: npt.NDArray[np.bool_], x0: int, y0: int) -> list[tuple[
     lo, hi = round(0.25 * hgt), round(0.75 * hgt)
     if hgt >= 8 and hi > lo:
         step = max(1, round(0.08 * hgt))
-        jumps = [float(np.median(extent[c : c + step + 1]) - np.median(extent[max(0, c - step - 1) : c])) for c in range(lo, hi)]
+        # Median width of the step+1 rows from each row on, minus that of the step+1 rows before
+        # (lo and hi keep both windows inside the region).
+        windows = np.median(np.lib.stride_tricks.sliding_window_view(extent, step + 1), axis=1)
+        cuts = np.arange(lo, hi)
+        jumps = windows[cuts] - windows[np.maximum(cuts - step - 1, 0)]
         cut = lo + int(np.argmax(jumps))
         # The widest rows above (a disk's top face is as wide as the disk) against the rows below.
         above, below = float(np.percentile(extent[:cut], 90)), float(np.median(extent[cut:]))
-        if max(jumps) > 0 and above < 0.9 * below:
+        if jumps.max() > 0 and above < 0.9 * below:
             return _split_stack(region[:cut], x0, y0) + _split_stack(region[cut:], x0, y0 + cut)
     ys, xs = np.nonzero(region)
     if ys.size == 0:
@@ -244,7 +271,7 @@ def _one_per_place(found: list[tuple[Detection, int]], size: tuple[int, int]) ->
     kept: list[int] = []
     for k in sorted(range(len(found)), key=lambda k: -found[k][1]):
         box = found[k][0].box
-        x1, y1, x2, y2 = (int(round(v)) for v in box)
+        x1, y1, x2, y2 = (round(v) for v in box)
         inside = taken[y1:y2, x1:x2]
         if inside.size and inside.mean() >= 0.8:
             continue
@@ -264,19 +291,19 @@ def _iou(a: tuple[float, float, float, float], b: tuple[float, float, float, flo
     return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
 
 
-def _vertical_boxes(mask: U8, others: U8, shape: Shape) -> list[BoxScore]:
+def _vertical_boxes(mask: U8, others: U8, shape: Shape, size: tuple[int, int]) -> list[BoxScore]:
     """Thin upright objects (pegs): what survives a vertical opening once the wide regions of the
     colour (their support, a base) are taken out. A part whose lower end meets another object
     continues behind it down to the support's top: a peg threaded through a stack of disks shows
     only its tip."""
     import cv2
 
-    h, w = mask.shape
-    mask = _clean(mask)
+    h, w = size
+    mask = _clean(mask, size)
     wide = _odd(0.08 * w)
-    horiz = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wide), np.uint8))
+    horiz = np.asarray(cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wide), np.uint8)), dtype=np.uint8)
     support_top = _support_top(horiz)
-    grown = cv2.dilate(horiz, np.ones((3, 3), np.uint8))
+    grown = np.asarray(cv2.dilate(horiz, np.ones((3, 3), np.uint8)), dtype=np.uint8)
     stub = _odd(0.008 * h)
     cand = cv2.morphologyEx((mask & (1 - grown)).astype(np.uint8), cv2.MORPH_OPEN, np.ones((stub, 1), np.uint8))
     n, _, stats, _ = cv2.connectedComponentsWithStats(cand, connectivity=8)
@@ -320,4 +347,4 @@ def _support_top(horiz: U8) -> int | None:
     if not has.any():
         return None
     tops = np.argmax(cols, axis=0)[has]
-    return int(math.floor(float(np.median(tops))))
+    return math.floor(float(np.median(tops)))

@@ -82,9 +82,7 @@ def load_rgb(image: ImageInput, color_order: ColorOrder | None = None) -> npt.ND
         return _read_path(Path(image))
     if isinstance(image, np.ndarray):
         if color_order not in ("bgr", "rgb"):
-            raise ImageError(
-                "a numpy image needs color_order='bgr' (OpenCV) or color_order='rgb' (PIL, matplotlib)"
-            )
+            raise ImageError("a numpy image needs color_order='bgr' (OpenCV) or color_order='rgb' (PIL, matplotlib)")
         arr = image
         if arr.dtype != np.uint8:
             raise ImageError(f"a numpy image must be uint8, got {arr.dtype}")
@@ -135,5 +133,7 @@ def from_json(text: str) -> list[Detection]:
     for r in records:
         x1, y1, x2, y2 = (float(v) for v in r["bbox"])
         score = r.get("score")
-        out.append(Detection(str(r["phrase"]), (x1, y1, x2, y2), 1.0 if score is None else float(score), r.get("caption", "")))
+        out.append(
+            Detection(str(r["phrase"]), (x1, y1, x2, y2), 1.0 if score is None else float(score), r.get("caption", ""))
+        )
     return out

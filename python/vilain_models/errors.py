@@ -10,13 +10,13 @@ class ModelError(Exception):
     exit_status = 4
 
 
-class ModelsNotInstalled(ModelError):
+class ModelsNotInstalledError(ModelError):
     """torch / transformers (the `models` extra) are not importable."""
 
     code = "models-not-installed"
 
 
-class MissingWeights(ModelError):
+class MissingWeightsError(ModelError):
     """A model's weights are neither in the given folder nor in the local Hugging Face cache."""
 
     code = "missing-weights"

@@ -65,7 +65,10 @@ class GroundingDinoDetector:
         rgb = load_rgb(image, color_order)
         h, w = rgb.shape[:2]
         inputs = self.processor(images=rgb, text=text_query(phrases), return_tensors="pt")
-        inputs = {k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in inputs.items()}
+        inputs = {
+            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device))
+            for k, v in inputs.items()
+        }
         with torch.inference_mode():
             out = self.model(**inputs)
         probs = out.logits[0].float().sigmoid()  # (queries, tokens)

@@ -46,7 +46,10 @@ class Owlv2Detector:
         h, w = rgb.shape[:2]
         queries = [[p.strip().lower() for p in phrases]]
         inputs = self.processor(text=queries, images=rgb, return_tensors="pt", padding=True)
-        inputs = {k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in inputs.items()}
+        inputs = {
+            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device))
+            for k, v in inputs.items()
+        }
         with torch.inference_mode():
             out = self.model(**inputs)
         probs = out.logits[0].float().sigmoid()  # (boxes, phrases)

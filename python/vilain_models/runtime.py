@@ -14,18 +14,20 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from .errors import MissingWeights, ModelsNotInstalled
+from .errors import MissingWeightsError, ModelsNotInstalledError
 
 INSTALL = "pip install 'vilain[models]'  (torch, transformers, pillow)"
 
 
 def import_models() -> tuple[Any, Any]:
-    """(torch, transformers), or ModelsNotInstalled saying how to install them."""
+    """(torch, transformers), or ModelsNotInstalledError saying how to install them."""
     try:
         import torch
         import transformers
     except ImportError as e:
-        raise ModelsNotInstalled(f"the neural models need torch and transformers ({e.name} is missing): {INSTALL}") from e
+        raise ModelsNotInstalledError(
+            f"the neural models need torch and transformers ({e.name} is missing): {INSTALL}"
+        ) from e
     return torch, transformers
 
 
@@ -38,19 +40,23 @@ def download_hint(model_id: str) -> str:
 
 
 def resolve_weights(model_id: str, model_dir: str | os.PathLike[str] | None) -> str:
-    """The local folder or cached repo id to load `model_id` from; MissingWeights when absent."""
+    """The local folder or cached repo id to load `model_id` from; MissingWeightsError when absent."""
     if model_dir is not None:
         folder = Path(model_dir)
         if not (folder / "config.json").is_file():
-            raise MissingWeights(f"no weights for {model_id} in `{folder}` (no config.json there): {download_hint(model_id)}")
+            raise MissingWeightsError(
+                f"no weights for {model_id} in `{folder}` (no config.json there): {download_hint(model_id)}"
+            )
         return str(folder)
     try:
         from huggingface_hub import try_to_load_from_cache
     except ImportError as e:
-        raise ModelsNotInstalled(f"huggingface_hub is missing: {INSTALL}") from e
+        raise ModelsNotInstalledError(f"huggingface_hub is missing: {INSTALL}") from e
     found = try_to_load_from_cache(model_id, "config.json")
     if not isinstance(found, str):
-        raise MissingWeights(f"no weights for {model_id} in the local Hugging Face cache: {download_hint(model_id)}")
+        raise MissingWeightsError(
+            f"no weights for {model_id} in the local Hugging Face cache: {download_hint(model_id)}"
+        )
     return model_id
 
 
@@ -82,10 +88,10 @@ def pick_device(device: str | None) -> tuple[Any, Any]:
 
 
 def load_pretrained(cls: Any, model_id: str, model_dir: str | os.PathLike[str] | None, **kwargs: Any) -> Any:
-    """`cls.from_pretrained` on local files only, with a MissingWeights naming the model."""
+    """`cls.from_pretrained` on local files only, with a MissingWeightsError naming the model."""
     source = resolve_weights(model_id, model_dir)
     with offline():
         try:
             return cls.from_pretrained(source, local_files_only=True, **kwargs)
         except OSError as e:
-            raise MissingWeights(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
+            raise MissingWeightsError(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e

@@ -27,7 +27,7 @@ def image_path(domain: str, i: int) -> Path:
     return DATA / domain / "observations" / f"problem{i}.jpg"
 
 
-def annotations(domain: str, i: int) -> list[Detection]:
+def annotated_boxes(domain: str, i: int) -> list[Detection]:
     doc = json.loads((DATA / domain / "annotated_bboxes" / f"problem{i}.json").read_text())
     return [Detection(v["phrase"], tuple(float(x) for x in v["bbox"])) for v in doc.values()]  # type: ignore[arg-type]
 
@@ -48,7 +48,12 @@ def iou(a: Sequence[float], b: Sequence[float]) -> float:
 def match(found: Sequence[Detection], truth: Sequence[Detection], threshold: float = 0.5) -> dict[int, int]:
     """Greedy one-to-one matching of same-phrase boxes by IoU: {truth index: found index}."""
     pairs = sorted(
-        ((iou(f.box, t.box), ti, fi) for ti, t in enumerate(truth) for fi, f in enumerate(found) if f.phrase == t.phrase),
+        (
+            (iou(f.box, t.box), ti, fi)
+            for ti, t in enumerate(truth)
+            for fi, f in enumerate(found)
+            if f.phrase == t.phrase
+        ),
         reverse=True,
     )
     out: dict[int, int] = {}
@@ -176,7 +181,9 @@ def perturb(bgr: npt.NDArray[np.uint8], kind: str) -> tuple[npt.NDArray[np.uint8
         assert ok
         return np.asarray(cv2.imdecode(buf, cv2.IMREAD_COLOR), dtype=np.uint8), 1.0
     if kind == "larger":
-        return np.asarray(cv2.resize(bgr, (896, 896), interpolation=cv2.INTER_CUBIC), dtype=np.uint8), 896 / bgr.shape[1]
+        return np.asarray(cv2.resize(bgr, (896, 896), interpolation=cv2.INTER_CUBIC), dtype=np.uint8), 896 / bgr.shape[
+            1
+        ]
     if kind == "smaller":
         return np.asarray(cv2.resize(bgr, (352, 352), interpolation=cv2.INTER_AREA), dtype=np.uint8), 352 / bgr.shape[1]
     if kind == "warm":  # a warmer white balance

@@ -34,7 +34,7 @@ def test_writes_the_detections_file_with_the_image_size(tmp_path: Path) -> None:
     assert doc["image_size"] == [512, 512]
     dets = from_json(out.read_text())
     assert sorted(d.phrase for d in dets) == sorted(["wooden stick"] * 3 + ["green disk", "blue disk", "pink disk"])
-    truth = prodg.annotations("hanoi", 1)
+    truth = prodg.annotated_boxes("hanoi", 1)
     assert len(prodg.match(dets, truth)) == len(truth)
 
 
@@ -78,7 +78,18 @@ def test_missing_models_exit_4_with_the_install_command(tmp_path: Path) -> None:
         "sys.meta_path.insert(0, _Hide())\n"
     )
     r = subprocess.run(
-        [sys.executable, "-m", "vilain_models", "detect", "--image", IMAGE, "--knowledge", KNOWLEDGE, "--detector", "owlv2"],
+        [
+            sys.executable,
+            "-m",
+            "vilain_models",
+            "detect",
+            "--image",
+            IMAGE,
+            "--knowledge",
+            KNOWLEDGE,
+            "--detector",
+            "owlv2",
+        ],
         capture_output=True,
         text=True,
         env=dict(os.environ, PYTHONPATH=f"{hide}{os.pathsep}{PYTHON_DIR}"),

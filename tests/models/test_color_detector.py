@@ -27,12 +27,12 @@ def phrases(domain: str) -> list[str]:
 def score(kind: str | None) -> tuple[prodg.BoxScore, int, list[str]]:
     boxes, right, wrong = prodg.BoxScore(), 0, []
     for domain, i in prodg.PROBLEMS:
-        bgr = cv2.imread(str(prodg.image_path(domain, i)))
+        bgr = np.asarray(cv2.imread(str(prodg.image_path(domain, i))), dtype=np.uint8)
         f = 1.0
         if kind is not None:
             bgr, f = prodg.perturb(bgr, kind)
         found = prodg.scaled(DETECTOR.detect(bgr, phrases(domain), color_order="bgr"), 1 / f)
-        truth = prodg.annotations(domain, i)
+        truth = prodg.annotated_boxes(domain, i)
         if domain == "hanoi":
             boxes.add(found, truth)
         if prodg.same_supports(found, truth):
@@ -91,11 +91,11 @@ def test_results_are_deterministic() -> None:
 
 def test_a_new_colour_is_data_not_code() -> None:
     toml = (prodg.ROOT / "python" / "vilain_models" / "color_table.toml").read_text()
-    toml += '\n[color.teal]\nprototypes = [[88, 200, 200]]\n'
+    toml += "\n[color.teal]\nprototypes = [[88, 200, 200]]\n"
     det = ColorDetector(ColorTable.from_toml(toml))
     img = np.full((200, 200, 3), 25, np.uint8)
-    hsv = np.uint8([[[88, 200, 200]]])
-    bgr = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0, 0]
+    hsv = np.array([[[88, 200, 200]]], dtype=np.uint8)
+    bgr = np.asarray(cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR))[0, 0]
     img[50:110, 60:120] = bgr
     found = det.detect(img, ["teal block"], color_order="bgr")
     assert found and isinstance(found[0], Detection)

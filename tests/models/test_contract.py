@@ -29,7 +29,7 @@ def test_a_missing_or_broken_image_names_the_path(tmp_path: Path) -> None:
         load_rgb(tmp_path / "absent.jpg")
     bad = tmp_path / "bad.jpg"
     bad.write_bytes(b"not a jpeg")
-    with pytest.raises(ImageError, match="bad.jpg"):
+    with pytest.raises(ImageError, match=r"bad\.jpg"):
         load_rgb(bad)
 
 
@@ -45,7 +45,10 @@ def test_detections_json_is_what_vilain_interpret_reads() -> None:
 
 
 def test_prodg_boxes_read_in_file_order() -> None:
-    text = '{"peg2": {"bbox": [5, 6, 7, 8], "phrase": "wooden stick", "caption": ""}, "peg1": {"bbox": [1, 2, 3, 4], "phrase": "wooden stick"}}'
+    text = (
+        '{"peg2": {"bbox": [5, 6, 7, 8], "phrase": "wooden stick", "caption": ""},'
+        ' "peg1": {"bbox": [1, 2, 3, 4], "phrase": "wooden stick"}}'
+    )
     assert [d.box for d in from_json(text)] == [(5, 6, 7, 8), (1, 2, 3, 4)]
 
 

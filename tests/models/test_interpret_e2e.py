@@ -51,8 +51,10 @@ def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
     boxes = tmp_path / "detections.json"
     env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"))
     r = subprocess.run(
-        [sys.executable, "-m", "vilain_models", "detect", "--image", str(image), "--knowledge", str(knowledge)]
-        + ["--detector", "color", "--out", str(boxes)],
+        [
+            *[sys.executable, "-m", "vilain_models", "detect", "--image", str(image), "--knowledge", str(knowledge)],
+            *["--detector", "color", "--out", str(boxes)],
+        ],
         capture_output=True,
         text=True,
         env=env,
@@ -63,7 +65,12 @@ def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
     init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
     with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
         args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl"), "--knowledge", str(knowledge)]
-        args += ["--detections", str(boxes), "--instruction", (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text()]
+        args += [
+            "--detections",
+            str(boxes),
+            "--instruction",
+            (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text(),
+        ]
         args += ["--llm-url", llm.url, "--model", "mock", "--json", "--exclude-example", "problem1"]
         out = subprocess.run(args, capture_output=True, text=True, timeout=120, cwd=prodg.ROOT)
         assert llm.requests, "the interpreter asked the LLM"

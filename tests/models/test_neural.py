@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import require
-from vilain_models import Detection, MissingWeights
+from vilain_models import Detection, MissingWeightsError
 from vilain_models.boxes import cxcywh_to_pixels
 
 HAVE_MODELS = all(importlib.util.find_spec(m) is not None for m in ("torch", "transformers"))
@@ -81,7 +81,10 @@ def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: n
         out, inputs["input_ids"], threshold=0.0, text_threshold=0.0, target_sizes=[(120, 200)]
     )[0]["boxes"]
     ours = sorted(tuple(round(v, 2) for v in d.box) for d in found)
-    theirs = sorted(tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120))) for b in ref.tolist())
+    theirs = sorted(
+        tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120), strict=True))
+        for b in ref.tolist()
+    )
     assert ours == theirs
 
 
@@ -90,7 +93,12 @@ def test_grounding_dino_thresholds(dino_dir: Path, image: np.ndarray) -> None:
 
     det = GroundingDinoDetector(model_dir=dino_dir, device="cpu")
     assert (det.box_threshold, det.text_threshold) == (0.35, 0.25)
-    scores = [d.score for d in GroundingDinoDetector(model_dir=dino_dir, box_threshold=0.0, text_threshold=0.0).detect(image, PHRASES, color_order="rgb")]
+    scores = [
+        d.score
+        for d in GroundingDinoDetector(model_dir=dino_dir, box_threshold=0.0, text_threshold=0.0).detect(
+            image, PHRASES, color_order="rgb"
+        )
+    ]
     cut = sorted(scores)[len(scores) // 2]
     det.box_threshold, det.text_threshold = cut, 0.0
     kept = det.detect(image, PHRASES, color_order="rgb")
@@ -113,7 +121,10 @@ def test_owlv2_boxes_labels_and_threshold(owl_dir: Path, image: np.ndarray) -> N
 def test_blip2_one_caption_per_box_batched(blip_dir: Path, image: np.ndarray) -> None:
     from vilain_models import Blip2Captioner
 
-    dets = [Detection(p, (10.0 * i, 5.0, 10.0 * i + 60, 90.0)) for i, p in enumerate(["green disk", "blue disk", "pink disk"])]
+    dets = [
+        Detection(p, (10.0 * i, 5.0, 10.0 * i + 60, 90.0))
+        for i, p in enumerate(["green disk", "blue disk", "pink disk"])
+    ]
     one = Blip2Captioner(model_dir=blip_dir, device="cpu", batch_size=1, max_new_tokens=4)
     all_at_once = Blip2Captioner(model_dir=blip_dir, device="cpu", batch_size=8, max_new_tokens=4)
     a = one.caption(image, dets, color_order="rgb")
@@ -131,12 +142,12 @@ def test_blip2_prompt_is_the_papers() -> None:
 def test_missing_weights_name_the_model_and_the_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from vilain_models import Blip2Captioner, GroundingDinoDetector, Owlv2Detector
 
-    with pytest.raises(MissingWeights, match=r"IDEA-Research/grounding-dino-tiny.*huggingface-cli download"):
+    with pytest.raises(MissingWeightsError, match=r"IDEA-Research/grounding-dino-tiny.*huggingface-cli download"):
         GroundingDinoDetector(model_dir=tmp_path / "absent")
     monkeypatch.setenv("HF_HOME", str(tmp_path / "empty-cache"))
     monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "empty-cache" / "hub"))
     for cls, name in ((Owlv2Detector, "owlv2"), (Blip2Captioner, "blip2")):
-        with pytest.raises(MissingWeights, match=rf"{name}.*cache.*huggingface-cli download"):
+        with pytest.raises(MissingWeightsError, match=rf"{name}.*cache.*huggingface-cli download"):
             cls()
 
 

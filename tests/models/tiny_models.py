@@ -4,21 +4,27 @@ Tokenizers are built from a small vocabulary here: nothing downloads."""
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 from typing import Any
 
 WORDS = ["green", "blue", "pink", "disk", "wooden", "stick", "question", "describe", "this", "answer", "a", "the"]
 
 
+def tf() -> Any:
+    """transformers, untyped: its configs take their fields as keyword arguments mypy cannot see."""
+    return importlib.import_module("transformers")
+
+
 def bert_tokenizer() -> Any:
-    from transformers import BertTokenizer
+    BertTokenizer = tf().BertTokenizer  # noqa: N806
 
     vocab = {t: i for i, t in enumerate(["[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", ".", "?", ":", *WORDS])}
     return BertTokenizer(vocab=vocab)
 
 
 def clip_tokenizer() -> Any:
-    from transformers import CLIPTokenizer
+    CLIPTokenizer = tf().CLIPTokenizer  # noqa: N806
 
     # As in CLIP's own vocabulary: id 0 is an ordinary token (OWL masks out queries that start
     # with id 0) and the end token has the largest id (CLIP pools the text at the largest id).
@@ -32,17 +38,12 @@ def clip_tokenizer() -> Any:
 
 def save_grounding_dino(folder: Path) -> Path:
     import torch
-    from transformers import (
-        GroundingDinoConfig,
-        GroundingDinoForObjectDetection,
-        GroundingDinoImageProcessor,
-        GroundingDinoProcessor,
-        SwinConfig,
-    )
+
+    t = tf()
 
     torch.manual_seed(0)
     tok = bert_tokenizer()
-    swin = SwinConfig(
+    swin = t.SwinConfig(
         window_size=7,
         embed_dim=8,
         depths=[1, 1, 1, 1],
@@ -60,7 +61,7 @@ def save_grounding_dino(folder: Path) -> Path:
         "max_position_embeddings": 64,
         "vocab_size": tok.vocab_size,
     }
-    config = GroundingDinoConfig(
+    config = t.GroundingDinoConfig(
         d_model=32,  # GroupNorm in the input projections takes 32 groups
         encoder_layers=1,
         decoder_layers=2,  # with one, transformers finds no box heads to tie and refuses
@@ -77,19 +78,20 @@ def save_grounding_dino(folder: Path) -> Path:
         max_text_len=32,
         text_config=text,
     )
-    GroundingDinoForObjectDetection(config).eval().save_pretrained(folder)
-    images = GroundingDinoImageProcessor(size={"shortest_edge": 64, "longest_edge": 96})
-    GroundingDinoProcessor(image_processor=images, tokenizer=tok).save_pretrained(folder)
+    t.GroundingDinoForObjectDetection(config).eval().save_pretrained(folder)
+    images = t.GroundingDinoImageProcessor(size={"shortest_edge": 96, "longest_edge": 160})
+    t.GroundingDinoProcessor(image_processor=images, tokenizer=tok).save_pretrained(folder)
     return folder
 
 
 def save_owlv2(folder: Path) -> Path:
     import torch
-    from transformers import Owlv2Config, Owlv2ForObjectDetection, Owlv2ImageProcessor, Owlv2Processor
+
+    t = tf()
 
     torch.manual_seed(0)
     tok = clip_tokenizer()
-    config = Owlv2Config(
+    config = t.Owlv2Config(
         text_config={
             "vocab_size": len(tok),
             "hidden_size": 16,
@@ -111,22 +113,23 @@ def save_owlv2(folder: Path) -> Path:
         },
         projection_dim=16,
     )
-    Owlv2ForObjectDetection(config).eval().save_pretrained(folder)
-    images = Owlv2ImageProcessor(size={"height": 64, "width": 64})
-    Owlv2Processor(image_processor=images, tokenizer=tok).save_pretrained(folder)
+    t.Owlv2ForObjectDetection(config).eval().save_pretrained(folder)
+    images = t.Owlv2ImageProcessor(size={"height": 64, "width": 64})
+    t.Owlv2Processor(image_processor=images, tokenizer=tok).save_pretrained(folder)
     return folder
 
 
 def save_blip2(folder: Path) -> Path:
     import torch
-    from transformers import Blip2Config, Blip2ForConditionalGeneration, Blip2Processor, BlipImageProcessor
+
+    t = tf()
 
     torch.manual_seed(0)
     tok = bert_tokenizer()
-    processor = Blip2Processor(
-        image_processor=BlipImageProcessor(size={"height": 32, "width": 32}), tokenizer=tok, num_query_tokens=4
+    processor = t.Blip2Processor(
+        image_processor=t.BlipImageProcessor(size={"height": 32, "width": 32}), tokenizer=tok, num_query_tokens=4
     )
-    config = Blip2Config(
+    config = t.Blip2Config(
         vision_config={
             "hidden_size": 16,
             "intermediate_size": 16,
@@ -159,6 +162,6 @@ def save_blip2(folder: Path) -> Path:
         num_query_tokens=4,
         image_token_index=processor.tokenizer.convert_tokens_to_ids("<image>"),
     )
-    Blip2ForConditionalGeneration(config).eval().save_pretrained(folder)
+    t.Blip2ForConditionalGeneration(config).eval().save_pretrained(folder)
     processor.save_pretrained(folder)
     return folder
