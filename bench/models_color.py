@@ -31,6 +31,7 @@ def phrases(domain: str) -> list[str]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--core", action="store_true", help="also score objects and on-facts through the vilain binary")
     args = ap.parse_args()
     det = ColorDetector()
     times = []
@@ -60,6 +61,33 @@ def main() -> None:
             f"{kind or 'dataset':9s} hanoi boxes recall {boxes.recall:.3f} precision {boxes.precision:.3f} (IoU 0.5); "
             f"rests-on right {right}/20"
         )
+    if args.core:
+        score_through_core(det)
+
+
+def score_through_core(det: ColorDetector) -> None:
+    """The ground truth's objects and on/ontable facts from the Rust core's naming of the boxes."""
+    import tempfile
+
+    import core
+
+    exe = core.vilain_binary()
+    if exe is None:
+        print("core: no vilain binary (cargo build -p vilain-cli)")
+        return
+    objects_right, on_right, wrong = 0, 0, []
+    with tempfile.TemporaryDirectory() as tmp:
+        for domain, i in prodg.PROBLEMS:
+            dets = det.detect(str(prodg.image_path(domain, i)), phrases(domain))
+            reading = core.interpret(exe, domain, i, dets, Path(tmp))
+            truth = prodg.truth_pddl(domain, i)
+            ok_objects = reading.objects == prodg.truth_objects(truth)
+            ok_on = prodg.on_facts(reading.names, dets) == prodg.truth_on_facts(truth)
+            objects_right += ok_objects
+            on_right += ok_on
+            if not (ok_objects and ok_on):
+                wrong.append(f"{domain}{i}")
+    print(f"core: objects exact {objects_right}/20, on facts exact {on_right}/20; wrong: {', '.join(wrong) or 'none'}")
 
 
 if __name__ == "__main__":
