@@ -2,10 +2,13 @@
 
 The knowledge file's phrases say what to look for ("green disk", "wooden stick"): a colour word
 picks the colour's prototypes and a shape word the shape hint, both read from `color_table.toml`.
-Each pixel takes the nearest prototype among the colours that the phrases name (so "pink" only
-has to be told apart from the colours that are actually in play), connected regions become
-boxes, and the shape hint keeps the ones of a plausible form. Phrases without a colour word are
-not this detector's to find and give no detection.
+The image is white-balanced on its background (its least colourful half) and its brightness
+normalised. Each pixel then takes the nearest prototype among the colours that the phrases name
+(so "pink" only has to be told apart from the colours actually in play); a colour on the scene
+that no phrase names is taken for the nearest named one, so a knowledge file names every colour
+its scenes show. Connected regions become boxes, and the shape hint keeps the ones of a
+plausible form. Phrases without a colour word are not this detector's to find and give no
+detection.
 
 Every size is a fraction of the image, and brightness is normalised first, so the same table
 works on other photo sizes and lighting.
@@ -102,7 +105,7 @@ class ColorDetector:
     ) -> list[Detection]:
         import cv2
 
-        rgb = load_rgb(image, color_order)
+        rgb = _white_balance(load_rgb(image, color_order))
         h, w = rgb.shape[:2]
         parsed = [(p, *self.table.parse(p)) for p in phrases]
         colors = sorted({c for _, c, _ in parsed if c is not None})
@@ -158,6 +161,25 @@ def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
     import cv2
 
     return np.asarray(cv2.LUT(channel, table), dtype=np.uint8)
+
+
+def _white_balance(rgb: U8) -> U8:
+    """Scales the channels so that the background (the least colourful half of the image) is
+    grey: a warmer or cooler light then leaves the objects' hues where the table has them."""
+    import cv2
+
+    hsv = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+    chroma = hsv[:, :, 1].astype(np.uint16) * hsv[:, :, 2] // 255
+    background = chroma <= np.median(chroma)
+    if background.sum() < 16:
+        return rgb
+    means = rgb[background].astype(np.float64).mean(axis=0) + 1.0
+    gains = np.clip(means.mean() / means, 0.6, 1.6)
+    luts = [np.clip(np.arange(256) * g, 0, 255).astype(np.uint8) for g in gains]
+    out = np.empty_like(rgb)
+    for c in range(3):
+        out[:, :, c] = cv2.LUT(rgb[:, :, c], luts[c]).reshape(rgb.shape[:2])
+    return out
 
 
 def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:

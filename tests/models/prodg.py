@@ -186,13 +186,16 @@ def perturb(bgr: npt.NDArray[np.uint8], kind: str) -> tuple[npt.NDArray[np.uint8
         ]
     if kind == "smaller":
         return np.asarray(cv2.resize(bgr, (352, 352), interpolation=cv2.INTER_AREA), dtype=np.uint8), 352 / bgr.shape[1]
+    if kind == "cool":  # a cooler white balance
+        out = bgr.astype(np.float32) * np.array([1.12, 1.0, 0.88], np.float32)
+        return np.clip(out, 0, 255).astype(np.uint8), 1.0
     if kind == "warm":  # a warmer white balance
         out = bgr.astype(np.float32) * np.array([0.85, 1.0, 1.12], np.float32)
         return np.clip(out, 0, 255).astype(np.uint8), 1.0
     raise ValueError(kind)
 
 
-PERTURBATIONS = ("darker", "brighter", "gamma", "blur", "jpeg", "larger", "smaller", "warm")
+PERTURBATIONS = ("darker", "brighter", "gamma", "blur", "jpeg", "larger", "smaller", "warm", "cool")
 
 
 def scaled(dets: Sequence[Detection], f: float) -> list[Detection]:

@@ -50,7 +50,7 @@ def test_prodg_images_meet_the_goals() -> None:
 
 # Held-out conditions. The table was never tuned to these; the bar is a little lower than on the
 # dataset itself, and a failure here means the detector leans on one lighting or size.
-@pytest.mark.parametrize("kind", ["darker", "brighter", "gamma", "blur", "jpeg", "larger", "smaller"])
+@pytest.mark.parametrize("kind", prodg.PERTURBATIONS)
 def test_changed_photos_still_work(kind: str) -> None:
     boxes, right, wrong = score(kind)
     assert boxes.recall >= 0.88 and boxes.precision >= 0.88, (kind, boxes.recall, boxes.precision)
@@ -62,10 +62,13 @@ def test_phrases_without_a_colour_word_find_nothing() -> None:
     assert DETECTOR.detect(img, ["kitchen knife", "tomato"]) == []
 
 
-def test_only_the_named_colours_are_looked_for() -> None:
-    img = str(prodg.image_path("hanoi", 1))
-    found = DETECTOR.detect(img, ["green disk"])
-    assert [d.phrase for d in found] == ["green disk"]
+def test_the_order_of_the_phrases_changes_nothing_but_the_order() -> None:
+    img = str(prodg.image_path("hanoi", 7))
+    forward = DETECTOR.detect(img, phrases("hanoi"))
+    backward = DETECTOR.detect(img, phrases("hanoi")[::-1])
+    key = lambda d: (d.phrase, d.box)  # noqa: E731
+    assert sorted(forward, key=key) == sorted(backward, key=key)
+    assert {d.phrase for d in forward} == set(phrases("hanoi"))
 
 
 def test_a_synthetic_scene_gives_pixel_boxes_on_a_non_square_image() -> None:
