@@ -146,6 +146,9 @@ def test_missing_weights_name_the_model_and_the_command(tmp_path: Path, monkeypa
         GroundingDinoDetector(model_dir=tmp_path / "absent")
     monkeypatch.setenv("HF_HOME", str(tmp_path / "empty-cache"))
     monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "empty-cache" / "hub"))
+    # huggingface_hub reads the variable at import: point its constant there too, so that a machine
+    # whose real cache holds these models still sees an empty one here.
+    monkeypatch.setattr("huggingface_hub.constants.HF_HUB_CACHE", str(tmp_path / "empty-cache" / "hub"))
     for cls, name in ((Owlv2Detector, "owlv2"), (Blip2Captioner, "blip2")):
         with pytest.raises(MissingWeightsError, match=rf"{name}.*cache.*huggingface-cli download"):
             cls()
@@ -178,3 +181,22 @@ def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
     scene = vilain.Scene.from_detections([{"phrase": d.phrase, "bbox": list(d.box), "score": d.score} for d in found])
     names = [n for n, _ in k.objects(scene)]
     assert len(names) == len(found) and len(set(names)) == len(names)
+
+
+def test_weights_load_from_the_local_hugging_face_cache(
+    owl_dir: Path, image: np.ndarray, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The users' default: a model id, resolved in the local cache (as `huggingface-cli download`
+    leaves it: models--ORG--NAME/snapshots/REV plus refs/main), with the hub offline."""
+    import shutil
+
+    from vilain_models import Owlv2Detector
+
+    repo = tmp_path / "hub" / "models--test-org--tiny-owlv2"
+    shutil.copytree(owl_dir, repo / "snapshots" / "0123abcd")
+    (repo / "refs").mkdir()
+    (repo / "refs" / "main").write_text("0123abcd")
+    monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "hub"))
+    monkeypatch.setattr("huggingface_hub.constants.HF_HUB_CACHE", str(tmp_path / "hub"))
+    det = Owlv2Detector("test-org/tiny-owlv2", device="cpu", box_threshold=0.0)
+    assert len(det.detect(image, PHRASES, color_order="rgb")) == (64 // 16) ** 2
