@@ -13,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import core
 import prodg
 from conftest import require
@@ -78,3 +80,27 @@ def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
     doc = json.loads(out.stdout)
     assert doc["verdict"] == "solved" and "(move" in doc["plan"]
     assert prodg.truth_objects(doc["problem"]) == prodg.truth_objects(prodg.truth_pddl("hanoi", 1))
+
+
+def test_interpret_image_in_one_step_once_wired(tmp_path: Path) -> None:
+    """`vilain interpret --image IMG --detector color --out DIR`: the Rust side runs
+    `python -m vilain_models detect` and writes the detections it used into DIR. Skips (also in
+    CI) while the binary has no `--detector` option yet."""
+    exe = binary()
+    help_text = subprocess.run([exe, "interpret", "--help"], capture_output=True, text=True, timeout=60).stdout
+    if "--detector" not in help_text:
+        pytest.skip("this vilain binary does not delegate --image to vilain_models yet")
+    init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
+    out_dir = tmp_path / "run"
+    env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"))
+    with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
+        args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl")]
+        args += ["--knowledge", str(prodg.ROOT / "knowledge" / "hanoi.toml")]
+        args += ["--image", str(prodg.image_path("hanoi", 1)), "--detector", "color", "--out", str(out_dir)]
+        args += ["--instruction", (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text()]
+        args += ["--llm-url", llm.url, "--model", "mock", "--json", "--exclude-example", "problem1"]
+        r = subprocess.run(args, capture_output=True, text=True, timeout=180, cwd=prodg.ROOT, env=env)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["verdict"] == "solved"
+    written = list(out_dir.glob("*detections*.json"))
+    assert written and len(from_json(written[0].read_text())) == 6
