@@ -90,6 +90,8 @@ def load_rgb(image: ImageInput, color_order: ColorOrder | None = None) -> npt.ND
             arr = np.repeat(arr[:, :, None], 3, axis=2)
         if arr.ndim != 3 or arr.shape[2] not in (3, 4):
             raise ImageError(f"a numpy image must be (H, W, 3) or (H, W, 4), got {arr.shape}")
+        if arr.shape[0] == 0 or arr.shape[1] == 0:
+            raise ImageError(f"an empty image ({arr.shape[1]}x{arr.shape[0]} pixels)")
         arr = arr[:, :, :3]
         if color_order == "bgr":
             arr = arr[:, :, ::-1]

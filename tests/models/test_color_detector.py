@@ -103,3 +103,17 @@ def test_a_new_colour_is_data_not_code() -> None:
     found = det.detect(img, ["teal block"], color_order="bgr")
     assert found and isinstance(found[0], Detection)
     assert prodg.iou(found[0].box, (60, 50, 120, 110)) > 0.9
+
+
+@pytest.mark.parametrize("shape", [(1, 1, 3), (3, 3, 3), (2, 500, 3), (500, 2, 3), (64, 64)])
+@pytest.mark.parametrize("fill", [0, 128, 255])
+def test_degenerate_images_give_no_detections_and_no_crash(shape: tuple[int, ...], fill: int) -> None:
+    img = np.full(shape, fill, np.uint8)
+    assert DETECTOR.detect(img, ["red block", "wooden stick", "green disk"], color_order="bgr") == []
+
+
+def test_an_empty_image_is_a_clear_error() -> None:
+    from vilain_models import ImageError
+
+    with pytest.raises(ImageError, match="empty image"):
+        DETECTOR.detect(np.zeros((0, 10, 3), np.uint8), ["red block"], color_order="bgr")
