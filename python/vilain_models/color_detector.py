@@ -1,0 +1,372 @@
+"""ColorDetector: coloured objects found with OpenCV alone, no weights.
+
+The knowledge file's phrases say what to look for ("green disk", "wooden stick"): a colour word
+picks the colour's prototypes and a shape word the shape hint, both read from `color_table.toml`.
+The image is white-balanced on its background (its least colourful half) and its brightness
+normalised. Each pixel then takes the nearest prototype among the colours that the phrases name
+(so "pink" only has to be told apart from the colours actually in play); a colour on the scene
+that no phrase names is taken for the nearest named one, so a knowledge file names every colour
+its scenes show. Connected regions become boxes, and the shape hint keeps the ones of a
+plausible form. Phrases without a colour word are not this detector's to find and give no
+detection.
+
+Every size is a fraction of the image, and brightness is normalised first, so the same table
+works on other photo sizes and lighting.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+import numpy.typing as npt
+
+from .contract import ColorOrder, Detection, ImageInput, load_rgb
+
+U8 = npt.NDArray[np.uint8]
+
+
+@dataclass(frozen=True)
+class Shape:
+    name: str
+    words: tuple[str, ...]
+    min_aspect: float
+    max_aspect: float
+    min_area: float
+    vertical: bool
+    stacks: bool
+
+
+@dataclass(frozen=True)
+class ColorTable:
+    """The colour prototypes and shape hints (see color_table.toml for their meaning)."""
+
+    colors: dict[str, tuple[tuple[float, float, float], ...]]
+    color_words: dict[str, str]
+    shapes: dict[str, Shape]
+    shape_words: dict[str, str]
+    pixel: dict[str, float]
+
+    @classmethod
+    def from_toml(cls, text: str) -> ColorTable:
+        doc = tomllib.loads(text)
+        colors: dict[str, tuple[tuple[float, float, float], ...]] = {}
+        color_words: dict[str, str] = {}
+        for name, entry in doc["color"].items():
+            colors[name] = tuple((float(p[0]), float(p[1]), float(p[2])) for p in entry["prototypes"])
+            for w in entry.get("words", [name]):
+                color_words[w] = name
+        shapes: dict[str, Shape] = {}
+        shape_words: dict[str, str] = {}
+        for name, entry in doc["shape"].items():
+            shapes[name] = Shape(
+                name,
+                tuple(entry["words"]),
+                float(entry["min_aspect"]),
+                float(entry["max_aspect"]),
+                float(entry["min_area"]),
+                bool(entry.get("vertical", False)),
+                bool(entry.get("stacks", False)),
+            )
+            for w in entry["words"]:
+                shape_words[w] = name
+        return cls(colors, color_words, shapes, shape_words, {k: float(v) for k, v in doc["pixel"].items()})
+
+    @classmethod
+    def default(cls) -> ColorTable:
+        return cls.from_toml(resources.files(__package__).joinpath("color_table.toml").read_text("utf-8"))
+
+    def parse(self, phrase: str) -> tuple[str | None, Shape]:
+        """The colour and shape a phrase names; the shape is `any` without a shape word."""
+        color = None
+        shape = self.shapes["any"]
+        for word in phrase.lower().replace("-", " ").split():
+            if word in self.color_words and color is None:
+                color = self.color_words[word]
+            if word in self.shape_words:
+                shape = self.shapes[self.shape_words[word]]
+        return color, shape
+
+
+class ColorDetector:
+    """Finds the coloured objects that the phrases name. No weights; OpenCV and numpy only."""
+
+    def __init__(self, table: ColorTable | None = None) -> None:
+        self.table = table or ColorTable.default()
+        # One lookup table per set of colours in play, built on first use and reused.
+        self._luts: dict[tuple[str, ...], U8] = {}
+
+    def detect(
+        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+    ) -> list[Detection]:
+        import cv2
+
+        rgb = _white_balance(load_rgb(image, color_order))
+        h, w = rgb.shape[:2]
+        parsed = [(p, *self.table.parse(p)) for p in phrases]
+        colors = sorted({c for _, c, _ in parsed if c is not None})
+        if not colors:
+            return []
+        labels = self._classify(np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8), tuple(colors))
+        found: list[tuple[Detection, int]] = []
+        upright: list[Detection] = []
+        for phrase, color, shape in parsed:
+            if color is None:
+                continue
+            full = labels == colors.index(color) + 1
+            # Work on the part of the image where the colour is, with a margin wider than any
+            # kernel, so that the morphology gives what it gives on the whole image, faster.
+            x0, y0, x9, y9 = _bounds(full, margin=_odd(0.08 * max(h, w)) + 4)
+            if x9 <= x0:
+                continue
+            mask = full[y0:y9, x0:x9].astype(np.uint8)
+            if shape.vertical:
+                others = ((labels[y0:y9, x0:x9] != 0) & (mask == 0)).astype(np.uint8)
+                boxes = _vertical_boxes(mask, others, shape, (h, w))
+            else:
+                boxes = _blob_boxes(mask, shape, (h, w))
+            for (x1, y1, x2, y2), score in (((b[0] + x0, b[1] + y0, b[2] + x0, b[3] + y0), sc) for b, sc in boxes):
+                det = Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), round(score, 4))
+                if shape.vertical:  # behind the others by nature: not a fringe
+                    upright.append(det)
+                else:
+                    found.append((det, round(score * (x2 - x1) * (y2 - y1))))
+        return upright + _one_per_place(found, (h, w))
+
+    def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
+        """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
+        px = self.table.pixel
+        s = hsv[:, :, 1].astype(np.uint16)
+        v = hsv[:, :, 2]
+        chroma = (s * v.astype(np.uint16)) // 255
+        floor = max(px["min_chroma"], px["chroma_over_median"] * float(np.median(chroma)))
+        p99 = max(float(np.percentile(v, 99)), 1.0)
+        gain = px["reference_value"] / p99
+        v_lut = np.clip(np.arange(256) * gain, 0, 255).astype(np.uint8)
+        v_norm = cv2_lut(v, v_lut)
+        lut = self._luts.get(colors)
+        if lut is None:
+            lut = self._luts[colors] = _build_class_lut(self.table, colors)
+        index = hsv[:, :, 0].astype(np.int32) * 4096 + (hsv[:, :, 1] >> 2).astype(np.int32) * 64 + (v_norm >> 2)
+        labels = lut.ravel()[index]
+        labels[chroma < floor] = 0
+        return labels
+
+
+def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
+    import cv2
+
+    return np.asarray(cv2.LUT(channel, table), dtype=np.uint8)
+
+
+def _white_balance(rgb: U8) -> U8:
+    """Scales the channels so that the background (the least colourful half of the image) is
+    grey: a warmer or cooler light then leaves the objects' hues where the table has them."""
+    import cv2
+
+    hsv = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+    chroma = hsv[:, :, 1].astype(np.uint16) * hsv[:, :, 2] // 255
+    background = chroma <= np.median(chroma)
+    if background.sum() < 16:
+        return rgb
+    means = rgb[background].astype(np.float64).mean(axis=0) + 1.0
+    gains = np.clip(means.mean() / means, 0.6, 1.6)
+    luts = [np.clip(np.arange(256) * g, 0, 255).astype(np.uint8) for g in gains]
+    out = np.empty_like(rgb)
+    for c in range(3):
+        out[:, :, c] = cv2.LUT(rgb[:, :, c], luts[c]).reshape(rgb.shape[:2])
+    return out
+
+
+def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:
+    """(H, S/4, V/4) → class, so that classifying an image is one table lookup per pixel."""
+    px = table.pixel
+    hue = np.arange(180, dtype=np.float32)[:, None, None]
+    sat = (np.arange(64, dtype=np.float32) * 4 + 2)[None, :, None]
+    val = (np.arange(64, dtype=np.float32) * 4 + 2)[None, None, :]
+    best = np.full((180, 64, 64), np.inf, dtype=np.float32)
+    label = np.zeros((180, 64, 64), dtype=np.uint8)
+    for i, c in enumerate(colors):
+        for ph, ps, pv in table.colors[c]:
+            dh = np.abs(hue - ph)
+            dh = np.minimum(dh, 180 - dh)
+            d = np.sqrt(
+                (dh / px["hue_scale"]) ** 2 + ((sat - ps) / px["sat_scale"]) ** 2 + ((val - pv) / px["val_scale"]) ** 2
+            )
+            closer = d < best
+            best = np.where(closer, d, best)
+            label = np.where(closer, np.uint8(i + 1), label)
+    label[best > px["max_distance"]] = 0
+    return label
+
+
+BoxScore = tuple[tuple[int, int, int, int], float]
+
+
+def _odd(size: float) -> int:
+    """A kernel size: odd, so that its anchor is its centre (an even kernel shifts the boxes)."""
+    return max(1, round(size)) | 1
+
+
+def _clean(mask: U8, size: tuple[int, int]) -> U8:
+    import cv2
+
+    k = _odd(min(size) / 170)
+    kernel = np.ones((k, k), np.uint8)
+    opened = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
+    return np.asarray(cv2.morphologyEx(opened, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
+
+
+def _bounds(mask: npt.NDArray[np.bool_], margin: int) -> tuple[int, int, int, int]:
+    """(x0, y0, x9, y9): the rows and columns holding `mask`, grown by `margin`, in the image."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return 0, 0, 0, 0
+    h, w = mask.shape
+    return (
+        max(0, int(cols[0]) - margin),
+        max(0, int(rows[0]) - margin),
+        min(w, int(cols[-1]) + 1 + margin),
+        min(h, int(rows[-1]) + 1 + margin),
+    )
+
+
+def _blob_boxes(mask: U8, shape: Shape, size: tuple[int, int]) -> list[BoxScore]:
+    import cv2
+
+    h, w = size
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(_clean(mask, size), connectivity=8)
+    out: list[BoxScore] = []
+    for i in range(1, n):
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        if area < shape.min_area * h * w:
+            continue
+        pieces = [(x, y, bw, bh, area)]
+        if shape.stacks:
+            pieces = _split_stack(lab[y : y + bh, x : x + bw] == i, x, y)
+        for px, py, pw, ph, parea in pieces:
+            if parea >= shape.min_area * h * w and shape.min_aspect <= pw / ph <= shape.max_aspect:
+                out.append(((px, py, px + pw, py + ph), min(1.0, parea / (pw * ph))))
+    return out
+
+
+def _split_stack(region: npt.NDArray[np.bool_], x0: int, y0: int) -> list[tuple[int, int, int, int, int]]:
+    """A region of one colour that is several objects stacked (two disks of one colour on each
+    other): split it at the row where its width steps up most, when even the widest rows above are
+    narrower than the part below (a disk's own top face and hole do not make such a step)."""
+    hgt = len(region)
+    any_row = region.any(axis=1)
+    first = np.where(any_row, np.argmax(region, axis=1), 0)
+    last = np.where(any_row, region.shape[1] - 1 - np.argmax(region[:, ::-1], axis=1), -1)
+    extent = (last - first + 1).astype(np.float64)
+    lo, hi = round(0.25 * hgt), round(0.75 * hgt)
+    if hgt >= 8 and hi > lo:
+        step = max(1, round(0.08 * hgt))
+        # Median width of the step+1 rows from each row on, minus that of the step+1 rows before
+        # (lo and hi keep both windows inside the region).
+        windows = np.median(np.lib.stride_tricks.sliding_window_view(extent, step + 1), axis=1)
+        cuts = np.arange(lo, hi)
+        jumps = windows[cuts] - windows[np.maximum(cuts - step - 1, 0)]
+        cut = lo + int(np.argmax(jumps))
+        # The widest rows above (a disk's top face is as wide as the disk) against the rows below.
+        above, below = float(np.percentile(extent[:cut], 90)), float(np.median(extent[cut:]))
+        if jumps.max() > 0 and above < 0.9 * below:
+            return _split_stack(region[:cut], x0, y0) + _split_stack(region[cut:], x0, y0 + cut)
+    ys, xs = np.nonzero(region)
+    if ys.size == 0:
+        return []
+    x1, x2, y1, y2 = int(xs.min()), int(xs.max()) + 1, int(ys.min()), int(ys.max()) + 1
+    return [(x0 + x1, y0 + y1, x2 - x1, y2 - y1, int(ys.size))]
+
+
+def _one_per_place(found: list[tuple[Detection, int]], size: tuple[int, int]) -> list[Detection]:
+    """Drops a detection whose box lies 80% or more inside boxes of larger detections, or
+    overlaps one of them at IoU > 0.5: the fringe where two colours meet takes a third colour's
+    hue (yellow over pink reads orange), and one object's lit and shaded faces can fall into two
+    close colours. The larger region is the object. Stacked objects overlap far less than that."""
+    h, w = size
+    taken = np.zeros((h, w), dtype=bool)
+    kept: list[int] = []
+    for k in sorted(range(len(found)), key=lambda k: -found[k][1]):
+        box = found[k][0].box
+        x1, y1, x2, y2 = (round(v) for v in box)
+        inside = taken[y1:y2, x1:x2]
+        if inside.size and inside.mean() >= 0.8:
+            continue
+        if any(_iou(box, found[j][0].box) > 0.5 for j in kept):
+            continue
+        kept.append(k)
+        taken[y1:y2, x1:x2] = True
+    keep = set(kept)
+    return [d for k, (d, _) in enumerate(found) if k in keep]
+
+
+def _iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
+    iw, ih = min(a[2], b[2]) - max(a[0], b[0]), min(a[3], b[3]) - max(a[1], b[1])
+    if iw <= 0 or ih <= 0:
+        return 0.0
+    inter = iw * ih
+    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
+
+
+def _vertical_boxes(mask: U8, others: U8, shape: Shape, size: tuple[int, int]) -> list[BoxScore]:
+    """Thin upright objects (pegs): what survives a vertical opening once the wide regions of the
+    colour (their support, a base) are taken out. A part whose lower end meets another object
+    continues behind it down to the support's top: a peg threaded through a stack of disks shows
+    only its tip."""
+    import cv2
+
+    h, w = size
+    mask = _clean(mask, size)
+    wide = _odd(0.08 * w)
+    horiz = np.asarray(cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wide), np.uint8)), dtype=np.uint8)
+    support_top = _support_top(horiz)
+    grown = np.asarray(cv2.dilate(horiz, np.ones((3, 3), np.uint8)), dtype=np.uint8)
+    stub = _odd(0.008 * h)
+    cand = cv2.morphologyEx((mask & (1 - grown)).astype(np.uint8), cv2.MORPH_OPEN, np.ones((stub, 1), np.uint8))
+    n, _, stats, _ = cv2.connectedComponentsWithStats(cand, connectivity=8)
+    parts: list[list[int]] = []
+    for i in range(1, n):
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        bottom = y + bh
+        gap = max(2, round(0.01 * h))
+        below = others[bottom : bottom + gap, x : x + bw]
+        if support_top is not None and support_top > bottom and below.size and below.mean() > 0.5:
+            bottom = support_top
+        parts.append([x, y, x + bw, bottom, area])
+    # Pieces of one stick seen between occluders share their columns: one box for them.
+    parts.sort()
+    merged: list[list[int]] = []
+    for p in parts:
+        q = merged[-1] if merged else None
+        if q is not None and min(p[2], q[2]) - max(p[0], q[0]) > 0.5 * min(p[2] - p[0], q[2] - q[0]):
+            q[:] = [min(p[0], q[0]), min(p[1], q[1]), max(p[2], q[2]), max(p[3], q[3]), p[4] + q[4]]
+        else:
+            merged.append(p)
+    out: list[BoxScore] = []
+    for x1, y1, x2, y2, area in merged:
+        bw, bh = x2 - x1, y2 - y1
+        if bw * bh < shape.min_area * h * w or bw / bh > shape.max_aspect:
+            continue
+        out.append(((x1, y1, x2, y2), min(1.0, area / (bw * bh))))
+    return out
+
+
+def _support_top(horiz: U8) -> int | None:
+    """The row of the top edge of the largest wide region (median over its columns)."""
+    import cv2
+
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(horiz, connectivity=8)
+    if n < 2:
+        return None
+    i = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    cols = lab == i
+    has = cols.any(axis=0)
+    if not has.any():
+        return None
+    tops = np.argmax(cols, axis=0)[has]
+    return math.floor(float(np.median(tops)))
