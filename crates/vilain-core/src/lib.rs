@@ -26,6 +26,7 @@ pub mod knowledge;
 pub mod llm;
 pub mod offline;
 pub mod output;
+pub mod perception;
 pub mod prompt;
 pub mod refine;
 pub mod scene;

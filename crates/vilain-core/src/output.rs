@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The files of an output folder; `plan` only when a plan was found.
-pub const FILES: [&str; 3] = ["problem.pddl", "plan", "trace.json"];
+pub const FILES: [&str; 4] = ["problem.pddl", "plan", "trace.json", "detections.json"];
 
 /// Why an output folder could not be written. Each error names the path at fault.
 #[derive(Debug, thiserror::Error)]
@@ -109,7 +109,12 @@ impl OutputDir {
             source: io::Error::other(e),
         })?;
         let plan = out.plan.as_ref().map(|p| p.to_string());
-        let files = [("problem.pddl", Some(out.problem.clone())), ("plan", plan), ("trace.json", Some(trace))];
+        self.commit_files(&[("problem.pddl", Some(out.problem.clone())), ("plan", plan), ("trace.json", Some(trace))])
+    }
+
+    /// Writes these files (names from [`FILES`]; `None` = not written) as the new set.
+    pub fn commit_files(self, files: &[(&str, Option<String>)]) -> Result<Vec<PathBuf>, OutputError> {
+        debug_assert!(files.iter().all(|(n, _)| FILES.contains(n)), "only FILES make an output folder");
         let mut written = Vec::new();
         for (name, text) in files {
             if let Some(text) = text {
