@@ -16,6 +16,10 @@
 //! problem has no plan. [`validate`] simulates a plan on the lifted actions, independently of
 //! all of the planner.
 //!
+//! [`pipeline`] holds the source-level entry points and every default the `vilain` program
+//! uses ([`plan_sources`], [`validate_sources`], [`PlanOptions`], the `--json` shapes), so that
+//! the CLI and the Python bindings only parse arguments and print.
+//!
 //! May depend on: nom, ariadne, serde, thiserror, strsim. Never: async runtimes, HTTP, Python,
 //! anything about images, LLMs or robots — those live in `vilain-core`.
 //! Nothing here may panic on any input: every rejection is a [`Diagnostic`] or a typed error.
@@ -33,6 +37,7 @@ pub mod ground;
 pub mod heuristic;
 pub mod normalize;
 pub mod parse;
+pub mod pipeline;
 pub mod planner;
 pub mod print;
 mod render;
@@ -47,5 +52,8 @@ pub use ast::{Definition, Domain, Problem};
 pub use check::Mode;
 pub use diagnostic::{Code, Diagnostic, DiagnosticJson, Severity};
 pub use parse::{parse, parse_domain, parse_problem, source_from_bytes, Parsed};
+pub use pipeline::{
+    plan_sources, validate_sources, PlanJson, PlanOptions, SourcesError, SourcesValidation, ValidationJson,
+};
 pub use report::{check_sources, Report};
 pub use source::{LineCol, SourceFile, Span};

@@ -10,6 +10,9 @@ use crate::ast::{Domain, Problem};
 use crate::explain::{self, Explanation};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind};
 pub use crate::normalize::PlannerError;
+/// Planning from source text lives in [`crate::pipeline`]; re-exported here for callers that
+/// look for it beside [`plan`].
+pub use crate::pipeline::{plan_sources, SourcesError};
 pub use crate::search::{Limit, SearchKind};
 use crate::search::{Limits, SearchOutcome, SearchParams, SearchStats};
 use crate::task::{OpId, Task};
@@ -41,6 +44,22 @@ pub struct PlannerConfig {
     /// beyond it: a vector that doubles at the last checkpoint may reach twice this.
     pub max_memory: Option<usize>,
     pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl PlannerConfig {
+    /// The heuristic a search gets when none is chosen: h_max for A* (admissible, so its plans
+    /// are optimal), FF for the others (informative, not admissible).
+    pub fn default_heuristic(search: SearchKind) -> HeuristicKind {
+        match search {
+            SearchKind::Astar => HeuristicKind::Max,
+            SearchKind::Gbfs | SearchKind::LazyGbfs | SearchKind::Wastar => HeuristicKind::Ff,
+        }
+    }
+
+    /// The default configuration with `search` and its [default heuristic](Self::default_heuristic).
+    pub fn for_search(search: SearchKind) -> Self {
+        PlannerConfig { search, heuristic: Self::default_heuristic(search), ..PlannerConfig::default() }
+    }
 }
 
 impl Default for PlannerConfig {
@@ -156,7 +175,8 @@ pub struct PlanResult {
 
 pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Result<PlanResult, PlannerError> {
     let t0 = Instant::now();
-    let deadline = config.time_limit.map(|d| t0 + d);
+    // A limit beyond what the clock can represent is no limit (rather than a panic in `+`).
+    let deadline = config.time_limit.and_then(|d| t0.checked_add(d));
     let norm = crate::normalize::normalize(domain, problem)?;
     let mut stats = Stats { normalize_ms: ms(t0), ..Stats::default() };
     let t1 = Instant::now();
@@ -242,34 +262,6 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
     };
     stats.total_ms = ms(t0);
     Ok(PlanResult { outcome, stats })
-}
-
-/// Why [`plan_sources`] produced no result.
-#[derive(Debug)]
-pub enum SourcesError {
-    /// Parse or check errors (all diagnostics, warnings included, in report order).
-    Diagnostics(Vec<crate::Diagnostic>),
-    Planner(PlannerError),
-}
-
-/// Parses and checks (strictly) a domain and a problem, then plans; `stats.parse_ms` and
-/// `stats.total_ms` include the front end.
-pub fn plan_sources(
-    domain: &crate::SourceFile,
-    problem: &crate::SourceFile,
-    config: &PlannerConfig,
-) -> Result<PlanResult, SourcesError> {
-    let t0 = Instant::now();
-    let report = crate::check_sources(domain, Some(problem), crate::Mode::Strict);
-    let ok = report.ok();
-    let (Some(d), Some(p), true) = (report.domain, report.problem, ok) else {
-        return Err(SourcesError::Diagnostics(report.diagnostics));
-    };
-    let parse_ms = ms(t0);
-    let mut r = plan(&d, &p, config).map_err(SourcesError::Planner)?;
-    r.stats.parse_ms = parse_ms;
-    r.stats.total_ms += parse_ms;
-    Ok(r)
 }
 
 fn add_search_stats(stats: &mut Stats, s: &SearchStats) {

@@ -5,7 +5,8 @@ mod common;
 mod planner_common;
 
 use common::*;
-use pddl::planner::{plan_sources, Outcome, PlannerConfig, SourcesError};
+use pddl::planner::{Outcome, PlannerConfig};
+use pddl::{plan_sources, SourcesError};
 use planner_common::*;
 use std::time::Duration;
 
@@ -40,7 +41,7 @@ fn gpt4_problems() {
                 assert!(!ds.is_empty(), "{what}");
                 rejected += 1;
             }
-            Err(SourcesError::Planner(_)) => rejected += 1,
+            Err(SourcesError::Planner { .. }) => rejected += 1,
         }
     }
     eprintln!("solved {solved}, proved unsolvable {unsolvable}, rejected as input errors {rejected}, limit {limit}");

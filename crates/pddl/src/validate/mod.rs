@@ -90,6 +90,25 @@ pub fn validate(domain: &Domain, problem: &Problem, steps: &[PlanStep]) -> Valid
     validate_in(domain, problem, &file, steps)
 }
 
+/// Validates a plan from the planner ([`crate::planner::plan`]) directly. The plan is written
+/// out in IPC format and read back as a plan file named `plan`, so failures point into that text
+/// exactly as for a plan on disk, and the simulation shares nothing with the planner but the
+/// plan's names.
+pub fn validate_plan(domain: &Domain, problem: &Problem, plan: &crate::planner::Plan) -> Validation {
+    let file = SourceFile::new("plan", plan.to_string());
+    match parse_plan(&file) {
+        Ok(steps) => validate_in(domain, problem, &file, &steps),
+        // Only a name that the plan format cannot hold gets here (e.g. one with a `;`).
+        Err(mut errors) => {
+            let diagnostic = errors.swap_remove(0);
+            let message = diagnostic.message.clone();
+            let failure =
+                Failure { code: diagnostic.code, step: None, step_text: None, message, atoms: Vec::new(), diagnostic };
+            Validation { valid: false, cost: 0.0, steps_executed: 0, failure: Some(failure) }
+        }
+    }
+}
+
 /// As [`validate`], with the plan file given: an empty plan's goal failure still points into it.
 pub fn validate_in(domain: &Domain, problem: &Problem, plan_file: &SourceFile, steps: &[PlanStep]) -> Validation {
     sim::Simulation::new(domain, problem, plan_file).run(steps)

@@ -57,8 +57,8 @@ pub struct Args {
     #[arg(long = "exclude-example")]
     exclude_examples: Vec<String>,
     /// Planner time limit per attempt, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    time_limit: f64,
+    #[arg(long, default_value = "10", value_name = "S", value_parser = super::args::positive_seconds)]
+    time_limit: Duration,
     /// Cache LLM responses in this folder (replayable, free to repeat).
     #[arg(long)]
     cache: Option<PathBuf>,
@@ -146,7 +146,7 @@ pub fn run(args: Args) -> ExitCode {
         ..InterpretOptions::default()
     };
     options.k = args.k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
-    options.planner.time_limit = Some(Duration::from_secs_f64(args.time_limit.max(0.001)));
+    options.planner.time_limit = Some(args.time_limit);
     let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
         Ok(i) => i,
         Err(e) => {

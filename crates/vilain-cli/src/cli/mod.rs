@@ -1,5 +1,6 @@
 //! Subcommands (one module each) and what they share: exit codes, colour, reading PDDL files.
 
+pub mod args;
 pub mod check;
 pub mod interpret;
 pub mod plan;

@@ -3,15 +3,18 @@
 //! The plan goes to stdout in IPC format (`(pick a_bot carrot counter)` lines, then
 //! `; cost = N (unit cost)`), followed by statistics as `;` comments; with --plan-file the plan
 //! (without statistics) is also written there. Unsolvable problems print the explanation.
+//!
+//! Arguments and printing only: checking, planning, the defaults and the `--json` shape are
+//! [`pddl::plan_sources`], [`pddl::PlanOptions`] and [`pddl::PlanJson`].
 
-use super::{exit, read_source, ColorChoice};
+use super::{args::positive_seconds, exit, read_source, ColorChoice};
 use pddl::heuristic::HeuristicKind;
-use pddl::planner::{plan, Outcome, PlanResult, PlannerConfig, SearchKind};
-use pddl::{Diagnostic, DiagnosticJson, Mode};
-use serde::Serialize;
-use std::path::PathBuf;
+use pddl::planner::{Outcome, Plan, PlanResult, SearchKind};
+use pddl::{PlanJson, PlanOptions, SourcesError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 enum Search {
@@ -54,9 +57,9 @@ pub struct Args {
     /// Weight of h for wastar.
     #[arg(long, default_value_t = 2)]
     weight: u32,
-    /// Give up after this many seconds.
-    #[arg(long, value_name = "S")]
-    time_limit: Option<f64>,
+    /// Give up after this many seconds (positive, finite).
+    #[arg(long, value_name = "S", value_parser = positive_seconds)]
+    time_limit: Option<Duration>,
     /// Give up after storing this many states.
     #[arg(long, value_name = "N")]
     max_states: Option<usize>,
@@ -76,8 +79,9 @@ pub struct Args {
     /// Also write the plan (IPC format) to this file.
     #[arg(long, value_name = "F")]
     plan_file: Option<PathBuf>,
-    /// Print one JSON object on stdout: {"status": "solved"|"unsolvable"|"limit-reached"|
-    /// "input-errors", ...} with the plan or explanation and the statistics.
+    /// Print one JSON object on stdout: {"outcome": {"status": "solved"|"unsolvable"|
+    /// "limit-reached", ...}, "stats": {...}} with the plan or explanation and the statistics,
+    /// or {"status": "input-errors", "diagnostics": [...]}.
     #[arg(long)]
     json: bool,
     /// When to colour the rendered diagnostics.
@@ -85,23 +89,7 @@ pub struct Args {
     color: ColorChoice,
 }
 
-#[derive(Serialize)]
-struct InputErrors {
-    status: &'static str,
-    diagnostics: Vec<DiagnosticJson>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    message: Option<String>,
-}
-
-#[derive(Serialize)]
-struct JsonOut<'a> {
-    #[serde(flatten)]
-    result: &'a PlanResult,
-    parse_check_ms: f64,
-}
-
 pub fn run(args: Args) -> ExitCode {
-    let t0 = Instant::now();
     let domain = match read_source(&args.domain, "domain") {
         Ok(d) => d,
         Err(code) => return code,
@@ -110,123 +98,127 @@ pub fn run(args: Args) -> ExitCode {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let (report, diagnostics) = match (domain, problem) {
-        (Ok(d), Ok(p)) => {
-            let r = pddl::check_sources(&d, Some(&p), Mode::Strict);
-            let diags = r.diagnostics.clone();
-            (Some(r), diags)
+    // Found out before the search, not after it: a long search's plan must not be lost.
+    let plan_file = match args.plan_file.as_deref().map(PlanFile::create).transpose() {
+        Ok(f) => f,
+        Err(code) => return code,
+    };
+    let result = match (domain, problem) {
+        (Ok(d), Ok(p)) => pddl::plan_sources(&d, &p, &options(&args).config()),
+        (d, p) => Err(SourcesError::Diagnostics(d.err().into_iter().chain(p.err()).collect())),
+    };
+    let code = match &result {
+        Ok(r) => match &r.outcome {
+            Outcome::Solved(_) => exit::OK,
+            Outcome::Unsolvable(_) => exit::UNSOLVABLE,
+            Outcome::LimitReached { .. } => exit::LIMIT,
+        },
+        Err(_) => exit::INPUT_ERRORS,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&PlanJson::new(&result)).expect("results serialize"));
+    } else {
+        match &result {
+            Ok(r) => print_result(r),
+            Err(e) => print_input_errors(e, args.color.enabled()),
         }
-        (d, p) => (None, d.err().into_iter().chain(p.err()).collect()),
-    };
-    let errors: Vec<&Diagnostic> = diagnostics.iter().filter(|d| d.is_error()).collect();
-    let (dom, prob) = match report {
-        Some(pddl::Report { domain: Some(d), problem: Some(p), .. }) if errors.is_empty() => (d, p),
-        _ => return input_errors(&args, &diagnostics, None),
-    };
-    let parse_check_ms = t0.elapsed().as_secs_f64() * 1e3;
+    }
+    let plan = result.as_ref().ok().and_then(|r| match &r.outcome {
+        Outcome::Solved(p) => Some(p),
+        _ => None,
+    });
+    match plan_file.map(|f| f.finish(plan)) {
+        Some(Err(code)) => code,
+        _ => ExitCode::from(code),
+    }
+}
 
-    let heuristic = match args.heuristic {
-        Some(h) => match h {
+/// The command line's choices; every default is decided in [`pddl::PlanOptions::config`].
+fn options(args: &Args) -> PlanOptions {
+    PlanOptions {
+        search: Some(match args.search {
+            Search::Gbfs => SearchKind::Gbfs,
+            Search::LazyGbfs => SearchKind::LazyGbfs,
+            Search::Astar => SearchKind::Astar,
+            Search::Wastar => SearchKind::Wastar,
+        }),
+        heuristic: args.heuristic.map(|h| match h {
             Heuristic::Ff => HeuristicKind::Ff,
             Heuristic::Add => HeuristicKind::Add,
             Heuristic::Max => HeuristicKind::Max,
             Heuristic::Goalcount => HeuristicKind::GoalCount,
             Heuristic::Blind => HeuristicKind::Blind,
-        },
-        None if args.search == Search::Astar => HeuristicKind::Max,
-        None => HeuristicKind::Ff,
-    };
-    let config = PlannerConfig {
-        search: match args.search {
-            Search::Gbfs => SearchKind::Gbfs,
-            Search::LazyGbfs => SearchKind::LazyGbfs,
-            Search::Astar => SearchKind::Astar,
-            Search::Wastar => SearchKind::Wastar,
-        },
-        heuristic,
-        weight: args.weight,
-        time_limit: args.time_limit.filter(|s| s.is_finite() && *s >= 0.0).map(Duration::from_secs_f64),
+        }),
+        weight: Some(args.weight),
+        time_limit: args.time_limit,
         max_states: args.max_states,
-        max_memory: args.max_memory.map(|m| (m as usize).saturating_mul(1 << 20)).or_else(address_space_half),
-        ..PlannerConfig::default()
-    };
-    let config = PlannerConfig {
-        preferred: config.preferred && !args.no_preferred,
-        improve: config.improve && !args.no_improve,
-        optimal_prepass: config.optimal_prepass.filter(|_| !args.no_prepass),
-        ..config
-    };
-    let mut result = match plan(&dom, &prob, &config) {
-        Ok(r) => r,
-        Err(e) => return input_errors(&args, &diagnostics, Some(e.to_string())),
-    };
-    // The front end ran here, not in `plan`: count it, so that the statistics add up.
-    result.stats.parse_ms = parse_check_ms;
-    result.stats.total_ms += parse_check_ms;
-    if let (Outcome::Solved(p), Some(f)) = (&result.outcome, &args.plan_file) {
-        if let Err(e) = std::fs::write(f, p.to_string()) {
-            eprintln!("error: cannot write plan file `{}`: {e}", f.display());
-            return ExitCode::from(exit::USAGE);
-        }
+        max_memory: args.max_memory.map(|m| usize::try_from(m).unwrap_or(usize::MAX).saturating_mul(1 << 20)),
+        no_preferred: args.no_preferred,
+        no_prepass: args.no_prepass,
+        no_improve: args.no_improve,
     }
-    let code = match &result.outcome {
-        Outcome::Solved(_) => exit::OK,
-        Outcome::Unsolvable(_) => exit::UNSOLVABLE,
-        Outcome::LimitReached { .. } => exit::LIMIT,
-    };
-    if args.json {
-        let out = JsonOut { result: &result, parse_check_ms };
-        println!("{}", serde_json::to_string(&out).expect("results serialize"));
-        return ExitCode::from(code);
-    }
-    match &result.outcome {
+}
+
+fn print_result(r: &PlanResult) {
+    match &r.outcome {
         Outcome::Solved(p) => print!("{p}"),
         Outcome::Unsolvable(e) => println!("; {}", e.to_string().replace('\n', "\n;")),
         Outcome::LimitReached { limit } => println!("; no plan: {} limit reached", format!("{limit:?}").to_lowercase()),
     }
-    let s = &result.stats;
+    let s = &r.stats;
     println!(
-        "; time: parse+check {parse_check_ms:.1} ms, normalize {:.1} ms, ground {:.1} ms, optimal pre-pass {:.1} ms, search {:.1} ms, improve {:.1} ms, total {:.1} ms",
-        s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.total_ms
+        "; time: parse+check {:.1} ms, normalize {:.1} ms, ground {:.1} ms, optimal pre-pass {:.1} ms, search {:.1} ms, improve {:.1} ms, total {:.1} ms",
+        s.parse_ms, s.normalize_ms, s.ground_ms, s.prepass_ms, s.search.search_ms, s.improve_ms, s.total_ms
     );
     println!(
         "; task: {} facts, {} operators; search: {} expanded, {} generated, {} evaluated, {} states ({:.0} expansions/s)",
         s.facts, s.operators, s.search.expanded, s.search.generated, s.search.evaluated, s.search.states, s.expansions_per_s
     );
-    if let (Outcome::Solved(p), Some(raw)) = (&result.outcome, s.raw_plan_length) {
+    if let (Outcome::Solved(p), Some(raw)) = (&r.outcome, s.raw_plan_length) {
         if raw != p.steps.len() {
             println!("; plan shortened from {raw} to {} steps", p.steps.len());
         }
     }
-    ExitCode::from(code)
 }
 
-fn input_errors(args: &Args, diagnostics: &[Diagnostic], message: Option<String>) -> ExitCode {
-    if args.json {
-        let out = InputErrors {
-            status: "input-errors",
-            diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect(),
-            message,
-        };
-        println!("{}", serde_json::to_string(&out).expect("diagnostics serialize"));
-    } else {
-        let color = args.color.enabled();
-        for d in diagnostics.iter().filter(|d| d.is_error()) {
-            eprint!("{}", d.render(color));
-        }
-        if let Some(m) = message {
-            eprintln!("error: {m}");
+fn print_input_errors(e: &SourcesError, color: bool) {
+    for d in e.diagnostics().iter().filter(|d| d.is_error()) {
+        eprint!("{}", d.render(color));
+    }
+    if let SourcesError::Planner { error, .. } = e {
+        eprintln!("error: {error}");
+    }
+}
+
+/// The `--plan-file` destination, opened before the search so that an unwritable one is a
+/// usage error at once.
+struct PlanFile {
+    path: PathBuf,
+    file: std::fs::File,
+}
+
+impl PlanFile {
+    fn create(path: &Path) -> Result<PlanFile, ExitCode> {
+        match std::fs::File::create(path) {
+            Ok(file) => Ok(PlanFile { path: path.to_path_buf(), file }),
+            Err(e) => Err(write_error(path, &e)),
         }
     }
-    ExitCode::from(exit::INPUT_ERRORS)
+
+    /// Writes the plan; without one, removes the file, so that no stale plan is left behind.
+    fn finish(mut self, plan: Option<&Plan>) -> Result<(), ExitCode> {
+        match plan {
+            Some(p) => self.file.write_all(p.to_string().as_bytes()).and_then(|()| self.file.sync_all()),
+            None => {
+                drop(self.file);
+                std::fs::remove_file(&self.path)
+            }
+        }
+        .map_err(|e| write_error(&self.path, &e))
+    }
 }
 
-/// Half the soft address-space limit (Linux, from /proc/self/limits), so that the search stops
-/// with "memory limit reached" instead of an allocation failure aborting the process; the
-/// other half is the margin for vectors that double and for everything else.
-fn address_space_half() -> Option<usize> {
-    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
-    let line = limits.lines().find(|l| l.starts_with("Max address space"))?;
-    let soft: usize = line.split_whitespace().nth(3)?.parse().ok()?;
-    Some(soft / 2)
+fn write_error(path: &Path, e: &std::io::Error) -> ExitCode {
+    eprintln!("error: cannot write plan file `{}`: {e}", path.display());
+    ExitCode::from(exit::USAGE)
 }

@@ -2,12 +2,11 @@
 //!
 //! The domain and problem are checked first, as VAL does: a plan for a broken problem is not a
 //! valid plan, whatever the simulation says. Then the plan is read and executed with
-//! [`pddl::validate`], which names the first failing step and the atom that fails.
+//! [`pddl::validate`], which names the first failing step and the atom that fails. All of it is
+//! [`pddl::validate_sources`]; this file parses the arguments and prints the verdict.
 
 use super::{count, exit, read_source, ColorChoice};
-use pddl::validate::{parse_plan, validate_in, Validation};
-use pddl::{Diagnostic, DiagnosticJson, Mode};
-use serde::Serialize;
+use pddl::{Diagnostic, Mode, SourcesValidation};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -37,13 +36,6 @@ pub struct Args {
     color: ColorChoice,
 }
 
-#[derive(Serialize)]
-struct JsonOut {
-    #[serde(flatten)]
-    validation: Validation,
-    diagnostics: Vec<DiagnosticJson>,
-}
-
 pub fn run(args: Args) -> ExitCode {
     let mut files = Vec::new();
     for (path, what) in [(&args.domain, "domain"), (&args.problem, "problem"), (&args.plan, "plan")] {
@@ -54,60 +46,40 @@ pub fn run(args: Args) -> ExitCode {
     }
     let not_text: Vec<Diagnostic> = files.iter().filter_map(|f| f.as_ref().err().cloned()).collect();
     let files: Vec<pddl::SourceFile> = files.into_iter().filter_map(Result::ok).collect();
-    let [domain_file, problem_file, plan_file] = match <[pddl::SourceFile; 3]>::try_from(files) {
-        Ok(f) if not_text.is_empty() => f,
-        _ => return finish(&args, None, not_text),
-    };
-    let mode = if args.val_compat { Mode::ValCompat } else { Mode::Strict };
-    let report = pddl::check_sources(&domain_file, Some(&problem_file), mode);
-    let mut diagnostics = report.diagnostics;
-    let (Some(domain), Some(problem)) = (report.domain, report.problem) else {
-        return finish(&args, None, diagnostics);
-    };
-    if diagnostics.iter().any(Diagnostic::is_error) {
-        return finish(&args, None, diagnostics);
-    }
-    match parse_plan(&plan_file) {
-        Ok(steps) => {
-            let v = validate_in(&domain, &problem, &plan_file, &steps);
-            finish(&args, Some(v), diagnostics)
+    let verdict = match <[pddl::SourceFile; 3]>::try_from(files) {
+        Ok([domain, problem, plan]) if not_text.is_empty() => {
+            let mode = if args.val_compat { Mode::ValCompat } else { Mode::Strict };
+            pddl::validate_sources(&domain, &problem, &plan, mode)
         }
-        Err(errors) => {
-            diagnostics.extend(errors);
-            finish(&args, None, diagnostics)
-        }
+        _ => SourcesValidation::rejected(not_text),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&verdict.to_json()).expect("verdict serializes"));
+    } else {
+        print_verdict(&verdict, args.color.enabled());
     }
+    ExitCode::from(if verdict.valid() { exit::OK } else { exit::INPUT_ERRORS })
 }
 
-/// Prints the verdict; `None` means the plan could not be judged (diagnostics say why).
-fn finish(args: &Args, v: Option<Validation>, diagnostics: Vec<Diagnostic>) -> ExitCode {
-    let valid = v.as_ref().is_some_and(|v| v.valid);
-    if args.json {
-        let validation = v.unwrap_or(Validation { valid: false, cost: 0.0, steps_executed: 0, failure: None });
-        let out = JsonOut { validation, diagnostics: diagnostics.iter().map(Diagnostic::to_json).collect() };
-        println!("{}", serde_json::to_string(&out).expect("verdict serializes"));
-    } else {
-        let color = args.color.enabled();
-        for d in &diagnostics {
-            eprint!("{}", d.render(color));
+fn print_verdict(verdict: &SourcesValidation, color: bool) {
+    for d in &verdict.diagnostics {
+        eprint!("{}", d.render(color));
+    }
+    match &verdict.validation {
+        Some(v) if v.valid => {
+            eprintln!("plan valid: {}, cost {}", count(v.steps_executed, "step"), v.cost);
         }
-        match &v {
-            Some(v) if v.valid => {
-                eprintln!("plan valid: {}, cost {}", count(v.steps_executed, "step"), v.cost);
+        Some(v) => {
+            if let Some(f) = &v.failure {
+                eprint!("{}", f.diagnostic.render(color));
+                eprintln!("plan invalid: {}", f.message);
             }
-            Some(v) => {
-                if let Some(f) = &v.failure {
-                    eprint!("{}", f.diagnostic.render(color));
-                    eprintln!("plan invalid: {}", f.message);
-                }
-            }
-            None => {
-                let errors = diagnostics.iter().filter(|d| d.is_error()).count();
-                eprintln!("plan not validated: {}", count(errors, "error"));
-            }
+        }
+        None => {
+            let errors = verdict.diagnostics.iter().filter(|d| d.is_error()).count();
+            eprintln!("plan not validated: {}", count(errors, "error"));
         }
     }
-    ExitCode::from(if valid { exit::OK } else { exit::INPUT_ERRORS })
 }
 
 #[cfg(test)]
