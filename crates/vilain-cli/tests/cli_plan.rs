@@ -107,3 +107,57 @@ fn a_closed_pipe_ends_quietly() {
     assert!(first.starts_with("(move"), "{first}");
     assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+fn source(rel: &str) -> pddl::SourceFile {
+    pddl::source_from_bytes(rel, &std::fs::read(root().join(rel)).unwrap()).unwrap()
+}
+
+/// The bindings call the library, the CLI prints what the library returns: the same JSON.
+#[test]
+fn validate_json_is_the_librarys() {
+    let plan = tmp("json-shape.plan", "(pick a_bot cucumber counter)\n(place a_bot cucumber bowl)\n");
+    for extra in [&[][..], &["--val-compat"][..]] {
+        let mut argv = vec!["validate", D, P, &plan, "--json"];
+        argv.extend_from_slice(extra);
+        let o = vilain(&argv);
+        let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let mode = if extra.is_empty() { pddl::Mode::Strict } else { pddl::Mode::ValCompat };
+        let plan_source = pddl::source_from_bytes(&plan, &std::fs::read(&plan).unwrap()).unwrap();
+        let lib = pddl::validate_sources(&source(D), &source(P), &plan_source, mode);
+        assert_eq!(cli, serde_json::to_value(lib.to_json()).unwrap());
+        assert_eq!(cli["valid"], false);
+        assert_eq!(cli["failure"]["code"], "goal-not-reached", "{cli}");
+    }
+}
+
+#[test]
+fn plan_json_is_the_librarys() {
+    let o = vilain(&["plan", D, P, "--json", "--search", "astar"]);
+    assert_eq!(o.status.code(), Some(0));
+    let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let options = pddl::PlanOptions { search: Some(pddl::planner::SearchKind::Astar), ..Default::default() };
+    let result = pddl::plan_sources(&source(D), &source(P), &options.config());
+    let lib = serde_json::to_value(pddl::PlanJson::new(&result)).unwrap();
+    assert_eq!(cli["outcome"], lib["outcome"]);
+    assert_eq!(cli["outcome"]["status"], "solved");
+    // Same statistics, timings aside: the same search in the same order.
+    for key in ["expanded", "generated", "evaluated", "states", "facts", "operators", "raw_plan_length"] {
+        assert_eq!(cli["stats"][key], lib["stats"][key], "{key}");
+    }
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&cli), keys(&lib));
+    assert_eq!(keys(&cli["stats"]), keys(&lib["stats"]));
+    // Input errors: one shape too.
+    let text = std::fs::read_to_string(root().join(P)).unwrap().replace("(at cucumber counter)", "(at tomato counter)");
+    let bad = tmp("json-bad.pddl", &text);
+    let o = vilain(&["plan", D, &bad, "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let bad_source = pddl::source_from_bytes(&bad, text.as_bytes()).unwrap();
+    let lib =
+        serde_json::to_value(pddl::PlanJson::new(&pddl::plan_sources(&source(D), &bad_source, &options.config())))
+            .unwrap();
+    assert_eq!(cli, lib);
+    assert_eq!(cli["status"], "input-errors");
+    assert_eq!(cli["diagnostics"][0]["code"], "undefined-object", "{cli}");
+}
