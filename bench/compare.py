@@ -213,7 +213,7 @@ def validate(vilain, d, p, plan, cwd):
 
 
 def run(args):
-    vilain = Path(args.vilain)
+    vilain = Path(args.vilain).resolve()  # the tasks run in scratch directories
     table = planners(vilain)
     wanted = args.planners.split(",") if args.planners else list(table)
     for name in wanted:

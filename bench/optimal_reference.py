@@ -30,19 +30,18 @@ OUT = ROOT / "crates" / "pddl" / "tests" / "data" / "optimal_plans.tsv"
 LMCUT = (["--alias", "seq-opt-lmcut"], [])
 BLIND = ([], ["--search", "astar(blind())"])
 
-# domain -> instances. Chosen so that blind A* in a debug build stays under a second or so.
+# domain -> instances: those where A* (h_max and blind) in a debug build takes at most a few
+# seconds (ferry p01 and elevators p01 took 40-100 s, so they are not here).
 BENCHMARK_TASKS = {
     "blocks": ["p01", "p02", "p03", "p04"],
     "blocks-typed": ["p01", "p02"],
     "briefcaseworld": ["p01"],
     "depots": ["p01"],
     "driverlog": ["p01", "p02"],
-    "elevators": ["p01"],
-    "ferry": ["p01", "p02"],
     "grid": ["p01"],
     "gripper": ["p01", "p02"],
     "hanoi": ["p01", "p02", "p03", "p04", "p05"],
-    "logistics": ["p01", "p02"],
+    "logistics": ["p01"],
     "miconic": ["p01", "p02", "p03"],
     "miconic-simpleadl": ["p01", "p02"],
     "psr-small": ["p01", "p02"],

@@ -45,5 +45,6 @@ fn gpt4_problems() {
         }
     }
     eprintln!("solved {solved}, proved unsolvable {unsolvable}, rejected as input errors {rejected}, limit {limit}");
+    assert_eq!(solved + unsolvable + rejected + limit, 300, "every recorded problem is judged");
     assert_eq!(limit, 0);
 }

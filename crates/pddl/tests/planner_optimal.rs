@@ -1,5 +1,6 @@
-//! A* with admissible heuristics (h_max, blind) finds optimal plans: known lengths on small
-//! tasks, and the two heuristics agree; every search configuration yields valid plans.
+//! A* with admissible heuristics (h_max, blind) finds optimal plans: the costs that Fast
+//! Downward's optimal A* recorded (`tests/data/optimal_plans.tsv`), and 2^n − 1 moves for an
+//! n-disk hanoi tower; every search configuration yields valid plans.
 mod common;
 mod planner_common;
 
@@ -7,37 +8,111 @@ use common::*;
 use pddl::heuristic::HeuristicKind;
 use pddl::planner::{PlannerConfig, SearchKind};
 use planner_common::*;
+use std::path::PathBuf;
 
 fn astar(h: HeuristicKind) -> PlannerConfig {
     PlannerConfig { search: SearchKind::Astar, heuristic: h, ..PlannerConfig::default() }
 }
 
-fn optimal_len(domain: &str, inst: &str) -> Option<usize> {
-    let root = shared("benchmarks")?;
-    let (d, p) = load_pair(&root.join(domain).join("domain.pddl"), &root.join(domain).join(format!("{inst}.pddl")));
-    let what = format!("{domain}/{inst}");
-    let (a, _) = solve_checked(&d, &p, &astar(HeuristicKind::Max), &what);
-    let (b, _) = solve_checked(&d, &p, &astar(HeuristicKind::Blind), &what);
-    assert_eq!(a.cost, b.cost, "{what}: h_max and blind disagree");
-    Some(a.steps.len())
+/// (domain, problem) files of a reference task, `None` when its suite is not here.
+fn task_files(task: &str) -> Option<(PathBuf, PathBuf)> {
+    let (suite, rest) = task.split_once('/').unwrap();
+    let (dom, inst) = rest.split_once('/').unwrap();
+    if suite == "prodg" {
+        let d = prodg().join(dom);
+        return Some((d.join("domain.pddl"), d.join(format!("problems/{inst}.pddl"))));
+    }
+    assert_eq!(suite, "benchmarks", "{task}");
+    let d = shared("benchmarks")?.join(dom);
+    let own = d.join(format!("{inst}-domain.pddl"));
+    Some((if own.exists() { own } else { d.join("domain.pddl") }, d.join(format!("{inst}.pddl"))))
 }
 
 #[test]
-fn known_optimal_lengths() {
-    let cases = [
-        ("hanoi", "p03", 7),
-        ("hanoi", "p04", 15),
-        ("blocks", "p01", 6),
-        ("blocks", "p02", 10),
-        ("gripper", "p01", 11),
-        ("logistics", "p01", 20),
-        ("miconic", "p01", 4),
-    ];
-    for (d, i, want) in cases {
-        if let Some(n) = optimal_len(d, i) {
-            assert_eq!(n, want, "{d}/{i}");
+fn astar_cost_is_the_recorded_optimum() {
+    let refs = references();
+    // The whole table: the 30 ProDG problems and 32 benchmark tasks.
+    assert_eq!(refs.len(), 62);
+    assert_eq!(refs.iter().filter(|r| r.task.starts_with("prodg/")).count(), 30);
+    let mut checked = 0;
+    for r in &refs {
+        let Some((dom, prob)) = task_files(&r.task) else { continue };
+        let (d, p) = load_pair(&dom, &prob);
+        for h in [HeuristicKind::Max, HeuristicKind::Blind] {
+            let t = std::time::Instant::now();
+            let (plan, _) = solve_checked(&d, &p, &astar(h), &format!("{} {h:?}", r.task));
+            eprintln!("{} {h:?}: cost {} in {:.0} ms", r.task, plan.cost, t.elapsed().as_secs_f64() * 1e3);
+            assert_eq!(plan.cost, r.cost, "{} {h:?}: cost", r.task);
+            if plan.unit_cost {
+                assert_eq!(plan.steps.len(), r.length, "{} {h:?}: length", r.task);
+            }
         }
+        checked += 1;
     }
+    assert!(checked >= 30, "only {checked} tasks checked");
+}
+
+/// The disks of a hanoi problem whose `on` atoms (in `:init` or the goal) stack every disk in
+/// one tower on one peg: (disks, that peg). Pegs are the objects named `peg...`.
+fn tower(objects: &[String], on: &[(String, String)]) -> Option<(usize, String)> {
+    let disks = objects.iter().filter(|o| !o.starts_with("peg")).count();
+    let on_pegs: Vec<&String> = on.iter().filter(|(_, below)| below.starts_with("peg")).map(|(_, b)| b).collect();
+    (on_pegs.len() == 1 && on.len() == disks).then(|| (disks, on_pegs[0].clone()))
+}
+
+fn on_atoms<'a>(atoms: impl Iterator<Item = &'a pddl::ast::Atom>) -> Vec<(String, String)> {
+    let name = |t: &pddl::ast::Term| match t {
+        pddl::ast::Term::Name(n) => n.key(),
+        pddl::ast::Term::Var(v) => v.key(),
+    };
+    atoms.filter(|a| a.predicate.is("on") && a.args.len() == 2).map(|a| (name(&a.args[0]), name(&a.args[1]))).collect()
+}
+
+/// Moving a tower of n disks to another peg takes 2^n − 1 moves, and no fewer.
+#[test]
+fn hanoi_towers_take_two_to_the_n_minus_one_moves() {
+    use pddl::ast::{Condition, InitElement};
+    let mut files: Vec<(PathBuf, PathBuf)> =
+        prodg_pairs(&prodg()).into_iter().filter(|(d, _)| d.starts_with(prodg().join("hanoi"))).collect();
+    if let Some(root) = shared("benchmarks") {
+        files.extend((1..=5).map(|k| (root.join("hanoi/domain.pddl"), root.join(format!("hanoi/p{k:02}.pddl")))));
+    }
+    let mut towers = 0;
+    for (dom, prob) in files {
+        let (d, p) = load_pair(&dom, &prob);
+        let objects: Vec<String> = p.objects.iter().map(|o| o.name.key()).collect();
+        let init = on_atoms(p.init.iter().filter_map(|e| match e {
+            InitElement::Atom(a) => Some(a),
+            _ => None,
+        }));
+        let goal = match &p.goal {
+            Some(Condition::And(xs, _)) => on_atoms(xs.iter().filter_map(|c| match c {
+                Condition::Atom(a) => Some(a),
+                _ => None,
+            })),
+            Some(Condition::Atom(a)) => on_atoms(std::iter::once(a)),
+            _ => Vec::new(),
+        };
+        let (Some((n, from)), Some((m, to))) = (tower(&objects, &init), tower(&objects, &goal)) else { continue };
+        assert!(n == m && from != to, "{}: not a tower move", prob.display());
+        let (plan, _) = solve_checked(&d, &p, &astar(HeuristicKind::Max), &prob.display().to_string());
+        assert_eq!(plan.steps.len(), (1usize << n) - 1, "{}: {n} disks", prob.display());
+        towers += 1;
+    }
+    // ProDG: 9 of its 10 hanoi problems move a whole tower (problem4 starts from two pegs).
+    assert!(towers >= 9, "only {towers} towers");
+}
+
+/// The validator the planner tests rely on rejects a broken plan: drop one step of a valid one.
+#[test]
+fn the_plan_check_rejects_a_broken_plan() {
+    let (d, p) = load_pair(&prodg().join("cooking/domain.pddl"), &prodg().join("cooking/problems/problem1.pddl"));
+    let (mut plan, _) = solve_checked(&d, &p, &PlannerConfig::default(), "cooking/problem1");
+    let removed = plan.steps.remove(0);
+    let e = check_plan(&d, &p, &plan).unwrap_err();
+    assert!(e.starts_with("step "), "{removed}: {e}");
+    plan.steps.clear();
+    assert!(check_plan(&d, &p, &plan).unwrap_err().contains("goal"));
 }
 
 const ROADS: &str = "(define (domain roads) (:requirements :typing :action-costs)

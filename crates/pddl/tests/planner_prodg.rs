@@ -1,36 +1,27 @@
 //! Every ProDG problem is solved, the plan checks step by step, and plans are short: on these
-//! small state spaces the default planner's shortening pass must reach the optimal length
-//! (computed here by A* with h_max), which is never longer than LAMA-first's.
+//! small state spaces the default planner (its optimal pre-pass, or the shortening pass) must
+//! reach the optimal length that Fast Downward's optimal A* recorded (`tests/data/optimal_plans.tsv`).
 mod common;
 mod planner_common;
 
 use common::*;
-use pddl::heuristic::HeuristicKind;
-use pddl::planner::{PlannerConfig, SearchKind};
+use pddl::planner::PlannerConfig;
 use planner_common::*;
+use std::collections::HashMap;
 
 #[test]
-fn prodg_all_solved_valid_and_short() {
+fn prodg_all_solved_valid_and_optimal() {
     let cfg = PlannerConfig::default();
-    let opt = PlannerConfig { search: SearchKind::Astar, heuristic: HeuristicKind::Max, ..PlannerConfig::default() };
+    let optimal: HashMap<String, usize> = references().into_iter().map(|r| (r.task, r.length)).collect();
     let mut report = Vec::new();
     for (d, p) in prodg_pairs(&prodg()) {
         let (dom, prob) = load_pair(&d, &p);
         let what = p.strip_prefix(prodg()).unwrap().display().to_string();
         let (plan, r) = solve_checked(&dom, &prob, &cfg, &what);
-        let (best, _) = solve_checked(&dom, &prob, &opt, &what);
-        report.push(format!(
-            "{what}: {} steps (optimal {}), {:.1} ms",
-            plan.steps.len(),
-            best.steps.len(),
-            r.stats.total_ms
-        ));
-        assert!(
-            plan.steps.len() <= best.steps.len(),
-            "{what}: {} steps, optimal {}",
-            plan.steps.len(),
-            best.steps.len()
-        );
+        let task = format!("prodg/{}", what.replace("/problems/", "/").trim_end_matches(".pddl"));
+        let best = optimal[&task];
+        report.push(format!("{what}: {} steps (optimal {best}), {:.1} ms", plan.steps.len(), r.stats.total_ms));
+        assert_eq!(plan.steps.len(), best, "{what}: the default plan is not of the optimal length");
     }
     eprintln!("{}", report.join("\n"));
 }

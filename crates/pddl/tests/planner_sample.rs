@@ -27,7 +27,11 @@ fn one_instance_per_domain() {
     assert_eq!(domains.len(), 21);
 }
 
-/// The whole corpus with a 10 s limit per task, every plan checked: run in release,
+/// The least the whole-corpus run must solve at 10 s per task.
+const MIN_SOLVED_AT_10S: usize = 295;
+
+/// The whole corpus with a 10 s limit per task, every plan checked, at least
+/// [`MIN_SOLVED_AT_10S`] solved, none claimed unsolvable: run in release,
 /// `cargo test --release -p pddl --test planner_sample -- --ignored --nocapture`.
 #[test]
 #[ignore]
@@ -50,4 +54,8 @@ fn whole_corpus_plans_are_valid() {
         }
     }
     eprintln!("solved {solved}/{total}, every plan valid");
+    assert_eq!(total, 310);
+    // 299 at 10 s on a quiet machine (`bench/results/corpus-10s-all.md`), 304 at 60 s
+    // (BENCHMARKS.md); a few tasks finish near the limit, so a loaded machine may lose them.
+    assert!(solved >= MIN_SOLVED_AT_10S, "solved {solved}/{total}, fewer than {MIN_SOLVED_AT_10S}");
 }

@@ -20,6 +20,26 @@ pub fn check_plan(d: &Domain, p: &Problem, plan: &Plan) -> Result<(), String> {
     Ok(())
 }
 
+/// One row of `tests/data/optimal_plans.tsv`: Fast Downward's optimal A*, run outside the
+/// tests (`bench/optimal_reference.py`).
+pub struct Reference {
+    pub task: String,
+    pub length: usize,
+    pub cost: u64,
+}
+
+pub fn references() -> Vec<Reference> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/optimal_plans.tsv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let rows = text.lines().filter(|l| !l.starts_with('#')).skip(1);
+    rows.map(|l| {
+        let f: Vec<&str> = l.split('\t').collect();
+        assert_eq!(f.len(), 4, "{}: {l}", path.display());
+        Reference { task: f[0].into(), length: f[1].parse().unwrap(), cost: f[2].parse().unwrap() }
+    })
+    .collect()
+}
+
 pub fn load_pair(dom: &Path, prob: &Path) -> (Domain, Problem) {
     let read = |p: &Path| pddl::source_from_bytes(&p.display().to_string(), &std::fs::read(p).unwrap()).unwrap();
     let d = pddl::parse_domain(&read(dom)).value.expect("domain parses");
