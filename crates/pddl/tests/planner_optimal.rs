@@ -215,3 +215,17 @@ fn time_limit_is_kept() {
         check_plan(&d, &p, pl).unwrap();
     }
 }
+
+/// A time limit beyond what the clock can add to now is no limit, not a panic (`--time-limit
+/// 1e19` used to abort with exit 101 computing the deadline).
+#[test]
+fn a_huge_time_limit_is_no_limit() {
+    use pddl::planner::{plan, Outcome};
+    use std::time::Duration;
+    let (d, p) = load_pair(&prodg().join("cooking/domain.pddl"), &prodg().join("cooking/problems/problem1.pddl"));
+    for limit in [Duration::MAX, Duration::from_secs_f64(1e19)] {
+        let cfg = PlannerConfig { time_limit: Some(limit), ..PlannerConfig::default() };
+        let r = plan(&d, &p, &cfg).unwrap();
+        assert!(matches!(r.outcome, Outcome::Solved(_)), "{limit:?}: {:?}", r.outcome);
+    }
+}

@@ -544,3 +544,56 @@ fn valid_plan_json_has_no_failure() {
     let js = serde_json::to_value(check(&d, &p, COOKING1)).unwrap();
     assert_eq!(js, serde_json::json!({"valid": true, "cost": 5.0, "steps_executed": 5, "failure": null}));
 }
+
+/// The planner's `Plan` goes to the validator directly; failures point into its IPC text.
+#[test]
+fn validate_plan_takes_the_planners_plan() {
+    use pddl::planner::{Plan, PlanStep};
+    use pddl::validate::validate_plan;
+    let (d, p) = prodg_task("cooking", 1);
+    let step =
+        |a: &str, args: &[&str]| PlanStep { action: a.into(), args: args.iter().map(|s| s.to_string()).collect() };
+    let mut plan = Plan {
+        steps: vec![
+            step("pick", &["a_bot", "cucumber", "counter"]),
+            step("place", &["a_bot", "cucumber", "cutting_board"]),
+            step("slice", &["b_bot", "cucumber", "knife", "cutting_board"]),
+            step("pick", &["a_bot", "cucumber", "cutting_board"]),
+            step("place", &["a_bot", "cucumber", "bowl"]),
+        ],
+        cost: 5,
+        unit_cost: true,
+    };
+    let v = validate_plan(&d, &p, &plan);
+    assert!(v.valid && v.failure.is_none(), "{:?}", v.failure);
+    assert_eq!((v.cost, v.steps_executed), (5.0, 5));
+    plan.steps[1] = step("plaice", &["a_bot", "cucumber", "cutting_board"]);
+    let v = validate_plan(&d, &p, &plan);
+    let (code, step_no, _, msg) = failure(&v);
+    assert_eq!((code, step_no), (Code::UnknownAction, Some(2)), "{msg}");
+    let short = v.failure.unwrap().diagnostic.short();
+    assert!(short.starts_with("plan:2:2: error[unknown-action]"), "{short}");
+}
+
+/// `validate_sources` checks the inputs first: a plan for a broken problem gets no verdict.
+#[test]
+fn validate_sources_checks_the_inputs_first() {
+    let root = prodg().join("cooking");
+    let (dfile, pfile) = (load(&root.join("domain.pddl")), load(&root.join("problems/problem1.pddl")));
+    let plan = SourceFile::new("p.plan", COOKING1);
+    let ok = pddl::validate_sources(&dfile, &pfile, &plan, pddl::Mode::Strict);
+    assert!(ok.valid());
+    assert_eq!(ok.validation.as_ref().map(|v| v.steps_executed), Some(5));
+    let broken = SourceFile::new("problem.pddl", pfile.text().replace("(at cucumber counter)", "(at tomato counter)"));
+    let bad = pddl::validate_sources(&dfile, &broken, &plan, pddl::Mode::Strict);
+    assert!(!bad.valid() && bad.validation.is_none());
+    let codes: Vec<Code> = bad.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.code).collect();
+    assert_eq!(codes, [Code::UndefinedObject]);
+    let json = serde_json::to_value(bad.to_json()).unwrap();
+    assert_eq!((json["valid"].clone(), json["failure"].clone()), (false.into(), serde_json::Value::Null));
+    // A plan-file syntax error: no verdict either, and the error is among the diagnostics.
+    let garbled =
+        pddl::validate_sources(&dfile, &pfile, &SourceFile::new("p.plan", "pick a_bot\n"), pddl::Mode::Strict);
+    assert!(garbled.validation.is_none());
+    assert_eq!(garbled.diagnostics.iter().map(|d| d.code).collect::<Vec<_>>(), [Code::PlanSyntax, Code::PlanSyntax]);
+}
