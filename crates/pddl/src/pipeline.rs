@@ -224,7 +224,7 @@ mod tests {
         let astar = PlanOptions { search: Some(SearchKind::Astar), ..PlanOptions::default() }.config();
         assert_eq!((astar.search, astar.heuristic), (SearchKind::Astar, HeuristicKind::Max));
         let default = PlanOptions::default().config();
-        assert_eq!((default.search, default.heuristic), (SearchKind::LazyGbfs, HeuristicKind::Ff));
+        assert_eq!((default.search, default.heuristic, default.weight), (SearchKind::LazyGbfs, HeuristicKind::Ff, 2));
         assert!(default.preferred && default.improve && default.optimal_prepass.is_some());
         let chosen = PlanOptions {
             search: Some(SearchKind::Astar),

@@ -132,21 +132,26 @@ fn validate_json_is_the_librarys() {
 
 #[test]
 fn plan_json_is_the_librarys() {
-    let o = vilain(&["plan", D, P, "--json", "--search", "astar"]);
-    assert_eq!(o.status.code(), Some(0));
-    let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let options = pddl::PlanOptions { search: Some(pddl::planner::SearchKind::Astar), ..Default::default() };
-    let result = pddl::plan_sources(&source(D), &source(P), &options.config());
-    let lib = serde_json::to_value(pddl::PlanJson::new(&result)).unwrap();
-    assert_eq!(cli["outcome"], lib["outcome"]);
-    assert_eq!(cli["outcome"]["status"], "solved");
-    // Same statistics, timings aside: the same search in the same order.
-    for key in ["expanded", "generated", "evaluated", "states", "facts", "operators", "raw_plan_length"] {
-        assert_eq!(cli["stats"][key], lib["stats"][key], "{key}");
+    // The defaults (lazy GBFS with FF; A* with h_max), decided once in `PlanOptions::config`.
+    let astar = pddl::PlanOptions { search: Some(pddl::planner::SearchKind::Astar), ..Default::default() };
+    for (extra, options) in [(&[][..], pddl::PlanOptions::default()), (&["--search", "astar"][..], astar)] {
+        let mut argv = vec!["plan", D, P, "--json"];
+        argv.extend_from_slice(extra);
+        let o = vilain(&argv);
+        assert_eq!(o.status.code(), Some(0));
+        let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let result = pddl::plan_sources(&source(D), &source(P), &options.config());
+        let lib = serde_json::to_value(pddl::PlanJson::new(&result)).unwrap();
+        assert_eq!(cli["outcome"], lib["outcome"], "{extra:?}");
+        assert_eq!(cli["outcome"]["status"], "solved");
+        // Same statistics, timings aside: the same search in the same order.
+        for key in ["expanded", "generated", "evaluated", "states", "facts", "operators", "raw_plan_length"] {
+            assert_eq!(cli["stats"][key], lib["stats"][key], "{extra:?} {key}");
+        }
+        let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(&cli), keys(&lib));
+        assert_eq!(keys(&cli["stats"]), keys(&lib["stats"]));
     }
-    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
-    assert_eq!(keys(&cli), keys(&lib));
-    assert_eq!(keys(&cli["stats"]), keys(&lib["stats"]));
     // Input errors: one shape too.
     let text = std::fs::read_to_string(root().join(P)).unwrap().replace("(at cucumber counter)", "(at tomato counter)");
     let bad = tmp("json-bad.pddl", &text);
@@ -154,9 +159,8 @@ fn plan_json_is_the_librarys() {
     assert_eq!(o.status.code(), Some(1));
     let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let bad_source = pddl::source_from_bytes(&bad, text.as_bytes()).unwrap();
-    let lib =
-        serde_json::to_value(pddl::PlanJson::new(&pddl::plan_sources(&source(D), &bad_source, &options.config())))
-            .unwrap();
+    let config = pddl::PlanOptions::default().config();
+    let lib = serde_json::to_value(pddl::PlanJson::new(&pddl::plan_sources(&source(D), &bad_source, &config))).unwrap();
     assert_eq!(cli, lib);
     assert_eq!(cli["status"], "input-errors");
     assert_eq!(cli["diagnostics"][0]["code"], "undefined-object", "{cli}");

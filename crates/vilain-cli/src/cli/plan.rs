@@ -48,15 +48,15 @@ pub struct Args {
     domain: PathBuf,
     /// The problem file.
     problem: PathBuf,
-    /// Search algorithm.
-    #[arg(long, value_enum, default_value = "lazy-gbfs")]
-    search: Search,
+    /// Search algorithm (default: lazy-gbfs).
+    #[arg(long, value_enum)]
+    search: Option<Search>,
     /// Heuristic (default: ff; max for astar).
     #[arg(long, value_enum)]
     heuristic: Option<Heuristic>,
-    /// Weight of h for wastar.
-    #[arg(long, default_value_t = 2)]
-    weight: u32,
+    /// Weight of h for wastar (default: 2).
+    #[arg(long)]
+    weight: Option<u32>,
     /// Give up after this many seconds (positive, finite).
     #[arg(long, value_name = "S", value_parser = positive_seconds)]
     time_limit: Option<Duration>,
@@ -136,7 +136,7 @@ pub fn run(args: Args) -> ExitCode {
 /// The command line's choices; every default is decided in [`pddl::PlanOptions::config`].
 fn options(args: &Args) -> PlanOptions {
     PlanOptions {
-        search: Some(match args.search {
+        search: args.search.map(|s| match s {
             Search::Gbfs => SearchKind::Gbfs,
             Search::LazyGbfs => SearchKind::LazyGbfs,
             Search::Astar => SearchKind::Astar,
@@ -149,7 +149,7 @@ fn options(args: &Args) -> PlanOptions {
             Heuristic::Goalcount => HeuristicKind::GoalCount,
             Heuristic::Blind => HeuristicKind::Blind,
         }),
-        weight: Some(args.weight),
+        weight: args.weight,
         time_limit: args.time_limit,
         max_states: args.max_states,
         max_memory: args.max_memory.map(|m| usize::try_from(m).unwrap_or(usize::MAX).saturating_mul(1 << 20)),
