@@ -97,6 +97,17 @@ fn a_plan_file_holds_this_runs_plan_or_nothing() {
     let o = vilain(&["plan", D, unsolvable.to_str().unwrap(), "--plan-file", plan_file.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(11), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!plan_file.exists(), "a stale plan is left beside an unsolvable problem");
+    // What is not a regular file is not removed (`/dev/null`, a link): here a link stays a link
+    // (a test must not risk the machine's `/dev/null`).
+    #[cfg(unix)]
+    {
+        let link = scratch("stale").join("link");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(scratch("stale").join("target"), &link).unwrap();
+        let o = vilain(&["plan", D, unsolvable.to_str().unwrap(), "--plan-file", link.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(11), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    }
     let o = vilain(&["plan", D, P, "--plan-file", plan_file.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let written = std::fs::read_to_string(&plan_file).unwrap();

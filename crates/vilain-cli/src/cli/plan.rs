@@ -206,12 +206,16 @@ impl PlanFile {
     }
 
     /// Writes the plan; without one, removes the file, so that no stale plan is left behind.
+    /// Only a regular file is removed: `/dev/null` or a symbolic link stays where it is.
     fn finish(mut self, plan: Option<&Plan>) -> Result<(), ExitCode> {
         match plan {
-            Some(p) => self.file.write_all(p.to_string().as_bytes()).and_then(|()| self.file.sync_all()),
+            Some(p) => self.file.write_all(p.to_string().as_bytes()).and_then(|()| self.file.flush()),
             None => {
                 drop(self.file);
-                std::fs::remove_file(&self.path)
+                match std::fs::symlink_metadata(&self.path) {
+                    Ok(m) if m.file_type().is_file() => std::fs::remove_file(&self.path),
+                    _ => Ok(()),
+                }
             }
         }
         .map_err(|e| write_error(&self.path, &e))
