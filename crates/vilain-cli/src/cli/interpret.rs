@@ -64,8 +64,8 @@ pub struct Args {
     #[arg(long = "exclude-example")]
     exclude_examples: Vec<String>,
     /// Planner time limit per attempt, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    time_limit: f64,
+    #[arg(long, default_value = "10", value_name = "S", value_parser = super::args::positive_seconds)]
+    time_limit: Duration,
     /// Cache LLM responses in this folder (replayable, free to repeat).
     #[arg(long)]
     cache: Option<PathBuf>,
@@ -160,7 +160,7 @@ pub fn run(args: Args) -> ExitCode {
         exclude_examples: args.exclude_examples.clone(),
         ..InterpretOptions::default()
     };
-    options.planner.time_limit = Some(Duration::from_secs_f64(args.time_limit.max(0.001)));
+    options.planner.time_limit = Some(args.time_limit);
     let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
         Ok(i) => i,
         Err(e) => {

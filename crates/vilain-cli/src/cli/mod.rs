@@ -5,6 +5,7 @@
 #[macro_use]
 pub mod output;
 
+pub mod args;
 pub mod check;
 pub mod eval;
 pub mod exit;

@@ -290,7 +290,9 @@ fn plan_and_validate(domain: &SourceFile, problem: &SourceFile, time_limit: Dura
     let config = PlannerConfig { time_limit: Some(time_limit), ..PlannerConfig::default() };
     match pddl::planner::plan_sources(domain, problem, &config) {
         Err(pddl::planner::SourcesError::Diagnostics(_)) => PlanVerdict::Rejected,
-        Err(pddl::planner::SourcesError::Planner(e)) => PlanVerdict::PlannerError { message: e.to_string() },
+        Err(pddl::planner::SourcesError::Planner { error, .. }) => {
+            PlanVerdict::PlannerError { message: error.to_string() }
+        }
         Ok(r) => match r.outcome {
             Outcome::Solved(p) => {
                 let plan_file = SourceFile::new("plan", p.to_string());
