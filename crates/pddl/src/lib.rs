@@ -12,8 +12,9 @@
 //!
 //! Planner, as in Fast Downward and pyperplan: [`normalize`] (ADL → conjunctive schemas) →
 //! [`ground`] (relaxed reachability with joins) → [`task`] (facts, operators, packed states) →
-//! [`search`] with [`heuristic`]s, composed by name in [`planner`]; [`explain`] says why a
-//! problem has no plan. [`validate`] simulates a plan on the lifted actions, independently of
+//! [`search`] with [`heuristic`]s, composed by name in [`planner`]; [`limits`] (time, work,
+//! memory, cancellation) bound grounding and search alike; [`explain`] says why a problem has
+//! no plan. [`validate`] simulates a plan on the lifted actions, independently of
 //! all of the planner.
 //!
 //! May depend on: nom, ariadne, serde, thiserror, strsim. Never: async runtimes, HTTP, Python,
@@ -31,6 +32,7 @@ pub mod explain;
 pub mod extract;
 pub mod ground;
 pub mod heuristic;
+pub mod limits;
 pub mod normalize;
 pub mod parse;
 pub mod planner;

@@ -10,8 +10,10 @@ use crate::ast::{Domain, Problem};
 use crate::explain::{self, Explanation};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind};
 pub use crate::normalize::PlannerError;
-pub use crate::search::{Limit, SearchKind};
-use crate::search::{Limits, SearchOutcome, SearchParams, SearchStats};
+pub use crate::limits::{Budget, Limit};
+use crate::limits::Limits;
+pub use crate::search::SearchKind;
+use crate::search::{SearchOutcome, SearchParams, SearchStats};
 use crate::task::{OpId, Task};
 use serde::Serialize;
 use std::fmt;
@@ -56,30 +58,6 @@ impl Default for PlannerConfig {
             max_states: None,
             max_memory: None,
             cancel: None,
-        }
-    }
-}
-
-/// A budget of search work: stored states and generated successors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Budget {
-    pub states: usize,
-    pub generated: u64,
-}
-
-impl Budget {
-    /// Enough for every ProDG task (10-disk hanoi: 59k states, 173k successors). On the 242
-    /// corpus tasks it does not decide it costs a median 22 ms, at most 122 ms (grid p05), on
-    /// the project's 2-core machine (`examples/planner_corpus.rs`, 2026-12-13).
-    pub const PREPASS: Budget = Budget { states: 100_000, generated: 250_000 };
-
-    fn limits(self, outer: &Limits) -> Limits {
-        Limits {
-            deadline: outer.deadline,
-            max_states: Some(outer.max_states.map_or(self.states, |m| m.min(self.states))),
-            max_generated: Some(outer.max_generated.map_or(self.generated, |m| m.min(self.generated))),
-            max_bytes: outer.max_bytes,
-            cancel: outer.cancel.clone(),
         }
     }
 }
@@ -156,7 +134,7 @@ pub struct PlanResult {
 
 pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Result<PlanResult, PlannerError> {
     let t0 = Instant::now();
-    let deadline = config.time_limit.map(|d| t0 + d);
+    let deadline = config.time_limit.and_then(|d| Limits::deadline_after(t0, d));
     let norm = crate::normalize::normalize(domain, problem)?;
     let mut stats = Stats { normalize_ms: ms(t0), ..Stats::default() };
     let t1 = Instant::now();
@@ -212,7 +190,7 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
             preferred: false,
             bound: None,
         };
-        let (out, sst) = crate::search::search(task, &blind, &budget.limits(&limits));
+        let (out, sst) = crate::search::search(task, &blind, &budget.within(&limits));
         match out {
             // Its own budget ran out (not the caller's deadline, not a cancellation): go greedy.
             // A caller's state limit below the budget ends the greedy search too, and says so.
@@ -302,7 +280,7 @@ fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &Stats) -> Vec<O
         preferred: false,
         bound: Some(cost),
     };
-    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &budget.limits(limits)) {
+    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &budget.within(limits)) {
         if c < cost {
             best = crate::search::plan_tools::eliminate_actions(task, &p);
         }

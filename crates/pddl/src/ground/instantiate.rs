@@ -5,8 +5,8 @@
 use super::fx::FxHashMap;
 use super::reach::{ReachResult, Rule, UNBOUND};
 use super::GroundError;
-use crate::normalize::{Arg, Conj, CostExpr, Formula, Normalized, ObjId, PlannerError};
-use crate::search::Limits;
+use crate::normalize::{Arg, Conj, CostExpr, Formula, Normalized, ObjId, CompileError};
+use crate::limits::Limits;
 use crate::task::{Cond, CondEffect, FactId, GFormula, Op, Task, GOAL_SCHEMA};
 
 /// Ground residual disjunctions are split into operators up to this many disjuncts.
@@ -219,7 +219,7 @@ fn gexpand(g: &GFormula) -> Vec<Vec<(FactId, bool)>> {
     }
 }
 
-fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Result<u64, PlannerError> {
+fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Result<u64, CompileError> {
     if !norm.use_costs {
         return Ok(1);
     }
@@ -243,7 +243,7 @@ fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Resu
                             name.push(' ');
                             name.push_str(norm.universe.name(o));
                         }
-                        return Err(PlannerError::MissingFunctionValue {
+                        return Err(CompileError::MissingFunctionValue {
                             name,
                             context: format!("action `{}`", s.name),
                         });
@@ -253,7 +253,7 @@ fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Resu
         };
     }
     if total < 0.0 {
-        return Err(PlannerError::Unsupported(format!("negative cost in action `{}`", s.name)));
+        return Err(CompileError::Unsupported(format!("negative cost in action `{}`", s.name)));
     }
     Ok(total.round() as u64)
 }

@@ -11,8 +11,8 @@ pub mod fx;
 mod instantiate;
 pub mod reach;
 
-use crate::normalize::{dnf, Arg, Conj, Formula, Normalized, PlannerError};
-use crate::search::{Limit, Limits};
+use crate::normalize::{dnf, Arg, Conj, Formula, Normalized, CompileError};
+use crate::limits::{Limit, Limits};
 use crate::task::Task;
 use reach::{Allowed, Head, ReachResult, Rule};
 use serde::Serialize;
@@ -47,19 +47,19 @@ pub struct Grounded {
 /// Why grounding stopped without a task.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GroundError {
-    Input(PlannerError),
+    Input(CompileError),
     /// The time limit or cancellation struck while grounding.
     Limit(Limit),
 }
 
-impl From<PlannerError> for GroundError {
-    fn from(e: PlannerError) -> Self {
+impl From<CompileError> for GroundError {
+    fn from(e: CompileError) -> Self {
         GroundError::Input(e)
     }
 }
 
 /// Grounds without limits; see [`ground_with`].
-pub fn ground(norm: &Normalized) -> Result<Grounded, PlannerError> {
+pub fn ground(norm: &Normalized) -> Result<Grounded, CompileError> {
     ground_with(norm, &Limits::default()).map_err(|e| match e {
         GroundError::Input(e) => e,
         GroundError::Limit(l) => unreachable!("no limits were set, got {l:?}"),

@@ -10,8 +10,8 @@
 
 use super::fx::{FxHashMap, FxHashSet};
 use super::GroundError;
-use crate::normalize::{Arg, Formula, Normalized, ObjId, PlannerError, PredId};
-use crate::search::Limits;
+use crate::normalize::{Arg, Formula, Normalized, ObjId, CompileError, PredId};
+use crate::limits::Limits;
 
 pub const UNBOUND: ObjId = ObjId::MAX;
 
@@ -148,7 +148,7 @@ pub fn explore(
             }
         }
         if index.atoms.len() > MAX_ATOMS || out.actions.len() > MAX_ACTIONS {
-            return Err(GroundError::Input(PlannerError::TooLarge(format!(
+            return Err(GroundError::Input(CompileError::TooLarge(format!(
                 "more than {} reachable atoms or {} actions",
                 MAX_ATOMS, MAX_ACTIONS
             ))));

@@ -1,11 +1,13 @@
-//! Why a domain/problem pair cannot be compiled for planning. These are input errors (the
-//! checker reports them with locations); the planner never panics on them.
+//! Why a domain/problem pair cannot be compiled into a ground planning task: names the checker
+//! would have rejected, features the planner does not support, costs out of its range, a task
+//! too large to ground. Input errors all (the checker reports most of them with locations);
+//! the planner never panics on them.
 
 use serde::Serialize;
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error, Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum PlannerError {
+pub enum CompileError {
     #[error("undefined predicate `{name}` in {context}")]
     UndefinedPredicate { name: String, context: String },
     #[error("`{name}` takes {expected} argument(s) but {found} are given in {context}")]
@@ -25,3 +27,6 @@ pub enum PlannerError {
     #[error("the task is too large to ground: {0}")]
     TooLarge(String),
 }
+
+/// The planner facade's name for [`CompileError`] (`planner::plan` returns it).
+pub type PlannerError = CompileError;

@@ -5,7 +5,7 @@
 //! the typed object sets only once the action's parameters are known.
 
 use super::universe::{ObjId, Universe};
-use super::PlannerError;
+use super::CompileError;
 use crate::ast::{Atom, Condition, Term, TypedVar};
 use std::collections::HashMap;
 
@@ -106,7 +106,7 @@ pub struct Resolver<'a> {
 }
 
 impl Resolver<'_> {
-    pub fn bind(&mut self, tvs: &[TypedVar]) -> Result<Vec<u32>, PlannerError> {
+    pub fn bind(&mut self, tvs: &[TypedVar]) -> Result<Vec<u32>, CompileError> {
         let mut out = Vec::new();
         for tv in tvs {
             let dom = self.u.domain_of(tv.ty.as_ref(), &format!("?{} in {}", tv.var.name, self.context))?;
@@ -122,30 +122,30 @@ impl Resolver<'_> {
         self.scope.truncate(keep);
     }
 
-    pub fn term(&self, t: &Term) -> Result<Arg, PlannerError> {
+    pub fn term(&self, t: &Term) -> Result<Arg, CompileError> {
         match t {
             Term::Var(v) => {
                 let k = v.key();
                 self.scope.iter().rev().find(|(n, _)| *n == k).map(|(_, i)| Arg::Var(*i)).ok_or_else(|| {
-                    PlannerError::UnboundVariable { name: v.name.clone(), context: self.context.clone() }
+                    CompileError::UnboundVariable { name: v.name.clone(), context: self.context.clone() }
                 })
             }
             Term::Name(n) => self
                 .u
                 .object(&n.text)
                 .map(Arg::Obj)
-                .ok_or_else(|| PlannerError::UndefinedObject { name: n.text.clone(), context: self.context.clone() }),
+                .ok_or_else(|| CompileError::UndefinedObject { name: n.text.clone(), context: self.context.clone() }),
         }
     }
 
-    pub fn atom(&self, a: &Atom) -> Result<(PredId, Vec<Arg>), PlannerError> {
-        let pred = *self.preds.index.get(&a.predicate.key()).ok_or_else(|| PlannerError::UndefinedPredicate {
+    pub fn atom(&self, a: &Atom) -> Result<(PredId, Vec<Arg>), CompileError> {
+        let pred = *self.preds.index.get(&a.predicate.key()).ok_or_else(|| CompileError::UndefinedPredicate {
             name: a.predicate.text.clone(),
             context: self.context.clone(),
         })?;
         let want = self.preds.arity[pred as usize];
         if want != a.args.len() {
-            return Err(PlannerError::Arity {
+            return Err(CompileError::Arity {
                 name: a.predicate.text.clone(),
                 expected: want,
                 found: a.args.len(),
@@ -157,7 +157,7 @@ impl Resolver<'_> {
     }
 
     /// NNF of `c`, negated when `neg`.
-    pub fn condition(&mut self, c: &Condition, neg: bool) -> Result<Formula, PlannerError> {
+    pub fn condition(&mut self, c: &Condition, neg: bool) -> Result<Formula, CompileError> {
         Ok(match c {
             Condition::Atom(a) => {
                 let (pred, args) = self.atom(a)?;

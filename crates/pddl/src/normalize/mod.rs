@@ -1,7 +1,7 @@
 //! Normalization: from the AST to a small lifted form the grounder works on.
 //!
 //! Names are resolved (case-insensitively) against the declared predicates, functions, types and
-//! objects; anything undefined is a typed [`PlannerError`], never a panic. Conditions become NNF
+//! objects; anything undefined is a typed [`CompileError`], never a panic. Conditions become NNF
 //! [`Formula`]s (imply gone, negations on literals); effects become a flat list of primitive
 //! [`LEffect`]s each with its own `forall` variables and `when` condition; costs are the terms of
 //! `(increase (total-cost) ..)`, used only under `(:metric minimize (total-cost))`.
@@ -12,7 +12,7 @@ pub mod formula;
 pub mod schema;
 pub mod universe;
 
-pub use error::PlannerError;
+pub use error::{CompileError, PlannerError};
 pub use formula::{dnf, Arg, Conj, Formula, PredId, PredTable, VarTable};
 pub use schema::{CostExpr, FnTable, LEffect, Schema};
 pub use universe::{ObjId, Universe};
@@ -37,7 +37,7 @@ pub struct Normalized {
     pub use_costs: bool,
 }
 
-pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, PlannerError> {
+pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, CompileError> {
     let universe = Universe::build(domain, problem)?;
     let mut preds = PredTable::default();
     for p in &domain.predicates {
@@ -82,7 +82,7 @@ pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, Plann
                         if ft.function.is("total-cost") {
                             continue;
                         }
-                        return Err(PlannerError::UndefinedFunction {
+                        return Err(CompileError::UndefinedFunction {
                             name: ft.function.text.clone(),
                             context: ":init".into(),
                         });
@@ -123,10 +123,10 @@ pub fn normalize(domain: &Domain, problem: &Problem) -> Result<Normalized, Plann
             let is_total =
                 matches!(&m.expr, NumericExpr::Function(f) if f.function.is("total-cost") && f.args.is_empty());
             if !is_total {
-                return Err(PlannerError::Unsupported("a metric other than (total-cost)".into()));
+                return Err(CompileError::Unsupported("a metric other than (total-cost)".into()));
             }
             if m.optimization == Optimization::Maximize {
-                return Err(PlannerError::Unsupported("(:metric maximize ...)".into()));
+                return Err(CompileError::Unsupported("(:metric maximize ...)".into()));
             }
             true
         }

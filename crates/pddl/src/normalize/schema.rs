@@ -3,7 +3,7 @@
 
 use super::formula::{Arg, Formula, PredId, PredTable, Resolver, VarTable};
 use super::universe::Universe;
-use super::PlannerError;
+use super::CompileError;
 use crate::ast::{Action, Effect, NumericExpr};
 use std::collections::HashMap;
 
@@ -41,7 +41,7 @@ pub struct FnTable {
     pub index: HashMap<String, u32>,
 }
 
-pub fn build_schema(a: &Action, u: &Universe, preds: &PredTable, fns: &FnTable) -> Result<Schema, PlannerError> {
+pub fn build_schema(a: &Action, u: &Universe, preds: &PredTable, fns: &FnTable) -> Result<Schema, CompileError> {
     let mut vars = VarTable::default();
     let context = format!("action `{}`", a.name.text);
     let mut r = Resolver { u, preds, vars: &mut vars, scope: Vec::new(), context };
@@ -67,7 +67,7 @@ fn effect(
     conds: &[Formula],
     out: &mut Vec<LEffect>,
     cost: &mut Vec<CostExpr>,
-) -> Result<(), PlannerError> {
+) -> Result<(), CompileError> {
     match e {
         Effect::Add(a) | Effect::Delete(a, _) => {
             let (pred, args) = r.atom(a)?;
@@ -97,23 +97,23 @@ fn effect(
         }
         Effect::Increase(target, value, _) => {
             if !target.function.is("total-cost") {
-                return Err(PlannerError::Unsupported(format!(
+                return Err(CompileError::Unsupported(format!(
                     "numeric effect on `{}` in {} (only (increase (total-cost) ...) is supported)",
                     target.function.text, r.context
                 )));
             }
             if !qvars.is_empty() {
-                return Err(PlannerError::Unsupported(format!("cost increase inside forall in {}", r.context)));
+                return Err(CompileError::Unsupported(format!("cost increase inside forall in {}", r.context)));
             }
             match value {
                 NumericExpr::Number(n, _) => cost.push(CostExpr::Const(*n)),
                 NumericExpr::Function(ft) => {
-                    let id = *fns.index.get(&ft.function.key()).ok_or_else(|| PlannerError::UndefinedFunction {
+                    let id = *fns.index.get(&ft.function.key()).ok_or_else(|| CompileError::UndefinedFunction {
                         name: ft.function.text.clone(),
                         context: r.context.clone(),
                     })?;
                     if fns.arity[id as usize] != ft.args.len() {
-                        return Err(PlannerError::Arity {
+                        return Err(CompileError::Arity {
                             name: ft.function.text.clone(),
                             expected: fns.arity[id as usize],
                             found: ft.args.len(),

@@ -4,7 +4,7 @@
 //! Every type is a subtype of `object`; an untyped object is of type `object`; `(either a b)`
 //! is the union. Cycles in a sloppy hierarchy are tolerated (a visited set stops the walk).
 
-use super::PlannerError;
+use super::CompileError;
 use crate::ast::{Domain, Problem, TypeRef, TypedName};
 use std::collections::{HashMap, HashSet};
 
@@ -22,7 +22,7 @@ pub struct Universe {
 }
 
 impl Universe {
-    pub fn build(domain: &Domain, problem: &Problem) -> Result<Universe, PlannerError> {
+    pub fn build(domain: &Domain, problem: &Problem) -> Result<Universe, CompileError> {
         let mut u = Universe::default();
         u.parents.insert("object".into(), Vec::new());
         for t in &domain.types {
@@ -68,7 +68,7 @@ impl Universe {
         Ok(u)
     }
 
-    fn add_object(&mut self, tn: &TypedName, obj_types: &mut Vec<Vec<String>>) -> Result<(), PlannerError> {
+    fn add_object(&mut self, tn: &TypedName, obj_types: &mut Vec<Vec<String>>) -> Result<(), CompileError> {
         let key = tn.name.key();
         let tys: Vec<String> = match &tn.ty {
             Some(r) => r.names().iter().map(|n| n.key()).collect(),
@@ -76,7 +76,7 @@ impl Universe {
         };
         for t in &tys {
             if !self.parents.contains_key(t) {
-                return Err(PlannerError::UndefinedType {
+                return Err(CompileError::UndefinedType {
                     name: t.clone(),
                     context: format!("object `{}`", tn.name.text),
                 });
@@ -113,7 +113,7 @@ impl Universe {
     }
 
     /// The objects of a (possibly `either`) type; `None` type means `object`.
-    pub fn domain_of(&self, ty: Option<&TypeRef>, context: &str) -> Result<Vec<ObjId>, PlannerError> {
+    pub fn domain_of(&self, ty: Option<&TypeRef>, context: &str) -> Result<Vec<ObjId>, CompileError> {
         let names: Vec<String> = match ty {
             Some(r) => r.names().iter().map(|n| n.key()).collect(),
             None => vec!["object".into()],
@@ -121,7 +121,7 @@ impl Universe {
         let mut out = Vec::new();
         for n in names {
             if !self.parents.contains_key(&n) {
-                return Err(PlannerError::UndefinedType { name: n, context: context.to_string() });
+                return Err(CompileError::UndefinedType { name: n, context: context.to_string() });
             }
             if let Some(m) = self.members.get(&n) {
                 out.extend_from_slice(m);

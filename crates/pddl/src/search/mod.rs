@@ -1,7 +1,7 @@
 //! Forward state-space search over the ground [`Task`]: eager best-first (greedy, A*,
 //! weighted A*) and lazy greedy best-first, with FF's helpful actions as preferred operators
 //! in a boosted dual queue (as Fast Downward does). Ties are broken by insertion order, so
-//! runs are deterministic. Limits (time, stored states, generated successors, memory,
+//! runs are deterministic. [`Limits`] (time, stored states, generated successors, memory,
 //! cancellation) are checked every few hundred expansions.
 
 mod bfs;
@@ -16,9 +16,8 @@ pub mod succ;
 use crate::heuristic::HeuristicKind;
 use crate::task::{OpId, Task};
 use registry::{StateId, StateRegistry};
+pub use crate::limits::{Limit, Limits, Usage};
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -43,61 +42,6 @@ impl SearchKind {
             "wastar" | "wa*" => SearchKind::Wastar,
             _ => return None,
         })
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Limit {
-    Time,
-    States,
-    /// A budget of generated successors (the planner's internal phases use it: a budget of
-    /// work, unlike a time budget, gives the same result on a loaded machine).
-    Generated,
-    /// The search's own memory (states, open lists) reached its limit.
-    Memory,
-    Cancelled,
-}
-
-#[derive(Clone, Debug, Default)]
-pub struct Limits {
-    pub deadline: Option<Instant>,
-    pub max_states: Option<usize>,
-    pub max_generated: Option<u64>,
-    /// Bytes the search's data structures may hold (their capacity, so a growing vector's
-    /// next doubling is the caller's margin to keep).
-    pub max_bytes: Option<usize>,
-    pub cancel: Option<Arc<AtomicBool>>,
-}
-
-/// What a search holds at one of its checkpoints.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Usage {
-    pub states: usize,
-    pub generated: u64,
-    pub bytes: usize,
-}
-
-impl Limits {
-    /// Searches call this at fixed points of their loop (every so many expansions), so the
-    /// state and successor budgets stop a given search at the same place on every run.
-    pub fn check(&self, u: Usage) -> Option<Limit> {
-        if self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Some(Limit::Cancelled);
-        }
-        if self.max_states.is_some_and(|m| u.states >= m) {
-            return Some(Limit::States);
-        }
-        if self.max_generated.is_some_and(|m| u.generated >= m) {
-            return Some(Limit::Generated);
-        }
-        if self.max_bytes.is_some_and(|m| u.bytes >= m) {
-            return Some(Limit::Memory);
-        }
-        if self.deadline.is_some_and(|d| Instant::now() >= d) {
-            return Some(Limit::Time);
-        }
-        None
     }
 }
 
@@ -189,23 +133,5 @@ impl Space {
         }
         ops.reverse();
         ops
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn budgets_of_work_stop_at_their_count() {
-        let l = Limits { max_states: Some(10), max_generated: Some(100), max_bytes: Some(1000), ..Limits::default() };
-        let u = |states, generated, bytes| Usage { states, generated, bytes };
-        assert_eq!(l.check(u(9, 99, 999)), None);
-        assert_eq!(l.check(u(10, 0, 0)), Some(Limit::States));
-        assert_eq!(l.check(u(0, 100, 0)), Some(Limit::Generated));
-        assert_eq!(l.check(u(0, 0, 1000)), Some(Limit::Memory));
-        let cancel = Arc::new(AtomicBool::new(true));
-        let l = Limits { cancel: Some(cancel), ..l };
-        assert_eq!(l.check(u(10, 100, 1000)), Some(Limit::Cancelled), "cancellation comes first");
     }
 }

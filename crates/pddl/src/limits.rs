@@ -1,0 +1,135 @@
+//! What may stop the planner before it decides a task: a deadline, budgets of work (stored
+//! states, generated successors), a budget of memory, and a caller's cancellation flag.
+//!
+//! Grounding and search both check them, at fixed points of their loops (every so many atoms,
+//! joins or expansions), never per step: a check reads the clock. Budgets of work and memory
+//! are counted, not sampled, so they stop a given run at the same place on every machine.
+//! Here and not in `search` so that grounding does not depend on the search.
+
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Limit {
+    Time,
+    States,
+    /// A budget of generated successors (the planner's internal phases use it: a budget of
+    /// work, unlike a time budget, gives the same result on a loaded machine).
+    Generated,
+    /// The planner's own memory (ground atoms and actions, states, open lists) reached its limit.
+    Memory,
+    Cancelled,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Limits {
+    pub deadline: Option<Instant>,
+    pub max_states: Option<usize>,
+    pub max_generated: Option<u64>,
+    /// Bytes the grounder's or the search's data structures may hold (their capacity, so a
+    /// growing vector's next doubling is the caller's margin to keep).
+    pub max_bytes: Option<usize>,
+    /// Set by the caller (another thread, a signal handler, the Python bindings) to stop.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+/// What a grounder or a search holds at one of its checkpoints.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Usage {
+    pub states: usize,
+    pub generated: u64,
+    pub bytes: usize,
+}
+
+impl Limits {
+    /// The deadline `d` from `start`; a duration too long to represent (`1e19` s) means none
+    /// rather than a panic: nothing runs that long.
+    pub fn deadline_after(start: Instant, d: Duration) -> Option<Instant> {
+        start.checked_add(d)
+    }
+
+    /// Called at fixed points of a loop (every so many expansions), so the state and
+    /// successor budgets stop a given run at the same place every time.
+    pub fn check(&self, u: Usage) -> Option<Limit> {
+        if self.cancelled() {
+            return Some(Limit::Cancelled);
+        }
+        if self.max_states.is_some_and(|m| u.states >= m) {
+            return Some(Limit::States);
+        }
+        if self.max_generated.is_some_and(|m| u.generated >= m) {
+            return Some(Limit::Generated);
+        }
+        if self.max_bytes.is_some_and(|m| u.bytes >= m) {
+            return Some(Limit::Memory);
+        }
+        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Some(Limit::Time);
+        }
+        None
+    }
+
+    /// The limits of grounding: time, memory and cancellation (the budgets of work count
+    /// search states and successors, which grounding has none of).
+    pub fn check_bytes(&self, bytes: usize) -> Option<Limit> {
+        self.check(Usage { bytes, ..Usage::default() })
+    }
+
+    pub fn cancelled(&self) -> bool {
+        self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+}
+
+/// A budget of search work: stored states and generated successors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    pub states: usize,
+    pub generated: u64,
+}
+
+impl Budget {
+    /// Enough for every ProDG task (10-disk hanoi: 59k states, 173k successors). On the 242
+    /// corpus tasks it does not decide it costs a median 22 ms, at most 122 ms (grid p05), on
+    /// the project's 2-core machine (`examples/planner_corpus.rs`, 2026-12-13).
+    pub const PREPASS: Budget = Budget { states: 100_000, generated: 250_000 };
+
+    /// `outer` with this budget's work counts as upper bounds (the caller's own smaller
+    /// budgets, its deadline, memory limit and cancellation still hold).
+    pub fn within(self, outer: &Limits) -> Limits {
+        Limits {
+            deadline: outer.deadline,
+            max_states: Some(outer.max_states.map_or(self.states, |m| m.min(self.states))),
+            max_generated: Some(outer.max_generated.map_or(self.generated, |m| m.min(self.generated))),
+            max_bytes: outer.max_bytes,
+            cancel: outer.cancel.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_of_work_stop_at_their_count() {
+        let l = Limits { max_states: Some(10), max_generated: Some(100), max_bytes: Some(1000), ..Limits::default() };
+        let u = |states, generated, bytes| Usage { states, generated, bytes };
+        assert_eq!(l.check(u(9, 99, 999)), None);
+        assert_eq!(l.check(u(10, 0, 0)), Some(Limit::States));
+        assert_eq!(l.check(u(0, 100, 0)), Some(Limit::Generated));
+        assert_eq!(l.check(u(0, 0, 1000)), Some(Limit::Memory));
+        let cancel = Arc::new(AtomicBool::new(true));
+        let l = Limits { cancel: Some(cancel), ..l };
+        assert_eq!(l.check(u(10, 100, 1000)), Some(Limit::Cancelled), "cancellation comes first");
+    }
+
+    #[test]
+    fn an_unrepresentable_deadline_is_none() {
+        let now = Instant::now();
+        assert_eq!(Limits::deadline_after(now, Duration::from_secs(u64::MAX)), None);
+        assert!(Limits::deadline_after(now, Duration::from_secs(1)).is_some());
+    }
+}
