@@ -133,6 +133,11 @@ codes! {
     DuplicateFunctionValue = "duplicate-function-value", Error;
     /// Action costs must be non-negative numbers.
     NegativeCost = "negative-cost", Error;
+    /// An action cost that is not a whole number (the planner's costs are integers, as Fast
+    /// Downward's are; see `check::costs`).
+    FractionalCost = "fractional-cost", Error;
+    /// An action cost above `check::costs::MAX_ACTION_COST`.
+    CostOutOfRange = "cost-out-of-range", Error;
     /// The metric is something other than `minimize (total-cost)`.
     UnsupportedMetric = "unsupported-metric", Error;
     /// Reading an LLM's answer: no `(define ...)` block in it.

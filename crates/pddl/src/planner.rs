@@ -9,9 +9,9 @@
 use crate::ast::{Domain, Problem};
 use crate::explain::{self, Explanation};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind};
-pub use crate::normalize::PlannerError;
-pub use crate::limits::{Budget, Limit};
 use crate::limits::Limits;
+pub use crate::limits::{Budget, Limit};
+pub use crate::normalize::PlannerError;
 pub use crate::search::SearchKind;
 use crate::search::{SearchOutcome, SearchParams, SearchStats};
 use crate::task::{OpId, Task};
@@ -260,7 +260,7 @@ fn ms(t: Instant) -> f64 {
 }
 
 pub fn plan_cost(task: &Task, ops: &[OpId]) -> u64 {
-    ops.iter().map(|&o| task.ops[o as usize].cost).sum()
+    ops.iter().fold(0u64, |c, &o| c.saturating_add(task.ops[o as usize].cost))
 }
 
 /// Shortens a plan: greedy action elimination, then a uniform-cost search bounded by the plan's

@@ -90,3 +90,18 @@ fn any_output_is_a_rejection_for_val() {
     assert!(!val.ok());
     assert_eq!(val.diagnostics[0].code, Code::DuplicateInitFact);
 }
+
+#[test]
+fn costs_the_planner_cannot_represent() {
+    let dom = "(define (domain c) (:requirements :strips :action-costs)
+  (:predicates (done)) (:functions (total-cost) (price))
+  (:action go :parameters () :precondition (and) :effect (and (done) (increase (total-cost) (price)))))";
+    for (value, code) in [("2.4", Code::FractionalCost), ("99999999999999999999999", Code::CostOutOfRange)] {
+        let prob = format!(
+            "(define (problem p) (:domain c) (:init (= (price) {value})) (:goal (done)) (:metric minimize (total-cost)))"
+        );
+        let (strict, val) = both(dom, &prob);
+        assert_eq!(strict, vec![code], "{value}");
+        assert!(val.ok(), "{value}: {:?}", val.diagnostics);
+    }
+}

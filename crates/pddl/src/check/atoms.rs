@@ -189,13 +189,10 @@ impl Checker<'_> {
                 }
                 self.function_term(target);
                 match value {
-                    NumericExpr::Number(v, s) if *v < 0.0 => {
-                        let d = self
-                            .diag(Code::NegativeCost, *s, format!("action costs must not be negative, found {v}"))
-                            .with_symbol(v.to_string());
-                        self.emit(d);
+                    NumericExpr::Number(v, s) => {
+                        let written = self.file.slice(*s).to_string();
+                        self.cost_value(*v, *s, &written)
                     }
-                    NumericExpr::Number(..) => {}
                     NumericExpr::Function(f) => self.function_term(f),
                 }
             }

@@ -6,6 +6,7 @@
 //! its test, in `crates/pddl/README.md`.
 
 mod atoms;
+pub mod costs;
 mod domain;
 mod problem;
 mod requirements;
@@ -68,10 +69,16 @@ pub fn check_problem(
 
 /// Diagnostics that VAL never emits (its leniencies): dropped from a VAL-compatible verdict.
 ///
+/// `FractionalCost` and `CostOutOfRange` are limits of vilain's planner, not of PDDL: VAL
+/// reads costs as doubles.
+///
 /// `StrayWord` is inferred from one observation (GPT-4's hanoi problem 35 leaves the token
 /// `<|endofchunk|>` between `(:goal ...)` and the closing `)`, and VAL prints nothing).
 pub fn val_ignores(d: &Diagnostic) -> bool {
-    matches!(d.code, Code::TrailingText | Code::DomainMismatch | Code::StrayWord)
+    matches!(
+        d.code,
+        Code::TrailingText | Code::DomainMismatch | Code::StrayWord | Code::FractionalCost | Code::CostOutOfRange
+    )
 }
 
 /// A declared object or constant.

@@ -124,16 +124,20 @@ impl Checker<'_> {
                     } else {
                         values.insert(key, *span);
                     }
-                    if *v < 0.0 {
-                        let d = self
-                            .diag(Code::NegativeCost, *span, format!("action costs must not be negative, found {v}"))
-                            .with_symbol(v.to_string());
-                        self.emit(d);
-                    }
+                    // Function values are action costs (the only numeric use vilain supports).
+                    let written = written_value(self.file.slice(*span)).unwrap_or_else(|| v.to_string());
+                    self.cost_value(*v, *span, &written);
                 }
             }
         }
     }
+}
+
+/// The number of `(= (f ..) N)` as written (its last token), for the diagnostic's symbol.
+fn written_value(assign: &str) -> Option<String> {
+    let t =
+        assign.trim_end_matches(|c: char| c == ')' || c.is_whitespace()).rsplit(|c: char| c.is_whitespace()).next()?;
+    crate::parse::parse_number(t).map(|_| t.to_string())
 }
 
 fn ground_key(pred: &str, args: &[crate::ast::Term]) -> String {

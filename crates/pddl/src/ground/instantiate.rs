@@ -5,8 +5,9 @@
 use super::fx::FxHashMap;
 use super::reach::{ReachResult, Rule, UNBOUND};
 use super::GroundError;
-use crate::normalize::{Arg, Conj, CostExpr, Formula, Normalized, ObjId, CompileError};
+use crate::check::costs::{action_cost, CostIssue, MAX_ACTION_COST};
 use crate::limits::Limits;
+use crate::normalize::{Arg, CompileError, Conj, CostExpr, Formula, Normalized, ObjId};
 use crate::task::{Cond, CondEffect, FactId, GFormula, Op, Task, GOAL_SCHEMA};
 
 /// Ground residual disjunctions are split into operators up to this many disjuncts.
@@ -219,13 +220,17 @@ fn gexpand(g: &GFormula) -> Vec<Vec<(FactId, bool)>> {
     }
 }
 
+/// The cost of an action instance: its `increase` terms, each a supported cost (constants
+/// were checked by the normalizer, function values are checked here), their sum at most
+/// [`MAX_ACTION_COST`].
 fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Result<u64, CompileError> {
     if !norm.use_costs {
         return Ok(1);
     }
-    let mut total = 0.0;
+    let context = || format!("action `{}`", s.name);
+    let mut total = 0u64;
     for c in &s.cost {
-        total += match c {
+        let term = match c {
             CostExpr::Const(v) => *v,
             CostExpr::Fn(id, args) => {
                 let objs: Vec<ObjId> = args
@@ -235,27 +240,34 @@ fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Resu
                         Arg::Var(v) => b[v as usize],
                     })
                     .collect();
-                match norm.fn_values.get(&(*id, objs.clone())) {
-                    Some(v) => *v,
-                    None => {
-                        let mut name = norm.fn_names[*id as usize].clone();
-                        for o in objs {
-                            name.push(' ');
-                            name.push_str(norm.universe.name(o));
-                        }
-                        return Err(CompileError::MissingFunctionValue {
-                            name,
-                            context: format!("action `{}`", s.name),
-                        });
+                let name = || {
+                    let mut name = norm.fn_names[*id as usize].clone();
+                    for &o in &objs {
+                        name.push(' ');
+                        name.push_str(norm.universe.name(o));
                     }
-                }
+                    name
+                };
+                let Some(&v) = norm.fn_values.get(&(*id, objs.clone())) else {
+                    return Err(CompileError::MissingFunctionValue { name: name(), context: context() });
+                };
+                action_cost(v).map_err(|issue| CompileError::UnsupportedCost {
+                    value: format!("{v} (the value of ({}))", name()),
+                    context: context(),
+                    rule: issue.rule(),
+                })?
             }
         };
+        total = total.saturating_add(term);
     }
-    if total < 0.0 {
-        return Err(CompileError::Unsupported(format!("negative cost in action `{}`", s.name)));
+    if total > MAX_ACTION_COST {
+        return Err(CompileError::UnsupportedCost {
+            value: format!("{total} (the sum of its increases)"),
+            context: context(),
+            rule: CostIssue::TooLarge.rule(),
+        });
     }
-    Ok(total.round() as u64)
+    Ok(total)
 }
 
 pub fn build_task(

@@ -11,8 +11,8 @@ pub mod fx;
 mod instantiate;
 pub mod reach;
 
-use crate::normalize::{dnf, Arg, Conj, Formula, Normalized, CompileError};
 use crate::limits::{Limit, Limits};
+use crate::normalize::{dnf, Arg, CompileError, Conj, Formula, Normalized};
 use crate::task::Task;
 use reach::{Allowed, Head, ReachResult, Rule};
 use serde::Serialize;

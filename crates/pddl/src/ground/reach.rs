@@ -10,8 +10,8 @@
 
 use super::fx::{FxHashMap, FxHashSet};
 use super::GroundError;
-use crate::normalize::{Arg, Formula, Normalized, ObjId, CompileError, PredId};
 use crate::limits::Limits;
+use crate::normalize::{Arg, CompileError, Formula, Normalized, ObjId, PredId};
 
 pub const UNBOUND: ObjId = ObjId::MAX;
 

@@ -1,11 +1,12 @@
 //! State evaluators: FF (with helpful actions), h_add, h_max, goal count and blind.
-//! [`INF`] marks a dead end; only the relaxation-based ones detect them, and soundly.
+//! [`INF`] marks a dead end; only the relaxation-based ones detect them, and soundly. Finite
+//! values saturate at [`MAX_FINITE`], whatever the costs.
 
 pub mod relaxed;
 
 use crate::task::{bit, OpId, Task};
 use relaxed::{Combine, Exploration, RelaxedTask};
-pub use relaxed::{CostMode, INF};
+pub use relaxed::{CostMode, INF, MAX_FINITE};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]

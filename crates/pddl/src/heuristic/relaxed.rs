@@ -13,6 +13,16 @@ use std::collections::BinaryHeap;
 
 pub const INF: u64 = u64::MAX / 4;
 
+/// The largest finite value: sums saturate here, never at [`INF`], so that a large finite
+/// cost is never mistaken for a dead end.
+pub const MAX_FINITE: u64 = INF - 1;
+
+/// `a + b` for finite values, saturating at [`MAX_FINITE`].
+#[inline]
+fn add_finite(a: u64, b: u64) -> u64 {
+    a.saturating_add(b).min(MAX_FINITE)
+}
+
 /// How operator costs enter the heuristic: greedy search uses unit costs (as LAMA's first
 /// iteration does), optimal search the real ones.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -332,7 +342,7 @@ impl Exploration {
         let (of_start, of, cost, add_start, add) =
             (&rt.of_start[..], &rt.of[..], &rt.cost[..], &rt.add_start[..], &rt.add[..]);
         let mut fire = |o: usize, q: &mut Queue, fact_cost: &mut [u64], acc: &[u64]| {
-            let v = acc[o].saturating_add(cost[o]).min(INF);
+            let v = add_finite(acc[o], cost[o]);
             for &g in &add[add_start[o] as usize..add_start[o + 1] as usize] {
                 if v < fact_cost[g as usize] {
                     fact_cost[g as usize] = v;
@@ -359,7 +369,7 @@ impl Exploration {
             for &o in &of[of_start[f] as usize..of_start[f + 1] as usize] {
                 let o = o as usize;
                 acc[o] = match comb {
-                    Combine::Add => acc[o].saturating_add(c).min(INF),
+                    Combine::Add => add_finite(acc[o], c),
                     Combine::Max => acc[o].max(c),
                 };
                 unsat[o] -= 1;
@@ -382,7 +392,7 @@ impl Exploration {
         for &g in &rt.goal {
             let c = fact_cost[g as usize];
             total = match comb {
-                Combine::Add => total.saturating_add(c).min(INF),
+                Combine::Add => add_finite(total, c),
                 Combine::Max => total.max(c),
             };
         }
@@ -416,7 +426,7 @@ impl Exploration {
             if !self.marked_origin[origin as usize] {
                 self.marked_origin[origin as usize] = true;
                 self.touched_origin.push(origin);
-                h += rt.cost[o];
+                h = add_finite(h, rt.cost[o]);
             }
             let mut applicable = true;
             for &p in rt.pres(o) {

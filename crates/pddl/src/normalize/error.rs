@@ -22,6 +22,10 @@ pub enum CompileError {
     UndefinedFunction { name: String, context: String },
     #[error("no value for ({name}) in :init, needed by {context}")]
     MissingFunctionValue { name: String, context: String },
+    /// A cost outside `check::costs` (negative, fractional, too large), or an action whose
+    /// cost terms add up beyond the maximum.
+    #[error("cost {value} in {context} is not supported: {rule}")]
+    UnsupportedCost { value: String, context: String, rule: String },
     #[error("unsupported: {0}")]
     Unsupported(String),
     #[error("the task is too large to ground: {0}")]

@@ -5,6 +5,7 @@ use super::formula::{Arg, Formula, PredId, PredTable, Resolver, VarTable};
 use super::universe::Universe;
 use super::CompileError;
 use crate::ast::{Action, Effect, NumericExpr};
+use crate::check::costs::action_cost;
 use std::collections::HashMap;
 
 /// One primitive effect: for all `vars`, when `cond`, add (or delete) `pred(args)`.
@@ -19,7 +20,8 @@ pub struct LEffect {
 
 #[derive(Clone, Debug)]
 pub enum CostExpr {
-    Const(f64),
+    /// A number, already checked to be a supported cost.
+    Const(u64),
     /// A function of `:functions` applied to arguments, valued by `(= (f ..) n)` in `:init`.
     Fn(u32, Vec<Arg>),
 }
@@ -106,7 +108,14 @@ fn effect(
                 return Err(CompileError::Unsupported(format!("cost increase inside forall in {}", r.context)));
             }
             match value {
-                NumericExpr::Number(n, _) => cost.push(CostExpr::Const(*n)),
+                NumericExpr::Number(n, _) => {
+                    let c = action_cost(*n).map_err(|issue| CompileError::UnsupportedCost {
+                        value: n.to_string(),
+                        context: r.context.clone(),
+                        rule: issue.rule(),
+                    })?;
+                    cost.push(CostExpr::Const(c));
+                }
                 NumericExpr::Function(ft) => {
                     let id = *fns.index.get(&ft.function.key()).ok_or_else(|| CompileError::UndefinedFunction {
                         name: ft.function.text.clone(),

@@ -22,7 +22,9 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
     let mut st = SearchStats::default();
     let mut hv: Vec<u64> = Vec::new();
     let mut closed: Vec<bool> = Vec::new();
-    let key = |g: u64, h: u64| if greedy { (h, 0) } else { (g.saturating_add(weight * h), h) };
+    // Saturating: costs may be as large as the checker allows, and a wrapped key would reorder
+    // the queue (or, through reopening, send the parent chain around a loop).
+    let key = |g: u64, h: u64| if greedy { (h, 0) } else { (g.saturating_add(weight.saturating_mul(h)), h) };
 
     let s0 = task.init_state();
     let (id0, _) = sp.insert(&s0, u32::MAX, u32::MAX, 0);
@@ -77,7 +79,7 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
         for &o in &ops {
             succ.apply(task, o, &cur, &mut next);
             st.generated += 1;
-            let ng = g + task.ops[o as usize].cost;
+            let ng = g.saturating_add(task.ops[o as usize].cost);
             let (t, new) = sp.insert(&next, id, o, ng);
             if new {
                 let hn = h.eval(task, &next, None);

@@ -94,7 +94,7 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
         cur.copy_from_slice(sp.reg.get(parent));
         succ.apply(task, o, &cur, &mut next);
         st.generated += 1;
-        let ng = sp.g[parent as usize] + task.ops[o as usize].cost;
+        let ng = sp.g[parent as usize].saturating_add(task.ops[o as usize].cost);
         let (t, new) = sp.insert(&next, parent, o, ng);
         if new {
             pending = Some(t);

@@ -14,9 +14,9 @@ pub mod registry;
 pub mod succ;
 
 use crate::heuristic::HeuristicKind;
+pub use crate::limits::{Limit, Limits, Usage};
 use crate::task::{OpId, Task};
 use registry::{StateId, StateRegistry};
-pub use crate::limits::{Limit, Limits, Usage};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -127,7 +127,9 @@ impl Space {
 
     pub fn plan(&self, mut id: StateId) -> Vec<OpId> {
         let mut ops = Vec::new();
-        while self.parent[id as usize] != StateId::MAX {
+        // Each state is on the path once; the length bound keeps a corrupted parent chain (it
+        // took wrapped costs once) a wrong answer the validator catches, never a hang.
+        while self.parent[id as usize] != StateId::MAX && ops.len() < self.parent.len() {
             ops.push(self.op[id as usize]);
             id = self.parent[id as usize];
         }
