@@ -42,9 +42,13 @@ impl Hasher for FxHasher {
     fn write_usize(&mut self, i: usize) {
         self.add(i as u64)
     }
+    /// Mixed before use: hash tables index by the low bits, and the multiply leaves those
+    /// depending on the low bits of the input only. Atoms `[pred, x, y]` hashed as words
+    /// `pred | x << 32`, `y` then collide for every `x` (3000-block blocksworld spent 20 s
+    /// probing), unless the high bits are folded down.
     #[inline]
     fn finish(&self) -> u64 {
-        self.hash
+        avalanche(self.hash)
     }
 }
 
@@ -59,7 +63,11 @@ pub fn hash_words(ws: &[u64]) -> u64 {
     for &w in ws {
         h.add(w);
     }
-    // Final avalanche so that the low bits used for table indexing are well mixed.
-    let x = h.hash;
+    avalanche(h.hash)
+}
+
+/// Final mixing so that the low bits used for table indexing depend on every input bit.
+#[inline]
+fn avalanche(x: u64) -> u64 {
     (x ^ (x >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ (x >> 32)
 }

@@ -6,7 +6,7 @@ use super::fx::FxHashMap;
 use super::reach::{ReachResult, Rule, UNBOUND};
 use super::GroundError;
 use crate::check::costs::{action_cost, CostIssue, MAX_ACTION_COST};
-use crate::limits::Limits;
+use crate::limits::{Limit, Limits};
 use crate::normalize::{Arg, CompileError, Conj, CostExpr, Formula, Normalized, ObjId};
 use crate::task::{Cond, CondEffect, FactId, GFormula, Op, Task, GOAL_SCHEMA};
 
@@ -15,6 +15,13 @@ const GROUND_DNF_LIMIT: usize = 16;
 const NO_FACT: u32 = u32::MAX;
 
 struct Ctx<'a> {
+    limits: &'a Limits,
+    /// Bytes grounding holds (the reachable atoms and the task so far), as of the last update.
+    held: usize,
+    /// Quantifier and effect instances so far: the limits are checked every [`CHECK_EVERY`].
+    work: u64,
+    /// A limit some checkpoint found: grounding unwinds.
+    stop: Option<Limit>,
     reach: &'a ReachResult,
     is_static: &'a [bool],
     /// Reach atom id → fact id (NO_FACT for static atoms).
@@ -24,7 +31,20 @@ struct Ctx<'a> {
     doms: &'a [Vec<ObjId>],
 }
 
+/// Instances between checkpoints: each grounds a formula, so fewer than the joins' steps.
+const CHECK_EVERY: u64 = 1 << 12;
+
 impl<'a> Ctx<'a> {
+    /// One instance of work; at a checkpoint, the limits. True: stop now.
+    #[inline]
+    fn tick(&mut self) -> bool {
+        self.work += 1;
+        if self.work % CHECK_EVERY == 0 && self.stop.is_none() {
+            self.stop = self.limits.check_bytes(self.held);
+        }
+        self.stop.is_some()
+    }
+
     fn lit(&mut self, pred: u32, args: &[Arg], b: &[ObjId], pos: bool) -> GFormula {
         self.key.clear();
         self.key.push(pred);
@@ -112,6 +132,11 @@ impl<'a> Ctx<'a> {
         let v = vs[i] as usize;
         let doms = self.doms;
         for &o in &doms[v] {
+            if self.tick() {
+                // Unwinding: the caller sees the stop and discards the formula.
+                out.push(GFormula::False);
+                break;
+            }
             b[v] = o;
             self.quant(vs, i + 1, body, b, universal, out);
             // Short-circuit: a false conjunct or a true disjunct decides.
@@ -284,8 +309,16 @@ pub fn build_task(
         unit_cost: !norm.use_costs,
         ..Task::default()
     };
+    let base = reach.index.bytes() + reach_actions_bytes(reach);
+    let mut heap = 0usize;
     let mut fact_of = vec![NO_FACT; reach.index.atoms.len()];
     for (i, a) in reach.index.atoms.iter().enumerate() {
+        if i % CHECK_EVERY as usize == 0 {
+            let held = base + fact_of.capacity() * 4 + task_bytes(&task, heap);
+            if let Some(l) = limits.check_bytes(held) {
+                return Err(GroundError::Limit(l));
+            }
+        }
         if !is_static[a[0] as usize] {
             fact_of[i] = task.fact_names.len() as u32;
             let mut name = format!("({}", norm.preds.names[a[0] as usize]);
@@ -294,6 +327,7 @@ pub fn build_task(
                 name.push_str(norm.universe.name(o));
             }
             name.push(')');
+            heap += name.capacity().next_multiple_of(16) + 16 + vec_bytes(a.len() - 1);
             task.fact_names.push(name);
             task.fact_atoms.push((a[0], a[1..].to_vec()));
         }
@@ -310,13 +344,16 @@ pub fn build_task(
     task.init.sort_unstable();
     task.init.dedup();
     let empty: Vec<Vec<ObjId>> = Vec::new();
-    let mut cx = Ctx { reach, is_static, fact_of, key: Vec::new(), doms: &empty };
+    let base = base + fact_of.capacity() * 4;
+    let mut cx =
+        Ctx { limits, held: base, work: 0, stop: None, reach, is_static, fact_of, key: Vec::new(), doms: &empty };
     let mut b: Vec<ObjId> = Vec::new();
     for (n, (ri, vals)) in reach.actions.iter().enumerate() {
-        if n & 255 == 255 {
-            if let Some(l) = limits.check(Default::default()) {
-                return Err(GroundError::Limit(l));
-            }
+        if n % 256 == 0 {
+            cx.held = base + task_bytes(&task, heap);
+        }
+        if cx.tick() {
+            break;
         }
         let r = &rules[*ri as usize];
         let s = &norm.schemas[r.schema];
@@ -380,6 +417,7 @@ pub fn build_task(
         let cost = cost_of(norm, s, &b)?;
         let args: Vec<ObjId> = b[..s.n_params].to_vec();
         for pre in pres {
+            heap += op_bytes(&args, &pre, &add, &del, &cond_effects);
             task.ops.push(Op {
                 schema: r.schema as u32,
                 args: args.clone(),
@@ -391,10 +429,16 @@ pub fn build_task(
             });
         }
     }
+    if let Some(l) = cx.stop {
+        return Err(GroundError::Limit(l));
+    }
     // The goal: a conjunction of literals, or a synthetic action for anything else.
     cx.doms = &norm.goal_vars.doms;
     let mut gb = vec![UNBOUND; norm.goal_vars.len()];
     let goal = cx.ground(&norm.goal, &mut gb);
+    if let Some(l) = cx.stop {
+        return Err(GroundError::Limit(l));
+    }
     let gconds = conds_of(goal, true);
     match gconds.len() {
         0 => task.goal = Cond { pos: vec![], neg: vec![], formula: Some(GFormula::False) },
@@ -412,6 +456,44 @@ pub fn build_task(
     Ok((task, cx.fact_of))
 }
 
+/// Heap bytes of a vector of `len` 4-byte items (0 for an empty one: it allocates nothing).
+fn vec_bytes(len: usize) -> usize {
+    if len == 0 {
+        0
+    } else {
+        super::boxed_bytes(len)
+    }
+}
+
+fn cond_bytes(c: &Cond) -> usize {
+    vec_bytes(c.pos.len()) + vec_bytes(c.neg.len()) + c.formula.as_ref().map_or(0, |_| 64)
+}
+
+/// Heap bytes behind one operator (residual formulas counted at a flat 64).
+fn op_bytes(args: &[ObjId], pre: &Cond, add: &[FactId], del: &[FactId], cond: &[CondEffect]) -> usize {
+    let effects: usize =
+        cond.iter().map(|c| cond_bytes(&c.cond) + vec_bytes(c.add.len()) + vec_bytes(c.del.len())).sum();
+    vec_bytes(args.len())
+        + cond_bytes(pre)
+        + vec_bytes(add.len())
+        + vec_bytes(del.len())
+        + cond.len() * std::mem::size_of::<CondEffect>()
+        + effects
+}
+
+/// Bytes of the task being built: its containers' capacities plus `heap` behind them.
+fn task_bytes(task: &Task, heap: usize) -> usize {
+    task.ops.capacity() * std::mem::size_of::<Op>()
+        + task.fact_names.capacity() * std::mem::size_of::<String>()
+        + task.fact_atoms.capacity() * std::mem::size_of::<(u32, Vec<ObjId>)>()
+        + heap
+}
+
+fn reach_actions_bytes(reach: &ReachResult) -> usize {
+    reach.actions.capacity() * std::mem::size_of::<(u32, Box<[ObjId]>)>()
+        + reach.actions.iter().map(|(_, v)| super::boxed_bytes(v.len())).sum::<usize>()
+}
+
 /// The ground instances of one primitive effect: (fact, condition), unreachable ones dropped.
 fn effect_instances(
     cx: &mut Ctx,
@@ -424,6 +506,9 @@ fn effect_instances(
         let v = e.vars[i] as usize;
         let doms = cx.doms;
         for &o in &doms[v] {
+            if cx.tick() {
+                break;
+            }
             b[v] = o;
             effect_instances(cx, e, i + 1, b, out);
         }

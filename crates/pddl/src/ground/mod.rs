@@ -58,17 +58,29 @@ impl From<CompileError> for GroundError {
     }
 }
 
-/// Grounds without limits; see [`ground_with`].
+/// Grounds without limits; see [`ground_with`]. Memory running out is still a limit (the
+/// grounder's containers grow fallibly): here it is a task too large.
 pub fn ground(norm: &Normalized) -> Result<Grounded, CompileError> {
     ground_with(norm, &Limits::default()).map_err(|e| match e {
         GroundError::Input(e) => e,
-        GroundError::Limit(l) => unreachable!("no limits were set, got {l:?}"),
+        GroundError::Limit(l) => CompileError::TooLarge(format!("grounding stopped: {l:?} limit")),
     })
 }
 
-/// Grounds, checking the time limit and cancellation periodically.
+/// Heap bytes of a `Box<[u32]>` of `len` items: the items rounded up to the allocator's
+/// 16-byte granule, plus 16 of bookkeeping.
+pub(crate) fn boxed_bytes(len: usize) -> usize {
+    (len * 4).next_multiple_of(16) + 16
+}
+
+/// Grounds, checking time, memory (the grounder's own structures, estimated at fixed points)
+/// and cancellation every few thousand join steps and instantiated actions.
 pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, GroundError> {
     let t0 = Instant::now();
+    // The normalizer may have used up the time already.
+    if let Some(l) = limits.check_bytes(0) {
+        return Err(GroundError::Limit(l));
+    }
     let mut is_static = vec![true; norm.preds.names.len()];
     for s in &norm.schemas {
         for e in &s.effects {

@@ -12,6 +12,7 @@ use super::fx::{FxHashMap, FxHashSet};
 use super::GroundError;
 use crate::limits::Limits;
 use crate::normalize::{Arg, CompileError, Formula, Normalized, ObjId, PredId};
+use std::collections::TryReserveError;
 
 pub const UNBOUND: ObjId = ObjId::MAX;
 
@@ -40,36 +41,116 @@ pub struct AtomIndex {
     pub map: FxHashMap<Box<[u32]>, u32>,
     by_pred: Vec<Vec<u32>>,
     by_arg: FxHashMap<(u32, u32, u32), Vec<u32>>,
+    /// Bytes on the heap behind the containers' slots (keys, index lists), counted as they
+    /// are added: what [`bytes`](Self::bytes) cannot read off a capacity.
+    heap: usize,
 }
 
 impl AtomIndex {
-    fn insert(&mut self, key: Box<[u32]>) -> bool {
+    /// Inserts `key` if new. The containers grow fallibly: running out of memory here is a
+    /// memory limit, not an abort.
+    fn insert(&mut self, key: Box<[u32]>) -> Result<bool, TryReserveError> {
         if self.map.contains_key(&key) {
-            return false;
+            return Ok(false);
         }
+        self.atoms.try_reserve(1)?;
+        self.map.try_reserve(1)?;
         let id = self.atoms.len() as u32;
         let pred = key[0];
         if self.by_pred.len() <= pred as usize {
             self.by_pred.resize(pred as usize + 1, Vec::new());
         }
+        self.by_pred[pred as usize].try_reserve(1)?;
         self.by_pred[pred as usize].push(id);
+        self.by_arg.try_reserve(key.len())?;
         for (pos, &o) in key[1..].iter().enumerate() {
-            self.by_arg.entry((pred, pos as u32, o)).or_default().push(id);
+            let list = self.by_arg.entry((pred, pos as u32, o)).or_default();
+            list.try_reserve(1)?;
+            list.push(id);
         }
+        // Two boxed keys (the list's and the map's), one id per index list.
+        self.heap += 2 * super::boxed_bytes(key.len()) + 4 * key.len();
         self.map.insert(key.clone(), id);
         self.atoms.push(key);
-        true
+        Ok(true)
     }
 
     pub fn contains(&self, key: &[u32]) -> bool {
         self.map.contains_key(key)
     }
+
+    /// Bytes held, estimated from capacities and the keys' sizes (an allocator's overhead
+    /// included as 16 bytes per allocation).
+    pub fn bytes(&self) -> usize {
+        let slot = std::mem::size_of::<Box<[u32]>>();
+        self.atoms.capacity() * slot
+            + self.map.capacity() * (slot + 4 + 1)
+            + self.by_arg.capacity() * (12 + std::mem::size_of::<Vec<u32>>() + 1)
+            + self.by_arg.len() * 16
+            + self.heap
+    }
 }
 
-struct Out {
+/// What one round of joins produces, and the round's checkpoints.
+struct Out<'l> {
     new_atoms: Vec<Box<[u32]>>,
     actions: Vec<(u32, Box<[ObjId]>)>,
     seen: FxHashSet<(u32, Box<[ObjId]>)>,
+    /// Heap bytes behind `new_atoms` and `actions` (their keys and tuples).
+    heap: usize,
+    limits: &'l Limits,
+    /// Join steps so far: the limits are checked every [`CHECK_EVERY`].
+    work: u64,
+    /// Set at a checkpoint that found a limit reached: every join unwinds at once.
+    stop: Option<GroundError>,
+}
+
+/// Join steps between checkpoints: a few milliseconds of work even unoptimized, and a clock
+/// read per 16k steps costs nothing measurable.
+const CHECK_EVERY: u64 = 1 << 14;
+
+impl Out<'_> {
+    /// One step of work; at a checkpoint, the limits and the size caps. True: stop now.
+    #[inline]
+    fn tick(&mut self, index: &AtomIndex) -> bool {
+        self.work += 1;
+        if self.work % CHECK_EVERY == 0 && self.stop.is_none() {
+            self.stop = self.checkpoint(index);
+        }
+        self.stop.is_some()
+    }
+
+    fn checkpoint(&self, index: &AtomIndex) -> Option<GroundError> {
+        if index.atoms.len() + self.new_atoms.len() > MAX_ATOMS || self.actions.len() > MAX_ACTIONS {
+            return Some(GroundError::Input(CompileError::TooLarge(format!(
+                "more than {MAX_ATOMS} reachable atoms or {MAX_ACTIONS} actions"
+            ))));
+        }
+        self.limits.check_bytes(self.bytes() + index.bytes()).map(GroundError::Limit)
+    }
+
+    fn bytes(&self) -> usize {
+        let action = std::mem::size_of::<(u32, Box<[ObjId]>)>();
+        self.new_atoms.capacity() * std::mem::size_of::<Box<[u32]>>()
+            + self.actions.capacity() * action
+            + self.seen.capacity() * (action + 1)
+            + self.heap
+    }
+
+    /// Records an action instance once (fallibly: see [`AtomIndex::insert`]); true if new.
+    fn action(&mut self, entry: (u32, Box<[ObjId]>)) -> bool {
+        if self.seen.contains(&entry) {
+            return false;
+        }
+        if self.actions.try_reserve(1).is_err() || self.seen.try_reserve(1).is_err() {
+            self.stop = Some(GroundError::Limit(crate::limits::Limit::Memory));
+            return false;
+        }
+        self.heap += 2 * super::boxed_bytes(entry.1.len());
+        self.seen.insert(entry.clone());
+        self.actions.push(entry);
+        true
+    }
 }
 
 pub struct ReachResult {
@@ -92,10 +173,15 @@ pub fn explore(
 ) -> Result<ReachResult, GroundError> {
     let mut index = AtomIndex::default();
     index.by_pred.resize(norm.preds.names.len(), Vec::new());
-    for (p, args) in &norm.init {
+    for (i, (p, args)) in norm.init.iter().enumerate() {
+        if i as u64 % CHECK_EVERY == 0 {
+            if let Some(l) = limits.check_bytes(index.bytes()) {
+                return Err(GroundError::Limit(l));
+            }
+        }
         let mut k = vec![*p];
         k.extend(args);
-        index.insert(k.into_boxed_slice());
+        index.insert(k.into_boxed_slice()).map_err(out_of_memory)?;
     }
     // Triggers: predicate → (rule, body position).
     let mut triggers: Vec<Vec<(u32, u32)>> = vec![Vec::new(); norm.preds.names.len()];
@@ -108,7 +194,15 @@ pub fn explore(
         }
         orders.push(per);
     }
-    let mut out = Out { new_atoms: Vec::new(), actions: Vec::new(), seen: FxHashSet::default() };
+    let mut out = Out {
+        new_atoms: Vec::new(),
+        actions: Vec::new(),
+        seen: FxHashSet::default(),
+        heap: 0,
+        limits,
+        work: 0,
+        stop: None,
+    };
     let nvars = |r: &Rule| norm.schemas[r.schema].vars.len();
     // Rules without positive atoms fire once.
     for (ri, r) in rules.iter().enumerate() {
@@ -117,7 +211,7 @@ pub fn explore(
             finish(norm, rules, ri, &index, &mut out, &mut b, 0);
         }
     }
-    commit(&mut index, &mut out);
+    commit(&mut index, &mut out)?;
     let mut k = 0usize;
     while k < index.atoms.len() {
         let atom = index.atoms[k].clone();
@@ -140,28 +234,30 @@ pub fn explore(
                     &mut b,
                 );
             }
-        }
-        commit(&mut index, &mut out);
-        if k & 1023 == 1023 {
-            if let Some(l) = limits.check(Default::default()) {
-                return Err(GroundError::Limit(l));
+            if out.tick(&index) {
+                break;
             }
         }
-        if index.atoms.len() > MAX_ATOMS || out.actions.len() > MAX_ACTIONS {
-            return Err(GroundError::Input(CompileError::TooLarge(format!(
-                "more than {} reachable atoms or {} actions",
-                MAX_ATOMS, MAX_ACTIONS
-            ))));
-        }
+        commit(&mut index, &mut out)?;
         k += 1;
     }
     Ok(ReachResult { index, actions: out.actions })
 }
 
-fn commit(index: &mut AtomIndex, out: &mut Out) {
-    for a in out.new_atoms.drain(..) {
-        index.insert(a);
+fn out_of_memory(_: TryReserveError) -> GroundError {
+    GroundError::Limit(crate::limits::Limit::Memory)
+}
+
+/// Moves the round's new atoms into the index; the round's stop, if any, ends the exploration.
+fn commit(index: &mut AtomIndex, out: &mut Out) -> Result<(), GroundError> {
+    if let Some(e) = out.stop.take() {
+        return Err(e);
     }
+    for a in out.new_atoms.drain(..) {
+        out.heap -= super::boxed_bytes(a.len());
+        index.insert(a).map_err(out_of_memory)?;
+    }
+    Ok(())
 }
 
 /// Greedy: next the atom with the most bound arguments; ties to the earlier one.
@@ -265,7 +361,7 @@ fn join(
     let list = list.unwrap_or(all);
     let mut undo = Vec::new();
     for &f in list {
-        if f > k {
+        if f > k || out.tick(index) {
             break;
         }
         if unify(args, &index.atoms[f as usize][1..], b, &allowed.0[r.schema], &mut undo) {
@@ -291,6 +387,9 @@ fn finish(
     for (j, &v) in r.vars.iter().enumerate().skip(from) {
         if b[v as usize] == UNBOUND {
             for &o in &schema.vars.doms[v as usize] {
+                if out.tick(index) {
+                    break;
+                }
                 b[v as usize] = o;
                 finish(norm, rules, ri, index, out, b, j + 1);
             }
@@ -305,12 +404,9 @@ fn finish(
     match r.head {
         Head::Action => {
             let vals: Box<[ObjId]> = r.vars.iter().map(|&v| b[v as usize]).collect();
-            let entry = (ri as u32, vals);
-            if out.seen.contains(&entry) {
+            if !out.action((ri as u32, vals)) {
                 return;
             }
-            out.seen.insert(entry.clone());
-            out.actions.push(entry);
             for e in &schema.effects {
                 if e.add && e.vars.is_empty() && e.cond == Formula::True {
                     emit(e.pred, &e.args, b, index, out, &mut key);
@@ -337,6 +433,7 @@ fn emit(pred: PredId, args: &[Arg], b: &[ObjId], index: &AtomIndex, out: &mut Ou
         return; // a variable of a quantifier nothing bound: cannot happen for typed rules
     }
     if !index.contains(key) {
+        out.heap += super::boxed_bytes(key.len());
         out.new_atoms.push(key.clone().into_boxed_slice());
     }
 }

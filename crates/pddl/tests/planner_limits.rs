@@ -1,0 +1,99 @@
+//! Grounding obeys the planner's limits (issue 9, item 3): time, memory and cancellation are
+//! checked while grounding, not only once the search starts. A 3000-block blocksworld has 9
+//! million `stack`/`unstack` instances: grounding it takes tens of seconds and gigabytes, so
+//! every limit must strike long before that.
+
+mod planner_common;
+
+use pddl::ground::GroundError;
+use pddl::limits::{Limit, Limits};
+use pddl::planner::{plan, Outcome, PlannerConfig};
+use planner_common::parse_texts;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+const DOMAIN: &str = include_str!("../../../data/prodg/blocksworld/domain.pddl");
+
+/// `n` blocks on the table, the goal a tower of the first three.
+fn blocksworld(n: usize) -> String {
+    let mut s = String::from("(define (problem big) (:domain blocksworld) (:objects robot - robot");
+    for i in 0..n {
+        s.push_str(&format!(" b{i}"));
+    }
+    s.push_str(" - block) (:init (handempty robot)");
+    for i in 0..n {
+        s.push_str(&format!(" (ontable b{i}) (clear b{i})"));
+    }
+    s.push_str(") (:goal (and (on b0 b1) (on b1 b2))))");
+    s
+}
+
+fn limit_of(cfg: &PlannerConfig, n: usize) -> (Limit, Duration) {
+    let (d, p) = parse_texts(DOMAIN, &blocksworld(n));
+    let t0 = Instant::now();
+    let r = plan(&d, &p, cfg).expect("plans");
+    let took = t0.elapsed();
+    match r.outcome {
+        Outcome::LimitReached { limit } => (limit, took),
+        other => panic!("expected a limit, got {other:?} after {took:?}"),
+    }
+}
+
+#[test]
+fn grounding_stops_at_the_time_limit() {
+    let cfg = PlannerConfig { time_limit: Some(Duration::from_millis(500)), ..PlannerConfig::default() };
+    let (limit, took) = limit_of(&cfg, 3000);
+    assert_eq!(limit, Limit::Time);
+    // Checkpoints come every few milliseconds even unoptimized; the rest is slack for a loaded
+    // machine.
+    assert!(took < Duration::from_millis(2500), "stopped after {took:?}");
+}
+
+#[test]
+fn grounding_stops_at_the_memory_limit() {
+    let cfg = PlannerConfig { max_memory: Some(16 << 20), ..PlannerConfig::default() };
+    let (limit, took) = limit_of(&cfg, 3000);
+    assert_eq!(limit, Limit::Memory);
+    assert!(took < Duration::from_secs(10), "stopped after {took:?}");
+}
+
+#[test]
+fn grounding_stops_when_cancelled() {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let cfg = PlannerConfig { cancel: Some(cancel.clone()), ..PlannerConfig::default() };
+    let t = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(300));
+        cancel.store(true, Ordering::Relaxed);
+    });
+    let (limit, took) = limit_of(&cfg, 3000);
+    t.join().unwrap();
+    assert_eq!(limit, Limit::Cancelled);
+    assert!(took < Duration::from_millis(2500), "stopped after {took:?}");
+}
+
+/// Many objects: the initial atoms alone take seconds to index unoptimized (and took minutes
+/// when their hashes collided); the time limit holds from the first of them.
+#[test]
+fn many_objects_stop_at_the_time_limit() {
+    let (d, p) = parse_texts(DOMAIN, &blocksworld(100_000));
+    let norm = pddl::normalize::normalize(&d, &p).unwrap();
+    let t0 = Instant::now();
+    let limits = Limits { deadline: Some(t0 + Duration::from_millis(300)), ..Limits::default() };
+    let r = pddl::ground::ground_with(&norm, &limits);
+    let took = t0.elapsed();
+    assert!(matches!(r, Err(GroundError::Limit(Limit::Time))), "{:?}", r.err());
+    assert!(took < Duration::from_millis(2300), "stopped after {took:?}");
+}
+
+#[test]
+fn a_task_within_the_limits_still_plans() {
+    let cfg = PlannerConfig {
+        time_limit: Some(Duration::from_secs(30)),
+        max_memory: Some(500 << 20),
+        ..PlannerConfig::default()
+    };
+    let (d, p) = parse_texts(DOMAIN, &blocksworld(40));
+    let r = plan(&d, &p, &cfg).unwrap();
+    assert!(matches!(r.outcome, Outcome::Solved(_)), "{:?}", r.outcome);
+}
