@@ -107,3 +107,25 @@ fn a_closed_pipe_ends_quietly() {
     assert!(first.starts_with("(move"), "{first}");
     assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// Under an address-space limit, grounding a 3000-block blocksworld (9 million actions) stops
+/// at the memory limit and exits 12; it used to abort (SIGABRT, 134) in the grounder.
+#[cfg(target_os = "linux")]
+#[test]
+fn grounding_under_an_address_space_limit_exits_12() {
+    let n = 3000;
+    let mut prob = String::from("(define (problem big) (:domain blocksworld) (:objects robot - robot");
+    (0..n).for_each(|i| prob.push_str(&format!(" b{i}")));
+    prob.push_str(" - block) (:init (handempty robot)");
+    (0..n).for_each(|i| prob.push_str(&format!(" (ontable b{i}) (clear b{i})")));
+    prob.push_str(") (:goal (and (on b0 b1) (on b1 b2))))");
+    let p = tmp("bw3000.pddl", &prob);
+    let script = format!(
+        "ulimit -v 600000 && exec '{}' plan --max-memory 100 data/prodg/blocksworld/domain.pddl '{p}'",
+        env!("CARGO_BIN_EXE_vilain")
+    );
+    let o = Command::new("sh").args(["-c", &script]).current_dir(root()).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(12), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("memory limit reached"), "{out}");
+}
