@@ -155,6 +155,8 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
         }
     };
     stats.ground_ms = ms(t1);
+    // One memory limit for the whole run: the search gets what grounding left of it.
+    let limits = Limits { max_bytes: limits.max_bytes.map(|m| m.saturating_sub(grounded.stats.bytes)), ..limits };
     let task = &grounded.task;
     stats.reachable_atoms = grounded.stats.reachable_atoms;
     stats.facts = task.fact_names.len();

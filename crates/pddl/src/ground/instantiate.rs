@@ -295,6 +295,8 @@ fn cost_of(norm: &Normalized, s: &crate::normalize::Schema, b: &[ObjId]) -> Resu
     Ok(total)
 }
 
+/// The ground task, the reach-atom → fact map, and the bytes grounding holds (the reachable
+/// atoms and actions, and the task).
 pub fn build_task(
     norm: &Normalized,
     rules: &[Rule],
@@ -302,7 +304,7 @@ pub fn build_task(
     reach: &ReachResult,
     is_static: &[bool],
     limits: &Limits,
-) -> Result<(Task, Vec<u32>), GroundError> {
+) -> Result<(Task, Vec<u32>, usize), GroundError> {
     let mut task = Task {
         schema_names: norm.schemas.iter().map(|s| s.name.clone()).collect(),
         objects: norm.universe.objects.clone(),
@@ -453,7 +455,8 @@ pub fn build_task(
             task.goal = Cond { pos: vec![g], neg: vec![], formula: None };
         }
     }
-    Ok((task, cx.fact_of))
+    let bytes = base + task_bytes(&task, heap);
+    Ok((task, cx.fact_of, bytes))
 }
 
 /// Heap bytes of a vector of `len` 4-byte items (0 for an empty one: it allocates nothing).

@@ -29,6 +29,9 @@ pub struct GroundStats {
     pub operators: usize,
     pub explore_ms: f64,
     pub instantiate_ms: f64,
+    /// Bytes the result holds (estimated as the memory limit counts them): the search's
+    /// budget is what remains of the limit.
+    pub bytes: usize,
 }
 
 pub struct Grounded {
@@ -141,7 +144,7 @@ pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, Groun
     let reach = reach::explore(norm, &rules, &allowed, limits)?;
     let explore_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
-    let (task, fact_of) = instantiate::build_task(norm, &rules, &disjuncts, &reach, &is_static, limits)?;
+    let (task, fact_of, bytes) = instantiate::build_task(norm, &rules, &disjuncts, &reach, &is_static, limits)?;
     let stats = GroundStats {
         reachable_atoms: reach.index.atoms.len(),
         action_instances: reach.actions.len(),
@@ -149,6 +152,7 @@ pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, Groun
         operators: task.ops.len(),
         explore_ms,
         instantiate_ms: t1.elapsed().as_secs_f64() * 1e3,
+        bytes,
     };
     Ok(Grounded { task, is_static, reach, fact_of, rules, disjuncts, stats })
 }
