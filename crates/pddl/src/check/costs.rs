@@ -85,7 +85,7 @@ mod tests {
         assert_eq!(action_cost(7.0), Ok(7));
         assert_eq!(action_cost(MAX_ACTION_COST as f64), Ok(MAX_ACTION_COST));
         assert_eq!(action_cost(MAX_ACTION_COST as f64 + 1.0), Err(CostIssue::TooLarge));
-        assert_eq!(action_cost(9.223372036854775807e18), Err(CostIssue::TooLarge));
+        assert_eq!(action_cost(9_223_372_036_854_775_807u64 as f64), Err(CostIssue::TooLarge));
         assert_eq!(action_cost(1e23), Err(CostIssue::TooLarge));
         assert_eq!(action_cost(f64::INFINITY), Err(CostIssue::TooLarge));
         assert_eq!(action_cost(2.4), Err(CostIssue::Fractional));

@@ -39,7 +39,7 @@ impl<'a> Ctx<'a> {
     #[inline]
     fn tick(&mut self) -> bool {
         self.work += 1;
-        if self.work % CHECK_EVERY == 0 && self.stop.is_none() {
+        if self.work.is_multiple_of(CHECK_EVERY) && self.stop.is_none() {
             self.stop = self.limits.check_bytes(self.held);
         }
         self.stop.is_some()
@@ -480,7 +480,7 @@ fn op_bytes(args: &[ObjId], pre: &Cond, add: &[FactId], del: &[FactId], cond: &[
         + cond_bytes(pre)
         + vec_bytes(add.len())
         + vec_bytes(del.len())
-        + cond.len() * std::mem::size_of::<CondEffect>()
+        + std::mem::size_of_val(cond)
         + effects
 }
 

@@ -114,7 +114,7 @@ impl Out<'_> {
     #[inline]
     fn tick(&mut self, index: &AtomIndex) -> bool {
         self.work += 1;
-        if self.work % CHECK_EVERY == 0 && self.stop.is_none() {
+        if self.work.is_multiple_of(CHECK_EVERY) && self.stop.is_none() {
             self.stop = self.checkpoint(index);
         }
         self.stop.is_some()
@@ -174,7 +174,7 @@ pub fn explore(
     let mut index = AtomIndex::default();
     index.by_pred.resize(norm.preds.names.len(), Vec::new());
     for (i, (p, args)) in norm.init.iter().enumerate() {
-        if i as u64 % CHECK_EVERY == 0 {
+        if (i as u64).is_multiple_of(CHECK_EVERY) {
             if let Some(l) = limits.check_bytes(index.bytes()) {
                 return Err(GroundError::Limit(l));
             }
