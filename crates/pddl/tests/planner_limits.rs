@@ -97,3 +97,13 @@ fn a_task_within_the_limits_still_plans() {
     let r = plan(&d, &p, &cfg).unwrap();
     assert!(matches!(r.outcome, Outcome::Solved(_)), "{:?}", r.outcome);
 }
+
+/// A time limit too long to represent as a deadline (`--time-limit 1e19`) means no limit; it
+/// used to panic adding it to the clock.
+#[test]
+fn an_enormous_time_limit_is_no_limit() {
+    let cfg = PlannerConfig { time_limit: Some(Duration::MAX), ..PlannerConfig::default() };
+    let (d, p) = parse_texts(DOMAIN, &blocksworld(4));
+    let r = plan(&d, &p, &cfg).unwrap();
+    assert!(matches!(r.outcome, Outcome::Solved(_)), "{:?}", r.outcome);
+}
