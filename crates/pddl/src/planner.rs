@@ -157,6 +157,11 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
     stats.ground_ms = ms(t1);
     // One memory limit for the whole run: the search gets what grounding left of it.
     let limits = Limits { max_bytes: limits.max_bytes.map(|m| m.saturating_sub(grounded.stats.bytes)), ..limits };
+    // Grounding may have ended just past a limit: say so before building heuristics on it.
+    if let Some(limit) = limits.check_bytes(0) {
+        stats.total_ms = ms(t0);
+        return Ok(PlanResult { outcome: Outcome::LimitReached { limit }, stats });
+    }
     let task = &grounded.task;
     stats.reachable_atoms = grounded.stats.reachable_atoms;
     stats.facts = task.fact_names.len();
