@@ -201,6 +201,11 @@ codes! {
     DuplicateFunctionValue = "duplicate-function-value", Error, Semantic;
     /// Action costs must be non-negative numbers.
     NegativeCost = "negative-cost", Error, Semantic;
+    /// An action cost that is not a whole number (the planner's costs are integers, as Fast
+    /// Downward's are; see `check::costs`).
+    FractionalCost = "fractional-cost", Error, Semantic;
+    /// An action cost above `check::costs::MAX_ACTION_COST`.
+    CostOutOfRange = "cost-out-of-range", Error, Semantic;
     /// The metric is something other than `minimize (total-cost)`.
     UnsupportedMetric = "unsupported-metric", Error, Semantic;
     /// Reading an LLM's answer: no `(define ...)` block in it.

@@ -12,8 +12,9 @@
 //!
 //! Planner, as in Fast Downward and pyperplan: [`normalize`] (ADL → conjunctive schemas) →
 //! [`ground`] (relaxed reachability with joins) → [`task`] (facts, operators, packed states) →
-//! [`search`] with [`heuristic`]s, composed by name in [`planner`]; [`explain`] says why a
-//! problem has no plan. [`validate`] simulates a plan on the lifted actions, independently of
+//! [`search`] with [`heuristic`]s, composed by name in [`planner`]; [`limits`] (time, work,
+//! memory, cancellation) bound grounding and search alike; [`explain`] says why a problem has
+//! no plan. [`validate`] simulates a plan on the lifted actions, independently of
 //! all of the planner.
 //!
 //! [`pipeline`] holds the source-level entry points and every default the `vilain` program
@@ -35,6 +36,7 @@ pub mod explain;
 pub mod extract;
 pub mod ground;
 pub mod heuristic;
+pub mod limits;
 pub mod normalize;
 pub mod parse;
 pub mod pipeline;

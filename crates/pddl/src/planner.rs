@@ -9,12 +9,14 @@
 use crate::ast::{Domain, Problem};
 use crate::explain::{self, Explanation};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind};
+use crate::limits::Limits;
+pub use crate::limits::{Budget, Limit};
 pub use crate::normalize::PlannerError;
 /// Planning from source text lives in [`crate::pipeline`]; re-exported here for callers that
 /// look for it beside [`plan`].
 pub use crate::pipeline::{plan_sources, SourcesError};
-pub use crate::search::{Limit, SearchKind};
-use crate::search::{Limits, SearchOutcome, SearchParams, SearchStats};
+pub use crate::search::SearchKind;
+use crate::search::{SearchOutcome, SearchParams, SearchStats};
 use crate::task::{OpId, Task};
 use serde::Serialize;
 use std::fmt;
@@ -75,30 +77,6 @@ impl Default for PlannerConfig {
             max_states: None,
             max_memory: None,
             cancel: None,
-        }
-    }
-}
-
-/// A budget of search work: stored states and generated successors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Budget {
-    pub states: usize,
-    pub generated: u64,
-}
-
-impl Budget {
-    /// Enough for every ProDG task (10-disk hanoi: 59k states, 173k successors). On the 242
-    /// corpus tasks it does not decide it costs a median 22 ms, at most 122 ms (grid p05), on
-    /// the project's 2-core machine (`examples/planner_corpus.rs`, 2026-12-13).
-    pub const PREPASS: Budget = Budget { states: 100_000, generated: 250_000 };
-
-    fn limits(self, outer: &Limits) -> Limits {
-        Limits {
-            deadline: outer.deadline,
-            max_states: Some(outer.max_states.map_or(self.states, |m| m.min(self.states))),
-            max_generated: Some(outer.max_generated.map_or(self.generated, |m| m.min(self.generated))),
-            max_bytes: outer.max_bytes,
-            cancel: outer.cancel.clone(),
         }
     }
 }
@@ -175,8 +153,7 @@ pub struct PlanResult {
 
 pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Result<PlanResult, PlannerError> {
     let t0 = Instant::now();
-    // A limit beyond what the clock can represent is no limit (rather than a panic in `+`).
-    let deadline = config.time_limit.and_then(|d| t0.checked_add(d));
+    let deadline = config.time_limit.and_then(|d| Limits::deadline_after(t0, d));
     let norm = crate::normalize::normalize(domain, problem)?;
     let mut stats = Stats { normalize_ms: ms(t0), ..Stats::default() };
     let t1 = Instant::now();
@@ -197,6 +174,13 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
         }
     };
     stats.ground_ms = ms(t1);
+    // One memory limit for the whole run: the search gets what grounding left of it.
+    let limits = Limits { max_bytes: limits.max_bytes.map(|m| m.saturating_sub(grounded.stats.bytes)), ..limits };
+    // Grounding may have ended just past a limit: say so before building heuristics on it.
+    if let Some(limit) = limits.check_bytes(0) {
+        stats.total_ms = ms(t0);
+        return Ok(PlanResult { outcome: Outcome::LimitReached { limit }, stats });
+    }
     let task = &grounded.task;
     stats.reachable_atoms = grounded.stats.reachable_atoms;
     stats.facts = task.fact_names.len();
@@ -232,7 +216,7 @@ pub fn plan(domain: &Domain, problem: &Problem, config: &PlannerConfig) -> Resul
             preferred: false,
             bound: None,
         };
-        let (out, sst) = crate::search::search(task, &blind, &budget.limits(&limits));
+        let (out, sst) = crate::search::search(task, &blind, &budget.within(&limits));
         match out {
             // Its own budget ran out (not the caller's deadline, not a cancellation): go greedy.
             // A caller's state limit below the budget ends the greedy search too, and says so.
@@ -274,7 +258,7 @@ fn ms(t: Instant) -> f64 {
 }
 
 pub fn plan_cost(task: &Task, ops: &[OpId]) -> u64 {
-    ops.iter().map(|&o| task.ops[o as usize].cost).sum()
+    ops.iter().fold(0u64, |c, &o| c.saturating_add(task.ops[o as usize].cost))
 }
 
 /// Shortens a plan: greedy action elimination, then a uniform-cost search bounded by the plan's
@@ -294,7 +278,7 @@ fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &Stats) -> Vec<O
         preferred: false,
         bound: Some(cost),
     };
-    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &budget.limits(limits)) {
+    if let (SearchOutcome::Plan(p, c), _) = crate::search::search(task, &params, &budget.within(limits)) {
         if c < cost {
             best = crate::search::plan_tools::eliminate_actions(task, &p);
         }

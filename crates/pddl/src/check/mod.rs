@@ -6,6 +6,7 @@
 //! its test, in `crates/pddl/README.md`.
 
 mod atoms;
+pub mod costs;
 mod domain;
 mod problem;
 mod requirements;

@@ -73,5 +73,9 @@ fn never_reported(d: &Diagnostic) -> bool {
         // a type symbol - this is required for multiple inheritance".
         | Code::DuplicateType
         | Code::MultipleParents
+        // Rule: VAL reads costs as doubles; a fractional or huge cost is a limit of vilain's
+        // integer-cost planner (as of Fast Downward's), not an error in PDDL.
+        | Code::FractionalCost
+        | Code::CostOutOfRange
     )
 }

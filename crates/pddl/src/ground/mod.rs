@@ -11,8 +11,8 @@ pub mod fx;
 mod instantiate;
 pub mod reach;
 
-use crate::normalize::{dnf, Arg, Conj, Formula, Normalized, PlannerError};
-use crate::search::{Limit, Limits};
+use crate::limits::{Limit, Limits};
+use crate::normalize::{dnf, Arg, CompileError, Conj, Formula, Normalized};
 use crate::task::Task;
 use reach::{Allowed, Head, ReachResult, Rule};
 use serde::Serialize;
@@ -29,6 +29,9 @@ pub struct GroundStats {
     pub operators: usize,
     pub explore_ms: f64,
     pub instantiate_ms: f64,
+    /// Bytes the result holds (estimated as the memory limit counts them): the search's
+    /// budget is what remains of the limit.
+    pub bytes: usize,
 }
 
 pub struct Grounded {
@@ -47,28 +50,40 @@ pub struct Grounded {
 /// Why grounding stopped without a task.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GroundError {
-    Input(PlannerError),
+    Input(CompileError),
     /// The time limit or cancellation struck while grounding.
     Limit(Limit),
 }
 
-impl From<PlannerError> for GroundError {
-    fn from(e: PlannerError) -> Self {
+impl From<CompileError> for GroundError {
+    fn from(e: CompileError) -> Self {
         GroundError::Input(e)
     }
 }
 
-/// Grounds without limits; see [`ground_with`].
-pub fn ground(norm: &Normalized) -> Result<Grounded, PlannerError> {
+/// Grounds without limits; see [`ground_with`]. Memory running out is still a limit (the
+/// grounder's containers grow fallibly): here it is a task too large.
+pub fn ground(norm: &Normalized) -> Result<Grounded, CompileError> {
     ground_with(norm, &Limits::default()).map_err(|e| match e {
         GroundError::Input(e) => e,
-        GroundError::Limit(l) => unreachable!("no limits were set, got {l:?}"),
+        GroundError::Limit(l) => CompileError::TooLarge(format!("grounding stopped: {l:?} limit")),
     })
 }
 
-/// Grounds, checking the time limit and cancellation periodically.
+/// Heap bytes of a `Box<[u32]>` of `len` items: the items rounded up to the allocator's
+/// 16-byte granule, plus 16 of bookkeeping.
+pub(crate) fn boxed_bytes(len: usize) -> usize {
+    (len * 4).next_multiple_of(16) + 16
+}
+
+/// Grounds, checking time, memory (the grounder's own structures, estimated at fixed points)
+/// and cancellation every few thousand join steps and instantiated actions.
 pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, GroundError> {
     let t0 = Instant::now();
+    // The normalizer may have used up the time already.
+    if let Some(l) = limits.check_bytes(0) {
+        return Err(GroundError::Limit(l));
+    }
     let mut is_static = vec![true; norm.preds.names.len()];
     for s in &norm.schemas {
         for e in &s.effects {
@@ -129,7 +144,7 @@ pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, Groun
     let reach = reach::explore(norm, &rules, &allowed, limits)?;
     let explore_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
-    let (task, fact_of) = instantiate::build_task(norm, &rules, &disjuncts, &reach, &is_static, limits)?;
+    let (task, fact_of, bytes) = instantiate::build_task(norm, &rules, &disjuncts, &reach, &is_static, limits)?;
     let stats = GroundStats {
         reachable_atoms: reach.index.atoms.len(),
         action_instances: reach.actions.len(),
@@ -137,6 +152,7 @@ pub fn ground_with(norm: &Normalized, limits: &Limits) -> Result<Grounded, Groun
         operators: task.ops.len(),
         explore_ms,
         instantiate_ms: t1.elapsed().as_secs_f64() * 1e3,
+        bytes,
     };
     Ok(Grounded { task, is_static, reach, fact_of, rules, disjuncts, stats })
 }

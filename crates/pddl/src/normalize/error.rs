@@ -1,11 +1,13 @@
-//! Why a domain/problem pair cannot be compiled for planning. These are input errors (the
-//! checker reports them with locations); the planner never panics on them.
+//! Why a domain/problem pair cannot be compiled into a ground planning task: names the checker
+//! would have rejected, features the planner does not support, costs out of its range, a task
+//! too large to ground. Input errors all (the checker reports most of them with locations);
+//! the planner never panics on them.
 
 use serde::Serialize;
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error, Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum PlannerError {
+pub enum CompileError {
     #[error("undefined predicate `{name}` in {context}")]
     UndefinedPredicate { name: String, context: String },
     #[error("`{name}` takes {expected} argument(s) but {found} are given in {context}")]
@@ -20,8 +22,15 @@ pub enum PlannerError {
     UndefinedFunction { name: String, context: String },
     #[error("no value for ({name}) in :init, needed by {context}")]
     MissingFunctionValue { name: String, context: String },
+    /// A cost outside `check::costs` (negative, fractional, too large), or an action whose
+    /// cost terms add up beyond the maximum.
+    #[error("cost {value} in {context} is not supported: {rule}")]
+    UnsupportedCost { value: String, context: String, rule: String },
     #[error("unsupported: {0}")]
     Unsupported(String),
     #[error("the task is too large to ground: {0}")]
     TooLarge(String),
 }
+
+/// The planner facade's name for [`CompileError`] (`planner::plan` returns it).
+pub type PlannerError = CompileError;

@@ -3,8 +3,9 @@
 
 use super::formula::{Arg, Formula, PredId, PredTable, Resolver, VarTable};
 use super::universe::Universe;
-use super::PlannerError;
+use super::CompileError;
 use crate::ast::{Action, Effect, NumericExpr};
+use crate::check::costs::action_cost;
 use std::collections::HashMap;
 
 /// One primitive effect: for all `vars`, when `cond`, add (or delete) `pred(args)`.
@@ -19,7 +20,8 @@ pub struct LEffect {
 
 #[derive(Clone, Debug)]
 pub enum CostExpr {
-    Const(f64),
+    /// A number, already checked to be a supported cost.
+    Const(u64),
     /// A function of `:functions` applied to arguments, valued by `(= (f ..) n)` in `:init`.
     Fn(u32, Vec<Arg>),
 }
@@ -41,7 +43,7 @@ pub struct FnTable {
     pub index: HashMap<String, u32>,
 }
 
-pub fn build_schema(a: &Action, u: &Universe, preds: &PredTable, fns: &FnTable) -> Result<Schema, PlannerError> {
+pub fn build_schema(a: &Action, u: &Universe, preds: &PredTable, fns: &FnTable) -> Result<Schema, CompileError> {
     let mut vars = VarTable::default();
     let context = format!("action `{}`", a.name.text);
     let mut r = Resolver { u, preds, vars: &mut vars, scope: Vec::new(), context };
@@ -67,7 +69,7 @@ fn effect(
     conds: &[Formula],
     out: &mut Vec<LEffect>,
     cost: &mut Vec<CostExpr>,
-) -> Result<(), PlannerError> {
+) -> Result<(), CompileError> {
     match e {
         Effect::Add(a) | Effect::Delete(a, _) => {
             let (pred, args) = r.atom(a)?;
@@ -97,23 +99,30 @@ fn effect(
         }
         Effect::Increase(target, value, _) => {
             if !target.function.is("total-cost") {
-                return Err(PlannerError::Unsupported(format!(
+                return Err(CompileError::Unsupported(format!(
                     "numeric effect on `{}` in {} (only (increase (total-cost) ...) is supported)",
                     target.function.text, r.context
                 )));
             }
             if !qvars.is_empty() {
-                return Err(PlannerError::Unsupported(format!("cost increase inside forall in {}", r.context)));
+                return Err(CompileError::Unsupported(format!("cost increase inside forall in {}", r.context)));
             }
             match value {
-                NumericExpr::Number(n, _) => cost.push(CostExpr::Const(*n)),
+                NumericExpr::Number(n, _) => {
+                    let c = action_cost(*n).map_err(|issue| CompileError::UnsupportedCost {
+                        value: n.to_string(),
+                        context: r.context.clone(),
+                        rule: issue.rule(),
+                    })?;
+                    cost.push(CostExpr::Const(c));
+                }
                 NumericExpr::Function(ft) => {
-                    let id = *fns.index.get(&ft.function.key()).ok_or_else(|| PlannerError::UndefinedFunction {
+                    let id = *fns.index.get(&ft.function.key()).ok_or_else(|| CompileError::UndefinedFunction {
                         name: ft.function.text.clone(),
                         context: r.context.clone(),
                     })?;
                     if fns.arity[id as usize] != ft.args.len() {
-                        return Err(PlannerError::Arity {
+                        return Err(CompileError::Arity {
                             name: ft.function.text.clone(),
                             expected: fns.arity[id as usize],
                             found: ft.args.len(),
