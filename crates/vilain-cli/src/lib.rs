@@ -71,3 +71,15 @@ where
         Command::Validate(args) => cli::validate::run(args),
     }
 }
+
+/// As [`run`], with the exit status as a number: for a host that exits itself (the Python
+/// bindings' `vilain` command), since an `ExitCode` cannot be read back.
+pub fn run_code<I, T>(args: I) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let code = run(args);
+    // `ExitCode` has no getter, but it compares equal to the `ExitCode::from(n)` it was made of.
+    (0..=u8::MAX).find(|&n| ExitCode::from(n) == code).unwrap_or(exit::INPUT_ERRORS)
+}

@@ -1,0 +1,374 @@
+//! `vilain.Knowledge`, `vilain.Scene`, `vilain.LLM` and `vilain.Interpreter`: thin handles on the
+//! `vilain-core` types. `interpret` blocks on the shared tokio runtime with the GIL released;
+//! `interpret_async` hands the same future to asyncio (`pyo3-async-runtimes`), so an `await`
+//! is a tokio task, not a thread.
+
+use crate::errors::{Fail, IntoPyResult, Kind};
+use crate::pddl_api::domain_input;
+use crate::source::{load, text_or_path, type_error, Input};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use serde_json::json;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+use vilain_core::knowledge::KnowledgeError;
+use vilain_core::llm::{CacheMode, LlmClient, LlmConfig, LlmError, RetryPolicy};
+use vilain_core::scene::{Detection, SceneError};
+use vilain_core::{InterpretError, InterpretOptions};
+
+fn knowledge_fail(e: &KnowledgeError) -> Fail {
+    let path = match e {
+        KnowledgeError::Io { path, .. } | KnowledgeError::Syntax { path, .. } | KnowledgeError::Invalid { path, .. } => {
+            path.clone()
+        }
+    };
+    Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path }))
+}
+
+fn scene_fail(e: &SceneError) -> Fail {
+    let path = match e {
+        SceneError::Io { path, .. } | SceneError::Format { path, .. } => path.clone(),
+    };
+    Fail::new(Kind::Scene, e.to_string(), json!({ "path": path }))
+}
+
+fn llm_fail(e: &LlmError) -> Fail {
+    Fail::new(Kind::Llm, e.to_string(), json!({ "status": e.status(), "retryable": e.is_retryable() }))
+}
+
+fn interpret_fail(e: &InterpretError) -> Fail {
+    match e {
+        InterpretError::Knowledge(k) => knowledge_fail(k),
+        InterpretError::Scene(s) => scene_fail(s),
+        InterpretError::Llm(l) => llm_fail(l),
+        InterpretError::Examples(_) | InterpretError::DomainMismatch { .. } => {
+            Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null }))
+        }
+        // The domain was checked before `Interpreter::new`, with located diagnostics.
+        other => Fail::new(Kind::Check, other.to_string(), json!({ "diagnostics": [] })),
+    }
+}
+
+/// A domain knowledge file (D_K): detector queries, object rules, facts, examples.
+#[pyclass(module = "vilain._vilain", frozen)]
+pub struct Knowledge {
+    inner: vilain_core::Knowledge,
+}
+
+#[pymethods]
+impl Knowledge {
+    #[new]
+    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py.detach(move || vilain_core::Knowledge::load(&path).map_err(|e| knowledge_fail(&e))).or_raise(py)?;
+        Ok(Knowledge { inner })
+    }
+
+    /// From TOML text; relative paths in it (the examples folder) resolve against `base_dir`.
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir = None))]
+    fn from_toml(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        let inner = vilain_core::Knowledge::from_toml(text, "<knowledge>", base_dir.unwrap_or_default())
+            .map_err(|e| knowledge_fail(&e))
+            .or_raise(py)?;
+        Ok(Knowledge { inner })
+    }
+
+    /// The domain name the file is for.
+    #[getter]
+    fn domain(&self) -> &str {
+        &self.inner.domain
+    }
+
+    /// The detector's text queries, in the file's order.
+    #[getter]
+    fn phrases(&self) -> Vec<String> {
+        self.inner.queries()
+    }
+
+    #[getter]
+    fn facts(&self) -> Vec<String> {
+        self.inner.facts.clone()
+    }
+
+    #[getter]
+    fn characteristics(&self) -> &str {
+        &self.inner.characteristics
+    }
+
+    #[getter]
+    fn box_threshold(&self) -> f64 {
+        self.inner.detector.box_threshold
+    }
+
+    #[getter]
+    fn text_threshold(&self) -> f64 {
+        self.inner.detector.text_threshold
+    }
+
+    /// The PDDL objects the file's rules make from a scene: `(name, type)`, type `None` when
+    /// untyped. The core's object estimator, no LLM.
+    fn objects(&self, scene: &Scene) -> Vec<(String, Option<String>)> {
+        vilain_core::estimate::objects::estimate(&scene.inner, &self.inner)
+            .objects
+            .into_iter()
+            .map(|o| (o.name, o.ty))
+            .collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Knowledge(domain={:?}, phrases={:?})", self.inner.domain, self.inner.queries())
+    }
+}
+
+/// What the camera saw: detections (phrase, box, score, caption) and the image size.
+#[pyclass(module = "vilain._vilain", frozen)]
+pub struct Scene {
+    inner: vilain_core::Scene,
+}
+
+#[pymethods]
+impl Scene {
+    /// From detections: `{"phrase": str, "bbox": [x1, y1, x2, y2], "score"?: float,
+    /// "caption"?: str, "label"?: str}` each.
+    #[staticmethod]
+    #[pyo3(signature = (detections, image_size = None))]
+    fn from_detections(
+        py: Python<'_>,
+        detections: &Bound<'_, PyAny>,
+        image_size: Option<(u32, u32)>,
+    ) -> PyResult<Self> {
+        if detections.cast::<pyo3::types::PyString>().is_ok() || detections.cast::<pyo3::types::PyDict>().is_ok() {
+            return Err(type_error("detections", "a list of dicts", detections));
+        }
+        let iter = detections.try_iter().map_err(|_| type_error("detections", "a list of dicts", detections))?;
+        let mut out = Vec::new();
+        for (i, item) in iter.enumerate() {
+            let item = item?;
+            if item.cast::<pyo3::types::PyDict>().is_err() {
+                return Err(PyTypeError::new_err(format!(
+                    "detections[{i}]: expected a dict, got {}",
+                    item.get_type().name()?
+                )));
+            }
+            let d: Detection = pythonize::depythonize(&item).map_err(|e| {
+                Fail::new(Kind::Scene, format!("detections[{i}]: {e}"), json!({ "path": null })).into_py(py)
+            })?;
+            if d.bbox.iter().any(|v| !v.is_finite()) {
+                let msg = format!("detections[{i}]: bbox {:?} has a value that is not a finite number", d.bbox);
+                return Err(Fail::new(Kind::Scene, msg, json!({ "path": null })).into_py(py));
+            }
+            out.push(d);
+        }
+        Ok(Scene { inner: vilain_core::Scene { image_size: image_size.map(|(w, h)| [w, h]), detections: out } })
+    }
+
+    /// From JSON text: ProDG's `annotated_bboxes` layout or `{"detections": [...]}`.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let inner = vilain_core::Scene::from_json(text, "<scene>").map_err(|e| scene_fail(&e)).or_raise(py)?;
+        Ok(Scene { inner })
+    }
+
+    /// From a JSON file (either layout).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py.detach(move || vilain_core::Scene::load(&path).map_err(|e| scene_fail(&e))).or_raise(py)?;
+        Ok(Scene { inner })
+    }
+
+    /// The detections as dicts, in order.
+    #[getter]
+    fn detections<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(pythonize::pythonize(py, &self.inner.detections)?)
+    }
+
+    #[getter]
+    fn image_size(&self) -> Option<(u32, u32)> {
+        self.inner.image_size.map(|[w, h]| (w, h))
+    }
+
+    /// ProDG's `annotated_bboxes` JSON.
+    fn to_json(&self) -> String {
+        self.inner.to_prodg_json()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.detections.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scene({} detections)", self.inner.detections.len())
+    }
+}
+
+/// An OpenAI-compatible Chat Completions client. Unset arguments come from the environment
+/// (`OPENAI_BASE_URL`, `OPENAI_API_KEY`, `OPENAI_MODEL`, `VILAIN_LLM_CACHE`, ...).
+#[pyclass(module = "vilain._vilain", name = "LLM", frozen)]
+pub struct Llm {
+    client: Arc<LlmClient>,
+    model: String,
+    url: String,
+}
+
+#[pymethods]
+impl Llm {
+    #[new]
+    #[pyo3(signature = (model = None, *, base_url = None, api_key = None, cache_dir = None, cache_mode = None,
+        timeout = None, max_attempts = None, max_concurrency = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        model: Option<&str>,
+        base_url: Option<&str>,
+        api_key: Option<String>,
+        cache_dir: Option<PathBuf>,
+        cache_mode: Option<&str>,
+        timeout: Option<f64>,
+        max_attempts: Option<u32>,
+        max_concurrency: Option<usize>,
+    ) -> PyResult<Self> {
+        let mut b = LlmConfig::builder_from_env().cli_overrides(base_url, model);
+        if let Some(k) = api_key {
+            b = b.api_key(k);
+        }
+        if let Some(d) = cache_dir {
+            b = b.cache_dir(d);
+        }
+        if let Some(m) = cache_mode {
+            b = b.cache_mode(m.parse::<CacheMode>().map_err(|e| PyValueError::new_err(format!("cache_mode: {e}")))?);
+        }
+        if let Some(t) = timeout {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(PyValueError::new_err(format!("timeout: {t} is not a number of seconds > 0")));
+            }
+            b = b.request_timeout(Duration::from_secs_f64(t)).connect_timeout(Duration::from_secs_f64(t));
+        }
+        if let Some(n) = max_attempts {
+            b = b.retry(RetryPolicy { max_attempts: n.max(1), ..RetryPolicy::default() });
+        }
+        if let Some(n) = max_concurrency {
+            b = b.max_concurrency(n);
+        }
+        let client = b.build().and_then(LlmClient::new).map_err(|e| llm_fail(&e)).or_raise(py)?;
+        let config = client.config();
+        let (model, url) = (config.model.clone(), config.display_url());
+        Ok(Llm { client: Arc::new(client), model, url })
+    }
+
+    #[getter]
+    fn model(&self) -> &str {
+        &self.model
+    }
+
+    /// The server URL, a password in it masked.
+    #[getter]
+    fn base_url(&self) -> &str {
+        &self.url
+    }
+
+    fn __repr__(&self) -> String {
+        // Never the key.
+        format!("LLM(model={:?}, base_url={:?})", self.model, self.url)
+    }
+}
+
+/// The ViLaIn interpreter for one domain and knowledge file.
+#[pyclass(module = "vilain._vilain", frozen)]
+pub struct Interpreter {
+    inner: Arc<vilain_core::Interpreter>,
+}
+
+fn knowledge_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<vilain_core::Knowledge> {
+    if let Ok(k) = obj.cast::<Knowledge>() {
+        return Ok(k.get().inner.clone());
+    }
+    match text_or_path(obj)? {
+        Some(Input::Path(p)) => Ok(Knowledge::new(py, p)?.inner),
+        Some(Input::Text(s)) => Ok(Knowledge::new(py, PathBuf::from(s))?.inner),
+        _ => Err(type_error("knowledge", "vilain.Knowledge, str or os.PathLike (a knowledge file)", obj)),
+    }
+}
+
+#[pymethods]
+impl Interpreter {
+    #[new]
+    #[pyo3(signature = (domain, knowledge, llm = None, *, cr_rounds = 2, cot = true, whole = false, k = None,
+        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        domain: &Bound<'_, PyAny>,
+        knowledge: &Bound<'_, PyAny>,
+        llm: Option<&Bound<'_, PyAny>>,
+        cr_rounds: usize,
+        cot: bool,
+        whole: bool,
+        k: Option<usize>,
+        seed: u64,
+        exclude_examples: Vec<String>,
+        time_limit: f64,
+        max_diagnostics: usize,
+    ) -> PyResult<Self> {
+        let d = domain_input(domain, "domain")?;
+        let knowledge = knowledge_arg(py, knowledge)?;
+        let client: Arc<LlmClient> = match llm {
+            Some(l) => l.cast::<Llm>().map_err(|_| type_error("llm", "vilain.LLM or None", l))?.get().client.clone(),
+            None => Llm::new(py, None, None, None, None, None, None, None, None)?.client,
+        };
+        if !(time_limit.is_finite() && time_limit > 0.0) {
+            return Err(PyValueError::new_err(format!("time_limit: {time_limit} is not a number of seconds > 0")));
+        }
+        let mut options = InterpretOptions {
+            cr_rounds,
+            cot,
+            whole,
+            seed,
+            exclude_examples,
+            max_diagnostics,
+            ..InterpretOptions::default()
+        };
+        options.k = k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
+        options.planner.time_limit = Some(Duration::from_secs_f64(time_limit));
+        let inner = py
+            .detach(move || -> Result<vilain_core::Interpreter, Fail> {
+                let file = load(d, "domain", "<domain>")?;
+                // Checked here for located diagnostics: `Interpreter::new` reports them as text.
+                let report = pddl::check_sources(&file, None, pddl::Mode::Strict);
+                if !report.ok() {
+                    let kind = if pddl::parse_domain(&file).has_errors() { Kind::Parse } else { Kind::Check };
+                    return Err(Fail::diagnostics(kind, &report.diagnostics));
+                }
+                vilain_core::Interpreter::new(file, knowledge, client, options).map_err(|e| interpret_fail(&e))
+            })
+            .or_raise(py)?;
+        Ok(Interpreter { inner: Arc::new(inner) })
+    }
+
+    /// Interprets `instruction` in `scene`: `{"problem", "verdict", "plan", "feedback", "trace"}`.
+    fn interpret<'py>(&self, py: Python<'py>, scene: &Scene, instruction: String) -> PyResult<Bound<'py, PyAny>> {
+        let (inner, scene) = (self.inner.clone(), scene.inner.clone());
+        let rt = pyo3_async_runtimes::tokio::get_runtime();
+        let out = py
+            .detach(move || rt.block_on(async move { inner.interpret(&scene, &instruction).await }))
+            .map_err(|e| interpret_fail(&e))
+            .or_raise(py)?;
+        Ok(pythonize::pythonize(py, &out)?)
+    }
+
+    /// As `interpret`, as an awaitable running on the tokio runtime.
+    fn interpret_async<'py>(&self, py: Python<'py>, scene: &Scene, instruction: String) -> PyResult<Bound<'py, PyAny>> {
+        let (inner, scene) = (self.inner.clone(), scene.inner.clone());
+        pyo3_async_runtimes::tokio::future_into_py(py, async move {
+            let out = inner.interpret(&scene, &instruction).await;
+            Python::attach(|py| match out {
+                Ok(i) => Ok(pythonize::pythonize(py, &i)?.unbind()),
+                Err(e) => Err(interpret_fail(&e).into_py(py)),
+            })
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Interpreter(domain={:?})", self.inner.domain().name.text)
+    }
+}

@@ -1,0 +1,38 @@
+//! # vilain-py — the Python bindings (`vilain._vilain`)
+//!
+//! A conversion layer, nothing else: arguments are converted from Python, the GIL is released,
+//! `pddl` / `vilain-core` / `vilain-cli` do the work, and results go back as plain data through
+//! serde ([`pythonize`]), which the pure-Python package `python/vilain` wraps in typed classes.
+//! So a field added to a core report reaches Python without a change here.
+//!
+//! Modules: [`source`] (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain,
+//! Problem, check, plan, validate), [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and
+//! async), [`cli`] (the `vilain` command), [`errors`] (failure kinds → `vilain.errors`).
+//!
+//! May depend on: pyo3, pyo3-async-runtimes (tokio), pythonize, the workspace crates. Never:
+//! planning, checking or prompting logic of its own. A panic in Rust code becomes pyo3's
+//! `PanicException`, never an abort (the release profile unwinds).
+
+mod cli;
+mod errors;
+mod interp;
+mod pddl_api;
+mod source;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _vilain(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<pddl_api::Domain>()?;
+    m.add_class::<pddl_api::Problem>()?;
+    m.add_function(wrap_pyfunction!(pddl_api::check, m)?)?;
+    m.add_function(wrap_pyfunction!(pddl_api::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(pddl_api::validate, m)?)?;
+    m.add_class::<interp::Knowledge>()?;
+    m.add_class::<interp::Scene>()?;
+    m.add_class::<interp::Llm>()?;
+    m.add_class::<interp::Interpreter>()?;
+    m.add_function(wrap_pyfunction!(cli::run_cli, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

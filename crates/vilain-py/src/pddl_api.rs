@@ -1,0 +1,357 @@
+//! `vilain.Domain`, `vilain.Problem`, `check`, `plan`, `validate`: convert the arguments, release
+//! the GIL, call `pddl`, and hand back plain data (dicts and lists, through serde) that
+//! `python/vilain` wraps in typed classes. No checking or planning decision is made here.
+
+use crate::errors::{diagnostic_out, diagnostics_json, Fail, IntoPyResult, Kind};
+use crate::source::{load, text_or_path, type_error, Input};
+use pddl::heuristic::HeuristicKind;
+use pddl::planner::{plan_sources, Outcome, PlannerConfig, SearchKind, SourcesError};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use serde::Serialize;
+use serde_json::json;
+use std::time::Duration;
+
+const DOMAIN_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Domain";
+const PROBLEM_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Problem";
+
+/// A parsed PDDL domain (syntax checked; `check` and `plan` check its semantics).
+#[pyclass(module = "vilain._vilain", frozen)]
+pub struct Domain {
+    pub file: pddl::SourceFile,
+    path: Option<String>,
+    ast: pddl::Domain,
+}
+
+/// A parsed PDDL problem (syntax checked; `check` and `plan` check it against a domain).
+#[pyclass(module = "vilain._vilain", frozen)]
+pub struct Problem {
+    file: pddl::SourceFile,
+    path: Option<String>,
+    ast: pddl::Problem,
+}
+
+fn path_of(input: &Input) -> Option<String> {
+    match input {
+        Input::Path(p) => Some(p.display().to_string()),
+        _ => None,
+    }
+}
+
+fn parse_as<T>(
+    input: Input,
+    what: &str,
+    text_name: &str,
+    parse: fn(&pddl::SourceFile) -> pddl::Parsed<T>,
+) -> Result<(pddl::SourceFile, T), Fail> {
+    let file = load(input, what, text_name)?;
+    let parsed = parse(&file);
+    match parsed.ok() {
+        Ok(v) => Ok((file, v)),
+        Err(diagnostics) => Err(Fail::diagnostics(Kind::Parse, &diagnostics)),
+    }
+}
+
+fn type_name(t: &Option<pddl::ast::TypeRef>) -> Option<String> {
+    t.as_ref().map(|t| match t {
+        pddl::ast::TypeRef::Name(n) => n.text.clone(),
+        pddl::ast::TypeRef::Either(ns, _) => {
+            format!("(either {})", ns.iter().map(|n| n.text.as_str()).collect::<Vec<_>>().join(" "))
+        }
+    })
+}
+
+#[pymethods]
+impl Domain {
+    #[new]
+    fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let input = text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
+        let path = path_of(&input);
+        let (file, ast) = py.detach(move || parse_as(input, "domain", "<domain>", pddl::parse_domain)).or_raise(py)?;
+        Ok(Domain { file, path, ast })
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.ast.name.text
+    }
+
+    /// The file it was read from; `None` for text.
+    #[getter]
+    fn path(&self) -> Option<&str> {
+        self.path.as_deref()
+    }
+
+    #[getter]
+    fn text(&self) -> &str {
+        self.file.text()
+    }
+
+    #[getter]
+    fn types(&self) -> Vec<String> {
+        self.ast.types.iter().map(|t| t.name.text.clone()).collect()
+    }
+
+    #[getter]
+    fn predicates(&self) -> Vec<String> {
+        self.ast.predicates.iter().map(|p| p.name.text.clone()).collect()
+    }
+
+    #[getter]
+    fn actions(&self) -> Vec<String> {
+        self.ast.actions.iter().map(|a| a.name.text.clone()).collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Domain({:?}, {} actions)", self.ast.name.text, self.ast.actions.len())
+    }
+}
+
+#[pymethods]
+impl Problem {
+    #[new]
+    fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let input = text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
+        let path = path_of(&input);
+        let (file, ast) =
+            py.detach(move || parse_as(input, "problem", "<problem>", pddl::parse_problem)).or_raise(py)?;
+        Ok(Problem { file, path, ast })
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.ast.name.text
+    }
+
+    /// The domain it names in `(:domain ...)`.
+    #[getter]
+    fn domain_name(&self) -> &str {
+        &self.ast.domain.text
+    }
+
+    #[getter]
+    fn path(&self) -> Option<&str> {
+        self.path.as_deref()
+    }
+
+    #[getter]
+    fn text(&self) -> &str {
+        self.file.text()
+    }
+
+    /// `(name, type)` per object, in file order; the type is `None` in an untyped problem.
+    #[getter]
+    fn objects(&self) -> Vec<(String, Option<String>)> {
+        self.ast.objects.iter().map(|o| (o.name.text.clone(), type_name(&o.ty))).collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Problem({:?}, domain={:?})", self.ast.name.text, self.ast.domain.text)
+    }
+}
+
+pub fn domain_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
+    if let Ok(d) = obj.cast::<Domain>() {
+        return Ok(Input::Source(d.get().file.clone()));
+    }
+    text_or_path(obj)?.ok_or_else(|| type_error(param, DOMAIN_TYPES, obj))
+}
+
+fn problem_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
+    if let Ok(p) = obj.cast::<Problem>() {
+        return Ok(Input::Source(p.get().file.clone()));
+    }
+    text_or_path(obj)?.ok_or_else(|| type_error(param, PROBLEM_TYPES, obj))
+}
+
+fn mode(val_compat: bool) -> pddl::Mode {
+    if val_compat {
+        pddl::Mode::ValCompat
+    } else {
+        pddl::Mode::Strict
+    }
+}
+
+/// Parse errors if the front end's first stage already fails, else check errors: the
+/// exception type says which stage rejected the input.
+fn stage(files: &[(&pddl::SourceFile, bool)]) -> Kind {
+    let parse_fails = files.iter().any(|(f, is_domain)| {
+        if *is_domain {
+            pddl::parse_domain(f).has_errors()
+        } else {
+            pddl::parse_problem(f).has_errors()
+        }
+    });
+    if parse_fails {
+        Kind::Parse
+    } else {
+        Kind::Check
+    }
+}
+
+#[derive(Serialize)]
+struct CheckOut {
+    ok: bool,
+    diagnostics: serde_json::Value,
+}
+
+/// Parses and checks; returns `{"ok", "diagnostics"}`.
+#[pyfunction]
+#[pyo3(signature = (domain, problem = None, val_compat = false))]
+pub fn check<'py>(
+    py: Python<'py>,
+    domain: &Bound<'py, PyAny>,
+    problem: Option<&Bound<'py, PyAny>>,
+    val_compat: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let d = domain_input(domain, "domain")?;
+    let p = problem.map(|p| problem_input(p, "problem")).transpose()?;
+    let out = py
+        .detach(move || -> Result<CheckOut, Fail> {
+            let d = load(d, "domain", "<domain>")?;
+            let p = p.map(|p| load(p, "problem", "<problem>")).transpose()?;
+            let report = pddl::check_sources(&d, p.as_ref(), mode(val_compat));
+            Ok(CheckOut { ok: report.ok(), diagnostics: diagnostics_json(&report.diagnostics) })
+        })
+        .or_raise(py)?;
+    Ok(pythonize::pythonize(py, &out)?)
+}
+
+/// The planner configuration from `plan`'s keywords; a bad value is a `ValueError` naming its
+/// parameter.
+#[allow(clippy::too_many_arguments)]
+fn planner_config(
+    search: &str,
+    heuristic: Option<&str>,
+    time_limit: Option<f64>,
+    max_states: Option<usize>,
+    weight: u32,
+    preferred: bool,
+    improve: bool,
+    prepass: bool,
+) -> PyResult<PlannerConfig> {
+    let search = SearchKind::parse(search).ok_or_else(|| {
+        PyValueError::new_err(format!("search: unknown search `{search}` (lazy-gbfs, gbfs, astar, wastar)"))
+    })?;
+    let heuristic = match heuristic {
+        Some(h) => HeuristicKind::parse(h).ok_or_else(|| {
+            PyValueError::new_err(format!("heuristic: unknown heuristic `{h}` (ff, add, max, goalcount, blind)"))
+        })?,
+        // As `vilain plan`: A* is optimal by default.
+        None if search == SearchKind::Astar => HeuristicKind::Max,
+        None => HeuristicKind::Ff,
+    };
+    let time_limit = match time_limit {
+        Some(s) if !(s.is_finite() && s >= 0.0) => {
+            return Err(PyValueError::new_err(format!("time_limit: {s} is not a number of seconds >= 0")))
+        }
+        Some(s) => Some(Duration::from_secs_f64(s)),
+        None => None,
+    };
+    let base = PlannerConfig::default();
+    Ok(PlannerConfig {
+        search,
+        heuristic,
+        weight,
+        time_limit,
+        max_states,
+        preferred: base.preferred && preferred,
+        improve: base.improve && improve,
+        optimal_prepass: base.optimal_prepass.filter(|_| prepass),
+        ..base
+    })
+}
+
+#[derive(Serialize)]
+struct PlanOut {
+    plan: pddl::planner::Plan,
+    stats: pddl::planner::Stats,
+}
+
+/// Checks and plans; returns `{"plan": {"steps", "cost", "unit_cost"}, "stats"}` or raises
+/// `ParseError`, `CheckError`, `Unsolvable` or `LimitReached`.
+#[pyfunction]
+#[pyo3(signature = (domain, problem, *, search = "lazy-gbfs", heuristic = None, time_limit = None,
+    max_states = None, weight = 2, preferred = true, improve = true, prepass = true))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan<'py>(
+    py: Python<'py>,
+    domain: &Bound<'py, PyAny>,
+    problem: &Bound<'py, PyAny>,
+    search: &str,
+    heuristic: Option<&str>,
+    time_limit: Option<f64>,
+    max_states: Option<usize>,
+    weight: u32,
+    preferred: bool,
+    improve: bool,
+    prepass: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let d = domain_input(domain, "domain")?;
+    let p = problem_input(problem, "problem")?;
+    let config = planner_config(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?;
+    let out = py
+        .detach(move || -> Result<PlanOut, Fail> {
+            let d = load(d, "domain", "<domain>")?;
+            let p = load(p, "problem", "<problem>")?;
+            match plan_sources(&d, &p, &config) {
+                Ok(r) => match r.outcome {
+                    Outcome::Solved(plan) => Ok(PlanOut { plan, stats: r.stats }),
+                    Outcome::Unsolvable(why) => Err(Fail::new(
+                        Kind::Unsolvable,
+                        why.to_string(),
+                        json!({ "explanation": why, "stats": r.stats }),
+                    )),
+                    Outcome::LimitReached { limit } => Err(Fail::new(
+                        Kind::Limit,
+                        format!("no plan: the planner's {} limit was reached", json!(limit).as_str().unwrap_or("?")),
+                        json!({ "limit": limit, "stats": r.stats }),
+                    )),
+                },
+                Err(SourcesError::Diagnostics(diags)) => {
+                    Err(Fail::diagnostics(stage(&[(&d, true), (&p, false)]), &diags))
+                }
+                Err(SourcesError::Planner(e)) => Err(Fail::new(Kind::Check, e.to_string(), json!({ "diagnostics": [] }))),
+            }
+        })
+        .or_raise(py)?;
+    Ok(pythonize::pythonize(py, &out)?)
+}
+
+/// Checks the domain and problem, reads the plan and simulates it; returns the verdict
+/// (`{"valid", "cost", "steps_executed", "failure", "diagnostics"}`). An invalid plan is a
+/// verdict, not an exception; inputs that do not read or check raise.
+#[pyfunction]
+#[pyo3(signature = (domain, problem, plan, *, val_compat = false))]
+pub fn validate<'py>(
+    py: Python<'py>,
+    domain: &Bound<'py, PyAny>,
+    problem: &Bound<'py, PyAny>,
+    plan: &Bound<'py, PyAny>,
+    val_compat: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let d = domain_input(domain, "domain")?;
+    let p = problem_input(problem, "problem")?;
+    let plan = text_or_path(plan)?.ok_or_else(|| type_error("plan", "vilain.Plan, str (IPC plan text) or os.PathLike", plan))?;
+    let out = py
+        .detach(move || -> Result<serde_json::Value, Fail> {
+            let d = load(d, "domain", "<domain>")?;
+            let p = load(p, "problem", "<problem>")?;
+            let plan_file = load(plan, "plan", "<plan>")?;
+            let report = pddl::check_sources(&d, Some(&p), mode(val_compat));
+            let (Some(domain), Some(problem), true) = (&report.domain, &report.problem, report.ok()) else {
+                return Err(Fail::diagnostics(stage(&[(&d, true), (&p, false)]), &report.diagnostics));
+            };
+            let steps = pddl::validate::parse_plan(&plan_file).map_err(|e| Fail::diagnostics(Kind::Parse, &e))?;
+            let v = pddl::validate::validate_in(domain, problem, &plan_file, &steps);
+            let rendered = v.failure.as_ref().map(|f| diagnostic_out(&f.diagnostic));
+            let mut out = serde_json::to_value(&v).unwrap_or_default();
+            if let (Some(r), Some(f)) = (rendered, out.get_mut("failure").filter(|f| f.is_object())) {
+                f["diagnostic"] = serde_json::to_value(r).unwrap_or_default();
+            }
+            out["diagnostics"] = diagnostics_json(&report.diagnostics);
+            Ok(out)
+        })
+        .or_raise(py)?;
+    Ok(pythonize::pythonize(py, &out)?)
+}
