@@ -4,7 +4,7 @@
 //! is a tokio task, not a thread.
 
 use crate::errors::{Fail, IntoPyResult, Kind};
-use crate::pddl_api::domain_input;
+use crate::pddl_api::{domain_input, plan_json};
 use crate::source::{load, text_or_path, type_error, Input};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -35,6 +35,15 @@ fn scene_fail(e: &SceneError) -> Fail {
 
 fn llm_fail(e: &LlmError) -> Fail {
     Fail::new(Kind::Llm, e.to_string(), json!({ "status": e.status(), "retryable": e.is_retryable() }))
+}
+
+/// The interpretation as plain data, its plan with the IPC text.
+fn interpretation_json(i: &vilain_core::Interpretation) -> serde_json::Value {
+    let mut v = serde_json::to_value(i).unwrap_or_default();
+    if let Some(p) = &i.plan {
+        v["plan"] = plan_json(p);
+    }
+    v
 }
 
 fn interpret_fail(e: &InterpretError) -> Fail {
@@ -353,7 +362,7 @@ impl Interpreter {
             .detach(move || rt.block_on(async move { inner.interpret(&scene, &instruction).await }))
             .map_err(|e| interpret_fail(&e))
             .or_raise(py)?;
-        Ok(pythonize::pythonize(py, &out)?)
+        Ok(pythonize::pythonize(py, &interpretation_json(&out))?)
     }
 
     /// As `interpret`, as an awaitable running on the tokio runtime.
@@ -362,7 +371,7 @@ impl Interpreter {
         pyo3_async_runtimes::tokio::future_into_py(py, async move {
             let out = inner.interpret(&scene, &instruction).await;
             Python::attach(|py| match out {
-                Ok(i) => Ok(pythonize::pythonize(py, &i)?.unbind()),
+                Ok(i) => Ok(pythonize::pythonize(py, &interpretation_json(&i))?.unbind()),
                 Err(e) => Err(interpret_fail(&e).into_py(py)),
             })
         })

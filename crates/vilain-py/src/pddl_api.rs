@@ -264,8 +264,15 @@ fn planner_config(
 
 #[derive(Serialize)]
 struct PlanOut {
-    plan: pddl::planner::Plan,
+    plan: serde_json::Value,
     stats: pddl::planner::Stats,
+}
+
+/// A plan's fields and its IPC text (`to_ipc()` in Python: the core's own printer).
+pub fn plan_json(plan: &pddl::planner::Plan) -> serde_json::Value {
+    let mut v = serde_json::to_value(plan).unwrap_or_default();
+    v["ipc"] = json!(plan.to_string());
+    v
 }
 
 /// Checks and plans; returns `{"plan": {"steps", "cost", "unit_cost"}, "stats"}` or raises
@@ -296,7 +303,7 @@ pub fn plan<'py>(
             let p = load(p, "problem", "<problem>")?;
             match plan_sources(&d, &p, &config) {
                 Ok(r) => match r.outcome {
-                    Outcome::Solved(plan) => Ok(PlanOut { plan, stats: r.stats }),
+                    Outcome::Solved(plan) => Ok(PlanOut { plan: plan_json(&plan), stats: r.stats }),
                     Outcome::Unsolvable(why) => Err(Fail::new(
                         Kind::Unsolvable,
                         why.to_string(),

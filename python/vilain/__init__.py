@@ -1,0 +1,72 @@
+"""vilain: a robot instruction and a camera image in, a checked PDDL problem, a plan and its
+proof out (a reimplementation of ViLaIn, Shirai et al., ICRA 2024).
+
+The checker, planner, validator and interpreter are Rust (`vilain._vilain`); this package
+gives them typed Python results and one exception hierarchy:
+
+>>> import vilain
+>>> plan = vilain.plan(pathlib.Path("domain.pddl"), pathlib.Path("problem.pddl"))  # doctest: +SKIP
+>>> [str(a) for a in plan], plan.cost  # doctest: +SKIP
+"""
+
+from vilain._api import DomainLike, Interpreter, PlanLike, ProblemLike, SceneLike, check, plan, validate
+from vilain._types import (
+    Action,
+    Diagnostic,
+    Explanation,
+    Failure,
+    Interpretation,
+    Plan,
+    Report,
+    Severity,
+    Validation,
+    Verdict,
+)
+from vilain._vilain import LLM, Domain, Knowledge, Problem, Scene, __version__
+from vilain.errors import (
+    CheckError,
+    Error,
+    FileError,
+    KnowledgeError,
+    LimitReached,
+    LlmError,
+    ParseError,
+    SceneError,
+    Unsolvable,
+)
+
+__all__ = [
+    "LLM",
+    "Action",
+    "CheckError",
+    "Diagnostic",
+    "Domain",
+    "DomainLike",
+    "Error",
+    "Explanation",
+    "Failure",
+    "FileError",
+    "Interpretation",
+    "Interpreter",
+    "Knowledge",
+    "KnowledgeError",
+    "LimitReached",
+    "LlmError",
+    "ParseError",
+    "Plan",
+    "PlanLike",
+    "Problem",
+    "ProblemLike",
+    "Report",
+    "Scene",
+    "SceneError",
+    "SceneLike",
+    "Severity",
+    "Unsolvable",
+    "Validation",
+    "Verdict",
+    "__version__",
+    "check",
+    "plan",
+    "validate",
+]

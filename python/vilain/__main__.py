@@ -1,0 +1,5 @@
+"""`python -m vilain`: the `vilain` command."""
+
+from vilain._cli import console
+
+raise SystemExit(console())

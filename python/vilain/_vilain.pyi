@@ -1,0 +1,163 @@
+# Stubs of the native module (crates/vilain-py). Checked against it by stubtest in tests/.
+import os
+from collections.abc import Awaitable, Mapping, Sequence
+from typing import Any, TypeAlias, final
+
+__version__: str
+__all__ = [
+    "LLM",
+    "Domain",
+    "Interpreter",
+    "Knowledge",
+    "Problem",
+    "Scene",
+    "check",
+    "plan",
+    "run_cli",
+    "__version__",
+    "validate",
+]
+
+_Source: TypeAlias = str | os.PathLike[str]
+
+@final
+class Domain:
+    """A parsed PDDL domain (syntax checked; `check` and `plan` check its semantics).
+
+    `Domain(text)` reads PDDL text, `Domain(path)` a file; raises `ParseError` (with
+    diagnostics) for text that does not read, `FileError` for a file that cannot be read.
+    """
+
+    def __new__(cls, source: _Source) -> Domain: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def path(self) -> str | None: ...
+    @property
+    def text(self) -> str: ...
+    @property
+    def types(self) -> list[str]: ...
+    @property
+    def predicates(self) -> list[str]: ...
+    @property
+    def actions(self) -> list[str]: ...
+
+@final
+class Problem:
+    """A parsed PDDL problem (syntax checked; `check` and `plan` check it against a domain)."""
+
+    def __new__(cls, source: _Source) -> Problem: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def domain_name(self) -> str: ...
+    @property
+    def path(self) -> str | None: ...
+    @property
+    def text(self) -> str: ...
+    @property
+    def objects(self) -> list[tuple[str, str | None]]: ...
+
+def check(
+    domain: _Source | Domain, problem: _Source | Problem | None = None, val_compat: bool = False
+) -> dict[str, Any]: ...
+def plan(
+    domain: _Source | Domain,
+    problem: _Source | Problem,
+    *,
+    search: str = "lazy-gbfs",
+    heuristic: str | None = None,
+    time_limit: float | None = None,
+    max_states: int | None = None,
+    weight: int = 2,
+    preferred: bool = True,
+    improve: bool = True,
+    prepass: bool = True,
+) -> dict[str, Any]: ...
+def validate(
+    domain: _Source | Domain, problem: _Source | Problem, plan: _Source, *, val_compat: bool = False
+) -> dict[str, Any]: ...
+
+@final
+class Knowledge:
+    """A domain knowledge file (D_K): detector queries, object rules, facts, examples."""
+
+    def __new__(cls, path: _Source) -> Knowledge: ...
+    @staticmethod
+    def from_toml(text: str, base_dir: _Source | None = None) -> Knowledge: ...
+    @property
+    def domain(self) -> str: ...
+    @property
+    def phrases(self) -> list[str]: ...
+    @property
+    def facts(self) -> list[str]: ...
+    @property
+    def characteristics(self) -> str: ...
+    @property
+    def box_threshold(self) -> float: ...
+    @property
+    def text_threshold(self) -> float: ...
+    def objects(self, scene: Scene) -> list[tuple[str, str | None]]: ...
+
+@final
+class Scene:
+    """What the camera saw: detections (phrase, box, score, caption) and the image size."""
+
+    @staticmethod
+    def from_detections(
+        detections: Sequence[Mapping[str, Any]], image_size: tuple[int, int] | None = None
+    ) -> Scene: ...
+    @staticmethod
+    def from_json(text: str) -> Scene: ...
+    @staticmethod
+    def load(path: _Source) -> Scene: ...
+    @property
+    def detections(self) -> list[dict[str, Any]]: ...
+    @property
+    def image_size(self) -> tuple[int, int] | None: ...
+    def to_json(self) -> str: ...
+    def __len__(self) -> int: ...
+
+@final
+class LLM:
+    """An OpenAI-compatible Chat Completions client; unset arguments come from the
+    environment (OPENAI_BASE_URL, OPENAI_API_KEY, OPENAI_MODEL, VILAIN_LLM_CACHE...)."""
+
+    def __new__(
+        cls,
+        model: str | None = None,
+        *,
+        base_url: str | None = None,
+        api_key: str | None = None,
+        cache_dir: _Source | None = None,
+        cache_mode: str | None = None,
+        timeout: float | None = None,
+        max_attempts: int | None = None,
+        max_concurrency: int | None = None,
+    ) -> LLM: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def base_url(self) -> str: ...
+
+@final
+class Interpreter:
+    def __new__(
+        cls,
+        domain: _Source | Domain,
+        knowledge: Knowledge | _Source,
+        llm: LLM | None = None,
+        *,
+        cr_rounds: int = 2,
+        cot: bool = True,
+        whole: bool = False,
+        k: int | None = None,
+        seed: int = 0,
+        exclude_examples: Sequence[str] = ...,
+        time_limit: float = 10.0,
+        max_diagnostics: int = 10,
+    ) -> Interpreter: ...
+    def interpret(self, scene: Scene, instruction: str) -> dict[str, Any]: ...
+    def interpret_async(self, scene: Scene, instruction: str) -> Awaitable[dict[str, Any]]: ...
+
+def run_cli(argv: Sequence[str]) -> int: ...

@@ -1,0 +1,123 @@
+"""One exception hierarchy for everything vilain raises, each carrying structured data.
+
+`str(e)` is the rendered, located message (for a `ParseError` or `CheckError`, the
+rustc-style diagnostics). Wrong argument types are plain `TypeError`s and bad argument values
+`ValueError`s, naming the parameter; everything about the inputs themselves is an `Error`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from vilain._types import Diagnostic, Explanation, _diagnostics
+
+
+class Error(Exception):
+    """Base class of every vilain error."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class ParseError(Error):
+    """The input does not read: not PDDL (syntax), not text (invalid UTF-8), or a plan file
+    line that is not `(action arg ...)`. `.diagnostics` locates each problem."""
+
+    def __init__(self, message: str, diagnostics: Sequence[Diagnostic] = (), path: str | None = None) -> None:
+        super().__init__(message)
+        self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
+        self.path = path
+
+
+class CheckError(Error):
+    """The input reads but does not check (undefined names, wrong arity, type mismatches...).
+    `.diagnostics` locates each problem."""
+
+    def __init__(self, message: str, diagnostics: Sequence[Diagnostic] = ()) -> None:
+        super().__init__(message)
+        self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
+
+
+class Unsolvable(Error):
+    """The planner proved that the problem has no plan; `.explanation` says why."""
+
+    def __init__(self, message: str, explanation: Explanation, stats: Mapping[str, Any] | None = None) -> None:
+        super().__init__(message)
+        self.explanation = explanation
+        self.stats: Mapping[str, Any] = dict(stats or {})
+
+
+class LimitReached(Error):
+    """A time, state or memory limit stopped the planner before it decided the problem.
+    `.limit` is `time`, `states`, `generated`, `memory` or `cancelled`."""
+
+    def __init__(self, message: str, limit: str, stats: Mapping[str, Any] | None = None) -> None:
+        super().__init__(message)
+        self.limit = limit
+        self.stats: Mapping[str, Any] = dict(stats or {})
+
+
+class LlmError(Error):
+    """The LLM is not configured, cannot be reached, or kept failing after its retries.
+    `.status` is the last HTTP status, when there was one."""
+
+    def __init__(self, message: str, status: int | None = None, retryable: bool = False) -> None:
+        super().__init__(message)
+        self.status = status
+        self.retryable = retryable
+
+
+class KnowledgeError(Error):
+    """A knowledge file (or the examples it names) cannot be read, is not TOML, or breaks the
+    schema; or it is for another domain. `.path` is the file, when known."""
+
+    def __init__(self, message: str, path: str | None = None) -> None:
+        super().__init__(message)
+        self.path = path
+
+
+class SceneError(Error):
+    """Detections that are not a scene (a bad JSON file, a detection without a phrase...)."""
+
+    def __init__(self, message: str, path: str | None = None) -> None:
+        super().__init__(message)
+        self.path = path
+
+
+class FileError(Error, OSError):
+    """A path that cannot be read: missing, a directory, no permission. Also an `OSError`."""
+
+    def __init__(self, message: str, path: str, errno: int | None = None) -> None:
+        super().__init__(message)
+        self.path = path
+        self.filename = path
+        self.errno = errno
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def _from_native(kind: str, message: str, data: Mapping[str, Any]) -> Error:
+    """The exception for a failure of the native module (`crates/vilain-py/src/errors.rs`)."""
+    if kind == "parse":
+        return ParseError(message, _diagnostics(data.get("diagnostics")), data.get("path"))
+    if kind == "check":
+        return CheckError(message, _diagnostics(data.get("diagnostics")))
+    if kind == "unsolvable":
+        return Unsolvable(message, Explanation._from_native(data.get("explanation", {})), data.get("stats"))
+    if kind == "limit":
+        return LimitReached(message, str(data.get("limit", "")), data.get("stats"))
+    if kind == "llm":
+        return LlmError(message, data.get("status"), bool(data.get("retryable", False)))
+    if kind == "knowledge":
+        return KnowledgeError(message, data.get("path"))
+    if kind == "scene":
+        return SceneError(message, data.get("path"))
+    if kind == "file":
+        return FileError(message, str(data.get("path", "")), data.get("errno"))
+    return Error(message)
