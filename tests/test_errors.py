@@ -1,0 +1,189 @@
+"""Every exception type, each raised by a real bad input, with its location and data."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import vilain
+from conftest import PRODG, ROOT
+
+COOKING = PRODG / "cooking" / "domain.pddl"
+PROBLEM1 = PRODG / "cooking" / "problems" / "problem1.pddl"
+
+
+def cooking_problem(init: str, goal: str) -> str:
+    return f"""(define (problem t) (:domain cooking)
+  (:objects tomato - vegetable counter bowl cutting_board - location a_bot - robot knife - tool)
+  (:init {init})
+  (:goal (and {goal})))"""
+
+
+BASE_INIT = (
+    "(available tomato) (is-whole tomato) (at tomato counter) (available knife) "
+    "(at knife counter) (free a_bot) (is-workspace cutting_board)"
+)
+
+
+def test_parse_error_is_located() -> None:
+    with pytest.raises(vilain.ParseError) as e:
+        vilain.Domain("(define (domain x)\n  (:predicates (p ?x)\n")
+    d = e.value.diagnostics[0]
+    assert d.code == "unclosed-paren" and d.severity == "error"
+    # The `(define` that never closes.
+    assert (d.file, d.line, d.column, d.end_line, d.end_column) == ("<domain>", 1, 1, 1, 2)
+    assert "unclosed-paren" in str(e.value) and "<domain>:1:1" in str(e.value)
+    assert d.render().strip() in str(e.value)
+    assert isinstance(e.value, vilain.Error)
+
+
+def test_check_error_names_the_symbol_and_the_place() -> None:
+    bad = PROBLEM1.read_text().replace("(at cucumber counter)", "(at cucumbr counter)")
+    with pytest.raises(vilain.CheckError) as e:
+        vilain.plan(COOKING, bad)
+    d = next(d for d in e.value.diagnostics if d.code == "undefined-object")
+    assert d.symbol == "cucumbr"
+    line = next(i for i, t in enumerate(bad.splitlines(), 1) if "cucumbr" in t)
+    assert (d.line, d.file) == (line, "<problem>")
+    assert d.column == bad.splitlines()[line - 1].index("cucumbr") + 1
+    assert d.end_line == line and d.end_column == d.column + len("cucumbr")
+    assert f"<problem>:{line}:{d.column}" in str(e.value)
+    # check() reports the same thing without raising.
+    report = vilain.check(COOKING, bad)
+    assert not report.ok and [x.code for x in report.errors] == ["undefined-object"]
+    assert report.errors[0].help is None or "did you mean" in report.errors[0].help
+
+
+def test_unsolvable_carries_the_explanation() -> None:
+    with pytest.raises(vilain.Unsolvable) as e:
+        vilain.plan(COOKING, cooking_problem(BASE_INIT, "(is-sliced tomato)"))
+    ex = e.value.explanation
+    assert ex.kind == "goal-unreachable"
+    assert "(is-sliced tomato) is never reachable" in str(e.value)
+    assert "(is-sliced tomato)" in ex.summary or any("is-sliced" in r for r in ex.reasons)
+    assert e.value.stats["total_ms"] >= 0
+
+
+def test_exhausted_search_is_unsolvable_too() -> None:
+    dom = """(define (domain tok) (:predicates (token) (p) (q))
+      (:action a :parameters () :precondition (token) :effect (and (not (token)) (p)))
+      (:action b :parameters () :precondition (token) :effect (and (not (token)) (q))))"""
+    prob = "(define (problem t) (:domain tok) (:init (token)) (:goal (and (p) (q))))"
+    with pytest.raises(vilain.Unsolvable) as e:
+        vilain.plan(dom, prob)
+    assert e.value.explanation.kind == "exhausted"
+    assert "all 3 reachable states explored" in str(e.value)
+
+
+def test_limit_reached() -> None:
+    d, p = PRODG / "hanoi" / "domain.pddl", PRODG / "hanoi" / "problems" / "problem10.pddl"
+    with pytest.raises(vilain.LimitReached) as e:
+        vilain.plan(d, p, max_states=5, prepass=False)
+    assert e.value.limit == "states"
+    assert "states limit" in str(e.value)
+
+
+def test_knowledge_errors_name_the_file_and_line(tmp_path: Path) -> None:
+    bad = tmp_path / "k.toml"
+    bad.write_text('domain = "cooking"\n[[object]]\nphrase = "x"\nnmae = "y"\n')
+    with pytest.raises(vilain.KnowledgeError) as e:
+        vilain.Knowledge(bad)
+    assert e.value.path == str(bad)
+    assert "nmae" in str(e.value) and "line 4" in str(e.value)
+    with pytest.raises(vilain.KnowledgeError) as e:
+        vilain.Knowledge(tmp_path / "missing.toml")
+    assert e.value.path == str(tmp_path / "missing.toml")
+
+
+def test_knowledge_for_another_domain() -> None:
+    with pytest.raises(vilain.KnowledgeError, match="hanoi"):
+        vilain.Interpreter(COOKING, ROOT / "knowledge" / "hanoi.toml", vilain.LLM("m", base_url="http://127.0.0.1:9/v1"))
+
+
+def test_llm_not_configured_and_unreachable() -> None:
+    with pytest.raises(vilain.LlmError, match="no model is named"):
+        vilain.LLM()
+    llm = vilain.LLM("m", base_url="http://127.0.0.1:9/v1", max_attempts=1)
+    interp = vilain.Interpreter(COOKING, ROOT / "knowledge" / "cooking.toml", llm)
+    scene = vilain.Scene.load(PRODG / "cooking" / "annotated_bboxes" / "problem1.json")
+    with pytest.raises(vilain.LlmError) as e:
+        interp.interpret(scene, "Slice the cucumber.")
+    assert "connection" in str(e.value).lower()
+
+
+def test_scene_errors() -> None:
+    with pytest.raises(vilain.SceneError, match=r"detections\[1\].*phrase"):
+        vilain.Scene.from_detections([{"phrase": "a", "bbox": [0, 0, 1, 1]}, {"bbox": [0, 0, 1, 1]}])
+    with pytest.raises(vilain.SceneError, match="not a detections file"):
+        vilain.Scene.from_json("[1, 2]")
+
+
+def test_non_utf8_missing_file_and_directory_name_the_path(tmp_path: Path) -> None:
+    latin1 = tmp_path / "latin1.pddl"
+    latin1.write_bytes(b"(define (domain caf\xe9))")
+    with pytest.raises(vilain.ParseError) as e:
+        vilain.Domain(latin1)
+    assert e.value.path == str(latin1)
+    assert e.value.diagnostics[0].code == "invalid-utf8" and e.value.diagnostics[0].file == str(latin1)
+    assert str(latin1) in str(e.value)
+
+    for path in (tmp_path / "missing.pddl", tmp_path):
+        for call in (lambda: vilain.Domain(path), lambda: vilain.plan(path, PROBLEM1), lambda: vilain.check(path)):
+            with pytest.raises(vilain.FileError) as f:
+                call()
+            assert f.value.path == str(path) and str(path) in str(f.value)
+            assert isinstance(f.value, OSError)
+
+
+@pytest.mark.parametrize(
+    ("call", "param"),
+    [
+        (lambda: vilain.plan(42, PROBLEM1), "domain"),
+        (lambda: vilain.plan(COOKING, b"(define)"), "problem"),
+        (lambda: vilain.check(COOKING, 3.5), "problem"),
+        (lambda: vilain.validate(COOKING, PROBLEM1, 7), "plan"),
+        (lambda: vilain.Domain(None), "source"),
+        (lambda: vilain.Scene.from_detections("white bowl"), "detections"),
+        (lambda: vilain.Scene.from_detections([1]), "detections[0]"),
+        (lambda: vilain.Interpreter(COOKING, 5), "knowledge"),
+        (lambda: vilain.Interpreter(COOKING, ROOT / "knowledge" / "cooking.toml", llm="gpt"), "llm"),
+    ],
+)
+def test_wrong_types_name_the_parameter(call: Any, param: str) -> None:
+    with pytest.raises(TypeError, match=rf"^{re.escape(param)}:"):
+        call()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "param"),
+    [({"search": "dfs"}, "search"), ({"heuristic": "lmcut"}, "heuristic"), ({"time_limit": -1.0}, "time_limit")],
+)
+def test_bad_values_name_the_parameter(kwargs: dict[str, Any], param: str) -> None:
+    with pytest.raises(ValueError, match=rf"^{param}:"):
+        vilain.plan(COOKING, PROBLEM1, **kwargs)
+
+
+def test_plan_file_syntax_is_a_parse_error() -> None:
+    with pytest.raises(vilain.ParseError) as e:
+        vilain.validate(COOKING, PROBLEM1, "(pick a_bot cucumber counter)\npick a_bot\n")
+    assert e.value.diagnostics[0].code == "plan-syntax"
+
+
+def test_invalid_plan_is_a_verdict_with_step_and_atom() -> None:
+    plan = "(slice b_bot cucumber knife cutting_board)\n"
+    v = vilain.validate(COOKING, PROBLEM1, plan)
+    assert not v.valid and v.failure is not None
+    assert v.failure.step == 1 and v.failure.step_text == "(slice b_bot cucumber knife cutting_board)"
+    assert v.failure.code == "precondition-violated"
+    assert v.failure.atoms and all(a.startswith("(") for a in v.failure.atoms)
+    assert v.failure.diagnostic.line == 1 and v.failure.diagnostic.file == "<plan>"
+
+
+def test_paths_as_str_are_text_not_files() -> None:
+    # A str is PDDL text: a path given as str does not read as a domain.
+    with pytest.raises(vilain.ParseError):
+        vilain.Domain(str(COOKING))
+    assert vilain.Domain(COOKING).name == "cooking"
