@@ -166,3 +166,19 @@ def section(text: str, name: str) -> str:
         if depth == 0:
             return text[start : i + 1]
     raise ValueError(f"unclosed (:{name}")
+
+
+def hanoi(disks: int) -> str:
+    """An n-disk problem of ProDG's hanoi domain (3^n states): big enough to take a while."""
+    names = [f"d{i}" for i in range(1, disks + 1)]  # d1 the smallest
+    pegs = ["peg1", "peg2", "peg3"]
+    init = ["(clear d1)", "(clear peg2)", "(clear peg3)", f"(on d{disks} peg1)"]
+    init += [f"(on d{i} d{i + 1})" for i in range(1, disks)]
+    for i, big in enumerate(names):
+        init += [f"(smaller {big} {small})" for small in names[:i]]
+    init += [f"(smaller {p} {d})" for p in pegs for d in names]
+    goal = [f"(on d{disks} peg3)"] + [f"(on d{i} d{i + 1})" for i in range(1, disks)]
+    return (
+        f"(define (problem hanoi{disks}) (:domain hanoi) (:objects {' '.join(pegs + names)})\n"
+        f"  (:init {' '.join(init)})\n  (:goal (and {' '.join(goal)})))"
+    )

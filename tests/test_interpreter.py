@@ -1,0 +1,145 @@
+"""The interpreter against a scripted Chat Completions server on 127.0.0.1: sync and async,
+a corrective re-prompting round, secrets kept out of what comes back."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+
+import pytest
+
+import vilain
+from conftest import PRODG, ROOT, MockLlm, section
+
+COOKING = PRODG / "cooking"
+INSTRUCTION = "Slice the cucumber and place the sliced cucumbers in a bowl."
+TRUTH = (COOKING / "problems" / "problem1.pddl").read_text()
+INIT, GOAL = section(TRUTH, "init"), section(TRUTH, "goal")
+# An answer with a typo the checker catches: `is-slised` is no predicate of the domain.
+BAD_GOAL = "(:goal (and (at cucumber bowl) (is-slised cucumber)))"
+KEY = "sk-test-SECRET-42"
+
+
+def interpreter(mock: MockLlm, **kw: object) -> vilain.Interpreter:
+    llm = vilain.LLM("mock-model", base_url=mock.base_url, api_key=KEY, max_attempts=1)
+    return vilain.Interpreter(
+        COOKING / "domain.pddl", ROOT / "knowledge" / "cooking.toml", llm, exclude_examples=["problem1"], **kw
+    )
+
+
+def scene() -> vilain.Scene:
+    return vilain.Scene.load(COOKING / "annotated_bboxes" / "problem1.json")
+
+
+def check_solved(out: vilain.Interpretation) -> None:
+    assert out.verdict == "solved" and out.solved and out.feedback == ""
+    assert out.plan is not None and any(a.name == "slice" for a in out.plan)
+    assert vilain.validate(COOKING / "domain.pddl", out.problem, out.plan).valid
+
+
+def test_first_attempt_solves(mock_llm: MockLlm) -> None:
+    mock_llm.script = [INIT, GOAL]
+    out = interpreter(mock_llm).interpret(scene(), INSTRUCTION)
+    check_solved(out)
+    assert [s["stage"] for s in out.trace["steps"]] == ["initial-state", "goal"]
+    assert out.trace["model"] == "mock-model"
+    assert len(mock_llm.requests) == 2
+    assert mock_llm.requests[0].path == "/v1/chat/completions"
+    assert mock_llm.requests[0].headers["authorization"] == f"Bearer {KEY}"
+    assert KEY not in json.dumps(out.trace) and KEY not in repr(out)
+
+
+def test_a_corrective_round_repairs_the_goal(mock_llm: MockLlm) -> None:
+    # init, goal (bad), then the CR round: the chain-of-thought question, the rewrite.
+    mock_llm.script = [INIT, BAD_GOAL, "The goal uses `is-slised`, which is not a predicate.", TRUTH]
+    out = interpreter(mock_llm, cr_rounds=1).interpret(scene(), INSTRUCTION)
+    check_solved(out)
+    attempts = out.trace["attempts"]
+    assert [a["verdict"] for a in attempts] == ["input-errors", "solved"]
+    assert "is-slised" in attempts[0]["feedback"] and "undefined-predicate" in attempts[0]["feedback"]
+    assert [s["stage"] for s in out.trace["steps"]] == ["initial-state", "goal", "analysis", "rewrite"]
+    # The checker's diagnostic really went back to the model.
+    assert "is-slised" in json.dumps(mock_llm.requests[2].body["messages"])
+
+
+def test_no_rounds_left_is_a_verdict_not_an_exception(mock_llm: MockLlm) -> None:
+    mock_llm.script = [INIT, BAD_GOAL]
+    out = interpreter(mock_llm, cr_rounds=0).interpret(scene(), INSTRUCTION)
+    assert out.verdict == "input-errors" and out.plan is None
+    assert "is-slised" in out.feedback
+
+
+def test_async_is_an_asyncio_future_and_solves(mock_llm: MockLlm) -> None:
+    mock_llm.script = [INIT, BAD_GOAL, "The predicate name is misspelt.", TRUTH]
+    mock_llm.delay_s = 0.05
+    interp = interpreter(mock_llm, cr_rounds=1)
+
+    async def main() -> tuple[vilain.Interpretation, int, bool]:
+        ticks = 0
+        done = asyncio.Event()
+
+        async def ticker() -> None:
+            nonlocal ticks
+            while not done.is_set():
+                ticks += 1
+                await asyncio.sleep(0.005)
+
+        t = asyncio.ensure_future(ticker())
+        native = interp._native.interpret_async(scene(), INSTRUCTION)
+        # A Rust future handed to asyncio, not a coroutine running a thread.
+        is_future = isinstance(native, asyncio.Future)
+        d = await native
+        done.set()
+        await t
+        return vilain.Interpretation._from_native(d), ticks, is_future
+
+    out, ticks, is_future = asyncio.run(main())
+    check_solved(out)
+    assert is_future
+    assert ticks >= 5, "the event loop kept running while the interpreter waited on the server"
+    assert len(out.trace["attempts"]) == 2
+
+
+def test_async_wrapper_and_concurrent_interpretations(mock_llm: MockLlm) -> None:
+    def reply(req: object) -> str:
+        last = req.last_user_message()  # type: ignore[attr-defined]
+        return INIT if "Write the initial state" in last else GOAL
+
+    mock_llm.handler = reply
+    interp = interpreter(mock_llm)
+
+    async def main() -> list[vilain.Interpretation]:
+        return list(await asyncio.gather(*(interp.interpret_async(scene(), INSTRUCTION) for _ in range(3))))
+
+    outs = asyncio.run(main())
+    for out in outs:
+        check_solved(out)
+    assert len({o.problem for o in outs}) == 1, "deterministic"
+    assert len(mock_llm.requests) == 6
+
+
+def test_async_llm_error_raises_in_the_awaiting_task() -> None:
+    llm = vilain.LLM("m", base_url="http://127.0.0.1:9/v1", max_attempts=1)
+    interp = vilain.Interpreter(COOKING / "domain.pddl", ROOT / "knowledge" / "cooking.toml", llm)
+    with pytest.raises(vilain.LlmError):
+        asyncio.run(interp.interpret_async(scene(), INSTRUCTION))
+
+
+def test_http_error_status_is_kept(mock_llm: MockLlm) -> None:
+    mock_llm.script = [(401, "invalid api key")]
+    with pytest.raises(vilain.LlmError) as e:
+        interpreter(mock_llm).interpret(scene(), INSTRUCTION)
+    assert e.value.status == 401 and not e.value.retryable
+    assert KEY not in str(e.value)
+
+
+def test_scene_as_detections_list(mock_llm: MockLlm) -> None:
+    mock_llm.script = [INIT, GOAL]
+    dets = scene().detections
+    out = interpreter(mock_llm).interpret(dets, INSTRUCTION)
+    check_solved(out)
+
+
+def test_llm_repr_hides_the_key() -> None:
+    llm = vilain.LLM("m", base_url="http://user:pw@127.0.0.1:9/v1", api_key=KEY)
+    assert KEY not in repr(llm) and "pw" not in repr(llm) and "pw" not in llm.base_url

@@ -1,0 +1,51 @@
+"""Knowledge files and scenes: what the perception side (`vilain_models`) builds on."""
+
+from __future__ import annotations
+
+import json
+
+import vilain
+from conftest import PRODG, ROOT
+
+
+def test_phrases_are_the_detector_queries_in_file_order() -> None:
+    k = vilain.Knowledge(ROOT / "knowledge" / "hanoi.toml")
+    assert k.domain == "hanoi"
+    assert k.phrases[:4] == ["wooden stick", "green disk", "blue disk", "pink disk"]
+    assert 0 < k.box_threshold < 1 and 0 < k.text_threshold < 1
+
+
+def test_objects_from_detections_follow_the_rules() -> None:
+    k = vilain.Knowledge(ROOT / "knowledge" / "hanoi.toml")
+    # Pegs are numbered left to right, whatever order the detector reports them in.
+    scene = vilain.Scene.from_detections(
+        [
+            {"phrase": "wooden stick", "bbox": [300, 10, 310, 200], "score": 0.9},
+            {"phrase": "wooden stick", "bbox": [100, 10, 110, 200], "score": 0.8, "caption": "a stick"},
+            {"phrase": "green disk", "bbox": [80, 180, 130, 195]},
+        ],
+        image_size=(512, 512),
+    )
+    assert len(scene) == 3 and scene.image_size == (512, 512)
+    objs = k.objects(scene)
+    assert ("peg1", None) in objs and ("peg2", None) in objs and ("green_disk1", None) in objs
+    assert scene.detections[1]["caption"] == "a stick" and scene.detections[0]["score"] == 0.9
+    assert list(scene.detections[0]["bbox"]) == [300.0, 10.0, 310.0, 200.0]
+
+
+def test_prodg_json_round_trip_and_typed_objects() -> None:
+    k = vilain.Knowledge(ROOT / "knowledge" / "cooking.toml")
+    s = vilain.Scene.load(PRODG / "cooking" / "annotated_bboxes" / "problem1.json")
+    again = vilain.Scene.from_json(s.to_json())
+    assert again.detections == s.detections
+    objs = dict(k.objects(s))
+    truth = vilain.Problem(PRODG / "cooking" / "problems" / "problem1.pddl")
+    assert objs == dict(truth.objects)
+    assert json.loads(s.to_json())
+
+
+def test_knowledge_from_toml() -> None:
+    k = vilain.Knowledge.from_toml('domain = "d"\n[[object]]\nphrase = "red cube"\nname = "cube"\n')
+    assert k.phrases == ["red cube"] and k.domain == "d"
+    s = vilain.Scene.from_detections([{"phrase": "Red Cube", "bbox": [0, 0, 1, 1]}])
+    assert k.objects(s) == [("cube", None)]
