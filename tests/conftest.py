@@ -44,7 +44,8 @@ def need(condition: bool, why: str) -> None:
 @pytest.fixture(scope="session")
 def rust_vilain() -> Path:
     """The Rust `vilain` binary: $VILAIN_BIN, else target/{release,debug}/vilain."""
-    candidates = [os.environ.get("VILAIN_BIN", ""), ROOT / "target/release/vilain", ROOT / "target/debug/vilain"]
+    candidates: list[str | Path] = [os.environ.get("VILAIN_BIN", ""), ROOT / "target/release/vilain"]
+    candidates.append(ROOT / "target/debug/vilain")
     for c in candidates:
         if c and Path(c).is_file():
             return Path(c)
@@ -112,15 +113,26 @@ class MockLlm:
                 if mock.delay_s:
                     threading.Event().wait(mock.delay_s)
                 if isinstance(reply, str):
-                    status, payload = 200, {
-                        "id": "mock",
-                        "object": "chat.completion",
-                        "model": body.get("model", "mock"),
-                        "choices": [
-                            {"index": 0, "message": {"role": "assistant", "content": reply}, "finish_reason": "stop"}
-                        ],
-                        "usage": {"prompt_tokens": 10, "completion_tokens": len(reply) // 4, "total_tokens": 0},
-                    }
+                    status, payload = (
+                        200,
+                        {
+                            "id": "mock",
+                            "object": "chat.completion",
+                            "model": body.get("model", "mock"),
+                            "choices": [
+                                {
+                                    "index": 0,
+                                    "message": {"role": "assistant", "content": reply},
+                                    "finish_reason": "stop",
+                                }
+                            ],
+                            "usage": {
+                                "prompt_tokens": 10,
+                                "completion_tokens": len(reply) // 4,
+                                "total_tokens": 0,
+                            },
+                        },
+                    )
                 else:
                     status, payload = reply[0], {"error": {"message": reply[1]}}
                 data = json.dumps(payload).encode()

@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from conftest import FIXTURES, PRODG
 
 COOKING = PRODG / "cooking"
@@ -30,7 +29,8 @@ def other_args(tmp: Path) -> list[list[str]]:
     unsolvable = tmp / "unsolvable.pddl"
     unsolvable.write_text(
         "(define (problem t) (:domain cooking) (:objects tomato - vegetable counter - location a_bot - robot)"
-        " (:init (available tomato) (is-whole tomato) (at tomato counter) (free a_bot)) (:goal (is-sliced tomato)))"
+        " (:init (available tomato) (is-whole tomato) (at tomato counter) (free a_bot))"
+        " (:goal (is-sliced tomato)))"
     )
     good_plan, bad_plan = tmp / "good.plan", tmp / "bad.plan"
     good_plan.write_text(
@@ -40,6 +40,7 @@ def other_args(tmp: Path) -> list[list[str]]:
     )
     bad_plan.write_text("(slice b_bot cucumber knife cutting_board)\n")
     d, p1 = str(COOKING / "domain.pddl"), str(COOKING / "problems" / "problem1.pddl")
+    hd, h10 = str(HANOI / "domain.pddl"), str(HANOI / "problems" / "problem10.pddl")
     return [
         [],
         ["--version"],
@@ -51,7 +52,7 @@ def other_args(tmp: Path) -> list[list[str]]:
         ["plan", d, p1, "--search", "astar"],
         ["plan", d, str(unsolvable)],
         ["plan", d, str(unsolvable), "--json"],
-        ["plan", str(HANOI / "domain.pddl"), str(HANOI / "problems" / "problem10.pddl"), "--max-states", "5", "--no-prepass"],
+        ["plan", hd, h10, "--max-states", "5", "--no-prepass"],
         ["plan", d, str(tmp / "missing.pddl")],
         ["plan", str(tmp), p1],
         ["check", d, p1, "--val-compat"],

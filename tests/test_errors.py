@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
-
 import vilain
 from conftest import PRODG, ROOT
 
@@ -100,7 +100,9 @@ def test_knowledge_errors_name_the_file_and_line(tmp_path: Path) -> None:
 
 def test_knowledge_for_another_domain() -> None:
     with pytest.raises(vilain.KnowledgeError, match="hanoi"):
-        vilain.Interpreter(COOKING, ROOT / "knowledge" / "hanoi.toml", vilain.LLM("m", base_url="http://127.0.0.1:9/v1"))
+        vilain.Interpreter(
+            COOKING, ROOT / "knowledge" / "hanoi.toml", vilain.LLM("m", base_url="http://127.0.0.1:9/v1")
+        )
 
 
 def test_llm_not_configured_and_unreachable() -> None:
@@ -130,10 +132,11 @@ def test_non_utf8_missing_file_and_directory_name_the_path(tmp_path: Path) -> No
     assert e.value.diagnostics[0].code == "invalid-utf8" and e.value.diagnostics[0].file == str(latin1)
     assert str(latin1) in str(e.value)
 
+    calls: list[Callable[[Path], object]] = [vilain.Domain, lambda p: vilain.plan(p, PROBLEM1), vilain.check]
     for path in (tmp_path / "missing.pddl", tmp_path):
-        for call in (lambda: vilain.Domain(path), lambda: vilain.plan(path, PROBLEM1), lambda: vilain.check(path)):
+        for call in calls:
             with pytest.raises(vilain.FileError) as f:
-                call()
+                call(path)
             assert f.value.path == str(path) and str(path) in str(f.value)
             assert isinstance(f.value, OSError)
 
@@ -141,15 +144,15 @@ def test_non_utf8_missing_file_and_directory_name_the_path(tmp_path: Path) -> No
 @pytest.mark.parametrize(
     ("call", "param"),
     [
-        (lambda: vilain.plan(42, PROBLEM1), "domain"),
-        (lambda: vilain.plan(COOKING, b"(define)"), "problem"),
-        (lambda: vilain.check(COOKING, 3.5), "problem"),
-        (lambda: vilain.validate(COOKING, PROBLEM1, 7), "plan"),
-        (lambda: vilain.Domain(None), "source"),
-        (lambda: vilain.Scene.from_detections("white bowl"), "detections"),
-        (lambda: vilain.Scene.from_detections([1]), "detections[0]"),
-        (lambda: vilain.Interpreter(COOKING, 5), "knowledge"),
-        (lambda: vilain.Interpreter(COOKING, ROOT / "knowledge" / "cooking.toml", llm="gpt"), "llm"),
+        (lambda: vilain.plan(42, PROBLEM1), "domain"),  # type: ignore[arg-type]
+        (lambda: vilain.plan(COOKING, b"(define)"), "problem"),  # type: ignore[arg-type]
+        (lambda: vilain.check(COOKING, 3.5), "problem"),  # type: ignore[arg-type]
+        (lambda: vilain.validate(COOKING, PROBLEM1, 7), "plan"),  # type: ignore[arg-type]
+        (lambda: vilain.Domain(None), "source"),  # type: ignore[arg-type]
+        (lambda: vilain.Scene.from_detections("white bowl"), "detections"),  # type: ignore[arg-type]
+        (lambda: vilain.Scene.from_detections([1]), "detections[0]"),  # type: ignore[list-item]
+        (lambda: vilain.Interpreter(COOKING, 5), "knowledge"),  # type: ignore[arg-type]
+        (lambda: vilain.Interpreter(COOKING, ROOT / "knowledge" / "cooking.toml", llm="gpt"), "llm"),  # type: ignore[arg-type]
     ],
 )
 def test_wrong_types_name_the_parameter(call: Any, param: str) -> None:

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import asyncio
 import json
+from typing import Any
 
 import pytest
-
 import vilain
-from conftest import PRODG, ROOT, MockLlm, section
+from conftest import PRODG, ROOT, MockLlm, Recorded, section
 
 COOKING = PRODG / "cooking"
 INSTRUCTION = "Slice the cucumber and place the sliced cucumbers in a bowl."
@@ -20,7 +20,7 @@ BAD_GOAL = "(:goal (and (at cucumber bowl) (is-slised cucumber)))"
 KEY = "sk-test-SECRET-42"
 
 
-def interpreter(mock: MockLlm, **kw: object) -> vilain.Interpreter:
+def interpreter(mock: MockLlm, **kw: Any) -> vilain.Interpreter:
     llm = vilain.LLM("mock-model", base_url=mock.base_url, api_key=KEY, max_attempts=1)
     return vilain.Interpreter(
         COOKING / "domain.pddl", ROOT / "knowledge" / "cooking.toml", llm, exclude_examples=["problem1"], **kw
@@ -101,8 +101,8 @@ def test_async_is_an_asyncio_future_and_solves(mock_llm: MockLlm) -> None:
 
 
 def test_async_wrapper_and_concurrent_interpretations(mock_llm: MockLlm) -> None:
-    def reply(req: object) -> str:
-        last = req.last_user_message()  # type: ignore[attr-defined]
+    def reply(req: Recorded) -> str:
+        last = req.last_user_message()
         return INIT if "Write the initial state" in last else GOAL
 
     mock_llm.handler = reply

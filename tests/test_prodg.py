@@ -7,7 +7,6 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
 import vilain
 from conftest import PRODG, prodg_problems
 

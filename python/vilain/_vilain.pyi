@@ -11,10 +11,10 @@ __all__ = [
     "Knowledge",
     "Problem",
     "Scene",
+    "__version__",
     "check",
     "plan",
     "run_cli",
-    "__version__",
     "validate",
 ]
 

@@ -1,0 +1,37 @@
+"""The typing contract: `mypy --strict` on a usage file, and stubtest on the native stubs."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+from conftest import need
+
+HERE = Path(__file__).resolve().parent
+
+
+def mypy(*args: str) -> subprocess.CompletedProcess[str]:
+    need(importlib.util.find_spec("mypy") is not None, "mypy is not installed in this environment")
+    # Run outside the checkout, so that the installed package (with py.typed) is what is checked.
+    return subprocess.run(
+        [sys.executable, "-m", *args], capture_output=True, text=True, cwd=HERE.parent / "target", check=False
+    )
+
+
+def test_mypy_strict_accepts_the_usage_file() -> None:
+    out = mypy("mypy", "--strict", "--no-incremental", str(HERE / "typing_usage.py"))
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_mypy_strict_rejects_a_wrong_use(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.py"
+    bad.write_text("import vilain\nplan: vilain.Plan = vilain.check('(define)')\nvilain.plan(1, 2)\n")
+    out = mypy("mypy", "--strict", "--no-incremental", str(bad))
+    assert out.returncode == 1 and "incompatible type" in out.stdout.lower(), out.stdout
+
+
+def test_stubtest_finds_the_stubs_in_line_with_the_module() -> None:
+    out = mypy("mypy.stubtest", "vilain._vilain")
+    assert out.returncode == 0, out.stdout + out.stderr
