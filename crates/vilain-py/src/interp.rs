@@ -19,9 +19,9 @@ use vilain_core::{InterpretError, InterpretOptions};
 
 fn knowledge_fail(e: &KnowledgeError) -> Fail {
     let path = match e {
-        KnowledgeError::Io { path, .. } | KnowledgeError::Syntax { path, .. } | KnowledgeError::Invalid { path, .. } => {
-            path.clone()
-        }
+        KnowledgeError::Io { path, .. }
+        | KnowledgeError::Syntax { path, .. }
+        | KnowledgeError::Invalid { path, .. } => path.clone(),
     };
     Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path }))
 }
@@ -69,7 +69,8 @@ pub struct Knowledge {
 impl Knowledge {
     #[new]
     fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = py.detach(move || vilain_core::Knowledge::load(&path).map_err(|e| knowledge_fail(&e))).or_raise(py)?;
+        let inner =
+            py.detach(move || vilain_core::Knowledge::load(&path).map_err(|e| knowledge_fail(&e))).or_raise(py)?;
         Ok(Knowledge { inner })
     }
 

@@ -65,7 +65,8 @@ fn type_name(t: &Option<pddl::ast::TypeRef>) -> Option<String> {
 impl Domain {
     #[new]
     fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let input = text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
+        let input =
+            text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
         let path = path_of(&input);
         let (file, ast) = py.detach(move || parse_as(input, "domain", "<domain>", pddl::parse_domain)).or_raise(py)?;
         Ok(Domain { file, path, ast })
@@ -111,7 +112,8 @@ impl Domain {
 impl Problem {
     #[new]
     fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let input = text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
+        let input =
+            text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
         let path = path_of(&input);
         let (file, ast) =
             py.detach(move || parse_as(input, "problem", "<problem>", pddl::parse_problem)).or_raise(py)?;
@@ -318,7 +320,9 @@ pub fn plan<'py>(
                 Err(SourcesError::Diagnostics(diags)) => {
                     Err(Fail::diagnostics(stage(&[(&d, true), (&p, false)]), &diags))
                 }
-                Err(SourcesError::Planner(e)) => Err(Fail::new(Kind::Check, e.to_string(), json!({ "diagnostics": [] }))),
+                Err(SourcesError::Planner(e)) => {
+                    Err(Fail::new(Kind::Check, e.to_string(), json!({ "diagnostics": [] })))
+                }
             }
         })
         .or_raise(py)?;
@@ -339,7 +343,8 @@ pub fn validate<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem_input(problem, "problem")?;
-    let plan = text_or_path(plan)?.ok_or_else(|| type_error("plan", "vilain.Plan, str (IPC plan text) or os.PathLike", plan))?;
+    let plan = text_or_path(plan)?
+        .ok_or_else(|| type_error("plan", "vilain.Plan, str (IPC plan text) or os.PathLike", plan))?;
     let out = py
         .detach(move || -> Result<serde_json::Value, Fail> {
             let d = load(d, "domain", "<domain>")?;

@@ -1,0 +1,158 @@
+#!/usr/bin/env python3
+"""Python-side measurements for the wheel (issue 10), printed as a markdown table.
+
+1. Call overhead: `vilain.plan(Domain, Problem)` from Python vs the Rust library's
+   `plan_sources` on the same in-memory sources (`crates/vilain-py/examples/plan_median.rs`),
+   median of --reps calls per ProDG problem. Goal: Python <= 1.1 x Rust + 20 us.
+2. What Python users run today: unified-planning's `OneshotPlanner(name="fast-downward")`
+   (`pip install unified-planning up-fast-downward`), PDDL read + solve per problem, against
+   `vilain.plan` on the same paths. Goal: vilain >= 100 x faster (median per problem).
+3. Two threads planning different problems at once vs one thread: throughput ratio
+   (goal >= 1.8 on 2 free cores).
+
+Run with the wheel installed (`pip install .`, or `maturin develop --release`):
+
+    python bench/python_overhead.py                  # everything
+    python bench/python_overhead.py --reps 5 --skip-up --threads-s 1   # a quick look
+
+Numbers taken on a loaded machine are not final: rerun on an idle one for BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import vilain
+
+ROOT = Path(__file__).resolve().parent.parent
+PRODG = ROOT / "data" / "prodg"
+DOMAINS = ("cooking", "blocksworld", "hanoi")
+
+
+def problems() -> list[tuple[str, Path, Path]]:
+    return [
+        (f"{d}/problem{n}", PRODG / d / "domain.pddl", PRODG / d / "problems" / f"problem{n}.pddl")
+        for d in DOMAINS
+        for n in range(1, 11)
+    ]
+
+
+def median_us(f: object, reps: int) -> float:
+    times = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        f()  # type: ignore[operator]
+        times.append((time.perf_counter() - t) * 1e6)
+    return statistics.median(times)
+
+
+def rust_medians(tasks: list[tuple[str, Path, Path]], reps: int) -> dict[str, float]:
+    cmd = ["cargo", "run", "--quiet", "--release", "-p", "vilain-py", "--example", "plan_median", "--", str(reps)]
+    for _, d, p in tasks:
+        cmd += [str(d), str(p)]
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True)
+    by_path: dict[str, float] = json.loads(out.stdout)
+    return {name: by_path[str(p)] for name, _, p in tasks}
+
+
+def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
+    rust = rust_medians(tasks, reps)
+    print("## vilain.plan from Python vs the Rust library (median µs per call)\n")
+    print("| problem | Rust plan_sources | Python vilain.plan | ratio | Python − Rust | goal ≤ 1.1×R + 20 µs |")
+    print("|---|---:|---:|---:|---:|---|")
+    met = 0
+    for name, d, p in tasks:
+        dom, prob = vilain.Domain(d), vilain.Problem(p)
+        vilain.plan(dom, prob)  # warm
+        py = median_us(lambda dom=dom, prob=prob: vilain.plan(dom, prob), reps)
+        r = rust[name]
+        ok = py <= 1.1 * r + 20
+        met += ok
+        print(f"| {name} | {r:.0f} | {py:.0f} | {py / r:.3f} | {py - r:+.0f} | {'yes' if ok else 'no'} |")
+    print(f"\ngoal met on {met}/{len(tasks)} problems\n")
+
+
+def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
+    try:
+        from unified_planning.io import PDDLReader
+        from unified_planning.shortcuts import OneshotPlanner, get_environment
+    except ImportError:
+        print("unified-planning is not installed (pip install unified-planning up-fast-downward): skipped\n")
+        return
+    get_environment().credits_stream = None
+    up_s, vi_s = [], []
+    for _, d, p in tasks:
+        t = time.perf_counter()
+        problem = PDDLReader().parse_problem(str(d), str(p))
+        with OneshotPlanner(name="fast-downward") as planner:
+            result = planner.solve(problem)
+        up_s.append(time.perf_counter() - t)
+        assert result.plan is not None, f"fast-downward found no plan for {p}"
+        t = time.perf_counter()
+        vilain.plan(d, p)
+        vi_s.append(time.perf_counter() - t)
+    mu, mv = statistics.median(up_s), statistics.median(vi_s)
+    print("## vs unified-planning OneshotPlanner(fast-downward), read + solve, 30 ProDG problems\n")
+    print("| | median per problem | total |")
+    print("|---|---:|---:|")
+    print(f"| unified-planning + up-fast-downward | {mu * 1e3:.1f} ms | {sum(up_s):.2f} s |")
+    print(f"| vilain.plan (paths) | {mv * 1e3:.2f} ms | {sum(vi_s):.3f} s |")
+    print(f"\nmedian speed-up {mu / mv:.0f}× (goal ≥ 100×)\n")
+
+
+def threads(tasks: list[tuple[str, Path, Path]], seconds: float) -> None:
+    parsed = [(vilain.Domain(d), vilain.Problem(p)) for _, d, p in tasks]
+
+    def throughput(n_threads: int) -> float:
+        counts = [0] * n_threads
+        stop = time.perf_counter() + seconds
+
+        def work(i: int) -> None:
+            # Each thread its own share of the problems: different problems at once.
+            mine = parsed[i::n_threads]
+            k = 0
+            while time.perf_counter() < stop:
+                vilain.plan(*mine[k % len(mine)])
+                counts[i] += 1
+                k += 1
+
+        ts = [threading.Thread(target=work, args=(i,)) for i in range(n_threads)]
+        t0 = time.perf_counter()
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+        return sum(counts) / (time.perf_counter() - t0)
+
+    one, two = throughput(1), throughput(2)
+    print("## Two threads planning at once\n")
+    print("| threads | plans/s |")
+    print("|---|---:|")
+    print(f"| 1 | {one:.0f} |\n| 2 | {two:.0f} |")
+    print(f"\nthroughput ratio {two / one:.2f} (goal ≥ 1.8 on 2 free cores)\n")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--reps", type=int, default=50, help="calls per problem for the medians")
+    ap.add_argument("--skip-up", action="store_true", help="skip unified-planning")
+    ap.add_argument("--threads-s", type=float, default=3.0, help="seconds per thread-throughput run")
+    args = ap.parse_args()
+    tasks = problems()
+    print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")
+    overhead(tasks, args.reps)
+    if not args.skip_up:
+        versus_up(tasks)
+    threads(tasks, args.threads_s)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
