@@ -106,3 +106,31 @@ def test_main_returns_the_status_in_process(capfd: pytest.CaptureFixture[str]) -
     assert main(["check", str(COOKING / "domain.pddl")]) == 0
     assert main(["plan", str(COOKING / "domain.pddl")]) == 2
     assert "Usage" in capfd.readouterr().err
+
+
+def run_into_closed_pipe(cmd: list[str]) -> subprocess.CompletedProcess[str]:
+    """`cmd` with its stdout a pipe whose reader is gone, as in `vilain plan ... | head -0`."""
+    import os
+
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        return subprocess.run(cmd, stdout=w, stderr=subprocess.PIPE, text=True, check=False, timeout=120)
+    finally:
+        os.close(w)
+
+
+def test_a_closed_pipe_ends_the_command_as_it_ends_the_binary(rust_vilain: Path, wheel_vilain: list[str]) -> None:
+    args = ["plan", str(COOKING / "domain.pddl"), str(COOKING / "problems" / "problem1.pddl")]
+    rust, wheel = run_into_closed_pipe([str(rust_vilain), *args]), run_into_closed_pipe([*wheel_vilain, *args])
+    assert rust.returncode == wheel.returncode == -13, (rust.returncode, wheel.returncode, wheel.stderr)
+
+
+def test_a_rust_panic_is_a_python_exception_not_an_abort() -> None:
+    # In-process `main` keeps Python's SIGPIPE handling, so Rust's println! fails and panics:
+    # the host gets pyo3's PanicException, and the process ends as any uncaught exception does.
+    args = ["plan", str(COOKING / "domain.pddl"), str(COOKING / "problems" / "problem1.pddl")]
+    code = f"import sys; from vilain._cli import main; main({args!r})"
+    out = run_into_closed_pipe([sys.executable, "-c", code])
+    assert out.returncode == 1, (out.returncode, out.stderr)
+    assert "PanicException" in out.stderr and "Broken pipe" in out.stderr
