@@ -22,9 +22,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -65,7 +67,7 @@ def rust_medians(tasks: list[tuple[str, Path, Path]], reps: int) -> dict[str, fl
 def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
     rust = rust_medians(tasks, reps)
     print("## vilain.plan from Python vs the Rust library (median µs per call)\n")
-    print("| problem | Rust plan_sources | Python vilain.plan | ratio | Python − Rust | goal ≤ 1.1×R + 20 µs |")
+    print("| problem | Rust plan_sources | Python vilain.plan | ratio | Python - Rust | goal ≤ 1.1xR + 20 µs |")
     print("|---|---:|---:|---:|---:|---|")
     met = 0
     for name, d, p in tasks:
@@ -86,25 +88,43 @@ def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
     except ImportError:
         print("unified-planning is not installed (pip install unified-planning up-fast-downward): skipped\n")
         return
-    get_environment().credits_stream = None
-    up_s, vi_s = [], []
-    for _, d, p in tasks:
+    env = get_environment()
+    env.credits_stream = None
+    # ProDG as unified-planning can read it: hanoi's action `move` shares its name with a
+    # predicate, and cooking's empty `(:functions)` section does not parse there.
+    env.error_used_name = False
+    scratch = Path(tempfile.mkdtemp(prefix="vilain-bench-up-"))
+    up_s, vi_s, failed = [], [], []
+    for name, d, p in tasks:
+        up_d = scratch / f"{d.parent.name}-domain.pddl"
+        up_d.write_text(re.sub(r"\(:functions[^()]*\)", "", d.read_text()))
         t = time.perf_counter()
-        problem = PDDLReader().parse_problem(str(d), str(p))
-        with OneshotPlanner(name="fast-downward") as planner:
-            result = planner.solve(problem)
+        try:
+            problem = PDDLReader().parse_problem(str(up_d), str(p))
+            with OneshotPlanner(name="fast-downward") as planner:
+                result = planner.solve(problem)
+        except Exception as e:  # unified-planning's reader rejects some ProDG files
+            failed.append(f"{name} ({type(e).__name__})")
+            continue
+        if result.plan is None:
+            failed.append(f"{name} (no plan: {result.status})")
+            continue
         up_s.append(time.perf_counter() - t)
-        assert result.plan is not None, f"fast-downward found no plan for {p}"
         t = time.perf_counter()
         vilain.plan(d, p)
         vi_s.append(time.perf_counter() - t)
+    if not up_s:
+        print(f"unified-planning solved none of the problems: {', '.join(failed)}\n")
+        return
     mu, mv = statistics.median(up_s), statistics.median(vi_s)
-    print("## vs unified-planning OneshotPlanner(fast-downward), read + solve, 30 ProDG problems\n")
+    print(f"## vs unified-planning OneshotPlanner(fast-downward), read + solve, {len(up_s)} ProDG problems\n")
+    if failed:
+        print(f"unified-planning failed on {len(failed)}: {', '.join(failed)}\n")
     print("| | median per problem | total |")
     print("|---|---:|---:|")
     print(f"| unified-planning + up-fast-downward | {mu * 1e3:.1f} ms | {sum(up_s):.2f} s |")
     print(f"| vilain.plan (paths) | {mv * 1e3:.2f} ms | {sum(vi_s):.3f} s |")
-    print(f"\nmedian speed-up {mu / mv:.0f}× (goal ≥ 100×)\n")
+    print(f"\nmedian speed-up {mu / mv:.0f}x (goal ≥ 100x)\n")
 
 
 def threads(tasks: list[tuple[str, Path, Path]], seconds: float) -> None:

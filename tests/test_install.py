@@ -2,26 +2,27 @@
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 from pathlib import Path
 
 import pytest
-
 import vilain
 from conftest import ROOT
 
 
-@pytest.mark.skipif(not os.environ.get("VILAIN_EXPECT_WHEEL"), reason="set by scripts/test.sh, which installs the wheel")
+@pytest.mark.skipif(
+    not os.environ.get("VILAIN_EXPECT_WHEEL"), reason="set by scripts/test.sh, which installs the wheel"
+)
 def test_the_installed_wheel_is_under_test() -> None:
     here = Path(vilain.__file__).resolve()
     assert ROOT / "python" not in here.parents, f"testing the checkout ({here}), not the installed wheel"
     assert (here.parent / "py.typed").is_file() and (here.parent / "_vilain.pyi").is_file()
     assert (Path(sys.executable).parent / "vilain").is_file(), "the console script"
     if (ROOT / "python" / "vilain_models" / "__init__.py").is_file():
-        import vilain_models
-
-        assert ROOT / "python" not in Path(vilain_models.__file__).resolve().parents
+        models = importlib.import_module("vilain_models")  # shipped in the same wheel
+        assert ROOT / "python" not in Path(str(models.__file__)).resolve().parents
 
 
 def test_version() -> None:

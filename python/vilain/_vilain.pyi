@@ -1,7 +1,7 @@
 # Stubs of the native module (crates/vilain-py). Checked against it by stubtest in tests/.
 import os
 from collections.abc import Awaitable, Mapping, Sequence
-from typing import Any, TypeAlias, final
+from typing import Any, Union, final
 
 __version__: str
 __all__ = [
@@ -18,7 +18,8 @@ __all__ = [
     "validate",
 ]
 
-_Source: TypeAlias = str | os.PathLike[str]
+# Union, not `|`: this alias is evaluated as an expression, and the stubs serve Python 3.9.
+_Source = Union[str, os.PathLike[str]]  # noqa: UP007
 
 @final
 class Domain:
