@@ -190,3 +190,13 @@ def test_paths_as_str_are_text_not_files() -> None:
     with pytest.raises(vilain.ParseError):
         vilain.Domain(str(COOKING))
     assert vilain.Domain(COOKING).name == "cooking"
+
+
+def test_text_that_is_not_utf8_is_a_located_parse_error() -> None:
+    # A str with a lone surrogate (as os.fsdecode makes of a Latin-1 byte) is no UTF-8 text.
+    with pytest.raises(vilain.ParseError) as e:
+        vilain.Domain("(define (domain caf\udce9))")
+    d = e.value.diagnostics[0]
+    assert (d.code, d.file, d.line, d.column) == ("invalid-utf8", "<domain>", 1, 20)
+    with pytest.raises(vilain.ParseError):
+        vilain.plan(PRODG / "cooking" / "domain.pddl", "(define (problem \udc80))")

@@ -5,12 +5,14 @@
 use crate::errors::{Fail, Kind};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyBytes, PyString};
 use serde_json::json;
 use std::path::PathBuf;
 
 pub enum Input {
     Text(String),
+    /// A `str` that is not UTF-8 (lone surrogates), as the bytes `surrogatepass` gives.
+    NotUtf8(Vec<u8>),
     Path(PathBuf),
     Source(pddl::SourceFile),
 }
@@ -19,7 +21,14 @@ pub enum Input {
 /// then calls [`type_error`]).
 pub fn text_or_path(obj: &Bound<'_, PyAny>) -> PyResult<Option<Input>> {
     if let Ok(s) = obj.cast::<PyString>() {
-        return Ok(Some(Input::Text(s.to_cow()?.into_owned())));
+        return Ok(Some(match s.to_cow() {
+            Ok(t) => Input::Text(t.into_owned()),
+            // Its bytes get the located `invalid-utf8` diagnostic a file with them gets.
+            Err(_) => {
+                let b = s.call_method1("encode", ("utf-8", "surrogatepass"))?;
+                Input::NotUtf8(b.cast::<PyBytes>()?.as_bytes().to_vec())
+            }
+        }));
     }
     if obj.hasattr("__fspath__")? {
         let p: PathBuf = obj.extract()?;
@@ -37,6 +46,7 @@ pub fn type_error(param: &str, expected: &str, obj: &Bound<'_, PyAny>) -> PyErr 
 pub fn load(input: Input, what: &str, text_name: &str) -> Result<pddl::SourceFile, Fail> {
     match input {
         Input::Text(s) => Ok(pddl::SourceFile::new(text_name, s)),
+        Input::NotUtf8(b) => pddl::source_from_bytes(text_name, &b).map_err(|d| Fail::diagnostics(Kind::Parse, &[d])),
         Input::Source(f) => Ok(f),
         Input::Path(p) => {
             let bytes = std::fs::read(&p).map_err(|e| Fail::file(&p, what, &e))?;
