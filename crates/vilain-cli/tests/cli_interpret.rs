@@ -72,26 +72,74 @@ fn writes_problem_plan_and_trace_and_exits_0() {
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+/// With no LLM configured, `interpret` runs the offline chain (geometry, instruction grammar),
+/// says so and how to configure an LLM, and the plan it prints is valid.
 #[test]
-fn no_llm_configured_names_the_ways_to_configure_one() {
+fn no_llm_configured_runs_the_offline_chain() {
+    let out_dir = root().join("target/cli-interpret-offline");
+    let _ = std::fs::remove_dir_all(&out_dir);
     let mut args = BASE.to_vec();
-    args.extend(["--detections", "data/prodg/cooking/annotated_bboxes/problem1.json"]);
+    args.extend([
+        "--detections",
+        "data/prodg/cooking/annotated_bboxes/problem1.json",
+        "--out",
+        "target/cli-interpret-offline",
+    ]);
     let o = vilain(&args).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
-    for way in ["--llm-url", "--model", "OPENAI_BASE_URL", "OPENAI_API_KEY"] {
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    for way in [
+        "no LLM configured",
+        "--llm-url",
+        "--model",
+        "OPENAI_",
+        "objects: knowledge rules",
+        "init: geometry",
+        "goal: pattern",
+        "validator: plan valid",
+    ] {
         assert!(e.contains(way), "{way} in: {e}");
     }
+    let problem = std::fs::read_to_string(out_dir.join("problem.pddl")).unwrap();
+    let truth = std::fs::read_to_string(root().join("data/prodg/cooking/problems/problem1.pddl")).unwrap();
+    let parts = |t: &str| vilain_core::eval::Parts::parsed(&pddl::SourceFile::new("p.pddl", t.to_string())).unwrap();
+    let (mut got, mut want) = (parts(&problem), parts(&truth));
+    for p in [&mut got, &mut want] {
+        p.objects.sort();
+        p.init.sort();
+        p.goal.sort();
+    }
+    assert_eq!(got, want, "the offline chain writes cooking problem 1's ground truth");
+    let boxes = std::fs::read_to_string(out_dir.join("detections.json")).unwrap();
+    assert_eq!(
+        boxes,
+        std::fs::read_to_string(root().join("data/prodg/cooking/annotated_bboxes/problem1.json")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+/// `--image` runs the Python detector; without `vilain_models` the message says how to install it.
 #[test]
-fn an_image_says_no_detector_is_installed() {
+fn an_image_without_the_python_models_says_how_to_install_them() {
     let mut args = BASE.to_vec();
     args.extend(["--image", "data/prodg/cooking/observations/problem1.jpg", "--llm-url", "http://127.0.0.1:9/v1"]);
     args.extend(["--model", "m"]);
-    let o = vilain(&args).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("no detector is installed"), "{}", stderr(&o));
+    let o = vilain(&args)
+        .env("VILAIN_PYTHON", "python3")
+        .env("PYTHONPATH", "/nonexistent")
+        .env("PYTHONNOUSERSITE", "1")
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    if e.contains("No module named vilain_models") {
+        assert_eq!(o.status.code(), Some(2));
+        assert!(e.contains("pip install \".[vision]\"") && e.contains("--detections"), "{e}");
+    } else {
+        // This python has vilain_models installed: then the detector ran, and only the
+        // unreachable LLM failed.
+        assert_eq!(o.status.code(), Some(3), "{e}");
+        assert!(e.contains("detector: color found"), "{e}");
+    }
 }
 
 #[test]

@@ -8,12 +8,14 @@ use std::time::Duration;
 use vilain_core::interpreter::{InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
+use vilain_core::offline::{self, OfflineError, OfflineOptions};
 use vilain_core::output::OutputDir;
+use vilain_core::perception::{self, PerceptionOptions};
 use vilain_core::scene::Scene;
 
 #[derive(clap::Args)]
 #[command(
-    about = "Write a PDDL problem for an instruction and a scene with an LLM, repair it, and plan it",
+    about = "Write a PDDL problem for an instruction and a scene (with an LLM, or offline with none), repair it, and plan it",
     after_help = super::exit::after_table("LLM: any OpenAI-compatible Chat Completions server. The URL comes from --llm-url or \
 OPENAI_BASE_URL, the key from OPENAI_API_KEY, the model from --model or OPENAI_MODEL.")
 )]
@@ -27,9 +29,23 @@ pub struct Args {
     /// Detected boxes (ProDG `annotated_bboxes` JSON, or vilain's `{"detections": [...]}`).
     #[arg(long, conflicts_with = "image", required_unless_present = "image")]
     detections: Option<PathBuf>,
-    /// A camera image (needs a detector; see the message this gives).
+    /// A camera image: the detector (Python package `vilain_models`) finds the knowledge file's
+    /// objects on it; the boxes are written to `--out` as detections.json.
     #[arg(long)]
     image: Option<PathBuf>,
+    /// Detector for --image: color (OpenCV, no weights), grounding-dino or owlv2.
+    #[arg(long, default_value = "color", value_parser = ["color", "grounding-dino", "owlv2"])]
+    detector: String,
+    /// Captioner for --image: none or blip2.
+    #[arg(long, default_value = "none", value_parser = ["none", "blip2"])]
+    captioner: String,
+    /// A local folder with the detector's weights (never downloaded at run time).
+    #[arg(long)]
+    model_dir: Option<PathBuf>,
+    /// Use the chain with no LLM (geometric initial state, instruction grammar) even when an LLM
+    /// is configured; it is the default when none is.
+    #[arg(long)]
+    offline: bool,
     /// The instruction L, e.g. "Slice the carrot and put it in the bowl".
     #[arg(long)]
     instruction: String,
@@ -88,16 +104,60 @@ enum CacheModeArg {
     Replay,
 }
 
+/// Whether the user asked for an LLM at all: a flag or one of the OpenAI variables. With none,
+/// `interpret` runs the offline chain instead of failing.
+fn llm_requested(args: &Args) -> bool {
+    let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
+    args.llm_url.is_some()
+        || args.model.is_some()
+        || ["OPENAI_BASE_URL", "OPENAI_MODEL", "OPENAI_API_KEY"].iter().any(|k| set(k))
+}
+
 pub fn run(args: Args) -> ExitCode {
-    if let Some(image) = &args.image {
-        errln!(
-            "error: no detector is installed, so `--image {}` cannot be read. The detector and captioner \
-             (Grounding DINO, BLIP-2) come with the Python package `vilain_models`; until then pass the \
-             boxes with `--detections BOXES.json`.",
-            image.display()
-        );
-        return ExitCode::from(exit::USAGE);
+    let offline = args.offline || !llm_requested(&args);
+    let client = if offline {
+        None
+    } else {
+        match llm_client(&args) {
+            Ok(c) => Some(c),
+            Err(code) => return code,
+        }
+    };
+    let domain = match super::read_source(&args.domain, "domain") {
+        Err(code) => return code,
+        Ok(Err(d)) => {
+            errln!("{}", d.render(false));
+            return ExitCode::from(exit::USAGE);
+        }
+        Ok(Ok(src)) => src,
+    };
+    let knowledge = match Knowledge::load(&args.knowledge) {
+        Ok(k) => k,
+        Err(e) => {
+            errln!("error: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    // Checked before any detector or LLM call: a destination that cannot take the results
+    // costs nothing.
+    let out_dir = match args.out.as_deref().map(OutputDir::prepare).transpose() {
+        Ok(d) => d,
+        Err(e) => {
+            errln!("error: --out: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let (scene, detections_json) = match read_scene(&args) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    match client {
+        None => run_offline(&args, &domain, &knowledge, &scene, out_dir, detections_json),
+        Some(client) => run_llm(&args, domain, knowledge, client, &scene, out_dir, detections_json),
     }
+}
+
+fn llm_client(args: &Args) -> Result<LlmClient, ExitCode> {
     let mut builder = LlmConfig::builder_from_env().cli_overrides(args.llm_url.as_deref(), args.model.as_deref());
     if let Some(t) = args.request_timeout {
         builder = builder.request_timeout(t);
@@ -116,40 +176,128 @@ pub fn run(args: Args) -> ExitCode {
             CacheModeArg::Replay => CacheMode::Replay,
         });
     }
-    let client = match builder.build().and_then(LlmClient::new) {
-        Ok(c) => c,
+    builder.build().and_then(LlmClient::new).map_err(|e| {
+        errln!(
+            "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or the environment: \
+             OPENAI_BASE_URL (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), \
+             OPENAI_API_KEY, OPENAI_MODEL; or run without one: --offline."
+        );
+        ExitCode::from(exit::USAGE)
+    })
+}
+
+/// The boxes: given, or found on the image by the detector. Returns the detections JSON as
+/// read or written, for `--out`.
+fn read_scene(args: &Args) -> Result<(Scene, String), ExitCode> {
+    let usage = |e: &dyn std::fmt::Display| {
+        errln!("error: {e}");
+        ExitCode::from(exit::USAGE)
+    };
+    if let Some(image) = &args.image {
+        let options = PerceptionOptions {
+            detector: args.detector.clone(),
+            captioner: args.captioner.clone(),
+            model_dir: args.model_dir.clone(),
+        };
+        let tmp = std::env::temp_dir().join(format!("vilain-detections-{}.json", std::process::id()));
+        let result = perception::detect(image, &args.knowledge, &options, &tmp);
+        let text = std::fs::read_to_string(&tmp).unwrap_or_default();
+        let _ = std::fs::remove_file(&tmp);
+        let scene = result.map_err(|e| usage(&e))?;
+        errln!("detector: {} found {} object(s) on {}", args.detector, scene.detections.len(), image.display());
+        return Ok((scene, text));
+    }
+    let path = args.detections.as_ref().expect("clap: --detections or --image");
+    let text = std::fs::read_to_string(path).map_err(|e| usage(&format!("cannot read `{}`: {e}", path.display())))?;
+    let scene = Scene::load(path).map_err(|e| usage(&e))?;
+    Ok((scene, text))
+}
+
+/// Commits the output folder, if any; a folder that fails now does not cost the result: it is
+/// still printed, then exit 4.
+fn commit(out_dir: Option<OutputDir>, files: &[(&str, Option<String>)]) -> bool {
+    match out_dir.map(|d| d.commit_files(files)) {
+        Some(Err(e)) => {
+            errln!("error: --out: {e}");
+            true
+        }
+        _ => false,
+    }
+}
+
+fn run_offline(
+    args: &Args,
+    domain: &pddl::SourceFile,
+    knowledge: &Knowledge,
+    scene: &Scene,
+    out_dir: Option<OutputDir>,
+    detections_json: String,
+) -> ExitCode {
+    if !args.offline {
+        errln!("no LLM configured: the offline chain writes the problem (geometry for the initial state, the instruction grammar for the goal); for an LLM set --llm-url and --model or OPENAI_*");
+    }
+    let options = OfflineOptions {
+        planner: pddl::PlanOptions { time_limit: Some(args.time_limit), ..Default::default() }.config(),
+    };
+    let out = match offline::interpret(domain, knowledge, scene, &args.instruction, &options) {
+        Ok(o) => o,
         Err(e) => {
-            errln!(
-                "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or the environment: \
-                 OPENAI_BASE_URL (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), \
-                 OPENAI_API_KEY, OPENAI_MODEL."
-            );
-            return ExitCode::from(exit::USAGE);
+            errln!("error[{}]: {e}", e.code());
+            return ExitCode::from(match e {
+                OfflineError::Goal(_) | OfflineError::Problem(_) => exit::INPUT_ERRORS,
+                _ => exit::USAGE,
+            });
         }
     };
-    let domain = match super::read_source(&args.domain, "domain") {
-        Err(code) => return code,
-        Ok(Err(d)) => {
-            errln!("{}", d.render(false));
-            return ExitCode::from(exit::USAGE);
+    let trace = serde_json::to_string_pretty(&out).expect("plain data serializes");
+    let plan = out.plan.as_ref().map(|p| p.to_string());
+    let failed = commit(
+        out_dir,
+        &[
+            ("problem.pddl", Some(out.problem.clone())),
+            ("plan", plan),
+            ("trace.json", Some(trace.clone())),
+            ("detections.json", Some(detections_json)),
+        ],
+    );
+    if args.json {
+        outln!("{trace}");
+    } else {
+        for p in &out.provenance {
+            errln!("{p}");
         }
-        Ok(Ok(src)) => src,
-    };
-    let knowledge = match Knowledge::load(&args.knowledge) {
-        Ok(k) => k,
-        Err(e) => {
-            errln!("error: {e}");
-            return ExitCode::from(exit::USAGE);
+        for w in &out.warnings {
+            errln!("warning: {w}");
         }
-    };
-    let detections = args.detections.as_ref().expect("clap: --detections or --image");
-    let scene = match Scene::load(detections) {
-        Ok(s) => s,
-        Err(e) => {
-            errln!("error: {e}");
-            return ExitCode::from(exit::USAGE);
+        outln!("{}", out.problem.trim_end());
+        if let Some(plan) = &out.plan {
+            outln!("\n; plan\n{plan}");
         }
-    };
+        if !out.feedback.is_empty() {
+            errln!("{}", out.feedback);
+        }
+        match &out.validation {
+            Some(v) if v.valid => errln!("validator: plan valid"),
+            Some(v) => errln!("validator: plan invalid: {}", v.message),
+            None => {}
+        }
+        errln!("verdict: {:?} (offline, {:.1} ms before planning)", out.verdict, out.timings.estimate_ms);
+    }
+    if failed {
+        return ExitCode::from(exit::OUTPUT);
+    }
+    ExitStatus::from(out.verdict).into()
+}
+
+fn run_llm(
+    args: &Args,
+    domain: pddl::SourceFile,
+    knowledge: Knowledge,
+    client: LlmClient,
+    scene: &Scene,
+    out_dir: Option<OutputDir>,
+    detections_json: String,
+) -> ExitCode {
     let mut options = InterpretOptions {
         // None: the library falls back to the knowledge file's k, then its default.
         k: args.k,
@@ -168,30 +316,25 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(exit::USAGE);
         }
     };
-    // Checked before any LLM call: a destination that cannot take the results costs nothing.
-    let out_dir = match args.out.as_deref().map(OutputDir::prepare).transpose() {
-        Ok(d) => d,
-        Err(e) => {
-            errln!("error: --out: {e}");
-            return ExitCode::from(exit::USAGE);
-        }
-    };
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a tokio runtime");
-    let out = match runtime.block_on(interpreter.interpret(&scene, &args.instruction)) {
+    let out = match runtime.block_on(interpreter.interpret(scene, &args.instruction)) {
         Ok(o) => o,
         Err(e) => {
             errln!("error: {e}");
             return ExitCode::from(exit::LLM);
         }
     };
-    // A folder that fails now does not cost the result: it is still printed, then exit 4.
-    let out_failed = match out_dir.map(|d| d.commit(&out)) {
-        Some(Err(e)) => {
-            errln!("error: --out: {e}");
-            true
-        }
-        _ => false,
-    };
+    let trace = serde_json::to_string_pretty(&out.trace).expect("plain data serializes");
+    let plan = out.plan.as_ref().map(|p| p.to_string());
+    let out_failed = commit(
+        out_dir,
+        &[
+            ("problem.pddl", Some(out.problem.clone())),
+            ("plan", plan),
+            ("trace.json", Some(trace)),
+            ("detections.json", Some(detections_json)),
+        ],
+    );
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out.to_json()).expect("plain data serializes"));
     } else {
