@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# The whole test suite. Tests that need ../shared (data beside the checkout) skip with a message
-# when it is absent, so this passes on a fresh clone.
+# The whole test suite: formatting and lints, the Rust tests, then the Python wheel and its tests
+# (bindings, the `vilain` command, the perception models on CPU). Tests that need ../shared (data
+# beside the checkout) skip with a message when it is absent and fail when CI is set.
+# Set VILAIN_SKIP_MODELS=1 to leave out the torch install and the neural-model tests locally.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
 
 # Python: build the wheel once (release, as `pip install .` does), install it into a fresh
@@ -11,10 +15,18 @@ cargo test --workspace
 # tests/test_install.py checks that the wheel is what is imported).
 venv=target/py-test-venv
 python3 -m venv --clear "$venv"
-"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest mypy
+"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest mypy ruff
 rm -rf target/wheels
 "$venv/bin/maturin" build --release --quiet --out target/wheels --interpreter "$venv/bin/python"
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall target/wheels/vilain-*.whl
+if [ -z "${VILAIN_SKIP_MODELS:-}" ]; then
+  # The `vision` and `models` extras in their lightest CPU-only form (see the script).
+  PYTHON="$venv/bin/python" bash scripts/install-models-deps.sh
+else
+  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow
+fi
+"$venv/bin/ruff" check python tests
+"$venv/bin/ruff" format --check python tests
 VILAIN_EXPECT_WHEEL=1 VILAIN_BIN="$PWD/target/debug/vilain" "$venv/bin/pytest" -q -p no:cacheprovider tests/
 
 echo "scripts/test.sh: all tests passed"
