@@ -69,6 +69,12 @@ impl Fail {
         Fail::new(kind, message, json!({ "diagnostics": diagnostics_json(diagnostics) }))
     }
 
+    /// A `ParseError` when an error is of the input or syntax category, else a `CheckError`:
+    /// the stage that rejected the input, as the core classifies its codes.
+    pub fn rejected(diagnostics: &[pddl::Diagnostic]) -> Self {
+        Fail::diagnostics(stage(diagnostics), diagnostics)
+    }
+
     /// A path that could not be read.
     pub fn file(path: &std::path::Path, what: &str, e: &std::io::Error) -> Self {
         let path = path.display().to_string();
@@ -91,6 +97,20 @@ impl Fail {
         })();
         // Only a broken installation (vilain.errors missing) gets here; say what was meant.
         made.unwrap_or_else(|e| e)
+    }
+}
+
+/// `Kind::Parse` if any error is of the input or syntax category (the text does not read),
+/// else `Kind::Check`.
+pub fn stage(diagnostics: &[pddl::Diagnostic]) -> Kind {
+    let unread = diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .any(|d| matches!(d.code.category(), pddl::Category::Input | pddl::Category::Syntax));
+    if unread {
+        Kind::Parse
+    } else {
+        Kind::Check
     }
 }
 

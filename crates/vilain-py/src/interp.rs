@@ -22,13 +22,23 @@ fn knowledge_fail(e: &KnowledgeError) -> Fail {
         KnowledgeError::Io { path, .. }
         | KnowledgeError::Syntax { path, .. }
         | KnowledgeError::Invalid { path, .. } => path.clone(),
+        KnowledgeError::Domain { path, entry, symbol, message: _ } => {
+            return Fail::new(
+                Kind::Knowledge,
+                e.to_string(),
+                json!({ "path": path, "entry": entry, "symbol": symbol }),
+            )
+        }
     };
     Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path }))
 }
 
 fn scene_fail(e: &SceneError) -> Fail {
     let path = match e {
-        SceneError::Io { path, .. } | SceneError::Format { path, .. } => path.clone(),
+        SceneError::Io { path, .. }
+        | SceneError::Format { path, .. }
+        | SceneError::BadBox { path, .. }
+        | SceneError::TooManyBoxes { path, .. } => path.clone(),
     };
     Fail::new(Kind::Scene, e.to_string(), json!({ "path": path }))
 }
@@ -54,8 +64,7 @@ fn interpret_fail(e: &InterpretError) -> Fail {
         InterpretError::Examples(_) | InterpretError::DomainMismatch { .. } => {
             Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null }))
         }
-        // The domain was checked before `Interpreter::new`, with located diagnostics.
-        other => Fail::new(Kind::Check, other.to_string(), json!({ "diagnostics": [] })),
+        InterpretError::Domain { diagnostics } => Fail::rejected(diagnostics),
     }
 }
 
@@ -338,17 +347,11 @@ impl Interpreter {
             max_diagnostics,
             ..InterpretOptions::default()
         };
-        options.k = k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
+        options.k = k;
         options.planner.time_limit = Some(Duration::from_secs_f64(time_limit));
         let inner = py
             .detach(move || -> Result<vilain_core::Interpreter, Fail> {
                 let file = load(d, "domain", "<domain>")?;
-                // Checked here for located diagnostics: `Interpreter::new` reports them as text.
-                let report = pddl::check_sources(&file, None, pddl::Mode::Strict);
-                if !report.ok() {
-                    let kind = if pddl::parse_domain(&file).has_errors() { Kind::Parse } else { Kind::Check };
-                    return Err(Fail::diagnostics(kind, &report.diagnostics));
-                }
                 vilain_core::Interpreter::new(file, knowledge, client, options).map_err(|e| interpret_fail(&e))
             })
             .or_raise(py)?;

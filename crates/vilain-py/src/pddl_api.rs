@@ -5,7 +5,8 @@
 use crate::errors::{diagnostic_out, diagnostics_json, Fail, IntoPyResult, Kind};
 use crate::source::{load, text_or_path, type_error, Input};
 use pddl::heuristic::HeuristicKind;
-use pddl::planner::{plan_sources, Outcome, PlannerConfig, SearchKind, SourcesError};
+use pddl::pipeline::{plan_sources, validate_sources, PlanOptions, SourcesError};
+use pddl::planner::{Outcome, SearchKind};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -174,23 +175,6 @@ fn mode(val_compat: bool) -> pddl::Mode {
     }
 }
 
-/// Parse errors if the front end's first stage already fails, else check errors: the
-/// exception type says which stage rejected the input.
-fn stage(files: &[(&pddl::SourceFile, bool)]) -> Kind {
-    let parse_fails = files.iter().any(|(f, is_domain)| {
-        if *is_domain {
-            pddl::parse_domain(f).has_errors()
-        } else {
-            pddl::parse_problem(f).has_errors()
-        }
-    });
-    if parse_fails {
-        Kind::Parse
-    } else {
-        Kind::Check
-    }
-}
-
 #[derive(Serialize)]
 struct CheckOut {
     ok: bool,
@@ -219,48 +203,51 @@ pub fn check<'py>(
     Ok(pythonize::pythonize(py, &out)?)
 }
 
-/// The planner configuration from `plan`'s keywords; a bad value is a `ValueError` naming its
-/// parameter.
+/// The core's planner options from `plan`'s keywords (unset ones stay unset: the core picks
+/// their defaults); a bad value is a `ValueError` naming its parameter.
 #[allow(clippy::too_many_arguments)]
-fn planner_config(
-    search: &str,
+fn plan_options(
+    search: Option<&str>,
     heuristic: Option<&str>,
     time_limit: Option<f64>,
     max_states: Option<usize>,
-    weight: u32,
+    weight: Option<u32>,
     preferred: bool,
     improve: bool,
     prepass: bool,
-) -> PyResult<PlannerConfig> {
-    let search = SearchKind::parse(search).ok_or_else(|| {
-        PyValueError::new_err(format!("search: unknown search `{search}` (lazy-gbfs, gbfs, astar, wastar)"))
-    })?;
-    let heuristic = match heuristic {
-        Some(h) => HeuristicKind::parse(h).ok_or_else(|| {
-            PyValueError::new_err(format!("heuristic: unknown heuristic `{h}` (ff, add, max, goalcount, blind)"))
-        })?,
-        // As `vilain plan`: A* is optimal by default.
-        None if search == SearchKind::Astar => HeuristicKind::Max,
-        None => HeuristicKind::Ff,
-    };
+) -> PyResult<PlanOptions> {
+    let search = search
+        .map(|s| {
+            SearchKind::parse(s).ok_or_else(|| {
+                PyValueError::new_err(format!("search: unknown search `{s}` (lazy-gbfs, gbfs, astar, wastar)"))
+            })
+        })
+        .transpose()?;
+    let heuristic = heuristic
+        .map(|h| {
+            HeuristicKind::parse(h).ok_or_else(|| {
+                PyValueError::new_err(format!("heuristic: unknown heuristic `{h}` (ff, add, max, goalcount, blind)"))
+            })
+        })
+        .transpose()?;
     let time_limit = match time_limit {
         Some(s) if !(s.is_finite() && s >= 0.0) => {
             return Err(PyValueError::new_err(format!("time_limit: {s} is not a number of seconds >= 0")))
         }
-        Some(s) => Some(Duration::from_secs_f64(s)),
+        // A number of seconds too large for a `Duration` is no limit.
+        Some(s) => Duration::try_from_secs_f64(s).ok(),
         None => None,
     };
-    let base = PlannerConfig::default();
-    Ok(PlannerConfig {
+    Ok(PlanOptions {
         search,
         heuristic,
         weight,
         time_limit,
         max_states,
-        preferred: base.preferred && preferred,
-        improve: base.improve && improve,
-        optimal_prepass: base.optimal_prepass.filter(|_| prepass),
-        ..base
+        max_memory: None,
+        no_preferred: !preferred,
+        no_prepass: !prepass,
+        no_improve: !improve,
     })
 }
 
@@ -280,25 +267,25 @@ pub fn plan_json(plan: &pddl::planner::Plan) -> serde_json::Value {
 /// Checks and plans; returns `{"plan": {"steps", "cost", "unit_cost"}, "stats"}` or raises
 /// `ParseError`, `CheckError`, `Unsolvable` or `LimitReached`.
 #[pyfunction]
-#[pyo3(signature = (domain, problem, *, search = "lazy-gbfs", heuristic = None, time_limit = None,
-    max_states = None, weight = 2, preferred = true, improve = true, prepass = true))]
+#[pyo3(signature = (domain, problem, *, search = None, heuristic = None, time_limit = None,
+    max_states = None, weight = None, preferred = true, improve = true, prepass = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
     domain: &Bound<'py, PyAny>,
     problem: &Bound<'py, PyAny>,
-    search: &str,
+    search: Option<&str>,
     heuristic: Option<&str>,
     time_limit: Option<f64>,
     max_states: Option<usize>,
-    weight: u32,
+    weight: Option<u32>,
     preferred: bool,
     improve: bool,
     prepass: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem_input(problem, "problem")?;
-    let config = planner_config(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?;
+    let config = plan_options(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?.config();
     let out = py
         .detach(move || -> Result<PlanOut, Fail> {
             let d = load(d, "domain", "<domain>")?;
@@ -317,12 +304,13 @@ pub fn plan<'py>(
                         json!({ "limit": limit, "stats": r.stats }),
                     )),
                 },
-                Err(SourcesError::Diagnostics(diags)) => {
-                    Err(Fail::diagnostics(stage(&[(&d, true), (&p, false)]), &diags))
-                }
-                Err(SourcesError::Planner(e)) => {
-                    Err(Fail::new(Kind::Check, e.to_string(), json!({ "diagnostics": [] })))
-                }
+                Err(SourcesError::Diagnostics(diags)) => Err(Fail::rejected(&diags)),
+                // Checked, but beyond the planner: its message, with the checker's warnings.
+                Err(SourcesError::Planner { error, diagnostics }) => Err(Fail::new(
+                    Kind::Check,
+                    error.to_string(),
+                    json!({ "diagnostics": diagnostics_json(&diagnostics) }),
+                )),
             }
         })
         .or_raise(py)?;
@@ -350,18 +338,16 @@ pub fn validate<'py>(
             let d = load(d, "domain", "<domain>")?;
             let p = load(p, "problem", "<problem>")?;
             let plan_file = load(plan, "plan", "<plan>")?;
-            let report = pddl::check_sources(&d, Some(&p), mode(val_compat));
-            let (Some(domain), Some(problem), true) = (&report.domain, &report.problem, report.ok()) else {
-                return Err(Fail::diagnostics(stage(&[(&d, true), (&p, false)]), &report.diagnostics));
+            let verdict = validate_sources(&d, &p, &plan_file, mode(val_compat));
+            let Some(v) = &verdict.validation else {
+                return Err(Fail::rejected(&verdict.diagnostics));
             };
-            let steps = pddl::validate::parse_plan(&plan_file).map_err(|e| Fail::diagnostics(Kind::Parse, &e))?;
-            let v = pddl::validate::validate_in(domain, problem, &plan_file, &steps);
             let rendered = v.failure.as_ref().map(|f| diagnostic_out(&f.diagnostic));
-            let mut out = serde_json::to_value(&v).unwrap_or_default();
+            let mut out = serde_json::to_value(v).unwrap_or_default();
             if let (Some(r), Some(f)) = (rendered, out.get_mut("failure").filter(|f| f.is_object())) {
                 f["diagnostic"] = serde_json::to_value(r).unwrap_or_default();
             }
-            out["diagnostics"] = diagnostics_json(&report.diagnostics);
+            out["diagnostics"] = diagnostics_json(&verdict.diagnostics);
             Ok(out)
         })
         .or_raise(py)?;
