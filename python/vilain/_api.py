@@ -34,18 +34,18 @@ def plan(
     domain: DomainLike,
     problem: ProblemLike,
     *,
-    search: str = "lazy-gbfs",
+    search: str | None = None,
     heuristic: str | None = None,
     time_limit: float | None = None,
     max_states: int | None = None,
-    weight: int = 2,
+    weight: int | None = None,
     preferred: bool = True,
     improve: bool = True,
     prepass: bool = True,
 ) -> Plan:
     """Checks, then plans with the embedded planner; the same plan as `vilain plan`.
 
-    `search`: `lazy-gbfs` (default), `gbfs`, `astar` or `wastar` (with `weight`);
+    `search`: `lazy-gbfs` (default), `gbfs`, `astar` or `wastar` (with `weight`, default 2);
     `heuristic`: `ff` (default), `add`, `max`, `goalcount`, `blind` (`max` by default for
     `astar`). `time_limit` in seconds and `max_states` stop the search. `preferred`, `improve`
     and `prepass` turn off helpful actions, plan shortening and the short optimal pre-pass.

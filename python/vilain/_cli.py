@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -16,6 +17,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     (`vilain_cli::run_code`), called with the GIL released.
     """
     args = sys.argv[1:] if argv is None else list(argv)
+    # `vilain interpret --image` runs `$VILAIN_PYTHON -m vilain_models detect`: by default the
+    # interpreter of this environment, where the wheel put vilain_models and its models.
+    os.environ.setdefault("VILAIN_PYTHON", sys.executable)
     # Python's buffered output first: the Rust side writes to the same descriptors.
     sys.stdout.flush()
     sys.stderr.flush()
