@@ -126,11 +126,12 @@ def test_a_closed_pipe_ends_the_command_as_it_ends_the_binary(rust_vilain: Path,
     assert rust.returncode == wheel.returncode == -13, (rust.returncode, wheel.returncode, wheel.stderr)
 
 
-def test_a_rust_panic_is_a_python_exception_not_an_abort() -> None:
-    # In-process `main` keeps Python's SIGPIPE handling, so Rust's println! fails and panics:
-    # the host gets pyo3's PanicException, and the process ends as any uncaught exception does.
+def test_a_closed_pipe_in_process_is_the_output_status_not_a_panic() -> None:
+    # In-process `main` keeps Python's SIGPIPE handling (ignored), so the write fails with EPIPE:
+    # the CLI never panics on output; it ends quietly, as Unix tools do, with status 4
+    # (output failed) returned to the host.
     args = ["plan", str(COOKING / "domain.pddl"), str(COOKING / "problems" / "problem1.pddl")]
-    code = f"import sys; from vilain._cli import main; main({args!r})"
+    code = f"import sys; from vilain._cli import main; sys.exit(main({args!r}))"
     out = run_into_closed_pipe([sys.executable, "-c", code])
-    assert out.returncode == 1, (out.returncode, out.stderr)
-    assert "PanicException" in out.stderr and "Broken pipe" in out.stderr
+    assert out.returncode == 4, (out.returncode, out.stderr)
+    assert "PanicException" not in out.stderr and out.stderr == ""

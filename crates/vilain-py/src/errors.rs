@@ -100,13 +100,12 @@ impl Fail {
     }
 }
 
-/// `Kind::Parse` if any error is of the input or syntax category (the text does not read),
-/// else `Kind::Check`.
+/// `Kind::Parse` if any error is of the input or syntax category, or a plan file's syntax (the
+/// text does not read), else `Kind::Check`.
 pub fn stage(diagnostics: &[pddl::Diagnostic]) -> Kind {
-    let unread = diagnostics
-        .iter()
-        .filter(|d| d.is_error())
-        .any(|d| matches!(d.code.category(), pddl::Category::Input | pddl::Category::Syntax));
+    let unread = diagnostics.iter().filter(|d| d.is_error()).any(|d| {
+        matches!(d.code.category(), pddl::Category::Input | pddl::Category::Syntax) || d.code == pddl::Code::PlanSyntax
+    });
     if unread {
         Kind::Parse
     } else {

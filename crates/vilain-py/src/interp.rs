@@ -23,11 +23,7 @@ fn knowledge_fail(e: &KnowledgeError) -> Fail {
         | KnowledgeError::Syntax { path, .. }
         | KnowledgeError::Invalid { path, .. } => path.clone(),
         KnowledgeError::Domain { path, entry, symbol, message: _ } => {
-            return Fail::new(
-                Kind::Knowledge,
-                e.to_string(),
-                json!({ "path": path, "entry": entry, "symbol": symbol }),
-            )
+            return Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path, "entry": entry, "symbol": symbol }))
         }
     };
     Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path }))
