@@ -21,7 +21,11 @@ def knowledge_phrases(path: str | Path) -> list[str]:
     except ImportError:
         vilain = None
     if vilain is not None:
-        return list(vilain.Knowledge(str(path)).phrases)
+        try:
+            return list(vilain.Knowledge(str(path)).phrases)
+        except (vilain.KnowledgeError, vilain.FileError) as e:
+            # The core's located message, as this package's error (a usage error of `detect`).
+            raise KnowledgeError(str(e)) from e
     try:
         doc = tomllib.loads(path.read_text("utf-8"))
     except OSError as e:
