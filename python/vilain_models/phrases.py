@@ -19,13 +19,16 @@ def knowledge_phrases(path: str | Path) -> list[str]:
     try:
         import vilain  # type: ignore[import-not-found, unused-ignore]
     except ImportError:
-        vilain = None
-    if vilain is not None:
-        try:
-            return list(vilain.Knowledge(str(path)).phrases)
-        except (vilain.KnowledgeError, vilain.FileError) as e:
-            # The core's located message, as this package's error (a usage error of `detect`).
-            raise KnowledgeError(str(e)) from e
+        return _read_phrases(path)
+    try:
+        return list(vilain.Knowledge(str(path)).phrases)
+    except (vilain.KnowledgeError, vilain.FileError) as e:
+        # The core's located message, as this package's error (a usage error of `detect`).
+        raise KnowledgeError(str(e)) from e
+
+
+def _read_phrases(path: Path) -> list[str]:
+    """The queries by the file's TOML alone, for when the bindings are not installed."""
     try:
         doc = tomllib.loads(path.read_text("utf-8"))
     except OSError as e:

@@ -170,8 +170,8 @@ def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
     try:
         import vilain  # type: ignore[import-not-found, unused-ignore]
     except ImportError:
-        vilain = None
-    require(vilain is not None, "the vilain bindings are not installed")
+        require(False, "the vilain bindings are not installed")
+        raise
     from vilain_models import GroundingDinoDetector
 
     found = GroundingDinoDetector(model_dir=dino_dir, box_threshold=0.0, text_threshold=0.0).detect(
