@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -110,7 +111,6 @@ def test_main_returns_the_status_in_process(capfd: pytest.CaptureFixture[str]) -
 
 def run_into_closed_pipe(cmd: list[str]) -> subprocess.CompletedProcess[str]:
     """`cmd` with its stdout a pipe whose reader is gone, as in `vilain plan ... | head -0`."""
-    import os
 
     r, w = os.pipe()
     os.close(r)
@@ -135,3 +135,15 @@ def test_a_closed_pipe_in_process_is_the_output_status_not_a_panic() -> None:
     out = run_into_closed_pipe([sys.executable, "-c", code])
     assert out.returncode == 4, (out.returncode, out.stderr)
     assert "PanicException" not in out.stderr and out.stderr == ""
+
+
+def test_the_wheel_command_points_vilain_python_at_its_own_interpreter() -> None:
+    # `vilain interpret --image` runs `$VILAIN_PYTHON -m vilain_models detect`: the wheel's own
+    # environment unless the user chose another interpreter.
+    code = "import os, sys; from vilain._cli import main; main(['--version']); print(os.environ['VILAIN_PYTHON'])"
+    env = {k: v for k, v in os.environ.items() if k != "VILAIN_PYTHON"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert out.stdout.splitlines()[-1] == sys.executable
+    env["VILAIN_PYTHON"] = "/opt/other/python"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert out.stdout.splitlines()[-1] == "/opt/other/python"

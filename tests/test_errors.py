@@ -105,6 +105,19 @@ def test_knowledge_for_another_domain() -> None:
         )
 
 
+def test_knowledge_that_does_not_fit_the_domain_names_the_entry_and_the_symbol(tmp_path: Path) -> None:
+    text = (ROOT / "knowledge" / "cooking.toml").read_text()
+    assert 'type = "vegetable"' in text
+    bad = tmp_path / "cooking.toml"
+    bad.write_text(text.replace('type = "vegetable"', 'type = "vegetabel"', 1))
+    llm = vilain.LLM("m", base_url="http://127.0.0.1:9/v1")
+    with pytest.raises(vilain.KnowledgeError) as e:
+        vilain.Interpreter(COOKING, bad, llm)
+    assert e.value.path is not None and e.value.path.endswith("cooking.toml")
+    assert e.value.symbol == "vegetabel" and (e.value.entry or "").startswith("[[object]]"), str(e.value)
+    assert "vegetabel" in str(e.value)
+
+
 def test_llm_not_configured_and_unreachable() -> None:
     with pytest.raises(vilain.LlmError, match="no model is named"):
         vilain.LLM()
@@ -121,6 +134,22 @@ def test_scene_errors() -> None:
         vilain.Scene.from_detections([{"phrase": "a", "bbox": [0, 0, 1, 1]}, {"bbox": [0, 0, 1, 1]}])
     with pytest.raises(vilain.SceneError, match="not a detections file"):
         vilain.Scene.from_json("[1, 2]")
+
+
+def test_a_box_no_detector_gives_is_a_scene_error_with_its_index() -> None:
+    ok = {"phrase": "a", "bbox": [0, 0, 1, 1]}
+    with pytest.raises(vilain.SceneError, match="not right of x1") as e:
+        vilain.Scene.from_detections([ok, {"phrase": "b", "bbox": [5, 0, 2, 1]}])
+    assert e.value.index == 1
+    with pytest.raises(vilain.SceneError, match="finite") as e:
+        vilain.Scene.from_detections([{"phrase": "b", "bbox": [0, 0, float("nan"), 1]}])
+    assert e.value.index == 0
+    with pytest.raises(vilain.SceneError, match="past the 10x10 image") as e:
+        vilain.Scene.from_detections([ok, ok, {"phrase": "c", "bbox": [0, 0, 20, 5]}], image_size=(10, 10))
+    assert e.value.index == 2
+    with pytest.raises(vilain.SceneError, match="not right of x1") as e:
+        vilain.Scene.from_json('{"detections": [{"phrase": "b", "bbox": [5, 0, 2, 1]}]}')
+    assert e.value.index == 0 and e.value.path == "<scene>"
 
 
 def test_non_utf8_missing_file_and_directory_name_the_path(tmp_path: Path) -> None:

@@ -74,19 +74,27 @@ class LlmError(Error):
 
 class KnowledgeError(Error):
     """A knowledge file (or the examples it names) cannot be read, is not TOML, or breaks the
-    schema; or it is for another domain. `.path` is the file, when known."""
+    schema; or it is for another domain, or names what the domain lacks. `.path` is the file,
+    when known; for a name the domain lacks, `.entry` is the entry (`[[object]] #2`,
+    `facts[0]`...) and `.symbol` the name, else both are `None`."""
 
-    def __init__(self, message: str, path: str | None = None) -> None:
+    def __init__(
+        self, message: str, path: str | None = None, entry: str | None = None, symbol: str | None = None
+    ) -> None:
         super().__init__(message)
         self.path = path
+        self.entry = entry
+        self.symbol = symbol
 
 
 class SceneError(Error):
-    """Detections that are not a scene (a bad JSON file, a detection without a phrase...)."""
+    """Detections that are not a scene (a bad JSON file, a detection without a phrase, a box
+    no detector can give, too many boxes). `.index` is the box at fault, when one is."""
 
-    def __init__(self, message: str, path: str | None = None) -> None:
+    def __init__(self, message: str, path: str | None = None, index: int | None = None) -> None:
         super().__init__(message)
         self.path = path
+        self.index = index
 
 
 class FileError(Error, OSError):
@@ -115,9 +123,9 @@ def _from_native(kind: str, message: str, data: Mapping[str, Any]) -> Error:
     if kind == "llm":
         return LlmError(message, data.get("status"), bool(data.get("retryable", False)))
     if kind == "knowledge":
-        return KnowledgeError(message, data.get("path"))
+        return KnowledgeError(message, data.get("path"), data.get("entry"), data.get("symbol"))
     if kind == "scene":
-        return SceneError(message, data.get("path"))
+        return SceneError(message, data.get("path"), data.get("index"))
     if kind == "file":
         return FileError(message, str(data.get("path", "")), data.get("errno"))
     return Error(message)

@@ -31,10 +31,12 @@ fn knowledge_fail(e: &KnowledgeError) -> Fail {
 
 fn scene_fail(e: &SceneError) -> Fail {
     let path = match e {
-        SceneError::Io { path, .. }
-        | SceneError::Format { path, .. }
-        | SceneError::BadBox { path, .. }
-        | SceneError::TooManyBoxes { path, .. } => path.clone(),
+        SceneError::BadBox { path, index, .. } => {
+            return Fail::new(Kind::Scene, e.to_string(), json!({ "path": path, "index": index }))
+        }
+        SceneError::Io { path, .. } | SceneError::Format { path, .. } | SceneError::TooManyBoxes { path, .. } => {
+            path.clone()
+        }
     };
     Fail::new(Kind::Scene, e.to_string(), json!({ "path": path }))
 }
@@ -169,19 +171,21 @@ impl Scene {
             let d: Detection = pythonize::depythonize(&item).map_err(|e| {
                 Fail::new(Kind::Scene, format!("detections[{i}]: {e}"), json!({ "path": null })).into_py(py)
             })?;
-            if d.bbox.iter().any(|v| !v.is_finite()) {
-                let msg = format!("detections[{i}]: bbox {:?} has a value that is not a finite number", d.bbox);
-                return Err(Fail::new(Kind::Scene, msg, json!({ "path": null })).into_py(py));
-            }
             out.push(d);
         }
-        Ok(Scene { inner: vilain_core::Scene { image_size: image_size.map(|(w, h)| [w, h]), detections: out } })
+        let inner = vilain_core::Scene { image_size: image_size.map(|(w, h)| [w, h]), detections: out };
+        // The core's rules for a box (finite, ordered, inside the image, a phrase), as `Scene.load`.
+        inner.validate("<detections>").map_err(|e| scene_fail(&e)).or_raise(py)?;
+        Ok(Scene { inner })
     }
 
     /// From JSON text: ProDG's `annotated_bboxes` layout or `{"detections": [...]}`.
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
-        let inner = vilain_core::Scene::from_json(text, "<scene>").map_err(|e| scene_fail(&e)).or_raise(py)?;
+        let inner = vilain_core::Scene::from_json(text, "<scene>")
+            .and_then(|scene| scene.validate("<scene>").map(|()| scene))
+            .map_err(|e| scene_fail(&e))
+            .or_raise(py)?;
         Ok(Scene { inner })
     }
 
