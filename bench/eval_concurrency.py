@@ -59,7 +59,12 @@ def serve(delay: float) -> tuple[ThreadingHTTPServer, list[int]]:
             self.end_headers()
             self.wfile.write(data)
 
-    server = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+    class Server(ThreadingHTTPServer):
+        # The default listen backlog (5) drops connections beyond it at high concurrency; the
+        # client then waits for a SYN retransmit (1 s): that would time the server, not vilain.
+        request_queue_size = 256
+
+    server = Server(("127.0.0.1", 0), Handler)
     server.daemon_threads = True
     threading.Thread(target=server.serve_forever, daemon=True).start()
     return server, calls

@@ -152,6 +152,20 @@ impl Interpreter {
         &self.domain
     }
 
+    /// The same domain, knowledge and example pool (read and checked once) with other options,
+    /// e.g. another seed and excluded example per generation of an evaluation.
+    pub fn with_options(&self, mut options: InterpretOptions) -> Interpreter {
+        options.k = Some(options.k.or(self.knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(DEFAULT_K));
+        Interpreter {
+            domain_file: self.domain_file.clone(),
+            domain: self.domain.clone(),
+            knowledge: self.knowledge.clone(),
+            pool: self.pool.clone(),
+            llm: self.llm.clone(),
+            options,
+        }
+    }
+
     /// The options in force: `k` is always set here (the knowledge file's fallback applied).
     pub fn options(&self) -> &InterpretOptions {
         &self.options

@@ -22,13 +22,21 @@ fn knowledge_fail(e: &KnowledgeError) -> Fail {
         KnowledgeError::Io { path, .. }
         | KnowledgeError::Syntax { path, .. }
         | KnowledgeError::Invalid { path, .. } => path.clone(),
+        KnowledgeError::Domain { path, entry, symbol, message: _ } => {
+            return Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path, "entry": entry, "symbol": symbol }))
+        }
     };
     Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": path }))
 }
 
 fn scene_fail(e: &SceneError) -> Fail {
     let path = match e {
-        SceneError::Io { path, .. } | SceneError::Format { path, .. } => path.clone(),
+        SceneError::BadBox { path, index, .. } => {
+            return Fail::new(Kind::Scene, e.to_string(), json!({ "path": path, "index": index }))
+        }
+        SceneError::Io { path, .. } | SceneError::Format { path, .. } | SceneError::TooManyBoxes { path, .. } => {
+            path.clone()
+        }
     };
     Fail::new(Kind::Scene, e.to_string(), json!({ "path": path }))
 }
@@ -54,8 +62,7 @@ fn interpret_fail(e: &InterpretError) -> Fail {
         InterpretError::Examples(_) | InterpretError::DomainMismatch { .. } => {
             Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null }))
         }
-        // The domain was checked before `Interpreter::new`, with located diagnostics.
-        other => Fail::new(Kind::Check, other.to_string(), json!({ "diagnostics": [] })),
+        InterpretError::Domain { diagnostics } => Fail::rejected(diagnostics),
     }
 }
 
@@ -164,19 +171,21 @@ impl Scene {
             let d: Detection = pythonize::depythonize(&item).map_err(|e| {
                 Fail::new(Kind::Scene, format!("detections[{i}]: {e}"), json!({ "path": null })).into_py(py)
             })?;
-            if d.bbox.iter().any(|v| !v.is_finite()) {
-                let msg = format!("detections[{i}]: bbox {:?} has a value that is not a finite number", d.bbox);
-                return Err(Fail::new(Kind::Scene, msg, json!({ "path": null })).into_py(py));
-            }
             out.push(d);
         }
-        Ok(Scene { inner: vilain_core::Scene { image_size: image_size.map(|(w, h)| [w, h]), detections: out } })
+        let inner = vilain_core::Scene { image_size: image_size.map(|(w, h)| [w, h]), detections: out };
+        // The core's rules for a box (finite, ordered, inside the image, a phrase), as `Scene.load`.
+        inner.validate("<detections>").map_err(|e| scene_fail(&e)).or_raise(py)?;
+        Ok(Scene { inner })
     }
 
     /// From JSON text: ProDG's `annotated_bboxes` layout or `{"detections": [...]}`.
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
-        let inner = vilain_core::Scene::from_json(text, "<scene>").map_err(|e| scene_fail(&e)).or_raise(py)?;
+        let inner = vilain_core::Scene::from_json(text, "<scene>")
+            .and_then(|scene| scene.validate("<scene>").map(|()| scene))
+            .map_err(|e| scene_fail(&e))
+            .or_raise(py)?;
         Ok(Scene { inner })
     }
 
@@ -338,17 +347,11 @@ impl Interpreter {
             max_diagnostics,
             ..InterpretOptions::default()
         };
-        options.k = k.or(knowledge.examples.as_ref().map(|e| e.k)).unwrap_or(options.k);
+        options.k = k;
         options.planner.time_limit = Some(Duration::from_secs_f64(time_limit));
         let inner = py
             .detach(move || -> Result<vilain_core::Interpreter, Fail> {
                 let file = load(d, "domain", "<domain>")?;
-                // Checked here for located diagnostics: `Interpreter::new` reports them as text.
-                let report = pddl::check_sources(&file, None, pddl::Mode::Strict);
-                if !report.ok() {
-                    let kind = if pddl::parse_domain(&file).has_errors() { Kind::Parse } else { Kind::Check };
-                    return Err(Fail::diagnostics(kind, &report.diagnostics));
-                }
                 vilain_core::Interpreter::new(file, knowledge, client, options).map_err(|e| interpret_fail(&e))
             })
             .or_raise(py)?;

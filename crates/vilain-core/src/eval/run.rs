@@ -246,6 +246,8 @@ pub async fn run(
         std::fs::OpenOptions::new().create(true).append(true).open(&results_path),
     )?));
     let semaphore = Arc::new(tokio::sync::Semaphore::new(concurrency.max(1)));
+    // The domain, knowledge file and example pool are read and checked once, not per generation.
+    let base = Interpreter::new(domain_file.clone(), knowledge.clone(), llm.clone(), InterpretOptions::default())?;
     let mut tasks = tokio::task::JoinSet::new();
     for k in (1..=total).filter(|k| !done.contains(k)) {
         let ground_truth = (k - 1) / config.repeat + 1;
@@ -262,7 +264,7 @@ pub async fn run(
             },
             ..InterpretOptions::default()
         };
-        let interpreter = Interpreter::new(domain_file.clone(), knowledge.clone(), llm.clone(), options)?;
+        let interpreter = base.with_options(options);
         let (inputs, semaphore, results, on_event) =
             (inputs.clone(), semaphore.clone(), results.clone(), on_event.clone());
         let (out, cr_rounds, seed) = (paths.out.clone(), config.cr_rounds, config.seed.wrapping_add(k as u64));
