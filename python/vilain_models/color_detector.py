@@ -17,7 +17,12 @@ works on other photo sizes and lighting.
 from __future__ import annotations
 
 import math
-import tomllib
+import sys
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.9 and 3.10: the same parser, as a package
+    import tomli as tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources

@@ -8,7 +8,12 @@ the schema is interpreted here.
 
 from __future__ import annotations
 
-import tomllib
+import sys
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.9 and 3.10: the same parser, as a package
+    import tomli as tomllib
 from pathlib import Path
 
 from .errors import KnowledgeError

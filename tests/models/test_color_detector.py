@@ -7,11 +7,10 @@ annotations; what each block or disk rests on equal to the annotations' on >= 18
 
 from __future__ import annotations
 
-import tomllib
-
 import cv2
 import numpy as np
 import pytest
+import tomllib
 
 import prodg
 from vilain_models import ColorDetector, ColorTable, Detection
