@@ -92,7 +92,9 @@ def test_interpret_image_in_one_step_once_wired(tmp_path: Path) -> None:
         pytest.skip("this vilain binary does not delegate --image to vilain_models yet")
     init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
     out_dir = tmp_path / "run"
-    env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"))
+    # The binary runs the detector with VILAIN_PYTHON (the wheel's command sets it to its own
+    # interpreter); here it is this test's interpreter, which has the models installed.
+    env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"), VILAIN_PYTHON=sys.executable)
     with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
         args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl")]
         args += ["--knowledge", str(prodg.ROOT / "knowledge" / "hanoi.toml")]
