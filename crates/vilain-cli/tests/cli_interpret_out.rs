@@ -78,12 +78,12 @@ fn a_second_run_that_ends_unsolvable_leaves_no_stale_plan() {
     let out = base.join("out");
     let o = interpret(&cooking_llm(|init| init), &out);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert_eq!(listing(&out), ["plan", "problem.pddl", "trace.json"]);
+    assert_eq!(listing(&out), ["detections.json", "plan", "problem.pddl", "trace.json"]);
 
     // Without the knife in hand nothing can be sliced: the second problem is unsolvable.
     let o = interpret(&cooking_llm(|init| init.replace("(carry b_bot knife)", "")), &out);
     assert_eq!(o.status.code(), Some(11), "{}", stderr(&o));
-    assert_eq!(listing(&out), ["problem.pddl", "trace.json"], "the first run's plan is gone");
+    assert_eq!(listing(&out), ["detections.json", "problem.pddl", "trace.json"], "the first run's plan is gone");
     assert!(!std::fs::read_to_string(out.join("problem.pddl")).unwrap().contains("(carry b_bot knife)"));
     assert_eq!(listing(&base), ["out"], "no staging folder is left beside it");
     let _ = std::fs::remove_dir_all(&base);
