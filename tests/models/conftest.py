@@ -11,7 +11,9 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parents[1] / "python"))
+# Appended, not prepended: an installed wheel (scripts/test.sh) wins over the checkout, whose
+# `vilain` has no native module; without an install, python/ is found last.
+sys.path.append(str(HERE.parents[1] / "python"))
 sys.path.insert(0, str(HERE))
 
 
