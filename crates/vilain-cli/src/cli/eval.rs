@@ -50,8 +50,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Planner time limit per attempt, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    time_limit: f64,
+    #[arg(long, default_value = "10", value_name = "S", value_parser = super::args::positive_seconds)]
+    time_limit: std::time::Duration,
     /// LLM calls in flight at once.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
     concurrency: u32,
@@ -81,10 +81,6 @@ pub fn run_cmd(args: Args) -> ExitCode {
         );
         return ExitCode::from(exit::USAGE);
     }
-    if !(args.time_limit.is_finite() && args.time_limit > 0.0 && args.time_limit < 1e9) {
-        errln!("error: --time-limit must be a positive number of seconds, got {}", args.time_limit);
-        return ExitCode::from(exit::USAGE);
-    }
     let mut builder = LlmConfig::builder_from_env()
         .cli_overrides(args.llm_url.as_deref(), args.model.as_deref())
         .max_concurrency(args.concurrency as usize);
@@ -108,7 +104,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
         whole: args.whole,
         cot: !args.no_cot,
         seed: args.seed,
-        time_limit_s: args.time_limit,
+        time_limit_s: args.time_limit.as_secs_f64(),
     };
     let paths = EvalPaths {
         data: args.data.clone(),

@@ -56,10 +56,10 @@ pub struct Args {
     #[arg(long)]
     model: Option<String>,
     /// Seconds one LLM request may take before it is retried (default 120, or VILAIN_LLM_TIMEOUT).
-    #[arg(long, value_name = "S", value_parser = seconds)]
+    #[arg(long, value_name = "S", value_parser = super::args::positive_seconds)]
     request_timeout: Option<Duration>,
     /// Seconds one LLM call may take, retries and waits included (or VILAIN_LLM_DEADLINE).
-    #[arg(long, value_name = "S", value_parser = seconds)]
+    #[arg(long, value_name = "S", value_parser = super::args::positive_seconds)]
     deadline: Option<Duration>,
     /// Corrective re-prompting rounds.
     #[arg(long, default_value_t = InterpretOptions::default().cr_rounds)]
@@ -357,11 +357,4 @@ fn run_llm(
         return ExitCode::from(exit::OUTPUT);
     }
     ExitStatus::from(out.verdict).into()
-}
-
-fn seconds(s: &str) -> Result<Duration, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(Duration::from_secs_f64(v)),
-        _ => Err(format!("`{s}` is not a positive number of seconds")),
-    }
 }
