@@ -27,6 +27,7 @@ else
 fi
 "$venv/bin/ruff" check python tests
 "$venv/bin/ruff" format --check python tests
+"$venv/bin/mypy" python/vilain python/vilain_models
 # Two runs: each folder has its own conftest (helpers imported by name).
 export VILAIN_EXPECT_WHEEL=1 VILAIN_BIN="$PWD/target/debug/vilain"
 "$venv/bin/pytest" -q -p no:cacheprovider tests/ --ignore=tests/models

@@ -10,13 +10,13 @@ import os
 from collections.abc import Sequence
 
 from .contract import ColorOrder, Detection, ImageInput, load_rgb
-from .runtime import import_models, load_pretrained, pick_device
+from .runtime import Pretrained
 
 DEFAULT_MODEL = "Salesforce/blip2-opt-2.7b"
 PROMPT = "Question: describe this {phrase}? Answer:"
 
 
-class Blip2Captioner:
+class Blip2Captioner(Pretrained):
     def __init__(
         self,
         model: str = DEFAULT_MODEL,
@@ -26,17 +26,11 @@ class Blip2Captioner:
         batch_size: int = 8,
         max_new_tokens: int = 30,
     ) -> None:
-        torch, transformers = import_models()
-        self._torch = torch
-        self.model_id = model
+        super().__init__("Blip2Processor", "Blip2ForConditionalGeneration", model, model_dir, device)
         self.batch_size = max(1, batch_size)
         self.max_new_tokens = max_new_tokens
-        self.device, self.dtype = pick_device(device)
-        self.processor = load_pretrained(transformers.Blip2Processor, model, model_dir)
         # Left padding: the answers are generated after each prompt, so the prompts end together.
         self.processor.tokenizer.padding_side = "left"
-        net = load_pretrained(transformers.Blip2ForConditionalGeneration, model, model_dir)
-        self.model = net.to(self.device, self.dtype).eval()
 
     def caption(
         self,
@@ -61,10 +55,7 @@ class Blip2Captioner:
     def _batch(self, crops: Sequence[object], prompts: Sequence[str]) -> list[str]:
         torch = self._torch
         inputs = self.processor(images=list(crops), text=list(prompts), return_tensors="pt", padding=True)
-        inputs = {
-            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device))
-            for k, v in inputs.items()
-        }
+        inputs = self._inputs(inputs)
         with torch.inference_mode():
             out = self.model.generate(**inputs, max_new_tokens=self.max_new_tokens, do_sample=False)
         n = inputs["input_ids"].shape[1]

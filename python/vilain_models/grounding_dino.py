@@ -15,7 +15,7 @@ from typing import Any
 
 from .boxes import cxcywh_to_pixels
 from .contract import ColorOrder, Detection, ImageInput, load_rgb
-from .runtime import import_models, load_pretrained, pick_device
+from .runtime import Pretrained
 
 DEFAULT_MODEL = "IDEA-Research/grounding-dino-tiny"
 
@@ -36,7 +36,7 @@ def phrase_token_spans(tokenizer: Any, phrases: Sequence[str]) -> list[tuple[int
     return spans
 
 
-class GroundingDinoDetector:
+class GroundingDinoDetector(Pretrained):
     def __init__(
         self,
         model: str = DEFAULT_MODEL,
@@ -46,15 +46,9 @@ class GroundingDinoDetector:
         box_threshold: float = 0.35,
         text_threshold: float = 0.25,
     ) -> None:
-        torch, transformers = import_models()
-        self._torch = torch
-        self.model_id = model
+        super().__init__("AutoProcessor", "AutoModelForZeroShotObjectDetection", model, model_dir, device)
         self.box_threshold = box_threshold
         self.text_threshold = text_threshold
-        self.device, self.dtype = pick_device(device)
-        self.processor = load_pretrained(transformers.AutoProcessor, model, model_dir)
-        net = load_pretrained(transformers.AutoModelForZeroShotObjectDetection, model, model_dir)
-        self.model = net.to(self.device, self.dtype).eval()
 
     def detect(
         self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
@@ -65,10 +59,7 @@ class GroundingDinoDetector:
         rgb = load_rgb(image, color_order)
         h, w = rgb.shape[:2]
         inputs = self.processor(images=rgb, text=text_query(phrases), return_tensors="pt")
-        inputs = {
-            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device))
-            for k, v in inputs.items()
-        }
+        inputs = self._inputs(inputs)
         with torch.inference_mode():
             out = self.model(**inputs)
         probs = out.logits[0].float().sigmoid()  # (queries, tokens)

@@ -13,12 +13,12 @@ from collections.abc import Sequence
 
 from .boxes import cxcywh_to_pixels
 from .contract import ColorOrder, Detection, ImageInput, load_rgb
-from .runtime import import_models, load_pretrained, pick_device
+from .runtime import Pretrained
 
 DEFAULT_MODEL = "google/owlv2-base-patch16-ensemble"
 
 
-class Owlv2Detector:
+class Owlv2Detector(Pretrained):
     def __init__(
         self,
         model: str = DEFAULT_MODEL,
@@ -27,14 +27,8 @@ class Owlv2Detector:
         device: str | None = None,
         box_threshold: float = 0.1,
     ) -> None:
-        torch, transformers = import_models()
-        self._torch = torch
-        self.model_id = model
+        super().__init__("Owlv2Processor", "Owlv2ForObjectDetection", model, model_dir, device)
         self.box_threshold = box_threshold
-        self.device, self.dtype = pick_device(device)
-        self.processor = load_pretrained(transformers.Owlv2Processor, model, model_dir)
-        net = load_pretrained(transformers.Owlv2ForObjectDetection, model, model_dir)
-        self.model = net.to(self.device, self.dtype).eval()
 
     def detect(
         self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
@@ -46,10 +40,7 @@ class Owlv2Detector:
         h, w = rgb.shape[:2]
         queries = [[p.strip().lower() for p in phrases]]
         inputs = self.processor(text=queries, images=rgb, return_tensors="pt", padding=True)
-        inputs = {
-            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device))
-            for k, v in inputs.items()
-        }
+        inputs = self._inputs(inputs)
         with torch.inference_mode():
             out = self.model(**inputs)
         probs = out.logits[0].float().sigmoid()  # (boxes, phrases)

@@ -95,3 +95,33 @@ def load_pretrained(cls: Any, model_id: str, model_dir: str | os.PathLike[str] |
             return cls.from_pretrained(source, local_files_only=True, **kwargs)
         except OSError as e:
             raise MissingWeightsError(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
+
+
+class Pretrained:
+    """A transformers processor and its model, loaded once from local files onto one device: what
+    every neural detector and captioner does first (they subclass it).
+
+    The classes are named as transformers exports them, so that building the subclass is the
+    first moment torch is imported. `_inputs()` moves a processor's output to the model's device,
+    floating-point tensors in the model's precision.
+    """
+
+    def __init__(
+        self,
+        processor_class: str,
+        model_class: str,
+        model_id: str,
+        model_dir: str | os.PathLike[str] | None,
+        device: str | None,
+    ) -> None:
+        self._torch, transformers = import_models()
+        self.model_id = model_id
+        self.device, self.dtype = pick_device(device)
+        self.processor = load_pretrained(getattr(transformers, processor_class), model_id, model_dir)
+        net = load_pretrained(getattr(transformers, model_class), model_id, model_dir)
+        self.model = net.to(self.device, self.dtype).eval()
+
+    def _inputs(self, batch: Any) -> dict[str, Any]:
+        return {
+            k: (v.to(self.device, self.dtype) if v.is_floating_point() else v.to(self.device)) for k, v in batch.items()
+        }
