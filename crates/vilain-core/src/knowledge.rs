@@ -270,8 +270,9 @@ impl Knowledge {
     /// names (numbered `name2` too), or a constant of the domain.
     fn can_name(&self, object: &str, domain: &pddl::Domain) -> bool {
         let numbered = |base: &str| {
+            // `get`, not indexing: the fact's argument is not yet known to be ASCII.
             object.len() > base.len()
-                && object[..base.len()].eq_ignore_ascii_case(base)
+                && object.get(..base.len()).is_some_and(|head| head.eq_ignore_ascii_case(base))
                 && object[base.len()..].chars().all(|c| c.is_ascii_digit())
         };
         self.fixed_objects.iter().any(|f| f.name.eq_ignore_ascii_case(object))
@@ -348,6 +349,9 @@ mod tests {
         assert!(e.to_string().contains("takes 1 argument(s), 0 given"), "{e}");
         let e = cooking_with("(is-workspace cutting_board)", "(not (is-workspace cutting_board))").unwrap_err();
         assert!(e.to_string().contains("one ground atom"), "{e}");
+        // A non-ASCII argument next to a rule's name (`bowl`): refused, not a panic on a char boundary.
+        let e = cooking_with("(is-workspace cutting_board)", "(is-workspace bowé)").unwrap_err();
+        assert!(e.to_string().contains("`bowé`"), "{e}");
     }
 
     #[test]

@@ -162,12 +162,13 @@ pub(super) struct Tok {
     pub(super) kind: Kind,
 }
 
-/// Lowercase words and punctuation with their 1-based columns.
+/// Lowercase words and punctuation with their 1-based columns, counted in characters (what an
+/// editor shows), not bytes.
 pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut start = 0;
-    for (i, c) in text.char_indices() {
+    for (i, c) in text.chars().enumerate() {
         if c.is_alphanumeric() || c == '_' || c == '-' || c == '\'' {
             if cur.is_empty() {
                 start = i;
@@ -211,9 +212,12 @@ pub(super) fn singulars(w: &str) -> Vec<String> {
 pub(super) fn stems(w: &str) -> Vec<String> {
     let Some(s) = w.strip_suffix("ing") else { return Vec::new() };
     let mut v = vec![s.to_string(), format!("{s}e")];
-    let b = s.as_bytes();
-    if b.len() >= 2 && b[b.len() - 1] == b[b.len() - 2] {
-        v.push(s[..s.len() - 1].to_string());
+    // A doubled last letter (cutt → cut); by characters, so a word in any script is safe.
+    let mut last = s.char_indices().rev();
+    if let (Some((at, a)), Some((_, b))) = (last.next(), last.next()) {
+        if a == b {
+            v.push(s[..at].to_string());
+        }
     }
     v
 }
@@ -404,5 +408,27 @@ impl<'a> Vocab<'a> {
             || ordinal(&c).is_some()
             || c == "already"
             || singulars(&c).iter().any(|s| self.is_noun(&self.canonical(s)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stems_of_words_in_any_script() {
+        assert_eq!(stems("cutting"), ["cutt", "cutte", "cut"]);
+        assert_eq!(stems("丸ing"), ["丸", "丸e"]);
+        assert_eq!(stems("丸丸ing"), ["丸丸", "丸丸e", "丸"]);
+        assert!(stems("ing").contains(&String::new()));
+    }
+
+    #[test]
+    fn columns_count_characters() {
+        let words = lex("é slice, the carrot");
+        assert_eq!(words[0], ("é".to_string(), 1));
+        assert_eq!(words[1], ("slice".to_string(), 3));
+        assert_eq!(words[2], (",".to_string(), 8));
+        assert_eq!(words[3], ("the".to_string(), 10));
     }
 }
