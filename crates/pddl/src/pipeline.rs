@@ -60,6 +60,13 @@ impl PlanOptions {
     }
 }
 
+/// `vilain plan`'s defaults with a time limit: what a caller that plans problems it did not
+/// configure itself (CR rounds, scoring, the offline chain) uses, so that it gets the same search
+/// and the same memory limit (half of `ulimit -v`) as the command line.
+pub fn default_config(time_limit: Option<std::time::Duration>) -> PlannerConfig {
+    PlanOptions { time_limit, ..PlanOptions::default() }.config()
+}
+
 /// Half the process's soft address-space limit (`ulimit -v`, read from `/proc/self/limits` on
 /// Linux), or `None` when there is none. A search that stops at this many bytes ends with
 /// "memory limit reached" instead of an allocation failure aborting the process; the other

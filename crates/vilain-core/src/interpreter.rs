@@ -66,7 +66,7 @@ impl Default for InterpretOptions {
             cr_rounds: 2,
             cot: true,
             whole: false,
-            planner: PlannerConfig { time_limit: Some(Duration::from_secs(10)), ..PlannerConfig::default() },
+            planner: pddl::pipeline::default_config(Some(Duration::from_secs(10))),
             exclude_examples: Vec::new(),
             max_diagnostics: 10,
         }

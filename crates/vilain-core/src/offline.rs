@@ -34,9 +34,7 @@ pub struct OfflineOptions {
 
 impl Default for OfflineOptions {
     fn default() -> Self {
-        OfflineOptions {
-            planner: PlannerConfig { time_limit: Some(Duration::from_secs(10)), ..PlannerConfig::default() },
-        }
+        OfflineOptions { planner: pddl::pipeline::default_config(Some(Duration::from_secs(10))) }
     }
 }
 

@@ -467,3 +467,15 @@ fn an_example_that_does_not_fit_the_domain_is_refused_before_any_call() {
     assert_eq!(mock.request_count(), 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_interpreters_planner_defaults_are_the_command_lines() {
+    // Same search and the same memory limit (half of `ulimit -v`) as `vilain plan`, so a huge
+    // problem an LLM wrote ends with "memory limit" instead of an allocation abort.
+    let cli = pddl::PlanOptions { time_limit: Some(std::time::Duration::from_secs(10)), ..Default::default() }.config();
+    let lib = InterpretOptions::default().planner;
+    assert_eq!((lib.search, lib.heuristic, lib.max_memory), (cli.search, cli.heuristic, cli.max_memory));
+    assert_eq!(lib.max_memory, pddl::pipeline::address_space_memory_limit());
+    let offline = vilain_core::offline::OfflineOptions::default().planner;
+    assert_eq!((offline.search, offline.max_memory), (cli.search, cli.max_memory));
+}

@@ -236,9 +236,7 @@ fn run_offline(
     if !args.offline {
         errln!("no LLM configured: the offline chain writes the problem (geometry for the initial state, the instruction grammar for the goal); for an LLM set --llm-url and --model or OPENAI_*");
     }
-    let options = OfflineOptions {
-        planner: pddl::PlanOptions { time_limit: Some(args.time_limit), ..Default::default() }.config(),
-    };
+    let options = OfflineOptions { planner: pddl::pipeline::default_config(Some(args.time_limit)) };
     let out = match offline::interpret(domain, knowledge, scene, &args.instruction, &options) {
         Ok(o) => o,
         Err(e) => {

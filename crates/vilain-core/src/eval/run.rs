@@ -258,10 +258,7 @@ pub async fn run(
             cot: config.cot,
             whole: config.whole,
             exclude_examples: vec![format!("problem{ground_truth}")],
-            planner: pddl::planner::PlannerConfig {
-                time_limit: Some(Duration::from_secs_f64(config.time_limit_s)),
-                ..pddl::planner::PlannerConfig::default()
-            },
+            planner: pddl::pipeline::default_config(Some(Duration::from_secs_f64(config.time_limit_s))),
             ..InterpretOptions::default()
         };
         let interpreter = base.with_options(options);

@@ -13,7 +13,7 @@
 //! plan must pass the strict checker, as Fast Downward's translator would require).
 
 use super::{paper, Compat, Parts};
-use pddl::planner::{Outcome, PlannerConfig};
+use pddl::planner::Outcome;
 use pddl::{Mode, SourceFile};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -287,7 +287,7 @@ fn difference(a: &Parts, b: &Parts) -> Parts {
 }
 
 fn plan_and_validate(domain: &SourceFile, problem: &SourceFile, time_limit: Duration) -> PlanVerdict {
-    let config = PlannerConfig { time_limit: Some(time_limit), ..PlannerConfig::default() };
+    let config = pddl::pipeline::default_config(Some(time_limit));
     match pddl::planner::plan_sources(domain, problem, &config) {
         Err(pddl::planner::SourcesError::Diagnostics(_)) => PlanVerdict::Rejected,
         Err(pddl::planner::SourcesError::Planner { error, .. }) => {
