@@ -133,3 +133,55 @@ mod tests {
         assert!(Limits::deadline_after(now, Duration::from_secs(1)).is_some());
     }
 }
+
+/// A time limit given in seconds: positive, finite, and within what the clock can add to now
+/// (a deadline). `-1`, `0`, `nan`, `inf`, `1e19` and `1e-12` (which rounds to no time at all)
+/// are refused rather than read as "no limit" or left to panic when a deadline is computed.
+/// Every front end (command-line options, environment variables, Python keywords) reads limits
+/// through here, so all of them accept the same values.
+pub fn seconds(secs: f64) -> Result<Duration, String> {
+    if !secs.is_finite() || secs <= 0.0 {
+        return Err(format!("{secs} is not a positive, finite number of seconds"));
+    }
+    let d = Duration::try_from_secs_f64(secs).map_err(|_| format!("{secs} seconds is too long a limit"))?;
+    if d.is_zero() {
+        return Err(format!("{secs} seconds rounds to no time at all"));
+    }
+    Instant::now().checked_add(d).ok_or_else(|| format!("{secs} seconds is too long a limit"))?;
+    Ok(d)
+}
+
+/// [`seconds`] from text, as an option or an environment variable holds it.
+pub fn parse_seconds(text: &str) -> Result<Duration, String> {
+    let secs: f64 = text.trim().parse().map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    seconds(secs).map_err(|e| {
+        if secs.is_finite() {
+            e
+        } else {
+            format!("`{text}` is not a positive, finite number of seconds")
+        }
+    })
+}
+
+#[cfg(test)]
+mod seconds_tests {
+    use super::*;
+
+    #[test]
+    fn accepts_positive_finite_seconds() {
+        assert_eq!(parse_seconds("10"), Ok(Duration::from_secs(10)));
+        assert_eq!(parse_seconds("0.25"), Ok(Duration::from_millis(250)));
+        assert_eq!(parse_seconds(" 1e3 "), Ok(Duration::from_secs(1000)));
+        assert_eq!(seconds(1.5), Ok(Duration::from_millis(1500)));
+    }
+
+    #[test]
+    fn refuses_what_is_no_limit() {
+        for bad in ["-1", "0", "-0", "nan", "NaN", "inf", "-inf", "infinity", "1e19", "1e300", "ten", "", "1e-12"] {
+            assert!(parse_seconds(bad).is_err(), "{bad:?} accepted");
+        }
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0, 1e20, 1e-12] {
+            assert!(seconds(bad).is_err(), "{bad} accepted");
+        }
+    }
+}

@@ -283,7 +283,11 @@ fn timeouts_from_the_environment() {
     assert_eq!((c.request_timeout, c.deadline), (Duration::from_millis(2500), Some(Duration::from_secs(30))));
     let bad = |k: &str| (k == "VILAIN_LLM_DEADLINE").then(|| "soon".to_string());
     let e = LlmConfigBuilder::from_env_with(bad).model("m").base_url("http://127.0.0.1:9/v1").build().unwrap_err();
-    assert!(e.to_string().contains("VILAIN_LLM_DEADLINE is `soon`"), "{e}");
+    assert!(e.to_string().contains("VILAIN_LLM_DEADLINE: `soon` is not a number of seconds"), "{e}");
+    // The command line's rule: a value that rounds to no time at all is refused, not a zero timeout.
+    let tiny = |k: &str| (k == "VILAIN_LLM_TIMEOUT").then(|| "1e-12".to_string());
+    let e = LlmConfigBuilder::from_env_with(tiny).model("m").base_url("http://127.0.0.1:9/v1").build().unwrap_err();
+    assert!(e.to_string().contains("VILAIN_LLM_TIMEOUT: 0.000000000001 seconds rounds to no time"), "{e}");
 }
 
 #[tokio::test]

@@ -1,39 +1,9 @@
 //! Value parsers shared by the subcommands' arguments (clap `value_parser`s): a bad value is a
 //! usage error (exit 2) with clap's message naming the option, never a silent default.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-/// A time limit: positive, finite seconds, within what the clock can add to now (a deadline).
-/// `-1`, `0`, `nan`, `inf` and `1e19` are rejected rather than read as "no limit" or left to
-/// panic when the deadline is computed.
+/// A time limit in seconds, by the one rule every front end uses ([`pddl::limits::parse_seconds`]).
 pub fn positive_seconds(s: &str) -> Result<Duration, String> {
-    let secs: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
-    if !secs.is_finite() || secs <= 0.0 {
-        return Err(format!("`{s}` is not a positive, finite number of seconds"));
-    }
-    let d = Duration::try_from_secs_f64(secs).map_err(|_| format!("{s} seconds is too long a limit"))?;
-    if d.is_zero() {
-        return Err(format!("{s} seconds rounds to no time at all"));
-    }
-    Instant::now().checked_add(d).ok_or_else(|| format!("{s} seconds is too long a limit"))?;
-    Ok(d)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn accepts_positive_finite_seconds() {
-        assert_eq!(positive_seconds("10"), Ok(Duration::from_secs(10)));
-        assert_eq!(positive_seconds("0.25"), Ok(Duration::from_millis(250)));
-        assert_eq!(positive_seconds("1e3"), Ok(Duration::from_secs(1000)));
-    }
-
-    #[test]
-    fn rejects_what_is_no_limit() {
-        for bad in ["-1", "0", "-0", "nan", "NaN", "inf", "-inf", "infinity", "1e19", "1e300", "ten", "", "1e-12"] {
-            assert!(positive_seconds(bad).is_err(), "{bad:?} accepted");
-        }
-    }
+    pddl::limits::parse_seconds(s)
 }

@@ -176,10 +176,10 @@ impl LlmConfigBuilder {
         });
         let mut seconds = |name: &str| {
             let v = get(name)?;
-            match v.parse::<f64>() {
-                Ok(s) if s.is_finite() && s > 0.0 && s < 1e9 => Some(Duration::from_secs_f64(s)),
-                _ => {
-                    invalid = Some(format!("{name} is `{v}`, not a positive number of seconds"));
+            match pddl::limits::parse_seconds(&v) {
+                Ok(d) => Some(d),
+                Err(e) => {
+                    invalid = Some(format!("{name}: {e}"));
                     None
                 }
             }
