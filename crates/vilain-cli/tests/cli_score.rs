@@ -60,3 +60,24 @@ fn a_missing_dataset_or_zero_repeat_is_a_usage_error() {
     let o = vilain(&["--data", "data/prodg", "--domain", "cooking", "--generated", "x", "--repeat", "0"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_mistyped_folder_or_a_zero_time_limit_is_a_usage_error_not_zero_scores() {
+    let score = |generated: &str, extra: &[&str]| {
+        let mut args = vec!["--data", "data/prodg", "--domain", "cooking", "--generated", generated, "--repeat", "1"];
+        args.extend(extra);
+        let o = vilain(&args);
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (code, err) = score("data/prodg/cooking/problemz", &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`data/prodg/cooking/problemz` is not a folder of generated problems"), "{err}");
+    let (code, err) = score("data/prodg/cooking", &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("holds none of the generated problems `problem1.pddl` .. `problem10.pddl`"), "{err}");
+    for bad in ["--time-limit=0", "--time-limit=-1", "--time-limit=nan"] {
+        let (code, err) = score("data/prodg/cooking/problems", &[bad]);
+        assert_eq!(code, Some(2), "--time-limit {bad}: {err}");
+        assert!(err.contains("--time-limit"), "{err}");
+    }
+}

@@ -201,7 +201,7 @@ impl PlanFile {
     fn create(path: &Path) -> Result<PlanFile, ExitCode> {
         match std::fs::File::create(path) {
             Ok(file) => Ok(PlanFile { path: path.to_path_buf(), file }),
-            Err(e) => Err(write_error(path, &e)),
+            Err(e) => Err(write_error(path, &e, exit::USAGE)),
         }
     }
 
@@ -218,11 +218,12 @@ impl PlanFile {
                 }
             }
         }
-        .map_err(|e| write_error(&self.path, &e))
+        // Opened before the search (a bad path is a usage error); failing now is lost output.
+        .map_err(|e| write_error(&self.path, &e, exit::OUTPUT))
     }
 }
 
-fn write_error(path: &Path, e: &std::io::Error) -> ExitCode {
+fn write_error(path: &Path, e: &std::io::Error, status: u8) -> ExitCode {
     errln!("error: cannot write plan file `{}`: {e}", path.display());
-    ExitCode::from(exit::USAGE)
+    ExitCode::from(status)
 }

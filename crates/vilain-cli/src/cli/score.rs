@@ -39,8 +39,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "default")]
     compat: CompatArg,
     /// Planner time limit per problem, in seconds (R_plan).
-    #[arg(long, value_name = "S", default_value_t = 60)]
-    time_limit: u64,
+    #[arg(long, value_name = "S", default_value = "60", value_parser = super::args::positive_seconds)]
+    time_limit: Duration,
     /// Print the metrics and one row per problem as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -53,7 +53,7 @@ pub fn run(args: Args) -> ExitCode {
             CompatArg::Default => Compat::Default,
             CompatArg::Paper => Compat::Paper,
         },
-        time_limit: Duration::from_secs(args.time_limit),
+        time_limit: args.time_limit,
     };
     let report = match score_dir(&args.data, &args.domain, &args.generated, &options) {
         Ok(r) => r,

@@ -45,6 +45,11 @@ pub enum ScoreError {
     BadGroundTruth { path: PathBuf, message: String },
     #[error("--repeat must be at least 1")]
     ZeroRepeat,
+    /// A mistyped folder would otherwise score every problem as missing: zeros, not an error.
+    #[error("`{}` is not a folder of generated problems", .0.display())]
+    NotAFolder(PathBuf),
+    #[error("`{}` holds none of the generated problems `problem1.pddl` .. `problem{last}.pddl`", path.display())]
+    NoGenerated { path: PathBuf, last: usize },
 }
 
 /// Numerators and denominators behind [`Metrics`], so that exact fractions can be asserted.
@@ -160,7 +165,14 @@ pub fn score_dir(
     let truth = ground_truth(&dir.join("problems"), options.compat)?;
     let plans_dir =
         generated.parent().map(|p| p.join("plans")).filter(|p| options.compat == Compat::Paper && p.is_dir());
-    let mut rows = Vec::with_capacity(truth.len() * options.repeat);
+    if !generated.is_dir() {
+        return Err(ScoreError::NotAFolder(generated.to_path_buf()));
+    }
+    let last = truth.len() * options.repeat;
+    if !(1..=last).any(|k| generated.join(format!("problem{k}.pddl")).exists()) {
+        return Err(ScoreError::NoGenerated { path: generated.to_path_buf(), last });
+    }
+    let mut rows = Vec::with_capacity(last);
     for (i, gt) in truth.iter().enumerate() {
         for r in 0..options.repeat {
             let k = i * options.repeat + r + 1;
