@@ -1,6 +1,8 @@
 //! What an interpretation leaves behind: the `--out` folder (`problem.pddl`, `plan`,
-//! `trace.json`) and the JSON shape of `vilain interpret --json`, shared by the CLI, the
-//! bindings and the evaluation so that all three write the same thing.
+//! `trace.json`, and `detections.json` when the boxes came from a detector), written the same
+//! way by every caller, and the JSON shape of `vilain interpret --json` for an LLM run (the
+//! offline chain prints its own [`crate::offline::OfflineInterpretation`]; the bindings build
+//! Python objects from the same data).
 //!
 //! The folder is written as a set: the files go into a fresh staging folder beside the
 //! destination, which then replaces it by renames. A reader sees the old set or the new one,
@@ -30,8 +32,8 @@ pub enum OutputError {
     #[error("`{}` names no folder that can be replaced: give a folder name, e.g. `out`", path.display())]
     NoName { path: PathBuf },
     #[error(
-        "`{}` was not written by vilain: an output folder holds only problem.pddl, plan and trace.json, \
-         and is replaced whole; give a new or empty folder",
+        "`{}` was not written by vilain: an output folder holds only problem.pddl, plan, trace.json and \
+         detections.json, and is replaced whole; give a new or empty folder",
         path.display()
     )]
     ForeignEntry { path: PathBuf },
@@ -224,7 +226,7 @@ impl Interpretation {
         self.trace.attempts.len().saturating_sub(1)
     }
 
-    /// The shape `vilain interpret --json` prints and the bindings return.
+    /// The shape `vilain interpret --json` prints.
     pub fn to_json(&self) -> InterpretationJson<'_> {
         InterpretationJson {
             verdict: self.verdict,
