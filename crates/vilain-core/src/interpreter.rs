@@ -19,11 +19,18 @@
 //! [`estimate::goal`]; or the whole problem, [`estimate::whole`]), assemble P, then judge and
 //! repair it ([`refine`]) until it plans or the rounds run out. The trace types are in
 //! [`crate::trace`].
+//!
+//! When the knowledge file has geometric `[init]` rules and the scene has boxes, the geometric
+//! initial state ([`crate::init_check`]) checks the model's: [`InterpretOptions::init_from`]
+//! says which decides, and disagreements are located warnings in the repair prompt that call
+//! for a round by themselves (a planner never rejects a reversed stack).
 
 use crate::estimate::{self, objects, Part};
 use crate::examples::{self, Example};
+use crate::init_check::{self, InitCheck};
 use crate::knowledge::Knowledge;
 use crate::llm::{ChatModel, LlmError};
+use crate::offline::{Disagreement, InitPolicy, Provenance};
 use crate::prompt::{DomainContext, Target};
 use crate::refine::{self, Judge};
 use crate::scene::Scene;
@@ -54,8 +61,12 @@ pub struct InterpretOptions {
     pub planner: PlannerConfig,
     /// Example ids never drawn (the target itself, in an evaluation).
     pub exclude_examples: Vec<String>,
-    /// At most this many diagnostics go back to the LLM in one repair.
+    /// At most this many diagnostics go back to the LLM in one repair (and as many
+    /// disagreements with the boxes).
     pub max_diagnostics: usize,
+    /// Who decides the initial state when the knowledge file has geometric `[init]` rules and
+    /// the scene has boxes; without either, the LLM alone.
+    pub init_from: InitPolicy,
 }
 
 impl Default for InterpretOptions {
@@ -69,6 +80,7 @@ impl Default for InterpretOptions {
             planner: PlannerConfig { time_limit: Some(Duration::from_secs(10)), ..PlannerConfig::default() },
             exclude_examples: Vec::new(),
             max_diagnostics: 10,
+            init_from: InitPolicy::Llm,
         }
     }
 }
@@ -99,6 +111,9 @@ pub struct Interpretation {
     /// The last attempt's feedback (diagnostics or the unsolvability explanation); empty when
     /// solved. The same text is `trace.attempts.last().feedback`.
     pub feedback: String,
+    /// Where the final P's initial state disagrees with the boxes (`trace.attempts.last()`'s):
+    /// warnings left when the rounds ran out.
+    pub disagreements: Vec<Disagreement>,
     pub trace: Trace,
 }
 
@@ -134,6 +149,7 @@ impl Interpreter {
             });
         }
         knowledge.check_against(&domain)?;
+        init_check::check_rules(&knowledge)?;
         let domain_file = pddl::SourceFile::new(refine::DOMAIN_FILE, domain_file.text());
         let pool = match knowledge.examples_dir() {
             Some(dir) => examples::load(&dir, &knowledge)?,
@@ -184,43 +200,63 @@ impl Interpreter {
         let target = Target { scene, named: &named, instruction };
         let ids = examples.iter().map(|e| e.id.clone()).collect();
         let mut rec = Recorder::new(self.llm.as_ref(), Trace::new(self.llm.model_name(), ids, named.clone()));
+        let check = InitCheck::new(&self.knowledge, &self.domain, scene, &named, instruction, self.options.init_from);
+        let whole = self.options.whole;
 
-        // P = (O, I, G): O by rules, I and G by the LLM (or all of P at once).
+        // P = (O, I, G): O by rules, I and G by the LLM (or all of P at once); under
+        // `geometry` the LLM is not asked for I.
         let objects_pddl = named.to_pddl();
-        let Part { text: mut problem, diagnostics: read } = if self.options.whole {
+        let geometric_init = check.as_ref().filter(|c| c.policy == InitPolicy::Geometry).map(|c| c.geometric.to_pddl());
+        let Part { text: problem, diagnostics: read } = if whole {
             estimate::whole::estimate(&mut rec, &ctx, &examples, target).await?
         } else {
-            let init = estimate::init::estimate(&mut rec, &ctx, &examples, target, &objects_pddl).await?;
+            let init = match &geometric_init {
+                Some(text) => Part { text: text.clone(), diagnostics: Vec::new() },
+                None => estimate::init::estimate(&mut rec, &ctx, &examples, target, &objects_pddl).await?,
+            };
             let goal = estimate::goal::estimate(&mut rec, &ctx, &examples, target, &objects_pddl, &init.text).await?;
             Part {
                 text: assemble(&self.domain.name.text, &objects_pddl, &init.text, &goal.text),
                 diagnostics: init.diagnostics.into_iter().chain(goal.diagnostics).collect(),
             }
         };
+        rec.trace.provenance = provenance(check.as_ref(), whole);
+        if let Some(c) = &check {
+            rec.trace.warnings.extend(c.warnings.iter().cloned());
+        }
+        // The policy applied to each P the model writes, and its init cross-checked.
+        let apply = |p: String| match &check {
+            Some(c) => c.apply(&p),
+            None => (p, Vec::new()),
+        };
 
-        // Corrective re-prompting: judge P, and while it does not plan, show the model why.
+        // Corrective re-prompting: judge P, and while it does not plan (or its init disagrees
+        // with the boxes), show the model why.
         let judge = Judge {
             domain: &self.domain,
             domain_file: &self.domain_file,
             planner: &self.options.planner,
             max_diagnostics: self.options.max_diagnostics,
         };
-        let (mut attempt, mut plan) = judge.judge(0, &problem, read);
+        let (mut problem, disagreements) = apply(problem);
+        let (mut attempt, mut plan) = judge.judge(0, &problem, read, disagreements);
         for round in 1..=self.options.cr_rounds {
-            if attempt.verdict == Verdict::Solved {
+            if !attempt.needs_repair() {
                 break;
             }
             rec.trace.attempts.push(attempt.clone());
             let (rewritten, read) =
                 refine::repair(&mut rec, &ctx, &examples, target, &attempt, round, self.options.cot).await?;
-            problem = rewritten;
-            (attempt, plan) = judge.judge(round, &problem, read);
+            let disagreements;
+            (problem, disagreements) = apply(rewritten);
+            (attempt, plan) = judge.judge(round, &problem, read, disagreements);
         }
         let (verdict, feedback) = (attempt.verdict, attempt.feedback.clone());
+        let disagreements = attempt.disagreements.clone();
         let mut trace = rec.trace;
         trace.attempts.push(attempt);
         trace.total_ms = ms(t0);
-        Ok(Interpretation { problem, verdict, plan, feedback, trace })
+        Ok(Interpretation { problem, verdict, plan, feedback, disagreements, trace })
     }
 
     /// `k` examples by the seed; never the excluded ones, and never the target itself, named or
@@ -245,6 +281,20 @@ impl Interpreter {
         let k = self.options.k.unwrap_or(DEFAULT_K).max(1);
         examples::draw(&self.pool, k, self.options.seed, &exclude)
     }
+}
+
+/// Which estimator made each part of P.
+fn provenance(check: Option<&InitCheck<'_>>, whole: bool) -> Vec<Provenance> {
+    let llm = |part: &str| Provenance {
+        part: part.into(),
+        estimator: if whole { "llm (whole problem)".into() } else { "llm".into() },
+        details: Vec::new(),
+    };
+    vec![
+        Provenance { part: "objects".into(), estimator: "knowledge rules".into(), details: Vec::new() },
+        check.map_or_else(|| llm("init"), |c| c.provenance(whole)),
+        llm("goal"),
+    ]
 }
 
 /// P from its three parts.

@@ -12,7 +12,8 @@
 //! before any LLM call; [`estimate`] holds one module per estimator (objects, init, goal,
 //! whole); [`examples`] the few-shot pool; [`prompt`] the texts; [`refine`] corrective
 //! re-prompting (judge, feedback, repair); [`trace`] the record of a run, as serde data;
-//! [`interpreter`] the short orchestration of them all; [`llm`] the client; [`output`] the `--out` folder and the
+//! [`interpreter`] the short orchestration of them all, with `init_check` (the geometric
+//! cross-check of the LLM's initial state, by [`offline::InitPolicy`]); [`llm`] the client; [`output`] the `--out` folder and the
 //! `--json` shape of a result; [`eval`] the ProDG scores, runs and reports; [`offline`] the
 //! chain with no LLM (geometric initial state, instruction grammar, planner, validator) and the
 //! cross-check of an LLM's initial state. No domain-specific
@@ -21,6 +22,7 @@
 pub mod estimate;
 pub mod eval;
 pub mod examples;
+pub(crate) mod init_check;
 pub mod interpreter;
 pub mod knowledge;
 pub mod llm;

@@ -23,7 +23,7 @@ use crate::knowledge::Knowledge;
 use crate::scene::Scene;
 use crate::Verdict;
 use pddl::planner::{Outcome, Plan, PlannerConfig};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
@@ -41,10 +41,10 @@ impl Default for OfflineOptions {
 }
 
 /// Which estimator produced a part of the problem, as shown to the user and in the trace.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
     /// `objects`, `init` or `goal`.
-    pub part: &'static str,
+    pub part: String,
     /// `knowledge rules`, `geometry`, `pattern: <the constructions read>`.
     pub estimator: String,
     /// Per atom or clause, which rule or pattern made it.
@@ -225,14 +225,14 @@ pub fn interpret(
     let validate_ms = ms(t);
 
     let provenance = vec![
-        Provenance { part: "objects", estimator: "knowledge rules".into(), details: Vec::new() },
+        Provenance { part: "objects".into(), estimator: "knowledge rules".into(), details: Vec::new() },
         Provenance {
-            part: "init",
+            part: "init".into(),
             estimator: "geometry".into(),
             details: init.atoms.iter().map(|a| format!("{} <- {}", a.atom, a.source)).collect(),
         },
         Provenance {
-            part: "goal",
+            part: "goal".into(),
             estimator: format!("pattern: {}", goal.patterns.join("; ")),
             details: goal.patterns.clone(),
         },
@@ -256,7 +256,7 @@ pub fn interpret(
 // ---- cross-checking another initial state ------------------------------------------------
 
 /// Which initial state the problem uses when an LLM also wrote one.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum InitPolicy {
     /// The geometric one; the LLM's is only cross-checked.
@@ -269,7 +269,24 @@ pub enum InitPolicy {
     Agreement,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+impl InitPolicy {
+    pub const ALL: [InitPolicy; 3] = [InitPolicy::Geometry, InitPolicy::Llm, InitPolicy::Agreement];
+
+    /// The stable name: `geometry`, `llm`, `agreement` (the CLI's `--init-from` and the bindings').
+    pub fn name(self) -> &'static str {
+        match self {
+            InitPolicy::Geometry => "geometry",
+            InitPolicy::Llm => "llm",
+            InitPolicy::Agreement => "agreement",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<InitPolicy> {
+        InitPolicy::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Side {
     /// The other init states it; the boxes do not show it.
@@ -279,7 +296,7 @@ pub enum Side {
 }
 
 /// One located disagreement, ready for the CR prompt.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Disagreement {
     pub atom: String,
     pub side: Side,

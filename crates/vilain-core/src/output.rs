@@ -254,6 +254,8 @@ mod tests {
                 objects: Objects::default(),
                 steps: Vec::new(),
                 attempts: Vec::new(),
+                provenance: Vec::new(),
+                warnings: Vec::new(),
                 total_ms: 0.0,
                 prompt_tokens: 0,
                 completion_tokens: 0,

@@ -10,8 +10,11 @@
 use crate::estimate::read_problem;
 use crate::examples::Example;
 use crate::llm::LlmError;
+use crate::offline::{render_disagreements, Disagreement};
 use crate::prompt::{self, DomainContext, Target};
-use crate::trace::{codes, ms, Attempt, Explanation, Recorder, Severity, Stage, TraceDiagnostic, Verdict};
+use crate::trace::{
+    codes, ms, Attempt, Explanation, Recorder, RepairReason, Severity, Stage, TraceDiagnostic, Verdict,
+};
 use pddl::planner::{Outcome, Plan, PlannerConfig};
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -32,8 +35,16 @@ pub(crate) struct Judge<'a> {
 
 impl Judge<'_> {
     /// Checks P and plans it. `read` holds what reading the answers found; an error there (no
-    /// PDDL in the answer) is the verdict without a check.
-    pub fn judge(&self, round: usize, problem: &str, read: Vec<TraceDiagnostic>) -> (Attempt, Option<Plan>) {
+    /// PDDL in the answer) is the verdict without a check. `disagreements` (the geometric
+    /// cross-check of P's initial state) join the feedback, and call for a repair of a P that
+    /// plans.
+    pub fn judge(
+        &self,
+        round: usize,
+        problem: &str,
+        read: Vec<TraceDiagnostic>,
+        disagreements: Vec<Disagreement>,
+    ) -> (Attempt, Option<Plan>) {
         let mut attempt = Attempt {
             round,
             problem: problem.to_string(),
@@ -42,11 +53,16 @@ impl Judge<'_> {
             explanation: None,
             limit: None,
             plan_length: None,
+            disagreements,
+            repair_reason: None,
             feedback: String::new(),
             check_ms: 0.0,
             plan_ms: 0.0,
         };
         let plan = self.check_and_plan(&mut attempt);
+        if attempt.verdict == Verdict::Solved && !attempt.disagreements.is_empty() {
+            attempt.repair_reason = Some(RepairReason::GeometryDisagrees);
+        }
         attempt.feedback = feedback(&attempt, self.max_diagnostics);
         (attempt, plan)
     }
@@ -101,8 +117,12 @@ impl Judge<'_> {
     }
 }
 
+/// The heading of the disagreements in the feedback.
+pub const GEOMETRY_HEADING: &str = "The boxes in the scene disagree with the initial state:";
+
 /// What the model is told about an attempt: its errors (at most `max`, each with the line of P
-/// it points at), the planner's explanation, or the limit hit. Empty when solved.
+/// it points at), the planner's explanation, or the limit hit; then where the initial state
+/// disagrees with the boxes (at most `max`, located in the init). Empty when solved and agreed.
 pub fn feedback(a: &Attempt, max: usize) -> String {
     let mut out = String::new();
     match a.verdict {
@@ -124,6 +144,17 @@ pub fn feedback(a: &Attempt, max: usize) -> String {
         Verdict::LimitReached => {
             let limit = a.limit.as_deref().unwrap_or("a");
             let _ = write!(out, "the planner found no plan before a limit was reached ({limit} limit)");
+        }
+    }
+    if !a.disagreements.is_empty() {
+        if !out.trim().is_empty() {
+            out = format!("{}\n\n", out.trim_end());
+        }
+        let shown = &a.disagreements[..a.disagreements.len().min(max.max(1))];
+        let _ = writeln!(out, "{GEOMETRY_HEADING}\n{}", render_disagreements(shown));
+        let more = a.disagreements.len() - shown.len();
+        if more > 0 {
+            let _ = writeln!(out, "... and {more} more disagreements");
         }
     }
     out.trim_end().to_string()
@@ -200,6 +231,8 @@ mod tests {
             explanation: None,
             limit: None,
             plan_length: None,
+            disagreements: Vec::new(),
+            repair_reason: None,
             feedback: String::new(),
             check_ms: 0.0,
             plan_ms: 0.0,

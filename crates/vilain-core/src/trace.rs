@@ -9,6 +9,7 @@
 
 use crate::estimate::objects::Objects;
 use crate::llm::ChatMessage;
+use crate::offline::{Disagreement, Provenance};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -24,6 +25,23 @@ pub enum Verdict {
     Unsolvable,
     /// The planner ran out of time or memory.
     LimitReached,
+}
+
+/// Why a round was repaired although its [`Verdict`] is [`Verdict::Solved`]: a planner accepts
+/// a reversed stack, so a plan alone does not end corrective re-prompting. Stable codes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RepairReason {
+    /// The LLM's initial state disagrees with what the boxes show ([`Attempt::disagreements`]).
+    GeometryDisagrees,
+}
+
+impl RepairReason {
+    pub fn code(self) -> &'static str {
+        match self {
+            RepairReason::GeometryDisagrees => "geometry-disagrees",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -203,6 +221,14 @@ pub struct Attempt {
     /// Steps of the plan found.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plan_length: Option<usize>,
+    /// Where the LLM's initial state disagrees with the geometric one (the knowledge file's
+    /// `[init]` rules over the boxes); located in the LLM's `(:init ...)` as written. Warnings:
+    /// they go into the feedback, and never make P fail a check.
+    #[serde(default)]
+    pub disagreements: Vec<Disagreement>,
+    /// Set when the round is repaired for a reason its verdict does not give.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repair_reason: Option<RepairReason>,
     /// What was sent back to the LLM in the next round: rendered from the fields above.
     pub feedback: String,
     pub check_ms: f64,
@@ -213,6 +239,11 @@ impl Attempt {
     pub fn errors(&self) -> impl Iterator<Item = &TraceDiagnostic> {
         self.diagnostics.iter().filter(|d| d.is_error())
     }
+
+    /// Whether another corrective round is called for (while rounds remain).
+    pub fn needs_repair(&self) -> bool {
+        self.verdict != Verdict::Solved || self.repair_reason.is_some()
+    }
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -222,6 +253,12 @@ pub struct Trace {
     pub objects: Objects,
     pub steps: Vec<Step>,
     pub attempts: Vec<Attempt>,
+    /// Which estimator produced each part of P: `objects`, `init`, `goal`.
+    #[serde(default)]
+    pub provenance: Vec<Provenance>,
+    /// What the estimators could not decide (near-equal box widths, ...), once per run.
+    #[serde(default)]
+    pub warnings: Vec<String>,
     pub total_ms: f64,
     pub prompt_tokens: u64,
     pub completion_tokens: u64,
@@ -236,6 +273,8 @@ impl Trace {
             objects,
             steps: Vec::new(),
             attempts: Vec::new(),
+            provenance: Vec::new(),
+            warnings: Vec::new(),
             total_ms: 0.0,
             prompt_tokens: 0,
             completion_tokens: 0,
