@@ -12,6 +12,7 @@
 //! unwritable place is found before any LLM call); [`OutputDir::commit`] writes and swaps.
 
 use crate::interpreter::Interpretation;
+use crate::offline::Disagreement;
 use crate::trace::{Trace, Verdict};
 use serde::Serialize;
 use std::fs;
@@ -215,6 +216,9 @@ pub struct InterpretationJson<'a> {
     pub feedback: &'a str,
     /// Corrective re-prompting rounds run.
     pub rounds: usize,
+    /// Where the final P's initial state disagrees with the boxes (each attempt's are in the
+    /// trace); empty without geometric `[init]` rules or boxes.
+    pub disagreements: &'a [Disagreement],
     pub trace: &'a Trace,
 }
 
@@ -232,6 +236,7 @@ impl Interpretation {
             plan: self.plan.as_ref().map(|p| p.to_string()),
             feedback: &self.feedback,
             rounds: self.rounds(),
+            disagreements: &self.disagreements,
             trace: &self.trace,
         }
     }
@@ -248,6 +253,7 @@ mod tests {
             verdict: if plan { Verdict::Solved } else { Verdict::Unsolvable },
             plan: plan.then(|| pddl::planner::Plan { steps: Vec::new(), cost: 0, unit_cost: true }),
             feedback: String::new(),
+            disagreements: Vec::new(),
             trace: Trace {
                 model: "m".into(),
                 examples: Vec::new(),

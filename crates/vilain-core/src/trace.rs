@@ -222,7 +222,8 @@ pub struct Attempt {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plan_length: Option<usize>,
     /// Where the LLM's initial state disagrees with the geometric one (the knowledge file's
-    /// `[init]` rules over the boxes); located in the LLM's `(:init ...)` as written. Warnings:
+    /// `[init]` rules over the boxes); located in the LLM's `(:init ...)` as it stands in P (line 1
+    /// is `(:init`). Warnings:
     /// they go into the feedback, and never make P fail a check.
     #[serde(default)]
     pub disagreements: Vec<Disagreement>,

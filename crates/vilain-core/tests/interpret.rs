@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use support::mock_llm::{MockLlm, MockReply, RecordedRequest};
+use support::mock_llm::{MockLlm, MockReply};
+use support::prompts::stage;
 use vilain_core::interpreter::Stage;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig, RetryPolicy};
 use vilain_core::{InterpretOptions, Interpreter, Knowledge, Scene, Verdict};
@@ -70,24 +71,6 @@ fn interpreter(llm: Arc<LlmClient>, options: InterpretOptions) -> Interpreter {
 
 fn scene() -> Scene {
     Scene::load(&cooking("annotated_bboxes/problem1.json")).unwrap()
-}
-
-/// Which prompt a request is.
-fn stage(r: &RecordedRequest) -> &'static str {
-    let last = r.last_user_message().unwrap_or_default();
-    if last.contains("Rewrite the PDDL problem") {
-        "rewrite"
-    } else if last.contains(vilain_core::prompt::COT_QUESTION) {
-        "analysis"
-    } else if last.contains("Write the initial state") {
-        "init"
-    } else if last.contains("Write the goal") {
-        "goal"
-    } else if last.contains("Write the PDDL problem") {
-        "whole"
-    } else {
-        "unknown"
-    }
 }
 
 fn rt() -> tokio::runtime::Runtime {
