@@ -156,3 +156,77 @@ fn an_unreachable_llm_exits_3() {
     let o = vilain(&args).env("VILAIN_LLM_CACHE_MODE", "off").output().unwrap();
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
 }
+
+/// `--init-from`: blocksworld 2 (pink on purple on blue), a model that writes the stack upside
+/// down. `geometry` never asks it for the init; `llm` keeps its init and reports where the boxes
+/// disagree; an unknown policy is a usage error that lists the known ones.
+#[test]
+fn init_from_picks_who_decides_the_initial_state() {
+    const REVERSED: &str = "(:init (ontable pink_block) (ontable red_block) (on blue_block purple_block) \
+(on purple_block pink_block) (clear blue_block) (clear red_block) (handempty robot))";
+    let goal = "(:goal (and (on red_block blue_block) (on blue_block purple_block) (on purple_block pink_block)))";
+    let mock = MockLlm::handler(move |r| {
+        let last = r.last_user_message().unwrap_or_default();
+        if last.contains("Write the initial state") {
+            MockReply::ok(REVERSED)
+        } else {
+            MockReply::ok(goal)
+        }
+    });
+    let url = mock.base_url();
+    let run = |policy: &str| {
+        vilain(&[
+            "--domain",
+            "data/prodg/blocksworld/domain.pddl",
+            "--knowledge",
+            "knowledge/blocksworld.toml",
+            "--detections",
+            "data/prodg/blocksworld/annotated_bboxes/problem2.json",
+            "--instruction",
+            "Create a stack of blocks: red over blue over purple over pink.",
+            "--exclude-example",
+            "problem2",
+            "--llm-url",
+            &url,
+            "--model",
+            "mock",
+            "--cr",
+            "0",
+            "--json",
+            "--init-from",
+            policy,
+        ])
+        .output()
+        .unwrap()
+    };
+
+    let o = run("geometry");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(mock.request_count(), 1, "the goal only");
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let init = |j: &serde_json::Value| {
+        let p = j["problem"].as_str().unwrap().to_string();
+        p[p.find("(:init").unwrap()..p.find("(:goal").unwrap()].to_string()
+    };
+    let got = init(&json);
+    assert!(got.contains("(on pink_block purple_block)") && !got.contains("(on blue_block purple_block)"), "{got}");
+    assert_eq!(json["trace"]["provenance"][1]["estimator"], "geometry (the LLM was not asked for it)");
+    assert_eq!(json["disagreements"], serde_json::json!([]));
+
+    let o = run("llm");
+    assert_eq!(o.status.code(), Some(0), "a plan was found: {}", stderr(&o));
+    assert_eq!(mock.request_count(), 3, "init and goal asked");
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(init(&json).contains("(on blue_block purple_block)"), "the LLM's init kept");
+    let found = json["disagreements"].as_array().unwrap();
+    assert!(
+        found.iter().any(|d| d["atom"] == "(on blue_block purple_block)" && d["side"] == "only-other"),
+        "{found:?}"
+    );
+    assert!(json["feedback"].as_str().unwrap().contains("you wrote (on blue_block purple_block)"));
+
+    let o = run("boxes");
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--init-from") && e.contains("geometry") && e.contains("agreement"), "{e}");
+}

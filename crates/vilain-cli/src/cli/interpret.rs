@@ -8,7 +8,7 @@ use std::time::Duration;
 use vilain_core::interpreter::{InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
-use vilain_core::offline::{self, OfflineError, OfflineOptions};
+use vilain_core::offline::{self, InitPolicy, OfflineError, OfflineOptions};
 use vilain_core::output::OutputDir;
 use vilain_core::perception::{self, PerceptionOptions};
 use vilain_core::scene::Scene;
@@ -70,6 +70,12 @@ pub struct Args {
     /// ViLaIn-whole: one prompt writes the whole problem.
     #[arg(long)]
     whole: bool,
+    /// With an LLM: who decides the initial state when the knowledge file has geometric [init]
+    /// rules and the scene has boxes. `llm`: the LLM's, cross-checked (disagreements go back to
+    /// it as located warnings, one CR round each while rounds remain); `geometry`: the boxes'
+    /// (the LLM is not asked for it); `agreement`: the atoms both give.
+    #[arg(long, value_enum, default_value_t = InitFromArg::Llm)]
+    init_from: InitFromArg,
     /// Few-shot examples per prompt (default: the knowledge file's, else 3).
     #[arg(long)]
     k: Option<usize>,
@@ -94,6 +100,23 @@ pub struct Args {
     /// Print one JSON object on stdout instead of the text report.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum InitFromArg {
+    Geometry,
+    Llm,
+    Agreement,
+}
+
+impl From<InitFromArg> for InitPolicy {
+    fn from(a: InitFromArg) -> InitPolicy {
+        match a {
+            InitFromArg::Geometry => InitPolicy::Geometry,
+            InitFromArg::Llm => InitPolicy::Llm,
+            InitFromArg::Agreement => InitPolicy::Agreement,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -306,6 +329,7 @@ fn run_llm(
         whole: args.whole,
         seed: args.seed,
         exclude_examples: args.exclude_examples.clone(),
+        init_from: args.init_from.into(),
         ..InterpretOptions::default()
     };
     options.planner.time_limit = Some(args.time_limit);
@@ -338,6 +362,12 @@ fn run_llm(
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out.to_json()).expect("plain data serializes"));
     } else {
+        for p in &out.trace.provenance {
+            errln!("{p}");
+        }
+        for w in &out.trace.warnings {
+            errln!("warning: {w}");
+        }
         outln!("{}", out.problem.trim_end());
         if let Some(plan) = &out.plan {
             outln!("\n; plan\n{plan}");
