@@ -143,3 +143,51 @@ def test_scene_as_detections_list(mock_llm: MockLlm) -> None:
 def test_llm_repr_hides_the_key() -> None:
     llm = vilain.LLM("m", base_url="http://user:pw@127.0.0.1:9/v1", api_key=KEY)
     assert KEY not in repr(llm) and "pw" not in repr(llm) and "pw" not in llm.base_url
+
+
+BLOCKS = PRODG / "blocksworld"
+BLOCKS_TRUTH = (BLOCKS / "problems" / "problem2.pddl").read_text()
+# blocksworld 2: pink on purple on blue; this init has the stack upside down (and it plans).
+REVERSED = (
+    "(:init (ontable pink_block) (ontable red_block) (on blue_block purple_block) "
+    "(on purple_block pink_block) (clear blue_block) (clear red_block) (handempty robot))"
+)
+
+
+def init_atoms(problem: str) -> set[str]:
+    body = section(problem, "init").strip()[len("(:init") : -1]
+    return {"(" + a.strip().lower() + ")" for a in body.replace(")", "(").split("(") if a.strip()}
+
+
+def blocks(mock: MockLlm, **kw: Any) -> vilain.Interpretation:
+    llm = vilain.LLM("mock-model", base_url=mock.base_url, api_key=KEY, max_attempts=1)
+    interp = vilain.Interpreter(
+        BLOCKS / "domain.pddl", ROOT / "knowledge" / "blocksworld.toml", llm, exclude_examples=["problem2"], **kw
+    )
+    scene = vilain.Scene.load(BLOCKS / "annotated_bboxes" / "problem2.json")
+    return interp.interpret(scene, (BLOCKS / "instructions" / "problem2.txt").read_text())
+
+
+def test_init_from_geometry_asks_no_init_and_uses_the_boxes(mock_llm: MockLlm) -> None:
+    mock_llm.script = [section(BLOCKS_TRUTH, "goal")]
+    out = blocks(mock_llm, init_from="geometry")
+    assert out.solved
+    assert len(mock_llm.requests) == 1 and "Write the goal" in mock_llm.requests[0].last_user_message()
+    assert init_atoms(out.problem) == init_atoms(BLOCKS_TRUTH)
+    assert out.trace["provenance"][1]["estimator"] == "geometry (the LLM was not asked for it)"
+    assert out.disagreements == ()
+
+
+def test_init_from_llm_keeps_its_init_and_reports_where_the_boxes_disagree(mock_llm: MockLlm) -> None:
+    mock_llm.script = [REVERSED, section(BLOCKS_TRUTH, "goal")]
+    out = blocks(mock_llm, init_from="llm", cr_rounds=0)
+    assert out.solved and "(on blue_block purple_block)" in init_atoms(out.problem)
+    wrong = next(d for d in out.disagreements if d.atom == "(on blue_block purple_block)")
+    assert isinstance(wrong, vilain.Disagreement) and wrong.side == "only-other" and wrong.line is not None
+    assert wrong.message.startswith("you wrote (on blue_block purple_block) but blue_block's box is under")
+    assert out.trace["attempts"][0]["repair_reason"] == "geometry-disagrees"
+
+
+def test_init_from_an_unknown_policy_is_a_value_error(mock_llm: MockLlm) -> None:
+    with pytest.raises(ValueError, match="init_from: `boxes` is not one of geometry, llm, agreement"):
+        blocks(mock_llm, init_from="boxes")

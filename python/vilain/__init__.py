@@ -13,6 +13,7 @@ from vilain._api import DomainLike, Interpreter, PlanLike, ProblemLike, SceneLik
 from vilain._types import (
     Action,
     Diagnostic,
+    Disagreement,
     Explanation,
     Failure,
     Interpretation,
@@ -40,6 +41,7 @@ __all__ = [
     "Action",
     "CheckError",
     "Diagnostic",
+    "Disagreement",
     "Domain",
     "DomainLike",
     "Error",

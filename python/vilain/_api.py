@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Any, Union
+from typing import Any, Literal, Union
 
 from vilain import _vilain
 from vilain._types import Interpretation, Plan, Report, Validation
@@ -97,6 +97,12 @@ class Interpreter:
     diagnostics and the planner's explanations go back to it for up to `cr_rounds` rounds of
     corrective re-prompting (with a chain-of-thought question first unless `cot=False`).
     `llm` defaults to `LLM()`, configured from the environment.
+
+    When the knowledge file has geometric `[init]` rules and the scene has boxes, `init_from`
+    says who decides the initial state: `"llm"` (the LLM's, cross-checked: disagreements with
+    the boxes go back to it as located warnings and call for a round by themselves),
+    `"geometry"` (the boxes'; the LLM is not asked for it) or `"agreement"` (the atoms both give).
+    The final problem's disagreements are `Interpretation.disagreements`.
     """
 
     def __init__(
@@ -113,6 +119,7 @@ class Interpreter:
         exclude_examples: Sequence[str] = (),
         time_limit: float = 10.0,
         max_diagnostics: int = 10,
+        init_from: Literal["llm", "geometry", "agreement"] = "llm",
     ) -> None:
         self._native = _vilain.Interpreter(
             domain,
@@ -126,6 +133,7 @@ class Interpreter:
             exclude_examples=list(exclude_examples),
             time_limit=time_limit,
             max_diagnostics=max_diagnostics,
+            init_from=init_from,
         )
 
     def interpret(self, scene: SceneLike, instruction: str) -> Interpretation:

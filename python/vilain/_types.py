@@ -212,6 +212,27 @@ class Validation:
 
 
 @dataclass(frozen=True)
+class Disagreement:
+    """Where the LLM's initial state disagrees with what the scene's boxes show (the knowledge
+    file's geometric `[init]` rules): `side` is `only-other` (the LLM wrote `atom`, the boxes do
+    not show it; `line` and `column` locate it in the init as it stands in P) or
+    `only-geometry` (the boxes show it, the LLM left it out; no location). `message` is in the
+    scene's terms, as the corrective re-prompt gives it to the model."""
+
+    atom: str
+    side: Literal["only-other", "only-geometry"]
+    line: int | None
+    column: int | None
+    message: str
+
+    @classmethod
+    def _from_native(cls, d: Mapping[str, Any]) -> Disagreement:
+        return cls(
+            atom=d["atom"], side=d["side"], line=d.get("line"), column=d.get("column"), message=d["message"]
+        )
+
+
+@dataclass(frozen=True)
 class Interpretation:
     """What the interpreter made of an instruction: the final problem P, its verdict, its plan
     when solved, the last feedback (diagnostics or explanation; empty when solved) and the full
@@ -222,6 +243,8 @@ class Interpretation:
     plan: Plan | None
     feedback: str
     trace: Mapping[str, Any] = field(repr=False, compare=False)
+    # The final P's disagreements with the boxes (each attempt's are in `trace["attempts"]`).
+    disagreements: tuple[Disagreement, ...] = ()
 
     @property
     def solved(self) -> bool:
@@ -236,4 +259,5 @@ class Interpretation:
             plan=Plan._from_native(plan) if plan is not None else None,
             feedback=d.get("feedback", ""),
             trace=d.get("trace", {}),
+            disagreements=tuple(Disagreement._from_native(x) for x in d.get("disagreements", ())),
         )

@@ -1,7 +1,7 @@
 # Stubs of the native module (crates/vilain-py). Checked against it by stubtest in tests/.
 import os
 from collections.abc import Awaitable, Mapping, Sequence
-from typing import Any, Union, final
+from typing import Any, Literal, Union, final
 
 __version__: str
 __all__ = [
@@ -157,6 +157,7 @@ class Interpreter:
         exclude_examples: Sequence[str] = ...,
         time_limit: float = 10.0,
         max_diagnostics: int = 10,
+        init_from: Literal["llm", "geometry", "agreement"] = "llm",
     ) -> Interpreter: ...
     def interpret(self, scene: Scene, instruction: str) -> dict[str, Any]: ...
     def interpret_async(self, scene: Scene, instruction: str) -> Awaitable[dict[str, Any]]: ...

@@ -15,6 +15,7 @@ use std::time::Duration;
 use vilain_core::knowledge::KnowledgeError;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig, LlmError, RetryPolicy};
 use vilain_core::scene::{Detection, SceneError};
+use vilain_core::offline::InitPolicy;
 use vilain_core::{InterpretError, InterpretOptions};
 
 fn knowledge_fail(e: &KnowledgeError) -> Fail {
@@ -313,7 +314,7 @@ fn knowledge_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<vilain_core
 impl Interpreter {
     #[new]
     #[pyo3(signature = (domain, knowledge, llm = None, *, cr_rounds = 2, cot = true, whole = false, k = None,
-        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10))]
+        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10, init_from = "llm"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -328,6 +329,7 @@ impl Interpreter {
         exclude_examples: Vec<String>,
         time_limit: f64,
         max_diagnostics: usize,
+        init_from: &str,
     ) -> PyResult<Self> {
         let d = domain_input(domain, "domain")?;
         let knowledge = knowledge_arg(py, knowledge)?;
@@ -338,7 +340,12 @@ impl Interpreter {
         if !(time_limit.is_finite() && time_limit > 0.0) {
             return Err(PyValueError::new_err(format!("time_limit: {time_limit} is not a number of seconds > 0")));
         }
+        let init_from = InitPolicy::from_name(init_from).ok_or_else(|| {
+            let known: Vec<&str> = InitPolicy::ALL.iter().map(|p| p.name()).collect();
+            PyValueError::new_err(format!("init_from: `{init_from}` is not one of {}", known.join(", ")))
+        })?;
         let mut options = InterpretOptions {
+            init_from,
             cr_rounds,
             cot,
             whole,
