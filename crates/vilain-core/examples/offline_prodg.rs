@@ -1,6 +1,8 @@
 //! The offline chain (no LLM) on ProDG's 30 problems with the annotated boxes: per domain,
 //! R_syntax, R_plan (plan found and validated), exact matches of O, I, G and all three against
-//! the ground truth, and the chain's time per problem without process start-up.
+//! the ground truth, goals that hold the whole ground-truth goal (a superset: what R_part and
+//! R_all count; blocksworld's stack tops add `clear` atoms most ground truths leave out), and
+//! the chain's time per problem without process start-up.
 //!
 //!     cargo run --release -p vilain-core --example offline_prodg [-- REPEATS]
 //!
@@ -48,13 +50,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let repeats: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(20);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    println!("| domain | R_syntax | R_plan | O exact | I exact | G exact | all exact | estimate ms (median, max) | chain ms (median, max) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| domain | R_syntax | R_plan | O exact | I exact | G exact | all exact | G ⊇ truth | all (G ⊇) | estimate ms (median, max) | chain ms (median, max) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for name in ["cooking", "blocksworld", "hanoi"] {
         let dir = root.join("data/prodg").join(name);
         let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
         let knowledge = Knowledge::load(&root.join(format!("knowledge/{name}.toml"))).unwrap();
         let (mut syntax, mut planned, mut exact, mut all) = (0, 0, [0; 3], 0);
+        let (mut holds, mut all_holds) = (0, 0);
         let (mut est, mut chain) = (Vec::new(), Vec::new());
         let mut failures = Vec::new();
         for n in 1..=10 {
@@ -85,18 +88,22 @@ fn main() {
                         exact[i] += usize::from(same[i]);
                     }
                     all += usize::from(same.iter().all(|s| *s));
+                    let superset = got[2].is_superset(&truth[2]);
+                    holds += usize::from(superset);
+                    all_holds += usize::from(same[0] && same[1] && superset);
                 }
             }
         }
         let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
         println!(
-            "| {name} | {:.2} | {:.2} | {}/10 | {}/10 | {}/10 | {:.2} | {:.2}, {:.2} | {:.2}, {:.2} |",
+            "| {name} | {:.2} | {:.2} | {}/10 | {}/10 | {}/10 | {:.2} | {holds}/10 | {:.2} | {:.2}, {:.2} | {:.2}, {:.2} |",
             syntax as f64 / 10.0,
             planned as f64 / 10.0,
             exact[0],
             exact[1],
             exact[2],
             all as f64 / 10.0,
+            all_holds as f64 / 10.0,
             median(est.clone()),
             max(&est),
             median(chain.clone()),

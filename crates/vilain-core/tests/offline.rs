@@ -65,12 +65,13 @@ fn run(name: &str, n: usize) -> offline::OfflineInterpretation {
 
 #[test]
 fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_truth() {
-    // Exact matches per domain (objects, init, goal), of the problems that plan:
-    // - blocksworld 7 does not run: the box phrased "orange block" is blue_block in the ground
-    //   truth, and the grammar refuses the instruction's `blue`, which names nothing in the scene;
-    // - blocksworld 3: the ground truth adds `clear` for the stack tops, which the instruction
-    //   does not ask for (and problems 6, 8, 10 do not have): G differs.
-    let expected = [("cooking", (10, 10, 10)), ("blocksworld", (9, 9, 8)), ("hanoi", (10, 10, 10))];
+    // Matches per domain (objects and init exact; goal holding the ground truth), of the
+    // problems that plan. blocksworld 7 does not run: the box phrased "orange block" is
+    // blue_block in the ground truth, and the grammar refuses the instruction's `blue`, which
+    // names nothing in the scene. blocksworld's goals also give the stack tops `clear`
+    // (`[goal.stack_top]`): problem 3's ground truth has them, the others leave them out, so
+    // their goals are supersets by those atoms alone, and their plans are still valid.
+    let expected = [("cooking", (10, 10, 10)), ("blocksworld", (9, 9, 9)), ("hanoi", (10, 10, 10))];
     for (name, (eo, ei, eg)) in expected {
         let (mut o, mut i, mut g) = (0, 0, 0);
         for n in 1..=10 {
@@ -99,7 +100,10 @@ fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_trut
             let (got, want) = (parts(&out.problem), parts(&truth));
             o += usize::from(got.objects == want.objects);
             i += usize::from(got.init == want.init);
-            g += usize::from(got.goal == want.goal);
+            let extra: Vec<&String> = got.goal.difference(&want.goal).collect();
+            assert!(extra.iter().all(|a| name == "blocksworld" && a.starts_with("(clear ")), "{name} {n}: {extra:?}");
+            assert_eq!(extra.is_empty(), name != "blocksworld" || n == 3, "{name} {n}: {extra:?}");
+            g += usize::from(got.goal.is_superset(&want.goal));
         }
         assert_eq!((o, i, g), (eo, ei, eg), "{name}: exact matches (objects, init, goal)");
     }

@@ -14,8 +14,8 @@ use std::sync::Arc;
 use std::time::Duration;
 use vilain_core::knowledge::KnowledgeError;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig, LlmError, RetryPolicy};
-use vilain_core::scene::{Detection, SceneError};
 use vilain_core::offline::InitPolicy;
+use vilain_core::scene::{Detection, SceneError};
 use vilain_core::{InterpretError, InterpretOptions};
 
 fn knowledge_fail(e: &KnowledgeError) -> Fail {

@@ -25,6 +25,10 @@
 //! words = ["table", "floor"]
 //! class = "block"
 //! emit = "(ontable ?x)"
+//!
+//! [goal.stack_top]             # optional: what "a stack: X over Y" says of its top X
+//! stacked = "(on ?x ?y)"       # a goal atom that puts ?x on ?y
+//! emit = "(clear ?x)"          # for each ?x of those that is no such atom's ?y
 //! ```
 //!
 //! Clauses split at "then", "after", a second verb, ";" and "."; "the carrot in the bowl and the
@@ -59,6 +63,18 @@ pub struct GoalGrammar {
     pub relations: Vec<RelationWords>,
     #[serde(default, rename = "surface")]
     pub surfaces: Vec<SurfaceWords>,
+    /// What the top of each described stack gets; none by default.
+    #[serde(default)]
+    pub stack_top: Option<StackTop>,
+}
+
+/// The top of a described stack: every `?x` of a goal atom shaped like `stacked` that is the
+/// `?y` of none gets `emit` ("yellow over green over pink": yellow is the top, and clear).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StackTop {
+    pub stacked: String,
+    pub emit: String,
 }
 
 /// A place that is no object: "on the table" → `(ontable ?x)`.
@@ -117,6 +133,8 @@ pub enum GoalErrorKind {
     Contradiction,
     /// Nothing in the instruction reads as a goal.
     NoGoal,
+    /// A `[goal]` rule of the knowledge file does not read (`stack_top`).
+    BadRule,
 }
 
 impl GoalErrorKind {
@@ -129,6 +147,7 @@ impl GoalErrorKind {
             GoalErrorKind::Incomplete => "goal-incomplete",
             GoalErrorKind::Contradiction => "goal-contradiction",
             GoalErrorKind::NoGoal => "goal-no-goal",
+            GoalErrorKind::BadRule => "goal-bad-rule",
         }
     }
 }
@@ -267,6 +286,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     }
     if reader.out.atoms.is_empty() {
         return Err(err(GoalErrorKind::NoGoal, None, None, format!("no goal in `{}`", instruction.trim())));
+    }
+    if let Some(top) = &g.stack_top {
+        reader.stack_tops(top)?;
     }
     reader.out.warnings = std::mem::take(&mut reader.r.warnings);
     Ok(reader.out)

@@ -3,7 +3,7 @@
 
 use super::phrases::{err, El, Np, Resolver};
 use super::words::{Order, Tok, BIG, DOWN, SMALL, UP};
-use super::{GoalError, GoalErrorKind, GoalGrammar, PatternGoal, StackOrder};
+use super::{GoalError, GoalErrorKind, GoalGrammar, PatternGoal, StackOrder, StackTop};
 use crate::estimate::geometric_init::Described;
 
 pub(super) struct Reader<'a> {
@@ -383,5 +383,53 @@ impl Reader<'_> {
             Some(&text),
             format!("`{text}` reads as a condition, and only size orders (\"larger disks below\") are understood"),
         ))
+    }
+
+    /// `[goal.stack_top]`: the top of each stack the goal describes, over all its clauses (a
+    /// block that one clause tops and another puts something on is no top).
+    pub(super) fn stack_tops(&mut self, rule: &StackTop) -> Result<(), GoalError> {
+        let bad = |m: String| err(GoalErrorKind::BadRule, None, Some(&rule.stacked), m);
+        let shape: Vec<String> = rule
+            .stacked
+            .trim()
+            .strip_prefix('(')
+            .and_then(|t| t.strip_suffix(')'))
+            .map(|t| t.split_whitespace().map(str::to_ascii_lowercase).collect())
+            .unwrap_or_default();
+        let at = |v: &str| shape.iter().position(|w| w == v).filter(|&i| i > 0);
+        let (Some(xi), Some(yi)) = (at("?x"), at("?y")) else {
+            return Err(bad(format!(
+                "knowledge [goal.stack_top] `stacked = \"{}\"` is not `(predicate ... ?x ... ?y ...)`",
+                rule.stacked
+            )));
+        };
+        if rule.emit.contains("?y") || !rule.emit.contains("?x") {
+            return Err(bad(format!("knowledge [goal.stack_top] `emit = \"{}\"` must name ?x and not ?y", rule.emit)));
+        }
+        let mut uppers: Vec<String> = Vec::new();
+        let mut lowers: Vec<String> = Vec::new();
+        for atom in &self.out.atoms {
+            let words: Vec<&str> = atom.trim_matches(|c| c == '(' || c == ')').split_whitespace().collect();
+            let fits = words.len() == shape.len()
+                && shape.iter().zip(&words).all(|(s, w)| s.starts_with('?') || s.as_str() == *w);
+            if fits {
+                uppers.push(words[xi].to_string());
+                lowers.push(words[yi].to_string());
+            }
+        }
+        let mut tops: Vec<String> = Vec::new();
+        for x in uppers {
+            if !lowers.contains(&x) && !tops.contains(&x) {
+                tops.push(x);
+            }
+        }
+        if tops.is_empty() {
+            return Ok(());
+        }
+        for t in &tops {
+            self.push(fill(&rule.emit, t, None));
+        }
+        self.out.patterns.push(format!("stack tops `{}`: {}", rule.emit, tops.join(", ")));
+        Ok(())
     }
 }
