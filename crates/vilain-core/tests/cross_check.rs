@@ -252,3 +252,62 @@ fn without_boxes_or_without_rules_nothing_is_cross_checked() {
     assert_eq!(mock.requests().iter().map(stage).collect::<Vec<_>>()[0], "init");
     assert!(out.trace.attempts.iter().all(|a| a.disagreements.is_empty()));
 }
+
+#[test]
+fn whole_mode_under_geometry_replaces_the_init_of_the_llms_problem() {
+    let bad = truth_text().replace(
+        "(on pink_block purple_block)\n        (on purple_block blue_block)",
+        "(on blue_block purple_block)\n        (on purple_block pink_block)",
+    );
+    assert_ne!(bad, truth_text(), "the fixture really reverses the stack");
+    let answer = bad.clone();
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "whole" => MockReply::ok(answer.clone()),
+        other => MockReply::error(400, format!("unexpected prompt: {other}")),
+    });
+    let options = InterpretOptions { whole: true, init_from: InitPolicy::Geometry, ..Default::default() };
+    let out = run(&interpreter(&mock, knowledge(), options), &scene());
+    assert_eq!(mock.request_count(), 1);
+    assert_eq!(out.verdict, Verdict::Solved);
+    assert_eq!(init_atoms(&out.problem), init_atoms(&truth_text()), "{}", out.problem);
+    assert_eq!(out.trace.provenance[1].to_string(), "init: geometry (replacing the init of the LLM's whole problem)");
+
+    // Under `llm` the same answer is kept and located in the whole problem's init.
+    let answer = bad.clone();
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "whole" => MockReply::ok(answer.clone()),
+        other => MockReply::error(400, format!("unexpected prompt: {other}")),
+    });
+    let options = InterpretOptions { whole: true, cr_rounds: 0, ..Default::default() };
+    let out = run(&interpreter(&mock, knowledge(), options), &scene());
+    let wrong = out.disagreements.iter().find(|d| d.atom == "(on blue_block purple_block)").unwrap();
+    // The truth file's init: `(:init` then the two ontable and two clear lines come first.
+    assert_eq!((wrong.line, wrong.column), (Some(6), Some(9)));
+}
+
+#[test]
+fn object_states_are_not_checked_when_the_grammar_cannot_read_the_instruction() {
+    // cooking 8: the tomato is already sliced, which only the instruction says. An instruction
+    // the grammar cannot read leaves the states to the LLM, and the trace says so.
+    let dir = root().join("data/prodg/cooking");
+    let truth = std::fs::read_to_string(dir.join("problems/problem8.pddl")).unwrap();
+    let p = pddl::parse_problem(&pddl::SourceFile::new("p8", truth.clone())).value.unwrap();
+    let (init, goal) = (pddl::print::init_section(&p.init), pddl::print::goal_section(p.goal.as_ref().unwrap()));
+    let mock = MockLlm::handler(move |r| match stage(r) {
+        "init" => MockReply::ok(init.clone()),
+        "goal" => MockReply::ok(goal.clone()),
+        other => MockReply::error(400, format!("unexpected prompt: {other}")),
+    });
+    let config = LlmConfig::builder().base_url(mock.base_url()).model("m").build().unwrap();
+    let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
+    let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
+    let options = InterpretOptions { exclude_examples: vec!["problem8".into()], ..Default::default() };
+    let interp = Interpreter::new(domain, knowledge, Arc::new(LlmClient::new(config).unwrap()), options).unwrap();
+    let scene = Scene::load(&dir.join("annotated_bboxes/problem8.json")).unwrap();
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let out = rt.block_on(interp.interpret(&scene, "Juggle the cucumber, then the tomatoes, into a bowl")).unwrap();
+    assert_eq!(out.verdict, Verdict::Solved);
+    assert!(out.trace.attempts[0].disagreements.is_empty(), "{:?}", out.trace.attempts[0].disagreements);
+    assert_eq!(mock.request_count(), 2, "no repair");
+    assert!(out.trace.warnings.iter().any(|w| w.contains("not cross-checked")), "{:?}", out.trace.warnings);
+}
