@@ -72,8 +72,8 @@ pub struct Args {
     whole: bool,
     /// With an LLM: who decides the initial state when the knowledge file has geometric [init]
     /// rules and the scene has boxes. `llm`: the LLM's, cross-checked (disagreements go back to
-    /// it as located warnings, one CR round each while rounds remain); `geometry`: the boxes'
-    /// (the LLM is not asked for it); `agreement`: the atoms both give.
+    /// it as located warnings and call for a CR round by themselves while rounds remain);
+    /// `geometry`: the boxes' (the LLM is not asked for it); `agreement`: the atoms both give.
     #[arg(long, value_enum, default_value_t = InitFromArg::Llm)]
     init_from: InitFromArg,
     /// Few-shot examples per prompt (default: the knowledge file's, else 3).
