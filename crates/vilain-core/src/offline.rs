@@ -306,34 +306,69 @@ pub struct Disagreement {
     pub message: String,
 }
 
-/// The atoms of an `(:init ...)` text (or a bare list of atoms) with their offsets; `(not ...)`
-/// and numeric parts are skipped.
+/// The facts of an `(:init ...)` text (or a bare list of atoms) with their byte offsets: the
+/// innermost lists that are not under `(not ...)` or `(= ...)`, so a negated atom is never read
+/// as stated and a numeric fluent never as a fact; `;` comments are skipped.
 fn atoms_with_offsets(text: &str) -> Vec<(String, usize)> {
-    let b = text.as_bytes();
+    struct Open {
+        at: usize,
+        words: Vec<String>,
+        has_list: bool,
+    }
     let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'(' {
-            let close = text[i + 1..].find(')').map(|c| i + 1 + c);
-            let open_inner = text[i + 1..].find('(').map(|c| i + 1 + c);
-            if let Some(c) = close.filter(|&c| open_inner.is_none_or(|o| o > c)) {
-                let inner: Vec<&str> = text[i + 1..c].split_whitespace().collect();
-                if inner.first().is_some_and(|p| !p.starts_with(':') && !matches!(*p, "=" | "not" | "and")) {
-                    out.push((format!("({})", inner.join(" ").to_ascii_lowercase()), i));
-                }
-                i = c;
+    let mut open: Vec<Open> = Vec::new();
+    let mut word = String::new();
+    let mut in_comment = false;
+    let flush = |word: &mut String, open: &mut Vec<Open>| {
+        if !word.is_empty() {
+            let w = std::mem::take(word);
+            if let Some(top) = open.last_mut() {
+                top.words.push(w.to_ascii_lowercase());
             }
         }
-        i += 1;
+    };
+    for (i, c) in text.char_indices() {
+        if in_comment {
+            in_comment = c != '\n';
+            continue;
+        }
+        match c {
+            ';' => {
+                flush(&mut word, &mut open);
+                in_comment = true;
+            }
+            '(' => {
+                flush(&mut word, &mut open);
+                if let Some(top) = open.last_mut() {
+                    top.has_list = true;
+                }
+                open.push(Open { at: i, words: Vec::new(), has_list: false });
+            }
+            ')' => {
+                flush(&mut word, &mut open);
+                let Some(list) = open.pop() else { continue };
+                let negated = open.iter().any(|o| o.words.first().is_some_and(|h| h == "not" || h == "="));
+                let fact = list
+                    .words
+                    .first()
+                    .is_some_and(|h| !h.starts_with(':') && !matches!(h.as_str(), "=" | "not" | "and"));
+                if fact && !list.has_list && !negated {
+                    out.push((format!("({})", list.words.join(" ")), list.at));
+                }
+            }
+            c if c.is_whitespace() => flush(&mut word, &mut open),
+            c => word.push(c),
+        }
     }
     out
 }
 
+/// 1-based line and column of a byte offset, the column counted in characters.
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(offset, |n| offset - n - 1) + 1;
-    (line, col)
+    let line_start = before.rfind('\n').map_or(0, |n| n + 1);
+    (line, before[line_start..].chars().count() + 1)
 }
 
 fn args(atom: &str) -> Vec<&str> {
@@ -432,4 +467,24 @@ pub fn decide_init(policy: InitPolicy, geometric: &GeometricInit, other_init: &s
     }
     s.push_str("\n)");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn negated_atoms_and_fluents_are_not_facts() {
+        let init = "(:init\n  (on a b) (not (on b a)) ; (on c d)\n  (= (total-cost) 0) (clear a))";
+        let atoms: Vec<String> = atoms_with_offsets(init).into_iter().map(|(a, _)| a).collect();
+        assert_eq!(atoms, ["(on a b)", "(clear a)"]);
+    }
+
+    #[test]
+    fn columns_count_characters() {
+        let init = "(:init\n  ;é\n é (On A B))";
+        let (atom, at) = atoms_with_offsets(init).remove(0);
+        assert_eq!(atom, "(on a b)");
+        assert_eq!(line_col(init, at), (3, 4));
+    }
 }
