@@ -24,6 +24,17 @@ pub const PROBLEM_FILE: &str = "problem.pddl";
 /// The name the domain has in every diagnostic sent to the model.
 pub const DOMAIN_FILE: &str = "domain.pddl";
 
+/// Runs blocking work (a search of up to the time limit) so that it does not stall the other
+/// tasks of a multi-threaded runtime (other generations' LLM requests, their timeouts): there the
+/// worker hands its tasks to another thread first. A current-thread runtime, or none, runs it
+/// inline, as it has nothing else to hand over.
+fn off_the_runtime<T>(work: impl FnOnce() -> T) -> T {
+    match tokio::runtime::Handle::try_current() {
+        Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => tokio::task::block_in_place(work),
+        _ => work(),
+    }
+}
+
 /// What a problem is judged against.
 pub(crate) struct Judge<'a> {
     pub domain: &'a pddl::Domain,
@@ -59,7 +70,7 @@ impl Judge<'_> {
             check_ms: 0.0,
             plan_ms: 0.0,
         };
-        let plan = self.check_and_plan(&mut attempt);
+        let plan = off_the_runtime(|| self.check_and_plan(&mut attempt));
         if attempt.verdict == Verdict::Solved && !attempt.disagreements.is_empty() {
             attempt.repair_reason = Some(RepairReason::GeometryDisagrees);
         }
@@ -257,5 +268,30 @@ mod tests {
         assert_eq!(text.matches("error[undefined-object]").count(), 2, "{text}");
         assert!(text.ends_with("... and 1 more errors"), "{text}");
         assert!(!text.contains("warning"), "{text}");
+    }
+
+    #[test]
+    fn blocking_work_does_not_stall_the_other_tasks_of_a_multi_threaded_runtime() {
+        // One worker: without the hand-over, the ticker could not run until the work ends.
+        let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(1).enable_all().build().unwrap();
+        let ticks = rt.block_on(async {
+            let ticker = tokio::spawn(async {
+                let t0 = std::time::Instant::now();
+                tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+                t0.elapsed()
+            });
+            tokio::task::yield_now().await;
+            let work = tokio::spawn(async {
+                off_the_runtime(|| std::thread::sleep(std::time::Duration::from_millis(600)));
+            });
+            let waited = ticker.await.unwrap();
+            work.await.unwrap();
+            waited
+        });
+        assert!(ticks < std::time::Duration::from_millis(450), "the ticker waited {ticks:?}");
+        // And inline where there is no runtime or a current-thread one.
+        assert_eq!(off_the_runtime(|| 7), 7);
+        let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
+        assert_eq!(rt.block_on(async { off_the_runtime(|| 8) }), 8);
     }
 }
