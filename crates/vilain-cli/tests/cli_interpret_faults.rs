@@ -142,3 +142,32 @@ fn configuration_errors_are_found_before_any_call() {
         assert_eq!(mock.request_count(), 0, "{args:?}");
     }
 }
+
+#[test]
+fn an_llm_failure_in_a_repair_round_keeps_the_earlier_rounds_work() {
+    let truth = std::fs::read_to_string(root().join("data/prodg/cooking/problems/problem1.pddl")).unwrap();
+    let p = pddl::parse_problem(&pddl::SourceFile::new("p", truth)).ok().unwrap();
+    let goal = pddl::print::goal_section(p.goal.as_ref().unwrap());
+    // A first P that does not check, then a server that refuses the repair request.
+    let mock = MockLlm::handler(move |r| {
+        let last = r.last_user_message().unwrap_or_default();
+        if last.contains("Write the initial state") {
+            MockReply::ok("(:init (no-such-predicate carrot))")
+        } else if last.contains("Write the goal") {
+            MockReply::ok(goal.clone())
+        } else {
+            MockReply::error(400, "mock refuses the repair")
+        }
+    });
+    let out = scratch("repair-fails").join("out");
+    let o = interpret(&mock, &["--out", out.to_str().unwrap(), "--cr", "2"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("in CR round 1") && err.contains("the problem of round 0 is kept"), "{err}");
+    let problem = std::fs::read_to_string(out.join("problem.pddl")).unwrap();
+    assert!(problem.contains("no-such-predicate"), "{problem}");
+    let trace: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trace.json")).unwrap()).unwrap();
+    assert_eq!(trace["attempts"].as_array().unwrap().len(), 1, "{trace}");
+    assert_eq!(trace["attempts"][0]["verdict"], "input-errors");
+}

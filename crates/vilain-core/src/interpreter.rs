@@ -100,6 +100,10 @@ pub enum InterpretError {
     DomainMismatch { knowledge: String, domain: String },
     #[error("LLM: {0}")]
     Llm(#[from] LlmError),
+    /// The LLM failed in a corrective re-prompting round: what the earlier rounds made (their
+    /// problem, plan, verdict and trace, tokens already spent) is kept in `partial`.
+    #[error("LLM, in CR round {round}: {error} (the problem of round {} is kept)", round - 1)]
+    LlmDuringRepair { round: usize, error: LlmError, partial: Box<Interpretation> },
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -245,18 +249,22 @@ impl Interpreter {
                 break;
             }
             rec.trace.attempts.push(attempt.clone());
-            let (rewritten, read) =
-                refine::repair(&mut rec, &ctx, &examples, target, &attempt, round, self.options.cot).await?;
+            let repaired = refine::repair(&mut rec, &ctx, &examples, target, &attempt, round, self.options.cot).await;
+            let (rewritten, read) = match repaired {
+                Ok(r) => r,
+                Err(error) => {
+                    // The last judged attempt is already in the trace: keep it as the result.
+                    let mut trace = rec.trace;
+                    trace.attempts.pop();
+                    let partial = finish(problem, attempt, plan, trace, t0);
+                    return Err(InterpretError::LlmDuringRepair { round, error, partial: Box::new(partial) });
+                }
+            };
             let disagreements;
             (problem, disagreements) = apply(rewritten);
             (attempt, plan) = judge.judge(round, &problem, read, disagreements);
         }
-        let (verdict, feedback) = (attempt.verdict, attempt.feedback.clone());
-        let disagreements = attempt.disagreements.clone();
-        let mut trace = rec.trace;
-        trace.attempts.push(attempt);
-        trace.total_ms = ms(t0);
-        Ok(Interpretation { problem, verdict, plan, feedback, disagreements, trace })
+        Ok(finish(problem, attempt, plan, rec.trace, t0))
     }
 
     /// `k` examples by the seed; never the excluded ones, and never the target itself, named or
@@ -306,4 +314,13 @@ pub fn assemble(domain: &str, objects: &str, init: &str, goal: &str) -> String {
         indent(init),
         indent(goal)
     )
+}
+
+/// The interpretation whose last judged attempt is `attempt`.
+fn finish(problem: String, attempt: Attempt, plan: Option<Plan>, mut trace: Trace, t0: Instant) -> Interpretation {
+    let (verdict, feedback) = (attempt.verdict, attempt.feedback.clone());
+    let disagreements = attempt.disagreements.clone();
+    trace.attempts.push(attempt);
+    trace.total_ms = ms(t0);
+    Interpretation { problem, verdict, plan, feedback, disagreements, trace }
 }

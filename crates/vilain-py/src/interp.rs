@@ -60,6 +60,7 @@ fn interpret_fail(e: &InterpretError) -> Fail {
         InterpretError::Knowledge(k) => knowledge_fail(k),
         InterpretError::Scene(s) => scene_fail(s),
         InterpretError::Llm(l) => llm_fail(l),
+        InterpretError::LlmDuringRepair { error, .. } => llm_fail(error),
         InterpretError::Examples(_) | InterpretError::DomainMismatch { .. } => {
             Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null }))
         }

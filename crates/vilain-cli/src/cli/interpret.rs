@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
-use vilain_core::interpreter::{InterpretOptions, Interpreter};
+use vilain_core::interpreter::{InterpretError, InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
 use vilain_core::offline::{self, InitPolicy, OfflineError, OfflineOptions};
@@ -339,11 +339,19 @@ fn run_llm(
         }
     };
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a tokio runtime");
-    let out = match runtime.block_on(interpreter.interpret(scene, &args.instruction)) {
-        Ok(o) => o,
+    // An LLM failure in a repair round still leaves the earlier rounds' work: written and shown
+    // like a result, then the failure decides the exit status.
+    let (out, failure) = match runtime.block_on(interpreter.interpret(scene, &args.instruction)) {
+        Ok(o) => (o, None),
         Err(e) => {
-            errln!("error: {e}");
-            return ExitCode::from(exit::LLM);
+            let message = e.to_string();
+            match e {
+                InterpretError::LlmDuringRepair { partial, .. } => (*partial, Some(message)),
+                _ => {
+                    errln!("error: {message}");
+                    return ExitCode::from(exit::LLM);
+                }
+            }
         }
     };
     let trace = serde_json::to_string_pretty(&out.trace).expect("plain data serializes");
@@ -380,6 +388,10 @@ fn run_llm(
             out.rounds(),
             out.trace.total_ms
         );
+    }
+    if let Some(message) = failure {
+        errln!("error: {message}");
+        return ExitCode::from(exit::LLM);
     }
     if out_failed {
         return ExitCode::from(exit::OUTPUT);
