@@ -1,7 +1,34 @@
-//! Value parsers shared by the subcommands' arguments (clap `value_parser`s): a bad value is a
-//! usage error (exit 2) with clap's message naming the option, never a silent default.
+//! Arguments shared by the subcommands: value parsers (clap `value_parser`s: a bad value is a
+//! usage error, exit 2, with clap's message naming the option, never a silent default) and the
+//! perception options that `interpret --image` and `eval --boxes DETECTOR` both take.
 
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
+use vilain_core::perception::PerceptionOptions;
+
+/// The detectors `vilain_models` ships: color (OpenCV, no weights), grounding-dino, owlv2.
+pub const DETECTORS: [&str; 3] = ["color", "grounding-dino", "owlv2"];
+
+/// The captioner and weights that go with a detector.
+#[derive(clap::Args, Clone, Debug)]
+pub struct PerceptionArgs {
+    /// Captioner run with the detector: none or blip2.
+    #[arg(long, default_value = "none", value_parser = ["none", "blip2"])]
+    pub captioner: String,
+    /// A local folder with the detector's weights (never downloaded at run time).
+    #[arg(long)]
+    pub model_dir: Option<PathBuf>,
+}
+
+impl PerceptionArgs {
+    pub fn options(&self, detector: &str) -> PerceptionOptions {
+        PerceptionOptions {
+            detector: detector.to_string(),
+            captioner: self.captioner.clone(),
+            model_dir: self.model_dir.clone(),
+        }
+    }
+}
 
 /// A time limit: positive, finite seconds, within what the clock can add to now (a deadline).
 /// `-1`, `0`, `nan`, `inf` and `1e19` are rejected rather than read as "no limit" or left to

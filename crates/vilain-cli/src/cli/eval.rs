@@ -6,13 +6,14 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
-use vilain_core::eval::report;
-use vilain_core::eval::run::{run, EvalConfig, EvalError, EvalEvent, EvalPaths, EvalSummary};
+use vilain_core::eval::run::{run, EvalConfig, EvalError, EvalEvent, EvalPaths, EvalSummary, Generator};
+use vilain_core::eval::{boxes, report};
 use vilain_core::llm::{LlmClient, LlmConfig};
 
 /// Run the ProDG protocol with an LLM: `repeat` generations for each problem, each with
 /// `examples` few-shot examples drawn by a fixed seed from the other problems, up to `cr`
-/// rounds of corrective re-prompting; then score every step.
+/// rounds of corrective re-prompting; then score every step. With --offline the offline chain
+/// (no LLM) writes the problems instead.
 ///
 /// A killed run started again with the same arguments resumes where it stopped; other
 /// arguments into the same --out are refused.
@@ -28,9 +29,19 @@ pub struct Args {
     /// The knowledge file (default: knowledge/DOMAIN.toml).
     #[arg(long)]
     knowledge: Option<PathBuf>,
-    /// Where the boxes come from.
-    #[arg(long, default_value = "annotated")]
+    /// Where the boxes come from: the dataset's annotations, or a detector (Python package
+    /// `vilain_models`) run once on each scene image, its boxes cached in OUT/detections/.
+    #[arg(long, default_value = "annotated",
+          value_parser = clap::builder::PossibleValuesParser::new(std::iter::once("annotated").chain(super::args::DETECTORS)))]
     boxes: String,
+    #[command(flatten)]
+    perception: super::args::PerceptionArgs,
+    /// The offline chain writes the problems (knowledge rules, geometric initial state,
+    /// instruction grammar): no LLM, so --llm-url, --model and --cache are refused, and
+    /// --examples, --cr, --whole, --no-cot and --seed are ignored (recorded as 0/false); only
+    /// the `plain` step is written.
+    #[arg(long, conflicts_with_all = ["llm_url", "model", "cache"])]
+    offline: bool,
     /// Generations per problem.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
     repeat: u32,
@@ -73,31 +84,40 @@ pub struct Args {
 }
 
 pub fn run_cmd(args: Args) -> ExitCode {
-    if args.boxes != "annotated" {
-        errln!(
-            "error: --boxes {}: only `annotated` boxes can be evaluated from the Rust binary for now; run the detector \
-             (`python -m vilain_models detect`) and evaluate its boxes through the Python package",
-            args.boxes
-        );
+    let detector = args.boxes != boxes::ANNOTATED;
+    if !detector && (args.perception.captioner != "none" || args.perception.model_dir.is_some()) {
+        errln!("error: --captioner and --model-dir go with a detector: --boxes color|grounding-dino|owlv2");
         return ExitCode::from(exit::USAGE);
     }
-    let mut builder = LlmConfig::builder_from_env()
-        .cli_overrides(args.llm_url.as_deref(), args.model.as_deref())
-        .max_concurrency(args.concurrency as usize);
-    if let Some(dir) = &args.cache {
-        builder = builder.cache_dir(dir);
-    }
-    let client = match builder.build().and_then(LlmClient::new) {
-        Ok(c) => c,
-        Err(e) => {
-            errln!("error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or OPENAI_BASE_URL, OPENAI_API_KEY, OPENAI_MODEL.");
-            return ExitCode::from(exit::USAGE);
+    let (generator, model) = if args.offline {
+        (Generator::Offline, String::new())
+    } else {
+        let mut builder = LlmConfig::builder_from_env()
+            .cli_overrides(args.llm_url.as_deref(), args.model.as_deref())
+            .max_concurrency(args.concurrency as usize);
+        if let Some(dir) = &args.cache {
+            builder = builder.cache_dir(dir);
+        }
+        match builder.build().and_then(LlmClient::new) {
+            Ok(c) => {
+                let model = c.config().model.clone();
+                (Generator::Llm(Arc::new(c)), model)
+            }
+            Err(e) => {
+                errln!(
+                    "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or OPENAI_BASE_URL, OPENAI_API_KEY, \
+                     OPENAI_MODEL; or evaluate the chain with no LLM: --offline."
+                );
+                return ExitCode::from(exit::USAGE);
+            }
         }
     };
-    let config = EvalConfig {
+    let mut config = EvalConfig {
         domain: args.domain.clone(),
-        model: client.config().model.clone(),
+        model,
         boxes: args.boxes.clone(),
+        captioner: args.perception.captioner.clone(),
+        model_dir: args.perception.model_dir.clone(),
         repeat: args.repeat as usize,
         examples: args.examples,
         cr_rounds: args.cr,
@@ -106,6 +126,9 @@ pub fn run_cmd(args: Args) -> ExitCode {
         seed: args.seed,
         time_limit_s: args.time_limit.as_secs_f64(),
     };
+    if args.offline {
+        config = config.offline();
+    }
     let paths = EvalPaths {
         data: args.data.clone(),
         knowledge: args.knowledge.clone().unwrap_or_else(|| PathBuf::from(format!("knowledge/{}.toml", args.domain))),
@@ -117,7 +140,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
         Arc::new(move |e: EvalEvent| progress.event(e))
     };
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().expect("a tokio runtime");
-    let result = runtime.block_on(run(&config, &paths, Arc::new(client), args.concurrency as usize, on_event));
+    let result = runtime.block_on(run(&config, &paths, generator, args.concurrency as usize, on_event));
     progress.finish();
     match result {
         Ok(summary) => {
@@ -125,7 +148,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
             let files = [
                 ("summary.json", text.clone()),
                 ("report.md", report::markdown(&summary)),
-                ("report.html", report::html(&summary, &args.data)),
+                ("report.html", report::html(&summary, &args.data, &args.out)),
             ];
             for (name, content) in files {
                 let path = args.out.join(name);

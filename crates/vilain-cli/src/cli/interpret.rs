@@ -10,7 +10,7 @@ use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
 use vilain_core::offline::{self, OfflineError, OfflineOptions};
 use vilain_core::output::OutputDir;
-use vilain_core::perception::{self, PerceptionOptions};
+use vilain_core::perception;
 use vilain_core::scene::Scene;
 
 #[derive(clap::Args)]
@@ -34,14 +34,10 @@ pub struct Args {
     #[arg(long)]
     image: Option<PathBuf>,
     /// Detector for --image: color (OpenCV, no weights), grounding-dino or owlv2.
-    #[arg(long, default_value = "color", value_parser = ["color", "grounding-dino", "owlv2"])]
+    #[arg(long, default_value = "color", value_parser = super::args::DETECTORS)]
     detector: String,
-    /// Captioner for --image: none or blip2.
-    #[arg(long, default_value = "none", value_parser = ["none", "blip2"])]
-    captioner: String,
-    /// A local folder with the detector's weights (never downloaded at run time).
-    #[arg(long)]
-    model_dir: Option<PathBuf>,
+    #[command(flatten)]
+    perception: super::args::PerceptionArgs,
     /// Use the chain with no LLM (geometric initial state, instruction grammar) even when an LLM
     /// is configured; it is the default when none is.
     #[arg(long)]
@@ -194,11 +190,7 @@ fn read_scene(args: &Args) -> Result<(Scene, String), ExitCode> {
         ExitCode::from(exit::USAGE)
     };
     if let Some(image) = &args.image {
-        let options = PerceptionOptions {
-            detector: args.detector.clone(),
-            captioner: args.captioner.clone(),
-            model_dir: args.model_dir.clone(),
-        };
+        let options = args.perception.options(&args.detector);
         let tmp = std::env::temp_dir().join(format!("vilain-detections-{}.json", std::process::id()));
         let result = perception::detect(image, &args.knowledge, &options, &tmp);
         let text = std::fs::read_to_string(&tmp).unwrap_or_default();

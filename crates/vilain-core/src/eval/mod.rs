@@ -8,8 +8,10 @@
 //! Two ways to take a problem apart, chosen by [`Compat`]: [`parts`] reads the parsed problem
 //! (vilain's default), [`paper`] reproduces the original evaluation script's string handling
 //! quirk for quirk, so that published numbers can be reproduced. [`score`] walks a directory of
-//! generated problems and computes both the metrics and one row per problem.
+//! generated problems and computes both the metrics and one row per problem. [`run`] runs the
+//! protocol (an LLM or the offline chain as generator) on [`boxes`] (annotated or a detector's).
 
+pub mod boxes;
 pub mod paper;
 pub mod parts;
 pub mod report;

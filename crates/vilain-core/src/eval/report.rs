@@ -3,9 +3,13 @@
 //!
 //! Both show the metrics per CR step beside the paper's GPT-4 numbers, the metrics over the CR
 //! rounds (a plot in the HTML), the diagnostic codes per round, the problems with missing or extra
-//! parts, and (HTML) each scene's image with its boxes and labels drawn over it.
+//! parts, and (HTML) each scene's image with the boxes the run used (annotated, or the detector's
+//! cached `detections/problemN.json`) and their labels drawn over it. The paper's rows for steps a
+//! run did not make (an offline run has only `plain`; its numbers are meant to be read against
+//! GPT-4's after CR) follow the run's rows.
 
-use super::run::EvalSummary;
+use super::boxes;
+use super::run::{EvalSummary, OFFLINE_MODEL};
 use super::score::{Metrics, PlanVerdict};
 use crate::scene::Scene;
 use base64::Engine as _;
@@ -32,6 +36,36 @@ fn paper_row(domain: &str, step: &str) -> Option<[Option<f64>; 6]> {
     PAPER_GPT4.iter().find(|(d, s, _)| *d == domain && *s == step).map(|(_, _, v)| *v)
 }
 
+/// The paper's rows for this domain's steps that the run did not make.
+fn other_paper_rows<'a>(s: &'a EvalSummary) -> impl Iterator<Item = (&'a str, [Option<f64>; 6])> + 'a {
+    PAPER_GPT4
+        .iter()
+        .filter(|(d, step, _)| *d == s.config.domain && !s.steps.iter().any(|st| st.step == *step))
+        .map(|(_, step, v)| (*step, *v))
+}
+
+/// What generated the problems, in one sentence.
+fn setup_line(s: &EvalSummary) -> String {
+    let c = &s.config;
+    if c.model == OFFLINE_MODEL {
+        return format!(
+            "{} generations per problem by the offline chain (knowledge rules, geometric initial state, instruction \
+             grammar; no LLM, no examples, no CR: one `plain` step), boxes: {}.",
+            c.repeat, c.boxes
+        );
+    }
+    format!(
+        "{} generations per problem, {} few-shot examples, {} CR rounds{}{}, boxes: {}, seed {}.",
+        c.repeat,
+        c.examples,
+        c.cr_rounds,
+        if c.cot { " with chain-of-thought" } else { "" },
+        if c.whole { ", ViLaIn-whole" } else { "" },
+        c.boxes,
+        c.seed
+    )
+}
+
 fn fmt_opt(v: Option<f64>) -> String {
     v.map_or_else(|| "–".to_string(), |v| format!("{v:.2}"))
 }
@@ -53,17 +87,7 @@ pub fn markdown(s: &EvalSummary) -> String {
     let mut o = String::new();
     let c = &s.config;
     let _ = writeln!(o, "# vilain eval: {} with {}\n", c.domain, c.model);
-    let _ = writeln!(
-        o,
-        "{} generations per problem, {} few-shot examples, {} CR rounds{}{}, boxes: {}, seed {}.\n",
-        c.repeat,
-        c.examples,
-        c.cr_rounds,
-        if c.cot { " with chain-of-thought" } else { "" },
-        if c.whole { ", ViLaIn-whole" } else { "" },
-        c.boxes,
-        c.seed
-    );
+    let _ = writeln!(o, "{}\n", setup_line(s));
     let _ = writeln!(o, "## Metrics (vilain's rules; the paper's rules in brackets; GPT-4 in the paper)\n");
     let _ = writeln!(o, "| step | {} |", NAMES.join(" | "));
     let _ = writeln!(o, "|---|{}", "---|".repeat(6));
@@ -75,6 +99,10 @@ pub fn markdown(s: &EvalSummary) -> String {
             let cells: Vec<String> = paper.iter().map(|v| fmt_opt(*v)).collect();
             let _ = writeln!(o, "| {} (paper, GPT-4) | {} |", st.step, cells.join(" | "));
         }
+    }
+    for (step, paper) in other_paper_rows(s) {
+        let cells: Vec<String> = paper.iter().map(|v| fmt_opt(*v)).collect();
+        let _ = writeln!(o, "| {step} (paper, GPT-4) | {} |", cells.join(" | "));
     }
     let _ = writeln!(o, "\n## Diagnostic codes and verdicts per CR round\n");
     for (round, (codes, verdicts)) in s.codes_per_round.iter().zip(&s.verdicts_per_round).enumerate() {
@@ -192,8 +220,9 @@ fn scene_figure(image: &Path, scene: &Scene, title: &str) -> Option<String> {
     Some(o)
 }
 
-/// `report.html`: self-contained. `data` is the dataset root (for the scene images and boxes).
-pub fn html(s: &EvalSummary, data: &Path) -> String {
+/// `report.html`: self-contained. `data` is the dataset root (for the scene images and annotated
+/// boxes), `out` the run's folder (for a detector's boxes).
+pub fn html(s: &EvalSummary, data: &Path, out: &Path) -> String {
     let c = &s.config;
     let mut o = String::from("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">");
     let _ = write!(o, "<title>vilain eval: {} with {}</title>", esc(&c.domain), esc(&c.model));
@@ -203,14 +232,7 @@ pub fn html(s: &EvalSummary, data: &Path) -> String {
          figure{display:inline-block;margin:6px}code{font-size:12px}.bad{color:#b00}</style></head><body>",
     );
     let _ = write!(o, "<h1>vilain eval: {} with <code>{}</code></h1>", esc(&c.domain), esc(&c.model));
-    let _ = write!(
-        o,
-        "<p>{} generations per problem, {} examples, {} CR rounds, boxes: {}.</p>",
-        c.repeat,
-        c.examples,
-        c.cr_rounds,
-        esc(&c.boxes)
-    );
+    let _ = write!(o, "<p>{}</p>", esc(&setup_line(s)));
     o.push_str("<h2>Metrics</h2><table><tr><th class=\"l\">step</th>");
     for n in NAMES {
         let _ = write!(o, "<th>{n}</th>");
@@ -229,6 +251,13 @@ pub fn html(s: &EvalSummary, data: &Path) -> String {
             }
             o.push_str("</tr>");
         }
+    }
+    for (step, paper) in other_paper_rows(s) {
+        let _ = write!(o, "<tr class=\"paper\"><td class=\"l\">{} (paper, GPT-4)</td>", esc(step));
+        for v in paper {
+            let _ = write!(o, "<td>{}</td>", fmt_opt(v));
+        }
+        o.push_str("</tr>");
     }
     o.push_str("</table><p><small>vilain's rules; in brackets the paper's rules (VAL's verdict, string extraction).</small></p>");
     let _ = write!(o, "<h2>Over the CR rounds</h2>{}", plot(s));
@@ -262,13 +291,11 @@ pub fn html(s: &EvalSummary, data: &Path) -> String {
         }
         o.push_str("</table>");
     }
-    o.push_str("<h2>Scenes</h2>");
-    let dir = data.join(&c.domain);
-    for n in 1.. {
-        let boxes = dir.join(format!("annotated_bboxes/problem{n}.json"));
-        let Ok(scene) = Scene::load(&boxes) else { break };
-        let image =
-            ["jpg", "png"].iter().map(|e| dir.join(format!("observations/problem{n}.{e}"))).find(|p| p.is_file());
+    let _ = write!(o, "<h2>Scenes (boxes: {})</h2>", esc(&c.boxes));
+    let problems = (1..).take_while(|n| data.join(&c.domain).join(format!("problems/problem{n}.pddl")).is_file());
+    for n in problems {
+        let Ok(scene) = Scene::load(&boxes::boxes_path(c, data, out, n)) else { continue };
+        let image = boxes::image_path(data, &c.domain, n);
         if let Some(fig) = image.and_then(|i| scene_figure(&i, &scene, &format!("problem{n}"))) {
             o.push_str(&fig);
         }

@@ -13,13 +13,28 @@
 //!
 //! LLM calls run concurrently up to a limit. A generation whose LLM keeps failing is not recorded
 //! (so a rerun retries it) and makes the run end with an error after the others finish.
+//!
+//! The boxes are the dataset's or a detector's, run once per scene before any generation and
+//! cached in `OUT/detections/` ([`super::boxes`]).
+//!
+//! [`Generator::Offline`] runs the offline chain (knowledge rules, geometric initial state,
+//! instruction grammar; no LLM) instead. It has no few-shot examples, no CR and no
+//! chain-of-thought, so its configuration records `model: "offline"`, `examples: 0`,
+//! `cr_rounds: 0`, `whole`/`cot: false` and seed 0, whatever was asked, and only the `plain` step
+//! is written: copying one problem into `refine_once`/`refine_twice` would present steps that
+//! never ran. The chain is deterministic, so its `repeat` generations of a problem agree; they
+//! are still run and recorded one by one, so the protocol's counts and files are those of an LLM
+//! run. An instruction the grammar cannot read (or a problem that does not check) is a recorded
+//! generation with verdict `input-errors`, its diagnostic code and message, and no problem file
+//! (scored as missing), never a lost line.
 
 use super::score::{score_dir, ScoreOptions, ScoreReport};
 use super::Compat;
 use crate::interpreter::{InterpretError, InterpretOptions, Interpreter, Verdict};
 use crate::knowledge::Knowledge;
 use crate::llm::ChatModel;
-use crate::scene::Scene;
+use crate::offline::{self, OfflineError, OfflineOptions};
+use crate::perception::PerceptionError;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write as _;
@@ -34,6 +49,13 @@ pub struct EvalConfig {
     pub model: String,
     /// Where the boxes come from: `annotated` (the dataset's) or a detector's name.
     pub boxes: String,
+    /// The captioner run with the detector (`none` for annotated boxes). Absent from
+    /// configurations written before detectors could be evaluated: read as `none`.
+    #[serde(default = "no_captioner")]
+    pub captioner: String,
+    /// The detector's local weights folder, if one was given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_dir: Option<PathBuf>,
     pub repeat: usize,
     pub examples: usize,
     pub cr_rounds: usize,
@@ -42,6 +64,30 @@ pub struct EvalConfig {
     pub seed: u64,
     /// Planner time limit per attempt, seconds.
     pub time_limit_s: f64,
+}
+
+fn no_captioner() -> String {
+    "none".into()
+}
+
+/// The model name an offline run records.
+pub const OFFLINE_MODEL: &str = "offline";
+
+impl EvalConfig {
+    /// The configuration of an offline-chain run: the LLM's knobs do not apply and are pinned
+    /// to fixed values, so that a rerun with other (ignored) values still resumes.
+    pub fn offline(self) -> EvalConfig {
+        EvalConfig { model: OFFLINE_MODEL.into(), examples: 0, cr_rounds: 0, whole: false, cot: false, seed: 0, ..self }
+    }
+}
+
+/// What writes the problems.
+#[derive(Clone)]
+pub enum Generator {
+    /// ViLaIn's prompts through this model, with corrective re-prompting.
+    Llm(Arc<dyn ChatModel>),
+    /// The offline chain ([`crate::offline`]): no LLM.
+    Offline,
 }
 
 /// Where things are (not part of the configuration's identity: a moved checkout resumes).
@@ -73,6 +119,12 @@ pub struct GenerationRecord {
     pub elapsed_ms: f64,
     pub prompt_tokens: u64,
     pub completion_tokens: u64,
+    /// Which estimator produced each part (offline chain: `init: geometry`, ...).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub provenance: Vec<String>,
+    /// Why no problem was written (offline chain: the grammar's diagnostic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 /// What a caller is told as the run goes (for a progress bar or log lines).
@@ -109,6 +161,14 @@ pub enum EvalError {
     Generations { failed: usize, total: usize, first: String },
     #[error(transparent)]
     Score(#[from] super::ScoreError),
+    #[error("detector on `{}`: {source}", image.display())]
+    Perception { image: PathBuf, source: PerceptionError },
+    #[error("no scene image `{}` (nor .png) for the detector", .0.display())]
+    NoImage(PathBuf),
+    #[error("`{}` is not a detections file: {message}; remove it to detect again", path.display())]
+    BadDetections { path: PathBuf, message: String },
+    #[error("offline chain [{code}]: {source}", code = .source.code())]
+    Offline { source: OfflineError },
 }
 
 /// The scores of every CR step, and what each round's problems got wrong.
@@ -211,7 +271,7 @@ pub fn read_results(path: &Path) -> Result<Vec<GenerationRecord>, EvalError> {
 pub async fn run(
     config: &EvalConfig,
     paths: &EvalPaths,
-    llm: Arc<dyn ChatModel>,
+    generator: Generator,
     concurrency: usize,
     on_event: Arc<dyn Fn(EvalEvent) + Send + Sync>,
 ) -> Result<EvalSummary, EvalError> {
@@ -224,62 +284,84 @@ pub async fn run(
     if n == 0 {
         return Err(EvalError::NoProblems(dir.join("problems")));
     }
+    let base = match &generator {
+        // The domain, knowledge file and example pool are read and checked once, not per generation.
+        Generator::Llm(llm) => {
+            Some(Interpreter::new(domain_file.clone(), knowledge.clone(), llm.clone(), InterpretOptions::default())?)
+        }
+        Generator::Offline => {
+            offline_setup(&domain_file, &knowledge).map_err(|source| EvalError::Offline { source })?;
+            None
+        }
+    };
     io(&paths.out, std::fs::create_dir_all(&paths.out))?;
     pin_config(&paths.out, config)?;
     let results_path = paths.out.join("results.jsonl");
     let done: BTreeSet<usize> = read_results(&results_path)?.iter().map(|r| r.k).collect();
     let total = n * config.repeat;
-    on_event(EvalEvent::Started { total, done: done.len() });
 
-    // Inputs per ground-truth problem, read once.
+    // Inputs per ground-truth problem, read (or detected) once, before any generation.
     let mut inputs = Vec::with_capacity(n);
     for i in 1..=n {
-        let scene =
-            Scene::load(&dir.join(format!("annotated_bboxes/problem{i}.json"))).map_err(InterpretError::from)?;
+        let scene = super::boxes::scene(config, &paths.data, &paths.knowledge, &paths.out, i)?;
         let ipath = dir.join(format!("instructions/problem{i}.txt"));
         let instruction = io(&ipath, std::fs::read_to_string(&ipath))?.trim().to_string();
         inputs.push((scene, instruction));
     }
+    on_event(EvalEvent::Started { total, done: done.len() });
     let inputs = Arc::new(inputs);
     let results = Arc::new(Mutex::new(io(
         &results_path,
         std::fs::OpenOptions::new().create(true).append(true).open(&results_path),
     )?));
     let semaphore = Arc::new(tokio::sync::Semaphore::new(concurrency.max(1)));
-    // The domain, knowledge file and example pool are read and checked once, not per generation.
-    let base = Interpreter::new(domain_file.clone(), knowledge.clone(), llm.clone(), InterpretOptions::default())?;
+    let offline_inputs = Arc::new((domain_file, knowledge));
+    let planner = pddl::planner::PlannerConfig {
+        time_limit: Some(Duration::from_secs_f64(config.time_limit_s)),
+        ..pddl::planner::PlannerConfig::default()
+    };
     let mut tasks = tokio::task::JoinSet::new();
     for k in (1..=total).filter(|k| !done.contains(k)) {
         let ground_truth = (k - 1) / config.repeat + 1;
-        let options = InterpretOptions {
-            k: Some(config.examples),
-            seed: config.seed.wrapping_add(k as u64),
-            cr_rounds: config.cr_rounds,
-            cot: config.cot,
-            whole: config.whole,
-            exclude_examples: vec![format!("problem{ground_truth}")],
-            planner: pddl::planner::PlannerConfig {
-                time_limit: Some(Duration::from_secs_f64(config.time_limit_s)),
-                ..pddl::planner::PlannerConfig::default()
-            },
-            ..InterpretOptions::default()
-        };
-        let interpreter = base.with_options(options);
+        let seed = config.seed.wrapping_add(k as u64);
         let (inputs, semaphore, results, on_event) =
             (inputs.clone(), semaphore.clone(), results.clone(), on_event.clone());
-        let (out, cr_rounds, seed) = (paths.out.clone(), config.cr_rounds, config.seed.wrapping_add(k as u64));
+        let (out, cr_rounds) = (paths.out.clone(), config.cr_rounds);
+        let interpreter = base.as_ref().map(|base| {
+            base.with_options(InterpretOptions {
+                k: Some(config.examples),
+                seed,
+                cr_rounds: config.cr_rounds,
+                cot: config.cot,
+                whole: config.whole,
+                exclude_examples: vec![format!("problem{ground_truth}")],
+                planner: planner.clone(),
+                ..InterpretOptions::default()
+            })
+        });
+        let (offline_inputs, planner) = (offline_inputs.clone(), planner.clone());
         tasks.spawn(async move {
             let _permit = semaphore.acquire_owned().await.expect("the semaphore is never closed");
-            let (scene, instruction) = &inputs[ground_truth - 1];
             let t0 = Instant::now();
-            let result = interpreter.interpret(scene, instruction).await;
-            let record = match result {
-                Ok(interp) => {
-                    let record = record_of(k, ground_truth, seed, &interp, t0);
-                    commit(&out, k, cr_rounds, &interp, &record, &results).map(|()| record)
+            let generated = match interpreter {
+                Some(interpreter) => {
+                    let (scene, instruction) = &inputs[ground_truth - 1];
+                    match interpreter.interpret(scene, instruction).await {
+                        Ok(interp) => Ok(llm_generation(k, ground_truth, seed, cr_rounds, &interp, t0)),
+                        Err(e) => Err(e.to_string()),
+                    }
                 }
-                Err(e) => Err(e.to_string()),
+                None => tokio::task::spawn_blocking(move || {
+                    let (scene, instruction) = &inputs[ground_truth - 1];
+                    let (domain, knowledge) = &*offline_inputs;
+                    let options = OfflineOptions { planner };
+                    let result = offline::interpret(domain, knowledge, scene, instruction, &options);
+                    offline_generation(k, ground_truth, seed, result, t0)
+                })
+                .await
+                .map_err(|e| format!("the offline chain's task failed: {e}")),
             };
+            let record = generated.and_then(|g| commit(&out, k, &g, &results).map(|()| g.record));
             match &record {
                 Ok(r) => on_event(EvalEvent::Finished { k, verdict: r.verdict }),
                 Err(e) => on_event(EvalEvent::Failed { k, error: e.clone() }),
@@ -301,16 +383,40 @@ pub async fn run(
     summarize(config, paths, &read_results(&results_path)?)
 }
 
-fn record_of(
+/// What would fail every offline generation alike, checked once before any runs: the domain
+/// reads, the knowledge file is for it and its `[init]` rules compile.
+fn offline_setup(domain_file: &pddl::SourceFile, knowledge: &Knowledge) -> Result<(), OfflineError> {
+    let parsed = pddl::parse_domain(domain_file);
+    let errors: Vec<String> = parsed.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.short()).collect();
+    let domain = match parsed.value {
+        Some(d) if errors.is_empty() => d,
+        _ => return Err(OfflineError::Domain(errors.join("\n"))),
+    };
+    if !domain.name.is(&knowledge.domain) {
+        return Err(OfflineError::DomainMismatch { knowledge: knowledge.domain.clone(), domain: domain.name.text });
+    }
+    knowledge.init.as_ref().ok_or(OfflineError::NoInitRules)?.check()?;
+    Ok(())
+}
+
+/// A finished generation: the problem of each step (`None`: no problem was written), its trace,
+/// and its line.
+struct Generation {
+    problems: Vec<Option<String>>,
+    trace: String,
+    record: GenerationRecord,
+}
+
+fn llm_generation(
     k: usize,
     ground_truth: usize,
     seed: u64,
+    cr_rounds: usize,
     interp: &crate::interpreter::Interpretation,
     t0: Instant,
-) -> GenerationRecord {
-    let rounds = interp
-        .trace
-        .attempts
+) -> Generation {
+    let attempts = &interp.trace.attempts;
+    let rounds = attempts
         .iter()
         .map(|a| RoundRecord {
             round: a.round,
@@ -318,7 +424,13 @@ fn record_of(
             codes: a.diagnostics.iter().map(|d| d.code.clone()).collect(),
         })
         .collect();
-    GenerationRecord {
+    let problems = (0..=cr_rounds)
+        .map(|round| {
+            let problem = attempts.get(round).or(attempts.last());
+            Some(problem.map_or(interp.problem.clone(), |a| a.problem.clone()))
+        })
+        .collect();
+    let record = GenerationRecord {
         k,
         ground_truth,
         seed,
@@ -327,27 +439,74 @@ fn record_of(
         elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
         prompt_tokens: interp.trace.prompt_tokens,
         completion_tokens: interp.trace.completion_tokens,
+        provenance: Vec::new(),
+        error: None,
+    };
+    Generation { problems, trace: serde_json::to_string_pretty(&interp.trace).expect("plain data serializes"), record }
+}
+
+/// The offline chain's result as a generation of the single `plain` step. A failure (the grammar
+/// cannot read the instruction, the problem does not check, the planner fails) is recorded with
+/// its code: the chain would give the same answer on a rerun.
+fn offline_generation(
+    k: usize,
+    ground_truth: usize,
+    seed: u64,
+    result: Result<offline::OfflineInterpretation, OfflineError>,
+    t0: Instant,
+) -> Generation {
+    let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let record = |verdict, codes: Vec<String>, provenance, error| GenerationRecord {
+        k,
+        ground_truth,
+        seed,
+        verdict,
+        rounds: vec![RoundRecord { round: 0, verdict, codes }],
+        elapsed_ms,
+        prompt_tokens: 0,
+        completion_tokens: 0,
+        provenance,
+        error,
+    };
+    match result {
+        Ok(out) => {
+            let codes = match &out.validation {
+                Some(v) if !v.valid => vec!["offline-plan-invalid".to_string()],
+                _ => Vec::new(),
+            };
+            let provenance = out.provenance.iter().map(|p| p.to_string()).collect();
+            Generation {
+                problems: vec![Some(out.problem.clone())],
+                trace: serde_json::to_string_pretty(&out).expect("plain data serializes"),
+                record: record(out.verdict, codes, provenance, None),
+            }
+        }
+        Err(e) => {
+            let trace = serde_json::json!({ "error": { "code": e.code(), "message": e.to_string() } });
+            Generation {
+                problems: vec![None],
+                trace: serde_json::to_string_pretty(&trace).expect("plain data serializes"),
+                record: record(Verdict::InputErrors, vec![e.code().to_string()], Vec::new(), Some(e.to_string())),
+            }
+        }
     }
 }
 
 /// Writes a finished generation's files, then its line (the commit point).
-fn commit(
-    out: &Path,
-    k: usize,
-    cr_rounds: usize,
-    interp: &crate::interpreter::Interpretation,
-    record: &GenerationRecord,
-    results: &Mutex<std::fs::File>,
-) -> Result<(), String> {
-    let attempts = &interp.trace.attempts;
-    for round in 0..=cr_rounds {
-        let problem = attempts.get(round).or(attempts.last()).map_or(interp.problem.as_str(), |a| a.problem.as_str());
-        write_atomic(&out.join(step_name(round)).join(format!("problems/problem{k}.pddl")), problem)
-            .map_err(|e| e.to_string())?;
+fn commit(out: &Path, k: usize, g: &Generation, results: &Mutex<std::fs::File>) -> Result<(), String> {
+    for (round, problem) in g.problems.iter().enumerate() {
+        let path = out.join(step_name(round)).join(format!("problems/problem{k}.pddl"));
+        match problem {
+            Some(text) => write_atomic(&path, text).map_err(|e| e.to_string())?,
+            // No problem: none may be left from an earlier configuration's attempt.
+            None => match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(format!("{}: {e}", path.display())),
+                _ => {}
+            },
+        }
     }
-    let trace = serde_json::to_string_pretty(&interp.trace).expect("plain data serializes");
-    write_atomic(&out.join(format!("traces/problem{k}.json")), &trace).map_err(|e| e.to_string())?;
-    let mut line = serde_json::to_string(record).expect("plain data serializes");
+    write_atomic(&out.join(format!("traces/problem{k}.json")), &g.trace).map_err(|e| e.to_string())?;
+    let mut line = serde_json::to_string(&g.record).expect("plain data serializes");
     line.push('\n');
     let mut f = results.lock().unwrap_or_else(|p| p.into_inner());
     // One write of the whole line on an O_APPEND file: lines never interleave.
