@@ -198,3 +198,275 @@ fn a_changed_configuration_is_refused() {
     assert!(err.contains("another configuration") && err.contains("cr_rounds: 1 then, 2 now"), "{err}");
     assert_eq!(lines(&out).len(), 20, "the old results are untouched");
 }
+
+// ---- the offline chain as generator, and detector boxes -------------------------------------
+
+fn offline_cmd(domain: &str, out: &Path, extra: &[&str]) -> Command {
+    offline_cmd_in(Path::new("data/prodg"), domain, out, extra)
+}
+
+fn offline_cmd_in(data: &Path, domain: &str, out: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vilain"));
+    c.args(["eval", "--offline", "--data"])
+        .arg(data)
+        .args(["--domain", domain, "--repeat", "2", "--json", "--out"])
+        .arg(out)
+        .args(extra)
+        .current_dir(root())
+        .env_remove("PYTHONPATH");
+    c
+}
+
+/// The ground truth's metrics when every generated problem is its ground truth: all 1.0.
+fn assert_all_ones(step: &serde_json::Value, what: &str) {
+    let m = &step["default"]["metrics"];
+    for key in ["r_syntax", "r_plan", "r_part_objects", "r_part_init", "r_part_goal", "r_all"] {
+        assert_eq!(m[key].as_f64(), Some(1.0), "{what}: {key} in {m}");
+    }
+}
+
+#[test]
+fn offline_eval_on_cooking_scores_what_the_chain_wrote_against_the_ground_truth() {
+    let out = fresh("eval-offline-cooking");
+    let s = summary(&offline_cmd("cooking", &out, &[]).output().unwrap());
+    // The expected scores, from the ground truth: the chain's problem for every cooking scene
+    // has exactly the ground truth's objects, init and goal (checked here file by file), so
+    // every metric is 1.0.
+    for k in 1..=20 {
+        let got = std::fs::read_to_string(out.join(format!("plain/problems/problem{k}.pddl"))).unwrap();
+        let truth = cooking(&format!("problems/problem{}.pddl", (k - 1) / 2 + 1));
+        let set = |t: &str| {
+            let rows = vilain_core::eval::Parts::parsed(&pddl::SourceFile::new("p.pddl", t.to_string())).unwrap();
+            let sorted = |v: &[String]| v.iter().cloned().collect::<std::collections::BTreeSet<_>>();
+            (sorted(&rows.objects), sorted(&rows.init), sorted(&rows.goal))
+        };
+        assert_eq!(set(&got), set(&truth), "problem{k}");
+    }
+    assert_eq!(s["steps"].as_array().unwrap().len(), 1, "only the plain step: {}", s["steps"]);
+    assert_eq!(s["steps"][0]["step"], "plain");
+    assert_all_ones(&s["steps"][0], "cooking offline");
+    assert!(!out.join("refine_once").exists(), "no CR step was made up");
+    assert_eq!(s["config"]["model"], "offline");
+    assert_eq!(s["config"]["cr_rounds"], 0);
+    let records = lines(&out);
+    assert_eq!(records.len(), 20);
+    for r in &records {
+        assert_eq!(r["verdict"], "solved", "{r}");
+        let prov: Vec<&str> = r["provenance"].as_array().unwrap().iter().map(|p| p.as_str().unwrap()).collect();
+        assert!(prov.contains(&"init: geometry") && prov.iter().any(|p| p.starts_with("goal: pattern")), "{prov:?}");
+        assert_eq!(r["prompt_tokens"], 0);
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("by the offline chain"), "{md}");
+    assert!(
+        md.contains("| plain | 1.00 [1.00] | 1.00 [1.00] | 1.00 [1.00] | 1.00 [1.00] | 1.00 [1.00] | 1.00 [1.00] |"),
+        "{md}"
+    );
+    // The paper's GPT-4 rows stand beside it, for every step the paper published.
+    assert!(md.contains("| refine_twice (paper, GPT-4) | 0.99 | 0.99 | 1.00 | 0.93 | 0.93 | 0.71 |"), "{md}");
+    assert!(md.contains("| plain (paper, GPT-4) | 0.60 | 0.18 |"), "{md}");
+}
+
+#[test]
+fn an_instruction_the_grammar_cannot_read_is_a_recorded_failed_generation() {
+    // A copy of blocksworld whose problem 2 says something no pattern reads.
+    let data = fresh("eval-offline-unreadable");
+    let src = root().join("data/prodg/blocksworld");
+    for sub in ["problems", "instructions", "annotated_bboxes"] {
+        std::fs::create_dir_all(data.join("blocksworld").join(sub)).unwrap();
+        for e in std::fs::read_dir(src.join(sub)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), data.join("blocksworld").join(sub).join(e.file_name())).unwrap();
+        }
+    }
+    std::fs::copy(src.join("domain.pddl"), data.join("blocksworld/domain.pddl")).unwrap();
+    std::fs::write(data.join("blocksworld/instructions/problem2.txt"), "Juggle the quasar gently.\n").unwrap();
+    let out = data.join("out");
+    let s = summary(&offline_cmd_in(&data, "blocksworld", &out, &[]).output().unwrap());
+    let records = lines(&out);
+    assert_eq!(records.len(), 20, "no lost line");
+    let r2 = records.iter().find(|r| r["k"] == 3).unwrap();
+    assert_eq!(r2["verdict"], "input-errors", "{r2}");
+    let code = r2["rounds"][0]["codes"][0].as_str().unwrap();
+    assert!(code.starts_with("goal-"), "{r2}");
+    assert!(r2["error"].as_str().unwrap().contains(code), "{r2}");
+    assert!(!out.join("plain/problems/problem3.pddl").exists());
+    assert!(out.join("plain/problems/problem2.pddl").exists());
+    // Counted per round like an LLM's codes (blocksworld's own problem 7 may add to the count).
+    let with_code = records.iter().filter(|r| r["rounds"][0]["codes"].as_array().unwrap().contains(&code.into()));
+    let ks: Vec<u64> = with_code.map(|r| r["k"].as_u64().unwrap()).collect();
+    assert!(ks.contains(&3) && ks.contains(&4), "both generations of problem 2: {ks:?}");
+    assert_eq!(s["codes_per_round"][0][code], ks.len(), "{}", s["codes_per_round"]);
+    let row = s["steps"][0]["default"]["rows"].as_array().unwrap().iter().find(|r| r["k"] == 3).unwrap().clone();
+    assert_eq!(row["syntax_ok"], false, "a missing problem scores nothing: {row}");
+}
+
+#[test]
+fn an_offline_run_resumes_after_lost_lines_to_the_same_scores() {
+    let whole = fresh("eval-offline-unbroken");
+    let unbroken = summary(&offline_cmd("hanoi", &whole, &[]).output().unwrap());
+    let broken = fresh("eval-offline-broken");
+    summary(&offline_cmd("hanoi", &broken, &[]).output().unwrap());
+    // Drop generations 3, 4 and 17 and leave half a line, as a killed run would.
+    let text = std::fs::read_to_string(broken.join("results.jsonl")).unwrap();
+    let mut kept: String = text
+        .lines()
+        .filter(|l| {
+            let k = serde_json::from_str::<serde_json::Value>(l).unwrap()["k"].as_u64().unwrap();
+            ![3, 4, 17].contains(&k)
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    kept.push_str("{\"k\":3,\"ground_tr");
+    std::fs::write(broken.join("results.jsonl"), kept).unwrap();
+    // Other values of the options the chain ignores do not change its configuration.
+    let o = offline_cmd("hanoi", &broken, &["--cr", "5", "--examples", "1", "--seed", "9"]).output().unwrap();
+    let resumed = summary(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("20 generations, 17 already done"), "{err}");
+    let mut ks: Vec<u64> = lines(&broken).iter().map(|l| l["k"].as_u64().unwrap()).collect();
+    ks.sort_unstable();
+    assert_eq!(ks, (1..=20).collect::<Vec<_>>(), "exactly one line per generation");
+    assert_eq!(resumed["steps"], unbroken["steps"]);
+    assert_all_ones(&unbroken["steps"][0], "hanoi offline");
+}
+
+#[test]
+fn offline_and_llm_results_are_never_mixed() {
+    let mock = oracle(Duration::ZERO);
+    let out = fresh("eval-offline-then-llm");
+    summary(&offline_cmd("cooking", &out, &[]).output().unwrap());
+    let o = eval_cmd(&mock, &out, &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("another configuration") && err.contains("model: \"offline\" then, \"oracle\" now"), "{err}");
+    assert_eq!(mock.request_count(), 0, "refused before any LLM call");
+    assert_eq!(lines(&out).len(), 20, "the old results are untouched");
+
+    let out = fresh("eval-llm-then-offline");
+    summary(&eval_cmd(&mock, &out, &[]).output().unwrap());
+    let o = offline_cmd("cooking", &out, &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("model: \"oracle\" then, \"offline\" now"), "{err}");
+    assert_eq!(lines(&out).len(), 20);
+}
+
+#[test]
+fn offline_refuses_the_llm_options() {
+    for flag in [["--llm-url", "http://127.0.0.1:9"], ["--model", "m"], ["--cache", "/tmp/c"]] {
+        let o = offline_cmd("cooking", &fresh("eval-offline-flags"), &flag).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flag:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("cannot be used with") && err.contains(flag[0]), "{err}");
+    }
+}
+
+/// A stand-in for `python -m vilain_models detect`: it copies the scene's annotated boxes to
+/// `--out` (a detector that is always right) and logs each call, so the caching can be counted
+/// without OpenCV. The real detector runs in tests/models/test_eval_offline_color.py.
+fn fake_python(dir: &Path) -> PathBuf {
+    let script = dir.join("fake-python");
+    let text = r#"#!/bin/sh
+while [ $# -gt 0 ]; do
+  case "$1" in --image) image="$2"; shift;; --out) out="$2"; shift;; esac; shift
+done
+n=$(basename "$image" | sed 's/\..*//')
+echo "$n" >> "$FAKE_DETECT_LOG"
+cp "$(dirname "$image")/../annotated_bboxes/$n.json" "$out"
+"#;
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(&script, text).unwrap();
+    use std::os::unix::fs::PermissionsExt as _;
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    script
+}
+
+#[test]
+fn a_detector_runs_once_per_scene_and_its_boxes_are_reused_and_drawn() {
+    let out = fresh("eval-offline-detector");
+    let log = out.join("../eval-offline-detector.log");
+    let _ = std::fs::remove_file(&log);
+    let python = fake_python(&fresh("eval-fake-python"));
+    let run = |extra: &[&str]| {
+        offline_cmd("hanoi", &out, &[&["--boxes", "color"], extra].concat())
+            .env("VILAIN_PYTHON", &python)
+            .env("FAKE_DETECT_LOG", &log)
+            .output()
+            .unwrap()
+    };
+    let s = summary(&run(&[]));
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let mut called: Vec<&str> = calls.lines().collect();
+    called.sort_unstable();
+    let mut expected: Vec<String> = (1..=10).map(|n| format!("problem{n}")).collect();
+    expected.sort_unstable();
+    assert_eq!(called, expected, "once per ground-truth scene, not per generation");
+    for n in 1..=10 {
+        let cached = out.join(format!("detections/problem{n}.json"));
+        assert!(cached.is_file(), "{}", cached.display());
+        assert!(!cached.with_extension("json.tmp").exists());
+    }
+    assert_eq!(s["config"]["boxes"], "color");
+    assert_eq!(s["config"]["captioner"], "none");
+    assert_all_ones(&s["steps"][0], "hanoi, boxes as annotated");
+    // The report draws the boxes the run used: relabel a cached box (labels are hints for humans,
+    // not read by the chain) and find the label in the report of the rerun.
+    let p1 = out.join("detections/problem1.json");
+    // The fake detector copied ProDG's format: a map from label to box.
+    let scene: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&p1).unwrap()).unwrap();
+    let relabelled: serde_json::Map<String, serde_json::Value> = scene
+        .into_iter()
+        .enumerate()
+        .map(|(i, (k, v))| (if i == 0 { "drawn_from_the_cache".to_string() } else { k }, v))
+        .collect();
+    std::fs::write(&p1, serde_json::to_string(&relabelled).unwrap()).unwrap();
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(!html.contains("drawn_from_the_cache"));
+
+    // A resume (all done) and a rerun after lost lines detect nothing again.
+    let text = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
+    std::fs::write(out.join("results.jsonl"), text.lines().take(5).map(|l| format!("{l}\n")).collect::<String>())
+        .unwrap();
+    let again = summary(&run(&[]));
+    assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 10, "the cache was reused");
+    assert_eq!(again["steps"], s["steps"]);
+    assert_eq!(lines(&out).len(), 20);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("drawn_from_the_cache") && html.contains("Scenes (boxes: color)"));
+    // Another captioner is another configuration.
+    let o = run(&["--captioner", "blip2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("captioner: \"none\" then, \"blip2\" now"));
+}
+
+#[test]
+fn a_detector_without_its_python_package_gives_the_install_hint_before_any_llm_call() {
+    let mock = oracle(Duration::ZERO);
+    // A python that is not there, and (when it lacks the package, as the system's does) the
+    // system's python3 with nothing on its path.
+    let mut pythons = vec!["/nonexistent/python3".to_string()];
+    let system = Command::new("python3").args(["-c", "import vilain_models"]).env_remove("PYTHONPATH").output();
+    if system.is_ok_and(|o| !o.status.success()) {
+        pythons.push("python3".into());
+    }
+    for python in pythons {
+        let out = fresh("eval-no-python-package");
+        let o = eval_cmd(&mock, &out, &["--boxes", "color"])
+            .env("VILAIN_PYTHON", &python)
+            .env_remove("PYTHONPATH")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{python}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("cannot run the detector") && err.contains("pip install \".[vision]\""),
+            "{python}: {err}"
+        );
+        assert!(err.contains("observations/problem1.jpg"), "names the image: {err}");
+        assert_eq!(mock.request_count(), 0, "no LLM call before the boxes exist");
+        assert!(!out.join("results.jsonl").exists() || lines(&out).is_empty());
+        assert!(!out.join("detections/problem1.json").exists());
+    }
+}
