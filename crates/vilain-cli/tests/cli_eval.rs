@@ -385,7 +385,7 @@ cp "$(dirname "$image")/../annotated_bboxes/$n.json" "$out"
 #[test]
 fn a_detector_runs_once_per_scene_and_its_boxes_are_reused_and_drawn() {
     let out = fresh("eval-offline-detector");
-    let log = out.join("../eval-offline-detector.log");
+    let log = out.with_extension("log");
     let _ = std::fs::remove_file(&log);
     let python = fake_python(&fresh("eval-fake-python"));
     let run = |extra: &[&str]| {

@@ -6,6 +6,18 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use vilain_core::perception::PerceptionOptions;
 
+/// A ProDG domain: `vilain score` and `vilain eval` read its ground truth.
+#[derive(clap::Args, Clone, Debug)]
+pub struct DatasetArgs {
+    /// The dataset root: DATA/DOMAIN/domain.pddl and problems/ (the ground truth), and for eval
+    /// instructions/, annotated_bboxes/ and observations/ (the scene images).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// The domain's folder name, e.g. cooking.
+    #[arg(long)]
+    pub domain: String,
+}
+
 /// The detectors `vilain_models` ships: color (OpenCV, no weights), grounding-dino, owlv2.
 pub const DETECTORS: [&str; 3] = ["color", "grounding-dino", "owlv2"];
 

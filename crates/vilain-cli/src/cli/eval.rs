@@ -20,12 +20,8 @@ use vilain_core::llm::{LlmClient, LlmConfig};
 #[derive(clap::Args)]
 #[command(after_help = super::EXIT_CODES)]
 pub struct Args {
-    /// The dataset root (holds DOMAIN/domain.pddl, problems/, instructions/, annotated_bboxes/).
-    #[arg(long)]
-    data: PathBuf,
-    /// The domain's folder name, e.g. cooking.
-    #[arg(long)]
-    domain: String,
+    #[command(flatten)]
+    dataset: super::args::DatasetArgs,
     /// The knowledge file (default: knowledge/DOMAIN.toml).
     #[arg(long)]
     knowledge: Option<PathBuf>,
@@ -63,7 +59,7 @@ pub struct Args {
     /// Planner time limit per attempt, in seconds.
     #[arg(long, default_value = "10", value_name = "S", value_parser = super::args::positive_seconds)]
     time_limit: std::time::Duration,
-    /// LLM calls in flight at once.
+    /// Generations in flight at once (LLM calls, or offline-chain threads with --offline).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
     concurrency: u32,
     /// Chat Completions base URL (overrides OPENAI_BASE_URL).
@@ -113,7 +109,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
         }
     };
     let mut config = EvalConfig {
-        domain: args.domain.clone(),
+        domain: args.dataset.domain.clone(),
         model,
         boxes: args.boxes.clone(),
         captioner: args.perception.captioner.clone(),
@@ -130,8 +126,11 @@ pub fn run_cmd(args: Args) -> ExitCode {
         config = config.offline();
     }
     let paths = EvalPaths {
-        data: args.data.clone(),
-        knowledge: args.knowledge.clone().unwrap_or_else(|| PathBuf::from(format!("knowledge/{}.toml", args.domain))),
+        data: args.dataset.data.clone(),
+        knowledge: args
+            .knowledge
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("knowledge/{}.toml", args.dataset.domain))),
         out: args.out.clone(),
     };
     let progress = Progress::new();
@@ -148,7 +147,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
             let files = [
                 ("summary.json", text.clone()),
                 ("report.md", report::markdown(&summary)),
-                ("report.html", report::html(&summary, &args.data, &args.out)),
+                ("report.html", report::html(&summary, &args.dataset.data, &args.out)),
             ];
             for (name, content) in files {
                 let path = args.out.join(name);

@@ -23,12 +23,8 @@ enum CompatArg {
 #[derive(clap::Args)]
 #[command(after_help = super::EXIT_CODES)]
 pub struct Args {
-    /// The dataset root (holds DOMAIN/domain.pddl and DOMAIN/problems/).
-    #[arg(long)]
-    data: PathBuf,
-    /// The domain's folder name, e.g. cooking.
-    #[arg(long)]
-    domain: String,
+    #[command(flatten)]
+    dataset: super::args::DatasetArgs,
     /// The folder of generated problems.
     #[arg(long)]
     generated: PathBuf,
@@ -55,7 +51,7 @@ pub fn run(args: Args) -> ExitCode {
         },
         time_limit: Duration::from_secs(args.time_limit),
     };
-    let report = match score_dir(&args.data, &args.domain, &args.generated, &options) {
+    let report = match score_dir(&args.dataset.data, &args.dataset.domain, &args.generated, &options) {
         Ok(r) => r,
         Err(e) => {
             errln!("error: {e}");
