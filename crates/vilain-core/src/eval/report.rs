@@ -82,6 +82,14 @@ fn verdict_text(v: &PlanVerdict) -> String {
     }
 }
 
+/// A row's verdict; a generation that wrote no problem says why.
+fn row_verdict(s: &EvalSummary, r: &super::ProblemRow) -> String {
+    match (&r.plan, s.errors.get(&r.k)) {
+        (PlanVerdict::Missing, Some(why)) => format!("no problem: {why}"),
+        (plan, _) => verdict_text(plan),
+    }
+}
+
 /// `report.md`.
 pub fn markdown(s: &EvalSummary) -> String {
     let mut o = String::new();
@@ -132,7 +140,7 @@ pub fn markdown(s: &EvalSummary) -> String {
                 "| problem{} | {} | {} | {} | {} |",
                 r.k,
                 r.ground_truth,
-                verdict_text(&r.plan).replace('|', "\\|"),
+                row_verdict(s, r).replace('|', "\\|"),
                 join(&r.missing),
                 join(&r.extra)
             );
@@ -284,7 +292,7 @@ pub fn html(s: &EvalSummary, data: &Path, out: &Path) -> String {
                 "<tr><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l bad\">{}</td><td class=\"l\">{}</td></tr>",
                 r.k,
                 r.ground_truth,
-                esc(&verdict_text(&r.plan)),
+                esc(&row_verdict(s, r)),
                 join(&r.missing),
                 join(&r.extra)
             );

@@ -180,6 +180,9 @@ pub struct EvalSummary {
     pub codes_per_round: Vec<BTreeMap<String, usize>>,
     /// Per CR round: verdict → count.
     pub verdicts_per_round: Vec<BTreeMap<String, usize>>,
+    /// Generation K → why it wrote no problem (the offline chain's diagnostic).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub errors: BTreeMap<usize, String>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -547,5 +550,6 @@ pub fn summarize(
             *verdicts_per_round[round].entry(v).or_insert(0) += 1;
         }
     }
-    Ok(EvalSummary { config: config.clone(), steps, codes_per_round, verdicts_per_round })
+    let errors = records.iter().filter_map(|r| Some((r.k, r.error.clone()?))).collect();
+    Ok(EvalSummary { config: config.clone(), steps, codes_per_round, verdicts_per_round, errors })
 }
