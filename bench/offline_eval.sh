@@ -17,7 +17,7 @@ echo "|---|---|---|---|---|---|---|---|---|"
 for boxes in annotated color; do
   for domain in cooking blocksworld hanoi; do
     out="target/offline-eval/$boxes-$domain"
-    rm -rf "$out"
+    rm -rf "$out"; mkdir -p target/offline-eval
     t0=$(date +%s.%N)
     "$bin" eval --offline --boxes "$boxes" --data data/prodg --domain "$domain" --repeat "$repeat" \
       --json --out "$out" > "$out.json" 2> "$out.log" || { echo "| $domain | $boxes | failed: see $out.log |"; continue; }

@@ -55,9 +55,9 @@ def test_offline_eval_on_color_boxes(tmp_path: Path) -> None:
     solved = sum(rec["verdict"] == "solved" for rec in records)
     assert metrics["counts"]["plan_ok"] == solved
     # Measured (BENCHMARKS.md): ColorDetector finds every disk and peg (R_syntax and R_part(O)
-    # 1.0), but its pink and blue disks come out with their widths in the wrong order on
-    # problems 1, 2, 5, 6, 7 and 8, so `smaller` (from widths) is wrong there and three of them
-    # are unsolvable: R_plan 0.7. A floor, so that a better detector passes and a worse fails.
+    # 1.0), but its pink and blue disks come out near-equal in width (problems 5, 6, 7: no
+    # `smaller` between them, unsolvable) or reversed (1, 2, 8): R_plan 0.7. A floor, so that a
+    # better detector passes and a worse one fails.
     assert metrics["r_syntax"] == 1.0 and metrics["r_part_objects"] == 1.0, metrics
     assert metrics["r_plan"] >= 0.7, metrics
 
