@@ -432,7 +432,11 @@ fn a_detector_runs_once_per_scene_and_its_boxes_are_reused_and_drawn() {
     let text = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
     std::fs::write(out.join("results.jsonl"), text.lines().take(5).map(|l| format!("{l}\n")).collect::<String>())
         .unwrap();
-    let again = summary(&run(&[]));
+    let rerun = run(&[]);
+    // Hanoi problem 10's annotation has 8 boxes (5 disks, 3 pegs).
+    let err = String::from_utf8_lossy(&rerun.stderr);
+    assert!(err.contains("eval: problem10: 8 box(es) cached") && !err.contains("detected"), "{err}");
+    let again = summary(&rerun);
     assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 10, "the cache was reused");
     assert_eq!(again["steps"], s["steps"]);
     assert_eq!(lines(&out).len(), 20);

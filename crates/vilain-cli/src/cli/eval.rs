@@ -232,6 +232,14 @@ impl Progress {
                         .expect("a valid template"),
                 );
             }
+            (bar, EvalEvent::Detected { problem, count, cached }) => {
+                let line =
+                    format!("eval: problem{problem}: {count} box(es) {}", if cached { "cached" } else { "detected" });
+                match bar {
+                    Some(bar) => bar.println(line),
+                    None => errln!("{line}"),
+                }
+            }
             (Some(bar), EvalEvent::Finished { .. }) => bar.inc(1),
             (Some(bar), EvalEvent::Failed { k, error }) => bar.println(format!("problem{k}: failed: {error}")),
             (None, EvalEvent::Started { total, done }) => errln!("eval: {total} generations, {done} already done"),

@@ -135,6 +135,13 @@ pub enum EvalEvent {
         total: usize,
         done: usize,
     },
+    /// The boxes of ground-truth problem `problem` are ready: `count` boxes, detected now or
+    /// (`cached`) read from an earlier run's `detections/`. Not sent for annotated boxes.
+    Detected {
+        problem: usize,
+        count: usize,
+        cached: bool,
+    },
     Finished {
         k: usize,
         verdict: Verdict,
@@ -306,7 +313,11 @@ pub async fn run(
     // Inputs per ground-truth problem, read (or detected) once, before any generation.
     let mut inputs = Vec::with_capacity(n);
     for i in 1..=n {
+        let cached = super::boxes::boxes_path(config, &paths.data, &paths.out, i).is_file();
         let scene = super::boxes::scene(config, &paths.data, &paths.knowledge, &paths.out, i)?;
+        if super::boxes::perception_options(config).is_some() {
+            on_event(EvalEvent::Detected { problem: i, count: scene.detections.len(), cached });
+        }
         let ipath = dir.join(format!("instructions/problem{i}.txt"));
         let instruction = io(&ipath, std::fs::read_to_string(&ipath))?.trim().to_string();
         inputs.push((scene, instruction));
@@ -552,4 +563,43 @@ pub fn summarize(
     }
     let errors = records.iter().filter_map(|r| Some((r.k, r.error.clone()?))).collect();
     Ok(EvalSummary { config: config.clone(), steps, codes_per_round, verdicts_per_round, errors })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_configuration_from_before_detectors_reads_as_annotated_without_captioner() {
+        let old = r#"{"domain":"cooking","model":"gpt-4","boxes":"annotated","repeat":10,"examples":3,
+            "cr_rounds":2,"whole":false,"cot":true,"seed":0,"time_limit_s":10.0}"#;
+        let c: EvalConfig = serde_json::from_str(old).unwrap();
+        assert_eq!((c.captioner.as_str(), c.model_dir.as_deref()), ("none", None));
+        // Written again, it has the new field and reads back the same.
+        let again: EvalConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(again, c);
+    }
+
+    #[test]
+    fn an_offline_configuration_ignores_the_llm_knobs() {
+        let c = |examples, cr_rounds, seed| {
+            EvalConfig {
+                domain: "hanoi".into(),
+                model: String::new(),
+                boxes: "annotated".into(),
+                captioner: "none".into(),
+                model_dir: None,
+                repeat: 10,
+                examples,
+                cr_rounds,
+                whole: true,
+                cot: true,
+                seed,
+                time_limit_s: 10.0,
+            }
+            .offline()
+        };
+        assert_eq!(c(3, 2, 0), c(1, 5, 9));
+        assert_eq!((c(3, 2, 0).model.as_str(), c(3, 2, 0).cr_rounds), (OFFLINE_MODEL, 0));
+    }
 }
