@@ -363,6 +363,12 @@ fn offline_refuses_the_llm_options() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("cannot be used with") && err.contains(flag[0]), "{err}");
     }
+    // A captioner or weights without a detector would be recorded but never used: refused.
+    for flag in [["--captioner", "blip2"], ["--model-dir", "/tmp/w"]] {
+        let o = offline_cmd("cooking", &fresh("eval-offline-flags"), &flag).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flag:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("go with a detector"), "{flag:?}");
+    }
 }
 
 /// A stand-in for `python -m vilain_models detect`: it copies the scene's annotated boxes to
