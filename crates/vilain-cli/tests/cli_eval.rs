@@ -199,6 +199,24 @@ fn a_changed_configuration_is_refused() {
     assert_eq!(lines(&out).len(), 20, "the old results are untouched");
 }
 
+#[test]
+fn eval_runs_the_papers_vilain_unless_told_to_cross_check() {
+    let mock = oracle(Duration::ZERO);
+    let out = fresh("eval-init-from");
+    summary(&eval_cmd(&mock, &out, &["--cr", "1"]).output().unwrap());
+    let config: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["init_from"], "llm-only", "{config}");
+    let o = eval_cmd(&mock, &out, &["--cr", "1", "--init-from", "llm"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("init_from"), "{err}");
+    let o = eval_cmd(&mock, &out, &["--init-from", "boxes"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("llm-only") && err.contains("agreement"), "the choices are listed: {err}");
+}
+
 // ---- the offline chain as generator, and detector boxes -------------------------------------
 
 fn offline_cmd(domain: &str, out: &Path, extra: &[&str]) -> Command {

@@ -46,7 +46,7 @@ impl<'k> InitCheck<'k> {
         policy: InitPolicy,
     ) -> Option<InitCheck<'k>> {
         let rules = knowledge.init.as_ref()?;
-        if scene.detections.is_empty() {
+        if scene.detections.is_empty() || policy == InitPolicy::LlmOnly {
             return None;
         }
         let things = vocabulary::things(named, scene, knowledge, Some(domain));
@@ -83,6 +83,8 @@ impl<'k> InitCheck<'k> {
         match self.policy {
             InitPolicy::Geometry => (replace(&self.geometric.to_pddl()), Vec::new()),
             InitPolicy::Llm => (problem.to_string(), self.disagreements(&llm_init)),
+            // Never built for this policy (`new` gives `None`); as without a check.
+            InitPolicy::LlmOnly => (problem.to_string(), Vec::new()),
             InitPolicy::Agreement => (
                 replace(&decide_init(InitPolicy::Agreement, &self.geometric, &llm_init)),
                 self.disagreements(&llm_init),
@@ -102,6 +104,7 @@ impl<'k> InitCheck<'k> {
             (InitPolicy::Geometry, true) => "geometry (replacing the init of the LLM's whole problem)",
             (InitPolicy::Llm, _) => "llm, cross-checked by geometry",
             (InitPolicy::Agreement, _) => "agreement of llm and geometry",
+            (InitPolicy::LlmOnly, _) => "llm",
         };
         Provenance {
             part: "init".into(),

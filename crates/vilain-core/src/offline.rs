@@ -265,17 +265,23 @@ pub enum InitPolicy {
     /// Atoms both give, plus atoms whose predicate the geometric rules never emit (the LLM
     /// alone speaks to them).
     Agreement,
+    /// The LLM's, not cross-checked: the paper's ViLaIn, which `vilain eval` runs by default so
+    /// that its numbers compare with the paper's.
+    LlmOnly,
 }
 
 impl InitPolicy {
-    pub const ALL: [InitPolicy; 3] = [InitPolicy::Geometry, InitPolicy::Llm, InitPolicy::Agreement];
+    pub const ALL: [InitPolicy; 4] =
+        [InitPolicy::Geometry, InitPolicy::Llm, InitPolicy::Agreement, InitPolicy::LlmOnly];
 
-    /// The stable name: `geometry`, `llm`, `agreement` (the CLI's `--init-from` and the bindings').
+    /// The stable name: `geometry`, `llm`, `agreement`, `llm-only` (the CLI's `--init-from` and
+    /// the bindings').
     pub fn name(self) -> &'static str {
         match self {
             InitPolicy::Geometry => "geometry",
             InitPolicy::Llm => "llm",
             InitPolicy::Agreement => "agreement",
+            InitPolicy::LlmOnly => "llm-only",
         }
     }
 
@@ -448,7 +454,7 @@ pub fn decide_init(policy: InitPolicy, geometric: &GeometricInit, other_init: &s
     let covered: BTreeSet<&str> = geometric.atoms.iter().map(|a| predicate(&a.atom)).collect();
     let atoms: Vec<String> = match policy {
         InitPolicy::Geometry => geometric.atoms.iter().map(|a| a.atom.clone()).collect(),
-        InitPolicy::Llm => other,
+        InitPolicy::Llm | InitPolicy::LlmOnly => other,
         InitPolicy::Agreement => {
             let mut v: Vec<String> =
                 geometric.atoms.iter().filter(|g| other.contains(&g.atom)).map(|g| g.atom.clone()).collect();

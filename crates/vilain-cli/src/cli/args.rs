@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 use std::time::Duration;
+use vilain_core::offline::InitPolicy;
 use vilain_core::perception::PerceptionOptions;
 
 /// A ProDG domain: `vilain score` and `vilain eval` read its ground truth.
@@ -40,6 +41,14 @@ impl PerceptionArgs {
             model_dir: self.model_dir.clone(),
         }
     }
+}
+
+/// `--init-from`: who decides the initial state when an LLM writes it (the names of
+/// [`InitPolicy::ALL`], listed in `--help`).
+pub fn init_policy() -> impl clap::builder::TypedValueParser<Value = InitPolicy> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(InitPolicy::ALL.map(InitPolicy::name))
+        .try_map(|name: String| InitPolicy::from_name(&name).ok_or_else(|| format!("`{name}` is no --init-from")))
 }
 
 /// A time limit in seconds, by the one rule every front end uses ([`pddl::limits::parse_seconds`]).

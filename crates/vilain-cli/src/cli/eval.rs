@@ -44,6 +44,12 @@ pub struct Args {
     /// Few-shot examples per prompt.
     #[arg(long, default_value_t = 3)]
     examples: usize,
+    /// Who decides the initial state when the knowledge file has geometric [init] rules:
+    /// `llm-only` (the paper's ViLaIn, the default here so that the numbers compare with the
+    /// paper's), `llm` (cross-checked by the boxes, disagreements fed to CR), `geometry`,
+    /// `agreement`; as `vilain interpret --init-from`.
+    #[arg(long, default_value = "llm-only", value_parser = super::args::init_policy())]
+    init_from: vilain_core::offline::InitPolicy,
     /// Corrective re-prompting rounds.
     #[arg(long, default_value_t = 2)]
     cr: usize,
@@ -121,6 +127,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
         cot: !args.no_cot,
         seed: args.seed,
         time_limit_s: args.time_limit.as_secs_f64(),
+        init_from: args.init_from,
     };
     if args.offline {
         config = config.offline();

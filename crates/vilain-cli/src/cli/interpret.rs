@@ -69,9 +69,10 @@ pub struct Args {
     /// With an LLM: who decides the initial state when the knowledge file has geometric [init]
     /// rules and the scene has boxes. `llm`: the LLM's, cross-checked (disagreements go back to
     /// it as located warnings and call for a CR round by themselves while rounds remain);
-    /// `geometry`: the boxes' (the LLM is not asked for it); `agreement`: the atoms both give.
-    #[arg(long, value_enum, default_value_t = InitFromArg::Llm)]
-    init_from: InitFromArg,
+    /// `geometry`: the boxes' (the LLM is not asked for it); `agreement`: the atoms both give;
+    /// `llm-only`: the LLM's, not cross-checked (the paper's ViLaIn).
+    #[arg(long, default_value = "llm", value_parser = super::args::init_policy())]
+    init_from: InitPolicy,
     /// Few-shot examples per prompt (default: the knowledge file's, else 3).
     #[arg(long)]
     k: Option<usize>,
@@ -96,23 +97,6 @@ pub struct Args {
     /// Print one JSON object on stdout instead of the text report.
     #[arg(long)]
     json: bool,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum InitFromArg {
-    Geometry,
-    Llm,
-    Agreement,
-}
-
-impl From<InitFromArg> for InitPolicy {
-    fn from(a: InitFromArg) -> InitPolicy {
-        match a {
-            InitFromArg::Geometry => InitPolicy::Geometry,
-            InitFromArg::Llm => InitPolicy::Llm,
-            InitFromArg::Agreement => InitPolicy::Agreement,
-        }
-    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -319,7 +303,7 @@ fn run_llm(
         whole: args.whole,
         seed: args.seed,
         exclude_examples: args.exclude_examples.clone(),
-        init_from: args.init_from.into(),
+        init_from: args.init_from,
         ..InterpretOptions::default()
     };
     options.planner.time_limit = Some(args.time_limit);

@@ -55,13 +55,14 @@ fn setup_line(s: &EvalSummary) -> String {
         );
     }
     format!(
-        "{} generations per problem, {} few-shot examples, {} CR rounds{}{}, boxes: {}, seed {}.",
+        "{} generations per problem, {} few-shot examples, {} CR rounds{}{}, boxes: {}, initial state: {}, seed {}.",
         c.repeat,
         c.examples,
         c.cr_rounds,
         if c.cot { " with chain-of-thought" } else { "" },
         if c.whole { ", ViLaIn-whole" } else { "" },
         c.boxes,
+        c.init_from.name(),
         c.seed
     )
 }

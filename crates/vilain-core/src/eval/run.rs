@@ -33,7 +33,7 @@ use super::Compat;
 use crate::interpreter::{InterpretError, InterpretOptions, Interpreter, Verdict};
 use crate::knowledge::Knowledge;
 use crate::llm::ChatModel;
-use crate::offline::{self, OfflineError, OfflineOptions};
+use crate::offline::{self, InitPolicy, OfflineError, OfflineOptions};
 use crate::perception::PerceptionError;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -64,6 +64,14 @@ pub struct EvalConfig {
     pub seed: u64,
     /// Planner time limit per attempt, seconds.
     pub time_limit_s: f64,
+    /// Who decides the initial state (`--init-from`). Absent from configurations written before
+    /// the geometric cross-check existed, which ran the paper's ViLaIn: read as `llm-only`.
+    #[serde(default = "paper_init")]
+    pub init_from: InitPolicy,
+}
+
+fn paper_init() -> InitPolicy {
+    InitPolicy::LlmOnly
 }
 
 fn no_captioner() -> String {
@@ -77,7 +85,17 @@ impl EvalConfig {
     /// The configuration of an offline-chain run: the LLM's knobs do not apply and are pinned
     /// to fixed values, so that a rerun with other (ignored) values still resumes.
     pub fn offline(self) -> EvalConfig {
-        EvalConfig { model: OFFLINE_MODEL.into(), examples: 0, cr_rounds: 0, whole: false, cot: false, seed: 0, ..self }
+        EvalConfig {
+            model: OFFLINE_MODEL.into(),
+            examples: 0,
+            cr_rounds: 0,
+            whole: false,
+            cot: false,
+            seed: 0,
+            // The offline chain's initial state is the geometric one.
+            init_from: InitPolicy::Geometry,
+            ..self
+        }
     }
 }
 
@@ -347,6 +365,7 @@ pub async fn run(
                 whole: config.whole,
                 exclude_examples: vec![format!("problem{ground_truth}")],
                 planner: planner.clone(),
+                init_from: config.init_from,
                 ..InterpretOptions::default()
             })
         });
@@ -572,6 +591,7 @@ mod tests {
             "cr_rounds":2,"whole":false,"cot":true,"seed":0,"time_limit_s":10.0}"#;
         let c: EvalConfig = serde_json::from_str(old).unwrap();
         assert_eq!((c.captioner.as_str(), c.model_dir.as_deref()), ("none", None));
+        assert_eq!(c.init_from, InitPolicy::LlmOnly, "what ran before the cross-check existed");
         // Written again, it has the new field and reads back the same.
         let again: EvalConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
         assert_eq!(again, c);
@@ -593,6 +613,7 @@ mod tests {
                 cot: true,
                 seed,
                 time_limit_s: 10.0,
+                init_from: InitPolicy::Llm,
             }
             .offline()
         };
