@@ -101,7 +101,8 @@ class Interpreter:
     When the knowledge file has geometric `[init]` rules and the scene has boxes, `init_from`
     says who decides the initial state: `"llm"` (the LLM's, cross-checked: disagreements with
     the boxes go back to it as located warnings and call for a round by themselves),
-    `"geometry"` (the boxes'; the LLM is not asked for it) or `"agreement"` (the atoms both give).
+    `"geometry"` (the boxes'; the LLM is not asked for it), `"agreement"` (the atoms both give)
+    or `"llm-only"` (the LLM's, not cross-checked: the paper's ViLaIn).
     The final problem's disagreements are `Interpretation.disagreements`.
     """
 
@@ -119,7 +120,7 @@ class Interpreter:
         exclude_examples: Sequence[str] = (),
         time_limit: float = 10.0,
         max_diagnostics: int = 10,
-        init_from: Literal["llm", "geometry", "agreement"] = "llm",
+        init_from: Literal["llm", "geometry", "agreement", "llm-only"] = "llm",
     ) -> None:
         self._native = _vilain.Interpreter(
             domain,
