@@ -323,6 +323,28 @@ fn an_instruction_the_grammar_cannot_read_is_a_recorded_failed_generation() {
 }
 
 #[test]
+fn a_run_where_every_generation_fails_still_scores_them_as_missing() {
+    let data = fresh("eval-offline-all-unreadable");
+    let src = root().join("data/prodg/hanoi");
+    for sub in ["problems", "instructions", "annotated_bboxes"] {
+        std::fs::create_dir_all(data.join("hanoi").join(sub)).unwrap();
+        for e in std::fs::read_dir(src.join(sub)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), data.join("hanoi").join(sub).join(e.file_name())).unwrap();
+        }
+    }
+    std::fs::copy(src.join("domain.pddl"), data.join("hanoi/domain.pddl")).unwrap();
+    for n in 1..=10 {
+        std::fs::write(data.join(format!("hanoi/instructions/problem{n}.txt")), "Juggle the quasar.\n").unwrap();
+    }
+    let out = data.join("out");
+    let s = summary(&offline_cmd_in(&data, "hanoi", &out, &[]).output().unwrap());
+    assert_eq!(lines(&out).len(), 20, "every failed generation is recorded");
+    let m = &s["steps"][0]["default"]["metrics"];
+    assert_eq!((m["r_syntax"].as_f64(), m["r_all"].as_f64()), (Some(0.0), Some(0.0)), "{m}");
+}
+
+#[test]
 fn an_offline_run_resumes_after_lost_lines_to_the_same_scores() {
     let whole = fresh("eval-offline-unbroken");
     let unbroken = summary(&offline_cmd("hanoi", &whole, &[]).output().unwrap());

@@ -28,7 +28,7 @@
 //! generation with verdict `input-errors`, its diagnostic code and message, and no problem file
 //! (scored as missing), never a lost line.
 
-use super::score::{score_dir, ScoreOptions, ScoreReport};
+use super::score::{score_written, ScoreOptions, ScoreReport};
 use super::Compat;
 use crate::interpreter::{InterpretError, InterpretOptions, Interpreter, Verdict};
 use crate::knowledge::Knowledge;
@@ -559,7 +559,7 @@ pub fn summarize(
                 compat,
                 time_limit: Duration::from_secs_f64(config.time_limit_s),
             };
-            score_dir(&paths.data, &config.domain, &generated, &options)
+            score_written(&paths.data, &config.domain, &generated, &options)
         };
         steps.push(StepScores { step, default: score(Compat::Default)?, paper: score(Compat::Paper)? });
     }

@@ -148,12 +148,34 @@ pub struct ScoreReport {
     pub rows: Vec<ProblemRow>,
 }
 
-/// Scores `generated/problemK.pddl` against `data/<domain>/`.
+/// Scores `generated/problemK.pddl` against `data/<domain>/`: a folder given by a user, so one
+/// that is missing or holds none of the problems is an error (a mistyped path), not zeros.
 pub fn score_dir(
     data: &Path,
     domain: &str,
     generated: &Path,
     options: &ScoreOptions,
+) -> Result<ScoreReport, ScoreError> {
+    score(data, domain, generated, options, true)
+}
+
+/// As [`score_dir`], for a folder `vilain eval` wrote itself: every generation may have failed
+/// (each is then scored as missing), which is a result, not a mistake.
+pub(crate) fn score_written(
+    data: &Path,
+    domain: &str,
+    generated: &Path,
+    options: &ScoreOptions,
+) -> Result<ScoreReport, ScoreError> {
+    score(data, domain, generated, options, false)
+}
+
+fn score(
+    data: &Path,
+    domain: &str,
+    generated: &Path,
+    options: &ScoreOptions,
+    given: bool,
 ) -> Result<ScoreReport, ScoreError> {
     if options.repeat == 0 {
         return Err(ScoreError::ZeroRepeat);
@@ -165,11 +187,11 @@ pub fn score_dir(
     let truth = ground_truth(&dir.join("problems"), options.compat)?;
     let plans_dir =
         generated.parent().map(|p| p.join("plans")).filter(|p| options.compat == Compat::Paper && p.is_dir());
-    if !generated.is_dir() {
+    if given && !generated.is_dir() {
         return Err(ScoreError::NotAFolder(generated.to_path_buf()));
     }
     let last = truth.len() * options.repeat;
-    if !(1..=last).any(|k| generated.join(format!("problem{k}.pddl")).exists()) {
+    if given && !(1..=last).any(|k| generated.join(format!("problem{k}.pddl")).exists()) {
         return Err(ScoreError::NoGenerated { path: generated.to_path_buf(), last });
     }
     let mut rows = Vec::with_capacity(last);
