@@ -21,6 +21,11 @@ fn cooking(rel: &str) -> String {
 /// instruction it is about (the target's instruction comes after the examples'), except that the
 /// first answer for odd-numbered problems names an undeclared `zucchini`, which one CR round fixes.
 fn oracle(delay: Duration) -> MockLlm {
+    MockLlm::handler(oracle_reply(delay))
+}
+
+/// The oracle's answers, for a handler that adds faults first.
+fn oracle_reply(delay: Duration) -> impl Fn(&RecordedRequest) -> MockReply + Send + Sync + 'static {
     let truths: Vec<(String, String)> = (1..=10)
         .map(|i| {
             (
@@ -29,7 +34,7 @@ fn oracle(delay: Duration) -> MockLlm {
             )
         })
         .collect();
-    MockLlm::handler(move |r: &RecordedRequest| {
+    move |r: &RecordedRequest| {
         let all: String = r.messages().into_iter().map(|(_, c)| c).collect::<Vec<_>>().join("\n");
         let last = r.last_user_message().unwrap_or_default();
         let Some(i) =
@@ -45,7 +50,7 @@ fn oracle(delay: Duration) -> MockLlm {
             return MockReply::delay(delay, problem.clone());
         }
         MockReply::delay(delay, "The goal names `zucchini`, which is not an object.")
-    })
+    }
 }
 
 fn eval_cmd(mock: &MockLlm, out: &Path, extra: &[&str]) -> Command {
@@ -522,4 +527,32 @@ fn a_detector_without_its_python_package_gives_the_install_hint_before_any_llm_c
         assert!(!out.join("results.jsonl").exists() || lines(&out).is_empty());
         assert!(!out.join("detections/problem1.json").exists());
     }
+}
+
+#[test]
+fn the_llm_clients_warnings_reach_stderr_from_the_runtimes_workers() {
+    // The first request gets `429 Retry-After: 0`; the oracle answers the rest.
+    let oracle = oracle_reply(Duration::ZERO);
+    let first = std::sync::atomic::AtomicBool::new(true);
+    let mock = MockLlm::handler(move |r| {
+        if first.swap(false, std::sync::atomic::Ordering::SeqCst) {
+            return MockReply::too_many(Some(0));
+        }
+        oracle(r)
+    });
+    let out = fresh("eval-logs");
+    let o = eval_cmd(&mock, &out, &["--cr", "0"]).env_remove("RUST_LOG").output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("LLM request failed; waiting, then retrying"), "{err}");
+}
+
+#[test]
+fn a_stderr_that_cannot_be_written_is_exit_4_and_the_results_are_kept() {
+    let mock = oracle(Duration::ZERO);
+    let out = fresh("eval-stderr-full");
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let o = eval_cmd(&mock, &out, &["--cr", "0"]).stderr(full).output().unwrap();
+    assert_eq!(o.status.code(), Some(4));
+    assert_eq!(lines(&out).len(), 20, "the results are kept");
 }

@@ -1,11 +1,11 @@
 //! `vilain eval`: the paper's protocol on a ProDG domain, then the scores of every CR step.
 
-use super::exit;
+use super::{exit, output};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use vilain_core::eval::run::{run, EvalConfig, EvalError, EvalEvent, EvalPaths, EvalSummary, Generator};
 use vilain_core::eval::{boxes, report};
 use vilain_core::llm::{LlmClient, LlmConfig};
@@ -160,7 +160,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
                 let path = args.out.join(name);
                 if let Err(e) = std::fs::write(&path, content) {
                     errln!("error: cannot write `{}`: {e}", path.display());
-                    return ExitCode::from(exit::USAGE);
+                    return ExitCode::from(exit::OUTPUT);
                 }
             }
             if args.json {
@@ -219,17 +219,27 @@ fn print_summary(s: &EvalSummary) {
 }
 
 /// A progress bar with ETA on a terminal; one plain line per generation otherwise.
+/// Events arrive on the runtime's worker threads; a failed stderr write there is carried back to
+/// the calling thread by [`Progress::finish`], so that it still ends in exit status 4.
 #[derive(Clone)]
 struct Progress {
     bar: Option<ProgressBar>,
+    failed: Arc<Mutex<Option<(output::Stream, std::io::Error)>>>,
 }
 
 impl Progress {
     fn new() -> Progress {
-        Progress { bar: std::io::stderr().is_terminal().then(ProgressBar::no_length) }
+        Progress { bar: std::io::stderr().is_terminal().then(ProgressBar::no_length), failed: Arc::default() }
     }
 
     fn event(&self, e: EvalEvent) {
+        self.print(e);
+        if let Some(f) = output::take() {
+            self.failed.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(f);
+        }
+    }
+
+    fn print(&self, e: EvalEvent) {
         match (&self.bar, e) {
             (Some(bar), EvalEvent::Started { total, done }) => {
                 bar.set_length(total as u64);
@@ -258,6 +268,9 @@ impl Progress {
     fn finish(&self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
+        }
+        if let Some((stream, e)) = self.failed.lock().unwrap_or_else(|p| p.into_inner()).take() {
+            output::record(stream, e);
         }
     }
 }

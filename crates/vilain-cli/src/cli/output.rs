@@ -49,6 +49,12 @@ pub fn write(stream: Stream, args: fmt::Arguments<'_>) {
     }
 }
 
+/// Takes this thread's failure, if any: for printing done on other threads (a runtime's
+/// workers), whose failure the calling thread then [`record`]s.
+pub fn take() -> Option<(Stream, io::Error)> {
+    FAILED.with(|f| f.borrow_mut().take())
+}
+
 /// Forgets an earlier call's failure: called when [`crate::run`] starts.
 pub fn reset() {
     FAILED.with(|f| f.borrow_mut().take());

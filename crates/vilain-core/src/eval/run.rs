@@ -41,6 +41,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use tracing::instrument::WithSubscriber as _;
 
 /// What identifies a run: results made under another configuration are never mixed in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -370,34 +371,39 @@ pub async fn run(
             })
         });
         let (offline_inputs, planner) = (offline_inputs.clone(), planner.clone());
-        tasks.spawn(async move {
-            let _permit = semaphore.acquire_owned().await.expect("the semaphore is never closed");
-            let t0 = Instant::now();
-            let generated = match interpreter {
-                Some(interpreter) => {
-                    let (scene, instruction) = &inputs[ground_truth - 1];
-                    match interpreter.interpret(scene, instruction).await {
-                        Ok(interp) => Ok(llm_generation(k, ground_truth, seed, cr_rounds, &interp, t0)),
-                        Err(e) => Err(e.to_string()),
+        // The caller's tracing subscriber goes with each task (a CLI installs one for its thread
+        // only), so the LLM client's retry and give-up warnings reach it from the workers.
+        tasks.spawn(
+            async move {
+                let _permit = semaphore.acquire_owned().await.expect("the semaphore is never closed");
+                let t0 = Instant::now();
+                let generated = match interpreter {
+                    Some(interpreter) => {
+                        let (scene, instruction) = &inputs[ground_truth - 1];
+                        match interpreter.interpret(scene, instruction).await {
+                            Ok(interp) => Ok(llm_generation(k, ground_truth, seed, cr_rounds, &interp, t0)),
+                            Err(e) => Err(e.to_string()),
+                        }
                     }
+                    None => tokio::task::spawn_blocking(move || {
+                        let (scene, instruction) = &inputs[ground_truth - 1];
+                        let (domain, knowledge) = &*offline_inputs;
+                        let options = OfflineOptions { planner };
+                        let result = offline::interpret(domain, knowledge, scene, instruction, &options);
+                        offline_generation(k, ground_truth, seed, result, t0)
+                    })
+                    .await
+                    .map_err(|e| format!("the offline chain's task failed: {e}")),
+                };
+                let record = generated.and_then(|g| commit(&out, k, &g, &results).map(|()| g.record));
+                match &record {
+                    Ok(r) => on_event(EvalEvent::Finished { k, verdict: r.verdict }),
+                    Err(e) => on_event(EvalEvent::Failed { k, error: e.clone() }),
                 }
-                None => tokio::task::spawn_blocking(move || {
-                    let (scene, instruction) = &inputs[ground_truth - 1];
-                    let (domain, knowledge) = &*offline_inputs;
-                    let options = OfflineOptions { planner };
-                    let result = offline::interpret(domain, knowledge, scene, instruction, &options);
-                    offline_generation(k, ground_truth, seed, result, t0)
-                })
-                .await
-                .map_err(|e| format!("the offline chain's task failed: {e}")),
-            };
-            let record = generated.and_then(|g| commit(&out, k, &g, &results).map(|()| g.record));
-            match &record {
-                Ok(r) => on_event(EvalEvent::Finished { k, verdict: r.verdict }),
-                Err(e) => on_event(EvalEvent::Failed { k, error: e.clone() }),
+                record
             }
-            record
-        });
+            .with_current_subscriber(),
+        );
     }
     let mut failures = Vec::new();
     while let Some(joined) = tasks.join_next().await {
