@@ -556,3 +556,20 @@ fn a_stderr_that_cannot_be_written_is_exit_4_and_the_results_are_kept() {
     assert_eq!(o.status.code(), Some(4));
     assert_eq!(lines(&out).len(), 20, "the results are kept");
 }
+
+#[test]
+fn a_damaged_results_line_is_named_and_nothing_is_dropped() {
+    let out = fresh("eval-offline-damaged");
+    summary(&offline_cmd("hanoi", &out, &[]).output().unwrap());
+    let path = out.join("results.jsonl");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut damaged: Vec<String> = text.lines().map(str::to_string).collect();
+    damaged[4] = damaged[4].replace("\"k\":", "\"kk\":");
+    let damaged = damaged.join("\n") + "\n";
+    std::fs::write(&path, &damaged).unwrap();
+    let o = offline_cmd("hanoi", &out, &[]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("results.jsonl` line 5 is not a result vilain wrote"), "{err}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), damaged, "no line dropped");
+}

@@ -179,6 +179,11 @@ pub enum EvalError {
     ConfigChanged { path: PathBuf, fields: String },
     #[error("`{}` is not a configuration vilain wrote: {message}", path.display())]
     BadConfig { path: PathBuf, message: String },
+    #[error(
+        "`{}` line {line} is not a result vilain wrote ({message}): fix or remove that line; the others are kept",
+        path.display()
+    )]
+    BadResultLine { path: PathBuf, line: usize, message: String },
     #[error("no ground-truth problems in `{}`", .0.display())]
     NoProblems(PathBuf),
     #[error(transparent)]
@@ -279,14 +284,21 @@ pub fn read_results(path: &Path) -> Result<Vec<GenerationRecord>, EvalError> {
     };
     let mut out = Vec::new();
     let mut good_len = 0;
-    for line in text.split_inclusive('\n') {
-        let complete = line.ends_with('\n');
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        if !line.ends_with('\n') {
+            // The run was killed while appending this line: it was never committed.
+            break;
+        }
         match serde_json::from_str::<GenerationRecord>(line.trim_end()) {
-            Ok(r) if complete => {
+            Ok(r) => {
                 out.push(r);
                 good_len += line.len();
             }
-            _ => break,
+            // A whole line that does not read was not half-written by a kill: dropping it (and
+            // every later line) would silently redo paid-for generations, so say where it is.
+            Err(e) => {
+                return Err(EvalError::BadResultLine { path: path.to_path_buf(), line: i + 1, message: e.to_string() })
+            }
         }
     }
     if good_len < text.len() {
