@@ -116,3 +116,23 @@ fn a_plan_file_holds_this_runs_plan_or_nothing() {
     assert!(stdout.starts_with(&written), "{written}\n---\n{stdout}");
     assert!(written.ends_with("; cost = 5 (unit cost)\n"), "{written}");
 }
+
+#[test]
+fn zero_examples_are_refused_not_read_as_one() {
+    let o = vilain(&[
+        "interpret",
+        "--domain",
+        "data/prodg/cooking/domain.pddl",
+        "--knowledge",
+        "knowledge/cooking.toml",
+        "--detections",
+        "data/prodg/cooking/annotated_bboxes/problem1.json",
+        "--instruction",
+        "Slice the cucumber.",
+        "--k",
+        "0",
+    ]);
+    assert_usage_error(&o, "--k", "interpret --k 0");
+    let o = vilain(&["eval", "--data", "data/prodg", "--domain", "cooking", "--out", "x", "--examples", "0"]);
+    assert_usage_error(&o, "--examples", "eval --examples 0");
+}

@@ -355,6 +355,9 @@ impl Interpreter {
             max_diagnostics,
             ..InterpretOptions::default()
         };
+        if k == Some(0) {
+            return Err(PyValueError::new_err("k: 0 examples; at least 1 (as in the knowledge file)"));
+        }
         options.k = k;
         options.planner.time_limit = Some(Duration::from_secs_f64(time_limit));
         let inner = py

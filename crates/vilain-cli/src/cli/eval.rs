@@ -41,9 +41,9 @@ pub struct Args {
     /// Generations per problem.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
     repeat: u32,
-    /// Few-shot examples per prompt.
-    #[arg(long, default_value_t = 3)]
-    examples: usize,
+    /// Few-shot examples per prompt (at least 1, as in the knowledge file).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    examples: u32,
     /// Who decides the initial state when the knowledge file has geometric [init] rules:
     /// `llm-only` (the paper's ViLaIn, the default here so that the numbers compare with the
     /// paper's), `llm` (cross-checked by the boxes, disagreements fed to CR), `geometry`,
@@ -121,7 +121,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
         captioner: args.perception.captioner.clone(),
         model_dir: args.perception.model_dir.clone(),
         repeat: args.repeat as usize,
-        examples: args.examples,
+        examples: args.examples as usize,
         cr_rounds: args.cr,
         whole: args.whole,
         cot: !args.no_cot,

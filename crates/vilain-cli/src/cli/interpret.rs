@@ -73,9 +73,9 @@ pub struct Args {
     /// `llm-only`: the LLM's, not cross-checked (the paper's ViLaIn).
     #[arg(long, default_value = "llm", value_parser = super::args::init_policy())]
     init_from: InitPolicy,
-    /// Few-shot examples per prompt (default: the knowledge file's, else 3).
-    #[arg(long)]
-    k: Option<usize>,
+    /// Few-shot examples per prompt, at least 1 (default: the knowledge file's, else 3).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    k: Option<u32>,
     /// Seed for drawing the examples.
     #[arg(long, default_value_t = InterpretOptions::default().seed)]
     seed: u64,
@@ -297,7 +297,7 @@ fn run_llm(
 ) -> ExitCode {
     let mut options = InterpretOptions {
         // None: the library falls back to the knowledge file's k, then its default.
-        k: args.k,
+        k: args.k.map(|k| k as usize),
         cr_rounds: args.cr,
         cot: !args.no_cot,
         whole: args.whole,
