@@ -118,6 +118,17 @@ fn no_llm_configured_runs_the_offline_chain() {
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+#[test]
+fn a_key_without_a_model_runs_offline_and_says_it_ignored_the_key() {
+    let mut args = BASE.to_vec();
+    args.extend(["--detections", "data/prodg/cooking/annotated_bboxes/problem1.json"]);
+    let o = vilain(&args).env("OPENAI_API_KEY", "sk-not-used-123").output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(e.contains("no LLM configured (OPENAI_API_KEY set, but no model is named)"), "{e}");
+    assert!(e.contains("validator: plan valid") && !e.contains("sk-not-used"), "{e}");
+}
+
 /// `--image` runs the Python detector; without `vilain_models` the message says how to install it.
 #[test]
 fn an_image_without_the_python_models_says_how_to_install_them() {

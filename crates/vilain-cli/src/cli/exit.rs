@@ -45,7 +45,7 @@ impl ExitStatus {
             }
             ExitStatus::Usage => {
                 "usage error: bad arguments, a file that cannot be read, an `--out` folder that \
-                 cannot be written, no LLM configured"
+                 cannot be written, an LLM named but not usable (no model)"
             }
             ExitStatus::Llm => "`interpret`: the LLM could not be reached or kept failing after its retries",
             ExitStatus::Output => {

@@ -109,11 +109,15 @@ enum CacheModeArg {
 
 /// Whether the user asked for an LLM at all: a flag or one of the OpenAI variables. With none,
 /// `interpret` runs the offline chain instead of failing.
+/// An LLM is configured when a model or a server is named on the command line, or a model in
+/// the environment. A key or a base URL alone (often exported for other tools) names no model:
+/// the offline chain runs, and says that it ignored them.
 fn llm_requested(args: &Args) -> bool {
-    let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
-    args.llm_url.is_some()
-        || args.model.is_some()
-        || ["OPENAI_BASE_URL", "OPENAI_MODEL", "OPENAI_API_KEY"].iter().any(|k| set(k))
+    args.llm_url.is_some() || args.model.is_some() || env_set("OPENAI_MODEL")
+}
+
+fn env_set(name: &str) -> bool {
+    std::env::var_os(name).is_some_and(|v| !v.is_empty())
 }
 
 pub fn run(args: Args) -> ExitCode {
@@ -233,7 +237,13 @@ fn run_offline(
     detections_json: String,
 ) -> ExitCode {
     if !args.offline {
-        errln!("no LLM configured: the offline chain writes the problem (geometry for the initial state, the instruction grammar for the goal); for an LLM set --llm-url and --model or OPENAI_*");
+        let ignored: Vec<&str> = ["OPENAI_API_KEY", "OPENAI_BASE_URL"].into_iter().filter(|k| env_set(k)).collect();
+        let ignored = if ignored.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} set, but no model is named)", ignored.join(" and "))
+        };
+        errln!("no LLM configured{ignored}: the offline chain writes the problem (geometry for the initial state, the instruction grammar for the goal); for an LLM set --model (or OPENAI_MODEL) and --llm-url (or OPENAI_BASE_URL)");
     }
     let options = OfflineOptions { planner: pddl::pipeline::default_config(Some(args.time_limit)) };
     let out = match offline::interpret(domain, knowledge, scene, &args.instruction, &options) {
