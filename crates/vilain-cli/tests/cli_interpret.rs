@@ -241,3 +241,23 @@ fn init_from_picks_who_decides_the_initial_state() {
     let e = stderr(&o);
     assert!(e.contains("--init-from") && e.contains("geometry") && e.contains("agreement"), "{e}");
 }
+
+#[test]
+fn a_detector_that_hangs_is_stopped_at_its_time_limit() {
+    let dir = root().join(format!("target/cli-interpret-hung-detector-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let python = dir.join("python");
+    std::fs::write(&python, "#!/bin/sh\nexec sleep 60\n").unwrap();
+    let mut perms = std::fs::metadata(&python).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o755);
+    std::fs::set_permissions(&python, perms).unwrap();
+    let mut args = BASE.to_vec();
+    args.extend(["--image", "data/prodg/hanoi/observations/problem1.jpg", "--detect-timeout", "0.5"]);
+    let t0 = std::time::Instant::now();
+    let o = vilain(&args).env("VILAIN_PYTHON", &python).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("did not finish within 0.5 s"), "{e}");
+    assert!(t0.elapsed() < std::time::Duration::from_secs(30), "stopped, not waited for: {:?}", t0.elapsed());
+    let _ = std::fs::remove_dir_all(&dir);
+}

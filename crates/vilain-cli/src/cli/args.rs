@@ -31,6 +31,9 @@ pub struct PerceptionArgs {
     /// A local folder with the detector's weights (never downloaded at run time).
     #[arg(long)]
     pub model_dir: Option<PathBuf>,
+    /// Seconds the detector (and captioner) may run on one image before it is stopped.
+    #[arg(long, value_name = "S", default_value = "900", value_parser = positive_seconds)]
+    pub detect_timeout: Duration,
 }
 
 impl PerceptionArgs {
@@ -39,6 +42,7 @@ impl PerceptionArgs {
             detector: detector.to_string(),
             captioner: self.captioner.clone(),
             model_dir: self.model_dir.clone(),
+            timeout: Some(self.detect_timeout),
         }
     }
 }

@@ -139,6 +139,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
             .clone()
             .unwrap_or_else(|| PathBuf::from(format!("knowledge/{}.toml", args.dataset.domain))),
         out: args.out.clone(),
+        detect_timeout: Some(args.perception.detect_timeout),
     };
     let progress = Progress::new();
     let on_event = {

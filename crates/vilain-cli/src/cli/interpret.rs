@@ -202,11 +202,7 @@ fn read_scene(args: &Args) -> Result<(Scene, String), ExitCode> {
     };
     if let Some(image) = &args.image {
         let options = args.perception.options(&args.detector);
-        let tmp = std::env::temp_dir().join(format!("vilain-detections-{}.json", std::process::id()));
-        let result = perception::detect(image, &args.knowledge, &options, &tmp);
-        let text = std::fs::read_to_string(&tmp).unwrap_or_default();
-        let _ = std::fs::remove_file(&tmp);
-        let scene = result.map_err(|e| usage(&e))?;
+        let (scene, text) = perception::detect_to_text(image, &args.knowledge, &options).map_err(|e| usage(&e))?;
         errln!("detector: {} found {} object(s) on {}", args.detector, scene.detections.len(), image.display());
         return Ok((scene, text));
     }

@@ -7,7 +7,7 @@
 //! drawn boxes are those of the same detection, and the detector (seconds per image, or a GPU)
 //! runs at most once per scene and run folder.
 
-use super::run::{EvalConfig, EvalError};
+use super::run::{EvalConfig, EvalError, EvalPaths};
 use crate::perception::{self, PerceptionOptions};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -36,14 +36,16 @@ pub fn perception_options(config: &EvalConfig) -> Option<PerceptionOptions> {
         detector: config.boxes.clone(),
         captioner: config.captioner.clone(),
         model_dir: config.model_dir.clone(),
+        ..PerceptionOptions::default()
     })
 }
 
 /// The boxes of ground-truth problem `n`: the annotations, the cached detections, or (first
 /// time) the detector's, cached atomically. `knowledge` gives the detector its phrases.
-pub fn scene(config: &EvalConfig, data: &Path, knowledge: &Path, out: &Path, n: usize) -> Result<Scene, EvalError> {
-    let path = boxes_path(config, data, out, n);
-    let Some(options) = perception_options(config) else {
+pub fn scene(config: &EvalConfig, paths: &EvalPaths, n: usize) -> Result<Scene, EvalError> {
+    let (data, knowledge) = (paths.data.as_path(), paths.knowledge.as_path());
+    let path = boxes_path(config, data, &paths.out, n);
+    let Some(mut options) = perception_options(config) else {
         return Scene::load(&path).map_err(|e| EvalError::Setup(e.into()));
     };
     if path.is_file() {
@@ -54,6 +56,7 @@ pub fn scene(config: &EvalConfig, data: &Path, knowledge: &Path, out: &Path, n: 
         .ok_or_else(|| EvalError::NoImage(data.join(&config.domain).join(format!("observations/problem{n}.jpg"))))?;
     let dir = path.parent().expect("detections/problemN.json has a folder");
     std::fs::create_dir_all(dir).map_err(|source| EvalError::Io { path: dir.to_path_buf(), source })?;
+    options.timeout = paths.detect_timeout;
     let tmp = path.with_extension("json.tmp");
     let result = perception::detect(&image, knowledge, &options, &tmp);
     let scene = match result {

@@ -109,13 +109,16 @@ pub enum Generator {
     Offline,
 }
 
-/// Where things are (not part of the configuration's identity: a moved checkout resumes).
+/// Where things are, and how long a detector may run (not part of the configuration's
+/// identity: a moved checkout resumes, a slower machine may need a longer limit).
 #[derive(Clone, Debug)]
 pub struct EvalPaths {
     /// The dataset root: `DATA/<domain>/{domain.pddl,problems,instructions,annotated_bboxes}`.
     pub data: PathBuf,
     pub knowledge: PathBuf,
     pub out: PathBuf,
+    /// The detector process's time limit per image (see [`crate::perception`]).
+    pub detect_timeout: Option<std::time::Duration>,
 }
 
 /// One CR round of one generation, as recorded.
@@ -345,7 +348,7 @@ pub async fn run(
     let mut inputs = Vec::with_capacity(n);
     for i in 1..=n {
         let cached = super::boxes::boxes_path(config, &paths.data, &paths.out, i).is_file();
-        let scene = super::boxes::scene(config, &paths.data, &paths.knowledge, &paths.out, i)?;
+        let scene = super::boxes::scene(config, paths, i)?;
         if super::boxes::perception_options(config).is_some() {
             on_event(EvalEvent::Detected { problem: i, count: scene.detections.len(), cached });
         }
