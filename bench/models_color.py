@@ -9,6 +9,7 @@ run), per 512x512 image, on whatever machine runs it: say how loaded it was."""
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import sys
 import time
@@ -32,6 +33,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--core", action="store_true", help="also score objects and on-facts through the vilain binary")
+    ap.add_argument("--dump", type=Path, help="write every detection (all images, all conditions) as JSON here")
     args = ap.parse_args()
     det = ColorDetector()
     times = []
@@ -45,6 +47,7 @@ def main() -> None:
             runs.append(time.perf_counter() - t)
         times.append(statistics.median(runs))
     print(f"time per 512x512 image: median {statistics.median(times) * 1000:.1f} ms, max {max(times) * 1000:.1f} ms")
+    dump: dict[str, list[list[object]]] = {}
     for kind in (None, *prodg.PERTURBATIONS):
         boxes, right = prodg.BoxScore(), 0
         for domain, i in prodg.PROBLEMS:
@@ -52,7 +55,9 @@ def main() -> None:
             f = 1.0
             if kind is not None:
                 img, f = prodg.perturb(img, kind)
-            found = prodg.scaled(det.detect(img, phrases(domain), color_order="bgr"), 1 / f)
+            raw = det.detect(img, phrases(domain), color_order="bgr")
+            dump[f"{kind or 'dataset'}/{domain}{i}"] = [[d.phrase, list(d.box), d.score] for d in raw]
+            found = prodg.scaled(raw, 1 / f)
             truth = prodg.annotated_boxes(domain, i)
             if domain == "hanoi":
                 boxes.add(found, truth)
@@ -61,6 +66,9 @@ def main() -> None:
             f"{kind or 'dataset':9s} hanoi boxes recall {boxes.recall:.3f} precision {boxes.precision:.3f} (IoU 0.5); "
             f"rests-on right {right}/20"
         )
+    if args.dump:
+        # Exact boxes, so that a change meant to be speed-only can be shown to change none.
+        args.dump.write_text(json.dumps(dump, indent=0, sort_keys=True))
     if args.core:
         score_through_core(det)
 

@@ -145,20 +145,20 @@ class ColorDetector:
     def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
         """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
         px = self.table.pixel
-        s = hsv[:, :, 1].astype(np.uint16)
-        v = hsv[:, :, 2]
-        chroma = (s * v.astype(np.uint16)) // 255
-        floor = max(px["min_chroma"], px["chroma_over_median"] * float(np.median(chroma)))
-        p99 = max(float(np.percentile(v, 99)), 1.0)
+        chroma = _chroma(hsv)
+        floor = max(px["min_chroma"], px["chroma_over_median"] * _median(chroma))
+        p99 = max(_percentile99(hsv, 2), 1.0)
         gain = px["reference_value"] / p99
         v_lut = np.clip(np.arange(256) * gain, 0, 255).astype(np.uint8)
-        v_norm = cv2_lut(v, v_lut)
+        v_norm = cv2_lut(hsv[:, :, 2], v_lut)
         lut = self._luts.get(colors)
         if lut is None:
             lut = self._luts[colors] = _build_class_lut(self.table, colors)
-        index = hsv[:, :, 0].astype(np.int32) * 4096 + (hsv[:, :, 1] >> 2).astype(np.int32) * 64 + (v_norm >> 2)
-        labels = lut.ravel()[index]
-        labels[chroma < floor] = 0
+        # Index (H, S/4, V/4) into the table; the S and V part fits 12 bits.
+        sv = ((hsv[:, :, 1] >> 2).astype(np.uint16) << 6) | (v_norm >> 2)
+        index = (hsv[:, :, 0].astype(np.int32) << 12) | sv
+        labels = np.take(lut.ravel(), index)
+        labels *= chroma >= floor
         return labels
 
 
@@ -174,17 +174,59 @@ def _white_balance(rgb: U8) -> U8:
     import cv2
 
     hsv = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-    chroma = hsv[:, :, 1].astype(np.uint16) * hsv[:, :, 2] // 255
-    background = chroma <= np.median(chroma)
-    if background.sum() < 16:
+    chroma = _chroma(hsv)
+    background = (chroma <= _median(chroma)).view(np.uint8)
+    count = int(np.count_nonzero(background))
+    if count < 16:
         return rgb
-    means = rgb[background].astype(np.float64).mean(axis=0) + 1.0
+    # The background's channel sums, exact: cv2.mean's average times the count, rounded (an
+    # integer sum below 2**53 is what numpy's float64 mean of the same pixels divides by it).
+    sums = np.rint(np.asarray(cv2.mean(rgb, mask=background)[:3]) * count)
+    means = sums / count + 1.0
     gains = np.clip(means.mean() / means, 0.6, 1.6)
-    luts = [np.clip(np.arange(256) * g, 0, 255).astype(np.uint8) for g in gains]
-    out = np.empty_like(rgb)
-    for c in range(3):
-        out[:, :, c] = cv2.LUT(rgb[:, :, c], luts[c]).reshape(rgb.shape[:2])
-    return out
+    # One three-channel table: cv2.LUT maps each channel through its own column.
+    lut = np.stack([np.clip(np.arange(256) * g, 0, 255).astype(np.uint8) for g in gains], axis=1)
+    return np.asarray(cv2.LUT(rgb, lut.reshape(1, 256, 3)), dtype=np.uint8)
+
+
+def _chroma(hsv: U8) -> U8:
+    """S*V/255 per pixel (rounded down), in uint8: `(x + (x >> 8) + 1) >> 8` is x // 255 for
+    every x up to 255*255, without numpy's slower integer division."""
+    x = hsv[:, :, 1].astype(np.uint16) * hsv[:, :, 2]
+    return ((x + (x >> 8) + 1) >> 8).astype(np.uint8)
+
+
+def _histogram(image: U8, channel: int = 0) -> npt.NDArray[np.int64]:
+    """Pixel counts of one channel's 256 values (cv2.calcHist reads the channel in place; its
+    float32 counts are exact below 2**24 pixels, numpy counts larger images)."""
+    import cv2
+
+    if image.shape[0] * image.shape[1] < 1 << 24:
+        return cv2.calcHist([image], [channel], None, [256], [0, 256]).ravel().astype(np.int64)
+    plane = image if image.ndim == 2 else image[:, :, channel]
+    return np.bincount(plane.ravel(), minlength=256)
+
+
+def _sorted_at(hist: npt.NDArray[np.int64], k: int) -> int:
+    """The value at index k of the sorted pixels whose histogram is `hist`."""
+    return int(np.searchsorted(np.cumsum(hist), k, side="right"))
+
+
+def _median(image: U8, channel: int = 0) -> float:
+    """np.median of one channel of a uint8 image, from its histogram (exact: the mean of the two
+    middle values)."""
+    hist = _histogram(image, channel)
+    n = image.shape[0] * image.shape[1]
+    return (_sorted_at(hist, (n - 1) // 2) + _sorted_at(hist, n // 2)) / 2
+
+
+def _percentile99(image: U8, channel: int) -> float:
+    """np.percentile of one channel at 99 (linear interpolation), read off the histogram when the
+    two values it interpolates between are equal, as they nearly always are; else numpy's own."""
+    hist = _histogram(image, channel)
+    k = 0.99 * (image.shape[0] * image.shape[1] - 1)
+    lo, hi = _sorted_at(hist, math.floor(k)), _sorted_at(hist, math.ceil(k))
+    return float(lo) if lo == hi else float(np.percentile(image[:, :, channel], 99))
 
 
 def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:

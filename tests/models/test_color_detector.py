@@ -116,3 +116,34 @@ def test_an_empty_image_is_a_clear_error() -> None:
 
     with pytest.raises(ImageError, match="empty image"):
         DETECTOR.detect(np.zeros((0, 10, 3), np.uint8), ["red block"], color_order="bgr")
+
+
+def test_histogram_statistics_equal_numpys() -> None:
+    # The detector reads medians and the 99th percentile off histograms for speed: they must be
+    # numpy's exact values, odd and even pixel counts, the interpolating branch included.
+    from vilain_models import color_detector as cd
+
+    rng = np.random.default_rng(7)
+    for h, w in ((512, 512), (37, 51), (1, 3), (2, 2)):
+        for high in (2, 40, 256):
+            img = rng.integers(0, high, size=(h, w, 3), dtype=np.uint8)
+            for c in range(3):
+                plane = np.ascontiguousarray(img[:, :, c])
+                assert cd._median(plane) == np.median(plane)
+                assert cd._median(img, c) == np.median(plane)
+                assert cd._percentile99(img, c) == float(np.percentile(plane, 99))
+    x = np.arange(256, dtype=np.uint16)
+    hsv = np.stack(np.meshgrid(x, x), axis=-1).astype(np.uint8)
+    hsv = np.concatenate([np.zeros_like(hsv[:, :, :1]), hsv], axis=2)
+    assert (cd._chroma(hsv) == hsv[:, :, 1].astype(np.uint16) * hsv[:, :, 2] // 255).all()
+
+
+@pytest.mark.parametrize("channels", [3, 4])
+def test_bgr_input_is_reversed_exactly(channels: int) -> None:
+    from vilain_models.contract import load_rgb
+
+    bgr = np.random.default_rng(3).integers(0, 256, size=(21, 34, channels), dtype=np.uint8)
+    rgb = load_rgb(bgr, "bgr")
+    assert rgb.flags.c_contiguous and rgb.shape == (21, 34, 3)
+    assert (rgb == bgr[:, :, 2::-1]).all()
+    assert (load_rgb(bgr[::2, ::3], "bgr") == bgr[::2, ::3, 2::-1]).all()
