@@ -128,42 +128,55 @@ def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
 
 
 def threads(tasks: list[tuple[str, Path, Path]], seconds: float) -> None:
+    """The same work both ways: every thread plans all the problems, in the same order from
+    its own starting point (so two threads plan different problems at once), the same number
+    of rounds; two threads do half the rounds each. The ratio is then time(1) / time(2), with
+    no problem mix that differs between the runs and no thread idle while the other finishes
+    a round of different length."""
     parsed = [(vilain.Domain(d), vilain.Problem(p)) for _, d, p in tasks]
+    for dp in parsed:  # warm-up: first-call costs (imports, allocator growth) out of the window
+        vilain.plan(*dp)
+    t = time.perf_counter()
+    for dp in parsed:
+        vilain.plan(*dp)
+    # An even number of rounds of about `seconds` in total.
+    rounds = max(2, 2 * round(seconds / (time.perf_counter() - t) / 2))
 
-    def throughput(n_threads: int) -> float:
-        counts = [0] * n_threads
-        stop = time.perf_counter() + seconds
-
+    def elapsed(n_threads: int) -> float:
         def work(i: int) -> None:
-            # Each thread its own share of the problems: different problems at once.
-            mine = parsed[i::n_threads]
-            k = 0
-            while time.perf_counter() < stop:
-                vilain.plan(*mine[k % len(mine)])
-                counts[i] += 1
-                k += 1
+            start = i * len(parsed) // n_threads
+            order = parsed[start:] + parsed[:start]
+            for _ in range(rounds // n_threads):
+                for dp in order:
+                    vilain.plan(*dp)
 
         ts = [threading.Thread(target=work, args=(i,)) for i in range(n_threads)]
         t0 = time.perf_counter()
-        for t in ts:
-            t.start()
-        for t in ts:
-            t.join()
-        return sum(counts) / (time.perf_counter() - t0)
+        for th in ts:
+            th.start()
+        for th in ts:
+            th.join()
+        return time.perf_counter() - t0
 
-    one, two = throughput(1), throughput(2)
-    print("## Two threads planning at once\n")
+    # Interleaved, so a change of load on the machine falls on both.
+    one, two = [], []
+    for _ in range(3):
+        one.append(elapsed(1))
+        two.append(elapsed(2))
+    plans = rounds * len(parsed)
+    r1, r2 = plans / statistics.median(one), plans / statistics.median(two)
+    print(f"## Two threads planning at once ({rounds} rounds of the {len(parsed)} problems, median of 3)\n")
     print("| threads | plans/s |")
     print("|---|---:|")
-    print(f"| 1 | {one:.0f} |\n| 2 | {two:.0f} |")
-    print(f"\nthroughput ratio {two / one:.2f} (goal ≥ 1.8 on 2 free cores)\n")
+    print(f"| 1 | {r1:.0f} |\n| 2 | {r2:.0f} |")
+    print(f"\nthroughput ratio {r2 / r1:.2f} (goal ≥ 1.8 on 2 free cores)\n")
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--reps", type=int, default=50, help="calls per problem for the medians")
     ap.add_argument("--skip-up", action="store_true", help="skip unified-planning")
-    ap.add_argument("--threads-s", type=float, default=3.0, help="seconds per thread-throughput run")
+    ap.add_argument("--threads-s", type=float, default=3.0, help="seconds of work per thread-throughput run")
     args = ap.parse_args()
     tasks = problems()
     print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")

@@ -131,8 +131,15 @@ class Plan(Sequence[Action]):
 
     @classmethod
     def _from_native(cls, plan: Mapping[str, Any], stats: Mapping[str, Any] | None = None) -> Plan:
+        if "order" in plan:
+            # `vilain.plan`'s own result: each distinct step once, then every step's index
+            # (steps are immutable, so equal steps may share one Action).
+            distinct = [Action(name, args) for name, args in plan["actions"]]
+            actions = tuple(map(distinct.__getitem__, plan["order"]))
+        else:  # a plan inside an interpreter result (JSON): one dict per step
+            actions = tuple(Action(s["action"], tuple(s["args"])) for s in plan["steps"])
         return cls(
-            actions=tuple(Action(s["action"], tuple(s["args"])) for s in plan["steps"]),
+            actions=actions,
             cost=plan["cost"],
             unit_cost=plan["unit_cost"],
             stats=dict(stats or {}),

@@ -60,19 +60,28 @@ impl PlanOptions {
     }
 }
 
-/// Half the process's soft address-space limit (`ulimit -v`, read from `/proc/self/limits` on
-/// Linux), or `None` when there is none. A search that stops at this many bytes ends with
-/// "memory limit reached" instead of an allocation failure aborting the process; the other
-/// half is the margin for vectors that double and for everything else.
+/// Half the process's soft address-space limit (`ulimit -v`), or `None` when there is none. A
+/// search that stops at this many bytes ends with "memory limit reached" instead of an
+/// allocation failure aborting the process; the other half is the margin for vectors that
+/// double and for everything else.
+///
+/// Read with `getrlimit` on every call (a system call, well under a microsecond), so a limit
+/// the process sets later is followed. Reading `/proc/self/limits` instead cost some 15-40 µs a
+/// call, which the Python bindings paid on every `vilain.plan` with the GIL held.
+#[cfg(unix)]
 pub fn address_space_memory_limit() -> Option<usize> {
-    half_soft_address_space(&std::fs::read_to_string("/proc/self/limits").ok()?)
+    let mut limit = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+    // SAFETY: getrlimit writes one `rlimit` through a pointer to a live, writable one.
+    if unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } != 0 || limit.rlim_cur == libc::RLIM_INFINITY {
+        return None;
+    }
+    Some(usize::try_from(limit.rlim_cur).unwrap_or(usize::MAX) / 2)
 }
 
-/// The soft limit is the fourth column of the `Max address space` line; `unlimited` is no limit.
-fn half_soft_address_space(limits: &str) -> Option<usize> {
-    let line = limits.lines().find(|l| l.starts_with("Max address space"))?;
-    let soft: usize = line.split_whitespace().nth(3)?.parse().ok()?;
-    Some(soft / 2)
+/// No address-space limit to follow outside Unix.
+#[cfg(not(unix))]
+pub fn address_space_memory_limit() -> Option<usize> {
+    None
 }
 
 /// Why [`plan_sources`] produced no result.
@@ -208,15 +217,37 @@ pub fn validate_sources(domain: &SourceFile, problem: &SourceFile, plan: &Source
 mod tests {
     use super::*;
 
+    /// The soft limit is the fourth column of the `Max address space` line; `unlimited` is none.
+    #[cfg(target_os = "linux")]
+    fn half_soft_address_space(limits: &str) -> Option<usize> {
+        let line = limits.lines().find(|l| l.starts_with("Max address space"))?;
+        let soft: usize = line.split_whitespace().nth(3)?.parse().ok()?;
+        Some(soft / 2)
+    }
+
+    /// Held by the tests that read the address-space limit, since one of them changes it.
+    static RLIMIT: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
     #[test]
-    fn memory_limit_is_half_the_soft_address_space_limit() {
-        let limits = "Limit                     Soft Limit           Hard Limit           Units\n\
-                      Max processes             4096                 4096                 processes\n\
-                      Max address space         614400000            unlimited            bytes\n";
-        assert_eq!(half_soft_address_space(limits), Some(307_200_000));
-        let unlimited = limits.replace("614400000", "unlimited");
-        assert_eq!(half_soft_address_space(&unlimited), None);
-        assert_eq!(half_soft_address_space("Max processes 1 1 processes\n"), None);
+    #[cfg(target_os = "linux")]
+    fn memory_limit_is_half_the_soft_address_space_limit_the_kernel_reports() {
+        let _one_at_a_time = RLIMIT.lock().unwrap_or_else(|e| e.into_inner());
+        let limits = std::fs::read_to_string("/proc/self/limits").unwrap();
+        assert_eq!(address_space_memory_limit(), half_soft_address_space(&limits));
+        // And with a limit set: 1 TiB of address space (no test here comes near it), then the
+        // soft limit as it was (raising it back up to the hard limit is always allowed).
+        let mut old = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+        // SAFETY: get/setrlimit read and write one live `rlimit`.
+        assert_eq!(unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut old) }, 0);
+        let tib: libc::rlim_t = 1 << 40;
+        if old.rlim_max >= tib {
+            let set = libc::rlimit { rlim_cur: tib, rlim_max: old.rlim_max };
+            assert_eq!(unsafe { libc::setrlimit(libc::RLIMIT_AS, &set) }, 0);
+            let (got, limits) = (address_space_memory_limit(), std::fs::read_to_string("/proc/self/limits").unwrap());
+            assert_eq!(unsafe { libc::setrlimit(libc::RLIMIT_AS, &old) }, 0);
+            assert_eq!(got, Some(1 << 39));
+            assert_eq!(half_soft_address_space(&limits), Some(1 << 39));
+        }
     }
 
     #[test]
@@ -243,6 +274,7 @@ mod tests {
 
     #[test]
     fn unset_memory_limit_follows_the_address_space_limit() {
+        let _one_at_a_time = RLIMIT.lock().unwrap_or_else(|e| e.into_inner());
         assert_eq!(PlanOptions::default().config().max_memory, address_space_memory_limit());
     }
 }

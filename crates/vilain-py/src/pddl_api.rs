@@ -9,8 +9,10 @@ use pddl::pipeline::{plan_sources, validate_sources, PlanOptions, SourcesError};
 use pddl::planner::{Outcome, SearchKind};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
 use serde::Serialize;
 use serde_json::json;
+use std::collections::HashMap;
 use std::time::Duration;
 
 const DOMAIN_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Domain";
@@ -251,13 +253,8 @@ fn plan_options(
     })
 }
 
-#[derive(Serialize)]
-struct PlanOut {
-    plan: serde_json::Value,
-    stats: pddl::planner::Stats,
-}
-
-/// A plan's fields and its IPC text (`to_ipc()` in Python: the core's own printer).
+/// A plan's fields and its IPC text (`to_ipc()` in Python: the core's own printer), for plans
+/// inside JSON results (the interpreter's); `plan` itself returns [`Solved`].
 pub fn plan_json(plan: &pddl::planner::Plan) -> serde_json::Value {
     let mut v = serde_json::to_value(plan).unwrap_or_default();
     v["ipc"] = json!(plan.to_string());
@@ -285,14 +282,16 @@ pub fn plan<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem_input(problem, "problem")?;
-    let config = plan_options(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?.config();
-    let out = py
-        .detach(move || -> Result<PlanOut, Fail> {
+    let options = plan_options(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?;
+    let solved = py
+        .detach(move || -> Result<_, Fail> {
+            // `config()` reads the process's memory limit: a system call, made without the GIL.
+            let config = options.config();
             let d = load(d, "domain", "<domain>")?;
             let p = load(p, "problem", "<problem>")?;
             match plan_sources(&d, &p, &config) {
                 Ok(r) => match r.outcome {
-                    Outcome::Solved(plan) => Ok(PlanOut { plan: plan_json(&plan), stats: r.stats }),
+                    Outcome::Solved(plan) => Ok(Solved::new(plan, r.stats)),
                     Outcome::Unsolvable(why) => Err(Fail::new(
                         Kind::Unsolvable,
                         why.to_string(),
@@ -314,7 +313,58 @@ pub fn plan<'py>(
             }
         })
         .or_raise(py)?;
-    Ok(pythonize::pythonize(py, &out)?)
+    Ok(solved.into_py(py)?.into_any())
+}
+
+/// A solved plan on its way to `Plan._from_native`. Long plans repeat few steps (10-disk
+/// hanoi: 1023 steps, 59 distinct), so Python gets each distinct step once and the index of
+/// every step: one Python object per distinct step, not one dict per step through serde, is
+/// what keeps `vilain.plan` within a few percent of the Rust call on long plans. Everything but
+/// the Python objects is prepared here, before the GIL is taken back.
+struct Solved {
+    plan: pddl::planner::Plan,
+    ipc: String,
+    stats: pddl::planner::Stats,
+    /// Index in `plan.steps` of each distinct step's first occurrence.
+    distinct: Vec<usize>,
+    /// For every step, its index in `distinct`.
+    order: Vec<usize>,
+}
+
+impl Solved {
+    fn new(plan: pddl::planner::Plan, stats: pddl::planner::Stats) -> Self {
+        let mut index: HashMap<(&str, &[String]), usize> = HashMap::new();
+        let mut distinct = Vec::new();
+        let order = (plan.steps.iter().enumerate())
+            .map(|(i, s)| {
+                *index.entry((s.action.as_str(), s.args.as_slice())).or_insert_with(|| {
+                    distinct.push(i);
+                    distinct.len() - 1
+                })
+            })
+            .collect();
+        Solved { ipc: plan.to_string(), plan, stats, distinct, order }
+    }
+
+    /// `{"plan": {"actions", "order", "cost", "unit_cost", "ipc"}, "stats"}`, where `actions`
+    /// holds the distinct steps as `(name, (args...))`.
+    fn into_py(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let actions = PyList::empty(py);
+        for &i in &self.distinct {
+            let s = &self.plan.steps[i];
+            actions.append((s.action.as_str(), PyTuple::new(py, s.args.iter().map(String::as_str))?))?;
+        }
+        let plan = PyDict::new(py);
+        plan.set_item("actions", actions)?;
+        plan.set_item("order", self.order)?;
+        plan.set_item("cost", self.plan.cost)?;
+        plan.set_item("unit_cost", self.plan.unit_cost)?;
+        plan.set_item("ipc", self.ipc)?;
+        let out = PyDict::new(py);
+        out.set_item("plan", plan)?;
+        out.set_item("stats", pythonize::pythonize(py, &self.stats)?)?;
+        Ok(out)
+    }
 }
 
 /// Checks the domain and problem, reads the plan and simulates it; returns the verdict
