@@ -3,19 +3,21 @@
 
 1. Call overhead: `vilain.plan(Domain, Problem)` from Python vs the Rust library's
    `plan_sources` on the same in-memory sources (`crates/vilain-py/examples/plan_median.rs`),
-   median of --reps calls per ProDG problem. Goal: Python <= 1.1 x Rust + 20 us.
+   median of --reps calls per ProDG problem, the two sides interleaved problem by problem.
+   Goal: Python <= 1.1 x Rust + 20 us. `--cpu` times both as the thread's CPU time.
 2. What Python users run today: unified-planning's `OneshotPlanner(name="fast-downward")`
    (`pip install unified-planning up-fast-downward`), PDDL read + solve per problem, against
    `vilain.plan` on the same paths. Goal: vilain >= 100 x faster (median per problem).
-3. Two threads planning different problems at once vs one thread: throughput ratio
-   (goal >= 1.8 on 2 free cores).
+3. Two threads planning different problems at once vs one thread: throughput ratio on the
+   same work (goal >= 1.8 on 2 free cores).
 
 Run with the wheel installed (`pip install .`, or `maturin develop --release`):
 
     python bench/python_overhead.py                  # everything
     python bench/python_overhead.py --reps 5 --skip-up --threads-s 1   # a quick look
 
-Numbers taken on a loaded machine are not final: rerun on an idle one for BENCHMARKS.md.
+Numbers taken on a loaded machine are not final: rerun on an idle one for BENCHMARKS.md
+(`--cpu` makes the per-call comparison usable on a busy one; the thread ratio needs idle cores).
 """
 
 from __future__ import annotations
@@ -46,26 +48,35 @@ def problems() -> list[tuple[str, Path, Path]]:
     ]
 
 
+# time.perf_counter (wall), or time.thread_time with --cpu (the example's --cpu on the Rust side).
+CLOCK = time.perf_counter
+
+
 def median_us(f: object, reps: int) -> float:
     times = []
     for _ in range(reps):
-        t = time.perf_counter()
+        t = CLOCK()
         f()  # type: ignore[operator]
-        times.append((time.perf_counter() - t) * 1e6)
+        times.append((CLOCK() - t) * 1e6)
     return statistics.median(times)
 
 
-def rust_medians(tasks: list[tuple[str, Path, Path]], reps: int) -> dict[str, float]:
-    cmd = ["cargo", "run", "--quiet", "--release", "-p", "vilain-py", "--example", "plan_median", "--", str(reps)]
-    for _, d, p in tasks:
-        cmd += [str(d), str(p)]
-    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True)
+def rust_example() -> Path:
+    """Builds the Rust side once (release, the profile the wheel is built with) and returns it."""
+    cmd = ["cargo", "build", "--quiet", "--release", "-p", "vilain-py", "--example", "plan_median"]
+    subprocess.run(cmd, cwd=ROOT, check=True)
+    return ROOT / "target" / "release" / "examples" / "plan_median"
+
+
+def rust_median(exe: Path, d: Path, p: Path, reps: int) -> float:
+    cpu = ["--cpu"] if CLOCK is time.thread_time else []
+    out = subprocess.run([str(exe), *cpu, str(reps), str(d), str(p)], capture_output=True, text=True, check=True)
     by_path: dict[str, float] = json.loads(out.stdout)
-    return {name: by_path[str(p)] for name, _, p in tasks}
+    return by_path[str(p)]
 
 
 def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
-    rust = rust_medians(tasks, reps)
+    exe = rust_example()
     print("## vilain.plan from Python vs the Rust library (median µs per call)\n")
     print("| problem | Rust plan_sources | Python vilain.plan | ratio | Python - Rust | goal ≤ 1.1xR + 20 µs |")
     print("|---|---:|---:|---:|---:|---|")
@@ -73,8 +84,11 @@ def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
     for name, d, p in tasks:
         dom, prob = vilain.Domain(d), vilain.Problem(p)
         vilain.plan(dom, prob)  # warm
+        # Rust, Python, Rust again, one problem at a time: a change of load between the two
+        # sides falls on both (the Rust figure is the mean of its two medians).
+        r1 = rust_median(exe, d, p, reps)
         py = median_us(lambda dom=dom, prob=prob: vilain.plan(dom, prob), reps)
-        r = rust[name]
+        r = (r1 + rust_median(exe, d, p, reps)) / 2
         ok = py <= 1.1 * r + 20
         met += ok
         print(f"| {name} | {r:.0f} | {py:.0f} | {py / r:.3f} | {py - r:+.0f} | {'yes' if ok else 'no'} |")
@@ -177,7 +191,15 @@ def main() -> int:
     ap.add_argument("--reps", type=int, default=50, help="calls per problem for the medians")
     ap.add_argument("--skip-up", action="store_true", help="skip unified-planning")
     ap.add_argument("--threads-s", type=float, default=3.0, help="seconds of work per thread-throughput run")
+    ap.add_argument(
+        "--cpu",
+        action="store_true",
+        help="time per call as the thread's CPU time, both sides (for a loaded machine; not for the threads part)",
+    )
     args = ap.parse_args()
+    global CLOCK
+    if args.cpu:
+        CLOCK = time.thread_time
     tasks = problems()
     print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")
     overhead(tasks, args.reps)

@@ -84,7 +84,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         captioner = make_captioner(args.captioner, args.captioner_dir, args.device)
         if captioner is not None and detections:
             captions = captioner.caption(rgb, detections, color_order="rgb")
-            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions, strict=True)]
+            # One caption per box, checked by hand: zip(strict=True) is Python 3.10+.
+            if len(captions) != len(detections):
+                raise ModelError(f"the captioner gave {len(captions)} captions for {len(detections)} boxes")
+            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions)]
     except ModelError as e:
         print(f"error [{e.code}]: {e}", file=sys.stderr)
         return MODELS

@@ -1,15 +1,34 @@
 //! The Rust side of `bench/python_overhead.py`: `pddl::planner::plan_sources` (what
 //! `vilain.plan` calls) on in-memory sources, the median of N calls per problem, in µs.
 //!
-//! `cargo run --release -p vilain-py --example plan_median -- REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]`
-//! prints one JSON object `{"PROBLEM": median_us, ...}`.
+//! `cargo run --release -p vilain-py --example plan_median -- [--cpu] REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]`
+//! prints one JSON object `{"PROBLEM": median_us, ...}`. With `--cpu` the times are the calling
+//! thread's CPU time (Python's `time.thread_time`), not wall time: on a machine busy with other
+//! work, wall time also counts the waits for a core, and the two sides wait differently.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+/// This thread's CPU time so far (zero where it cannot be read).
+fn thread_cpu() -> Duration {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+        // SAFETY: clock_gettime writes one timespec through a pointer to a live one.
+        if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0 {
+            return Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32);
+        }
+    }
+    Duration::ZERO
+}
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let cpu = args.first().is_some_and(|a| a == "--cpu");
+    if cpu {
+        args.remove(0);
+    }
     let Some((reps, pairs)) = args.split_first() else {
-        eprintln!("usage: plan_median REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
+        eprintln!("usage: plan_median [--cpu] REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
         std::process::exit(2);
     };
     let reps: usize = reps.parse().unwrap_or(20).max(1);
@@ -27,9 +46,9 @@ fn main() {
         let (d, p) = (read(d), read(p));
         let mut times: Vec<f64> = (0..reps)
             .map(|_| {
-                let t = Instant::now();
+                let (t, c) = (Instant::now(), thread_cpu());
                 let r = pddl::planner::plan_sources(&d, &p, &config);
-                let us = t.elapsed().as_secs_f64() * 1e6;
+                let us = if cpu { thread_cpu() - c } else { t.elapsed() }.as_secs_f64() * 1e6;
                 std::hint::black_box(r.is_ok());
                 us
             })

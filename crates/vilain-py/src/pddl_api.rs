@@ -1,6 +1,7 @@
 //! `vilain.Domain`, `vilain.Problem`, `check`, `plan`, `validate`: convert the arguments, release
-//! the GIL, call `pddl`, and hand back plain data (dicts and lists, through serde) that
-//! `python/vilain` wraps in typed classes. No checking or planning decision is made here.
+//! the GIL, call `pddl`, and hand back plain data (dicts and lists, through serde; a solved
+//! plan's steps built directly, see [`Solved`]) that `python/vilain` wraps in typed classes. No
+//! checking or planning decision is made here.
 
 use crate::errors::{diagnostic_out, diagnostics_json, Fail, IntoPyResult, Kind};
 use crate::source::{load, text_or_path, type_error, Input};
@@ -14,9 +15,6 @@ use serde::Serialize;
 use serde_json::json;
 use std::collections::HashMap;
 use std::time::Duration;
-
-const DOMAIN_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Domain";
-const PROBLEM_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Problem";
 
 /// A parsed PDDL domain (syntax checked; `check` and `plan` check its semantics).
 #[pyclass(module = "vilain._vilain", frozen)]
@@ -34,25 +32,30 @@ pub struct Problem {
     ast: pddl::Problem,
 }
 
-fn path_of(input: &Input) -> Option<String> {
-    match input {
-        Input::Path(p) => Some(p.display().to_string()),
-        _ => None,
-    }
-}
-
-fn parse_as<T>(
-    input: Input,
+/// What `Domain(source)` and `Problem(source)` share: `source` as text or a path, read and
+/// parsed without the GIL; the path it came from, if any.
+fn read<T: Send>(
+    py: Python<'_>,
+    source: &Bound<'_, PyAny>,
     what: &str,
     text_name: &str,
     parse: fn(&pddl::SourceFile) -> pddl::Parsed<T>,
-) -> Result<(pddl::SourceFile, T), Fail> {
-    let file = load(input, what, text_name)?;
-    let parsed = parse(&file);
-    match parsed.ok() {
-        Ok(v) => Ok((file, v)),
-        Err(diagnostics) => Err(Fail::diagnostics(Kind::Parse, &diagnostics)),
-    }
+) -> PyResult<(pddl::SourceFile, Option<String>, T)> {
+    let input = text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
+    let path = match &input {
+        Input::Path(p) => Some(p.display().to_string()),
+        _ => None,
+    };
+    let (file, ast) = py
+        .detach(move || {
+            let file = load(input, what, text_name)?;
+            match parse(&file).ok() {
+                Ok(v) => Ok((file, v)),
+                Err(diagnostics) => Err(Fail::diagnostics(Kind::Parse, &diagnostics)),
+            }
+        })
+        .or_raise(py)?;
+    Ok((file, path, ast))
 }
 
 fn type_name(t: &Option<pddl::ast::TypeRef>) -> Option<String> {
@@ -68,10 +71,7 @@ fn type_name(t: &Option<pddl::ast::TypeRef>) -> Option<String> {
 impl Domain {
     #[new]
     fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let input =
-            text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
-        let path = path_of(&input);
-        let (file, ast) = py.detach(move || parse_as(input, "domain", "<domain>", pddl::parse_domain)).or_raise(py)?;
+        let (file, path, ast) = read(py, source, "domain", "<domain>", pddl::parse_domain)?;
         Ok(Domain { file, path, ast })
     }
 
@@ -115,11 +115,7 @@ impl Domain {
 impl Problem {
     #[new]
     fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let input =
-            text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
-        let path = path_of(&input);
-        let (file, ast) =
-            py.detach(move || parse_as(input, "problem", "<problem>", pddl::parse_problem)).or_raise(py)?;
+        let (file, path, ast) = read(py, source, "problem", "<problem>", pddl::parse_problem)?;
         Ok(Problem { file, path, ast })
     }
 
@@ -155,18 +151,40 @@ impl Problem {
     }
 }
 
-pub fn domain_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
-    if let Ok(d) = obj.cast::<Domain>() {
-        return Ok(Input::Source(d.get().file.clone()));
+/// A parsed `Domain` or `Problem`: its source, and what a parameter taking one accepts.
+trait ParsedSource: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + Sync {
+    const ACCEPTS: &'static str;
+    fn file(&self) -> &pddl::SourceFile;
+}
+
+impl ParsedSource for Domain {
+    const ACCEPTS: &'static str = "str (PDDL text), os.PathLike or vilain.Domain";
+    fn file(&self) -> &pddl::SourceFile {
+        &self.file
     }
-    text_or_path(obj)?.ok_or_else(|| type_error(param, DOMAIN_TYPES, obj))
+}
+
+impl ParsedSource for Problem {
+    const ACCEPTS: &'static str = "str (PDDL text), os.PathLike or vilain.Problem";
+    fn file(&self) -> &pddl::SourceFile {
+        &self.file
+    }
+}
+
+/// A parameter that takes text, a path or a parsed `T`, as an input to load without the GIL.
+fn input<T: ParsedSource>(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
+    if let Ok(parsed) = obj.cast::<T>() {
+        return Ok(Input::Source(parsed.get().file().clone()));
+    }
+    text_or_path(obj)?.ok_or_else(|| type_error(param, T::ACCEPTS, obj))
+}
+
+pub fn domain_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
+    input::<Domain>(obj, param)
 }
 
 fn problem_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
-    if let Ok(p) = obj.cast::<Problem>() {
-        return Ok(Input::Source(p.get().file.clone()));
-    }
-    text_or_path(obj)?.ok_or_else(|| type_error(param, PROBLEM_TYPES, obj))
+    input::<Problem>(obj, param)
 }
 
 fn mode(val_compat: bool) -> pddl::Mode {
