@@ -8,6 +8,10 @@
 
 use std::time::{Duration, Instant};
 
+/// The wheel's allocator (see the crate's lib.rs), so that both sides plan under the same one.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// This thread's CPU time so far (zero where it cannot be read).
 fn thread_cpu() -> Duration {
     #[cfg(unix)]
