@@ -1,6 +1,7 @@
 //! `vilain.Domain`, `vilain.Problem`, `check`, `plan`, `validate`: convert the arguments, release
-//! the GIL, call `pddl`, and hand back plain data (dicts and lists, through serde) that
-//! `python/vilain` wraps in typed classes. No checking or planning decision is made here.
+//! the GIL, call `pddl`, and hand back plain data (dicts and lists, through serde; a solved
+//! plan's steps built directly, see [`Solved`]) that `python/vilain` wraps in typed classes. No
+//! checking or planning decision is made here.
 
 use crate::errors::{diagnostic_out, diagnostics_json, Fail, IntoPyResult, Kind};
 use crate::source::{load, text_or_path, type_error, Input};
@@ -9,12 +10,11 @@ use pddl::pipeline::{plan_sources, validate_sources, PlanOptions, SourcesError};
 use pddl::planner::{Outcome, SearchKind};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
 use serde::Serialize;
 use serde_json::json;
+use std::collections::HashMap;
 use std::time::Duration;
-
-const DOMAIN_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Domain";
-const PROBLEM_TYPES: &str = "str (PDDL text), os.PathLike or vilain.Problem";
 
 /// A parsed PDDL domain (syntax checked; `check` and `plan` check its semantics).
 #[pyclass(module = "vilain._vilain", frozen)]
@@ -32,25 +32,30 @@ pub struct Problem {
     ast: pddl::Problem,
 }
 
-fn path_of(input: &Input) -> Option<String> {
-    match input {
-        Input::Path(p) => Some(p.display().to_string()),
-        _ => None,
-    }
-}
-
-fn parse_as<T>(
-    input: Input,
+/// What `Domain(source)` and `Problem(source)` share: `source` as text or a path, read and
+/// parsed without the GIL; the path it came from, if any.
+fn read<T: Send>(
+    py: Python<'_>,
+    source: &Bound<'_, PyAny>,
     what: &str,
     text_name: &str,
     parse: fn(&pddl::SourceFile) -> pddl::Parsed<T>,
-) -> Result<(pddl::SourceFile, T), Fail> {
-    let file = load(input, what, text_name)?;
-    let parsed = parse(&file);
-    match parsed.ok() {
-        Ok(v) => Ok((file, v)),
-        Err(diagnostics) => Err(Fail::diagnostics(Kind::Parse, &diagnostics)),
-    }
+) -> PyResult<(pddl::SourceFile, Option<String>, T)> {
+    let input = text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
+    let path = match &input {
+        Input::Path(p) => Some(p.display().to_string()),
+        _ => None,
+    };
+    let (file, ast) = py
+        .detach(move || {
+            let file = load(input, what, text_name)?;
+            match parse(&file).ok() {
+                Ok(v) => Ok((file, v)),
+                Err(diagnostics) => Err(Fail::diagnostics(Kind::Parse, &diagnostics)),
+            }
+        })
+        .or_raise(py)?;
+    Ok((file, path, ast))
 }
 
 fn type_name(t: &Option<pddl::ast::TypeRef>) -> Option<String> {
@@ -66,10 +71,7 @@ fn type_name(t: &Option<pddl::ast::TypeRef>) -> Option<String> {
 impl Domain {
     #[new]
     fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let input =
-            text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
-        let path = path_of(&input);
-        let (file, ast) = py.detach(move || parse_as(input, "domain", "<domain>", pddl::parse_domain)).or_raise(py)?;
+        let (file, path, ast) = read(py, source, "domain", "<domain>", pddl::parse_domain)?;
         Ok(Domain { file, path, ast })
     }
 
@@ -113,11 +115,7 @@ impl Domain {
 impl Problem {
     #[new]
     fn new(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let input =
-            text_or_path(source)?.ok_or_else(|| type_error("source", "str (PDDL text) or os.PathLike", source))?;
-        let path = path_of(&input);
-        let (file, ast) =
-            py.detach(move || parse_as(input, "problem", "<problem>", pddl::parse_problem)).or_raise(py)?;
+        let (file, path, ast) = read(py, source, "problem", "<problem>", pddl::parse_problem)?;
         Ok(Problem { file, path, ast })
     }
 
@@ -153,18 +151,40 @@ impl Problem {
     }
 }
 
-pub fn domain_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
-    if let Ok(d) = obj.cast::<Domain>() {
-        return Ok(Input::Source(d.get().file.clone()));
+/// A parsed `Domain` or `Problem`: its source, and what a parameter taking one accepts.
+trait ParsedSource: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + Sync {
+    const ACCEPTS: &'static str;
+    fn file(&self) -> &pddl::SourceFile;
+}
+
+impl ParsedSource for Domain {
+    const ACCEPTS: &'static str = "str (PDDL text), os.PathLike or vilain.Domain";
+    fn file(&self) -> &pddl::SourceFile {
+        &self.file
     }
-    text_or_path(obj)?.ok_or_else(|| type_error(param, DOMAIN_TYPES, obj))
+}
+
+impl ParsedSource for Problem {
+    const ACCEPTS: &'static str = "str (PDDL text), os.PathLike or vilain.Problem";
+    fn file(&self) -> &pddl::SourceFile {
+        &self.file
+    }
+}
+
+/// A parameter that takes text, a path or a parsed `T`, as an input to load without the GIL.
+fn input<T: ParsedSource>(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
+    if let Ok(parsed) = obj.cast::<T>() {
+        return Ok(Input::Source(parsed.get().file().clone()));
+    }
+    text_or_path(obj)?.ok_or_else(|| type_error(param, T::ACCEPTS, obj))
+}
+
+pub fn domain_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
+    input::<Domain>(obj, param)
 }
 
 fn problem_input(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Input> {
-    if let Ok(p) = obj.cast::<Problem>() {
-        return Ok(Input::Source(p.get().file.clone()));
-    }
-    text_or_path(obj)?.ok_or_else(|| type_error(param, PROBLEM_TYPES, obj))
+    input::<Problem>(obj, param)
 }
 
 fn mode(val_compat: bool) -> pddl::Mode {
@@ -251,13 +271,8 @@ fn plan_options(
     })
 }
 
-#[derive(Serialize)]
-struct PlanOut {
-    plan: serde_json::Value,
-    stats: pddl::planner::Stats,
-}
-
-/// A plan's fields and its IPC text (`to_ipc()` in Python: the core's own printer).
+/// A plan's fields and its IPC text (`to_ipc()` in Python: the core's own printer), for plans
+/// inside JSON results (the interpreter's); `plan` itself returns [`Solved`].
 pub fn plan_json(plan: &pddl::planner::Plan) -> serde_json::Value {
     let mut v = serde_json::to_value(plan).unwrap_or_default();
     v["ipc"] = json!(plan.to_string());
@@ -285,14 +300,16 @@ pub fn plan<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem_input(problem, "problem")?;
-    let config = plan_options(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?.config();
-    let out = py
-        .detach(move || -> Result<PlanOut, Fail> {
+    let options = plan_options(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?;
+    let solved = py
+        .detach(move || -> Result<_, Fail> {
+            // `config()` reads the process's memory limit: a system call, made without the GIL.
+            let config = options.config();
             let d = load(d, "domain", "<domain>")?;
             let p = load(p, "problem", "<problem>")?;
             match plan_sources(&d, &p, &config) {
                 Ok(r) => match r.outcome {
-                    Outcome::Solved(plan) => Ok(PlanOut { plan: plan_json(&plan), stats: r.stats }),
+                    Outcome::Solved(plan) => Ok(Solved::new(plan, r.stats)),
                     Outcome::Unsolvable(why) => Err(Fail::new(
                         Kind::Unsolvable,
                         why.to_string(),
@@ -314,7 +331,58 @@ pub fn plan<'py>(
             }
         })
         .or_raise(py)?;
-    Ok(pythonize::pythonize(py, &out)?)
+    Ok(solved.into_py(py)?.into_any())
+}
+
+/// A solved plan on its way to `Plan._from_native`. Long plans repeat few steps (10-disk
+/// hanoi: 1023 steps, 59 distinct), so Python gets each distinct step once and the index of
+/// every step: one Python object per distinct step, not one dict per step through serde, is
+/// what keeps `vilain.plan` within a few percent of the Rust call on long plans. Everything but
+/// the Python objects is prepared here, before the GIL is taken back.
+struct Solved {
+    plan: pddl::planner::Plan,
+    ipc: String,
+    stats: pddl::planner::Stats,
+    /// Index in `plan.steps` of each distinct step's first occurrence.
+    distinct: Vec<usize>,
+    /// For every step, its index in `distinct`.
+    order: Vec<usize>,
+}
+
+impl Solved {
+    fn new(plan: pddl::planner::Plan, stats: pddl::planner::Stats) -> Self {
+        let mut index: HashMap<(&str, &[String]), usize> = HashMap::new();
+        let mut distinct = Vec::new();
+        let order = (plan.steps.iter().enumerate())
+            .map(|(i, s)| {
+                *index.entry((s.action.as_str(), s.args.as_slice())).or_insert_with(|| {
+                    distinct.push(i);
+                    distinct.len() - 1
+                })
+            })
+            .collect();
+        Solved { ipc: plan.to_string(), plan, stats, distinct, order }
+    }
+
+    /// `{"plan": {"actions", "order", "cost", "unit_cost", "ipc"}, "stats"}`, where `actions`
+    /// holds the distinct steps as `(name, (args...))`.
+    fn into_py(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let actions = PyList::empty(py);
+        for &i in &self.distinct {
+            let s = &self.plan.steps[i];
+            actions.append((s.action.as_str(), PyTuple::new(py, s.args.iter().map(String::as_str))?))?;
+        }
+        let plan = PyDict::new(py);
+        plan.set_item("actions", actions)?;
+        plan.set_item("order", self.order)?;
+        plan.set_item("cost", self.plan.cost)?;
+        plan.set_item("unit_cost", self.plan.unit_cost)?;
+        plan.set_item("ipc", self.ipc)?;
+        let out = PyDict::new(py);
+        out.set_item("plan", plan)?;
+        out.set_item("stats", pythonize::pythonize(py, &self.stats)?)?;
+        Ok(out)
+    }
 }
 
 /// Checks the domain and problem, reads the plan and simulates it; returns the verdict
