@@ -110,7 +110,6 @@ class Plan(Sequence[Action]):
     cost: int
     unit_cost: bool = True
     stats: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
-    _ipc: str = field(default="", repr=False, compare=False)
 
     @overload
     def __getitem__(self, i: int) -> Action: ...
@@ -126,8 +125,11 @@ class Plan(Sequence[Action]):
         return iter(self.actions)
 
     def to_ipc(self) -> str:
-        """IPC format: one `(action arg ...)` per line, then `; cost = N (unit cost)`."""
-        return self._ipc
+        """IPC format: one `(action arg ...)` per line, then `; cost = N (unit cost)` (or
+        `general cost`): the text `vilain plan --plan-file` writes. Built from `actions` and
+        `cost`, so a plan made or changed in Python (`dataclasses.replace`) says what it holds."""
+        kind = "unit cost" if self.unit_cost else "general cost"
+        return "".join(f"{a}\n" for a in self.actions) + f"; cost = {self.cost} ({kind})\n"
 
     @classmethod
     def _from_native(cls, plan: Mapping[str, Any], stats: Mapping[str, Any] | None = None) -> Plan:
@@ -136,7 +138,6 @@ class Plan(Sequence[Action]):
             cost=plan["cost"],
             unit_cost=plan["unit_cost"],
             stats=dict(stats or {}),
-            _ipc=plan.get("ipc", ""),
         )
 
 
