@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import copy
+import multiprocessing
+import pickle
 import re
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -182,6 +186,16 @@ def test_non_utf8_missing_file_and_directory_name_the_path(tmp_path: Path) -> No
         (lambda: vilain.Scene.from_detections([1]), "detections[0]"),  # type: ignore[list-item]
         (lambda: vilain.Interpreter(COOKING, 5), "knowledge"),  # type: ignore[arg-type]
         (lambda: vilain.Interpreter(COOKING, ROOT / "knowledge" / "cooking.toml", llm="gpt"), "llm"),  # type: ignore[arg-type]
+        # A bare str is no list of names (it would be its characters).
+        (
+            lambda: vilain.Interpreter(
+                COOKING,
+                ROOT / "knowledge" / "cooking.toml",
+                vilain.LLM("m", base_url="http://127.0.0.1:9/v1"),
+                exclude_examples="problem1",
+            ),
+            "exclude_examples",
+        ),
     ],
 )
 def test_wrong_types_name_the_parameter(call: Any, param: str) -> None:
@@ -229,3 +243,58 @@ def test_text_that_is_not_utf8_is_a_located_parse_error() -> None:
     assert (d.code, d.file, d.line, d.column) == ("invalid-utf8", "<domain>", 1, 20)
     with pytest.raises(vilain.ParseError):
         vilain.plan(PRODG / "cooking" / "domain.pddl", "(define (problem \udc80))")
+
+
+def raised(call: Callable[[], object]) -> vilain.Error:
+    with pytest.raises(vilain.Error) as e:
+        call()
+    return e.value
+
+
+def fields(e: BaseException) -> dict[str, Any]:
+    return {**vars(e), "args": e.args, "str": str(e), "errno": getattr(e, "errno", None)}
+
+
+# One of each class, raised by the native module (the base class is only constructed).
+RAISED: dict[str, Callable[[], vilain.Error]] = {
+    "Error": lambda: vilain.Error("plain"),
+    "ParseError": lambda: raised(lambda: vilain.Domain("(define (domain x)")),
+    "CheckError": lambda: raised(lambda: vilain.plan(COOKING, cooking_problem(BASE_INIT, "(is-sliced tomatoo)"))),
+    "Unsolvable": lambda: raised(lambda: vilain.plan(COOKING, cooking_problem(BASE_INIT, "(is-sliced tomato)"))),
+    "LimitReached": lambda: raised(
+        lambda: vilain.plan(
+            PRODG / "hanoi" / "domain.pddl",
+            PRODG / "hanoi" / "problems" / "problem10.pddl",
+            max_states=5,
+            prepass=False,
+        )
+    ),
+    "LlmError": lambda: raised(vilain.LLM),
+    "KnowledgeError": lambda: raised(lambda: vilain.Knowledge(Path("/nonexistent/k.toml"))),
+    "SceneError": lambda: raised(lambda: vilain.Scene.from_detections([{"phrase": "b", "bbox": [5, 0, 2, 1]}])),
+    "FileError": lambda: raised(lambda: vilain.Domain(Path("/nonexistent/domain.pddl"))),
+}
+
+
+@pytest.mark.parametrize("name", sorted(RAISED))
+def test_every_error_pickles_and_copies_with_its_fields(name: str) -> None:
+    e = RAISED[name]()
+    assert type(e).__name__ == name
+    for back in (pickle.loads(pickle.dumps(e)), copy.copy(e), copy.deepcopy(e)):
+        assert type(back) is type(e)
+        assert fields(back) == fields(e)
+    if isinstance(e, vilain.FileError):
+        back = pickle.loads(pickle.dumps(e))
+        assert back.filename == e.filename == "/nonexistent/domain.pddl" and back.errno == e.errno
+
+
+def test_unsolvable_comes_back_from_a_process_pool() -> None:
+    problem = cooking_problem(BASE_INIT, "(is-sliced tomato)")
+    # spawn: a fresh interpreter (no fork of a process whose runtime threads are running).
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        future = pool.submit(vilain.plan, COOKING.read_text(), problem)
+        with pytest.raises(vilain.Unsolvable) as e:
+            future.result(timeout=120)
+    assert e.value.explanation.kind == "goal-unreachable"
+    assert "(is-sliced tomato) is never reachable" in str(e.value)
+    assert e.value.stats["total_ms"] >= 0

@@ -114,6 +114,11 @@ class Interpreter:
         time_limit: float = 10.0,
         max_diagnostics: int = 10,
     ) -> None:
+        # A str is a sequence of characters: `list("problem1")` would exclude "p", "r", ...
+        if isinstance(exclude_examples, (str, bytes)):
+            raise TypeError(
+                f"exclude_examples: expected a sequence of example names, got {type(exclude_examples).__name__}"
+            )
         self._native = _vilain.Interpreter(
             domain,
             knowledge,

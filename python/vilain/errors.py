@@ -13,8 +13,20 @@ from typing import Any
 from vilain._types import Diagnostic, Explanation, _diagnostics
 
 
+def _rebuild(cls: type[Error], args: tuple[Any, ...]) -> Error:
+    """An error of `cls` with `args`, its `__init__` not run: pickle then sets the fields."""
+    e = cls.__new__(cls, *args)
+    e.args = args  # OSError.__new__ leaves them to an overriding __init__ (FileError's)
+    return e
+
+
 class Error(Exception):
-    """Base class of every vilain error."""
+    """Base class of every vilain error.
+
+    Every class pickles and copies with all its fields (so a `plan` in a process pool raises
+    the same `Unsolvable` in the parent): `__init__`s take more than `args` holds, so the
+    default reduction (`cls(*args)`) cannot rebuild them.
+    """
 
     def __init__(self, message: str) -> None:
         super().__init__(message)
@@ -22,6 +34,12 @@ class Error(Exception):
 
     def __str__(self) -> str:
         return self.message
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild, (type(self), self.args), self._state())
+
+    def _state(self) -> dict[str, Any]:
+        return dict(self.__dict__)
 
 
 class ParseError(Error):
@@ -108,6 +126,10 @@ class FileError(Error, OSError):
 
     def __str__(self) -> str:
         return self.message
+
+    def _state(self) -> dict[str, Any]:
+        # `errno` and `filename` are OSError's slots, not in `__dict__`.
+        return {**self.__dict__, "errno": self.errno, "filename": self.filename}
 
 
 def _from_native(kind: str, message: str, data: Mapping[str, Any]) -> Error:
