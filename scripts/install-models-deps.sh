@@ -16,7 +16,7 @@ set -euo pipefail
 PY="${PYTHON:-python3}"
 pip_install() { "$PY" -m pip install --disable-pip-version-check -q "$@"; }
 
-pip_install opencv-python-headless numpy pillow pytest
+pip_install opencv-python-headless numpy pillow pytest "tomli>=1.1; python_version < '3.11'"
 pip_install --no-deps torch==2.15.0
 pip_install --no-deps \
   nvidia-cuda-runtime==13.2.86 nvidia-cuda-nvrtc==13.2.86 nvidia-cuda-cupti==13.2.86 \

@@ -33,10 +33,12 @@ echo "== vilain validate"
 
 # The detector needs OpenCV (the light `vision` extra, never torch): a venv under target/.
 venv=target/vision-venv
-if ! "$venv/bin/python" -c "import cv2, numpy" 2>/dev/null; then
-  echo "== installing opencv-python-headless and numpy into $venv (once)"
+# tomli: the knowledge-file reader of vilain_models before Python 3.11 (tomllib).
+if ! "$venv/bin/python" -c "import cv2, numpy; import sys; sys.version_info >= (3, 11) or __import__('tomli')" 2>/dev/null; then
+  echo "== installing opencv-python-headless, numpy (and tomli before Python 3.11) into $venv (once)"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24"
+  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" \
+    "tomli>=1.1; python_version < '3.11'"
 fi
 # ColorDetector finds coloured blocks, disks and pegs; cooking's vegetables and tools need a
 # neural detector, so cooking uses its annotated boxes here.

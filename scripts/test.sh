@@ -23,7 +23,8 @@ if [ -z "${VILAIN_SKIP_MODELS:-}" ]; then
   # The `vision` and `models` extras in their lightest CPU-only form (see the script).
   PYTHON="$venv/bin/python" bash scripts/install-models-deps.sh
 else
-  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow
+  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow \
+    "tomli>=1.1; python_version < '3.11'"
 fi
 "$venv/bin/ruff" check python tests
 "$venv/bin/ruff" format --check python tests

@@ -9,7 +9,8 @@ Writes vilain's detections file (`{"image_size": [w, h], "detections": [{"phrase
 reads it back, so a run can be repeated on the same boxes. The Rust `vilain interpret --image`
 runs this command and then reads the file.
 
-Exit status: 0 written; 2 usage error (bad arguments, unreadable image or knowledge file);
+Exit status: 0 written; 2 usage error (bad arguments, unreadable image or knowledge file, a
+`--device` that is no device or that this machine lacks);
 4 the chosen model cannot run here: torch/transformers not installed, or its weights are not on
 this machine. The message on stderr says which and the command that fixes it.
 """
@@ -84,10 +85,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         captioner = make_captioner(args.captioner, args.captioner_dir, args.device)
         if captioner is not None and detections:
             captions = captioner.caption(rgb, detections, color_order="rgb")
-            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions, strict=True)]
+            # A length check, not zip(strict=True): that is Python 3.10+, the floor is 3.9.
+            if len(captions) != len(detections):
+                raise ModelError(f"the captioner gave {len(captions)} captions for {len(detections)} boxes")
+            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions)]
     except ModelError as e:
         print(f"error [{e.code}]: {e}", file=sys.stderr)
-        return MODELS
+        return e.exit_status
     text = to_json(detections, (rgb.shape[1], rgb.shape[0]))
     if args.out is None:
         sys.stdout.write(text)

@@ -7,10 +7,13 @@ import json
 import os
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
+import pytest
+
 import prodg
-from vilain_models import from_json
+from vilain_models import Detection, from_json
 
 PYTHON_DIR = str(prodg.ROOT / "python")
 
@@ -111,3 +114,19 @@ def test_importing_the_package_does_not_import_torch() -> None:
         [sys.executable, "-c", code, IMAGE], capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=PYTHON_DIR)
     )
     assert r.returncode == 0, r.stderr
+
+
+def test_a_captioner_that_loses_boxes_is_a_model_error(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from vilain_models import cli
+
+    class Short:
+        def caption(self, image: object, detections: Sequence[Detection], color_order: str = "bgr") -> list[str]:
+            return ["one caption"]  # for six boxes
+
+    monkeypatch.setattr(cli, "make_captioner", lambda *args: Short())
+    code = cli.main(["detect", "--image", IMAGE, "--knowledge", KNOWLEDGE, "--captioner", "blip2"])
+    err = capsys.readouterr().err
+    assert code == 4, err
+    assert "error [model]: the captioner gave 1 captions for 6 boxes" in err

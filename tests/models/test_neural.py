@@ -5,14 +5,16 @@ CI (scripts/install-models-deps.sh installs it)."""
 from __future__ import annotations
 
 import importlib.util
+import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
+import prodg
 from conftest import require
-from vilain_models import Detection, MissingWeightsError
+from vilain_models import Detection, DeviceError, MissingWeightsError
 from vilain_models.boxes import cxcywh_to_pixels
 
 HAVE_MODELS = all(importlib.util.find_spec(m) is not None for m in ("torch", "transformers"))
@@ -82,8 +84,7 @@ def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: n
     )[0]["boxes"]
     ours = sorted(tuple(round(v, 2) for v in d.box) for d in found)
     theirs = sorted(
-        tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120), strict=True))
-        for b in ref.tolist()
+        tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120))) for b in ref.tolist()
     )
     assert ours == theirs
 
@@ -161,9 +162,44 @@ def test_device_choice_cuda_half_when_present(monkeypatch: pytest.MonkeyPatch) -
 
     assert pick_device("cpu") == (torch.device("cpu"), torch.float32)
     monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
     assert pick_device(None) == (torch.device("cuda"), torch.float16)
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     assert pick_device("auto") == (torch.device("cpu"), torch.float32)
+
+
+def test_a_device_that_is_none_or_absent_is_a_usage_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    import torch
+
+    from vilain_models.runtime import pick_device
+
+    for bad, why in (("gpu", "not a device"), ("cuda:x", "not a device"), ("meta", "not supported")):
+        with pytest.raises(DeviceError, match=rf"`{re.escape(bad)}` is {why}"):
+            pick_device(bad)
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    with pytest.raises(DeviceError, match="CUDA is not available"):
+        pick_device("cuda")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
+    with pytest.raises(DeviceError, match=r"1 CUDA device\(s\), cuda:0 to cuda:0"):
+        pick_device("cuda:3")
+
+
+@pytest.mark.parametrize("device", ["gpu", "cuda"])
+def test_detect_with_a_bad_device_exits_2_naming_it(
+    device: str, owl_dir: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import torch
+
+    from vilain_models import cli
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)  # a CPU-only machine
+    image, knowledge = str(prodg.image_path("hanoi", 1)), str(prodg.ROOT / "knowledge" / "hanoi.toml")
+    args = ["detect", "--image", image, "--knowledge", knowledge, "--detector", "owlv2", "--model-dir", str(owl_dir)]
+    code = cli.main([*args, "--device", device])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert f"error [bad-device]: device `{device}`" in err and "Traceback" not in err
 
 
 def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
