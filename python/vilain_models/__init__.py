@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from .contract import Captioner, Detection, Detector, ImageError, from_json, load_rgb, to_json
-from .errors import KnowledgeError, MissingWeightsError, ModelError, ModelsNotInstalledError
+from .errors import DeviceError, KnowledgeError, MissingWeightsError, ModelError, ModelsNotInstalledError
 
 if TYPE_CHECKING:
     from .blip2 import Blip2Captioner
@@ -50,6 +50,7 @@ __all__ = [
     "ColorTable",
     "Detection",
     "Detector",
+    "DeviceError",
     "GroundingDinoDetector",
     "ImageError",
     "KnowledgeError",

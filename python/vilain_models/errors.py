@@ -22,6 +22,14 @@ class MissingWeightsError(ModelError):
     code = "missing-weights"
 
 
+class DeviceError(ModelError):
+    """A `device` that is no device (`gpu`), or one this machine lacks (`cuda` without CUDA): a
+    usage error, exit status 2 like a bad argument."""
+
+    code = "bad-device"
+    exit_status = 2
+
+
 class KnowledgeError(ValueError):
     """A knowledge file that cannot be read for its phrases."""
 

@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from .errors import MissingWeightsError, ModelsNotInstalledError
+from .errors import DeviceError, MissingWeightsError, ModelsNotInstalledError
 
 INSTALL = "pip install 'vilain[models]'  (torch, transformers, pillow)"
 
@@ -76,13 +76,29 @@ def offline() -> Iterator[None]:
                 os.environ[k] = v
 
 
+DEVICES = "auto, cpu, cuda or cuda:N"
+
+
 def pick_device(device: str | None) -> tuple[Any, Any]:
     """(torch.device, dtype): CUDA in half precision when present, else CPU in float32.
-    `device` ("cpu", "cuda", "cuda:1", "auto"/None) overrides the choice."""
+    `device` ("cpu", "cuda", "cuda:1", "auto"/None) overrides the choice; DeviceError for a
+    string that is no device, a device type other than these, or a CUDA device this machine
+    lacks (checked here, before any weights load)."""
     torch, _ = import_models()
     if device in (None, "auto"):
         device = "cuda" if torch.cuda.is_available() else "cpu"
-    dev = torch.device(device)
+    try:
+        dev = torch.device(device)
+    except (RuntimeError, TypeError, ValueError) as e:
+        raise DeviceError(f"device `{device}` is not a device: expected {DEVICES}") from e
+    if dev.type not in ("cpu", "cuda"):
+        raise DeviceError(f"device `{device}` is not supported: expected {DEVICES}")
+    if dev.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if count == 0:
+            raise DeviceError(f"device `{device}`: CUDA is not available on this machine; use cpu (or auto)")
+        if dev.index is not None and dev.index >= count:
+            raise DeviceError(f"device `{device}`: this machine has {count} CUDA device(s), cuda:0 to cuda:{count - 1}")
     dtype = torch.float16 if dev.type == "cuda" else torch.float32
     return dev, dtype
 
