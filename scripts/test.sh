@@ -15,7 +15,8 @@ cargo test --workspace
 # tests/test_install.py checks that the wheel is what is imported).
 venv=target/py-test-venv
 python3 -m venv --clear "$venv"
-"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest mypy ruff
+# mypy < 2: mypy 2 no longer type-checks for Python 3.9 ([tool.mypy] python_version, the floor).
+"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest "mypy>=1.11,<2" ruff
 rm -rf target/wheels
 "$venv/bin/maturin" build --release --quiet --out target/wheels --interpreter "$venv/bin/python"
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall target/wheels/vilain-*.whl
