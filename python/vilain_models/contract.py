@@ -25,6 +25,8 @@ if TYPE_CHECKING:
 ColorOrder = Literal["bgr", "rgb"]
 ImageInput = Union[str, "os.PathLike[str]", npt.NDArray[np.uint8], "PILImage"]
 Box = tuple[float, float, float, float]
+BOX_DECIMALS = 2
+"""Pixel coordinates are written with this many decimals (`Detection.to_dict`)."""
 
 
 class ImageError(ValueError):
@@ -44,7 +46,7 @@ class Detection:
         """The record `vilain interpret --detections` reads (crates/vilain-core/src/scene.rs)."""
         return {
             "phrase": self.phrase,
-            "bbox": [round(float(v), 2) for v in self.box],
+            "bbox": [round(float(v), BOX_DECIMALS) for v in self.box],
             "score": round(float(self.score), 4),
             "caption": self.caption,
         }

@@ -4,7 +4,9 @@ The text query is the phrases joined as Grounding DINO and the paper write it ("
 blue disk ."). A box is kept when its best token score passes `box_threshold`; it takes the
 phrase whose tokens score highest, when that passes `text_threshold` (0.35 and 0.25, the paper's
 defaults), so each box gives one detection with one of the given phrases, never a fragment or a
-merge of two. Boxes come back in pixels of the original image.
+merge of two. Boxes come back in pixels of the original image, through `boxes.keep_best`:
+without boxes that have no area, one phrase's overlapping boxes merged (NMS at `nms_iou`; `None`
+turns it off), best first, at most 256.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from .boxes import cxcywh_to_pixels
+from .boxes import NMS_IOU, cxcywh_to_pixels, keep_best
 from .contract import ColorOrder, Detection, ImageInput, load_rgb
 from .runtime import Pretrained
 
@@ -45,10 +47,12 @@ class GroundingDinoDetector(Pretrained):
         device: str | None = None,
         box_threshold: float = 0.35,
         text_threshold: float = 0.25,
+        nms_iou: float | None = NMS_IOU,
     ) -> None:
         super().__init__("AutoProcessor", "AutoModelForZeroShotObjectDetection", model, model_dir, device)
         self.box_threshold = box_threshold
         self.text_threshold = text_threshold
+        self.nms_iou = nms_iou
 
     def detect(
         self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
@@ -75,5 +79,4 @@ class GroundingDinoDetector(Pretrained):
                 continue
             (box,) = cxcywh_to_pixels([boxes[q].tolist()], (w, h), (w, h))
             found.append(Detection(phrases[best], box, float(probs[q].max())))
-        # Best first, ties by position: the same image always lists its boxes in one order.
-        return sorted(found, key=lambda d: (-d.score, d.box))
+        return keep_best(found, self.nms_iou)

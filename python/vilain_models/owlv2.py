@@ -3,7 +3,9 @@
 OWLv2 scores each box against each phrase separately; a box takes its best phrase when that
 score passes `box_threshold` (OWLv2's scores run lower than Grounding DINO's; 0.1 is the usual
 cut). The processor pads the image to a square at the bottom and right, so the boxes are scaled
-by the longer side, then clipped to the original image.
+by the longer side, then clipped to the original image. `boxes.keep_best` then drops the boxes
+left without area, merges one phrase's overlapping boxes (NMS at `nms_iou`; `None` turns it off)
+and keeps the best 256, so the scene is one the core accepts.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 
-from .boxes import cxcywh_to_pixels
+from .boxes import NMS_IOU, cxcywh_to_pixels, keep_best
 from .contract import ColorOrder, Detection, ImageInput, load_rgb
 from .runtime import Pretrained
 
@@ -26,9 +28,11 @@ class Owlv2Detector(Pretrained):
         model_dir: str | os.PathLike[str] | None = None,
         device: str | None = None,
         box_threshold: float = 0.1,
+        nms_iou: float | None = NMS_IOU,
     ) -> None:
         super().__init__("Owlv2Processor", "Owlv2ForObjectDetection", model, model_dir, device)
         self.box_threshold = box_threshold
+        self.nms_iou = nms_iou
 
     def detect(
         self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
@@ -50,4 +54,5 @@ class Owlv2Detector(Pretrained):
         for q in torch.nonzero(scores > self.box_threshold).flatten().tolist():
             (box,) = cxcywh_to_pixels([out.pred_boxes[0, q].float().tolist()], (side, side), (w, h))
             found.append(Detection(phrases[int(labels[q])], box, float(scores[q])))
-        return sorted(found, key=lambda d: (-d.score, d.box))
+        # One box per patch: thousands on a real image, many the same object or in the padding.
+        return keep_best(found, self.nms_iou)

@@ -15,7 +15,7 @@ import pytest
 import prodg
 from conftest import require
 from vilain_models import Detection, DeviceError, MissingWeightsError
-from vilain_models.boxes import cxcywh_to_pixels
+from vilain_models.boxes import cxcywh_to_pixels, is_degenerate
 
 HAVE_MODELS = all(importlib.util.find_spec(m) is not None for m in ("torch", "transformers"))
 PHRASES = ["green disk", "blue disk", "wooden stick"]
@@ -54,8 +54,18 @@ def blip_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def inside(d: Detection, w: int, h: int) -> bool:
+    """In the image, with an area (the core rejects x2 <= x1 or y2 <= y1)."""
     x1, y1, x2, y2 = d.box
-    return 0 <= x1 <= x2 <= w and 0 <= y1 <= y2 <= h
+    return 0 <= x1 < x2 <= w and 0 <= y1 < y2 <= h
+
+
+def overlapping_pairs(found: list[Detection], iou: float) -> list[tuple[Detection, Detection]]:
+    return [
+        (a, b)
+        for i, a in enumerate(found)
+        for b in found[i + 1 :]
+        if a.phrase == b.phrase and prodg.iou(a.box, b.box) > iou
+    ]
 
 
 def test_box_conversion_to_pixels_of_a_non_square_image() -> None:
@@ -71,9 +81,9 @@ def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: n
     from vilain_models import GroundingDinoDetector
     from vilain_models.grounding_dino import text_query
 
-    det = GroundingDinoDetector(model_dir=dino_dir, device="cpu", box_threshold=0.0, text_threshold=0.0)
+    det = GroundingDinoDetector(model_dir=dino_dir, device="cpu", box_threshold=0.0, text_threshold=0.0, nms_iou=None)
     found = det.detect(image, PHRASES, color_order="rgb")
-    assert len(found) == det.model.config.num_queries  # every query box once
+    assert len(found) == det.model.config.num_queries  # every query box once (none without area here)
     assert all(d.phrase in PHRASES and inside(d, 200, 120) for d in found)
     # transformers' own post-processing gives the same pixel boxes.
     inputs = det.processor(images=image, text=text_query(PHRASES), return_tensors="pt")
@@ -108,15 +118,52 @@ def test_grounding_dino_thresholds(dino_dir: Path, image: np.ndarray) -> None:
     assert det.detect(image, PHRASES, color_order="rgb") == []
 
 
+def owlv2_patch_boxes(det: Any, image: np.ndarray) -> list[tuple[float, float, float, float]]:
+    """Every patch box of the model's own output, in pixels, clipped: degenerate ones included."""
+    import torch
+
+    inputs = det._inputs(det.processor(text=[PHRASES], images=image, return_tensors="pt", padding=True))
+    with torch.inference_mode():
+        out = det.model(**inputs)
+    return cxcywh_to_pixels(out.pred_boxes[0].float().tolist(), (200.0, 200.0), (200, 120))
+
+
 def test_owlv2_boxes_labels_and_threshold(owl_dir: Path, image: np.ndarray) -> None:
     from vilain_models import Owlv2Detector
 
-    det = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0)
+    det = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0, nms_iou=None)
     found = det.detect(image, PHRASES, color_order="rgb")
-    assert len(found) == (64 // 16) ** 2  # one per patch box
+    patches = owlv2_patch_boxes(det, image)
+    assert len(patches) == (64 // 16) ** 2  # one per patch
+    # The random model puts some boxes (nearly) in the padding below the image or at an edge:
+    # clipped and rounded as the file writes them, they have no area.
+    with_area = [b for b in patches if not is_degenerate(b)]
+    assert 0 < len(with_area) < len(patches)
+    assert sorted(d.box for d in found) == sorted(with_area)
     assert all(d.phrase in PHRASES and inside(d, 200, 120) for d in found)
     det.box_threshold = 1.0
     assert det.detect(image, PHRASES, color_order="rgb") == []
+
+
+def test_owlv2_overlapping_boxes_of_a_phrase_are_one_and_the_core_takes_the_scene(
+    owl_dir: Path, image: np.ndarray
+) -> None:
+    from vilain_models import Owlv2Detector, to_json
+
+    raw = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0, nms_iou=None)
+    everything = raw.detect(image, PHRASES, color_order="rgb")
+    assert overlapping_pairs(everything, 0.5), "the tiny model gives overlapping boxes of one phrase"
+    found = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0).detect(image, PHRASES, color_order="rgb")
+    assert 0 < len(found) < len(everything) and set(found) <= set(everything)
+    assert overlapping_pairs(found, 0.5) == []
+    assert [d.score for d in found] == sorted((d.score for d in found), reverse=True)
+    try:
+        import vilain  # type: ignore[import-not-found, unused-ignore]
+    except ImportError:
+        require(False, "the vilain bindings are not installed")
+        raise
+    scene = vilain.Scene.from_json(to_json(found, (200, 120)))
+    assert len(scene) == len(found)
 
 
 def test_blip2_one_caption_per_box_batched(blip_dir: Path, image: np.ndarray) -> None:
@@ -235,4 +282,5 @@ def test_weights_load_from_the_local_hugging_face_cache(
     monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "hub"))
     monkeypatch.setattr("huggingface_hub.constants.HF_HUB_CACHE", str(tmp_path / "hub"))
     det = Owlv2Detector("test-org/tiny-owlv2", device="cpu", box_threshold=0.0)
-    assert len(det.detect(image, PHRASES, color_order="rgb")) == (64 // 16) ** 2
+    from_folder = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0)
+    assert det.detect(image, PHRASES, color_order="rgb") == from_folder.detect(image, PHRASES, color_order="rgb") != []
