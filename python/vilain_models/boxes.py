@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from .contract import BOX_DECIMALS, Box, Detection
 
@@ -51,7 +52,7 @@ def nms(boxes: Sequence[Box], iou: float) -> list[int]:
     each dropping the later boxes that overlap it by more than `iou`."""
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     area = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-    alive = np.ones(len(b), dtype=bool)
+    alive: npt.NDArray[np.bool_] = np.ones(len(b), dtype=bool)
     keep: list[int] = []
     for i in range(len(b)):
         if not alive[i]:
