@@ -1,7 +1,7 @@
 """Scoring a detector on ProDG scenes: box recall/precision at an IoU and the support relations
 (what each block or disk rests on) that the interpreter needs. Shared by the tests and
 bench/models_color.py. Evaluation code only: naming objects is the Rust core's job, so names come
-from `vilain` (see core_names.py), never from here.
+from `vilain` (see core.py), never from here.
 """
 
 from __future__ import annotations
