@@ -116,7 +116,9 @@ class SceneError(Error):
 
 
 class FileError(Error, OSError):
-    """A path that cannot be read: missing, a directory, no permission. Also an `OSError`."""
+    """A PDDL input path (a domain, problem or plan file) that cannot be read: missing, a
+    directory, no permission. Also an `OSError`. A knowledge or detections file that cannot be
+    read is a `KnowledgeError` / `SceneError` (with its `.path`), as its other faults are."""
 
     def __init__(self, message: str, path: str, errno: int | None = None) -> None:
         super().__init__(message)
