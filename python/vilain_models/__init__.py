@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from .contract import Captioner, Detection, Detector, ImageError, from_json, load_rgb, to_json
+from .contract import Captioner, Detection, DetectionsError, Detector, ImageError, from_json, load_rgb, to_json
 from .errors import DeviceError, KnowledgeError, MissingWeightsError, ModelError, ModelsNotInstalledError
 
 if TYPE_CHECKING:
@@ -49,6 +49,7 @@ __all__ = [
     "ColorDetector",
     "ColorTable",
     "Detection",
+    "DetectionsError",
     "Detector",
     "DeviceError",
     "GroundingDinoDetector",

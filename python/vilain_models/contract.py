@@ -125,19 +125,46 @@ def to_json(detections: Sequence[Detection], image_size: tuple[int, int] | None 
     return json.dumps(doc, indent=2) + "\n"
 
 
+class DetectionsError(ValueError):
+    """Text that is not a detections file; the message names the record at fault
+    (`detections[3]` in vilain's layout, `box "bowl"` in ProDG's)."""
+
+    code = "detections"
+
+
 def from_json(text: str) -> list[Detection]:
-    """Reads vilain's layout or ProDG's `{label: {bbox, phrase, caption}}`, in file order."""
-    doc = json.loads(text)
-    records = doc["detections"] if isinstance(doc, dict) and isinstance(doc.get("detections"), list) else None
-    if records is None:
-        if not isinstance(doc, dict):
-            raise ValueError("expected an object of boxes keyed by label, or {'detections': [...]}")
-        records = list(doc.values())
-    out = []
-    for r in records:
-        x1, y1, x2, y2 = (float(v) for v in r["bbox"])
-        score = r.get("score")
-        out.append(
-            Detection(str(r["phrase"]), (x1, y1, x2, y2), 1.0 if score is None else float(score), r.get("caption", ""))
+    """Reads vilain's layout or ProDG's `{label: {bbox, phrase, caption}}`, in file order.
+    DetectionsError for anything else, naming the record and the field."""
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise DetectionsError(f"not JSON: {e}") from e
+    if isinstance(doc, dict) and isinstance(doc.get("detections"), list):
+        records = [(f"detections[{i}]", r) for i, r in enumerate(doc["detections"])]
+    elif isinstance(doc, dict):
+        records = [(f"box {json.dumps(label)}", r) for label, r in doc.items()]
+    else:
+        raise DetectionsError("expected an object of boxes keyed by label, or {'detections': [...]}")
+    return [_detection(where, r) for where, r in records]
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _detection(where: str, r: Any) -> Detection:
+    if not isinstance(r, dict):
+        raise DetectionsError(f"{where}: expected an object with `phrase` and `bbox`, got {type(r).__name__}")
+    phrase, bbox, score, caption = r.get("phrase"), r.get("bbox"), r.get("score"), r.get("caption") or ""
+    if not isinstance(phrase, str):
+        raise DetectionsError(f"{where}: `phrase` must be a string, got {json.dumps(phrase)}")
+    if not (isinstance(bbox, list) and len(bbox) == 4 and all(_number(v) for v in bbox)):
+        raise DetectionsError(
+            f"{where} ({phrase!r}): `bbox` must be 4 numbers [x1, y1, x2, y2], got {json.dumps(bbox)}"
         )
-    return out
+    if score is not None and not _number(score):
+        raise DetectionsError(f"{where} ({phrase!r}): `score` must be a number, got {json.dumps(score)}")
+    if not isinstance(caption, str):
+        raise DetectionsError(f"{where} ({phrase!r}): `caption` must be a string, got {json.dumps(caption)}")
+    x1, y1, x2, y2 = (float(v) for v in bbox)
+    return Detection(phrase, (x1, y1, x2, y2), 1.0 if score is None else float(score), caption)

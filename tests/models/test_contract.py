@@ -6,7 +6,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vilain_models import ColorDetector, Detection, Detector, ImageError, from_json, load_rgb, to_json
+from vilain_models import (
+    ColorDetector,
+    Detection,
+    DetectionsError,
+    Detector,
+    ImageError,
+    from_json,
+    load_rgb,
+    to_json,
+)
 
 
 def test_a_numpy_image_must_say_its_channel_order() -> None:
@@ -62,3 +71,27 @@ def test_a_user_detector_meets_the_protocol() -> None:
             return []
 
     assert isinstance(Mine(), Detector)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            '{"detections": [{"phrase": "a", "bbox": [0, 0, 1, 1]}, {"bbox": [0, 0, 1, 1]}]}',
+            r"^detections\[1\]: `phrase`",
+        ),
+        ('{"detections": [{"phrase": "a", "bbox": [0, 0, 1]}]}', r"^detections\[0\] \('a'\): `bbox` must be 4 numbers"),
+        ('{"detections": [{"phrase": "a", "bbox": [0, 0, "1", 2]}]}', r"^detections\[0\] \('a'\): `bbox`.*\"1\""),
+        ('{"detections": [{"phrase": "a", "bbox": 7}]}', r"^detections\[0\] \('a'\): `bbox`.*got 7"),
+        ('{"detections": [3]}', r"^detections\[0\]: expected an object"),
+        ('{"bowl": {"phrase": "white bowl", "bbox": [0, 0, 1, 1], "score": "high"}}', r'^box "bowl" .*`score`'),
+        ('{"bowl": {"phrase": "white bowl"}}', r'^box "bowl" \(\'white bowl\'\): `bbox`.*got null'),
+        ('{"bowl": {"phrase": "b", "bbox": [0, 0, 1, 1], "caption": 5}}', r'^box "bowl" .*`caption`'),
+        ("[1, 2]", "expected an object of boxes keyed by label"),
+        ('{"detections": [', "^not JSON: "),
+    ],
+)
+def test_a_bad_record_names_itself(text: str, message: str) -> None:
+    with pytest.raises(DetectionsError, match=message):
+        from_json(text)
+    assert issubclass(DetectionsError, ValueError)
