@@ -16,7 +16,7 @@ import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "models")]
+sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "models"), str(ROOT / "tests" / "support")]
 
 import cv2  # noqa: E402 (after the sys.path line)
 import prodg  # noqa: E402
@@ -70,8 +70,9 @@ def score_through_core(det: ColorDetector) -> None:
     import tempfile
 
     import core
+    from locate import vilain_binary
 
-    exe = core.vilain_binary()
+    exe = vilain_binary()
     if exe is None:
         print("core: no vilain binary (cargo build -p vilain-cli)")
         return

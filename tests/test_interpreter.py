@@ -9,7 +9,8 @@ from typing import Any
 
 import pytest
 import vilain
-from conftest import PRODG, ROOT, MockLlm, Recorded, section
+from conftest import PRODG, ROOT, section
+from mock_llm import MockLlm, Recorded
 
 COOKING = PRODG / "cooking"
 INSTRUCTION = "Slice the cucumber and place the sliced cucumbers in a bowl."

@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from conftest import need
+from prereq import need
 
 HERE = Path(__file__).resolve().parent
 

@@ -5,27 +5,15 @@ name). The LLM is MockLlm answering with the ground truth's init and goal."""
 from __future__ import annotations
 
 import json
-import os
 import re
-import shutil
 import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import prodg
-from mock_llm import MockLlm, last_user
+from mock_llm import MockLlm, init_then_goal
 from vilain_models import Detection, to_json
-
-
-def vilain_binary() -> str | None:
-    if os.environ.get("VILAIN_BIN"):
-        return os.environ["VILAIN_BIN"]
-    for profile in ("release", "debug"):
-        p = prodg.ROOT / "target" / profile / "vilain"
-        if p.is_file():
-            return str(p)
-    return shutil.which("vilain")
 
 
 def sections(pddl: str) -> tuple[str, str]:
@@ -46,19 +34,19 @@ class CoreReading:
 LINE = re.compile(r"label: (\S+), bounding box: \((-?\d+), (-?\d+), (-?\d+), (-?\d+)\)")
 
 
-def interpret(binary: str, domain: str, i: int, dets: Sequence[Detection], tmp: Path, *extra: str) -> CoreReading:
+def interpret(binary: Path, domain: str, i: int, dets: Sequence[Detection], tmp: Path, *extra: str) -> CoreReading:
     init, goal = sections(prodg.truth_pddl(domain, i))
     path = tmp / f"{domain}{i}.json"
     path.write_text(to_json(dets))
-    with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
-        args = [binary, "interpret", "--domain", str(prodg.DATA / domain / "domain.pddl")]
+    with MockLlm(handler=init_then_goal(init, goal)) as llm:
+        args = [str(binary), "interpret", "--domain", str(prodg.DATA / domain / "domain.pddl")]
         args += ["--knowledge", str(prodg.ROOT / "knowledge" / f"{domain}.toml"), "--detections", str(path)]
         args += ["--instruction", (prodg.DATA / domain / "instructions" / f"problem{i}.txt").read_text().strip()]
-        args += ["--llm-url", llm.url, "--model", "mock", "--cr", "0", "--json", "--time-limit", "5"]
+        args += ["--llm-url", llm.base_url, "--model", "mock", "--cr", "0", "--json", "--time-limit", "5"]
         args += ["--exclude-example", f"problem{i}", *extra]
-        env = {k: v for k, v in os.environ.items() if not k.startswith(("OPENAI_", "VILAIN_LLM"))}
-        r = subprocess.run(args, capture_output=True, text=True, timeout=120, env=env, cwd=prodg.ROOT)
-        prompts = [last_user(req["messages"]) for req in llm.requests]
+        # The autouse `_no_llm_environment` fixture has cleared OPENAI_* and VILAIN_LLM_CACHE*.
+        r = subprocess.run(args, capture_output=True, text=True, timeout=120, cwd=prodg.ROOT)
+        prompts = [req.last_user_message() for req in llm.requests]
     assert r.stdout, f"vilain interpret printed nothing (exit {r.returncode}): {r.stderr}"
     out = json.loads(r.stdout)
     names: dict[int, str] = {}

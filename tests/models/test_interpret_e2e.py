@@ -1,5 +1,5 @@
-"""What the interpreter needs, through the Rust core (the `vilain` binary, found as VILAIN_BIN,
-target/{release,debug}/vilain or on PATH; skips without it outside CI): ColorDetector's boxes
+"""What the interpreter needs, through the Rust core (the `vilain` binary, found as VILAIN_BIN
+or target/{release,debug}/vilain; skips without it outside CI): ColorDetector's boxes
 give the ground truth's `(:objects ...)` by the knowledge rules, and what each block or disk rests
 on equals the ground truth's `on`/`ontable` facts, on >= 18 of the 20 problems. And one run end to
 end: image -> `python -m vilain_models detect` -> `vilain interpret` -> a solved, planned problem,
@@ -13,25 +13,16 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 import core
 import prodg
-from conftest import require
-from mock_llm import MockLlm, last_user
+from mock_llm import MockLlm, init_then_goal
+from prereq import LLM_ENVIRONMENT
 from test_color_detector import DETECTOR, phrases
 from vilain_models import from_json
 
 
-def binary() -> str:
-    b = core.vilain_binary()
-    require(b is not None, "the vilain binary is not built (cargo build -p vilain-cli)")
-    assert b is not None
-    return b
-
-
-def test_objects_and_on_facts_through_the_core(tmp_path: Path) -> None:
-    exe = binary()
+def test_objects_and_on_facts_through_the_core(tmp_path: Path, rust_vilain: Path) -> None:
+    exe = rust_vilain
     objects_right, on_right, wrong = 0, 0, []
     for domain, i in prodg.PROBLEMS:
         dets = DETECTOR.detect(str(prodg.image_path(domain, i)), phrases(domain))
@@ -46,8 +37,8 @@ def test_objects_and_on_facts_through_the_core(tmp_path: Path) -> None:
     assert objects_right >= 18 and on_right >= 18, (objects_right, on_right, wrong)
 
 
-def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
-    exe = binary()
+def test_image_to_plan_end_to_end(tmp_path: Path, rust_vilain: Path) -> None:
+    exe = str(rust_vilain)
     image = prodg.image_path("hanoi", 1)
     knowledge = prodg.ROOT / "knowledge" / "hanoi.toml"
     boxes = tmp_path / "detections.json"
@@ -65,7 +56,7 @@ def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     assert len(from_json(boxes.read_text())) == 6
     init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
-    with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
+    with MockLlm(handler=init_then_goal(init, goal)) as llm:
         args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl"), "--knowledge", str(knowledge)]
         args += [
             "--detections",
@@ -73,7 +64,7 @@ def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
             "--instruction",
             (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text(),
         ]
-        args += ["--llm-url", llm.url, "--model", "mock", "--json", "--exclude-example", "problem1"]
+        args += ["--llm-url", llm.base_url, "--model", "mock", "--json", "--exclude-example", "problem1"]
         out = subprocess.run(args, capture_output=True, text=True, timeout=120, cwd=prodg.ROOT)
         assert llm.requests, "the interpreter asked the LLM"
     assert out.returncode == 0, out.stderr
@@ -82,27 +73,31 @@ def test_image_to_plan_end_to_end(tmp_path: Path) -> None:
     assert prodg.truth_objects(doc["problem"]) == prodg.truth_objects(prodg.truth_pddl("hanoi", 1))
 
 
-def test_interpret_image_in_one_step_once_wired(tmp_path: Path) -> None:
+def test_interpret_image_in_one_step(tmp_path: Path, rust_vilain: Path) -> None:
     """`vilain interpret --image IMG --detector color --out DIR`: the Rust side runs
-    `python -m vilain_models detect` and writes the detections it used into DIR. Skips (also in
-    CI) while the binary has no `--detector` option yet."""
-    exe = binary()
-    help_text = subprocess.run([exe, "interpret", "--help"], capture_output=True, text=True, timeout=60).stdout
-    if "--detector" not in help_text:
-        pytest.skip("this vilain binary does not delegate --image to vilain_models yet")
+    `python -m vilain_models detect` and writes the detections it used into DIR."""
+    exe = str(rust_vilain)
     init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
     out_dir = tmp_path / "run"
     # The binary runs the detector with VILAIN_PYTHON (the wheel's command sets it to its own
     # interpreter); here it is this test's interpreter, which has the models installed.
     env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"), VILAIN_PYTHON=sys.executable)
-    with MockLlm(lambda m: init if "Write the initial state" in last_user(m) else goal) as llm:
+    with MockLlm(handler=init_then_goal(init, goal)) as llm:
         args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl")]
         args += ["--knowledge", str(prodg.ROOT / "knowledge" / "hanoi.toml")]
         args += ["--image", str(prodg.image_path("hanoi", 1)), "--detector", "color", "--out", str(out_dir)]
         args += ["--instruction", (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text()]
-        args += ["--llm-url", llm.url, "--model", "mock", "--json", "--exclude-example", "problem1"]
+        args += ["--llm-url", llm.base_url, "--model", "mock", "--json", "--exclude-example", "problem1"]
         r = subprocess.run(args, capture_output=True, text=True, timeout=180, cwd=prodg.ROOT, env=env)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["verdict"] == "solved"
     written = list(out_dir.glob("*detections*.json"))
     assert written and len(from_json(written[0].read_text())) == 6
+
+
+def test_no_llm_configuration_of_the_developer_reaches_these_tests() -> None:
+    # The autouse fixture of tests/support/prereq.py (imported by this folder's conftest): with
+    # OPENAI_API_KEY or VILAIN_LLM_CACHE set in the shell, the `vilain` runs above would send the
+    # key to the mock or answer from the developer's cache.
+    leaked = [k for k in LLM_ENVIRONMENT if k in os.environ]
+    assert leaked == []

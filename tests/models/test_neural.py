@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import prodg
-from conftest import require
+from prereq import need
 from vilain_models import Detection, DeviceError, MissingWeightsError
 from vilain_models.boxes import cxcywh_to_pixels, is_degenerate
 
@@ -23,7 +23,7 @@ PHRASES = ["green disk", "blue disk", "wooden stick"]
 
 @pytest.fixture(scope="module", autouse=True)
 def models_installed() -> None:
-    require(HAVE_MODELS, "torch and transformers are not installed (scripts/install-models-deps.sh)")
+    need(HAVE_MODELS, "torch and transformers are not installed (scripts/install-models-deps.sh)")
 
 
 @pytest.fixture(scope="module")
@@ -160,7 +160,7 @@ def test_owlv2_overlapping_boxes_of_a_phrase_are_one_and_the_core_takes_the_scen
     try:
         import vilain  # type: ignore[import-not-found, unused-ignore]
     except ImportError:
-        require(False, "the vilain bindings are not installed")
+        need(False, "the vilain bindings are not installed")
         raise
     scene = vilain.Scene.from_json(to_json(found, (200, 120)))
     assert len(scene) == len(found)
@@ -253,7 +253,7 @@ def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
     try:
         import vilain  # type: ignore[import-not-found, unused-ignore]
     except ImportError:
-        require(False, "the vilain bindings are not installed")
+        need(False, "the vilain bindings are not installed")
         raise
     from vilain_models import GroundingDinoDetector
 
