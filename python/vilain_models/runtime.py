@@ -2,15 +2,16 @@
 finding weights on this machine only (never the network), and choosing the device.
 
 Weights come from `model_dir` when given (a folder written by `save_pretrained` or
-`huggingface-cli download --local-dir`), else from the local Hugging Face cache, always with
-`local_files_only=True` and HF_HUB_OFFLINE set while loading, so nothing downloads at run time.
+`huggingface-cli download --local-dir`), else from the local Hugging Face cache. Every
+`from_pretrained` gets `local_files_only=True`: that is the guarantee that nothing downloads at
+run time (no request is even made; tests/models/test_neural.py checks that no socket connects).
+Setting HF_HUB_OFFLINE while loading would not add to it: huggingface_hub reads the variable
+once, when it is first imported.
 """
 
 from __future__ import annotations
 
-import contextlib
 import os
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -60,22 +61,6 @@ def resolve_weights(model_id: str, model_dir: str | os.PathLike[str] | None) -> 
     return model_id
 
 
-@contextlib.contextmanager
-def offline() -> Iterator[None]:
-    """Loading with the hub switched off, so a missing file fails instead of downloading."""
-    saved = {k: os.environ.get(k) for k in ("HF_HUB_OFFLINE", "TRANSFORMERS_OFFLINE")}
-    os.environ["HF_HUB_OFFLINE"] = "1"
-    os.environ["TRANSFORMERS_OFFLINE"] = "1"
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-
-
 DEVICES = "auto, cpu, cuda or cuda:N"
 
 
@@ -106,11 +91,10 @@ def pick_device(device: str | None) -> tuple[Any, Any]:
 def load_pretrained(cls: Any, model_id: str, model_dir: str | os.PathLike[str] | None, **kwargs: Any) -> Any:
     """`cls.from_pretrained` on local files only, with a MissingWeightsError naming the model."""
     source = resolve_weights(model_id, model_dir)
-    with offline():
-        try:
-            return cls.from_pretrained(source, local_files_only=True, **kwargs)
-        except OSError as e:
-            raise MissingWeightsError(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
+    try:
+        return cls.from_pretrained(source, local_files_only=True, **kwargs)
+    except OSError as e:
+        raise MissingWeightsError(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
 
 
 class Pretrained:

@@ -270,8 +270,10 @@ def test_weights_load_from_the_local_hugging_face_cache(
     owl_dir: Path, image: np.ndarray, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """The users' default: a model id, resolved in the local cache (as `huggingface-cli download`
-    leaves it: models--ORG--NAME/snapshots/REV plus refs/main), with the hub offline."""
+    leaves it: models--ORG--NAME/snapshots/REV plus refs/main), and no network touched: not a
+    connection is tried (`local_files_only=True`, not HF_HUB_OFFLINE, is what ensures it)."""
     import shutil
+    import socket
 
     from vilain_models import Owlv2Detector
 
@@ -281,6 +283,18 @@ def test_weights_load_from_the_local_hugging_face_cache(
     (repo / "refs" / "main").write_text("0123abcd")
     monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "hub"))
     monkeypatch.setattr("huggingface_hub.constants.HF_HUB_CACHE", str(tmp_path / "hub"))
+    monkeypatch.delenv("HF_HUB_OFFLINE", raising=False)
+    tried: list[object] = []
+
+    def refuse(*args: object) -> None:
+        tried.append(args[:2])  # (host, port) of a lookup, (socket, address) of a connect
+        raise OSError("the test allows no network")
+
+    # A name lookup comes first (where there is no network, it is all that happens), then a connect.
+    monkeypatch.setattr(socket, "getaddrinfo", refuse)
+    monkeypatch.setattr(socket.socket, "connect", refuse)
+    monkeypatch.setattr(socket.socket, "connect_ex", refuse)
     det = Owlv2Detector("test-org/tiny-owlv2", device="cpu", box_threshold=0.0)
+    assert tried == [], f"loading tried the network {len(tried)} times, first {tried[:2]}"
     from_folder = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0)
     assert det.detect(image, PHRASES, color_order="rgb") == from_folder.detect(image, PHRASES, color_order="rgb") != []
