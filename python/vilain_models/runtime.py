@@ -3,15 +3,17 @@ finding weights on this machine only (never the network), and choosing the devic
 
 Weights come from `model_dir` when given (a folder written by `save_pretrained` or
 `huggingface-cli download --local-dir`), else from the local Hugging Face cache. Every
-`from_pretrained` gets `local_files_only=True`: that is the guarantee that nothing downloads at
-run time (no request is even made; tests/models/test_neural.py checks that no socket connects).
-Setting HF_HUB_OFFLINE while loading would not add to it: huggingface_hub reads the variable
-once, when it is first imported.
+`from_pretrained` gets `local_files_only=True`: that is the guarantee that no weights download
+at run time. And while loading, `offline()` switches huggingface_hub's offline flag on, so that
+it makes no request of its own either (tests/models/test_neural.py refuses every name lookup
+and connect while a model loads from the cache).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -64,6 +66,27 @@ def resolve_weights(model_id: str, model_dir: str | os.PathLike[str] | None) -> 
 DEVICES = "auto, cpu, cuda or cuda:N"
 
 
+@contextlib.contextmanager
+def offline() -> Iterator[None]:
+    """huggingface_hub's offline flag on while loading. `local_files_only=True` keeps the weights
+    local, but the hub still makes requests of its own: building a request's headers fetches
+    its registry of agent harnesses from huggingface.co (huggingface_hub 1.x; a name lookup, and a
+    time-out where there is no network). The flag is read once, at import, from HF_HUB_OFFLINE
+    into `huggingface_hub.constants.HF_HUB_OFFLINE`: setting the variable now would do nothing,
+    so the constant is what is set here, and restored after."""
+    try:
+        from huggingface_hub import constants
+    except ImportError:  # resolve_weights has said what to install before any load gets here
+        yield
+        return
+    saved = constants.HF_HUB_OFFLINE
+    constants.HF_HUB_OFFLINE = True
+    try:
+        yield
+    finally:
+        constants.HF_HUB_OFFLINE = saved
+
+
 def pick_device(device: str | None) -> tuple[Any, Any]:
     """(torch.device, dtype): CUDA in half precision when present, else CPU in float32.
     `device` ("cpu", "cuda", "cuda:1", "auto"/None) overrides the choice; DeviceError for a
@@ -91,10 +114,11 @@ def pick_device(device: str | None) -> tuple[Any, Any]:
 def load_pretrained(cls: Any, model_id: str, model_dir: str | os.PathLike[str] | None, **kwargs: Any) -> Any:
     """`cls.from_pretrained` on local files only, with a MissingWeightsError naming the model."""
     source = resolve_weights(model_id, model_dir)
-    try:
-        return cls.from_pretrained(source, local_files_only=True, **kwargs)
-    except OSError as e:
-        raise MissingWeightsError(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
+    with offline():
+        try:
+            return cls.from_pretrained(source, local_files_only=True, **kwargs)
+        except OSError as e:
+            raise MissingWeightsError(f"cannot load {model_id} from `{source}`: {e}; {download_hint(model_id)}") from e
 
 
 class Pretrained:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib.util
 import re
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -271,7 +272,9 @@ def test_weights_load_from_the_local_hugging_face_cache(
 ) -> None:
     """The users' default: a model id, resolved in the local cache (as `huggingface-cli download`
     leaves it: models--ORG--NAME/snapshots/REV plus refs/main), and no network touched: not a
-    connection is tried (`local_files_only=True`, not HF_HUB_OFFLINE, is what ensures it)."""
+    name lookup or connection is tried. `local_files_only=True` alone leaves one: huggingface_hub
+    fetches its agent-harness registry for the request headers, unless `runtime.offline()` has
+    switched its offline flag on."""
     import shutil
     import socket
 
@@ -284,6 +287,12 @@ def test_weights_load_from_the_local_hugging_face_cache(
     monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "hub"))
     monkeypatch.setattr("huggingface_hub.constants.HF_HUB_CACHE", str(tmp_path / "hub"))
     monkeypatch.delenv("HF_HUB_OFFLINE", raising=False)
+    monkeypatch.setattr("huggingface_hub.constants.HF_HUB_OFFLINE", False)  # as a machine with network has it
+    # The registry is fetched once per process: forget an earlier test's (a private module of
+    # huggingface_hub 1.x, absent from other versions).
+    detect_agent = sys.modules.get("huggingface_hub.utils._detect_agent")
+    if detect_agent is not None:
+        monkeypatch.setattr(detect_agent, "_registry", None)
     tried: list[object] = []
 
     def refuse(*args: object) -> None:
