@@ -35,3 +35,20 @@ def test_mypy_strict_rejects_a_wrong_use(tmp_path: Path) -> None:
 def test_stubtest_finds_the_stubs_in_line_with_the_module() -> None:
     out = mypy("mypy.stubtest", "vilain._vilain")
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_mypy_strict_rejects_what_the_native_module_rejects(tmp_path: Path) -> None:
+    # Each raises TypeError at runtime: a mapping that is not a dict, a bare str as argv (its
+    # characters), and a Scene made without from_detections / from_json / load.
+    bad = tmp_path / "bad_native.py"
+    bad.write_text(
+        "from types import MappingProxyType\n"
+        "import vilain\n"
+        "from vilain import _vilain\n"
+        'vilain.Scene.from_detections([MappingProxyType({"phrase": "a", "bbox": [0, 0, 1, 1]})])\n'
+        '_vilain.run_cli("vilain check")\n'
+        "scene: vilain.Scene = vilain.Scene()\n"
+    )
+    out = mypy("mypy", "--strict", "--no-incremental", str(bad))
+    lines = {int(line.split(":")[1]) for line in out.stdout.splitlines() if ": error:" in line}
+    assert lines == {4, 5, 6}, out.stdout

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any, Union
 
 from vilain import _vilain
@@ -16,7 +16,7 @@ ProblemLike = Union[str, "os.PathLike[str]", Problem]
 """PDDL text (`str`), a file (`os.PathLike`), or a parsed `Problem`."""
 PlanLike = Union[Plan, str, "os.PathLike[str]"]
 """A `Plan`, IPC plan text (`str`), or a plan file (`os.PathLike`)."""
-SceneLike = Union[Scene, Sequence[Mapping[str, Any]], "os.PathLike[str]"]
+SceneLike = Union[Scene, Sequence[dict[str, Any]], "os.PathLike[str]"]
 """A `Scene`, a list of detection dicts, or a detections JSON file (`os.PathLike`)."""
 
 

@@ -1,7 +1,7 @@
 # Stubs of the native module (crates/vilain-py). Checked against it by stubtest in tests/.
 import os
-from collections.abc import Awaitable, Mapping, Sequence
-from typing import Any, Union, final
+from collections.abc import Awaitable, Sequence
+from typing import Any, NoReturn, Union, final
 
 __version__: str
 __all__ = [
@@ -102,11 +102,14 @@ class Knowledge:
 
 @final
 class Scene:
-    """What the camera saw: detections (phrase, box, score, caption) and the image size."""
+    """What the camera saw: detections (phrase, box, score, caption) and the image size.
+    Made by `from_detections`, `from_json` or `load`: `Scene()` raises TypeError."""
 
+    # No constructor at runtime: a parameter no value has makes `Scene()` a type error too.
+    def __new__(cls, *, _no_constructor: NoReturn) -> Scene: ...
     @staticmethod
     def from_detections(
-        detections: Sequence[Mapping[str, Any]], image_size: tuple[int, int] | None = None
+        detections: Sequence[dict[str, Any]], image_size: tuple[int, int] | None = None
     ) -> Scene: ...
     @staticmethod
     def from_json(text: str) -> Scene: ...
@@ -161,4 +164,4 @@ class Interpreter:
     def interpret(self, scene: Scene, instruction: str) -> dict[str, Any]: ...
     def interpret_async(self, scene: Scene, instruction: str) -> Awaitable[dict[str, Any]]: ...
 
-def run_cli(argv: Sequence[str]) -> int: ...
+def run_cli(argv: list[str]) -> int: ...
