@@ -15,7 +15,8 @@ cargo test --workspace
 # tests/test_install.py checks that the wheel is what is imported).
 venv=target/py-test-venv
 python3 -m venv --clear "$venv"
-"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest mypy ruff
+# mypy < 2: mypy 2 no longer type-checks for Python 3.9 ([tool.mypy] python_version, the floor).
+"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest "mypy>=1.11,<2" ruff
 rm -rf target/wheels
 "$venv/bin/maturin" build --release --quiet --out target/wheels --interpreter "$venv/bin/python"
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall target/wheels/vilain-*.whl
@@ -23,7 +24,8 @@ if [ -z "${VILAIN_SKIP_MODELS:-}" ]; then
   # The `vision` and `models` extras in their lightest CPU-only form (see the script).
   PYTHON="$venv/bin/python" bash scripts/install-models-deps.sh
 else
-  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow
+  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow \
+    "tomli>=1.1; python_version < '3.11'"
 fi
 "$venv/bin/ruff" check python tests
 "$venv/bin/ruff" format --check python tests

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any, Literal, Union
 
 from vilain import _vilain
@@ -16,7 +16,7 @@ ProblemLike = Union[str, "os.PathLike[str]", Problem]
 """PDDL text (`str`), a file (`os.PathLike`), or a parsed `Problem`."""
 PlanLike = Union[Plan, str, "os.PathLike[str]"]
 """A `Plan`, IPC plan text (`str`), or a plan file (`os.PathLike`)."""
-SceneLike = Union[Scene, Sequence[Mapping[str, Any]], "os.PathLike[str]"]
+SceneLike = Union[Scene, Sequence[dict[str, Any]], "os.PathLike[str]"]
 """A `Scene`, a list of detection dicts, or a detections JSON file (`os.PathLike`)."""
 
 
@@ -122,6 +122,11 @@ class Interpreter:
         max_diagnostics: int = 10,
         init_from: Literal["llm", "geometry", "agreement", "llm-only"] = "llm",
     ) -> None:
+        # A str is a sequence of characters: `list("problem1")` would exclude "p", "r", ...
+        if isinstance(exclude_examples, (str, bytes)):
+            raise TypeError(
+                f"exclude_examples: expected a sequence of example names, got {type(exclude_examples).__name__}"
+            )
         self._native = _vilain.Interpreter(
             domain,
             knowledge,

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from .contract import Captioner, Detection, Detector, ImageError, from_json, load_rgb, to_json
-from .errors import KnowledgeError, MissingWeightsError, ModelError, ModelsNotInstalledError
+from .contract import Captioner, Detection, DetectionsError, Detector, ImageError, from_json, load_rgb, to_json
+from .errors import DeviceError, KnowledgeError, MissingWeightsError, ModelError, ModelsNotInstalledError
 
 if TYPE_CHECKING:
     from .blip2 import Blip2Captioner
@@ -49,7 +49,9 @@ __all__ = [
     "ColorDetector",
     "ColorTable",
     "Detection",
+    "DetectionsError",
     "Detector",
+    "DeviceError",
     "GroundingDinoDetector",
     "ImageError",
     "KnowledgeError",

@@ -2,8 +2,11 @@
 finding weights on this machine only (never the network), and choosing the device.
 
 Weights come from `model_dir` when given (a folder written by `save_pretrained` or
-`huggingface-cli download --local-dir`), else from the local Hugging Face cache, always with
-`local_files_only=True` and HF_HUB_OFFLINE set while loading, so nothing downloads at run time.
+`huggingface-cli download --local-dir`), else from the local Hugging Face cache. Every
+`from_pretrained` gets `local_files_only=True`: that is the guarantee that no weights download
+at run time. And while loading, `offline()` switches huggingface_hub's offline flag on, so that
+it makes no request of its own either (tests/models/test_neural.py refuses every name lookup
+and connect while a model loads from the cache).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from .errors import MissingWeightsError, ModelsNotInstalledError
+from .errors import DeviceError, MissingWeightsError, ModelsNotInstalledError
 
 INSTALL = "pip install 'vilain[models]'  (torch, transformers, pillow)"
 
@@ -60,29 +63,50 @@ def resolve_weights(model_id: str, model_dir: str | os.PathLike[str] | None) -> 
     return model_id
 
 
+DEVICES = "auto, cpu, cuda or cuda:N"
+
+
 @contextlib.contextmanager
 def offline() -> Iterator[None]:
-    """Loading with the hub switched off, so a missing file fails instead of downloading."""
-    saved = {k: os.environ.get(k) for k in ("HF_HUB_OFFLINE", "TRANSFORMERS_OFFLINE")}
-    os.environ["HF_HUB_OFFLINE"] = "1"
-    os.environ["TRANSFORMERS_OFFLINE"] = "1"
+    """huggingface_hub's offline flag on while loading. `local_files_only=True` keeps the weights
+    local, but the hub still makes requests of its own: building a request's headers fetches
+    its registry of agent harnesses from huggingface.co (huggingface_hub 1.x; a name lookup, and a
+    time-out where there is no network). The flag is read once, at import, from HF_HUB_OFFLINE
+    into `huggingface_hub.constants.HF_HUB_OFFLINE`: setting the variable now would do nothing,
+    so the constant is what is set here, and restored after."""
+    try:
+        from huggingface_hub import constants
+    except ImportError:  # resolve_weights has said what to install before any load gets here
+        yield
+        return
+    saved = constants.HF_HUB_OFFLINE
+    constants.HF_HUB_OFFLINE = True
     try:
         yield
     finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        constants.HF_HUB_OFFLINE = saved
 
 
 def pick_device(device: str | None) -> tuple[Any, Any]:
     """(torch.device, dtype): CUDA in half precision when present, else CPU in float32.
-    `device` ("cpu", "cuda", "cuda:1", "auto"/None) overrides the choice."""
+    `device` ("cpu", "cuda", "cuda:1", "auto"/None) overrides the choice; DeviceError for a
+    string that is no device, a device type other than these, or a CUDA device this machine
+    lacks (checked here, before any weights load)."""
     torch, _ = import_models()
     if device in (None, "auto"):
         device = "cuda" if torch.cuda.is_available() else "cpu"
-    dev = torch.device(device)
+    try:
+        dev = torch.device(device)
+    except (RuntimeError, TypeError, ValueError) as e:
+        raise DeviceError(f"device `{device}` is not a device: expected {DEVICES}") from e
+    if dev.type not in ("cpu", "cuda"):
+        raise DeviceError(f"device `{device}` is not supported: expected {DEVICES}")
+    if dev.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if count == 0:
+            raise DeviceError(f"device `{device}`: CUDA is not available on this machine; use cpu (or auto)")
+        if dev.index is not None and dev.index >= count:
+            raise DeviceError(f"device `{device}`: this machine has {count} CUDA device(s), cuda:0 to cuda:{count - 1}")
     dtype = torch.float16 if dev.type == "cuda" else torch.float32
     return dev, dtype
 

@@ -5,15 +5,18 @@ CI (scripts/install-models-deps.sh installs it)."""
 from __future__ import annotations
 
 import importlib.util
+import re
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-from conftest import require
-from vilain_models import Detection, MissingWeightsError
-from vilain_models.boxes import cxcywh_to_pixels
+import prodg
+from prereq import need
+from vilain_models import Detection, DeviceError, MissingWeightsError
+from vilain_models.boxes import cxcywh_to_pixels, is_degenerate
 
 HAVE_MODELS = all(importlib.util.find_spec(m) is not None for m in ("torch", "transformers"))
 PHRASES = ["green disk", "blue disk", "wooden stick"]
@@ -21,7 +24,7 @@ PHRASES = ["green disk", "blue disk", "wooden stick"]
 
 @pytest.fixture(scope="module", autouse=True)
 def models_installed() -> None:
-    require(HAVE_MODELS, "torch and transformers are not installed (scripts/install-models-deps.sh)")
+    need(HAVE_MODELS, "torch and transformers are not installed (scripts/install-models-deps.sh)")
 
 
 @pytest.fixture(scope="module")
@@ -52,8 +55,18 @@ def blip_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def inside(d: Detection, w: int, h: int) -> bool:
+    """In the image, with an area (the core rejects x2 <= x1 or y2 <= y1)."""
     x1, y1, x2, y2 = d.box
-    return 0 <= x1 <= x2 <= w and 0 <= y1 <= y2 <= h
+    return 0 <= x1 < x2 <= w and 0 <= y1 < y2 <= h
+
+
+def overlapping_pairs(found: list[Detection], iou: float) -> list[tuple[Detection, Detection]]:
+    return [
+        (a, b)
+        for i, a in enumerate(found)
+        for b in found[i + 1 :]
+        if a.phrase == b.phrase and prodg.iou(a.box, b.box) > iou
+    ]
 
 
 def test_box_conversion_to_pixels_of_a_non_square_image() -> None:
@@ -69,9 +82,9 @@ def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: n
     from vilain_models import GroundingDinoDetector
     from vilain_models.grounding_dino import text_query
 
-    det = GroundingDinoDetector(model_dir=dino_dir, device="cpu", box_threshold=0.0, text_threshold=0.0)
+    det = GroundingDinoDetector(model_dir=dino_dir, device="cpu", box_threshold=0.0, text_threshold=0.0, nms_iou=None)
     found = det.detect(image, PHRASES, color_order="rgb")
-    assert len(found) == det.model.config.num_queries  # every query box once
+    assert len(found) == det.model.config.num_queries  # every query box once (none without area here)
     assert all(d.phrase in PHRASES and inside(d, 200, 120) for d in found)
     # transformers' own post-processing gives the same pixel boxes.
     inputs = det.processor(images=image, text=text_query(PHRASES), return_tensors="pt")
@@ -82,8 +95,7 @@ def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: n
     )[0]["boxes"]
     ours = sorted(tuple(round(v, 2) for v in d.box) for d in found)
     theirs = sorted(
-        tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120), strict=True))
-        for b in ref.tolist()
+        tuple(round(min(max(v, 0.0), lim), 2) for v, lim in zip(b, (200, 120, 200, 120))) for b in ref.tolist()
     )
     assert ours == theirs
 
@@ -107,15 +119,52 @@ def test_grounding_dino_thresholds(dino_dir: Path, image: np.ndarray) -> None:
     assert det.detect(image, PHRASES, color_order="rgb") == []
 
 
+def owlv2_patch_boxes(det: Any, image: np.ndarray) -> list[tuple[float, float, float, float]]:
+    """Every patch box of the model's own output, in pixels, clipped: degenerate ones included."""
+    import torch
+
+    inputs = det._inputs(det.processor(text=[PHRASES], images=image, return_tensors="pt", padding=True))
+    with torch.inference_mode():
+        out = det.model(**inputs)
+    return cxcywh_to_pixels(out.pred_boxes[0].float().tolist(), (200.0, 200.0), (200, 120))
+
+
 def test_owlv2_boxes_labels_and_threshold(owl_dir: Path, image: np.ndarray) -> None:
     from vilain_models import Owlv2Detector
 
-    det = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0)
+    det = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0, nms_iou=None)
     found = det.detect(image, PHRASES, color_order="rgb")
-    assert len(found) == (64 // 16) ** 2  # one per patch box
+    patches = owlv2_patch_boxes(det, image)
+    assert len(patches) == (64 // 16) ** 2  # one per patch
+    # The random model puts some boxes (nearly) in the padding below the image or at an edge:
+    # clipped and rounded as the file writes them, they have no area.
+    with_area = [b for b in patches if not is_degenerate(b)]
+    assert 0 < len(with_area) < len(patches)
+    assert sorted(d.box for d in found) == sorted(with_area)
     assert all(d.phrase in PHRASES and inside(d, 200, 120) for d in found)
     det.box_threshold = 1.0
     assert det.detect(image, PHRASES, color_order="rgb") == []
+
+
+def test_owlv2_overlapping_boxes_of_a_phrase_are_one_and_the_core_takes_the_scene(
+    owl_dir: Path, image: np.ndarray
+) -> None:
+    from vilain_models import Owlv2Detector, to_json
+
+    raw = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0, nms_iou=None)
+    everything = raw.detect(image, PHRASES, color_order="rgb")
+    assert overlapping_pairs(everything, 0.5), "the tiny model gives overlapping boxes of one phrase"
+    found = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0).detect(image, PHRASES, color_order="rgb")
+    assert 0 < len(found) < len(everything) and set(found) <= set(everything)
+    assert overlapping_pairs(found, 0.5) == []
+    assert [d.score for d in found] == sorted((d.score for d in found), reverse=True)
+    try:
+        import vilain  # type: ignore[import-not-found, unused-ignore]
+    except ImportError:
+        need(False, "the vilain bindings are not installed")
+        raise
+    scene = vilain.Scene.from_json(to_json(found, (200, 120)))
+    assert len(scene) == len(found)
 
 
 def test_blip2_one_caption_per_box_batched(blip_dir: Path, image: np.ndarray) -> None:
@@ -161,16 +210,51 @@ def test_device_choice_cuda_half_when_present(monkeypatch: pytest.MonkeyPatch) -
 
     assert pick_device("cpu") == (torch.device("cpu"), torch.float32)
     monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
     assert pick_device(None) == (torch.device("cuda"), torch.float16)
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     assert pick_device("auto") == (torch.device("cpu"), torch.float32)
+
+
+def test_a_device_that_is_none_or_absent_is_a_usage_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    import torch
+
+    from vilain_models.runtime import pick_device
+
+    for bad, why in (("gpu", "not a device"), ("cuda:x", "not a device"), ("meta", "not supported")):
+        with pytest.raises(DeviceError, match=rf"`{re.escape(bad)}` is {why}"):
+            pick_device(bad)
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    with pytest.raises(DeviceError, match="CUDA is not available"):
+        pick_device("cuda")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
+    with pytest.raises(DeviceError, match=r"1 CUDA device\(s\), cuda:0 to cuda:0"):
+        pick_device("cuda:3")
+
+
+@pytest.mark.parametrize("device", ["gpu", "cuda"])
+def test_detect_with_a_bad_device_exits_2_naming_it(
+    device: str, owl_dir: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import torch
+
+    from vilain_models import cli
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)  # a CPU-only machine
+    image, knowledge = str(prodg.image_path("hanoi", 1)), str(prodg.ROOT / "knowledge" / "hanoi.toml")
+    args = ["detect", "--image", image, "--knowledge", knowledge, "--detector", "owlv2", "--model-dir", str(owl_dir)]
+    code = cli.main([*args, "--device", device])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert f"error [bad-device]: device `{device}`" in err and "Traceback" not in err
 
 
 def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
     try:
         import vilain  # type: ignore[import-not-found, unused-ignore]
     except ImportError:
-        require(False, "the vilain bindings are not installed")
+        need(False, "the vilain bindings are not installed")
         raise
     from vilain_models import GroundingDinoDetector
 
@@ -187,8 +271,12 @@ def test_weights_load_from_the_local_hugging_face_cache(
     owl_dir: Path, image: np.ndarray, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """The users' default: a model id, resolved in the local cache (as `huggingface-cli download`
-    leaves it: models--ORG--NAME/snapshots/REV plus refs/main), with the hub offline."""
+    leaves it: models--ORG--NAME/snapshots/REV plus refs/main), and no network touched: not a
+    name lookup or connection is tried. `local_files_only=True` alone leaves one: huggingface_hub
+    fetches its agent-harness registry for the request headers, unless `runtime.offline()` has
+    switched its offline flag on."""
     import shutil
+    import socket
 
     from vilain_models import Owlv2Detector
 
@@ -198,5 +286,24 @@ def test_weights_load_from_the_local_hugging_face_cache(
     (repo / "refs" / "main").write_text("0123abcd")
     monkeypatch.setenv("HF_HUB_CACHE", str(tmp_path / "hub"))
     monkeypatch.setattr("huggingface_hub.constants.HF_HUB_CACHE", str(tmp_path / "hub"))
+    monkeypatch.delenv("HF_HUB_OFFLINE", raising=False)
+    monkeypatch.setattr("huggingface_hub.constants.HF_HUB_OFFLINE", False)  # as a machine with network has it
+    # The registry is fetched once per process: forget an earlier test's (a private module of
+    # huggingface_hub 1.x, absent from other versions).
+    detect_agent = sys.modules.get("huggingface_hub.utils._detect_agent")
+    if detect_agent is not None:
+        monkeypatch.setattr(detect_agent, "_registry", None)
+    tried: list[object] = []
+
+    def refuse(*args: object) -> None:
+        tried.append(args[:2])  # (host, port) of a lookup, (socket, address) of a connect
+        raise OSError("the test allows no network")
+
+    # A name lookup comes first (where there is no network, it is all that happens), then a connect.
+    monkeypatch.setattr(socket, "getaddrinfo", refuse)
+    monkeypatch.setattr(socket.socket, "connect", refuse)
+    monkeypatch.setattr(socket.socket, "connect_ex", refuse)
     det = Owlv2Detector("test-org/tiny-owlv2", device="cpu", box_threshold=0.0)
-    assert len(det.detect(image, PHRASES, color_order="rgb")) == (64 // 16) ** 2
+    assert tried == [], f"loading tried the network {len(tried)} times, first {tried[:2]}"
+    from_folder = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0)
+    assert det.detect(image, PHRASES, color_order="rgb") == from_folder.detect(image, PHRASES, color_order="rgb") != []
