@@ -15,8 +15,8 @@ cargo test --workspace
 # tests/test_install.py checks that the wheel is what is imported).
 venv=target/py-test-venv
 python3 -m venv --clear "$venv"
-# mypy < 2: mypy 2 no longer type-checks for Python 3.9 ([tool.mypy] python_version, the floor).
-"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest "mypy>=1.11,<2" ruff
+# vermin: the shipped Python must run on 3.9 (requires-python), which mypy cannot target.
+"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest mypy ruff vermin
 rm -rf target/wheels
 "$venv/bin/maturin" build --release --quiet --out target/wheels --interpreter "$venv/bin/python"
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall target/wheels/vilain-*.whl
@@ -30,6 +30,7 @@ fi
 "$venv/bin/ruff" check python tests
 "$venv/bin/ruff" format --check python tests
 "$venv/bin/mypy" python/vilain python/vilain_models
+"$venv/bin/vermin" -t=3.9- --violations --no-tips --eval-annotations python/
 # Two runs: each folder has its own conftest (helpers imported by name).
 export VILAIN_EXPECT_WHEEL=1 VILAIN_BIN="$PWD/target/debug/vilain"
 "$venv/bin/pytest" -q -p no:cacheprovider tests/ --ignore=tests/models
