@@ -11,15 +11,15 @@ import subprocess
 import sys
 from pathlib import Path
 
-import core
+import locate
 import prodg
-from conftest import require
+from prereq import need
 from vilain_models import from_json
 
 
 def test_offline_eval_on_color_boxes(tmp_path: Path) -> None:
-    exe = core.vilain_binary()
-    require(exe is not None, "the vilain binary is not built (cargo build -p vilain-cli)")
+    exe = locate.vilain_binary()
+    need(exe is not None, "the vilain binary is not built (cargo build -p vilain-cli)")
     assert exe is not None
     out = tmp_path / "results"
     # The detector runs in this interpreter; python/ last, so an installed wheel wins.

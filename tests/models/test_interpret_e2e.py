@@ -64,7 +64,11 @@ def test_image_to_plan_end_to_end(tmp_path: Path, rust_vilain: Path) -> None:
             "--instruction",
             (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text(),
         ]
+        # The mock answers only the two first questions. ColorDetector swaps the widths of hanoi
+        # 1's pink and blue disks (BENCHMARKS.md), so the geometric cross-check would send the
+        # mock's right init back for repair: these tests are about image -> boxes -> problem.
         args += ["--llm-url", llm.base_url, "--model", "mock", "--json", "--exclude-example", "problem1"]
+        args += ["--init-from", "llm-only"]
         out = subprocess.run(args, capture_output=True, text=True, timeout=120, cwd=prodg.ROOT)
         assert llm.requests, "the interpreter asked the LLM"
     assert out.returncode == 0, out.stderr
@@ -87,7 +91,11 @@ def test_interpret_image_in_one_step(tmp_path: Path, rust_vilain: Path) -> None:
         args += ["--knowledge", str(prodg.ROOT / "knowledge" / "hanoi.toml")]
         args += ["--image", str(prodg.image_path("hanoi", 1)), "--detector", "color", "--out", str(out_dir)]
         args += ["--instruction", (prodg.DATA / "hanoi" / "instructions" / "problem1.txt").read_text()]
+        # The mock answers only the two first questions. ColorDetector swaps the widths of hanoi
+        # 1's pink and blue disks (BENCHMARKS.md), so the geometric cross-check would send the
+        # mock's right init back for repair: these tests are about image -> boxes -> problem.
         args += ["--llm-url", llm.base_url, "--model", "mock", "--json", "--exclude-example", "problem1"]
+        args += ["--init-from", "llm-only"]
         r = subprocess.run(args, capture_output=True, text=True, timeout=180, cwd=prodg.ROOT, env=env)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["verdict"] == "solved"
