@@ -134,6 +134,23 @@ def test_http_error_status_is_kept(mock_llm: MockLlm) -> None:
     assert KEY not in str(e.value)
 
 
+def test_an_llm_failure_in_a_repair_round_keeps_the_earlier_work(mock_llm: MockLlm) -> None:
+    mock_llm.script = [INIT, BAD_GOAL, (400, "no more")]
+    with pytest.raises(vilain.LlmError) as e:
+        interpreter(mock_llm, cr_rounds=2).interpret(scene(), INSTRUCTION)
+    assert e.value.status == 400 and "CR round 1" in str(e.value)
+    partial = e.value.partial
+    assert partial is not None and partial.verdict == "input-errors" and "is-slised" in partial.problem
+    assert [a["verdict"] for a in partial.trace["attempts"]] == ["input-errors"]
+
+
+def test_an_llm_failure_before_any_problem_has_no_partial(mock_llm: MockLlm) -> None:
+    mock_llm.script = [(400, "no")]
+    with pytest.raises(vilain.LlmError) as e:
+        interpreter(mock_llm).interpret(scene(), INSTRUCTION)
+    assert e.value.partial is None
+
+
 def test_scene_as_detections_list(mock_llm: MockLlm) -> None:
     mock_llm.script = [INIT, GOAL]
     dets = scene().detections

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from vilain._types import Diagnostic, Explanation, _diagnostics
+from vilain._types import Diagnostic, Explanation, Interpretation, _diagnostics
 
 
 def _rebuild(cls: type[Error], args: tuple[Any, ...]) -> Error:
@@ -82,12 +82,21 @@ class LimitReached(Error):
 
 class LlmError(Error):
     """The LLM is not configured, cannot be reached, or kept failing after its retries.
-    `.status` is the last HTTP status, when there was one."""
+    `.status` is the last HTTP status, when there was one. When it failed in a corrective
+    re-prompting round, `.partial` is what the earlier rounds made (problem, verdict, plan,
+    trace), else `None`."""
 
-    def __init__(self, message: str, status: int | None = None, retryable: bool = False) -> None:
+    def __init__(
+        self,
+        message: str,
+        status: int | None = None,
+        retryable: bool = False,
+        partial: Interpretation | None = None,
+    ) -> None:
         super().__init__(message)
         self.status = status
         self.retryable = retryable
+        self.partial = partial
 
 
 class KnowledgeError(Error):
@@ -145,7 +154,13 @@ def _from_native(kind: str, message: str, data: Mapping[str, Any]) -> Error:
     if kind == "limit":
         return LimitReached(message, str(data.get("limit", "")), data.get("stats"))
     if kind == "llm":
-        return LlmError(message, data.get("status"), bool(data.get("retryable", False)))
+        partial = data.get("partial")
+        return LlmError(
+            message,
+            data.get("status"),
+            bool(data.get("retryable", False)),
+            Interpretation._from_native(partial) if partial is not None else None,
+        )
     if kind == "knowledge":
         return KnowledgeError(message, data.get("path"), data.get("entry"), data.get("symbol"))
     if kind == "scene":

@@ -60,7 +60,12 @@ fn interpret_fail(e: &InterpretError) -> Fail {
         InterpretError::Knowledge(k) => knowledge_fail(k),
         InterpretError::Scene(s) => scene_fail(s),
         InterpretError::Llm(l) => llm_fail(l),
-        InterpretError::LlmDuringRepair { error, .. } => llm_fail(error),
+        InterpretError::LlmDuringRepair { error, partial, .. } => {
+            let mut fail = llm_fail(error);
+            fail.message = e.to_string();
+            fail.data["partial"] = interpretation_json(partial);
+            fail
+        }
         InterpretError::Examples(_) | InterpretError::DomainMismatch { .. } => {
             Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null }))
         }
