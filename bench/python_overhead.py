@@ -52,13 +52,17 @@ def problems() -> list[tuple[str, Path, Path]]:
 CLOCK = time.perf_counter
 
 
+# statistics.median, or min with --stat min (the example's --min on the Rust side).
+STAT = statistics.median
+
+
 def median_us(f: object, reps: int) -> float:
     times = []
     for _ in range(reps):
         t = CLOCK()
         f()  # type: ignore[operator]
         times.append((CLOCK() - t) * 1e6)
-    return statistics.median(times)
+    return STAT(times)
 
 
 def rust_example() -> Path:
@@ -70,6 +74,7 @@ def rust_example() -> Path:
 
 def rust_median(exe: Path, d: Path, p: Path, reps: int) -> float:
     cpu = ["--cpu"] if CLOCK is time.thread_time else []
+    cpu += ["--min"] if STAT is min else []
     out = subprocess.run([str(exe), *cpu, str(reps), str(d), str(p)], capture_output=True, text=True, check=True)
     by_path: dict[str, float] = json.loads(out.stdout)
     return by_path[str(p)]
@@ -77,7 +82,7 @@ def rust_median(exe: Path, d: Path, p: Path, reps: int) -> float:
 
 def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
     exe = rust_example()
-    print("## vilain.plan from Python vs the Rust library (median µs per call)\n")
+    print(f"## vilain.plan from Python vs the Rust library ({STAT.__name__} µs per call)\n")
     print("| problem | Rust plan_sources | Python vilain.plan | ratio | Python - Rust | goal ≤ 1.1xR + 20 µs |")
     print("|---|---:|---:|---:|---:|---|")
     met = 0
@@ -196,16 +201,26 @@ def main() -> int:
         action="store_true",
         help="time per call as the thread's CPU time, both sides (for a loaded machine; not for the threads part)",
     )
+    ap.add_argument(
+        "--stat",
+        choices=["median", "min"],
+        default="median",
+        help="per-call figure on both sides: the median, or the fastest call (the least disturbed)",
+    )
+    ap.add_argument("--skip-threads", action="store_true", help="skip the two-thread throughput run")
     args = ap.parse_args()
-    global CLOCK
+    global CLOCK, STAT
     if args.cpu:
         CLOCK = time.thread_time
+    if args.stat == "min":
+        STAT = min
     tasks = problems()
     print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")
     overhead(tasks, args.reps)
     if not args.skip_up:
         versus_up(tasks)
-    threads(tasks, args.threads_s)
+    if not args.skip_threads:
+        threads(tasks, args.threads_s)
     return 0
 
 

@@ -27,12 +27,18 @@ fn thread_cpu() -> Duration {
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let cpu = args.first().is_some_and(|a| a == "--cpu");
-    if cpu {
-        args.remove(0);
-    }
+    // `--cpu`: thread CPU time; `--min`: the fastest call instead of the median (on a machine
+    // whose neighbours come and go, the least disturbed call is the most repeatable figure).
+    let mut flag = |name: &str| match args.iter().position(|a| a == name) {
+        Some(i) => {
+            args.remove(i);
+            true
+        }
+        None => false,
+    };
+    let (cpu, min) = (flag("--cpu"), flag("--min"));
     let Some((reps, pairs)) = args.split_first() else {
-        eprintln!("usage: plan_median [--cpu] REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
+        eprintln!("usage: plan_median [--cpu] [--min] REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
         std::process::exit(2);
     };
     let reps: usize = reps.parse().unwrap_or(20).max(1);
@@ -58,7 +64,8 @@ fn main() {
             })
             .collect();
         times.sort_by(f64::total_cmp);
-        out.insert(p.name().to_string(), serde_json::json!(times[times.len() / 2]));
+        let at = if min { 0 } else { times.len() / 2 };
+        out.insert(p.name().to_string(), serde_json::json!(times[at]));
     }
     println!("{}", serde_json::Value::Object(out));
 }
