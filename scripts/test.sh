@@ -36,4 +36,23 @@ export VILAIN_EXPECT_WHEEL=1 VILAIN_BIN="$PWD/target/debug/vilain"
 "$venv/bin/pytest" -q -p no:cacheprovider tests/ --ignore=tests/models
 "$venv/bin/pytest" -q -p no:cacheprovider tests/models
 
+# The same abi3 wheel on the oldest Python it declares (3.9), when this machine has one (pyenv's,
+# or python3.9 on PATH): a fresh venv with the light extra, and the API, error and CLI tests.
+py39=""
+for candidate in "$HOME"/.pyenv/versions/3.9*/bin/python3.9 python3.9; do
+  # Run it, not just find it: a pyenv shim exists on PATH whether or not 3.9 is selected.
+  if "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 9))' >/dev/null 2>&1; then
+    py39="$candidate"
+    break
+  fi
+done
+if [ -n "$py39" ]; then
+  rm -rf target/py39-venv
+  "$py39" -m venv target/py39-venv
+  target/py39-venv/bin/pip install --quiet --disable-pip-version-check pytest mypy "$(ls target/wheels/vilain-*.whl)[vision]"
+  target/py39-venv/bin/pytest -q -p no:cacheprovider tests/ --ignore=tests/models
+else
+  echo "scripts/test.sh: no Python 3.9 on this machine: the wheel was not tested on its oldest Python"
+fi
+
 echo "scripts/test.sh: all tests passed"
