@@ -100,6 +100,43 @@ def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
     print(f"\ngoal met on {met}/{len(tasks)} problems\n")
 
 
+def in_call(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
+    """What the Python layer adds, measured inside each call: the wall time of `vilain.plan`
+    (its two lines, `_vilain.plan` and `Plan._from_native`, written out so that the native
+    result's `call_ms` can be read) against the wall time of the Rust library call
+    `plan_sources` inside that same call, its frees included. Both clocks run over the same
+    moment, so a neighbour that slows the machine slows both, which separate runs of the two
+    sides cannot promise."""
+    from vilain import _vilain
+    from vilain._types import Plan
+
+    def plan(dom: object, prob: object) -> tuple[object, float]:
+        out = _vilain.plan(
+            dom, prob, search=None, heuristic=None, time_limit=None, max_states=None, weight=None,
+            preferred=True, improve=True, prepass=True,
+        )  # fmt: skip
+        return Plan._from_native(out["plan"], out["stats"]), float(out["call_ms"]) * 1e3
+
+    print("## vilain.plan: the Python call vs the Rust library call inside it (median µs)\n")
+    print("| problem | Rust plan_sources (inside) | Python call | ratio | added | goal ≤ 1.1x + 20 µs |")
+    print("|---|---:|---:|---:|---:|---|")
+    met = 0
+    for name, d, p in tasks:
+        dom, prob = vilain.Domain(d), vilain.Problem(p)
+        vilain.plan(dom, prob)  # warm
+        walls, inside = [], []
+        for _ in range(reps):
+            t = time.perf_counter()  # wall, like `call_ms`
+            _, rust_us = plan(dom, prob)
+            walls.append((time.perf_counter() - t) * 1e6)
+            inside.append(rust_us)
+        w, i = statistics.median(walls), statistics.median(inside)
+        ok = w <= 1.1 * i + 20
+        met += ok
+        print(f"| {name} | {i:.0f} | {w:.0f} | {w / i:.3f} | {w - i:+.0f} | {'yes' if ok else 'no'} |")
+    print(f"\ngoal met on {met}/{len(tasks)} problems\n")
+
+
 def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
     try:
         from unified_planning.io import PDDLReader
@@ -217,6 +254,7 @@ def main() -> int:
     tasks = problems()
     print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")
     overhead(tasks, args.reps)
+    in_call(tasks, args.reps)
     if not args.skip_up:
         versus_up(tasks)
     if not args.skip_threads:

@@ -307,9 +307,14 @@ pub fn plan<'py>(
             let config = options.config();
             let d = load(d, "domain", "<domain>")?;
             let p = load(p, "problem", "<problem>")?;
-            match plan_sources(&d, &p, &config) {
+            // The library call as a Rust caller makes it, its own frees included: what
+            // `bench/python_overhead.py` sets the whole Python call against.
+            let t = std::time::Instant::now();
+            let result = plan_sources(&d, &p, &config);
+            let call_ms = t.elapsed().as_secs_f64() * 1e3;
+            match result {
                 Ok(r) => match r.outcome {
-                    Outcome::Solved(plan) => Ok(Solved::new(plan, r.stats)),
+                    Outcome::Solved(plan) => Ok(Solved::new(plan, r.stats, call_ms)),
                     Outcome::Unsolvable(why) => Err(Fail::new(
                         Kind::Unsolvable,
                         why.to_string(),
@@ -340,47 +345,56 @@ pub fn plan<'py>(
 /// what keeps `vilain.plan` within a few percent of the Rust call on long plans. Everything but
 /// the Python objects is prepared here, before the GIL is taken back.
 struct Solved {
-    plan: pddl::planner::Plan,
-    ipc: String,
-    stats: pddl::planner::Stats,
-    /// Index in `plan.steps` of each distinct step's first occurrence.
-    distinct: Vec<usize>,
+    /// The distinct steps, in order of first occurrence, as `(name, args)`.
+    distinct: Vec<(String, Vec<String>)>,
     /// For every step, its index in `distinct`.
     order: Vec<usize>,
+    cost: u64,
+    unit_cost: bool,
+    stats: pddl::planner::Stats,
+    /// Wall time of `plan_sources` inside this call, in ms.
+    call_ms: f64,
 }
 
 impl Solved {
-    fn new(plan: pddl::planner::Plan, stats: pddl::planner::Stats) -> Self {
-        let mut index: HashMap<(&str, &[String]), usize> = HashMap::new();
+    /// Takes the plan apart without the GIL: the repeated steps' strings are freed here too
+    /// (thousands of small frees on a long plan), not while Python waits.
+    fn new(plan: pddl::planner::Plan, stats: pddl::planner::Stats, call_ms: f64) -> Self {
+        let mut index: HashMap<(String, Vec<String>), usize> = HashMap::new();
         let mut distinct = Vec::new();
-        let order = (plan.steps.iter().enumerate())
-            .map(|(i, s)| {
-                *index.entry((s.action.as_str(), s.args.as_slice())).or_insert_with(|| {
-                    distinct.push(i);
-                    distinct.len() - 1
-                })
+        let order = plan
+            .steps
+            .into_iter()
+            .map(|s| {
+                let key = (s.action, s.args);
+                if let Some(&i) = index.get(&key) {
+                    return i;
+                }
+                distinct.push(key.clone());
+                index.insert(key, distinct.len() - 1);
+                distinct.len() - 1
             })
             .collect();
-        Solved { ipc: plan.to_string(), plan, stats, distinct, order }
+        drop(index);
+        Solved { distinct, order, cost: plan.cost, unit_cost: plan.unit_cost, stats, call_ms }
     }
 
-    /// `{"plan": {"actions", "order", "cost", "unit_cost", "ipc"}, "stats"}`, where `actions`
-    /// holds the distinct steps as `(name, (args...))`.
+    /// `{"plan": {"actions", "order", "cost", "unit_cost"}, "stats", "call_ms"}`, where
+    /// `actions` holds the distinct steps as `(name, (args...))`.
     fn into_py(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         let actions = PyList::empty(py);
-        for &i in &self.distinct {
-            let s = &self.plan.steps[i];
-            actions.append((s.action.as_str(), PyTuple::new(py, s.args.iter().map(String::as_str))?))?;
+        for (name, args) in &self.distinct {
+            actions.append((name.as_str(), PyTuple::new(py, args.iter().map(String::as_str))?))?;
         }
         let plan = PyDict::new(py);
         plan.set_item("actions", actions)?;
         plan.set_item("order", self.order)?;
-        plan.set_item("cost", self.plan.cost)?;
-        plan.set_item("unit_cost", self.plan.unit_cost)?;
-        plan.set_item("ipc", self.ipc)?;
+        plan.set_item("cost", self.cost)?;
+        plan.set_item("unit_cost", self.unit_cost)?;
         let out = PyDict::new(py);
         out.set_item("plan", plan)?;
         out.set_item("stats", pythonize::pythonize(py, &self.stats)?)?;
+        out.set_item("call_ms", self.call_ms)?;
         Ok(out)
     }
 }
