@@ -307,9 +307,14 @@ fn provenance(check: Option<&InitCheck<'_>>, whole: bool) -> Vec<Provenance> {
 
 /// P from its three parts.
 pub fn assemble(domain: &str, objects: &str, init: &str, goal: &str) -> String {
+    assemble_named(&format!("{domain}-problem"), domain, objects, init, goal)
+}
+
+/// P named `name`, its parts indented as the examples are.
+pub(crate) fn assemble_named(name: &str, domain: &str, objects: &str, init: &str, goal: &str) -> String {
     let indent = |s: &str| s.trim().lines().map(|l| format!("  {l}")).collect::<Vec<_>>().join("\n");
     format!(
-        "(define (problem {domain}-problem)\n  (:domain {domain})\n{}\n{}\n{}\n)\n",
+        "(define (problem {name})\n  (:domain {domain})\n{}\n{}\n{}\n)\n",
         indent(objects),
         indent(init),
         indent(goal)

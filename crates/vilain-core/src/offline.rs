@@ -21,6 +21,7 @@ use crate::estimate::pattern_goal::{self, GoalError, PatternGoal};
 use crate::estimate::vocabulary::{self, Thing};
 use crate::knowledge::Knowledge;
 use crate::scene::Scene;
+use crate::trace::ms;
 use crate::Verdict;
 use pddl::planner::{Outcome, Plan, PlannerConfig};
 use serde::{Deserialize, Serialize};
@@ -127,19 +128,9 @@ impl OfflineError {
     }
 }
 
-fn ms(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
-}
-
-/// P from its three parts, indented as the examples are.
+/// P from its three parts, named `<domain>-offline` (the LLM's is `<domain>-problem`).
 pub fn assemble(domain: &str, objects: &str, init: &str, goal: &str) -> String {
-    let indent = |s: &str| s.trim().lines().map(|l| format!("  {l}")).collect::<Vec<_>>().join("\n");
-    format!(
-        "(define (problem {domain}-offline)\n  (:domain {domain})\n{}\n{}\n{}\n)\n",
-        indent(objects),
-        indent(init),
-        indent(goal)
-    )
+    crate::interpreter::assemble_named(&format!("{domain}-offline"), domain, objects, init, goal)
 }
 
 /// The estimators without planning: objects, things, goal, init.
