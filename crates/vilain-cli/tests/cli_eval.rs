@@ -402,7 +402,13 @@ fn offline_and_llm_results_are_never_mixed() {
 
 #[test]
 fn offline_refuses_the_llm_options() {
-    for flag in [["--llm-url", "http://127.0.0.1:9"], ["--model", "m"], ["--cache", "/tmp/c"]] {
+    for flag in [
+        ["--llm-url", "http://127.0.0.1:9"],
+        ["--model", "m"],
+        ["--cache", "/tmp/c"],
+        ["--cache-mode", "replay"],
+        ["--deadline", "5"],
+    ] {
         let o = offline_cmd("cooking", &fresh("eval-offline-flags"), &flag).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{flag:?}");
         let err = String::from_utf8_lossy(&o.stderr);

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 use std::time::Duration;
+use vilain_core::llm::{CacheMode, LlmConfig, LlmConfigBuilder};
 use vilain_core::offline::InitPolicy;
 use vilain_core::perception::PerceptionOptions;
 
@@ -46,6 +47,68 @@ impl PerceptionArgs {
         }
     }
 }
+
+/// The LLM's options, the same for `interpret` and `eval`; each overrides its environment
+/// variable (`OPENAI_BASE_URL`, `OPENAI_MODEL`, `VILAIN_LLM_*`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct LlmArgs {
+    /// Chat Completions base URL (overrides OPENAI_BASE_URL).
+    #[arg(long)]
+    pub llm_url: Option<String>,
+    /// Model name (overrides OPENAI_MODEL).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Seconds one LLM request may take before it is retried (default 120, or VILAIN_LLM_TIMEOUT).
+    #[arg(long, value_name = "S", value_parser = positive_seconds)]
+    pub request_timeout: Option<Duration>,
+    /// Seconds one LLM call may take, retries and waits included (or VILAIN_LLM_DEADLINE).
+    #[arg(long, value_name = "S", value_parser = positive_seconds)]
+    pub deadline: Option<Duration>,
+    /// Cache LLM responses in this folder.
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// How the cache is used (or VILAIN_LLM_CACHE_MODE).
+    #[arg(long, value_enum)]
+    pub cache_mode: Option<CacheModeArg>,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum CacheModeArg {
+    Off,
+    ReadWrite,
+    Record,
+    Replay,
+}
+
+impl LlmArgs {
+    /// The environment's configuration with these options over it.
+    pub fn builder(&self) -> LlmConfigBuilder {
+        let mut b = LlmConfig::builder_from_env().cli_overrides(self.llm_url.as_deref(), self.model.as_deref());
+        if let Some(t) = self.request_timeout {
+            b = b.request_timeout(t);
+        }
+        if let Some(t) = self.deadline {
+            b = b.deadline(t);
+        }
+        if let Some(dir) = &self.cache {
+            b = b.cache_dir(dir);
+        }
+        if let Some(mode) = self.cache_mode {
+            b = b.cache_mode(match mode {
+                CacheModeArg::Off => CacheMode::Off,
+                CacheModeArg::ReadWrite => CacheMode::ReadWrite,
+                CacheModeArg::Record => CacheMode::Record,
+                CacheModeArg::Replay => CacheMode::Replay,
+            });
+        }
+        b
+    }
+}
+
+/// What to say after an LLM configuration error: how to configure one, or to go without.
+pub const LLM_HINT: &str = "Configure an LLM with --llm-url URL --model NAME, or the environment: OPENAI_BASE_URL \
+     (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), OPENAI_API_KEY, OPENAI_MODEL; or run \
+     without one: --offline.";
 
 /// `--init-from`: who decides the initial state when an LLM writes it (the names of
 /// [`InitPolicy::ALL`], listed in `--help`).

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
 use vilain_core::eval::run::{run, EvalConfig, EvalError, EvalEvent, EvalPaths, EvalSummary, Generator};
 use vilain_core::eval::{boxes, report};
-use vilain_core::llm::{LlmClient, LlmConfig};
+use vilain_core::llm::LlmClient;
 
 /// Run the ProDG protocol with an LLM: `repeat` generations for each problem, each with
 /// `examples` few-shot examples drawn by a fixed seed from the other problems, up to `cr`
@@ -36,7 +36,7 @@ pub struct Args {
     /// instruction grammar): no LLM, so --llm-url, --model and --cache are refused, and
     /// --examples, --cr, --whole, --no-cot and --seed are ignored (recorded as 0/false); only
     /// the `plain` step is written.
-    #[arg(long, conflicts_with_all = ["llm_url", "model", "cache"])]
+    #[arg(long, conflicts_with_all = ["llm_url", "model", "cache", "cache_mode", "request_timeout", "deadline"])]
     offline: bool,
     /// Generations per problem.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
@@ -68,15 +68,8 @@ pub struct Args {
     /// Generations in flight at once (LLM calls, or offline-chain threads with --offline).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
     concurrency: u32,
-    /// Chat Completions base URL (overrides OPENAI_BASE_URL).
-    #[arg(long)]
-    llm_url: Option<String>,
-    /// Model name (overrides OPENAI_MODEL).
-    #[arg(long)]
-    model: Option<String>,
-    /// Cache LLM responses in this folder.
-    #[arg(long)]
-    cache: Option<PathBuf>,
+    #[command(flatten)]
+    llm: super::args::LlmArgs,
     /// The results folder.
     #[arg(long)]
     out: PathBuf,
@@ -94,22 +87,14 @@ pub fn run_cmd(args: Args) -> ExitCode {
     let (generator, model) = if args.offline {
         (Generator::Offline, String::new())
     } else {
-        let mut builder = LlmConfig::builder_from_env()
-            .cli_overrides(args.llm_url.as_deref(), args.model.as_deref())
-            .max_concurrency(args.concurrency as usize);
-        if let Some(dir) = &args.cache {
-            builder = builder.cache_dir(dir);
-        }
+        let builder = args.llm.builder().max_concurrency(args.concurrency as usize);
         match builder.build().and_then(LlmClient::new) {
             Ok(c) => {
                 let model = c.config().model.clone();
                 (Generator::Llm(Arc::new(c)), model)
             }
             Err(e) => {
-                errln!(
-                    "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or OPENAI_BASE_URL, OPENAI_API_KEY, \
-                     OPENAI_MODEL; or evaluate the chain with no LLM: --offline."
-                );
+                errln!("error: {e}\n{}", super::args::LLM_HINT);
                 return ExitCode::from(exit::USAGE);
             }
         }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Duration;
 use vilain_core::interpreter::{InterpretError, InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
-use vilain_core::llm::{CacheMode, LlmClient, LlmConfig};
+use vilain_core::llm::LlmClient;
 use vilain_core::offline::{self, InitPolicy, OfflineError, OfflineOptions};
 use vilain_core::output::OutputDir;
 use vilain_core::perception;
@@ -45,18 +45,6 @@ pub struct Args {
     /// The instruction L, e.g. "Slice the carrot and put it in the bowl".
     #[arg(long)]
     instruction: String,
-    /// Chat Completions base URL (overrides OPENAI_BASE_URL).
-    #[arg(long)]
-    llm_url: Option<String>,
-    /// Model name (overrides OPENAI_MODEL).
-    #[arg(long)]
-    model: Option<String>,
-    /// Seconds one LLM request may take before it is retried (default 120, or VILAIN_LLM_TIMEOUT).
-    #[arg(long, value_name = "S", value_parser = super::args::positive_seconds)]
-    request_timeout: Option<Duration>,
-    /// Seconds one LLM call may take, retries and waits included (or VILAIN_LLM_DEADLINE).
-    #[arg(long, value_name = "S", value_parser = super::args::positive_seconds)]
-    deadline: Option<Duration>,
     /// Corrective re-prompting rounds.
     #[arg(long, default_value_t = InterpretOptions::default().cr_rounds)]
     cr: usize,
@@ -85,12 +73,8 @@ pub struct Args {
     /// Planner time limit per attempt, in seconds.
     #[arg(long, default_value = "10", value_name = "S", value_parser = super::args::positive_seconds)]
     time_limit: Duration,
-    /// Cache LLM responses in this folder (replayable, free to repeat).
-    #[arg(long)]
-    cache: Option<PathBuf>,
-    /// How the cache is used.
-    #[arg(long, value_enum)]
-    cache_mode: Option<CacheModeArg>,
+    #[command(flatten)]
+    llm: super::args::LlmArgs,
     /// Write problem.pddl, plan and trace.json into this folder.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -99,21 +83,13 @@ pub struct Args {
     json: bool,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum CacheModeArg {
-    Off,
-    ReadWrite,
-    Record,
-    Replay,
-}
-
 /// Whether the user asked for an LLM at all: a flag or one of the OpenAI variables. With none,
 /// `interpret` runs the offline chain instead of failing.
 /// An LLM is configured when a model or a server is named on the command line, or a model in
 /// the environment. A key or a base URL alone (often exported for other tools) names no model:
 /// the offline chain runs, and says that it ignored them.
 fn llm_requested(args: &Args) -> bool {
-    args.llm_url.is_some() || args.model.is_some() || env_set("OPENAI_MODEL")
+    args.llm.llm_url.is_some() || args.llm.model.is_some() || env_set("OPENAI_MODEL")
 }
 
 fn env_set(name: &str) -> bool {
@@ -165,30 +141,8 @@ pub fn run(args: Args) -> ExitCode {
 }
 
 fn llm_client(args: &Args) -> Result<LlmClient, ExitCode> {
-    let mut builder = LlmConfig::builder_from_env().cli_overrides(args.llm_url.as_deref(), args.model.as_deref());
-    if let Some(t) = args.request_timeout {
-        builder = builder.request_timeout(t);
-    }
-    if let Some(t) = args.deadline {
-        builder = builder.deadline(t);
-    }
-    if let Some(dir) = &args.cache {
-        builder = builder.cache_dir(dir);
-    }
-    if let Some(mode) = args.cache_mode {
-        builder = builder.cache_mode(match mode {
-            CacheModeArg::Off => CacheMode::Off,
-            CacheModeArg::ReadWrite => CacheMode::ReadWrite,
-            CacheModeArg::Record => CacheMode::Record,
-            CacheModeArg::Replay => CacheMode::Replay,
-        });
-    }
-    builder.build().and_then(LlmClient::new).map_err(|e| {
-        errln!(
-            "error: {e}\nConfigure an LLM with --llm-url URL --model NAME, or the environment: \
-             OPENAI_BASE_URL (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), \
-             OPENAI_API_KEY, OPENAI_MODEL; or run without one: --offline."
-        );
+    args.llm.builder().build().and_then(LlmClient::new).map_err(|e| {
+        errln!("error: {e}\n{}", super::args::LLM_HINT);
         ExitCode::from(exit::USAGE)
     })
 }
