@@ -290,19 +290,25 @@ fn offline_eval_on_cooking_scores_what_the_chain_wrote_against_the_ground_truth(
     assert!(md.contains("| plain (paper, GPT-4) | 0.60 | 0.18 |"), "{md}");
 }
 
+/// A fresh dataset folder holding a copy of one ProDG domain (without its images), to edit.
+fn copy_of(domain: &str, name: &str) -> PathBuf {
+    let data = fresh(name);
+    let src = root().join("data/prodg").join(domain);
+    for sub in ["problems", "instructions", "annotated_bboxes"] {
+        std::fs::create_dir_all(data.join(domain).join(sub)).unwrap();
+        for e in std::fs::read_dir(src.join(sub)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), data.join(domain).join(sub).join(e.file_name())).unwrap();
+        }
+    }
+    std::fs::copy(src.join("domain.pddl"), data.join(domain).join("domain.pddl")).unwrap();
+    data
+}
+
 #[test]
 fn an_instruction_the_grammar_cannot_read_is_a_recorded_failed_generation() {
     // A copy of blocksworld whose problem 2 says something no pattern reads.
-    let data = fresh("eval-offline-unreadable");
-    let src = root().join("data/prodg/blocksworld");
-    for sub in ["problems", "instructions", "annotated_bboxes"] {
-        std::fs::create_dir_all(data.join("blocksworld").join(sub)).unwrap();
-        for e in std::fs::read_dir(src.join(sub)).unwrap() {
-            let e = e.unwrap();
-            std::fs::copy(e.path(), data.join("blocksworld").join(sub).join(e.file_name())).unwrap();
-        }
-    }
-    std::fs::copy(src.join("domain.pddl"), data.join("blocksworld/domain.pddl")).unwrap();
+    let data = copy_of("blocksworld", "eval-offline-unreadable");
     std::fs::write(data.join("blocksworld/instructions/problem2.txt"), "Juggle the quasar gently.\n").unwrap();
     let out = data.join("out");
     let s = summary(&offline_cmd_in(&data, "blocksworld", &out, &[]).output().unwrap());
@@ -329,16 +335,7 @@ fn an_instruction_the_grammar_cannot_read_is_a_recorded_failed_generation() {
 
 #[test]
 fn a_run_where_every_generation_fails_still_scores_them_as_missing() {
-    let data = fresh("eval-offline-all-unreadable");
-    let src = root().join("data/prodg/hanoi");
-    for sub in ["problems", "instructions", "annotated_bboxes"] {
-        std::fs::create_dir_all(data.join("hanoi").join(sub)).unwrap();
-        for e in std::fs::read_dir(src.join(sub)).unwrap() {
-            let e = e.unwrap();
-            std::fs::copy(e.path(), data.join("hanoi").join(sub).join(e.file_name())).unwrap();
-        }
-    }
-    std::fs::copy(src.join("domain.pddl"), data.join("hanoi/domain.pddl")).unwrap();
+    let data = copy_of("hanoi", "eval-offline-all-unreadable");
     for n in 1..=10 {
         std::fs::write(data.join(format!("hanoi/instructions/problem{n}.txt")), "Juggle the quasar.\n").unwrap();
     }

@@ -133,6 +133,20 @@ pub fn assemble(domain: &str, objects: &str, init: &str, goal: &str) -> String {
     crate::interpreter::assemble_named(&format!("{domain}-offline"), domain, objects, init, goal)
 }
 
+/// The domain, parsed without errors and the one the knowledge file is for.
+pub(crate) fn domain_for(domain_file: &pddl::SourceFile, knowledge: &Knowledge) -> Result<pddl::Domain, OfflineError> {
+    let parsed = pddl::parse_domain(domain_file);
+    let errors: Vec<String> = parsed.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.short()).collect();
+    let domain = match parsed.value {
+        Some(d) if errors.is_empty() => d,
+        _ => return Err(OfflineError::Domain(errors.join("\n"))),
+    };
+    if !domain.name.is(&knowledge.domain) {
+        return Err(OfflineError::DomainMismatch { knowledge: knowledge.domain.clone(), domain: domain.name.text });
+    }
+    Ok(domain)
+}
+
 /// The estimators without planning: objects, things, goal, init.
 pub fn estimate(
     domain: &pddl::Domain,
@@ -157,18 +171,7 @@ pub fn interpret(
     options: &OfflineOptions,
 ) -> Result<OfflineInterpretation, OfflineError> {
     let t0 = Instant::now();
-    let parsed = pddl::parse_domain(domain_file);
-    let errors: Vec<String> = parsed.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.short()).collect();
-    let domain = match parsed.value {
-        Some(d) if errors.is_empty() => d,
-        _ => return Err(OfflineError::Domain(errors.join("\n"))),
-    };
-    if !domain.name.is(&knowledge.domain) {
-        return Err(OfflineError::DomainMismatch {
-            knowledge: knowledge.domain.clone(),
-            domain: domain.name.text.clone(),
-        });
-    }
+    let domain = domain_for(domain_file, knowledge)?;
     let (objs, _things, init, goal) = estimate(&domain, knowledge, scene, instruction)?;
     let problem = assemble(&domain.name.text, &objs.to_pddl(), &init.to_pddl(), &goal.to_pddl());
     let estimate_ms = ms(t0);

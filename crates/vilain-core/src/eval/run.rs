@@ -437,15 +437,7 @@ pub async fn run(
 /// What would fail every offline generation alike, checked once before any runs: the domain
 /// reads, the knowledge file is for it and its `[init]` rules compile.
 fn offline_setup(domain_file: &pddl::SourceFile, knowledge: &Knowledge) -> Result<(), OfflineError> {
-    let parsed = pddl::parse_domain(domain_file);
-    let errors: Vec<String> = parsed.diagnostics.iter().filter(|d| d.is_error()).map(|d| d.short()).collect();
-    let domain = match parsed.value {
-        Some(d) if errors.is_empty() => d,
-        _ => return Err(OfflineError::Domain(errors.join("\n"))),
-    };
-    if !domain.name.is(&knowledge.domain) {
-        return Err(OfflineError::DomainMismatch { knowledge: knowledge.domain.clone(), domain: domain.name.text });
-    }
+    offline::domain_for(domain_file, knowledge)?;
     knowledge.init.as_ref().ok_or(OfflineError::NoInitRules)?.check()?;
     Ok(())
 }
