@@ -360,7 +360,8 @@ impl Solved {
     /// Takes the plan apart without the GIL: the repeated steps' strings are freed here too
     /// (thousands of small frees on a long plan), not while Python waits.
     fn new(plan: pddl::planner::Plan, stats: pddl::planner::Stats, call_ms: f64) -> Self {
-        let mut index: HashMap<(String, Vec<String>), usize> = HashMap::new();
+        // The planner's fast hasher: a long plan hashes every step once.
+        let mut index: HashMap<(String, Vec<String>), usize, pddl::ground::fx::FxBuild> = HashMap::default();
         let mut distinct = Vec::new();
         let order = plan
             .steps
