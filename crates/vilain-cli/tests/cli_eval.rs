@@ -496,6 +496,9 @@ fn a_detector_runs_once_per_scene_and_its_boxes_are_reused_and_drawn() {
     assert_eq!(lines(&out).len(), 20);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("drawn_from_the_cache") && html.contains("Scenes (boxes: color)"));
+    // The offline report with a detector's boxes renders like the LLM one: not blank, every
+    // scene image loads, no console message.
+    check_html_in_chromium(&out.join("report.html"));
     // Another captioner is another configuration.
     let o = run(&["--captioner", "blip2"]);
     assert_eq!(o.status.code(), Some(2));
