@@ -9,6 +9,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
+use support::atoms::init_atoms;
 use support::mock_llm::{MockLlm, MockReply};
 use support::prompts::stage;
 use vilain_core::interpreter::Stage;
@@ -36,18 +37,6 @@ fn truth_text() -> String {
 
 fn goal() -> String {
     pddl::print::goal_section(truth().goal.as_ref().unwrap())
-}
-
-/// The init atoms of a problem text, lowercase, as a set.
-fn init_atoms(text: &str) -> BTreeSet<String> {
-    let p = pddl::parse_problem(&pddl::SourceFile::new("p", text.to_string())).value.unwrap();
-    p.init
-        .iter()
-        .filter_map(|e| match e {
-            pddl::ast::InitElement::Atom(a) => Some(pddl::print::atom_to_string(a).to_ascii_lowercase()),
-            _ => None,
-        })
-        .collect()
 }
 
 /// The stack upside down: blue on purple on pink (the boxes show pink on purple on blue).

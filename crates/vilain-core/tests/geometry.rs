@@ -2,6 +2,8 @@
 //! rule engine's closed-world defaults and all-pairs statics, and ProDG: the estimated initial
 //! state equals the ground truth on the annotated boxes wherever the annotation allows it.
 
+mod support;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use vilain_core::estimate::geometric_init::{self, Evidence, InitRules};
@@ -248,15 +250,7 @@ fn a_bad_rule_is_named_with_its_number_and_symbol() {
 }
 
 fn parse_init(path: &Path) -> BTreeSet<String> {
-    let src = pddl::SourceFile::new(path.display().to_string(), std::fs::read_to_string(path).unwrap());
-    let p = pddl::parse_problem(&src).value.unwrap();
-    p.init
-        .iter()
-        .filter_map(|e| match e {
-            pddl::ast::InitElement::Atom(a) => Some(pddl::print::atom_to_string(a).to_ascii_lowercase()),
-            _ => None,
-        })
-        .collect()
+    support::atoms::init_atoms(&std::fs::read_to_string(path).unwrap())
 }
 
 /// Problems whose ground-truth init the annotated boxes cannot give, and why.

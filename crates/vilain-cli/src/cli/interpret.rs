@@ -8,7 +8,7 @@ use std::time::Duration;
 use vilain_core::interpreter::{InterpretError, InterpretOptions, Interpreter};
 use vilain_core::knowledge::Knowledge;
 use vilain_core::llm::LlmClient;
-use vilain_core::offline::{self, InitPolicy, OfflineError, OfflineOptions};
+use vilain_core::offline::{self, InitPolicy, OfflineError, OfflineOptions, Provenance};
 use vilain_core::output::OutputDir;
 use vilain_core::perception;
 use vilain_core::scene::Scene;
@@ -220,19 +220,7 @@ fn run_offline(
     if args.json {
         outln!("{trace}");
     } else {
-        for p in &out.provenance {
-            errln!("{p}");
-        }
-        for w in &out.warnings {
-            errln!("warning: {w}");
-        }
-        outln!("{}", out.problem.trim_end());
-        if let Some(plan) = &out.plan {
-            outln!("\n; plan\n{plan}");
-        }
-        if !out.feedback.is_empty() {
-            errln!("{}", out.feedback);
-        }
+        print_result(&out.provenance, &out.warnings, &out.problem, out.plan.as_ref(), &out.feedback);
         match &out.validation {
             Some(v) if v.valid => errln!("validator: plan valid"),
             Some(v) => errln!("validator: plan invalid: {}", v.message),
@@ -304,19 +292,7 @@ fn run_llm(
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out.to_json()).expect("plain data serializes"));
     } else {
-        for p in &out.trace.provenance {
-            errln!("{p}");
-        }
-        for w in &out.trace.warnings {
-            errln!("warning: {w}");
-        }
-        outln!("{}", out.problem.trim_end());
-        if let Some(plan) = &out.plan {
-            outln!("\n; plan\n{plan}");
-        }
-        if !out.feedback.is_empty() {
-            errln!("{}", out.feedback);
-        }
+        print_result(&out.trace.provenance, &out.trace.warnings, &out.problem, out.plan.as_ref(), &out.feedback);
         errln!(
             "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
             out.verdict,
@@ -333,4 +309,28 @@ fn run_llm(
         return ExitCode::from(exit::OUTPUT);
     }
     ExitStatus::from(out.verdict).into()
+}
+
+/// The text report both chains print: who made each part and the warnings (stderr), the
+/// problem and its plan (stdout), then the feedback (stderr).
+fn print_result(
+    provenance: &[Provenance],
+    warnings: &[String],
+    problem: &str,
+    plan: Option<&pddl::planner::Plan>,
+    feedback: &str,
+) {
+    for p in provenance {
+        errln!("{p}");
+    }
+    for w in warnings {
+        errln!("warning: {w}");
+    }
+    outln!("{}", problem.trim_end());
+    if let Some(plan) = plan {
+        outln!("\n; plan\n{plan}");
+    }
+    if !feedback.is_empty() {
+        errln!("{feedback}");
+    }
 }
