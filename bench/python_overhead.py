@@ -31,6 +31,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import vilain
@@ -80,24 +81,40 @@ def rust_median(exe: Path, d: Path, p: Path, reps: int) -> float:
     return by_path[str(p)]
 
 
+def goal_table(title: str, rust: str, python: str, rows: Iterator[tuple[str, float, float]]) -> None:
+    """Prints one row per (problem, Rust µs, Python µs) with the goal Python ≤ 1.1 x Rust + 20 µs."""
+    print(f"## {title}\n")
+    print(f"| problem | {rust} | {python} | ratio | added | goal ≤ 1.1xR + 20 µs |")
+    print("|---|---:|---:|---:|---:|---|")
+    met = total = 0
+    for name, r, py in rows:
+        ok = py <= 1.1 * r + 20
+        met, total = met + ok, total + 1
+        print(f"| {name} | {r:.0f} | {py:.0f} | {py / r:.3f} | {py - r:+.0f} | {'yes' if ok else 'no'} |")
+    print(f"\ngoal met on {met}/{total} problems\n")
+
+
+def warm(d: Path, p: Path) -> tuple[vilain.Domain, vilain.Problem]:
+    """The parsed inputs, after one call to warm the caches."""
+    dom, prob = vilain.Domain(d), vilain.Problem(p)
+    vilain.plan(dom, prob)
+    return dom, prob
+
+
 def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
     exe = rust_example()
-    print(f"## vilain.plan from Python vs the Rust library ({STAT.__name__} µs per call)\n")
-    print("| problem | Rust plan_sources | Python vilain.plan | ratio | Python - Rust | goal ≤ 1.1xR + 20 µs |")
-    print("|---|---:|---:|---:|---:|---|")
-    met = 0
-    for name, d, p in tasks:
-        dom, prob = vilain.Domain(d), vilain.Problem(p)
-        vilain.plan(dom, prob)  # warm
-        # Rust, Python, Rust again, one problem at a time: a change of load between the two
-        # sides falls on both (the Rust figure is the mean of its two medians).
-        r1 = rust_median(exe, d, p, reps)
-        py = median_us(lambda dom=dom, prob=prob: vilain.plan(dom, prob), reps)
-        r = (r1 + rust_median(exe, d, p, reps)) / 2
-        ok = py <= 1.1 * r + 20
-        met += ok
-        print(f"| {name} | {r:.0f} | {py:.0f} | {py / r:.3f} | {py - r:+.0f} | {'yes' if ok else 'no'} |")
-    print(f"\ngoal met on {met}/{len(tasks)} problems\n")
+
+    def rows() -> Iterator[tuple[str, float, float]]:
+        for name, d, p in tasks:
+            dom, prob = warm(d, p)
+            # Rust, Python, Rust again, one problem at a time: a change of load between the two
+            # sides falls on both (the Rust figure is the mean of its two medians).
+            r1 = rust_median(exe, d, p, reps)
+            py = median_us(lambda dom=dom, prob=prob: vilain.plan(dom, prob), reps)
+            yield name, (r1 + rust_median(exe, d, p, reps)) / 2, py
+
+    title = f"vilain.plan from Python vs the Rust library ({STAT.__name__} µs per call)"
+    goal_table(title, "Rust plan_sources", "Python vilain.plan", rows())
 
 
 def in_call(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
@@ -117,24 +134,19 @@ def in_call(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
         )  # fmt: skip
         return Plan._from_native(out["plan"], out["stats"]), float(out["call_ms"]) * 1e3
 
-    print("## vilain.plan: the Python call vs the Rust library call inside it (median µs)\n")
-    print("| problem | Rust plan_sources (inside) | Python call | ratio | added | goal ≤ 1.1x + 20 µs |")
-    print("|---|---:|---:|---:|---:|---|")
-    met = 0
-    for name, d, p in tasks:
-        dom, prob = vilain.Domain(d), vilain.Problem(p)
-        vilain.plan(dom, prob)  # warm
-        walls, inside = [], []
-        for _ in range(reps):
-            t = time.perf_counter()  # wall, like `call_ms`
-            _, rust_us = plan(dom, prob)
-            walls.append((time.perf_counter() - t) * 1e6)
-            inside.append(rust_us)
-        w, i = statistics.median(walls), statistics.median(inside)
-        ok = w <= 1.1 * i + 20
-        met += ok
-        print(f"| {name} | {i:.0f} | {w:.0f} | {w / i:.3f} | {w - i:+.0f} | {'yes' if ok else 'no'} |")
-    print(f"\ngoal met on {met}/{len(tasks)} problems\n")
+    def rows() -> Iterator[tuple[str, float, float]]:
+        for name, d, p in tasks:
+            dom, prob = warm(d, p)
+            walls, inside = [], []
+            for _ in range(reps):
+                t = time.perf_counter()  # wall, like `call_ms`
+                _, rust_us = plan(dom, prob)
+                walls.append((time.perf_counter() - t) * 1e6)
+                inside.append(rust_us)
+            yield name, statistics.median(inside), statistics.median(walls)
+
+    title = "vilain.plan: the Python call vs the Rust library call inside it (median µs)"
+    goal_table(title, "Rust plan_sources (inside)", "Python call", rows())
 
 
 def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
