@@ -2,8 +2,9 @@
 """Python-side measurements for the wheel (issue 10), printed as a markdown table.
 
 1. Call overhead: `vilain.plan(Domain, Problem)` from Python vs the Rust library's
-   `plan_sources` on the same in-memory sources (`crates/vilain-py/examples/plan_median.rs`),
-   median of --reps calls per ProDG problem, the two sides interleaved problem by problem.
+   `plan_sources` on the same in-memory sources (`crates/vilain-py/examples/plan_median.rs`
+   in its own process), median of --reps calls per ProDG problem, one Rust call and one
+   Python call in turn; then each Python call against the Rust call inside it (`call_ms`).
    Goal: Python <= 1.1 x Rust + 20 us. `--cpu` times both as the thread's CPU time.
 2. What Python users run today: unified-planning's `OneshotPlanner(name="fast-downward")`
    (`pip install unified-planning up-fast-downward`), PDDL read + solve per problem, against
@@ -23,7 +24,6 @@ Numbers taken on a loaded machine are not final: rerun on an idle one for BENCHM
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import statistics
 import subprocess
@@ -57,15 +57,6 @@ CLOCK = time.perf_counter
 STAT = statistics.median
 
 
-def median_us(f: object, reps: int) -> float:
-    times = []
-    for _ in range(reps):
-        t = CLOCK()
-        f()  # type: ignore[operator]
-        times.append((CLOCK() - t) * 1e6)
-    return STAT(times)
-
-
 def rust_example() -> Path:
     """Builds the Rust side once (release, the profile the wheel is built with) and returns it."""
     cmd = ["cargo", "build", "--quiet", "--release", "-p", "vilain-py", "--example", "plan_median"]
@@ -73,12 +64,27 @@ def rust_example() -> Path:
     return ROOT / "target" / "release" / "examples" / "plan_median"
 
 
-def rust_median(exe: Path, d: Path, p: Path, reps: int) -> float:
-    cpu = ["--cpu"] if CLOCK is time.thread_time else []
-    cpu += ["--min"] if STAT is min else []
-    out = subprocess.run([str(exe), *cpu, str(reps), str(d), str(p)], capture_output=True, text=True, check=True)
-    by_path: dict[str, float] = json.loads(out.stdout)
-    return by_path[str(p)]
+class RustServer:
+    """The Rust side in its own process (`plan_median --serve`): `call(k)` makes one
+    `plan_sources` call on the k-th pair of sources, read once at start, and returns its µs."""
+
+    def __init__(self, exe: Path, tasks: list[tuple[str, Path, Path]]) -> None:
+        flags = ["--cpu"] if CLOCK is time.thread_time else []
+        pairs = [str(x) for _, d, p in tasks for x in (d, p)]
+        self.proc = subprocess.Popen(
+            [str(exe), *flags, "--serve", *pairs], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+        )
+
+    def call(self, k: int) -> float:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(f"{k}\n")
+        self.proc.stdin.flush()
+        return float(self.proc.stdout.readline())
+
+    def close(self) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.close()
+        self.proc.wait()
 
 
 def goal_table(title: str, rust: str, python: str, rows: Iterator[tuple[str, float, float]]) -> None:
@@ -102,19 +108,28 @@ def warm(d: Path, p: Path) -> tuple[vilain.Domain, vilain.Problem]:
 
 
 def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
-    exe = rust_example()
+    """Python's `vilain.plan` against the Rust library in a process of its own, one call each
+    in turn (Rust, Python, Rust, ...), so that a change in the machine's speed falls on both
+    sides: run one after the other, the two sides' medians swung by 30-50 % here, both ways."""
+    server = RustServer(rust_example(), tasks)
 
     def rows() -> Iterator[tuple[str, float, float]]:
-        for name, d, p in tasks:
+        for k, (name, d, p) in enumerate(tasks):
             dom, prob = warm(d, p)
-            # Rust, Python, Rust again, one problem at a time: a change of load between the two
-            # sides falls on both (the Rust figure is the mean of its two medians).
-            r1 = rust_median(exe, d, p, reps)
-            py = median_us(lambda dom=dom, prob=prob: vilain.plan(dom, prob), reps)
-            yield name, (r1 + rust_median(exe, d, p, reps)) / 2, py
+            server.call(k)  # its warm-up call
+            rust, py = [], []
+            for _ in range(reps):
+                rust.append(server.call(k))
+                t = CLOCK()
+                vilain.plan(dom, prob)
+                py.append((CLOCK() - t) * 1e6)
+            yield name, STAT(rust), STAT(py)
 
-    title = f"vilain.plan from Python vs the Rust library ({STAT.__name__} µs per call)"
-    goal_table(title, "Rust plan_sources", "Python vilain.plan", rows())
+    title = f"vilain.plan from Python vs the Rust library in its own process, in turn ({STAT.__name__} µs)"
+    try:
+        goal_table(title, "Rust plan_sources", "Python vilain.plan", rows())
+    finally:
+        server.close()
 
 
 def in_call(tasks: list[tuple[str, Path, Path]], reps: int) -> None:

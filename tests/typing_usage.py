@@ -29,6 +29,8 @@ def plan_and_validate(domain: Path, problem: Path) -> float:
         return -1.0
     first: vilain.Action = plan[0]
     names: list[str] = [a.name for a in plan] + list(first.args)
+    again = vilain.Plan(actions=(vilain.Action(first.name, list(first.args)), *plan.actions[1:]), cost=plan.cost)
+    assert again == plan and hash(first) == hash(again[0])
     print(names, plan.cost, plan.to_ipc(), plan.stats.get("total_ms"))
     v: vilain.Validation = vilain.validate(d, p, plan)
     if v.failure is not None:

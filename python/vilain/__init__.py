@@ -11,7 +11,6 @@ gives them typed Python results and one exception hierarchy:
 
 from vilain._api import DomainLike, Interpreter, PlanLike, ProblemLike, SceneLike, check, plan, validate
 from vilain._types import (
-    Action,
     Diagnostic,
     Disagreement,
     Explanation,
@@ -23,7 +22,7 @@ from vilain._types import (
     Validation,
     Verdict,
 )
-from vilain._vilain import LLM, Domain, Knowledge, Problem, Scene, __version__
+from vilain._vilain import LLM, Action, Domain, Knowledge, Problem, Scene, __version__
 from vilain.errors import (
     CheckError,
     Error,

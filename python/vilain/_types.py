@@ -11,6 +11,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, overload
 
+from vilain._vilain import Action
+
 Severity = Literal["error", "warning"]
 Verdict = Literal["solved", "input-errors", "unsolvable", "limit-reached"]
 
@@ -91,17 +93,6 @@ class Report:
 
 
 @dataclass(frozen=True)
-class Action:
-    """One plan step: the action's name and its arguments (object names)."""
-
-    name: str
-    args: tuple[str, ...]
-
-    def __str__(self) -> str:
-        return "(" + " ".join((self.name, *self.args)) + ")"
-
-
-@dataclass(frozen=True)
 class Plan(Sequence[Action]):
     """A plan: a sequence of `Action`s, its `cost` and the planner's `stats` (times in ms,
     state counts; the keys of `vilain plan --json`)."""
@@ -133,11 +124,10 @@ class Plan(Sequence[Action]):
 
     @classmethod
     def _from_native(cls, plan: Mapping[str, Any], stats: Mapping[str, Any] | None = None) -> Plan:
-        if "order" in plan:
-            # `vilain.plan`'s own result: each distinct step once, then every step's index
-            # (steps are immutable, so equal steps may share one Action).
-            distinct = [Action(name, args) for name, args in plan["actions"]]
-            actions = tuple(map(distinct.__getitem__, plan["order"]))
+        if "actions" in plan:
+            # `vilain.plan`'s own result: the tuple of Actions, built natively (equal steps are
+            # one immutable object).
+            actions = plan["actions"]
         else:  # a plan inside an interpreter result (JSON): one dict per step
             actions = tuple(Action(s["action"], tuple(s["args"])) for s in plan["steps"])
         return cls(

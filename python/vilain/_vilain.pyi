@@ -1,11 +1,12 @@
 # Stubs of the native module (crates/vilain-py). Checked against it by stubtest in tests/.
 import os
-from collections.abc import Awaitable, Sequence
+from collections.abc import Awaitable, Iterable, Sequence
 from typing import Any, Literal, NoReturn, Union, final
 
 __version__: str
 __all__ = [
     "LLM",
+    "Action",
     "Domain",
     "Interpreter",
     "Knowledge",
@@ -20,6 +21,25 @@ __all__ = [
 
 # Union, not `|`: this alias is evaluated as an expression, and the stubs serve Python 3.9.
 _Source = Union[str, os.PathLike[str]]  # noqa: UP007
+
+@final
+class Action:
+    """One plan step: the action's name and its arguments (object names).
+
+    Immutable, hashable and picklable; equal when name and args are. `str(a)` is the step as a
+    plan file writes it, `(move d1 peg1 peg2)`.
+    """
+
+    __match_args__ = ("name", "args")
+    def __new__(cls, name: str, args: Iterable[str]) -> Action: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def args(self) -> tuple[str, ...]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __reduce__(self) -> tuple[type[Action], tuple[str, tuple[str, ...]]]: ...
 
 @final
 class Domain:

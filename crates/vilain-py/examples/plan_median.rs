@@ -5,6 +5,11 @@
 //! prints one JSON object `{"PROBLEM": median_us, ...}`. With `--cpu` the times are the calling
 //! thread's CPU time (Python's `time.thread_time`), not wall time: on a machine busy with other
 //! work, wall time also counts the waits for a core, and the two sides wait differently.
+//!
+//! `plan_median [--cpu] --serve DOMAIN PROBLEM [DOMAIN PROBLEM ...]` reads the sources once, then
+//! for each line `K` on stdin makes one call on the K-th pair and prints its µs: the benchmark
+//! alternates one Rust call and one Python call, so that the machine's changes of speed (this
+//! VM's swing by 30-50 % within seconds) fall on both sides alike.
 
 use std::time::{Duration, Instant};
 
@@ -36,12 +41,16 @@ fn main() {
         }
         None => false,
     };
-    let (cpu, min) = (flag("--cpu"), flag("--min"));
-    let Some((reps, pairs)) = args.split_first() else {
-        eprintln!("usage: plan_median [--cpu] [--min] REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
-        std::process::exit(2);
+    let (cpu, min, serve) = (flag("--cpu"), flag("--min"), flag("--serve"));
+    let (reps, pairs) = match args.split_first() {
+        Some(_) if serve => (0, &args[..]),
+        Some((reps, pairs)) => (reps.parse().unwrap_or(20).max(1), pairs),
+        None => {
+            eprintln!("usage: plan_median [--cpu] [--min] REPS DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
+            eprintln!("       plan_median [--cpu] --serve DOMAIN PROBLEM [DOMAIN PROBLEM ...]");
+            std::process::exit(2);
+        }
     };
-    let reps: usize = reps.parse().unwrap_or(20).max(1);
     let read = |p: &str| match std::fs::read_to_string(p) {
         Ok(t) => pddl::SourceFile::new(p, t),
         Err(e) => {
@@ -49,23 +58,36 @@ fn main() {
             std::process::exit(2);
         }
     };
+    let sources: Vec<_> = pairs.chunks_exact(2).map(|pair| (read(&pair[0]), read(&pair[1]))).collect();
     let config = pddl::planner::PlannerConfig::default();
+    let once = |(d, p): &(pddl::SourceFile, pddl::SourceFile)| {
+        let (t, c) = (Instant::now(), thread_cpu());
+        let r = pddl::planner::plan_sources(d, p, &config);
+        let us = if cpu { thread_cpu() - c } else { t.elapsed() }.as_secs_f64() * 1e6;
+        std::hint::black_box(r.is_ok());
+        us
+    };
+    if serve {
+        use std::io::{BufRead, Write};
+        let mut stdout = std::io::stdout().lock();
+        for line in std::io::stdin().lock().lines() {
+            let Some(pair) = line.ok().and_then(|l| l.trim().parse::<usize>().ok()).and_then(|k| sources.get(k)) else {
+                eprintln!("plan_median --serve: expected a pair index below {}", sources.len());
+                std::process::exit(2);
+            };
+            let us = once(pair);
+            if writeln!(stdout, "{us}").and_then(|_| stdout.flush()).is_err() {
+                return;
+            }
+        }
+        return;
+    }
     let mut out = serde_json::Map::new();
-    for pair in pairs.chunks(2) {
-        let [d, p] = pair else { break };
-        let (d, p) = (read(d), read(p));
-        let mut times: Vec<f64> = (0..reps)
-            .map(|_| {
-                let (t, c) = (Instant::now(), thread_cpu());
-                let r = pddl::planner::plan_sources(&d, &p, &config);
-                let us = if cpu { thread_cpu() - c } else { t.elapsed() }.as_secs_f64() * 1e6;
-                std::hint::black_box(r.is_ok());
-                us
-            })
-            .collect();
+    for pair in &sources {
+        let mut times: Vec<f64> = (0..reps).map(|_| once(pair)).collect();
         times.sort_by(f64::total_cmp);
         let at = if min { 0 } else { times.len() / 2 };
-        out.insert(p.name().to_string(), serde_json::json!(times[at]));
+        out.insert(pair.1.name().to_string(), serde_json::json!(times[at]));
     }
     println!("{}", serde_json::Value::Object(out));
 }

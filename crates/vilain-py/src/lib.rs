@@ -5,7 +5,7 @@
 //! serde ([`pythonize`]), which the pure-Python package `python/vilain` wraps in typed classes.
 //! So a field added to a core report reaches Python without a change here.
 //!
-//! Modules: [`source`] (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain,
+//! Modules: [`action`] (`vilain.Action`, the one result type made here: see its note), [`source`] (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain,
 //! Problem, check, plan, validate), [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and
 //! async), [`cli`] (the `vilain` command), [`errors`] (failure kinds → `vilain.errors`).
 //!
@@ -13,6 +13,7 @@
 //! planning, checking or prompting logic of its own. A panic in Rust code becomes pyo3's
 //! `PanicException`, never an abort (the release profile unwinds).
 
+mod action;
 mod cli;
 mod errors;
 mod interp;
@@ -31,6 +32,7 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[pymodule]
 fn _vilain(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<action::Action>()?;
     m.add_class::<pddl_api::Domain>()?;
     m.add_class::<pddl_api::Problem>()?;
     m.add_function(wrap_pyfunction!(pddl_api::check, m)?)?;

@@ -1,8 +1,9 @@
 //! `vilain.Domain`, `vilain.Problem`, `check`, `plan`, `validate`: convert the arguments, release
 //! the GIL, call `pddl`, and hand back plain data (dicts and lists, through serde; a solved
-//! plan's steps built directly, see [`Solved`]) that `python/vilain` wraps in typed classes. No
+//! plan's steps as [`Action`]s, see [`Solved`]) that `python/vilain` wraps in typed classes. No
 //! checking or planning decision is made here.
 
+use crate::action::Action;
 use crate::errors::{diagnostic_out, diagnostics_json, Fail, IntoPyResult, Kind};
 use crate::source::{load, text_or_path, type_error, Input};
 use pddl::heuristic::HeuristicKind;
@@ -10,7 +11,7 @@ use pddl::pipeline::{plan_sources, validate_sources, PlanOptions, SourcesError};
 use pddl::planner::{Outcome, SearchKind};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 use serde::Serialize;
 use serde_json::json;
 use std::collections::HashMap;
@@ -279,7 +280,7 @@ pub fn plan_json(plan: &pddl::planner::Plan) -> serde_json::Value {
     v
 }
 
-/// Checks and plans; returns `{"plan": {"steps", "cost", "unit_cost"}, "stats"}` or raises
+/// Checks and plans; returns `{"plan": {"actions", "cost", "unit_cost"}, "stats", "call_ms"}` or raises
 /// `ParseError`, `CheckError`, `Unsolvable` or `LimitReached`.
 #[pyfunction]
 #[pyo3(signature = (domain, problem, *, search = None, heuristic = None, time_limit = None,
@@ -340,15 +341,15 @@ pub fn plan<'py>(
 }
 
 /// A solved plan on its way to `Plan._from_native`. Long plans repeat few steps (10-disk
-/// hanoi: 1023 steps, 59 distinct), so Python gets each distinct step once and the index of
-/// every step: one Python object per distinct step, not one dict per step through serde, is
-/// what keeps `vilain.plan` within a few percent of the Rust call on long plans. Everything but
-/// the Python objects is prepared here, before the GIL is taken back.
+/// hanoi: 1023 steps, 59 distinct), so Python gets one [`Action`] per distinct step and a tuple
+/// that refers to them in plan order: one Python object per distinct step, not one per step,
+/// is what keeps `vilain.plan` within a few percent of the Rust call on long plans. Everything
+/// but the Python objects is prepared here, before the GIL is taken back.
 struct Solved {
     /// The distinct steps, in order of first occurrence, as `(name, args)`.
     distinct: Vec<(String, Vec<String>)>,
     /// For every step, its index in `distinct`.
-    order: Vec<usize>,
+    order: Vec<u32>,
     cost: u64,
     unit_cost: bool,
     stats: pddl::planner::Stats,
@@ -357,39 +358,36 @@ struct Solved {
 }
 
 impl Solved {
-    /// Takes the plan apart without the GIL: the repeated steps' strings are freed here too
-    /// (thousands of small frees on a long plan), not while Python waits.
+    /// Takes the plan apart without the GIL; its per-step strings (thousands of small frees on a
+    /// long plan) are freed here too, not while Python waits.
     fn new(plan: pddl::planner::Plan, stats: pddl::planner::Stats, call_ms: f64) -> Self {
-        // The planner's fast hasher: a long plan hashes every step once.
-        let mut index: HashMap<(String, Vec<String>), usize, pddl::ground::fx::FxBuild> = HashMap::default();
+        // Keys borrow the plan's strings: only the distinct steps are copied. The planner's
+        // fast hasher, as a long plan hashes every step once.
+        let mut index: HashMap<(&str, &[String]), u32, pddl::ground::fx::FxBuild> = HashMap::default();
         let mut distinct = Vec::new();
         let order = plan
             .steps
-            .into_iter()
+            .iter()
             .map(|s| {
-                let key = (s.action, s.args);
-                if let Some(&i) = index.get(&key) {
-                    return i;
-                }
-                distinct.push(key.clone());
-                index.insert(key, distinct.len() - 1);
-                distinct.len() - 1
+                let next = distinct.len() as u32;
+                *index.entry((s.action.as_str(), s.args.as_slice())).or_insert_with(|| {
+                    distinct.push((s.action.clone(), s.args.clone()));
+                    next
+                })
             })
             .collect();
         drop(index);
         Solved { distinct, order, cost: plan.cost, unit_cost: plan.unit_cost, stats, call_ms }
     }
 
-    /// `{"plan": {"actions", "order", "cost", "unit_cost"}, "stats", "call_ms"}`, where
-    /// `actions` holds the distinct steps as `(name, (args...))`.
+    /// `{"plan": {"actions", "cost", "unit_cost"}, "stats", "call_ms"}`, where `actions` is the
+    /// plan's tuple of `Action`s (equal steps are one object).
     fn into_py(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let actions = PyList::empty(py);
-        for (name, args) in &self.distinct {
-            actions.append((name.as_str(), PyTuple::new(py, args.iter().map(String::as_str))?))?;
-        }
+        let distinct =
+            self.distinct.iter().map(|(name, args)| Action::from_step(py, name, args)).collect::<PyResult<Vec<_>>>()?;
+        let actions = PyTuple::new(py, self.order.iter().map(|&i| &distinct[i as usize]))?;
         let plan = PyDict::new(py);
         plan.set_item("actions", actions)?;
-        plan.set_item("order", self.order)?;
         plan.set_item("cost", self.cost)?;
         plan.set_item("unit_cost", self.unit_cost)?;
         let out = PyDict::new(py);

@@ -1,0 +1,105 @@
+//! `vilain.Action`: one plan step, a native immutable record. It is made here, not as a Python
+//! dataclass, because a plan reaches Python as one `Action` per distinct step and a tuple of
+//! references to them, built in one pass with the GIL held: a frozen dataclass costs about
+//! 0.5 µs a construction, which was half of what `vilain.plan` added to a small problem's
+//! planning time. Behaves as the dataclass did: `name`, `args`, `==`, `hash`, `repr`, pickling.
+
+use crate::source::type_error;
+use pyo3::basic::CompareOp;
+use pyo3::prelude::*;
+use pyo3::types::{PyString, PyTuple};
+
+/// One plan step: the action's name and its arguments (object names). `str(a)` is the step as
+/// a plan file writes it, `(move d1 peg1 peg2)`.
+#[pyclass(module = "vilain._vilain", name = "Action", frozen)]
+pub struct Action {
+    name: Py<PyString>,
+    args: Py<PyTuple>,
+}
+
+impl Action {
+    /// A step from the planner's strings.
+    pub fn from_step<'py>(py: Python<'py>, name: &str, args: &[String]) -> PyResult<Bound<'py, Action>> {
+        let action = Action { name: PyString::new(py, name).unbind(), args: PyTuple::new(py, args)?.unbind() };
+        Bound::new(py, action)
+    }
+}
+
+#[pymethods]
+impl Action {
+    /// `Action(name, args)`: `args` is any iterable of `str` (kept as a tuple).
+    #[new]
+    fn new(name: Bound<'_, PyAny>, args: Bound<'_, PyAny>) -> PyResult<Self> {
+        let py = name.py();
+        if !name.is_instance_of::<PyString>() {
+            return Err(type_error("name", "str", &name));
+        }
+        // A str is an iterable of characters: `Action("move", "d1")` would be two arguments.
+        if args.is_instance_of::<PyString>() {
+            return Err(type_error("args", "an iterable of str", &args));
+        }
+        let items: Vec<Bound<'_, PyAny>> = args.try_iter()?.collect::<PyResult<_>>()?;
+        if let Some((i, a)) = items.iter().enumerate().find(|(_, a)| !a.is_instance_of::<PyString>()) {
+            return Err(type_error(&format!("args[{i}]"), "str", a));
+        }
+        let name = name.cast_into::<PyString>()?;
+        Ok(Action { name: name.unbind(), args: PyTuple::new(py, items)?.unbind() })
+    }
+
+    #[getter]
+    fn name(&self, py: Python<'_>) -> Py<PyString> {
+        self.name.clone_ref(py)
+    }
+
+    #[getter]
+    fn args(&self, py: Python<'_>) -> Py<PyTuple> {
+        self.args.clone_ref(py)
+    }
+
+    #[classattr]
+    fn __match_args__() -> (&'static str, &'static str) {
+        ("name", "args")
+    }
+
+    fn __str__(&self, py: Python<'_>) -> PyResult<String> {
+        let mut s = format!("({}", self.name.bind(py).to_cow()?);
+        for a in self.args.bind(py).iter() {
+            s.push(' ');
+            s.push_str(&a.cast::<PyString>()?.to_cow()?);
+        }
+        s.push(')');
+        Ok(s)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!("Action(name={}, args={})", self.name.bind(py).repr()?, self.args.bind(py).repr()?))
+    }
+
+    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> PyResult<Py<PyAny>> {
+        let py = other.py();
+        let Ok(other) = other.cast::<Action>() else {
+            return Ok(py.NotImplemented());
+        };
+        let other = other.get();
+        let same = || -> PyResult<bool> {
+            Ok(self.name.bind(py).as_any().eq(other.name.bind(py))?
+                && self.args.bind(py).as_any().eq(other.args.bind(py))?)
+        };
+        match op {
+            CompareOp::Eq => Ok(same()?.into_pyobject(py)?.to_owned().into_any().unbind()),
+            CompareOp::Ne => Ok((!same()?).into_pyobject(py)?.to_owned().into_any().unbind()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
+        (self.name.clone_ref(py), self.args.clone_ref(py)).into_pyobject(py)?.hash()
+    }
+
+    /// Pickling and `copy`: rebuilt from `(name, args)`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        (slf.get_type(), (this.name.clone_ref(py), this.args.clone_ref(py))).into_pyobject(py)
+    }
+}
