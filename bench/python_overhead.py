@@ -10,7 +10,7 @@
    (`pip install unified-planning up-fast-downward`), PDDL read + solve per problem, against
    `vilain.plan` on the same paths. Goal: vilain >= 100 x faster (median per problem).
 3. Two threads planning different problems at once vs one thread: throughput ratio on the
-   same work (goal >= 1.8 on 2 free cores).
+   same work (goal >= 1.8 on 2 free cores), beside the same workload on Rust threads.
 
 Run with the wheel installed (`pip install .`, or `maturin develop --release`):
 
@@ -24,6 +24,8 @@ Numbers taken on a loaded machine are not final: rerun on an idle one for BENCHM
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import re
 import statistics
 import subprocess
@@ -66,7 +68,8 @@ def rust_example() -> Path:
 
 class RustServer:
     """The Rust side in its own process (`plan_median --serve`): `call(k)` makes one
-    `plan_sources` call on the k-th pair of sources, read once at start, and returns its µs."""
+    `plan_sources` call on the k-th pair of sources, read once at start, and returns its µs;
+    `threads(n, rounds)` runs the thread workload there."""
 
     def __init__(self, exe: Path, tasks: list[tuple[str, Path, Path]]) -> None:
         flags = ["--cpu"] if CLOCK is time.thread_time else []
@@ -76,8 +79,15 @@ class RustServer:
         )
 
     def call(self, k: int) -> float:
+        return self._ask(str(k))
+
+    def threads(self, n: int, rounds: int) -> float:
+        """Seconds for `n` Rust threads to plan every pair `rounds` times in all."""
+        return self._ask(f"threads {n} {rounds}")
+
+    def _ask(self, line: str) -> float:
         assert self.proc.stdin is not None and self.proc.stdout is not None
-        self.proc.stdin.write(f"{k}\n")
+        self.proc.stdin.write(line + "\n")
         self.proc.stdin.flush()
         return float(self.proc.stdout.readline())
 
@@ -85,6 +95,22 @@ class RustServer:
         assert self.proc.stdin is not None
         self.proc.stdin.close()
         self.proc.wait()
+
+
+@contextlib.contextmanager
+def one_cpu() -> Iterator[None]:
+    """Both sides of the per-call comparison on one CPU (this process and the Rust process it
+    starts, which inherits the mask): on a VM, two vCPUs can differ in speed by what their
+    hosts' other tenants do, and that difference would fall on one side only."""
+    if not hasattr(os, "sched_setaffinity"):
+        yield
+        return
+    cpus = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {max(cpus)})
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, cpus)
 
 
 def goal_table(title: str, rust: str, python: str, rows: Iterator[tuple[str, float, float]]) -> None:
@@ -210,12 +236,14 @@ def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
     print(f"\nmedian speed-up {mu / mv:.0f}x (goal ≥ 100x)\n")
 
 
-def threads(tasks: list[tuple[str, Path, Path]], seconds: float) -> None:
+def threads(tasks: list[tuple[str, Path, Path]], seconds: float, trials: int) -> None:
     """The same work both ways: every thread plans all the problems, in the same order from
     its own starting point (so two threads plan different problems at once), the same number
     of rounds; two threads do half the rounds each. The ratio is then time(1) / time(2), with
     no problem mix that differs between the runs and no thread idle while the other finishes
-    a round of different length."""
+    a round of different length. The same workload runs in Rust without Python
+    (`plan_median --serve`, `threads N ROUNDS`), interleaved with the Python runs, for what
+    the machine itself gives at that moment."""
     parsed = [(vilain.Domain(d), vilain.Problem(p)) for _, d, p in tasks]
     for dp in parsed:  # warm-up: first-call costs (imports, allocator growth) out of the window
         vilain.plan(*dp)
@@ -225,34 +253,49 @@ def threads(tasks: list[tuple[str, Path, Path]], seconds: float) -> None:
     # An even number of rounds of about `seconds` in total.
     rounds = max(2, 2 * round(seconds / (time.perf_counter() - t) / 2))
 
-    def elapsed(n_threads: int) -> float:
+    def python(n_threads: int) -> float:
+        # The clock starts once every thread has planned one untimed round: a new thread's
+        # first calls also grow its allocator heap, which a long-lived worker pays once.
+        ready = threading.Barrier(n_threads + 1)
+
         def work(i: int) -> None:
             start = i * len(parsed) // n_threads
             order = parsed[start:] + parsed[:start]
+            for dp in order:
+                vilain.plan(*dp)
+            ready.wait()
             for _ in range(rounds // n_threads):
                 for dp in order:
                     vilain.plan(*dp)
 
         ts = [threading.Thread(target=work, args=(i,)) for i in range(n_threads)]
-        t0 = time.perf_counter()
         for th in ts:
             th.start()
+        ready.wait()
+        t0 = time.perf_counter()
         for th in ts:
             th.join()
         return time.perf_counter() - t0
 
-    # Interleaved, so a change of load on the machine falls on both.
-    one, two = [], []
-    for _ in range(3):
-        one.append(elapsed(1))
-        two.append(elapsed(2))
+    server = RustServer(rust_example(), tasks)
+    times: dict[tuple[str, int], list[float]] = {}
+    try:
+        for _ in range(trials):  # interleaved, so that a change of load falls on every run
+            for n in (1, 2):
+                times.setdefault(("python", n), []).append(python(n))
+            for n in (1, 2):
+                times.setdefault(("rust", n), []).append(server.threads(n, rounds))
+    finally:
+        server.close()
     plans = rounds * len(parsed)
-    r1, r2 = plans / statistics.median(one), plans / statistics.median(two)
-    print(f"## Two threads planning at once ({rounds} rounds of the {len(parsed)} problems, median of 3)\n")
-    print("| threads | plans/s |")
-    print("|---|---:|")
-    print(f"| 1 | {r1:.0f} |\n| 2 | {r2:.0f} |")
-    print(f"\nthroughput ratio {r2 / r1:.2f} (goal ≥ 1.8 on 2 free cores)\n")
+    rate = {key: plans / statistics.median(ts) for key, ts in times.items()}
+    print(f"## Two threads planning at once ({rounds} rounds of the {len(parsed)} problems, median of {trials})\n")
+    print("| | 1 thread, plans/s | 2 threads, plans/s | ratio |")
+    print("|---|---:|---:|---:|")
+    for side, label in (("python", "Python `vilain.plan`"), ("rust", "Rust `plan_sources`, no Python")):
+        print(f"| {label} | {rate[side, 1]:.0f} | {rate[side, 2]:.0f} | {rate[side, 2] / rate[side, 1]:.2f} |")
+    py_ratio = rate["python", 2] / rate["python", 1]
+    print(f"\nthroughput ratio {py_ratio:.2f} (goal ≥ 1.8 on 2 free cores)\n")
 
 
 def main() -> int:
@@ -272,6 +315,7 @@ def main() -> int:
         help="per-call figure on both sides: the median, or the fastest call (the least disturbed)",
     )
     ap.add_argument("--skip-threads", action="store_true", help="skip the two-thread throughput run")
+    ap.add_argument("--trials", type=int, default=5, help="interleaved runs per thread count (their median)")
     args = ap.parse_args()
     global CLOCK, STAT
     if args.cpu:
@@ -280,12 +324,13 @@ def main() -> int:
         STAT = min
     tasks = problems()
     print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")
-    overhead(tasks, args.reps)
-    in_call(tasks, args.reps)
+    with one_cpu():
+        overhead(tasks, args.reps)
+        in_call(tasks, args.reps)
     if not args.skip_up:
         versus_up(tasks)
     if not args.skip_threads:
-        threads(tasks, args.threads_s)
+        threads(tasks, args.threads_s, args.trials)
     return 0
 
 

@@ -7,9 +7,11 @@
 //! work, wall time also counts the waits for a core, and the two sides wait differently.
 //!
 //! `plan_median [--cpu] --serve DOMAIN PROBLEM [DOMAIN PROBLEM ...]` reads the sources once, then
-//! for each line `K` on stdin makes one call on the K-th pair and prints its µs: the benchmark
-//! alternates one Rust call and one Python call, so that the machine's changes of speed (this
-//! VM's swing by 30-50 % within seconds) fall on both sides alike.
+//! answers lines on stdin: `K` makes one call on the K-th pair and prints its µs (the benchmark
+//! alternates one Rust call and one Python call, so that the machine's changes of speed, this
+//! VM's swing by 30-50 % within seconds, fall on both sides alike); `threads N ROUNDS` plans
+//! every pair ROUNDS times in all on N threads (each thread ROUNDS / N rounds, starting at its
+//! own pair) and prints the seconds taken: the Python threads' workload, without Python.
 
 use std::time::{Duration, Instant};
 
@@ -28,6 +30,41 @@ fn thread_cpu() -> Duration {
         }
     }
     Duration::ZERO
+}
+
+type Sources = Vec<(pddl::SourceFile, pddl::SourceFile)>;
+
+/// Seconds for `n` threads to plan every pair `rounds` times in all, thread `i` starting at pair
+/// `i * len / n` (so that the threads plan different problems at once). The clock starts when
+/// every thread has planned one untimed round: a new thread's first round also grows its
+/// allocator heap (page faults), which a long-lived worker pays once, not per round.
+fn threads(sources: &Sources, config: &pddl::planner::PlannerConfig, n: usize, rounds: usize) -> f64 {
+    let ready = std::sync::Barrier::new(n + 1);
+    let round = |start: usize| {
+        for k in 0..sources.len() {
+            let (d, p) = &sources[(start + k) % sources.len()];
+            std::hint::black_box(pddl::planner::plan_sources(d, p, config).is_ok());
+        }
+    };
+    std::thread::scope(|scope| {
+        for i in 0..n {
+            let (round, ready) = (&round, &ready);
+            scope.spawn(move || {
+                let start = i * sources.len() / n;
+                round(start);
+                ready.wait();
+                for _ in 0..rounds / n {
+                    round(start);
+                }
+            });
+        }
+        ready.wait();
+        let t = Instant::now();
+        // The scope joins the threads before it returns, so the time is taken after that.
+        t
+    })
+    .elapsed()
+    .as_secs_f64()
 }
 
 fn main() {
@@ -58,7 +95,7 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let sources: Vec<_> = pairs.chunks_exact(2).map(|pair| (read(&pair[0]), read(&pair[1]))).collect();
+    let sources: Sources = pairs.chunks_exact(2).map(|pair| (read(&pair[0]), read(&pair[1]))).collect();
     let config = pddl::planner::PlannerConfig::default();
     let once = |(d, p): &(pddl::SourceFile, pddl::SourceFile)| {
         let (t, c) = (Instant::now(), thread_cpu());
@@ -71,12 +108,17 @@ fn main() {
         use std::io::{BufRead, Write};
         let mut stdout = std::io::stdout().lock();
         for line in std::io::stdin().lock().lines() {
-            let Some(pair) = line.ok().and_then(|l| l.trim().parse::<usize>().ok()).and_then(|k| sources.get(k)) else {
-                eprintln!("plan_median --serve: expected a pair index below {}", sources.len());
-                std::process::exit(2);
+            let line = line.unwrap_or_default();
+            let words: Vec<usize> = line.split_whitespace().filter_map(|w| w.parse().ok()).collect();
+            let answer = match (line.starts_with("threads"), &words[..]) {
+                (true, &[n, rounds]) if n > 0 => threads(&sources, &config, n, rounds),
+                (false, &[k]) if k < sources.len() => once(&sources[k]),
+                _ => {
+                    eprintln!("plan_median --serve: expected K (below {}) or `threads N ROUNDS`", sources.len());
+                    std::process::exit(2);
+                }
             };
-            let us = once(pair);
-            if writeln!(stdout, "{us}").and_then(|_| stdout.flush()).is_err() {
+            if writeln!(stdout, "{answer}").and_then(|_| stdout.flush()).is_err() {
                 return;
             }
         }
