@@ -278,24 +278,29 @@ def threads(tasks: list[tuple[str, Path, Path]], seconds: float, trials: int) ->
         return time.perf_counter() - t0
 
     server = RustServer(rust_example(), tasks)
-    times: dict[tuple[str, int], list[float]] = {}
+    run = {"python": python, "rust": lambda n: server.threads(n, rounds)}
+    times: dict[tuple[str, int], list[float]] = {(side, n): [] for side in run for n in (1, 2)}
     try:
-        for _ in range(trials):  # interleaved, so that a change of load falls on every run
-            for n in (1, 2):
-                times.setdefault(("python", n), []).append(python(n))
-            for n in (1, 2):
-                times.setdefault(("rust", n), []).append(server.threads(n, rounds))
+        # Each trial runs one thread and two threads next to each other, in turns 1-2 then 2-1,
+        # so that a drift in the machine's speed falls on both; the ratio is the median of the
+        # trials' ratios.
+        for trial in range(trials):
+            for side in run:
+                for n in (1, 2) if trial % 2 == 0 else (2, 1):
+                    times[side, n].append(run[side](n))
     finally:
         server.close()
     plans = rounds * len(parsed)
-    rate = {key: plans / statistics.median(ts) for key, ts in times.items()}
-    print(f"## Two threads planning at once ({rounds} rounds of the {len(parsed)} problems, median of {trials})\n")
-    print("| | 1 thread, plans/s | 2 threads, plans/s | ratio |")
+    print(f"## Two threads planning at once ({rounds} rounds of the {len(parsed)} problems, {trials} trials)\n")
+    print("| | 1 thread, plans/s (median) | 2 threads, plans/s (median) | ratio (median of the trials') |")
     print("|---|---:|---:|---:|")
+    ratio = {}
     for side, label in (("python", "Python `vilain.plan`"), ("rust", "Rust `plan_sources`, no Python")):
-        print(f"| {label} | {rate[side, 1]:.0f} | {rate[side, 2]:.0f} | {rate[side, 2] / rate[side, 1]:.2f} |")
-    py_ratio = rate["python", 2] / rate["python", 1]
-    print(f"\nthroughput ratio {py_ratio:.2f} (goal ≥ 1.8 on 2 free cores)\n")
+        one, two = times[side, 1], times[side, 2]
+        ratio[side] = statistics.median(a / b for a, b in zip(one, two))
+        rates = plans / statistics.median(one), plans / statistics.median(two)
+        print(f"| {label} | {rates[0]:.0f} | {rates[1]:.0f} | {ratio[side]:.2f} |")
+    print(f"\nthroughput ratio {ratio['python']:.2f} (goal ≥ 1.8 on 2 free cores)\n")
 
 
 def main() -> int:
