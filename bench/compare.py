@@ -33,8 +33,21 @@ CORPUS = ROOT.parent / "shared" / "benchmarks"
 PRODG = ROOT / "data" / "prodg"
 VILAIN = ROOT / "target" / "release" / "vilain"
 
-FIELDS = ["suite", "planner", "domain", "task", "solved", "status", "wall_s", "search_s",
-          "plan_length", "plan_cost", "expansions", "valid", "time_limit_s"]
+FIELDS = [
+    "suite",
+    "planner",
+    "domain",
+    "task",
+    "solved",
+    "status",
+    "wall_s",
+    "search_s",
+    "plan_length",
+    "plan_cost",
+    "expansions",
+    "valid",
+    "time_limit_s",
+]
 
 
 def fd_script():
@@ -43,9 +56,15 @@ def fd_script():
     if not py.exists():
         return None
     # find_spec locates the package without importing it (importing needs unified_planning).
-    out = subprocess.run([str(py), "-c", "import importlib.util as u; "
-                          "print(u.find_spec('up_fast_downward').submodule_search_locations[0])"],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            str(py),
+            "-c",
+            "import importlib.util as u; print(u.find_spec('up_fast_downward').submodule_search_locations[0])",
+        ],
+        capture_output=True,
+        text=True,
+    )
     if out.returncode != 0:
         return None
     p = Path(out.stdout.strip()) / "downward" / "fast-downward.py"
@@ -61,11 +80,31 @@ def planners(vilain):
         "vilain": lambda d, p: [str(vilain), "plan", d, p, "--json"],
         # The configuration of FD's eager_greedy([ff()]): no preferred operators, no pre-pass,
         # no plan shortening; for expansions per second on the same search.
-        "vilain-eager-ff": lambda d, p: [str(vilain), "plan", d, p, "--json", "--search", "gbfs", "--heuristic", "ff",
-                                         "--no-preferred", "--no-prepass", "--no-improve"],
+        "vilain-eager-ff": lambda d, p: [
+            str(vilain),
+            "plan",
+            d,
+            p,
+            "--json",
+            "--search",
+            "gbfs",
+            "--heuristic",
+            "ff",
+            "--no-preferred",
+            "--no-prepass",
+            "--no-improve",
+        ],
         "fd-lama-first": lambda d, p: [py, str(fd), "--plan-file", "plan.txt", "--alias", "lama-first", d, p],
-        "fd-eager-ff": lambda d, p: [py, str(fd), "--plan-file", "plan.txt", d, p,
-                                     "--search", "eager_greedy([ff()])"],
+        "fd-eager-ff": lambda d, p: [
+            py,
+            str(fd),
+            "--plan-file",
+            "plan.txt",
+            d,
+            p,
+            "--search",
+            "eager_greedy([ff()])",
+        ],
         # pyperplan's own default is `-s bfs` (blind breadth-first); GBFS with h_FF is the
         # configuration comparable with the others.
         "pyperplan-gbf-hff": lambda d, p: [pyperplan, "-s", "gbf", "-H", "hff", d, p],
@@ -90,8 +129,15 @@ def prodg_tasks(root):
     out = []
     for dom in ["blocksworld", "cooking", "hanoi"]:
         for k in range(1, 11):
-            out.append(("prodg", dom, f"problem{k}", root / dom / "domain.pddl",
-                        root / dom / "problems" / f"problem{k}.pddl"))
+            out.append(
+                (
+                    "prodg",
+                    dom,
+                    f"problem{k}",
+                    root / dom / "domain.pddl",
+                    root / dom / "problems" / f"problem{k}.pddl",
+                )
+            )
     return out
 
 
@@ -100,7 +146,7 @@ def limit_memory(mb):
     inherit the limit). Set once here rather than in a `preexec_fn`: a `preexec_fn` makes
     Python fork instead of vfork, which added 1.9 ms to every measured run (measured on the
     cooking problems: 4.5 ms against 2.6 ms end to end), more than vilain's own time."""
-    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    _soft, hard = resource.getrlimit(resource.RLIMIT_AS)
     want = mb << 20
     if hard != resource.RLIM_INFINITY:
         want = min(want, hard)
@@ -116,8 +162,7 @@ def run_one(argv, cwd, time_limit):
     log = cwd / "log.txt"
     with open(log, "wb") as f:
         t0 = time.monotonic()
-        proc = subprocess.Popen(argv, cwd=cwd, stdout=f, stderr=subprocess.STDOUT,
-                                start_new_session=True)
+        proc = subprocess.Popen(argv, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
         killed = threading.Event()
 
         def kill():
@@ -142,8 +187,15 @@ def plan_lines(text):
     return [ln.strip() for ln in text.splitlines() if ln.strip().startswith("(")]
 
 
-FD_STATUS = {0: "solved", 10: "translate-unsolvable", 11: "unsolvable", 12: "unsolvable-incomplete",
-             22: "out-of-memory", 23: "timeout", 24: "timeout-and-memory"}
+FD_STATUS = {
+    0: "solved",
+    10: "translate-unsolvable",
+    11: "unsolvable",
+    12: "unsolvable-incomplete",
+    22: "out-of-memory",
+    23: "timeout",
+    24: "timeout-and-memory",
+}
 
 
 def last(pattern, text, conv):
@@ -154,8 +206,14 @@ def last(pattern, text, conv):
 
 def parse_result(planner, rc, out, cwd):
     """Fills solved/status/plan/expansions/search time from what the planner left behind."""
-    r = {"solved": 0, "status": "timeout" if rc is None else f"rc={rc}", "plan": None,
-         "expansions": "", "search_s": "", "plan_cost": ""}
+    r = {
+        "solved": 0,
+        "status": "timeout" if rc is None else f"rc={rc}",
+        "plan": None,
+        "expansions": "",
+        "search_s": "",
+        "plan_cost": "",
+    }
     if planner.startswith("fd-"):
         if rc is not None:
             r["status"] = FD_STATUS.get(rc, f"rc={rc}")
@@ -181,7 +239,7 @@ def parse_result(planner, rc, out, cwd):
         # `vilain plan --json`: {"outcome": {"status", "steps", "cost", ...}, "stats": {...}},
         # or {"status": "input-errors", "diagnostics": [...]}.
         try:
-            js = json.loads(out[out.find("{"):]) if "{" in out else None
+            js = json.loads(out[out.find("{") :]) if "{" in out else None
         except ValueError:
             js = None
         if isinstance(js, dict):
@@ -257,20 +315,34 @@ def run(args):
                         dest.parent.mkdir(parents=True, exist_ok=True)
                         cost = f"; cost = {r['plan_cost']:g}\n" if r["plan_cost"] != "" else ""
                         dest.write_text("\n".join(r["plan"]) + "\n" + cost)
-                row = {"suite": suite, "planner": name, "domain": dom, "task": task, "solved": r["solved"],
-                       "status": r["status"], "wall_s": f"{wall:.3f}", "search_s": r["search_s"],
-                       "plan_length": len(r["plan"]) if r["plan"] is not None else "",
-                       "plan_cost": r["plan_cost"], "expansions": r["expansions"], "valid": valid,
-                       "time_limit_s": args.time_limit}
+                row = {
+                    "suite": suite,
+                    "planner": name,
+                    "domain": dom,
+                    "task": task,
+                    "solved": r["solved"],
+                    "status": r["status"],
+                    "wall_s": f"{wall:.3f}",
+                    "search_s": r["search_s"],
+                    "plan_length": len(r["plan"]) if r["plan"] is not None else "",
+                    "plan_cost": r["plan_cost"],
+                    "expansions": r["expansions"],
+                    "valid": valid,
+                    "time_limit_s": args.time_limit,
+                }
                 w.writerow(row)
                 f.flush()
                 rows.append(row)
-                print(f"{suite}/{dom}/{task} {name}: {r['status']} {wall:.2f}s "
-                      f"len={row['plan_length']} exp={r['expansions']}", file=sys.stderr)
+                print(
+                    f"{suite}/{dom}/{task} {name}: {r['status']} {wall:.2f}s "
+                    f"len={row['plan_length']} exp={r['expansions']}",
+                    file=sys.stderr,
+                )
     print(summary(rows))
 
 
 # ---------------------------------------------------------------- summary
+
 
 def fnum(x):
     try:
@@ -291,7 +363,7 @@ def summary(rows):
     base = [b for b in ("fd-lama-first", "fd-eager-ff") if b in planner_names]
 
     def solved(p, t):
-        r = by.get((p,) + t)
+        r = by.get((p, *t))
         return r is not None and str(r["solved"]) == "1"
 
     # Coverage.
@@ -310,8 +382,10 @@ def summary(rows):
     lines.append("")
 
     # Speed, expansions per second and plan length against each FD configuration.
-    lines.append("| planner | vs | both solve | median wall ratio | median search-time ratio | "
-                 "median plan length ratio | total plan length (planner / vs) | median expansions/s (planner) |")
+    lines.append(
+        "| planner | vs | both solve | median wall ratio | median search-time ratio | "
+        "median plan length ratio | total plan length (planner / vs) | median expansions/s (planner) |"
+    )
     lines.append("|---|---|---|---|---|---|---|---|")
     for p in planner_names:
         for b in base:
@@ -320,27 +394,36 @@ def summary(rows):
             both = [t for t in tasks if solved(p, t) and solved(b, t)]
             if not both:
                 continue
-            wr = [fnum(by[(p,) + t]["wall_s"]) / max(fnum(by[(b,) + t]["wall_s"]), 1e-3) for t in both]
-            lr = [fnum(by[(p,) + t]["plan_length"]) / max(fnum(by[(b,) + t]["plan_length"]), 1) for t in both]
-            sr = [fnum(by[(p,) + t]["search_s"]) / max(fnum(by[(b,) + t]["search_s"]), 1e-4) for t in both
-                  if fnum(by[(p,) + t]["search_s"]) is not None and fnum(by[(b,) + t]["search_s"]) is not None]
+            wr = [fnum(by[(p, *t)]["wall_s"]) / max(fnum(by[(b, *t)]["wall_s"]), 1e-3) for t in both]
+            lr = [fnum(by[(p, *t)]["plan_length"]) / max(fnum(by[(b, *t)]["plan_length"]), 1) for t in both]
+            sr = [
+                fnum(by[(p, *t)]["search_s"]) / max(fnum(by[(b, *t)]["search_s"]), 1e-4)
+                for t in both
+                if fnum(by[(p, *t)]["search_s"]) is not None and fnum(by[(b, *t)]["search_s"]) is not None
+            ]
             srm = f"{statistics.median(sr):.2f}" if sr else "n/a"
-            lp = sum(fnum(by[(p,) + t]["plan_length"]) for t in both)
-            lb = sum(fnum(by[(b,) + t]["plan_length"]) for t in both)
-            lines.append(f"| {p} | {b} | {len(both)} | {statistics.median(wr):.2f} | {srm} | "
-                         f"{statistics.median(lr):.2f} | {lp:.0f} / {lb:.0f} | {eps(by, p, both)} |")
+            lp = sum(fnum(by[(p, *t)]["plan_length"]) for t in both)
+            lb = sum(fnum(by[(b, *t)]["plan_length"]) for t in both)
+            lines.append(
+                f"| {p} | {b} | {len(both)} | {statistics.median(wr):.2f} | {srm} | "
+                f"{statistics.median(lr):.2f} | {lp:.0f} / {lb:.0f} | {eps(by, p, both)} |"
+            )
     lines.append("")
     for p in planner_names:
         ts = [t for t in tasks if solved(p, t)]
         if ts:
-            walls = [fnum(by[(p,) + t]["wall_s"]) for t in ts]
-            lines.append(f"- {p}: solved {len(ts)}, median wall {statistics.median(walls):.3f} s, "
-                         f"total wall on solved {sum(walls):.1f} s, median expansions/s {eps(by, p, ts)}")
+            walls = [fnum(by[(p, *t)]["wall_s"]) for t in ts]
+            lines.append(
+                f"- {p}: solved {len(ts)}, median wall {statistics.median(walls):.3f} s, "
+                f"total wall on solved {sum(walls):.1f} s, median expansions/s {eps(by, p, ts)}"
+            )
     invalid = [r for r in rows if str(r["valid"]) == "0"]
     checked = [r for r in rows if str(r["valid"]) in ("0", "1")]
     if checked:
-        lines.append(f"- plans checked with `vilain validate`: {len(checked)}, rejected: {len(invalid)}"
-                     + "".join(f"\n  - {r['planner']} {r['domain']}/{r['task']}" for r in invalid))
+        lines.append(
+            f"- plans checked with `vilain validate`: {len(checked)}, rejected: {len(invalid)}"
+            + "".join(f"\n  - {r['planner']} {r['domain']}/{r['task']}" for r in invalid)
+        )
     lines.append("")
 
     # ProDG, per problem.
@@ -351,7 +434,7 @@ def summary(rows):
         for t in prodg:
             cells = []
             for p in planner_names:
-                r = by.get((p,) + t)
+                r = by.get((p, *t))
                 if r is None:
                     cells += ["", ""]
                 else:
@@ -369,7 +452,7 @@ def eps(by, p, ts):
     """Median expansions per second of search time (end-to-end wall where no search time is printed)."""
     vals = []
     for t in ts:
-        r = by[(p,) + t]
+        r = by[(p, *t)]
         e = fnum(r["expansions"])
         s = fnum(r["search_s"]) or fnum(r["wall_s"])
         if e is not None and s:
@@ -388,7 +471,9 @@ def main():
     ap.add_argument("--vilain", default=str(VILAIN), help="vilain binary")
     ap.add_argument("--no-validate", action="store_true", help="do not check plans with `vilain validate`")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "raw.csv"), help="raw CSV to write")
-    ap.add_argument("--save-plans", metavar="DIR", help="write every plan found to DIR/planner/suite/domain/task.plan")
+    ap.add_argument(
+        "--save-plans", metavar="DIR", help="write every plan found to DIR/planner/suite/domain/task.plan"
+    )
     ap.add_argument("--report", nargs="+", metavar="CSV", help="only summarise existing CSVs")
     args = ap.parse_args()
     if args.report:

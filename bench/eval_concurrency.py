@@ -29,7 +29,10 @@ DOMAIN = ROOT / "data/prodg/cooking"
 
 def truths() -> list[tuple[str, str]]:
     return [
-        ((DOMAIN / f"instructions/problem{i}.txt").read_text().strip(), (DOMAIN / f"problems/problem{i}.pddl").read_text())
+        (
+            (DOMAIN / f"instructions/problem{i}.txt").read_text().strip(),
+            (DOMAIN / f"problems/problem{i}.pddl").read_text(),
+        )
         for i in range(1, 11)
     ]
 
@@ -50,8 +53,12 @@ def serve(delay: float) -> tuple[ThreadingHTTPServer, list[int]]:
             with lock:
                 calls[0] += 1
             time.sleep(delay)
-            answer = {"choices": [{"message": {"role": "assistant", "content": known[best][1]}, "finish_reason": "stop"}],
-                      "usage": {"prompt_tokens": len(text) // 4, "completion_tokens": 100}}
+            answer = {
+                "choices": [
+                    {"message": {"role": "assistant", "content": known[best][1]}, "finish_reason": "stop"}
+                ],
+                "usage": {"prompt_tokens": len(text) // 4, "completion_tokens": 100},
+            }
             data = json.dumps(answer).encode()
             self.send_response(200)
             self.send_header("Content-Type", "application/json")
@@ -85,10 +92,32 @@ def main() -> int:
         before = calls[0]
         t0 = time.perf_counter()
         subprocess.run(
-            [str(args.vilain), "eval", "--data", str(ROOT / "data/prodg"), "--domain", "cooking", "--whole",
-             "--repeat", str(args.repeat), "--cr", "0", "--concurrency", str(c), "--llm-url", url, "--model", "bench",
-             "--knowledge", str(ROOT / "knowledge/cooking.toml"), "--out", str(out)],
-            check=True, capture_output=True, cwd=ROOT,
+            [
+                str(args.vilain),
+                "eval",
+                "--data",
+                str(ROOT / "data/prodg"),
+                "--domain",
+                "cooking",
+                "--whole",
+                "--repeat",
+                str(args.repeat),
+                "--cr",
+                "0",
+                "--concurrency",
+                str(c),
+                "--llm-url",
+                url,
+                "--model",
+                "bench",
+                "--knowledge",
+                str(ROOT / "knowledge/cooking.toml"),
+                "--out",
+                str(out),
+            ],
+            check=True,
+            capture_output=True,
+            cwd=ROOT,
         )
         wall = time.perf_counter() - t0
         n = calls[0] - before

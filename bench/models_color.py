@@ -13,8 +13,9 @@ import json
 import statistics
 import sys
 import time
-import tomllib
 from pathlib import Path
+
+import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "models"), str(ROOT / "tests" / "support")]
@@ -32,7 +33,9 @@ def phrases(domain: str) -> list[str]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--core", action="store_true", help="also score objects and on-facts through the vilain binary")
+    ap.add_argument(
+        "--core", action="store_true", help="also score objects and on-facts through the vilain binary"
+    )
     ap.add_argument("--dump", type=Path, help="write every detection (all images, all conditions) as JSON here")
     args = ap.parse_args()
     det = ColorDetector()
@@ -46,7 +49,9 @@ def main() -> None:
             det.detect(img, phrases(domain), color_order="bgr")
             runs.append(time.perf_counter() - t)
         times.append(statistics.median(runs))
-    print(f"time per 512x512 image: median {statistics.median(times) * 1000:.1f} ms, max {max(times) * 1000:.1f} ms")
+    print(
+        f"time per 512x512 image: median {statistics.median(times) * 1000:.1f} ms, max {max(times) * 1000:.1f} ms"
+    )
     dump: dict[str, list[list[object]]] = {}
     for kind in (None, *prodg.PERTURBATIONS):
         boxes, right = prodg.BoxScore(), 0
@@ -63,8 +68,8 @@ def main() -> None:
                 boxes.add(found, truth)
             right += prodg.same_supports(found, truth)
         print(
-            f"{kind or 'dataset':9s} hanoi boxes recall {boxes.recall:.3f} precision {boxes.precision:.3f} (IoU 0.5); "
-            f"rests-on right {right}/20"
+            f"{kind or 'dataset':9s} hanoi boxes recall {boxes.recall:.3f} "
+            f"precision {boxes.precision:.3f} (IoU 0.5); rests-on right {right}/20"
         )
     if args.dump:
         # Exact boxes, so that a change meant to be speed-only can be shown to change none.
@@ -96,7 +101,10 @@ def score_through_core(det: ColorDetector) -> None:
             on_right += ok_on
             if not (ok_objects and ok_on):
                 wrong.append(f"{domain}{i}")
-    print(f"core: objects exact {objects_right}/20, on facts exact {on_right}/20; wrong: {', '.join(wrong) or 'none'}")
+    print(
+        f"core: objects exact {objects_right}/20, on facts exact {on_right}/20; "
+        f"wrong: {', '.join(wrong) or 'none'}"
+    )
 
 
 if __name__ == "__main__":

@@ -56,7 +56,7 @@ def driver():
     spec = importlib.util.find_spec("up_fast_downward")
     if spec is None or not spec.submodule_search_locations:
         sys.exit("up_fast_downward is not installed (pip install up-fast-downward)")
-    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
+    return Path(next(iter(spec.submodule_search_locations))) / "downward" / "fast-downward.py"
 
 
 def version(fd):
@@ -68,7 +68,11 @@ def tasks():
     prodg = ROOT / "data" / "prodg"
     for dom in ["blocksworld", "cooking", "hanoi"]:
         for k in range(1, 11):
-            yield f"prodg/{dom}/problem{k}", prodg / dom / "domain.pddl", prodg / dom / "problems" / f"problem{k}.pddl"
+            yield (
+                f"prodg/{dom}/problem{k}",
+                prodg / dom / "domain.pddl",
+                prodg / dom / "problems" / f"problem{k}.pddl",
+            )
     for dom, insts in BENCHMARK_TASKS.items():
         for inst in insts:
             d = SHARED / "benchmarks" / dom
@@ -79,8 +83,18 @@ def tasks():
 def run_fd(fd, config, domain, problem, time_limit):
     # FD writes output.sas and the plan into its working directory: a scratch one per task.
     with tempfile.TemporaryDirectory(prefix="vilain-optref-") as tmp:
-        cmd = [sys.executable, str(fd), "--overall-time-limit", f"{time_limit}s", "--plan-file", "plan.txt",
-               *config[0], str(domain), str(problem), *config[1]]
+        cmd = [
+            sys.executable,
+            str(fd),
+            "--overall-time-limit",
+            f"{time_limit}s",
+            "--plan-file",
+            "plan.txt",
+            *config[0],
+            str(domain),
+            str(problem),
+            *config[1],
+        ]
         p = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
         length = re.search(r"Plan length: (\d+) step", p.stdout)
         cost = re.search(r"Plan cost: (\d+)", p.stdout)

@@ -28,9 +28,22 @@ def vilain(binary: Path, time_limit: int) -> tuple[float, dict[str, list[int]]]:
     counts: dict[str, list[int]] = {}
     for d in DOMAINS:
         out = subprocess.run(
-            [str(binary), "score", "--data", str(ROOT / "data/prodg"), "--domain", d,
-             "--generated", str(GPT4 / d / "problems"), "--time-limit", str(time_limit), "--json"],
-            check=True, capture_output=True, text=True,
+            [
+                str(binary),
+                "score",
+                "--data",
+                str(ROOT / "data/prodg"),
+                "--domain",
+                d,
+                "--generated",
+                str(GPT4 / d / "problems"),
+                "--time-limit",
+                str(time_limit),
+                "--json",
+            ],
+            check=True,
+            capture_output=True,
+            text=True,
         ).stdout
         import json
 
@@ -73,7 +86,10 @@ def unified_planning(limit: int | None, time_limit: int) -> tuple[float, dict[st
             try:
                 with up.OneshotPlanner(name="fast-downward") as planner:
                     result = planner.solve(problem, timeout=time_limit)
-                if result.status not in (PlanGenerationResultStatus.SOLVED_SATISFICING, PlanGenerationResultStatus.SOLVED_OPTIMALLY):
+                if result.status not in (
+                    PlanGenerationResultStatus.SOLVED_SATISFICING,
+                    PlanGenerationResultStatus.SOLVED_OPTIMALLY,
+                ):
                     continue
                 with up.PlanValidator(problem_kind=problem.kind) as validator:
                     if validator.validate(problem, result.plan).status.name == "VALID":
@@ -87,7 +103,9 @@ def unified_planning(limit: int | None, time_limit: int) -> tuple[float, dict[st
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--vilain", type=Path, default=ROOT / "target/release/vilain")
-    ap.add_argument("--limit", type=int, default=None, help="problems per domain for unified-planning (default: all 100)")
+    ap.add_argument(
+        "--limit", type=int, default=None, help="problems per domain for unified-planning (default: all 100)"
+    )
     ap.add_argument("--time-limit", type=int, default=60)
     args = ap.parse_args()
     if not GPT4.is_dir():

@@ -27,8 +27,8 @@ else
   "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow \
     "tomli>=1.1; python_version < '3.11'"
 fi
-"$venv/bin/ruff" check python tests
-"$venv/bin/ruff" format --check python tests
+"$venv/bin/ruff" check python tests bench
+"$venv/bin/ruff" format --check python tests bench
 "$venv/bin/mypy" python/vilain python/vilain_models
 "$venv/bin/vermin" -t=3.9- --violations --no-tips --eval-annotations python/
 # Two runs: each folder has its own conftest (helpers imported by name).
