@@ -55,7 +55,7 @@ def test_matches_by_position() -> None:
         ((1, ()), "name: expected str, got int"),
         (("move", "d1"), "args: expected an iterable of str, got str"),
         (("move", ["d1", 2]), "args[1]: expected str, got int"),
-        (("move", None), "'NoneType' object is not iterable"),
+        (("move", None), "args: expected an iterable of str, got NoneType"),
     ],
 )
 def test_bad_arguments_are_type_errors_that_name_the_parameter(args: tuple[Any, Any], message: str) -> None:

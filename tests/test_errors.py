@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import copy
 import multiprocessing
 import pickle
@@ -14,6 +15,7 @@ from typing import Any
 import pytest
 import vilain
 from conftest import PRODG, ROOT
+from vilain import _vilain
 
 COOKING = PRODG / "cooking" / "domain.pddl"
 PROBLEM1 = PRODG / "cooking" / "problems" / "problem1.pddl"
@@ -203,13 +205,101 @@ def test_wrong_types_name_the_parameter(call: Any, param: str) -> None:
         call()
 
 
+KNOWLEDGE = ROOT / "knowledge" / "cooking.toml"
+OFFLINE_LLM = {"model": "m", "base_url": "http://127.0.0.1:9/v1"}
+
+
+def interpreter() -> vilain.Interpreter:
+    return vilain.Interpreter(COOKING, KNOWLEDGE, vilain.LLM(**OFFLINE_LLM))
+
+
+def scene() -> vilain.Scene:
+    return vilain.Scene.from_detections([{"phrase": "white bowl", "bbox": [0, 0, 10, 10]}], image_size=(512, 512))
+
+
+# Every argument that the native module converts by itself (not through `source.rs`): pyo3's own
+# message does not name the parameter (it adds a note, on Python >= 3.11 only), so each goes
+# through `crates/vilain-py/src/args.rs`. One wrong type each, on every supported Python.
+WRONG_TYPES: list[tuple[str, Any]] = [
+    *[
+        (kw, lambda kw=kw, v=v: vilain.plan(COOKING, PROBLEM1, **{kw: v}))
+        for kw, v in [
+            ("search", 5),
+            ("heuristic", ["ff"]),
+            ("time_limit", "10"),
+            ("max_states", 1.5),
+            ("weight", "2"),
+            ("preferred", 1),
+            ("improve", "yes"),
+            ("prepass", None),
+        ]
+    ],
+    ("val_compat", lambda: vilain.check(COOKING, PROBLEM1, val_compat="no")),
+    ("val_compat", lambda: vilain.validate(COOKING, PROBLEM1, "(a)", val_compat=0)),
+    ("path", lambda: vilain.Knowledge(5)),
+    ("text", lambda: vilain.Knowledge.from_toml(b"x")),
+    ("base_dir", lambda: vilain.Knowledge.from_toml("", base_dir=3)),
+    ("scene", lambda: vilain.Knowledge(KNOWLEDGE).objects("white bowl")),
+    ("image_size", lambda: vilain.Scene.from_detections([], image_size="512x512")),
+    ("text", lambda: vilain.Scene.from_json({"detections": []})),
+    ("path", lambda: vilain.Scene.load(None)),
+    ("model", lambda: vilain.LLM(4)),
+    *[
+        (kw, lambda kw=kw, v=v: vilain.LLM(**{**OFFLINE_LLM, kw: v}))
+        for kw, v in [
+            ("base_url", 1),
+            ("api_key", b"k"),
+            ("cache_dir", 2),
+            ("cache_mode", True),
+            ("timeout", "5"),
+            ("max_attempts", 2.0),
+            ("max_concurrency", "4"),
+        ]
+    ],
+    *[
+        (kw, lambda kw=kw, v=v: vilain.Interpreter(COOKING, KNOWLEDGE, vilain.LLM(**OFFLINE_LLM), **{kw: v}))
+        for kw, v in [
+            ("cr_rounds", "2"),
+            ("cot", 1),
+            ("whole", "no"),
+            ("k", 2.5),
+            ("seed", "0"),
+            ("exclude_examples", [1]),
+            ("time_limit", "10"),
+            ("max_diagnostics", None),
+            ("init_from", 3),
+        ]
+    ],
+    ("instruction", lambda: interpreter().interpret(scene(), 5)),
+    ("instruction", lambda: asyncio.run(interpreter().interpret_async(scene(), None))),
+    ("argv", lambda: _vilain.run_cli("vilain plan")),
+]
+
+
+@pytest.mark.parametrize(("param", "call"), WRONG_TYPES, ids=[f"{p}-{i}" for i, (p, _) in enumerate(WRONG_TYPES)])
+def test_every_converted_argument_names_its_parameter(param: str, call: Any) -> None:
+    with pytest.raises(TypeError, match=rf"^{re.escape(param)}: expected .*, got "):
+        call()
+
+
 @pytest.mark.parametrize(
-    ("kwargs", "param"),
-    [({"search": "dfs"}, "search"), ({"heuristic": "lmcut"}, "heuristic"), ({"time_limit": -1.0}, "time_limit")],
+    ("call", "param"),
+    [
+        (lambda: vilain.plan(COOKING, PROBLEM1, search="dfs"), "search"),
+        (lambda: vilain.plan(COOKING, PROBLEM1, heuristic="lmcut"), "heuristic"),
+        (lambda: vilain.plan(COOKING, PROBLEM1, time_limit=-1.0), "time_limit"),
+        # Out of an integer's range: a ValueError that names it, not a bare OverflowError.
+        (lambda: vilain.plan(COOKING, PROBLEM1, max_states=-1), "max_states"),
+        (lambda: vilain.plan(COOKING, PROBLEM1, weight=2**40), "weight"),
+        (lambda: vilain.Interpreter(COOKING, KNOWLEDGE, vilain.LLM(**OFFLINE_LLM), cr_rounds=-1), "cr_rounds"),
+        (lambda: vilain.Interpreter(COOKING, KNOWLEDGE, vilain.LLM(**OFFLINE_LLM), seed=-1), "seed"),
+        (lambda: vilain.LLM(**OFFLINE_LLM, max_attempts=-3), "max_attempts"),
+        (lambda: vilain.Scene.from_detections([], image_size=(512, -1)), "image_size"),
+    ],
 )
-def test_bad_values_name_the_parameter(kwargs: dict[str, Any], param: str) -> None:
+def test_bad_values_name_the_parameter(call: Any, param: str) -> None:
     with pytest.raises(ValueError, match=rf"^{param}:"):
-        vilain.plan(COOKING, PROBLEM1, **kwargs)
+        call()
 
 
 def test_plan_file_syntax_is_a_parse_error() -> None:

@@ -38,7 +38,8 @@ impl Action {
         if args.is_instance_of::<PyString>() {
             return Err(type_error("args", "an iterable of str", &args));
         }
-        let items: Vec<Bound<'_, PyAny>> = args.try_iter()?.collect::<PyResult<_>>()?;
+        let items: Vec<Bound<'_, PyAny>> =
+            args.try_iter().map_err(|_| type_error("args", "an iterable of str", &args))?.collect::<PyResult<_>>()?;
         if let Some((i, a)) = items.iter().enumerate().find(|(_, a)| !a.is_instance_of::<PyString>()) {
             return Err(type_error(&format!("args[{i}]"), "str", a));
         }

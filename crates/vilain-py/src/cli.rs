@@ -8,7 +8,7 @@ use std::io::Write;
 /// returns its exit status. Python's own `sys.stdout` should be flushed before: both write to
 /// the same file descriptors.
 #[pyfunction]
-pub fn run_cli(py: Python<'_>, argv: Vec<OsString>) -> u8 {
+pub fn run_cli(py: Python<'_>, #[pyo3(from_py_with = crate::args::argv)] argv: Vec<OsString>) -> u8 {
     py.detach(move || {
         let code = vilain_cli::run_code(argv);
         // Rust's stdout is line-buffered and the host process, not Rust, exits.

@@ -3,6 +3,7 @@
 //! `interpret_async` hands the same future to asyncio (`pyo3-async-runtimes`), so an `await`
 //! is a tokio task, not a thread.
 
+use crate::args;
 use crate::errors::{Fail, IntoPyResult, Kind};
 use crate::pddl_api::{domain_input, plan_json};
 use crate::source::{load, text_or_path, type_error, Input};
@@ -82,7 +83,7 @@ pub struct Knowledge {
 #[pymethods]
 impl Knowledge {
     #[new]
-    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    fn new(py: Python<'_>, #[pyo3(from_py_with = args::knowledge_path)] path: PathBuf) -> PyResult<Self> {
         let inner =
             py.detach(move || vilain_core::Knowledge::load(&path).map_err(|e| knowledge_fail(&e))).or_raise(py)?;
         Ok(Knowledge { inner })
@@ -91,8 +92,12 @@ impl Knowledge {
     /// From TOML text; relative paths in it (the examples folder) resolve against `base_dir`.
     #[staticmethod]
     #[pyo3(signature = (text, base_dir = None))]
-    fn from_toml(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
-        let inner = vilain_core::Knowledge::from_toml(text, "<knowledge>", base_dir.unwrap_or_default())
+    fn from_toml(
+        py: Python<'_>,
+        #[pyo3(from_py_with = args::toml_text)] text: String,
+        #[pyo3(from_py_with = args::base_dir)] base_dir: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let inner = vilain_core::Knowledge::from_toml(&text, "<knowledge>", base_dir.unwrap_or_default())
             .map_err(|e| knowledge_fail(&e))
             .or_raise(py)?;
         Ok(Knowledge { inner })
@@ -132,8 +137,8 @@ impl Knowledge {
 
     /// The PDDL objects the file's rules make from a scene: `(name, type)`, type `None` when
     /// untyped. The core's object estimator, no LLM.
-    fn objects(&self, scene: &Scene) -> Vec<(String, Option<String>)> {
-        vilain_core::estimate::objects::estimate(&scene.inner, &self.inner)
+    fn objects(&self, #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene) -> Vec<(String, Option<String>)> {
+        vilain_core::estimate::objects::estimate(&scene, &self.inner)
             .objects
             .into_iter()
             .map(|o| (o.name, o.ty))
@@ -160,7 +165,7 @@ impl Scene {
     fn from_detections(
         py: Python<'_>,
         detections: &Bound<'_, PyAny>,
-        image_size: Option<(u32, u32)>,
+        #[pyo3(from_py_with = args::image_size)] image_size: Option<(u32, u32)>,
     ) -> PyResult<Self> {
         if detections.cast::<pyo3::types::PyString>().is_ok() || detections.cast::<pyo3::types::PyDict>().is_ok() {
             return Err(type_error("detections", "a list of dicts", detections));
@@ -188,8 +193,8 @@ impl Scene {
 
     /// From JSON text: ProDG's `annotated_bboxes` layout or `{"detections": [...]}`.
     #[staticmethod]
-    fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
-        let inner = vilain_core::Scene::from_json(text, "<scene>")
+    fn from_json(py: Python<'_>, #[pyo3(from_py_with = args::json_text)] text: String) -> PyResult<Self> {
+        let inner = vilain_core::Scene::from_json(&text, "<scene>")
             .and_then(|scene| scene.validate("<scene>").map(|()| scene))
             .map_err(|e| scene_fail(&e))
             .or_raise(py)?;
@@ -198,7 +203,7 @@ impl Scene {
 
     /// From a JSON file (either layout).
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    fn load(py: Python<'_>, #[pyo3(from_py_with = args::scene_path)] path: PathBuf) -> PyResult<Self> {
         let inner = py.detach(move || vilain_core::Scene::load(&path).map_err(|e| scene_fail(&e))).or_raise(py)?;
         Ok(Scene { inner })
     }
@@ -228,6 +233,11 @@ impl Scene {
     }
 }
 
+/// A `vilain.Scene` argument (a copy of its detections), or a `TypeError` naming `scene`.
+fn scene_arg(obj: &Bound<'_, PyAny>) -> PyResult<vilain_core::Scene> {
+    Ok(obj.cast::<Scene>().map_err(|_| type_error("scene", "vilain.Scene", obj))?.get().inner.clone())
+}
+
 /// An OpenAI-compatible Chat Completions client. Unset arguments come from the environment
 /// (`OPENAI_BASE_URL`, `OPENAI_API_KEY`, `OPENAI_MODEL`, `VILAIN_LLM_CACHE`, ...).
 #[pyclass(module = "vilain._vilain", name = "LLM", frozen)]
@@ -245,16 +255,16 @@ impl Llm {
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        model: Option<&str>,
-        base_url: Option<&str>,
-        api_key: Option<String>,
-        cache_dir: Option<PathBuf>,
-        cache_mode: Option<&str>,
-        timeout: Option<f64>,
-        max_attempts: Option<u32>,
-        max_concurrency: Option<usize>,
+        #[pyo3(from_py_with = args::model)] model: Option<String>,
+        #[pyo3(from_py_with = args::base_url)] base_url: Option<String>,
+        #[pyo3(from_py_with = args::api_key)] api_key: Option<String>,
+        #[pyo3(from_py_with = args::cache_dir)] cache_dir: Option<PathBuf>,
+        #[pyo3(from_py_with = args::cache_mode)] cache_mode: Option<String>,
+        #[pyo3(from_py_with = args::timeout)] timeout: Option<f64>,
+        #[pyo3(from_py_with = args::max_attempts)] max_attempts: Option<u32>,
+        #[pyo3(from_py_with = args::max_concurrency)] max_concurrency: Option<usize>,
     ) -> PyResult<Self> {
-        let mut b = LlmConfig::builder_from_env().cli_overrides(base_url, model);
+        let mut b = LlmConfig::builder_from_env().cli_overrides(base_url.as_deref(), model.as_deref());
         if let Some(k) = api_key {
             b = b.api_key(k);
         }
@@ -320,22 +330,22 @@ fn knowledge_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<vilain_core
 impl Interpreter {
     #[new]
     #[pyo3(signature = (domain, knowledge, llm = None, *, cr_rounds = 2, cot = true, whole = false, k = None,
-        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10, init_from = "llm"))]
+        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10, init_from = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         domain: &Bound<'_, PyAny>,
         knowledge: &Bound<'_, PyAny>,
         llm: Option<&Bound<'_, PyAny>>,
-        cr_rounds: usize,
-        cot: bool,
-        whole: bool,
-        k: Option<usize>,
-        seed: u64,
-        exclude_examples: Vec<String>,
-        time_limit: f64,
-        max_diagnostics: usize,
-        init_from: &str,
+        #[pyo3(from_py_with = args::cr_rounds)] cr_rounds: usize,
+        #[pyo3(from_py_with = args::cot)] cot: bool,
+        #[pyo3(from_py_with = args::whole)] whole: bool,
+        #[pyo3(from_py_with = args::k)] k: Option<usize>,
+        #[pyo3(from_py_with = args::seed)] seed: u64,
+        #[pyo3(from_py_with = args::exclude_examples)] exclude_examples: Vec<String>,
+        #[pyo3(from_py_with = args::interpreter_time_limit)] time_limit: f64,
+        #[pyo3(from_py_with = args::max_diagnostics)] max_diagnostics: usize,
+        #[pyo3(from_py_with = args::init_from)] init_from: Option<String>,
     ) -> PyResult<Self> {
         let d = domain_input(domain, "domain")?;
         let knowledge = knowledge_arg(py, knowledge)?;
@@ -346,6 +356,8 @@ impl Interpreter {
         if !(time_limit.is_finite() && time_limit > 0.0) {
             return Err(PyValueError::new_err(format!("time_limit: {time_limit} is not a number of seconds > 0")));
         }
+        // The Python class `vilain.Interpreter` always passes it; its default is that class's.
+        let init_from = init_from.as_deref().unwrap_or("llm");
         let init_from = InitPolicy::from_name(init_from).ok_or_else(|| {
             let known: Vec<&str> = InitPolicy::ALL.iter().map(|p| p.name()).collect();
             PyValueError::new_err(format!("init_from: `{init_from}` is not one of {}", known.join(", ")))
@@ -375,8 +387,13 @@ impl Interpreter {
     }
 
     /// Interprets `instruction` in `scene`: `{"problem", "verdict", "plan", "feedback", "trace"}`.
-    fn interpret<'py>(&self, py: Python<'py>, scene: &Scene, instruction: String) -> PyResult<Bound<'py, PyAny>> {
-        let (inner, scene) = (self.inner.clone(), scene.inner.clone());
+    fn interpret<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene,
+        #[pyo3(from_py_with = args::instruction)] instruction: String,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let inner = self.inner.clone();
         let rt = pyo3_async_runtimes::tokio::get_runtime();
         let out = py
             .detach(move || rt.block_on(async move { inner.interpret(&scene, &instruction).await }))
@@ -386,8 +403,13 @@ impl Interpreter {
     }
 
     /// As `interpret`, as an awaitable running on the tokio runtime.
-    fn interpret_async<'py>(&self, py: Python<'py>, scene: &Scene, instruction: String) -> PyResult<Bound<'py, PyAny>> {
-        let (inner, scene) = (self.inner.clone(), scene.inner.clone());
+    fn interpret_async<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene,
+        #[pyo3(from_py_with = args::instruction)] instruction: String,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let inner = self.inner.clone();
         pyo3_async_runtimes::tokio::future_into_py(py, async move {
             let out = inner.interpret(&scene, &instruction).await;
             Python::attach(|py| match out {

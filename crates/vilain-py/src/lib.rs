@@ -5,7 +5,7 @@
 //! serde ([`pythonize`]), which the pure-Python package `python/vilain` wraps in typed classes.
 //! So a field added to a core report reaches Python without a change here.
 //!
-//! Modules: [`action`] (`vilain.Action`, the one result type made here: see its note), [`source`] (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain,
+//! Modules: [`args`] (arguments pyo3 converts, each named in its `TypeError`), [`action`] (`vilain.Action`, the one result type made here: see its note), [`source`] (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain,
 //! Problem, check, plan, validate), [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and
 //! async), [`cli`] (the `vilain` command), [`errors`] (failure kinds → `vilain.errors`).
 //!
@@ -14,6 +14,7 @@
 //! `PanicException`, never an abort (the release profile unwinds).
 
 mod action;
+mod args;
 mod cli;
 mod errors;
 mod interp;

@@ -4,6 +4,7 @@
 //! checking or planning decision is made here.
 
 use crate::action::Action;
+use crate::args;
 use crate::errors::{diagnostic_out, diagnostics_json, Fail, IntoPyResult, Kind};
 use crate::source::{load, text_or_path, type_error, Input};
 use pddl::heuristic::HeuristicKind;
@@ -209,7 +210,7 @@ pub fn check<'py>(
     py: Python<'py>,
     domain: &Bound<'py, PyAny>,
     problem: Option<&Bound<'py, PyAny>>,
-    val_compat: bool,
+    #[pyo3(from_py_with = args::val_compat)] val_compat: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem.map(|p| problem_input(p, "problem")).transpose()?;
@@ -290,18 +291,27 @@ pub fn plan<'py>(
     py: Python<'py>,
     domain: &Bound<'py, PyAny>,
     problem: &Bound<'py, PyAny>,
-    search: Option<&str>,
-    heuristic: Option<&str>,
-    time_limit: Option<f64>,
-    max_states: Option<usize>,
-    weight: Option<u32>,
-    preferred: bool,
-    improve: bool,
-    prepass: bool,
+    #[pyo3(from_py_with = args::search)] search: Option<String>,
+    #[pyo3(from_py_with = args::heuristic)] heuristic: Option<String>,
+    #[pyo3(from_py_with = args::plan_time_limit)] time_limit: Option<f64>,
+    #[pyo3(from_py_with = args::max_states)] max_states: Option<usize>,
+    #[pyo3(from_py_with = args::weight)] weight: Option<u32>,
+    #[pyo3(from_py_with = args::preferred)] preferred: bool,
+    #[pyo3(from_py_with = args::improve)] improve: bool,
+    #[pyo3(from_py_with = args::prepass)] prepass: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem_input(problem, "problem")?;
-    let options = plan_options(search, heuristic, time_limit, max_states, weight, preferred, improve, prepass)?;
+    let options = plan_options(
+        search.as_deref(),
+        heuristic.as_deref(),
+        time_limit,
+        max_states,
+        weight,
+        preferred,
+        improve,
+        prepass,
+    )?;
     let solved = py
         .detach(move || -> Result<_, Fail> {
             // `config()` reads the process's memory limit: a system call, made without the GIL.
@@ -408,7 +418,7 @@ pub fn validate<'py>(
     domain: &Bound<'py, PyAny>,
     problem: &Bound<'py, PyAny>,
     plan: &Bound<'py, PyAny>,
-    val_compat: bool,
+    #[pyo3(from_py_with = args::val_compat)] val_compat: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = domain_input(domain, "domain")?;
     let p = problem_input(problem, "problem")?;
