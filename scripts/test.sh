@@ -10,15 +10,16 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
 
-# Python: build the wheel once (release, as `pip install .` does), install it into a fresh
-# virtual environment under target/, and run tests/ against it (python/ is not on sys.path;
+# Python: build the wheel once, the way `pip install .` builds it (pip's PEP 517 build with the
+# maturin of pyproject.toml's build-system, release profile), install it into a fresh virtual
+# environment under target/, and run tests/ against it (python/ is not on sys.path;
 # tests/test_install.py checks that the wheel is what is imported).
 venv=target/py-test-venv
 python3 -m venv --clear "$venv"
 # vermin: the shipped Python must run on 3.9 (requires-python), which mypy cannot target.
-"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest mypy ruff vermin
+"$venv/bin/pip" install --quiet --disable-pip-version-check pytest mypy ruff vermin
 rm -rf target/wheels
-"$venv/bin/maturin" build --release --quiet --out target/wheels --interpreter "$venv/bin/python"
+"$venv/bin/pip" wheel --quiet --disable-pip-version-check --no-deps --wheel-dir target/wheels .
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall target/wheels/vilain-*.whl
 if [ -z "${VILAIN_SKIP_MODELS:-}" ]; then
   # The `vision` and `models` extras in their lightest CPU-only form (see the script).

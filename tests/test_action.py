@@ -1,11 +1,14 @@
-"""`vilain.Action`, the one result class made natively: it must behave as the frozen dataclass it
-replaced (fields, equality, hashing, repr, pickling, `__match_args__`) and refuse bad arguments
-by name."""
+"""`vilain.Action`, the one result class made natively: it keeps what the frozen dataclass it
+replaced gave (fields, equality, hashing, repr, pickling, `__match_args__`, weak references),
+adds `__replace__`, and refuses bad arguments by name. It is not a dataclass (`dataclasses`
+functions do not apply to it), which the last test pins down."""
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import pickle
+import weakref
 from typing import Any
 
 import pytest
@@ -42,6 +45,25 @@ def test_pickles_and_copies(clone: Any) -> None:
     a = vilain.Action("slice", ("carrot", "knife"))
     back = clone(a)
     assert back == a and type(back) is vilain.Action and back.args == ("carrot", "knife")
+
+
+def test_weak_references_and_replace() -> None:
+    a = vilain.Action("move", ("d1", "peg1", "peg2"))
+    assert weakref.ref(a)() is a
+    moved = a.__replace__(args=("d1", "peg1", "peg3"))  # what copy.replace calls (Python 3.13)
+    assert moved == vilain.Action("move", ("d1", "peg1", "peg3")) and a.args[2] == "peg2"
+    assert a.__replace__(name="lift").name == "lift" and a.__replace__() == a
+    with pytest.raises(TypeError, match=r"^args: expected an iterable of str, got str"):
+        a.__replace__(args="d1")
+
+
+def test_not_a_dataclass() -> None:
+    # Documented in the class: `dataclasses.replace(action)` and `asdict` do not apply; a Plan
+    # (still a dataclass) holds Actions as they are.
+    a = vilain.Action("pick", ("x",))
+    assert not dataclasses.is_dataclass(a)
+    plan = vilain.Plan(actions=(a,), cost=1)
+    assert dataclasses.asdict(plan)["actions"] == (a,)
 
 
 def test_matches_by_position() -> None:

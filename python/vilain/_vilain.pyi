@@ -13,6 +13,7 @@ __all__ = [
     "Problem",
     "Scene",
     "__version__",
+    "_panic_for_tests",
     "check",
     "plan",
     "run_cli",
@@ -27,7 +28,8 @@ class Action:
     """One plan step: the action's name and its arguments (object names).
 
     Immutable, hashable and picklable; equal when name and args are. `str(a)` is the step as a
-    plan file writes it, `(move d1 peg1 peg2)`.
+    plan file writes it, `(move d1 peg1 peg2)`. A native class, not a dataclass: a changed copy
+    is `Action(a.name, new_args)` (or `copy.replace(a, args=...)` on Python 3.13).
     """
 
     __match_args__ = ("name", "args")
@@ -39,6 +41,7 @@ class Action:
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
     def __hash__(self) -> int: ...
+    def __replace__(self, *, name: str | None = None, args: Iterable[str] | None = None) -> Action: ...
     def __reduce__(self) -> tuple[type[Action], tuple[str, tuple[str, ...]]]: ...
 
 @final
@@ -186,3 +189,7 @@ class Interpreter:
     def interpret_async(self, scene: Scene, instruction: str) -> Awaitable[dict[str, Any]]: ...
 
 def run_cli(argv: list[str]) -> int: ...
+
+# For the test suite only: panics in Rust ("held", "detached" or "async"), to show that a panic
+# becomes `pyo3_runtime.PanicException`, never an abort.
+def _panic_for_tests(place: str) -> Any: ...

@@ -2,7 +2,9 @@
 //! dataclass, because a plan reaches Python as one `Action` per distinct step and a tuple of
 //! references to them, built in one pass with the GIL held: a frozen dataclass costs about
 //! 0.5 µs a construction, which was half of what `vilain.plan` added to a small problem's
-//! planning time. Behaves as the dataclass did: `name`, `args`, `==`, `hash`, `repr`, pickling.
+//! planning time. It keeps what the dataclass gave (`name`, `args`, `==`, `hash`, `repr`,
+//! pickling, `__match_args__`, weak references) and `copy.replace` (Python 3.13); it is not a
+//! dataclass, so `dataclasses.replace` and `dataclasses.asdict` do not reach into it.
 
 use crate::source::type_error;
 use pyo3::basic::CompareOp;
@@ -11,7 +13,7 @@ use pyo3::types::{PyString, PyTuple};
 
 /// One plan step: the action's name and its arguments (object names). `str(a)` is the step as
 /// a plan file writes it, `(move d1 peg1 peg2)`.
-#[pyclass(module = "vilain._vilain", name = "Action", frozen)]
+#[pyclass(module = "vilain._vilain", name = "Action", frozen, weakref)]
 pub struct Action {
     name: Py<PyString>,
     args: Py<PyTuple>,
@@ -95,6 +97,20 @@ impl Action {
 
     fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
         (self.name.clone_ref(py), self.args.clone_ref(py)).into_pyobject(py)?.hash()
+    }
+
+    /// `copy.replace(action, name=..., args=...)` (Python 3.13): a new Action with those fields.
+    #[pyo3(signature = (*, name = None, args = None))]
+    fn __replace__(
+        &self,
+        py: Python<'_>,
+        name: Option<Bound<'_, PyAny>>,
+        args: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Action::new(
+            name.unwrap_or_else(|| self.name.bind(py).clone().into_any()),
+            args.unwrap_or_else(|| self.args.bind(py).clone().into_any()),
+        )
     }
 
     /// Pickling and `copy`: rebuilt from `(name, args)`.

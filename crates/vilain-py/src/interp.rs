@@ -411,7 +411,7 @@ impl Interpreter {
     ) -> PyResult<Bound<'py, PyAny>> {
         let inner = self.inner.clone();
         pyo3_async_runtimes::tokio::future_into_py(py, async move {
-            let out = inner.interpret(&scene, &instruction).await;
+            let out = crate::panics::caught(async move { inner.interpret(&scene, &instruction).await }).await?;
             Python::attach(|py| match out {
                 Ok(i) => Ok(pythonize::pythonize(py, &interpretation_json(&i))?.unbind()),
                 Err(e) => Err(interpret_fail(&e).into_py(py)),

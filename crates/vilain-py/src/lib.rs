@@ -5,9 +5,12 @@
 //! serde ([`pythonize`]), which the pure-Python package `python/vilain` wraps in typed classes.
 //! So a field added to a core report reaches Python without a change here.
 //!
-//! Modules: [`args`] (arguments pyo3 converts, each named in its `TypeError`), [`action`] (`vilain.Action`, the one result type made here: see its note), [`source`] (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain,
-//! Problem, check, plan, validate), [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and
-//! async), [`cli`] (the `vilain` command), [`errors`] (failure kinds → `vilain.errors`).
+//! Modules: [`args`] (the arguments pyo3 converts, each named in its `TypeError`), [`source`]
+//! (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain, Problem, check,
+//! plan, validate), [`action`] (`vilain.Action`, the one result type made here: see its note),
+//! [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and async), [`cli`] (the `vilain`
+//! command), [`errors`] (failure kinds → `vilain.errors`), [`panics`] (a panic in an
+//! async task caught as in a call, and a panic on purpose for the tests).
 //!
 //! May depend on: pyo3, pyo3-async-runtimes (tokio), pythonize, the workspace crates. Never:
 //! planning, checking or prompting logic of its own. A panic in Rust code becomes pyo3's
@@ -18,6 +21,7 @@ mod args;
 mod cli;
 mod errors;
 mod interp;
+mod panics;
 mod pddl_api;
 mod source;
 
@@ -44,6 +48,7 @@ fn _vilain(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<interp::Llm>()?;
     m.add_class::<interp::Interpreter>()?;
     m.add_function(wrap_pyfunction!(cli::run_cli, m)?)?;
+    m.add_function(wrap_pyfunction!(panics::_panic_for_tests, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
