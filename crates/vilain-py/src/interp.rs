@@ -97,8 +97,11 @@ impl Knowledge {
         #[pyo3(from_py_with = args::toml_text)] text: String,
         #[pyo3(from_py_with = args::base_dir)] base_dir: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let inner = vilain_core::Knowledge::from_toml(&text, "<knowledge>", base_dir.unwrap_or_default())
-            .map_err(|e| knowledge_fail(&e))
+        let inner = py
+            .detach(move || {
+                vilain_core::Knowledge::from_toml(&text, "<knowledge>", base_dir.unwrap_or_default())
+                    .map_err(|e| knowledge_fail(&e))
+            })
             .or_raise(py)?;
         Ok(Knowledge { inner })
     }
@@ -137,12 +140,18 @@ impl Knowledge {
 
     /// The PDDL objects the file's rules make from a scene: `(name, type)`, type `None` when
     /// untyped. The core's object estimator, no LLM.
-    fn objects(&self, #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene) -> Vec<(String, Option<String>)> {
-        vilain_core::estimate::objects::estimate(&scene, &self.inner)
-            .objects
-            .into_iter()
-            .map(|o| (o.name, o.ty))
-            .collect()
+    fn objects(
+        &self,
+        py: Python<'_>,
+        #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene,
+    ) -> Vec<(String, Option<String>)> {
+        py.detach(|| {
+            vilain_core::estimate::objects::estimate(&scene, &self.inner)
+                .objects
+                .into_iter()
+                .map(|o| (o.name, o.ty))
+                .collect()
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -187,16 +196,21 @@ impl Scene {
         }
         let inner = vilain_core::Scene { image_size: image_size.map(|(w, h)| [w, h]), detections: out };
         // The core's rules for a box (finite, ordered, inside the image, a phrase), as `Scene.load`.
-        inner.validate("<detections>").map_err(|e| scene_fail(&e)).or_raise(py)?;
+        let inner = py
+            .detach(move || inner.validate("<detections>").map(|()| inner).map_err(|e| scene_fail(&e)))
+            .or_raise(py)?;
         Ok(Scene { inner })
     }
 
     /// From JSON text: ProDG's `annotated_bboxes` layout or `{"detections": [...]}`.
     #[staticmethod]
     fn from_json(py: Python<'_>, #[pyo3(from_py_with = args::json_text)] text: String) -> PyResult<Self> {
-        let inner = vilain_core::Scene::from_json(&text, "<scene>")
-            .and_then(|scene| scene.validate("<scene>").map(|()| scene))
-            .map_err(|e| scene_fail(&e))
+        let inner = py
+            .detach(move || {
+                vilain_core::Scene::from_json(&text, "<scene>")
+                    .and_then(|scene| scene.validate("<scene>").map(|()| scene))
+                    .map_err(|e| scene_fail(&e))
+            })
             .or_raise(py)?;
         Ok(Scene { inner })
     }
