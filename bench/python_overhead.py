@@ -300,7 +300,10 @@ def threads(tasks: list[tuple[str, Path, Path]], seconds: float, trials: int) ->
         ratio[side] = statistics.median(a / b for a, b in zip(one, two))
         rates = plans / statistics.median(one), plans / statistics.median(two)
         print(f"| {label} | {rates[0]:.0f} | {rates[1]:.0f} | {ratio[side]:.2f} |")
-    print(f"\nthroughput ratio {ratio['python']:.2f} (goal ≥ 1.8 on 2 free cores)\n")
+    for side in run:
+        trial_ratios = " ".join(f"{a / b:.2f}" for a, b in zip(times[side, 1], times[side, 2]))
+        print(f"\n{side} trials' ratios: {trial_ratios}", end="")
+    print(f"\n\nthroughput ratio {ratio['python']:.2f} (goal ≥ 1.8 on 2 free cores)\n")
 
 
 def main() -> int:
