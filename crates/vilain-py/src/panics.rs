@@ -2,10 +2,14 @@
 //! becomes pyo3's `PanicException`; one in an async task is caught here, by [`caught`], so that
 //! it reaches Python the same way (pyo3-async-runtimes alone makes it a `RustPanic` with no
 //! message). Known defect: after a panic on a tokio thread, the interpreter's exit can still
-//! crash (a tokio thread frees a Python object while Python finalizes: 2-4 runs in 40 here,
-//! with or without this catch; panicking inside the awaited task instead, with `catch_unwind`,
-//! made it 12 in 60). pyo3-async-runtimes has no runtime shutdown to order the two
-//! (PyO3/pyo3-async-runtimes#40). `_panic_for_tests` panics on purpose, for the tests.
+//! crash, in 2-4 runs of 40 here, with or without this catch (a `catch_unwind` inside the awaited
+//! task instead made it 12 in 60; async calls that return or raise: 0 in 40). A symbolized
+//! backtrace shows where: pyo3-async-runtimes completes the asyncio future from a tokio blocking
+//! thread (`set_result` → `call_soon_threadsafe`, GIL held); the event loop resumes, the program
+//! ends and Python finalizes while that thread is still inside the call, and a thread that takes
+//! the GIL during finalization is ended by Python (`PyThread_exit_thread`, 3.11), unwinding
+//! through Rust frames that free Python objects. pyo3-async-runtimes has no shutdown to order the
+//! two (PyO3/pyo3-async-runtimes#40). `_panic_for_tests` panics on purpose, for the tests.
 
 use pyo3::panic::PanicException;
 use pyo3::prelude::*;
