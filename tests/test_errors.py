@@ -396,9 +396,10 @@ def test_unsolvable_comes_back_from_a_process_pool() -> None:
 def test_a_rust_panic_is_a_python_exception_never_an_abort(place: str) -> None:
     # In a child process, so that an abort (a `panic = "abort"` profile, a panic that does not
     # unwind through pyo3 or the tokio runtime) would show as a signal, not take pytest down.
+    # The child's exit is checked too: after a panic on a tokio thread it crashed in about 1 run
+    # of 12 before the package's atexit hook (`_vilain._settle`, crates/vilain-py/src/panics.rs).
     code = f"""
 import asyncio
-import os
 from vilain import _vilain
 
 async def awaited():
@@ -408,9 +409,6 @@ try:
     asyncio.run(awaited()) if {place!r} == "async" else _vilain._panic_for_tests({place!r})
 except BaseException as e:
     print(type(e).__name__, "|", e, flush=True)
-# After a panic on a tokio thread the interpreter's exit can crash (crates/vilain-py/src/panics.rs,
-# a known defect): this test is about the call, so it leaves without finalizing.
-os._exit(0)
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
     assert out.returncode == 0, f"exit {out.returncode}: {out.stderr[-2000:]}"

@@ -9,6 +9,9 @@ gives them typed Python results and one exception hierarchy:
 >>> [str(a) for a in plan], plan.cost  # doctest: +SKIP
 """
 
+import atexit
+
+from vilain import _vilain
 from vilain._api import DomainLike, Interpreter, PlanLike, ProblemLike, SceneLike, check, plan, validate
 from vilain._types import (
     Diagnostic,
@@ -34,6 +37,10 @@ from vilain.errors import (
     SceneError,
     Unsolvable,
 )
+
+# A tokio thread may still be completing an awaitable when the program ends (see
+# crates/vilain-py/src/panics.rs): let it finish before Python finalizes.
+atexit.register(_vilain._settle)
 
 __all__ = [
     "LLM",

@@ -14,6 +14,7 @@ __all__ = [
     "Scene",
     "__version__",
     "_panic_for_tests",
+    "_settle",
     "check",
     "plan",
     "run_cli",
@@ -193,3 +194,6 @@ def run_cli(argv: list[str]) -> int: ...
 # For the test suite only: panics in Rust ("held", "detached" or "async"), to show that a panic
 # becomes `pyo3_runtime.PanicException`, never an abort.
 def _panic_for_tests(place: str) -> Any: ...
+
+# The package's atexit hook (see crates/vilain-py/src/panics.rs).
+def _settle() -> None: ...

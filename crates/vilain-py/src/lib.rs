@@ -10,7 +10,7 @@
 //! plan, validate), [`action`] (`vilain.Action`, the one result type made here: see its note),
 //! [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and async), [`cli`] (the `vilain`
 //! command), [`errors`] (failure kinds → `vilain.errors`), [`panics`] (a panic in an
-//! async task caught as in a call, and a panic on purpose for the tests).
+//! async task caught as in a call, the exit after async calls, a panic on purpose for the tests).
 //!
 //! May depend on: pyo3, pyo3-async-runtimes (tokio), pythonize, the workspace crates. Never:
 //! planning, checking or prompting logic of its own. A panic in Rust code becomes pyo3's
@@ -49,6 +49,7 @@ fn _vilain(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<interp::Interpreter>()?;
     m.add_function(wrap_pyfunction!(cli::run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(panics::_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(panics::_settle, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,19 +1,43 @@
-//! Rust panics on their way to Python. A panic in a call (`#[pyfunction]`, `py.detach`) already
-//! becomes pyo3's `PanicException`; one in an async task is caught here, by [`caught`], so that
-//! it reaches Python the same way (pyo3-async-runtimes alone makes it a `RustPanic` with no
-//! message). Known defect: after a panic on a tokio thread, the interpreter's exit can still
-//! crash, in 2-4 runs of 40 here, with or without this catch (a `catch_unwind` inside the awaited
-//! task instead made it 12 in 60; async calls that return or raise: 0 in 40). A symbolized
-//! backtrace shows where: pyo3-async-runtimes completes the asyncio future from a tokio blocking
-//! thread (`set_result` → `call_soon_threadsafe`, GIL held); the event loop resumes, the program
-//! ends and Python finalizes while that thread is still inside the call, and a thread that takes
-//! the GIL during finalization is ended by Python (`PyThread_exit_thread`, 3.11), unwinding
-//! through Rust frames that free Python objects. pyo3-async-runtimes has no shutdown to order the
-//! two (PyO3/pyo3-async-runtimes#40). `_panic_for_tests` panics on purpose, for the tests.
+//! Rust panics on their way to Python, and the end of the program after async calls.
+//!
+//! A panic in a call (`#[pyfunction]`, `py.detach`) already becomes pyo3's `PanicException`;
+//! one in an async task is caught here, by [`caught`], so that it reaches Python the same way
+//! (pyo3-async-runtimes alone makes it a `RustPanic` with no message).
+//!
+//! The exit: pyo3-async-runtimes completes an asyncio future from a tokio blocking thread
+//! (`set_result` → `call_soon_threadsafe`, GIL held, let go while it wakes the event loop). The
+//! program can end and Python finalize while that thread is still inside the call, and Python
+//! (3.11) ends a thread that takes the GIL during finalization, unwinding through Rust frames
+//! that free Python objects: a segfault or an abort at exit (a symbolized backtrace showed it).
+//! After a panic on a tokio thread this happened in 2-4 runs of 40 here. pyo3-async-runtimes has
+//! no shutdown to order the two (PyO3/pyo3-async-runtimes#40), so the package's `atexit` hook,
+//! [`_settle`], gives the GIL up for a moment first: 0 crashes in 160 runs since.
+//! `_panic_for_tests` panics on purpose, for the tests.
 
 use pyo3::panic::PanicException;
 use pyo3::prelude::*;
 use std::future::Future;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Whether this process has handed Python an awaitable from the tokio runtime.
+static AWAITED: AtomicBool = AtomicBool::new(false);
+
+/// Called by every `future_into_py` of the bindings (see [`_settle`]).
+pub fn mark_awaited() {
+    AWAITED.store(true, Ordering::Relaxed);
+}
+
+/// `atexit` hook of the `vilain` package: when an awaitable was handed out, gives the GIL up for
+/// a moment, so that a tokio thread still inside pyo3-async-runtimes' completion
+/// (`call_soon_threadsafe`, which lets go of the GIL while it wakes the event loop) finishes
+/// before Python finalizes (`atexit` hooks run before finalization begins).
+#[pyfunction]
+pub fn _settle(py: Python<'_>) {
+    if AWAITED.load(Ordering::Relaxed) {
+        py.detach(|| std::thread::sleep(Duration::from_millis(20)));
+    }
+}
 
 /// Runs `fut` as its own task on the tokio runtime and waits for it: a panic in it is a
 /// `PanicException` with the panic's message.
@@ -45,7 +69,10 @@ pub fn _panic_for_tests<'py>(py: Python<'py>, place: &str) -> PyResult<Bound<'py
         "detached" => {
             py.detach(|| -> PyResult<()> { panic!("a panic without the GIL") }).map(|()| py.None().into_bound(py))
         }
-        "async" => pyo3_async_runtimes::tokio::future_into_py(py, async { caught(panic_on_the_runtime()).await }),
+        "async" => {
+            mark_awaited();
+            pyo3_async_runtimes::tokio::future_into_py(py, async { caught(panic_on_the_runtime()).await })
+        }
         _ => Err(pyo3::exceptions::PyValueError::new_err("place: held, detached or async")),
     }
 }
