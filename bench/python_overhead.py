@@ -133,11 +133,11 @@ def warm(d: Path, p: Path) -> tuple[vilain.Domain, vilain.Problem]:
     return dom, prob
 
 
-def overhead(tasks: list[tuple[str, Path, Path]], reps: int) -> None:
+def overhead(exe: Path, tasks: list[tuple[str, Path, Path]], reps: int) -> None:
     """Python's `vilain.plan` against the Rust library in a process of its own, one call each
     in turn (Rust, Python, Rust, ...), so that a change in the machine's speed falls on both
     sides: run one after the other, the two sides' medians swung by 30-50 % here, both ways."""
-    server = RustServer(rust_example(), tasks)
+    server = RustServer(exe, tasks)
 
     def rows() -> Iterator[tuple[str, float, float]]:
         for k, (name, d, p) in enumerate(tasks):
@@ -332,8 +332,9 @@ def main() -> int:
         STAT = min
     tasks = problems()
     print(f"vilain {vilain.__version__}, Python {sys.version.split()[0]}\n")
+    exe = rust_example()  # built before the pinning, on every core
     with one_cpu():
-        overhead(tasks, args.reps)
+        overhead(exe, tasks, args.reps)
         in_call(tasks, args.reps)
     if not args.skip_up:
         versus_up(tasks)

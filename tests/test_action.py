@@ -22,6 +22,8 @@ def test_fields_str_and_repr() -> None:
     assert str(a) == "(move d1 peg1 peg2)"
     assert repr(a) == "Action(name='move', args=('d1', 'peg1', 'peg2'))"
     assert str(vilain.Action("noop", ())) == "(noop)"
+    # Any str prints as given, a lone surrogate (from a file read with surrogateescape) included.
+    assert str(vilain.Action("pick\udcff", ("x",))) == "(pick\udcff x)"
 
 
 def test_equality_and_hash_are_by_value() -> None:

@@ -126,6 +126,25 @@ def test_async_llm_error_raises_in_the_awaiting_task() -> None:
         asyncio.run(interp.interpret_async(scene(), INSTRUCTION))
 
 
+def test_cancelling_interpret_async_stops_its_llm_requests(mock_llm: MockLlm) -> None:
+    # A server that is slow and then fails with a retryable status: uncancelled, the client
+    # would retry. Cancelled (a timeout), the work must stop: no retry reaches the server.
+    mock_llm.delay_s = 0.5
+    mock_llm.script = [(500, "busy")] * 5
+    llm = vilain.LLM("mock-model", base_url=mock_llm.base_url, api_key=KEY, max_attempts=3)
+    interp = vilain.Interpreter(
+        COOKING / "domain.pddl", ROOT / "knowledge" / "cooking.toml", llm, exclude_examples=["problem1"]
+    )
+
+    async def cancelled_then_wait() -> None:
+        with pytest.raises(asyncio.TimeoutError):
+            await asyncio.wait_for(interp.interpret_async(scene(), INSTRUCTION), 0.2)
+        await asyncio.sleep(3.0)  # longer than the server's delay plus the client's retry backoff
+
+    asyncio.run(cancelled_then_wait())
+    assert len(mock_llm.requests) == 1, [r.path for r in mock_llm.requests]
+
+
 def test_http_error_status_is_kept(mock_llm: MockLlm) -> None:
     mock_llm.script = [(401, "invalid api key")]
     with pytest.raises(vilain.LlmError) as e:

@@ -64,14 +64,12 @@ impl Action {
         ("name", "args")
     }
 
-    fn __str__(&self, py: Python<'_>) -> PyResult<String> {
-        let mut s = format!("({}", self.name.bind(py).to_cow()?);
-        for a in self.args.bind(py).iter() {
-            s.push(' ');
-            s.push_str(&a.cast::<PyString>()?.to_cow()?);
-        }
-        s.push(')');
-        Ok(s)
+    /// Joined by Python itself, so that any `str` (lone surrogates included) prints as given.
+    fn __str__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let words: Vec<Bound<'py, PyAny>> =
+            std::iter::once(self.name.bind(py).as_any().clone()).chain(self.args.bind(py)).collect();
+        let body = PyString::new(py, " ").call_method1("join", (words,))?;
+        PyString::new(py, "(").add(body)?.add(")")
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {

@@ -2,7 +2,7 @@
 //!
 //! A panic in a call (`#[pyfunction]`, `py.detach`) already becomes pyo3's `PanicException`;
 //! one in an async task is caught here, by [`caught`], so that it reaches Python the same way
-//! (pyo3-async-runtimes alone makes it a `RustPanic` with no message).
+//! (pyo3-async-runtimes alone makes it its own `RustPanic`).
 //!
 //! The exit: pyo3-async-runtimes completes an asyncio future from a tokio blocking thread
 //! (`set_result` → `call_soon_threadsafe`, GIL held, let go while it wakes the event loop). The
@@ -40,13 +40,16 @@ pub fn _settle(py: Python<'_>) {
 }
 
 /// Runs `fut` as its own task on the tokio runtime and waits for it: a panic in it is a
-/// `PanicException` with the panic's message.
+/// `PanicException` with the panic's message. Dropping the returned future (the asyncio future
+/// was cancelled: pyo3-async-runtimes then drops ours) aborts the task, as dropping `fut` itself
+/// would have: a spawned task otherwise runs on, its LLM requests and retries included.
 pub async fn caught<F>(fut: F) -> PyResult<F::Output>
 where
     F: Future + Send + 'static,
     F::Output: Send + 'static,
 {
-    tokio::spawn(fut).await.map_err(|e| {
+    let mut task = AbortOnDrop(tokio::spawn(fut));
+    (&mut task.0).await.map_err(|e| {
         let message = match e.try_into_panic() {
             Ok(payload) => payload
                 .downcast_ref::<&str>()
@@ -57,6 +60,15 @@ where
         };
         PanicException::new_err(message)
     })
+}
+
+/// A task that is aborted when its handle is dropped (a no-op once it has finished).
+struct AbortOnDrop<T>(tokio::task::JoinHandle<T>);
+
+impl<T> Drop for AbortOnDrop<T> {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
 }
 
 /// Panics, on purpose, where the bindings run Rust code: `"held"` with the GIL held,
