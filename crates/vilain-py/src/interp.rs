@@ -424,9 +424,8 @@ impl Interpreter {
         #[pyo3(from_py_with = args::instruction)] instruction: String,
     ) -> PyResult<Bound<'py, PyAny>> {
         let inner = self.inner.clone();
-        crate::panics::mark_awaited();
-        pyo3_async_runtimes::tokio::future_into_py(py, async move {
-            let out = crate::panics::caught(async move { inner.interpret(&scene, &instruction).await }).await?;
+        crate::panics::awaitable(py, async move {
+            let out = inner.interpret(&scene, &instruction).await;
             Python::attach(|py| match out {
                 Ok(i) => Ok(pythonize::pythonize(py, &interpretation_json(&i))?.unbind()),
                 Err(e) => Err(interpret_fail(&e).into_py(py)),

@@ -23,9 +23,15 @@ use std::time::Duration;
 /// Whether this process has handed Python an awaitable from the tokio runtime.
 static AWAITED: AtomicBool = AtomicBool::new(false);
 
-/// Called by every `future_into_py` of the bindings (see [`_settle`]).
-pub fn mark_awaited() {
+/// Every awaitable the bindings hand out: `fut` as a task on the tokio runtime, a panic in it
+/// caught ([`caught`]), and the exit settled after it ([`_settle`]).
+pub fn awaitable<'py, F, T>(py: Python<'py>, fut: F) -> PyResult<Bound<'py, PyAny>>
+where
+    F: Future<Output = PyResult<T>> + Send + 'static,
+    T: for<'a> IntoPyObject<'a> + Send + 'static,
+{
     AWAITED.store(true, Ordering::Relaxed);
+    pyo3_async_runtimes::tokio::future_into_py(py, async move { caught(fut).await? })
 }
 
 /// `atexit` hook of the `vilain` package: when an awaitable was handed out, gives the GIL up for
@@ -43,7 +49,7 @@ pub fn _settle(py: Python<'_>) {
 /// `PanicException` with the panic's message. Dropping the returned future (the asyncio future
 /// was cancelled: pyo3-async-runtimes then drops ours) aborts the task, as dropping `fut` itself
 /// would have: a spawned task otherwise runs on, its LLM requests and retries included.
-pub async fn caught<F>(fut: F) -> PyResult<F::Output>
+async fn caught<F>(fut: F) -> PyResult<F::Output>
 where
     F: Future + Send + 'static,
     F::Output: Send + 'static,
@@ -73,7 +79,7 @@ impl<T> Drop for AbortOnDrop<T> {
 
 /// Panics, on purpose, where the bindings run Rust code: `"held"` with the GIL held,
 /// `"detached"` inside `py.detach` (where the real work runs), `"async"` in a task on the tokio
-/// runtime, through [`caught`] as `interpret_async` runs. Nothing in the package calls it.
+/// runtime, through [`awaitable`] as `interpret_async` runs. Nothing in the package calls it.
 #[pyfunction]
 pub fn _panic_for_tests<'py>(py: Python<'py>, place: &str) -> PyResult<Bound<'py, PyAny>> {
     match place {
@@ -81,10 +87,10 @@ pub fn _panic_for_tests<'py>(py: Python<'py>, place: &str) -> PyResult<Bound<'py
         "detached" => {
             py.detach(|| -> PyResult<()> { panic!("a panic without the GIL") }).map(|()| py.None().into_bound(py))
         }
-        "async" => {
-            mark_awaited();
-            pyo3_async_runtimes::tokio::future_into_py(py, async { caught(panic_on_the_runtime()).await })
-        }
+        "async" => awaitable(py, async {
+            panic_on_the_runtime().await;
+            Ok(())
+        }),
         _ => Err(pyo3::exceptions::PyValueError::new_err("place: held, detached or async")),
     }
 }
