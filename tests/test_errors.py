@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import copy
 import multiprocessing
+import os
 import pickle
 import re
 import subprocess
@@ -396,8 +397,7 @@ def test_unsolvable_comes_back_from_a_process_pool() -> None:
 def test_a_rust_panic_is_a_python_exception_never_an_abort(place: str) -> None:
     # In a child process, so that an abort (a `panic = "abort"` profile, a panic that does not
     # unwind through pyo3 or the tokio runtime) would show as a signal, not take pytest down.
-    # The child's exit is checked too: after a panic on a tokio thread it crashed in about 1 run
-    # of 12 before the package's atexit hook (`_vilain._settle`, crates/vilain-py/src/panics.rs).
+    # The child's exit is checked too (see the next test).
     code = f"""
 import asyncio
 from vilain import _vilain
@@ -413,3 +413,63 @@ except BaseException as e:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
     assert out.returncode == 0, f"exit {out.returncode}: {out.stderr[-2000:]}"
     assert out.stdout.startswith("PanicException | a panic"), out.stdout + out.stderr
+
+
+def test_the_program_ends_cleanly_after_a_tokio_thread_completed_an_awaitable() -> None:
+    # A tokio thread completes the asyncio future and may still be inside Python as the program
+    # ends; a thread that enters Python during finalization is unwound through the Rust frames
+    # (an abort at exit). crates/vilain-py/src/runtime.rs orders the two through the package's
+    # atexit hook. Each child ends right after its await, the moment the race needs, under the
+    # conditions that made the race most frequent here: every core busy, the panic's backtrace
+    # printed (RUST_BACKTRACE=1), stderr not read. So, without the hook, 20 of 30 children
+    # aborted on this 2-core machine; with it, none of 30.
+    code = """
+import asyncio
+from vilain import _vilain
+
+async def awaited():
+    try:
+        await _vilain._panic_for_tests("async")
+    except BaseException as e:
+        print(type(e).__name__, flush=True)
+
+asyncio.run(awaited())
+"""
+    env = dict(os.environ, RUST_BACKTRACE="1")
+    spinners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(os.cpu_count() or 2)]
+    try:
+        for run in range(20):
+            out = subprocess.run(
+                [sys.executable, "-c", code],
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+                text=True,
+                env=env,
+                timeout=60,
+                check=False,
+            )
+            assert (out.returncode, out.stdout) == (0, "PanicException\n"), f"run {run}: exit {out.returncode}"
+    finally:
+        for spinner in spinners:
+            spinner.kill()
+            spinner.wait()
+
+
+def test_no_async_call_starts_once_the_program_is_ending() -> None:
+    # After the atexit hook has closed Python to the runtime's threads, an awaitable's result could
+    # never be delivered: starting one is a RuntimeError, not an await that waits for ever.
+    code = """
+import asyncio
+from vilain import _vilain
+
+async def awaited():
+    await _vilain._panic_for_tests("async")
+
+_vilain._settle()
+try:
+    asyncio.run(awaited())
+except RuntimeError as e:
+    print(e, flush=True)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    assert (out.returncode, out.stdout) == (0, "the program is ending: no new async call can start\n"), out.stderr

@@ -38,8 +38,8 @@ from vilain.errors import (
     Unsolvable,
 )
 
-# A tokio thread may still be completing an awaitable when the program ends (see
-# crates/vilain-py/src/panics.rs): let it finish before Python finalizes.
+# No tokio thread may enter Python once it finalizes (crates/vilain-py/src/runtime.rs): this
+# hook waits for those inside to leave and keeps the others out.
 atexit.register(_vilain._settle)
 
 __all__ = [

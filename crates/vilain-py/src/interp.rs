@@ -1,7 +1,7 @@
 //! `vilain.Knowledge`, `vilain.Scene`, `vilain.LLM` and `vilain.Interpreter`: thin handles on the
 //! `vilain-core` types. `interpret` blocks on the shared tokio runtime with the GIL released;
-//! `interpret_async` hands the same future to asyncio (`pyo3-async-runtimes`), so an `await`
-//! is a tokio task, not a thread.
+//! `interpret_async` hands the same future to asyncio ([`crate::runtime::awaitable`]), so an
+//! `await` is a tokio task, not a thread.
 
 use crate::args;
 use crate::errors::{Fail, IntoPyResult, Kind};
@@ -408,7 +408,7 @@ impl Interpreter {
         #[pyo3(from_py_with = args::instruction)] instruction: String,
     ) -> PyResult<Bound<'py, PyAny>> {
         let inner = self.inner.clone();
-        let rt = pyo3_async_runtimes::tokio::get_runtime();
+        let rt = crate::runtime::get()?;
         let out = py
             .detach(move || rt.block_on(async move { inner.interpret(&scene, &instruction).await }))
             .map_err(|e| interpret_fail(&e))
@@ -424,12 +424,13 @@ impl Interpreter {
         #[pyo3(from_py_with = args::instruction)] instruction: String,
     ) -> PyResult<Bound<'py, PyAny>> {
         let inner = self.inner.clone();
-        crate::panics::awaitable(py, async move {
+        let work = async move {
             let out = inner.interpret(&scene, &instruction).await;
-            Python::attach(|py| match out {
-                Ok(i) => Ok(pythonize::pythonize(py, &interpretation_json(&i))?.unbind()),
-                Err(e) => Err(interpret_fail(&e).into_py(py)),
-            })
+            out.as_ref().map(interpretation_json).map_err(interpret_fail)
+        };
+        crate::runtime::awaitable(py, work, |py, out| match out {
+            Ok(json) => Ok(pythonize::pythonize(py, &json)?.unbind()),
+            Err(fail) => Err(fail.into_py(py)),
         })
     }
 

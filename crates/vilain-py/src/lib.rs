@@ -9,10 +9,11 @@
 //! (PDDL text, path or parsed object → source file), [`pddl_api`] (Domain, Problem, check,
 //! plan, validate), [`action`] (`vilain.Action`, the one result type made here: see its note),
 //! [`interp`] (Knowledge, Scene, LLM, Interpreter, sync and async), [`cli`] (the `vilain`
-//! command), [`errors`] (failure kinds → `vilain.errors`), [`panics`] (a panic in an
-//! async task caught as in a call, the exit after async calls, a panic on purpose for the tests).
+//! command), [`errors`] (failure kinds → `vilain.errors`), [`runtime`] (the tokio runtime, Rust
+//! futures as asyncio futures, the end of the program after async calls), [`panics`] (a panic's
+//! message, panics on purpose for the tests).
 //!
-//! May depend on: pyo3, pyo3-async-runtimes (tokio), pythonize, the workspace crates. Never:
+//! May depend on: pyo3, tokio, pythonize, the workspace crates. Never:
 //! planning, checking or prompting logic of its own. A panic in Rust code becomes pyo3's
 //! `PanicException`, never an abort (the release profile unwinds).
 
@@ -23,6 +24,7 @@ mod errors;
 mod interp;
 mod panics;
 mod pddl_api;
+mod runtime;
 mod source;
 
 use pyo3::prelude::*;
@@ -49,7 +51,7 @@ fn _vilain(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<interp::Interpreter>()?;
     m.add_function(wrap_pyfunction!(cli::run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(panics::_panic_for_tests, m)?)?;
-    m.add_function(wrap_pyfunction!(panics::_settle, m)?)?;
+    m.add_function(wrap_pyfunction!(runtime::_settle, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
