@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import asyncio
 import json
+import subprocess
+import sys
 from typing import Any
 
 import pytest
@@ -124,6 +126,29 @@ def test_async_llm_error_raises_in_the_awaiting_task() -> None:
     interp = vilain.Interpreter(COOKING / "domain.pddl", ROOT / "knowledge" / "cooking.toml", llm)
     with pytest.raises(vilain.LlmError):
         asyncio.run(interp.interpret_async(scene(), INSTRUCTION))
+
+
+def test_an_awaitable_left_by_a_closed_loop_ends_quietly() -> None:
+    # A future nobody awaited, whose loop is closed when the task finishes: nobody can receive its
+    # result, so it is dropped without a traceback (pyo3-async-runtimes printed "Event loop is
+    # closed"), and the program ends normally. In a child, so that its stderr is its own.
+    domain, knowledge = str(COOKING / "domain.pddl"), str(ROOT / "knowledge" / "cooking.toml")
+    code = f"""
+import asyncio, time, vilain
+from pathlib import Path
+llm = vilain.LLM("m", base_url="http://127.0.0.1:9/v1", max_attempts=1)
+interp = vilain.Interpreter(Path({domain!r}), Path({knowledge!r}), llm)
+scene = vilain.Scene.from_json(open({str(COOKING / "annotated_bboxes" / "problem1.json")!r}).read())
+
+async def start():
+    return interp._native.interpret_async(scene, "Slice the cucumber.")
+
+future = asyncio.run(start())
+time.sleep(1.0)  # the refused connection fails the task well within this
+print(future.done(), flush=True)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    assert (out.returncode, out.stdout, out.stderr) == (0, "False\n", "")
 
 
 def test_cancelling_interpret_async_stops_its_llm_requests(mock_llm: MockLlm) -> None:
