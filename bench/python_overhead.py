@@ -236,7 +236,7 @@ def versus_up(tasks: list[tuple[str, Path, Path]]) -> None:
     print(f"\nmedian speed-up {mu / mv:.0f}x (goal ≥ 100x)\n")
 
 
-def threads(tasks: list[tuple[str, Path, Path]], seconds: float, trials: int) -> None:
+def threads(exe: Path, tasks: list[tuple[str, Path, Path]], seconds: float, trials: int) -> None:
     """The same work both ways: every thread plans all the problems, in the same order from
     its own starting point (so two threads plan different problems at once), the same number
     of rounds; two threads do half the rounds each. The ratio is then time(1) / time(2), with
@@ -277,7 +277,7 @@ def threads(tasks: list[tuple[str, Path, Path]], seconds: float, trials: int) ->
             th.join()
         return time.perf_counter() - t0
 
-    server = RustServer(rust_example(), tasks)
+    server = RustServer(exe, tasks)
     run = {"python": python, "rust": lambda n: server.threads(n, rounds)}
     times: dict[tuple[str, int], list[float]] = {(side, n): [] for side in run for n in (1, 2)}
     try:
@@ -339,7 +339,7 @@ def main() -> int:
     if not args.skip_up:
         versus_up(tasks)
     if not args.skip_threads:
-        threads(tasks, args.threads_s, args.trials)
+        threads(exe, tasks, args.threads_s, args.trials)
     return 0
 
 

@@ -5,8 +5,10 @@ the clean LLM environment) is in tests/support, put on sys.path here."""
 from __future__ import annotations
 
 import shutil
+import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -34,6 +36,13 @@ def wheel_vilain() -> list[str]:
     need(found is not None, "the vilain console script is not installed in this environment")
     assert found is not None
     return [found]
+
+
+def python_child(code: str, **kw: Any) -> subprocess.CompletedProcess[str]:
+    """`code` run by this environment's Python in a process of its own (so that an abort, an
+    exit status or stderr is the child's), output captured as text; `kw` overrides any of that."""
+    options: dict[str, Any] = {"capture_output": True, "text": True, "timeout": 60, "check": False, **kw}
+    return subprocess.run([sys.executable, "-c", code], **options)
 
 
 def section(text: str, name: str) -> str:

@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 import vilain
-from conftest import PRODG, ROOT
+from conftest import PRODG, ROOT, python_child
 from vilain import _vilain
 
 COOKING = PRODG / "cooking" / "domain.pddl"
@@ -393,24 +393,30 @@ def test_unsolvable_comes_back_from_a_process_pool() -> None:
     assert e.value.stats["total_ms"] >= 0
 
 
-@pytest.mark.parametrize("place", ["held", "detached", "async"])
-def test_a_rust_panic_is_a_python_exception_never_an_abort(place: str) -> None:
-    # In a child process, so that an abort (a `panic = "abort"` profile, a panic that does not
-    # unwind through pyo3 or the tokio runtime) would show as a signal, not take pytest down.
-    # The child's exit is checked too (see the next test).
-    code = f"""
+# A child that awaits a task on the tokio runtime that panics (completed on a tokio thread).
+AWAIT_A_PANIC = """
 import asyncio
 from vilain import _vilain
 
 async def awaited():
     await _vilain._panic_for_tests("async")
+"""
 
+
+@pytest.mark.parametrize("place", ["held", "detached", "async"])
+def test_a_rust_panic_is_a_python_exception_never_an_abort(place: str) -> None:
+    # In a child process, so that an abort (a `panic = "abort"` profile, a panic that does not
+    # unwind through pyo3 or the tokio runtime) would show as a signal, not take pytest down.
+    # The child's exit is checked too (see the next test).
+    out = python_child(
+        AWAIT_A_PANIC
+        + f"""
 try:
     asyncio.run(awaited()) if {place!r} == "async" else _vilain._panic_for_tests({place!r})
 except BaseException as e:
     print(type(e).__name__, "|", e, flush=True)
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    )
     assert out.returncode == 0, f"exit {out.returncode}: {out.stderr[-2000:]}"
     assert out.stdout.startswith("PanicException | a panic"), out.stdout + out.stderr
 
@@ -421,32 +427,23 @@ def test_the_program_ends_cleanly_after_a_tokio_thread_completed_an_awaitable() 
     # (an abort at exit). crates/vilain-py/src/runtime.rs orders the two through the package's
     # atexit hook. Each child ends right after its await, the moment the race needs, under the
     # conditions that made the race most frequent here: every core busy, the panic's backtrace
-    # printed (RUST_BACKTRACE=1), stderr not read. So, without the hook, 20 of 30 children
+    # printed (RUST_BACKTRACE=1), stderr not read. So, without the hook, 21 of 30 children
     # aborted on this 2-core machine; with it, none of 30.
-    code = """
-import asyncio
-from vilain import _vilain
-
-async def awaited():
-    try:
-        await _vilain._panic_for_tests("async")
-    except BaseException as e:
-        print(type(e).__name__, flush=True)
-
-asyncio.run(awaited())
+    code = (
+        AWAIT_A_PANIC
+        + """
+try:
+    asyncio.run(awaited())
+except BaseException as e:
+    print(type(e).__name__, flush=True)
 """
+    )
     env = dict(os.environ, RUST_BACKTRACE="1")
     spinners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(os.cpu_count() or 2)]
     try:
         for run in range(20):
-            out = subprocess.run(
-                [sys.executable, "-c", code],
-                stdout=subprocess.PIPE,
-                stderr=subprocess.DEVNULL,
-                text=True,
-                env=env,
-                timeout=60,
-                check=False,
+            out = python_child(
+                code, capture_output=False, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env
             )
             assert (out.returncode, out.stdout) == (0, "PanicException\n"), f"run {run}: exit {out.returncode}"
     finally:
@@ -458,18 +455,14 @@ asyncio.run(awaited())
 def test_no_async_call_starts_once_the_program_is_ending() -> None:
     # After the atexit hook has closed Python to the runtime's threads, an awaitable's result could
     # never be delivered: starting one is a RuntimeError, not an await that waits for ever.
-    code = """
-import asyncio
-from vilain import _vilain
-
-async def awaited():
-    await _vilain._panic_for_tests("async")
-
+    out = python_child(
+        AWAIT_A_PANIC
+        + """
 _vilain._settle()
 try:
     asyncio.run(awaited())
 except RuntimeError as e:
     print(e, flush=True)
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    )
     assert (out.returncode, out.stdout) == (0, "the program is ending: no new async call can start\n"), out.stderr

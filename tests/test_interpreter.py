@@ -5,13 +5,11 @@ from __future__ import annotations
 
 import asyncio
 import json
-import subprocess
-import sys
 from typing import Any
 
 import pytest
 import vilain
-from conftest import PRODG, ROOT, section
+from conftest import PRODG, ROOT, python_child, section
 from mock_llm import MockLlm, Recorded
 
 COOKING = PRODG / "cooking"
@@ -147,7 +145,7 @@ future = asyncio.run(start())
 time.sleep(1.0)  # the refused connection fails the task well within this
 print(future.done(), flush=True)
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    out = python_child(code)
     assert (out.returncode, out.stdout, out.stderr) == (0, "False\n", "")
 
 

@@ -143,10 +143,11 @@ impl Knowledge {
     fn objects(
         &self,
         py: Python<'_>,
-        #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene,
+        #[pyo3(from_py_with = scene_arg)] scene: Bound<'_, Scene>,
     ) -> Vec<(String, Option<String>)> {
+        let scene = &scene.get().inner;
         py.detach(|| {
-            vilain_core::estimate::objects::estimate(&scene, &self.inner)
+            vilain_core::estimate::objects::estimate(scene, &self.inner)
                 .objects
                 .into_iter()
                 .map(|o| (o.name, o.ty))
@@ -247,9 +248,9 @@ impl Scene {
     }
 }
 
-/// A `vilain.Scene` argument (a copy of its detections), or a `TypeError` naming `scene`.
-fn scene_arg(obj: &Bound<'_, PyAny>) -> PyResult<vilain_core::Scene> {
-    Ok(obj.cast::<Scene>().map_err(|_| type_error("scene", "vilain.Scene", obj))?.get().inner.clone())
+/// A `vilain.Scene` argument, or a `TypeError` naming `scene`.
+fn scene_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, Scene>> {
+    Ok(obj.cast::<Scene>().map_err(|_| type_error("scene", "vilain.Scene", obj))?.clone())
 }
 
 /// An OpenAI-compatible Chat Completions client. Unset arguments come from the environment
@@ -344,7 +345,7 @@ fn knowledge_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<vilain_core
 impl Interpreter {
     #[new]
     #[pyo3(signature = (domain, knowledge, llm = None, *, cr_rounds = 2, cot = true, whole = false, k = None,
-        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10, init_from = None))]
+        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10, init_from = String::from("llm")))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -359,7 +360,7 @@ impl Interpreter {
         #[pyo3(from_py_with = args::exclude_examples)] exclude_examples: Vec<String>,
         #[pyo3(from_py_with = args::interpreter_time_limit)] time_limit: f64,
         #[pyo3(from_py_with = args::max_diagnostics)] max_diagnostics: usize,
-        #[pyo3(from_py_with = args::init_from)] init_from: Option<String>,
+        #[pyo3(from_py_with = args::init_from)] init_from: String,
     ) -> PyResult<Self> {
         let d = domain_input(domain, "domain")?;
         let knowledge = knowledge_arg(py, knowledge)?;
@@ -370,9 +371,7 @@ impl Interpreter {
         if !(time_limit.is_finite() && time_limit > 0.0) {
             return Err(PyValueError::new_err(format!("time_limit: {time_limit} is not a number of seconds > 0")));
         }
-        // The Python class `vilain.Interpreter` always passes it; its default is that class's.
-        let init_from = init_from.as_deref().unwrap_or("llm");
-        let init_from = InitPolicy::from_name(init_from).ok_or_else(|| {
+        let init_from = InitPolicy::from_name(&init_from).ok_or_else(|| {
             let known: Vec<&str> = InitPolicy::ALL.iter().map(|p| p.name()).collect();
             PyValueError::new_err(format!("init_from: `{init_from}` is not one of {}", known.join(", ")))
         })?;
@@ -404,13 +403,13 @@ impl Interpreter {
     fn interpret<'py>(
         &self,
         py: Python<'py>,
-        #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene,
+        #[pyo3(from_py_with = scene_arg)] scene: Bound<'py, Scene>,
         #[pyo3(from_py_with = args::instruction)] instruction: String,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let inner = self.inner.clone();
+        let (inner, scene) = (&self.inner, &scene.get().inner);
         let rt = crate::runtime::get()?;
         let out = py
-            .detach(move || rt.block_on(async move { inner.interpret(&scene, &instruction).await }))
+            .detach(|| rt.block_on(inner.interpret(scene, &instruction)))
             .map_err(|e| interpret_fail(&e))
             .or_raise(py)?;
         Ok(pythonize::pythonize(py, &interpretation_json(&out))?)
@@ -420,10 +419,11 @@ impl Interpreter {
     fn interpret_async<'py>(
         &self,
         py: Python<'py>,
-        #[pyo3(from_py_with = scene_arg)] scene: vilain_core::Scene,
+        #[pyo3(from_py_with = scene_arg)] scene: Bound<'py, Scene>,
         #[pyo3(from_py_with = args::instruction)] instruction: String,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let inner = self.inner.clone();
+        // The task outlives this call: it owns its copies.
+        let (inner, scene) = (self.inner.clone(), scene.get().inner.clone());
         let work = async move {
             let out = inner.interpret(&scene, &instruction).await;
             out.as_ref().map(interpretation_json).map_err(interpret_fail)
