@@ -100,32 +100,105 @@ fn paper_mode_matches_vals_verdict_on_every_plain_step_problem() {
     assert_eq!(checked, 300);
 }
 
+/// Generated hanoi problems (K) that name an object their `(:objects ...)` does not declare,
+/// counted on the text alone: the declared names are the words between `(:objects` and the next
+/// `)` (hanoi is untyped), the used ones every argument of every innermost `( ... )` group from
+/// `(:init` on. No parser: a count independent of the checker under test.
+fn hanoi_with_undeclared_objects(generated: &Path) -> Vec<usize> {
+    (1..=100)
+        .filter(|k| {
+            let text = std::fs::read_to_string(generated.join(format!("problem{k}.pddl"))).unwrap();
+            let objects = &text[text.find("(:objects").unwrap() + "(:objects".len()..];
+            let declared: Vec<&str> = objects[..objects.find(')').unwrap()].split_whitespace().collect();
+            let mut used = Vec::new();
+            let rest = &text[text.find("(:init").unwrap()..];
+            for group in rest.split('(').skip(1) {
+                if let Some(end) = group.find(')') {
+                    used.extend(group[..end].split_whitespace().skip(1));
+                }
+            }
+            used.iter().any(|u| !declared.contains(u))
+        })
+        .collect()
+}
+
 /// The default mode's numbers beside the paper's, and every difference accounted for: parts
 /// differ only on the two files that do not parse (blocksworld 36 has a refusal in the middle,
-/// hanoi 35 a stray `<|endofchunk|>`), which score no parts; R_syntax differs only where VAL
-/// checks nothing (hanoi has no `(:types ...)`, so VAL accepts undeclared objects, which the
-/// strict checker rejects) or where VAL's own leniencies apply.
+/// hanoi 35 a stray `<|endofchunk|>`), which score no parts; R_syntax differs only on hanoi,
+/// exactly on the generations that name undeclared objects (hanoi has no `(:types ...)`, so VAL
+/// checks no atom, and the strict checker rejects them); plan verdicts agree on every row.
+///
+/// The expected counts are derived, not read off this code: the paper's reference row
+/// (../shared/prodg-gpt4-plain/README.md, four decimals) times the denominator gives the paper's
+/// numerator (unique, since every denominator here is under 5000), and the default mode's is that
+/// numerator less what paper mode finds in the two files that do not parse, counted by hand.
+/// Denominators: 10 generations times the parts of the ten ground-truth problems, counted on the
+/// files (data/prodg/<domain>/problems/problemN.pddl, N = 1..10):
+///
+/// | domain | objects | init atoms | goal atoms |
+/// |---|---|---|---|
+/// | cooking | 7,7,7,8,8,8,9,8,8,8 = 78 | 7,7,7,10,10,10,13,10,10,10 = 94 | 2,2,2,4,4,4,6,4,4,4 = 36 |
+/// | blocksworld | 5,5,6,6,6,6,7,7,7,7 = 62 | 9,7,10,10,7,8,10,8,9,13 = 91 | 3,3,5,4,4,2,5,4,5,4 = 39 |
+/// | hanoi | 6,7,5,5,10,11,12,13,9,8 = 86 | 18,25,12,12,52,63,75,88,42,33 = 420 | 3,4,2,2,7,8,9,10,6,5 = 56 |
+///
+/// Paper mode on the two files (quirks 2 and 4 of `eval::paper`):
+/// - blocksworld 36 (ground truth 4) lists all six of problem 4's objects as `name - type`
+///   (orange, yellow, blue, purple and red block, robot); it has no `(:goal`, so paper mode reads
+///   no init and no goal from it either. It is incomplete in both modes.
+/// - hanoi 35 (ground truth 4: peg1-3, green_disk1, orange_disk1) declares all five (and an extra
+///   orange_disk2); of problem 4's 12 init atoms its `(:init` holds 8: `(clear peg3)`,
+///   `(on green_disk1 peg1)`, `(on orange_disk1 peg2)`, `(smaller peg1 green_disk1)`,
+///   `(smaller peg2 orange_disk1)`, `(smaller peg2 green_disk1)`, `(smaller peg3 green_disk1)`,
+///   `(smaller peg3 orange_disk1)` (not `(clear green_disk1)`, `(clear orange_disk1)`,
+///   `(smaller orange_disk1 green_disk1)`, `(smaller peg1 orange_disk1)`); its goal holds
+///   neither of problem 4's two goal atoms. Incomplete in both modes.
 #[test]
 fn default_mode_differs_from_the_paper_only_where_explained() {
     let Some(gpt4) = shared("prodg-gpt4-plain") else { return };
-    // Measured by this test (R_syntax, R_plan, R_part O, I, G, R_all).
+    let undeclared = hanoi_with_undeclared_objects(&gpt4.join("hanoi/problems"));
+    // The README says it too: 80 of the 100 hanoi problems name undeclared objects.
+    assert_eq!(undeclared.len(), 80, "{undeclared:?}");
+    // (syntax_ok, plan_ok, objects matched / total, init, goal, all_matched), of 100 problems.
     let want = [
-        ("cooking", [0.60, 0.18, 1.0000, 0.6000, 0.8222, 0.09]),
-        ("blocksworld", [0.72, 0.47, 0.9581, 0.7615, 0.9154, 0.34]),
-        ("hanoi", [0.20, 0.06, 0.8895, 0.3781, 0.0179, 0.00]),
+        // The reference row 0.60, 0.18, 1.0000, 0.6000, 0.8222, 0.09 unchanged (no difference):
+        // 1.0000 * 780 = 780, 0.6000 * 940 = 564, 0.8222 * 360 = 295.99 -> 296.
+        ("cooking", (60, 18, (780, 780), (564, 940), (296, 360), 9)),
+        // Reference 0.72, 0.47, 0.9677, 0.7615, 0.9154, 0.34: 0.9677 * 620 = 599.97 -> 600, less
+        // problem 36's 6 objects = 594; 0.7615 * 910 = 692.97 -> 693; 0.9154 * 390 = 357.01 -> 357.
+        ("blocksworld", (72, 47, (594, 620), (693, 910), (357, 390), 34)),
+        // Reference 1.00, 0.06, 0.8953, 0.3800, 0.0179, 0.00: R_syntax 100 - 80 undeclared = 20;
+        // 0.8953 * 860 = 769.96 -> 770, less problem 35's 5 = 765; 0.3800 * 4200 = 1596, less its
+        // 8 = 1588; 0.0179 * 560 = 10.02 -> 10.
+        ("hanoi", (100 - 80, 6, (765, 860), (1588, 4200), (10, 560), 0)),
     ];
     let mut part_differences = Vec::new();
-    for (domain, want) in want {
+    for (domain, (syntax_ok, plan_ok, objects, init, goal, all_matched)) in want {
         let generated = gpt4.join(domain).join("problems");
         let d = score(domain, &generated, Compat::Default, 10);
         let p = score(domain, &generated, Compat::Paper, 10);
+        let c = &d.metrics.counts;
+        assert_eq!(c.problems, 100, "{domain}");
+        assert_eq!((c.syntax_ok, c.plan_ok, c.all_matched), (syntax_ok, plan_ok, all_matched), "{domain}: {c:?}");
+        assert_eq!((c.objects_matched, c.objects_total), objects, "{domain}: {c:?}");
+        assert_eq!((c.init_matched, c.init_total), init, "{domain}: {c:?}");
+        assert_eq!((c.goal_matched, c.goal_total), goal, "{domain}: {c:?}");
         let m = &d.metrics;
-        let got = [m.r_syntax, m.r_plan, m.r_part_objects, m.r_part_init, m.r_part_goal, m.r_all];
-        for (i, (g, w)) in got.iter().zip(want).enumerate() {
-            let digits = if (2..5).contains(&i) { 1e4 } else { 1e2 };
-            assert_eq!((g * digits).round() / digits, w, "{domain} metric {i}: {got:?}");
-        }
+        let ratio = |(a, b): (usize, usize)| a as f64 / b as f64;
+        assert_eq!(m.r_syntax, syntax_ok as f64 / 100.0, "{domain}");
+        assert_eq!(m.r_plan, plan_ok as f64 / 100.0, "{domain}");
+        assert_eq!(m.r_part_objects, ratio(objects), "{domain}");
+        assert_eq!(m.r_part_init, ratio(init), "{domain}");
+        assert_eq!(m.r_part_goal, ratio(goal), "{domain}");
+        assert_eq!(m.r_all, all_matched as f64 / 100.0, "{domain}");
         for (dr, pr) in d.rows.iter().zip(&p.rows) {
+            assert_eq!(
+                matches!(dr.plan, PlanVerdict::Valid { .. }),
+                matches!(pr.plan, PlanVerdict::Valid { .. }),
+                "{domain} problem{}: plan verdicts {:?} (default) and {:?} (paper)",
+                dr.k,
+                dr.plan,
+                pr.plan
+            );
             if dr.missing != pr.missing {
                 let text = std::fs::read_to_string(generated.join(format!("problem{}.pddl", dr.k))).unwrap();
                 assert!(
@@ -136,15 +209,22 @@ fn default_mode_differs_from_the_paper_only_where_explained() {
                 );
                 part_differences.push(format!("{domain}/problem{}", dr.k));
             }
-            if dr.syntax_ok != pr.syntax_ok {
-                assert!(
-                    pr.syntax_ok && !dr.syntax_ok,
-                    "{domain} problem{}: VAL rejects what the strict checker accepts: {:?}",
-                    dr.k,
-                    pr.codes
-                );
-                assert_eq!(domain, "hanoi", "problem{}: {:?}", dr.k, dr.codes);
-            }
+            let named_undeclared = domain == "hanoi" && undeclared.contains(&dr.k);
+            assert_eq!(
+                (pr.syntax_ok && !dr.syntax_ok),
+                named_undeclared,
+                "{domain} problem{}: paper {}, default {} {:?}",
+                dr.k,
+                pr.syntax_ok,
+                dr.syntax_ok,
+                dr.codes
+            );
+            assert!(
+                !dr.syntax_ok || pr.syntax_ok,
+                "{domain} problem{}: VAL rejects what the strict checker accepts: {:?}",
+                dr.k,
+                pr.codes
+            );
         }
     }
     assert_eq!(part_differences, ["blocksworld/problem36", "hanoi/problem35"]);
