@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -16,8 +17,46 @@ import prodg
 from prereq import need
 from vilain_models import from_json
 
+# What ColorDetector's boxes get wrong in the ten hanoi scenes: a regression pin, as measured at
+# this commit (opencv 4.8.1 and 5.1 give the same boxes). Only the pink and blue disks of one
+# pair per scene go wrong, and which way depends on box widths of 73-82 px that differ by 0-3 px:
+# nothing a person can derive by hand. A detector change that moves them changes these sets, and
+# the pin says so; update them with the reason.
+PAIR = {
+    1: ("pink_disk1", "blue_disk1"),
+    2: ("pink_disk1", "blue_disk1"),
+    5: ("pink_disk2", "blue_disk2"),
+    6: ("pink_disk2", "blue_disk2"),
+    7: ("pink_disk2", "blue_disk2"),
+    8: ("pink_disk2", "blue_disk2"),
+}
+# The blue box is wider by more than 2 %: the init rules order the pair the wrong way round.
+REVERSED = {1, 2, 8}
+# Widths within 2 % (75/74, 74/74, 76/77 px): the init rules order neither, no `smaller` atom.
+NEAR_EQUAL = {5, 6, 7}
+# The goal ("all disks to peg 3") stacks by width, the raw widths even when near-equal (a tie
+# included): the pair stands the wrong way round in the goal tower here, the right way on 7.
+GOAL_SWAPPED = {1, 2, 5, 6, 8}
 
-def test_offline_eval_on_color_boxes(tmp_path: Path) -> None:
+
+def atoms(text: str) -> list[str]:
+    """The innermost `( ... )` groups of a text, whitespace collapsed: the atoms of a section."""
+    return [f"({' '.join(a.split())})" for a in re.findall(r"\(([^()]*)\)", text)]
+
+
+def sections(i: int) -> tuple[list[str], list[str], list[str]]:
+    """Objects, init atoms and goal atoms of ground-truth hanoi problem i, read off the text (hanoi
+    is untyped: the objects are the words of `(:objects ...)`), not through vilain."""
+    text = prodg.truth_pddl("hanoi", i)
+    objects = text[text.index("(:objects") + len("(:objects") :]
+    init = text[text.index("(:init") : text.index("(:goal")]
+    return objects[: objects.index(")")].split(), atoms(init), atoms(text[text.index("(:goal") :])
+
+
+def test_offline_eval_on_color_boxes_regression_pin(tmp_path: Path) -> None:
+    """The run's scores, every one exact, derived by hand from the ground truth and the pinned
+    detector facts above (PAIR, REVERSED, NEAR_EQUAL, GOAL_SWAPPED): the values are a regression
+    pin because those facts are; the arithmetic from them to each score is not."""
     exe = locate.vilain_binary()
     need(exe is not None, "the vilain binary is not built (cargo build -p vilain-cli)")
     assert exe is not None
@@ -54,12 +93,61 @@ def test_offline_eval_on_color_boxes(tmp_path: Path) -> None:
     assert json.loads(scored.stdout)["metrics"] == metrics
     solved = sum(rec["verdict"] == "solved" for rec in records)
     assert metrics["counts"]["plan_ok"] == solved
-    # Measured (BENCHMARKS.md): ColorDetector finds every disk and peg (R_syntax and R_part(O)
-    # 1.0), but its pink and blue disks come out near-equal in width (problems 5, 6, 7: no
-    # `smaller` between them, unsolvable) or reversed (1, 2, 8): R_plan 0.7. A floor, so that a
-    # better detector passes and a worse one fails.
-    assert metrics["r_syntax"] == 1.0 and metrics["r_part_objects"] == 1.0, metrics
-    assert metrics["r_plan"] >= 0.7, metrics
+
+    # Per problem, from the ground truth: every object found; the init loses the pair's
+    # `(smaller pink blue)` (swapped where REVERSED, absent where NEAR_EQUAL); the goal, where
+    # GOAL_SWAPPED, loses the atoms that name either disk of the pair (the one under the lower
+    # disk, the pair's own and the one above: three in each of these towers). Near-equal widths
+    # leave no `smaller` between the pair, so no move puts one on the other: unsolvable. A reversed
+    # pair is consistent in init and goal, so those plan (to the wrong tower).
+    rows = {row["k"]: row for row in json.loads(scored.stdout)["rows"]}
+    verdicts = {rec["k"]: rec["verdict"] for rec in records}
+    totals = {"objects": 0, "init": 0, "goal": 0}
+    lost = {"init": 0, "goal": 0}
+    for i in range(1, 11):
+        objects, init, goal = sections(i)
+        totals["objects"] += len(objects)
+        totals["init"] += len(init)
+        totals["goal"] += len(goal)
+        pink, blue = PAIR.get(i, ("", ""))
+        want_init = [f"(smaller {pink} {blue})"] if i in PAIR else []
+        want_goal = [a for a in goal if i in GOAL_SWAPPED and set(a[1:-1].split()) & {pink, blue}]
+        assert all(a in init for a in want_init), (i, want_init)
+        assert len(want_goal) == (3 if i in GOAL_SWAPPED else 0), (i, want_goal)
+        missing = rows[i]["missing"]
+        assert missing["objects"] == [], (i, missing)
+        assert sorted(missing["init"]) == sorted(want_init), (i, missing)
+        assert sorted(missing["goal"]) == sorted(want_goal), (i, missing)
+        want_extra = [f"(smaller {blue} {pink})"] if i in REVERSED else []
+        assert rows[i]["extra"]["init"] == want_extra, (i, rows[i]["extra"])
+        assert verdicts[i] == ("unsolvable" if i in NEAR_EQUAL else "solved"), (i, verdicts[i])
+        assert rows[i]["complete"] == (i not in PAIR), (i, rows[i])
+        lost["init"] += len(want_init)
+        lost["goal"] += len(want_goal)
+    # Ground truth: objects 6+7+5+5+10+11+12+13+9+8 = 86, init atoms 18+25+12+12+52+63+75+88+42+33
+    # = 420, goal atoms 3+4+2+2+7+8+9+10+6+5 = 56. Lost: 6 init atoms (one on each of 1, 2, 5, 6,
+    # 7, 8), 15 goal atoms (three on each of 1, 2, 5, 6, 8). Unsolvable: 5, 6, 7. Complete: the
+    # four problems outside PAIR (3, 4, 9, 10).
+    assert totals == {"objects": 86, "init": 420, "goal": 56}, totals
+    assert lost == {"init": 6, "goal": 15}, lost
+    assert metrics["counts"] == {
+        "problems": 10,
+        "syntax_ok": 10,
+        "plan_ok": 10 - 3,
+        "objects_matched": 86,
+        "objects_total": 86,
+        "init_matched": 420 - 6,
+        "init_total": 420,
+        "goal_matched": 56 - 15,
+        "goal_total": 56,
+        "all_matched": 4,
+    }, metrics["counts"]
+    assert metrics["r_syntax"] == 1.0, metrics
+    assert metrics["r_plan"] == 7 / 10, metrics
+    assert metrics["r_part_objects"] == 1.0, metrics
+    assert metrics["r_part_init"] == 414 / 420, metrics
+    assert metrics["r_part_goal"] == 41 / 56, metrics
+    assert metrics["r_all"] == 4 / 10, metrics
 
     # A rerun resumes with everything done and detects nothing again.
     stamps = {p.name: p.stat().st_mtime_ns for p in (out / "detections").iterdir()}
