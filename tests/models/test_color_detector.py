@@ -1,19 +1,31 @@
 """ColorDetector on every ProDG blocksworld and hanoi image, and on changed copies of them (other
-light, blur, JPEG quality, size) made here: photos taken the same way but not in the dataset.
+light, blur, JPEG quality, size) that `prodg.perturb` makes from the same images.
 
-The goals of the issue: hanoi boxes recall and precision >= 0.95 at IoU 0.5 against the
+None of these images is held out. The colour prototypes in color_table.toml are medians over the
+object pixels of every ProDG hanoi and blocksworld image. The changed copies are transforms of
+those same images, and the detector was adjusted on them: its white balance on the background was
+added when the warm copy failed, in the same change that added the cool copy, and the prototypes
+were re-read after it. A calibration/held-out split of the images replaces this (issue 20).
+
+The goals of issue 11: hanoi boxes recall and precision >= 0.95 at IoU 0.5 against the
 annotations; what each block or disk rests on equal to the annotations' on >= 18 of 20 problems
 (the offset blocksworld boxes still stack as the ground truth does)."""
 
 from __future__ import annotations
 
+import sys
+
 import cv2
 import numpy as np
 import pytest
-import tomllib
 
 import prodg
 from vilain_models import ColorDetector, ColorTable, Detection
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.9 and 3.10: the same parser, as a package
+    import tomli as tomllib
 
 DETECTOR = ColorDetector()
 
@@ -42,18 +54,45 @@ def score(kind: str | None) -> tuple[prodg.BoxScore, int, list[str]]:
 
 
 def test_prodg_images_meet_the_goals() -> None:
+    """The bars are issue 11's goals (above), not values read off the detector."""
     boxes, right, wrong = score(None)
     assert boxes.recall >= 0.95 and boxes.precision >= 0.95, (boxes.recall, boxes.precision)
     assert right >= 18, wrong
 
 
-# Held-out conditions. The table was never tuned to these; the bar is a little lower than on the
-# dataset itself, and a failure here means the detector leans on one lighting or size.
+# A regression pin: per changed copy, the hanoi boxes matched at IoU 0.5, found and annotated
+# (recall = matched / annotated, precision = matched / found), and the problems whose rests-on
+# relation differs from the annotations'. As measured at this commit, the same with opencv 4.8.1
+# / numpy 1.24.4 (Python 3.9) and opencv 5.1.0 / numpy 2.4.6 (Python 3.11). No bar here has an
+# independent source: the copies come from the images the detector was fitted on (see the module
+# docstring), so they show how its output moves with each change, not how it does on new
+# photos. A change of the detector that moves a value updates the table, with the reason.
+CHANGED_COPIES = {
+    "darker": (85, 86, 86, ["blocksworld7", "blocksworld8"]),
+    "brighter": (86, 86, 86, ["blocksworld8"]),
+    "gamma": (86, 91, 86, ["blocksworld7", "hanoi1", "hanoi6", "hanoi7", "hanoi10"]),
+    "blur": (86, 86, 86, ["blocksworld8"]),
+    "jpeg": (85, 87, 86, ["blocksworld8", "hanoi1"]),
+    "larger": (85, 86, 86, []),
+    "smaller": (85, 86, 86, []),
+    "warm": (86, 86, 86, []),
+    "cool": (85, 87, 86, ["blocksworld8", "hanoi3"]),
+}
+
+
+def test_every_changed_copy_is_pinned() -> None:
+    assert sorted(CHANGED_COPIES) == sorted(prodg.PERTURBATIONS)
+
+
 @pytest.mark.parametrize("kind", prodg.PERTURBATIONS)
-def test_changed_photos_still_work(kind: str) -> None:
+def test_changed_photos_regression_pin(kind: str) -> None:
+    matched, found, annotated, want_wrong = CHANGED_COPIES[kind]
     boxes, right, wrong = score(kind)
-    assert boxes.recall >= 0.88 and boxes.precision >= 0.88, (kind, boxes.recall, boxes.precision)
-    assert right >= 15, (kind, wrong)
+    assert (boxes.true_pos, boxes.found, boxes.truth) == (matched, found, annotated), (kind, boxes)
+    assert boxes.recall == matched / annotated, (kind, boxes.recall)
+    assert boxes.precision == matched / found, (kind, boxes.precision)
+    assert wrong == want_wrong, (kind, wrong)
+    assert right == len(prodg.PROBLEMS) - len(want_wrong) and len(prodg.PROBLEMS) == 20, (kind, right)
 
 
 def test_phrases_without_a_colour_word_find_nothing() -> None:
