@@ -72,9 +72,9 @@ pub fn default_config(time_limit: Option<std::time::Duration>) -> PlannerConfig 
 /// allocation failure aborting the process; the other half is the margin for vectors that
 /// double and for everything else.
 ///
-/// Read with `getrlimit` on every call (a system call, well under a microsecond), so a limit
-/// the process sets later is followed. Reading `/proc/self/limits` instead cost some 15-40 µs a
-/// call, which the Python bindings paid on every `vilain.plan` with the GIL held.
+/// Read with `getrlimit` on every call, so a limit the process sets later is followed: one
+/// system call and no file to read or parse, cheap enough for every `vilain.plan` the Python
+/// bindings make with the GIL held.
 #[cfg(unix)]
 pub fn address_space_memory_limit() -> Option<usize> {
     let mut limit = libc::rlimit { rlim_cur: 0, rlim_max: 0 };

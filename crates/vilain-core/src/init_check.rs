@@ -5,8 +5,8 @@
 //! by their agreement (`agreement`). The disagreements are located warnings for the corrective
 //! re-prompt; see [`crate::refine::feedback`].
 //!
-//! Only when the knowledge file has `[init]` rules and the scene has boxes: without either the
-//! interpreter runs exactly as before.
+//! Only when the knowledge file has `[init]` rules, the scene has boxes and the policy is not
+//! `llm-only`; otherwise the model's init is used unchecked, as in the paper's ViLaIn.
 
 use crate::estimate::geometric_init::{self, Evidence, GeometricInit, InitRules};
 use crate::estimate::objects::Objects;

@@ -63,8 +63,8 @@ pub enum Severity {
 }
 
 /// Codes the interpreter itself gives, beside the [`pddl::Code`]s of the checker and the answer
-/// reader. Stable strings, like pddl's. Their categories, for when `pddl::Code::category()`
-/// lands: `empty-init` is answer extraction, `planner-error` is plan.
+/// reader. Stable strings, like pddl's. They are not `pddl::Code`s, so they have no
+/// [`pddl::Category`]; in its terms `empty-init` is answer extraction and `planner-error` is plan.
 pub mod codes {
     /// The initial-state answer was `(:init)` with nothing in it.
     pub const EMPTY_INIT: &str = "empty-init";
@@ -73,9 +73,9 @@ pub mod codes {
 }
 
 /// One diagnostic, as data. `file` is a bare name (`problem.pddl`, `domain.pddl`,
-/// `<llm answer>`), never a local path; `line` and `column` are 1-based.
-// category: after merge — `pddl::Code::category()` (branch frontend) gives each code its
-// category; until then the evaluation counts by `code`.
+/// `<llm answer>`), never a local path; `line` and `column` are 1-based. It records the code,
+/// not its category: a front-end code's category is `pddl::Code::parse(&code)` then
+/// [`pddl::Code::category`], and the evaluation counts diagnostics by code.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TraceDiagnostic {
     /// The stable code: a [`pddl::Code`] string (`undefined-object`) or one of [`codes`].

@@ -1,10 +1,11 @@
 //! `vilain.Action`: one plan step, a native immutable record. It is made here, not as a Python
 //! dataclass, because a plan reaches Python as one `Action` per distinct step and a tuple of
-//! references to them, built in one pass with the GIL held: a frozen dataclass costs about
-//! 0.5 µs a construction, which was half of what `vilain.plan` added to a small problem's
-//! planning time. It keeps what the dataclass gave (`name`, `args`, `==`, `hash`, `repr`,
-//! pickling, `__match_args__`, weak references) and `copy.replace` (Python 3.13); it is not a
-//! dataclass, so `dataclasses.replace` and `dataclasses.asdict` do not reach into it.
+//! references to them, built in one pass with the GIL held, and a frozen dataclass's
+//! construction runs Python code for each one (about 0.5 µs), a large share of what `vilain.plan`
+//! adds to a small problem's planning time. It has what a dataclass would give (`name`, `args`,
+//! `==`, `hash`, `repr`, pickling, `__match_args__`, weak references) and `copy.replace` (Python
+//! 3.13); it is not a dataclass, so `dataclasses.replace` and `dataclasses.asdict` do not reach
+//! into it.
 
 use crate::source::type_error;
 use pyo3::basic::CompareOp;

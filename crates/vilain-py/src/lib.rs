@@ -30,10 +30,11 @@ mod source;
 use pyo3::prelude::*;
 
 /// mimalloc for everything Rust allocates in the extension (Python objects stay with Python's
-/// allocator). Parsing, grounding and search make many small allocations: under glibc malloc,
-/// malloc and free took about 30% of a small ProDG problem's planning time inside Python, and
-/// a process with threads (any Python program that plans from two) takes glibc's locked paths.
-/// `examples/plan_median.rs`, the Rust side of the comparison, uses the same allocator.
+/// allocator). Parsing, grounding and search make many small allocations, which mimalloc serves
+/// from per-thread heaps, where glibc malloc takes locked paths in a process with threads (any
+/// Python program that plans from two). `examples/plan_median.rs`, the Rust side of the
+/// bindings' benchmark, uses the same allocator, so that the comparison measures the bindings,
+/// not two allocators.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 

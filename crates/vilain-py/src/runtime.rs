@@ -10,12 +10,12 @@
 //! Why not pyo3-async-runtimes' `future_into_py`: the end of the program. It completes the
 //! asyncio future from a tokio thread that may still be inside Python when the program ends, and
 //! Python (3.11) ends a thread that takes the GIL during finalization by unwinding it through the
-//! Rust frames: a segfault or an abort at exit, in 2-4 runs of 40 here after a panic on a tokio
-//! thread (a symbolized backtrace showed it). It has no shutdown that orders the two
-//! (PyO3/pyo3-async-runtimes#40); a sleep in an `atexit` hook only made the race rarer. Here
-//! every entry into Python from a runtime thread holds the read side of [`PYTHON`], and the
-//! package's `atexit` hook ([`_settle`], run before finalization begins) takes the write side
-//! and closes it: it waits for the threads inside Python to leave, and none enters after it.
+//! Rust frames: a segfault or an abort at exit. It has no shutdown that orders the two
+//! (PyO3/pyo3-async-runtimes#40), and a sleep in an `atexit` hook cannot order them either, only
+//! narrow the window. Here every entry into Python from a runtime thread holds the read side of
+//! [`PYTHON`], and the package's `atexit` hook ([`_settle`], run before finalization begins)
+//! takes the write side and closes it: it waits for the threads inside Python to leave, and none
+//! enters after it.
 
 use crate::panics::panic_message;
 use pyo3::exceptions::PyRuntimeError;

@@ -8,7 +8,7 @@
 //! `(on ?d ?from)` all need `(clear ?d)`): that common part is tested once per bucket, and
 //! rejects most buckets before any operator is looked at. Conditions are stored as
 //! `(word, must-be-set, must-be-clear)` triples, one memory stream per bucket, because chasing
-//! each operator's fact lists was most of the search's time on small tasks.
+//! each operator's fact lists would take most of the search's time on small tasks.
 
 use super::masks::{intersect, subtract, word_effects, word_tests, WordEffect, WordTest};
 use crate::task::{Cond, FactId, OpId, Task};

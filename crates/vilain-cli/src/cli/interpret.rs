@@ -83,11 +83,10 @@ pub struct Args {
     json: bool,
 }
 
-/// Whether the user asked for an LLM at all: a flag or one of the OpenAI variables. With none,
-/// `interpret` runs the offline chain instead of failing.
-/// An LLM is configured when a model or a server is named on the command line, or a model in
-/// the environment. A key or a base URL alone (often exported for other tools) names no model:
-/// the offline chain runs, and says that it ignored them.
+/// Whether the user asked for an LLM: `--llm-url` or `--model` on the command line, or a
+/// non-empty `OPENAI_MODEL`. Without one, `interpret` runs the offline chain instead of failing.
+/// `OPENAI_API_KEY` or `OPENAI_BASE_URL` alone (often exported for other tools) names no model,
+/// so it does not count, and the run says that it ignored them (unless `--offline` was given).
 fn llm_requested(args: &Args) -> bool {
     args.llm.llm_url.is_some() || args.llm.model.is_some() || env_set("OPENAI_MODEL")
 }
