@@ -193,7 +193,9 @@ def _chroma(hsv: U8) -> U8:
     """S*V/255 per pixel (rounded down), in uint8: `(x + (x >> 8) + 1) >> 8` is x // 255 for
     every x up to 255*255, without numpy's slower integer division."""
     x = hsv[:, :, 1].astype(np.uint16) * hsv[:, :, 2]
-    return ((x + (x >> 8) + 1) >> 8).astype(np.uint8)
+    # np.asarray names the result's dtype: numpy's stubs type the shifts of a uint16 array by a
+    # Python int as a signed array, and their sum as Any.
+    return np.asarray((x + (x >> 8) + 1) >> 8, dtype=np.uint8)
 
 
 def _histogram(image: U8, channel: int = 0) -> npt.NDArray[np.int64]:
