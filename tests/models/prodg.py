@@ -162,7 +162,9 @@ def truth_objects(pddl: str) -> set[str]:
     return out
 
 
-# Photos taken the same way but not in the dataset: other light, blur, JPEG quality and size.
+# Changed copies of the dataset's own images (other light, white balance, blur, JPEG quality and
+# size): they test robustness to those changes, not generalisation, since the detector was
+# adjusted while these copies were in use (test_color_detector.py says what was fitted on what).
 def perturb(bgr: npt.NDArray[np.uint8], kind: str) -> tuple[npt.NDArray[np.uint8], float]:
     """A changed copy and the factor by which its boxes scale."""
     import cv2

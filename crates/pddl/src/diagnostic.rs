@@ -25,7 +25,7 @@ impl Severity {
 
 /// What a diagnostic is about: where in the pipeline the mistake sits. Stable lowercase strings
 /// (`input`, `syntax`, `semantic`, `extraction`, `plan`): the bindings build their exception
-/// hierarchy on them and the interpreter counts codes per category in each corrective round.
+/// hierarchy on them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Category {
