@@ -21,7 +21,7 @@ problem=$dir/problems/problem$n.pddl
 out=${VILAIN_OUT:-target/main-job}
 mkdir -p "$out"
 
-cargo build --release --quiet -p vilain-cli --bin vilain
+cargo build --release --locked --quiet -p vilain-cli --bin vilain
 vilain=target/release/vilain
 
 echo "== vilain check $domain $problem"
@@ -37,8 +37,9 @@ venv=target/vision-venv
 if ! "$venv/bin/python" -c "import cv2, numpy; import sys; sys.version_info >= (3, 11) or __import__('tomli')" 2>/dev/null; then
   echo "== installing opencv-python-headless, numpy (and tomli before Python 3.11) into $venv (once)"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" \
-    "tomli>=1.1; python_version < '3.11'"
+  # The versions of requirements/dev.lock, the ones the tests ran on.
+  "$venv/bin/pip" install --quiet --disable-pip-version-check --constraint requirements/dev.lock \
+    opencv-python-headless numpy "tomli; python_version < '3.11'"
 fi
 # ColorDetector finds coloured blocks, disks and pegs; cooking's vegetables and tools need a
 # neural detector, so cooking uses its annotated boxes here.

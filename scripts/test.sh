@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
 # The whole test suite: formatting and lints, the Rust tests, then the Python wheel and its tests
-# (bindings, the `vilain` command, the perception models on CPU). Tests that need ../shared (data
-# beside the checkout) skip with a message when it is absent and fail when CI is set.
+# (bindings, the `vilain` command, the perception models on CPU), on two Pythons: 3.11 with the
+# lock's newest packages, and 3.9 (the oldest the wheel declares) with the floor of each declared
+# range. Tests that need ../shared (data beside the checkout) skip with a message when it is
+# absent and fail when CI is set; under CI, Python 3.9 must run too.
 # Set VILAIN_SKIP_MODELS=1 to leave out the torch install and the neural-model tests locally.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# Every pip install below takes its versions from the lock, and so does the isolated environment
+# in which pip builds the wheel (maturin). Cargo builds from Cargo.lock.
+export PIP_CONSTRAINT="$PWD/requirements/dev.lock" PIP_DISABLE_PIP_VERSION_CHECK=1
+in_ci() { [ -n "${CI:-}" ]; }
+
 cargo fmt --all -- --check
-cargo clippy --workspace --all-targets -- -D warnings
-cargo test --workspace
+cargo clippy --locked --workspace --all-targets -- -D warnings
+cargo test --locked --workspace
 
 # Python: build the wheel once, the way `pip install .` builds it (pip's PEP 517 build with the
 # maturin of pyproject.toml's build-system, release profile), install it into a fresh virtual
@@ -17,43 +24,62 @@ cargo test --workspace
 venv=target/py-test-venv
 python3 -m venv --clear "$venv"
 # vermin: the shipped Python must run on 3.9 (requires-python), which mypy cannot target.
-"$venv/bin/pip" install --quiet --disable-pip-version-check pytest mypy ruff vermin
+"$venv/bin/pip" install --quiet pytest mypy ruff vermin
 rm -rf target/wheels
-"$venv/bin/pip" wheel --quiet --disable-pip-version-check --no-deps --wheel-dir target/wheels .
-"$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall target/wheels/vilain-*.whl
+"$venv/bin/pip" wheel --quiet --no-deps --wheel-dir target/wheels .
+wheel=$(ls target/wheels/vilain-*.whl)
 if [ -z "${VILAIN_SKIP_MODELS:-}" ]; then
   # The `vision` and `models` extras in their lightest CPU-only form (see the script).
   PYTHON="$venv/bin/python" bash scripts/install-models-deps.sh
+  extras=(vision models)
 else
-  "$venv/bin/pip" install --quiet --disable-pip-version-check "opencv-python-headless>=4.8" "numpy>=1.24" pillow \
-    "tomli>=1.1; python_version < '3.11'"
+  extras=(vision)
 fi
-"$venv/bin/ruff" check python tests bench
-"$venv/bin/ruff" format --check python tests bench
+"$venv/bin/pip" install --quiet pillow "$wheel[vision]"
+"$venv/bin/python" scripts/check_env.py "${extras[@]}"
+"$venv/bin/ruff" check python tests bench scripts
+"$venv/bin/ruff" format --check python tests bench scripts
 "$venv/bin/mypy" python/vilain python/vilain_models
 "$venv/bin/vermin" -t=3.9- --violations --no-tips --eval-annotations python/
 # Two runs: each folder has its own conftest (helpers imported by name).
 export VILAIN_EXPECT_WHEEL=1 VILAIN_BIN="$PWD/target/debug/vilain"
 "$venv/bin/pytest" -q -p no:cacheprovider tests/ --ignore=tests/models
 "$venv/bin/pytest" -q -p no:cacheprovider tests/models
+ran=("$("$venv/bin/python" -c 'import platform; print(platform.python_version())')")
 
-# The same abi3 wheel on the oldest Python it declares (3.9), when this machine has one (pyenv's,
-# or python3.9 on PATH): a fresh venv with the light extra, and the API, error and CLI tests.
-py39=""
-for candidate in "$HOME"/.pyenv/versions/3.9*/bin/python3.9 python3.9; do
-  # Run it, not just find it: a pyenv shim exists on PATH whether or not 3.9 is selected.
-  if "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 9))' >/dev/null 2>&1; then
-    py39="$candidate"
-    break
-  fi
-done
+# The same abi3 wheel on the oldest Python it declares (3.9), with the floor of every range the
+# `vision` extra declares (requirements/dev.in): tests/ and tests/models but the neural models
+# (torch 2.15 needs Python 3.11). Found where pyenv keeps it, or on PATH.
+find_py39() {
+  local c
+  for c in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.9*/bin/python3.9 python3.9; do
+    # Run it, not just find it: a pyenv shim exists on PATH whether or not 3.9 is selected.
+    if "$c" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 9))' >/dev/null 2>&1; then
+      echo "$c"
+      return
+    fi
+  done
+}
+py39=$(find_py39)
+if [ -z "$py39" ] && command -v pyenv >/dev/null; then
+  echo "scripts/test.sh: no Python 3.9 here: installing it with pyenv"
+  pyenv install --skip-existing 3.9 || true
+  py39=$(find_py39)
+fi
 if [ -n "$py39" ]; then
-  rm -rf target/py39-venv
-  "$py39" -m venv target/py39-venv
-  target/py39-venv/bin/pip install --quiet --disable-pip-version-check pytest mypy "$(ls target/wheels/vilain-*.whl)[vision]"
-  target/py39-venv/bin/pytest -q -p no:cacheprovider tests/ --ignore=tests/models
+  venv39=target/py39-venv
+  "$py39" -m venv --clear "$venv39"
+  "$venv39/bin/pip" install --quiet pytest mypy pillow "$wheel[vision]"
+  "$venv39/bin/python" scripts/check_env.py vision
+  "$venv39/bin/pytest" -q -p no:cacheprovider tests/ --ignore=tests/models
+  echo "scripts/test.sh: tests/models/test_neural.py is left out on Python 3.9 (torch 2.15 needs 3.11)"
+  "$venv39/bin/pytest" -q -p no:cacheprovider tests/models --ignore=tests/models/test_neural.py
+  ran+=("$("$venv39/bin/python" -c 'import platform; print(platform.python_version())')")
+elif in_ci; then
+  echo "scripts/test.sh: no Python 3.9, and CI must test the wheel on it (pyenv install 3.9)" >&2
+  exit 1
 else
   echo "scripts/test.sh: no Python 3.9 on this machine: the wheel was not tested on its oldest Python"
 fi
 
-echo "scripts/test.sh: all tests passed"
+echo "scripts/test.sh: all tests passed on Python ${ran[*]}"

@@ -7,15 +7,13 @@ import os
 import sys
 from pathlib import Path
 
-import pytest
 import vilain
 from conftest import ROOT
+from prereq import need
 
 
-@pytest.mark.skipif(
-    not os.environ.get("VILAIN_EXPECT_WHEEL"), reason="set by scripts/test.sh, which installs the wheel"
-)
 def test_the_installed_wheel_is_under_test() -> None:
+    need(bool(os.environ.get("VILAIN_EXPECT_WHEEL")), "VILAIN_EXPECT_WHEEL is unset (scripts/test.sh sets it)")
     here = Path(vilain.__file__).resolve()
     assert ROOT / "python" not in here.parents, f"testing the checkout ({here}), not the installed wheel"
     assert (here.parent / "py.typed").is_file() and (here.parent / "_vilain.pyi").is_file()

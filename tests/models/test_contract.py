@@ -1,11 +1,14 @@
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from prereq import need
 from vilain_models import (
     ColorDetector,
     Detection,
@@ -29,7 +32,8 @@ def test_bgr_and_rgb_arrays_and_pil_give_the_same_rgb() -> None:
     rgb[..., 0] = 200  # red
     assert (load_rgb(rgb[..., ::-1].copy(), "bgr") == rgb).all()
     assert (load_rgb(rgb, "rgb") == rgb).all()
-    pil = pytest.importorskip("PIL.Image")
+    need(importlib.util.find_spec("PIL") is not None, "pillow is not installed (the `models` extra)")
+    pil = importlib.import_module("PIL.Image")
     assert (load_rgb(pil.fromarray(rgb)) == rgb).all()
 
 
