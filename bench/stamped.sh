@@ -7,7 +7,8 @@
 # writes the commit, the UTC date and /proc/loadavg to LOG, runs COMMAND (its stderr, and its
 # stdout unless --stdout names another file, appended to LOG), then writes the same three after
 # it and the exit status. STAMP_NOTE, when set, is written under the first line (say there
-# which commit a binary that the command runs was built from).
+# which commit a binary that the command runs was built from); STAMP_COMMIT, when set, replaces
+# `git rev-parse --short HEAD` (for a `git archive` export, which has no .git).
 set -uo pipefail
 
 log=$1
@@ -20,7 +21,7 @@ fi
 [ "${1:-}" = -- ] && shift
 
 stamp() {
-    echo "# $1: commit $(git rev-parse --short HEAD), $(date -u '+%Y-%m-%d %H:%M:%S UTC'), loadavg $(cat /proc/loadavg)"
+    echo "# $1: commit ${STAMP_COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo 'unknown (no git checkout)')}, $(date -u '+%Y-%m-%d %H:%M:%S UTC'), loadavg $(cat /proc/loadavg)"
 }
 
 waited=0
