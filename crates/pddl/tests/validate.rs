@@ -411,19 +411,22 @@ fn gpt4_plans_agree_with_val() {
     assert_eq!(agree[2], total, "val-compat check + simulation vs VAL plan_ok: {:?}", differ[2]);
 }
 
-/// Every plan a reference planner found must validate: `bench/compare.py --save-plans DIR` writes
-/// them as DIR/planner/suite/domain/task.plan. Opt-in (the plans are not in the repository):
-/// `VILAIN_PLANS_DIR=bench/results/plans cargo test -p pddl --test validate saved -- --nocapture`.
+/// Every plan a reference planner found must validate, at the cost the planner reported.
+/// `tests/data/reference_plans` holds Fast Downward's (lama-first) plans for ProDG and the
+/// corpus, as `bench/compare.py --save-plans DIR` writes them: DIR/planner/suite/domain/task.plan.
+/// `VILAIN_PLANS_DIR=bench/results/plans cargo test -p pddl --test validate saved` checks a fresh
+/// run's instead. Every plan file is accounted for: validated, or (corpus plans, only outside CI)
+/// skipped because `../shared/benchmarks` is absent.
 #[test]
 fn saved_reference_plans_validate() {
-    let Ok(dir) = std::env::var("VILAIN_PLANS_DIR") else {
-        eprintln!("skipping: VILAIN_PLANS_DIR not set");
-        return;
+    let dir = match std::env::var("VILAIN_PLANS_DIR") {
+        Ok(d) => repo_root().join(d),
+        Err(_) => Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference_plans"),
     };
-    let dir = repo_root().join(dir);
     let mut pairs: Vec<(String, String, std::path::PathBuf, std::path::PathBuf)> = Vec::new();
-    if let Some(root) = shared("benchmarks") {
-        for (d, p) in benchmark_pairs(&root) {
+    let corpus = shared("benchmarks");
+    if let Some(root) = &corpus {
+        for (d, p) in benchmark_pairs(root) {
             let dom = p.parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
             pairs.push(("corpus".into(), format!("{dom}/{}", p.file_stem().unwrap().to_string_lossy()), d, p));
         }
@@ -432,8 +435,12 @@ fn saved_reference_plans_validate() {
         let dom = d.parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
         pairs.push(("prodg".into(), format!("{dom}/{}", p.file_stem().unwrap().to_string_lossy()), d, p));
     }
-    let planners: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()).collect();
-    let (mut checked, mut bad) = (0, Vec::new());
+    let planners: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    let (mut checked, mut bad) = (Vec::new(), Vec::new());
     for planner in &planners {
         for (suite, task, d, p) in &pairs {
             let plan = planner.join(suite).join(format!("{task}.plan"));
@@ -441,7 +448,7 @@ fn saved_reference_plans_validate() {
                 continue;
             }
             let (dom, prob) = (domain_of(d), problem_of(p));
-            checked += 1;
+            checked.push(plan.to_string_lossy().replace('\\', "/"));
             let file = load(&plan);
             // The planner's own cost, when compare.py recorded it as `; cost = N`.
             let claimed = file.text().lines().find_map(|l| l.strip_prefix("; cost = ")?.parse::<f64>().ok());
@@ -458,8 +465,36 @@ fn saved_reference_plans_validate() {
             }
         }
     }
-    eprintln!("saved plans validated: {checked}, rejected: {}", bad.len());
+    // Plan files that match no task: corpus plans when ../shared/benchmarks is absent (outside
+    // CI only: `shared` fails the test under CI), anything else is a stray file.
+    let unmatched: Vec<String> = plan_files(&dir).into_iter().filter(|f| !checked.contains(f)).collect();
+    let skipped = if corpus.is_none() { unmatched.iter().filter(|f| f.contains("/corpus/")).count() } else { 0 };
+    eprintln!(
+        "saved plans in {}: {} validated, {} rejected, {skipped} skipped",
+        dir.display(),
+        checked.len(),
+        bad.len()
+    );
     assert!(bad.is_empty(), "{}", bad.join("\n"));
+    assert!(!checked.is_empty(), "no plan found under {}", dir.display());
+    assert_eq!(unmatched.len(), skipped, "plan files that match no task: {unmatched:?}");
+}
+
+/// Every `*.plan` file below `dir`, as a path with `/` separators.
+fn plan_files(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "plan") {
+                out.push(p.to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    out
 }
 
 #[test]
