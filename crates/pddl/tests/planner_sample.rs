@@ -55,7 +55,8 @@ fn whole_corpus_plans_are_valid() {
     }
     eprintln!("solved {solved}/{total}, every plan valid");
     assert_eq!(total, 310);
-    // 299 at 10 s on a quiet machine (`bench/results/corpus-10s-all.md`), 304 at 60 s
-    // (BENCHMARKS.md); a few tasks finish near the limit, so a loaded machine may lose them.
+    // A regression floor below what bench/compare.py measures (301 at 10 s, load 1-3:
+    // bench/results/corpus-10s.md): a few tasks finish near the limit, so a loaded machine may
+    // lose them.
     assert!(solved >= MIN_SOLVED_AT_10S, "solved {solved}/{total}, fewer than {MIN_SOLVED_AT_10S}");
 }
