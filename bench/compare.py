@@ -443,6 +443,62 @@ def summary(rows):
     return "\n".join(lines)
 
 
+def pair_stats(rows, pairs):
+    """The figures BENCHMARKS.md quotes, with more digits than `summary`. Per planner: solved,
+    median and slowest end-to-end wall on its solved tasks, plans checked and rejected. Per pair
+    A:B, on the tasks both solve: median per-task ratio A / B of wall time, of search time and of
+    expansions per second of search time (tasks under 1 ms of search left out of that one), how
+    many of those tasks A expands faster on, and the total plan lengths."""
+    by = {(r["planner"], r["suite"], r["domain"], r["task"]): r for r in rows}
+    lines = []
+    for p in sorted({r["planner"] for r in rows}):
+        mine = [r for r in rows if r["planner"] == p]
+        solved = [r for r in mine if r["solved"] == "1"]
+        line = f"{p}: solved {len(solved)}/{len(mine)}"
+        if solved:
+            walls = [float(r["wall_s"]) for r in solved]
+            slow = max(solved, key=lambda r: float(r["wall_s"]))
+            checked = [r for r in solved if r["valid"] != ""]
+            rejected = [r for r in checked if r["valid"] != "1"]
+            line += (
+                f", median wall {statistics.median(walls) * 1e3:.1f} ms,"
+                f" slowest {float(slow['wall_s']) * 1e3:.0f} ms ({slow['domain']}/{slow['task']}),"
+                f" plans checked {len(checked)}, rejected {len(rejected)}"
+            )
+        lines.append(line)
+    for a, b in pairs:
+        keys = sorted(
+            k[1:]
+            for k, r in by.items()
+            if k[0] == a and r["solved"] == "1" and by.get((b, *k[1:]), {}).get("solved") == "1"
+        )
+        wall, search, rate, faster = [], [], [], 0
+        len_a = len_b = 0
+        for k in keys:
+            ra, rb = by[(a, *k)], by[(b, *k)]
+            wall.append(float(ra["wall_s"]) / max(float(rb["wall_s"]), 1e-6))
+            sa, sb = fnum(ra["search_s"]), fnum(rb["search_s"])
+            if sa is not None and sb is not None and sb > 0:
+                search.append(sa / sb)
+            ea, eb = fnum(ra["expansions"]), fnum(rb["expansions"])
+            if None not in (sa, sb, ea, eb) and sa >= 1e-3 and sb >= 1e-3:
+                ratio = (ea / sa) / (eb / sb)
+                rate.append(ratio)
+                faster += ratio > 1
+            len_a += int(ra["plan_length"])
+            len_b += int(rb["plan_length"])
+
+        def med(v):
+            return f"{statistics.median(v):.3g}" if v else "n/a"
+
+        lines.append(
+            f"{a} / {b}: both solve {len(keys)}; median per-task ratio: wall {med(wall)}, search {med(search)}, "
+            f"expansions per search second {med(rate)} on {len(rate)} tasks ({a} faster on {faster}); "
+            f"total plan length {len_a} / {len_b}"
+        )
+    return "\n".join(lines)
+
+
 def natural(t):
     """problem2 before problem10."""
     return tuple((0, int(x), "") if x.isdigit() else (1, 0, x) for x in re.split(r"(\d+)", "/".join(t)))
@@ -475,13 +531,23 @@ def main():
         "--save-plans", metavar="DIR", help="write every plan found to DIR/planner/suite/domain/task.plan"
     )
     ap.add_argument("--report", nargs="+", metavar="CSV", help="only summarise existing CSVs")
+    ap.add_argument(
+        "--pairs",
+        metavar="A:B,...",
+        help="with --report: instead of the summary, per-planner figures and per-pair ratios (pair_stats)",
+    )
     args = ap.parse_args()
     if args.report:
         rows = []
         for path in args.report:
             with open(path, newline="") as f:
                 rows += list(csv.DictReader(f))
-        print(summary(rows))
+        if args.pairs:
+            print(pair_stats(rows, [tuple(p.split(":")) for p in args.pairs.split(",") if p]))
+        else:
+            print(summary(rows))
+    elif args.pairs:
+        ap.error("--pairs goes with --report")
     else:
         run(args)
 
