@@ -13,26 +13,19 @@ annotations; what each block or disk rests on equal to the annotations' on >= 18
 
 from __future__ import annotations
 
-import sys
-
 import cv2
 import numpy as np
 import pytest
 
 import prodg
 from vilain_models import ColorDetector, ColorTable, Detection
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # Python 3.9 and 3.10: the same parser, as a package
-    import tomli as tomllib
+from vilain_models.phrases import knowledge_phrases
 
 DETECTOR = ColorDetector()
 
 
 def phrases(domain: str) -> list[str]:
-    with open(prodg.ROOT / "knowledge" / f"{domain}.toml", "rb") as f:
-        return [o["phrase"] for o in tomllib.load(f)["object"]]
+    return knowledge_phrases(prodg.ROOT / "knowledge" / f"{domain}.toml")
 
 
 def score(kind: str | None) -> tuple[prodg.BoxScore, int, list[str]]:
