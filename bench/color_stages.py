@@ -4,8 +4,8 @@ blocksworld and hanoi images: where a change to the detector should look first.
 
     .venv/bin/python bench/color_stages.py [ROOT]
 
-ROOT (default: this checkout) is a tree with `python/vilain_models`, `tests/models` and
-`knowledge/`, so an older version of the detector can be timed beside this one. CPU time, not
+ROOT (default: this checkout) is a tree with `tests/models` and `knowledge/`; the detector is
+the installed `vilain.models`, so an older version is timed from a venv with its wheel. CPU time, not
 wall time, so that a loaded machine still gives comparable figures (interleave old and new)."""
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ from typing import Any
 import tomllib
 
 ROOT = Path(sys.argv[1]).resolve() if len(sys.argv) > 1 else Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "models")]
+sys.path[:0] = [str(ROOT / "tests" / "models")]
 
 import cv2  # noqa: E402 (after the sys.path line)
 import prodg  # noqa: E402
-import vilain_models.color_detector as cd  # noqa: E402
+import vilain.models.color_detector as cd  # noqa: E402
 
 STAGES = ("_white_balance", "_blob_boxes", "_vertical_boxes", "_one_per_place", "load_rgb", "_bounds")
 spent: collections.Counter[str] = collections.Counter()

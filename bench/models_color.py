@@ -18,11 +18,11 @@ from pathlib import Path
 import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "models"), str(ROOT / "tests" / "support")]
+sys.path[:0] = [str(ROOT / "tests" / "models"), str(ROOT / "tests" / "support")]
 
 import cv2  # noqa: E402 (after the sys.path line)
 import prodg  # noqa: E402
-from vilain_models import ColorDetector  # noqa: E402
+from vilain.models import ColorDetector  # noqa: E402
 
 
 def phrases(domain: str) -> list[str]:

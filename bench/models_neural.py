@@ -18,11 +18,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "models")]
+sys.path[:0] = [str(ROOT / "tests" / "models")]
 
 import cv2  # noqa: E402 (after the sys.path line)
 import tiny_models  # noqa: E402
-from vilain_models import Blip2Captioner, GroundingDinoDetector, Owlv2Detector  # noqa: E402
+from vilain.models import Blip2Captioner, GroundingDinoDetector, Owlv2Detector  # noqa: E402
 
 PHRASES = ["green disk", "blue disk", "pink disk", "wooden stick"]
 

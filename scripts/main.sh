@@ -33,7 +33,7 @@ echo "== vilain validate"
 
 # The detector needs OpenCV (the light `vision` extra, never torch): a venv under target/.
 venv=target/vision-venv
-# tomli: the knowledge-file reader of vilain_models before Python 3.11 (tomllib).
+# tomli: the knowledge-file reader of vilain.models before Python 3.11 (tomllib).
 if ! "$venv/bin/python" -c "import cv2, numpy; import sys; sys.version_info >= (3, 11) or __import__('tomli')" 2>/dev/null; then
   echo "== installing opencv-python-headless, numpy (and tomli before Python 3.11) into $venv (once)"
   python3 -m venv "$venv"

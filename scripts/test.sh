@@ -39,7 +39,7 @@ fi
 "$venv/bin/python" scripts/check_env.py "${extras[@]}"
 "$venv/bin/ruff" check python tests bench scripts
 "$venv/bin/ruff" format --check python tests bench scripts
-"$venv/bin/mypy" python/vilain python/vilain_models
+"$venv/bin/mypy" python/vilain
 "$venv/bin/vermin" -t=3.9- --violations --no-tips --eval-annotations python/
 # Two runs: each folder has its own conftest (helpers imported by name).
 export VILAIN_EXPECT_WHEEL=1 VILAIN_BIN="$PWD/target/debug/vilain"

@@ -138,7 +138,7 @@ def test_a_closed_pipe_in_process_is_the_output_status_not_a_panic() -> None:
 
 
 def test_the_wheel_command_points_vilain_python_at_its_own_interpreter() -> None:
-    # `vilain interpret --image` runs `$VILAIN_PYTHON -m vilain_models detect`: the wheel's own
+    # `vilain interpret --image` runs `$VILAIN_PYTHON -m vilain.models detect`: the wheel's own
     # environment unless the user chose another interpreter.
     code = "import os, sys; from vilain._cli import main; main(['--version']); print(os.environ['VILAIN_PYTHON'])"
     env = {k: v for k, v in os.environ.items() if k != "VILAIN_PYTHON"}

@@ -18,8 +18,8 @@ def test_the_installed_wheel_is_under_test() -> None:
     assert ROOT / "python" not in here.parents, f"testing the checkout ({here}), not the installed wheel"
     assert (here.parent / "py.typed").is_file() and (here.parent / "_vilain.pyi").is_file()
     assert (Path(sys.executable).parent / "vilain").is_file(), "the console script"
-    if (ROOT / "python" / "vilain_models" / "__init__.py").is_file():
-        models = importlib.import_module("vilain_models")  # shipped in the same wheel
+    if (ROOT / "python" / "vilain" / "models" / "__init__.py").is_file():
+        models = importlib.import_module("vilain.models")  # shipped in the same wheel
         assert ROOT / "python" not in Path(str(models.__file__)).resolve().parents
 
 

@@ -1,4 +1,4 @@
-"""Knowledge files and scenes: what the perception side (`vilain_models`) builds on."""
+"""Knowledge files and scenes: what the perception side (`vilain.models`) builds on."""
 
 from __future__ import annotations
 

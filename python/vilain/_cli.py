@@ -17,8 +17,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     (`vilain_cli::run_code`), called with the GIL released.
     """
     args = sys.argv[1:] if argv is None else list(argv)
-    # `vilain interpret --image` runs `$VILAIN_PYTHON -m vilain_models detect`: by default the
-    # interpreter of this environment, where the wheel put vilain_models and its models.
+    # `vilain interpret --image` runs `$VILAIN_PYTHON -m vilain.models detect`: by default the
+    # interpreter of this environment, where the wheel put vilain.models and its models.
     os.environ.setdefault("VILAIN_PYTHON", sys.executable)
     # Python's buffered output first: the Rust side writes to the same descriptors.
     sys.stdout.flush()

@@ -1,6 +1,7 @@
-"""Tests of python/vilain_models. They import the package from python/ (no install needed) and
-never need the `vilain` bindings unless they say so; those skip outside CI and fail in CI, the
-project rule for a missing prerequisite (`prereq.need`, shared with tests/ through tests/support)."""
+"""Tests of vilain.models (python/vilain/models), imported from the installed wheel: the package
+lives inside `vilain`, whose checkout copy has no native module (scripts/test.sh, or `maturin
+develop`, installs it). A missing prerequisite (a model, the Rust `vilain` binary) skips outside
+CI and fails in CI (`prereq.need`, shared with tests/ through tests/support)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,6 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-# Appended, not prepended: an installed wheel (scripts/test.sh) wins over the checkout, whose
-# `vilain` has no native module; without an install, python/ is found last.
-sys.path.append(str(HERE.parents[1] / "python"))
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "support"))
 

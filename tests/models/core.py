@@ -13,7 +13,7 @@ from pathlib import Path
 
 import prodg
 from mock_llm import MockLlm, init_then_goal
-from vilain_models import Detection, to_json
+from vilain.models import Detection, to_json
 
 
 def sections(pddl: str) -> tuple[str, str]:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from vilain_models import Detection
+from vilain.models import Detection
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "data" / "prodg"

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import json
 
-from vilain_models import Detection, to_json
-from vilain_models.boxes import MAX_DETECTIONS, is_degenerate, keep_best, nms
+from vilain.models import Detection, to_json
+from vilain.models.boxes import MAX_DETECTIONS, is_degenerate, keep_best, nms
 
 
 def test_boxes_without_area_as_written_are_dropped() -> None:

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import prodg
-from vilain_models import ColorDetector, ColorTable, Detection
-from vilain_models.phrases import knowledge_phrases
+from vilain.models import ColorDetector, ColorTable, Detection
+from vilain.models.phrases import knowledge_phrases
 
 DETECTOR = ColorDetector()
 
@@ -124,7 +124,7 @@ def test_results_are_deterministic() -> None:
 
 
 def test_a_new_colour_is_data_not_code() -> None:
-    toml = (prodg.ROOT / "python" / "vilain_models" / "color_table.toml").read_text()
+    toml = (prodg.ROOT / "python" / "vilain" / "models" / "color_table.toml").read_text()
     toml += "\n[color.teal]\nprototypes = [[88, 200, 200]]\n"
     det = ColorDetector(ColorTable.from_toml(toml))
     img = np.full((200, 200, 3), 25, np.uint8)
@@ -144,7 +144,7 @@ def test_degenerate_images_give_no_detections_and_no_crash(shape: tuple[int, ...
 
 
 def test_an_empty_image_is_a_clear_error() -> None:
-    from vilain_models import ImageError
+    from vilain.models import ImageError
 
     with pytest.raises(ImageError, match="empty image"):
         DETECTOR.detect(np.zeros((0, 10, 3), np.uint8), ["red block"], color_order="bgr")
@@ -153,7 +153,7 @@ def test_an_empty_image_is_a_clear_error() -> None:
 def test_histogram_statistics_equal_numpys() -> None:
     # The detector reads medians and the 99th percentile off histograms for speed: they must be
     # numpy's exact values, odd and even pixel counts, the interpolating branch included.
-    from vilain_models import color_detector as cd
+    from vilain.models import color_detector as cd
 
     rng = np.random.default_rng(7)
     for h, w in ((512, 512), (37, 51), (1, 3), (2, 2)):
@@ -172,7 +172,7 @@ def test_histogram_statistics_equal_numpys() -> None:
 
 @pytest.mark.parametrize("channels", [3, 4])
 def test_bgr_input_is_reversed_exactly(channels: int) -> None:
-    from vilain_models.contract import load_rgb
+    from vilain.models.contract import load_rgb
 
     bgr = np.random.default_rng(3).integers(0, 256, size=(21, 34, channels), dtype=np.uint8)
     rgb = load_rgb(bgr, "bgr")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from prereq import need
-from vilain_models import (
+from vilain.models import (
     ColorDetector,
     Detection,
     DetectionsError,

@@ -15,7 +15,7 @@ from pathlib import Path
 import locate
 import prodg
 from prereq import need
-from vilain_models import from_json
+from vilain.models import from_json
 
 # What ColorDetector's boxes get wrong in the ten hanoi scenes: a regression pin, as measured at
 # this commit (opencv 4.8.1 and 5.1 give the same boxes). Only the pink and blue disks of one
@@ -62,8 +62,7 @@ def test_offline_eval_on_color_boxes_regression_pin(tmp_path: Path) -> None:
     assert exe is not None
     out = tmp_path / "results"
     # The detector runs in this interpreter; python/ last, so an installed wheel wins.
-    pythonpath = os.pathsep.join(p for p in (os.environ.get("PYTHONPATH"), str(prodg.ROOT / "python")) if p)
-    env = dict(os.environ, VILAIN_PYTHON=sys.executable, PYTHONPATH=pythonpath)
+    env = dict(os.environ, VILAIN_PYTHON=sys.executable)
     for k in ("OPENAI_BASE_URL", "OPENAI_API_KEY", "OPENAI_MODEL"):
         env.pop(k, None)
     args = [exe, "eval", "--offline", "--boxes", "color", "--data", str(prodg.DATA), "--domain", "hanoi"]
@@ -74,7 +73,7 @@ def test_offline_eval_on_color_boxes_regression_pin(tmp_path: Path) -> None:
     assert summary["config"]["model"] == "offline"
     assert summary["config"]["boxes"] == "color"
 
-    # One cached detections file per scene, in the format vilain_models writes.
+    # One cached detections file per scene, in the format vilain.models writes.
     for i in range(1, 11):
         cached = out / "detections" / f"problem{i}.json"
         assert cached.is_file(), cached

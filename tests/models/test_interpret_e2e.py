@@ -2,7 +2,7 @@
 or target/{release,debug}/vilain; skips without it outside CI): ColorDetector's boxes
 give the ground truth's `(:objects ...)` by the knowledge rules, and what each block or disk rests
 on equals the ground truth's `on`/`ontable` facts, on >= 18 of the 20 problems. And one run end to
-end: image -> `python -m vilain_models detect` -> `vilain interpret` -> a solved, planned problem,
+end: image -> `python -m vilain.models detect` -> `vilain interpret` -> a solved, planned problem,
 against a Chat Completions server on 127.0.0.1."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import prodg
 from mock_llm import MockLlm, init_then_goal
 from prereq import LLM_ENVIRONMENT
 from test_color_detector import DETECTOR, phrases
-from vilain_models import from_json
+from vilain.models import from_json
 
 
 def test_objects_and_on_facts_through_the_core(tmp_path: Path, rust_vilain: Path) -> None:
@@ -42,10 +42,10 @@ def test_image_to_plan_end_to_end(tmp_path: Path, rust_vilain: Path) -> None:
     image = prodg.image_path("hanoi", 1)
     knowledge = prodg.ROOT / "knowledge" / "hanoi.toml"
     boxes = tmp_path / "detections.json"
-    env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"))
+    env = dict(os.environ)
     r = subprocess.run(
         [
-            *[sys.executable, "-m", "vilain_models", "detect", "--image", str(image), "--knowledge", str(knowledge)],
+            *[sys.executable, "-m", "vilain.models", "detect", "--image", str(image), "--knowledge", str(knowledge)],
             *["--detector", "color", "--out", str(boxes)],
         ],
         capture_output=True,
@@ -79,13 +79,13 @@ def test_image_to_plan_end_to_end(tmp_path: Path, rust_vilain: Path) -> None:
 
 def test_interpret_image_in_one_step(tmp_path: Path, rust_vilain: Path) -> None:
     """`vilain interpret --image IMG --detector color --out DIR`: the Rust side runs
-    `python -m vilain_models detect` and writes the detections it used into DIR."""
+    `python -m vilain.models detect` and writes the detections it used into DIR."""
     exe = str(rust_vilain)
     init, goal = core.sections(prodg.truth_pddl("hanoi", 1))
     out_dir = tmp_path / "run"
     # The binary runs the detector with VILAIN_PYTHON (the wheel's command sets it to its own
     # interpreter); here it is this test's interpreter, which has the models installed.
-    env = dict(os.environ, PYTHONPATH=str(prodg.ROOT / "python"), VILAIN_PYTHON=sys.executable)
+    env = dict(os.environ, VILAIN_PYTHON=sys.executable)
     with MockLlm(handler=init_then_goal(init, goal)) as llm:
         args = [exe, "interpret", "--domain", str(prodg.DATA / "hanoi" / "domain.pddl")]
         args += ["--knowledge", str(prodg.ROOT / "knowledge" / "hanoi.toml")]

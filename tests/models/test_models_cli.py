@@ -1,4 +1,4 @@
-"""`python -m vilain_models detect` as `vilain interpret --image` runs it: a subprocess, its exit
+"""`python -m vilain.models detect` as `vilain interpret --image` runs it: a subprocess, its exit
 status and the file it writes."""
 
 from __future__ import annotations
@@ -13,15 +13,13 @@ from pathlib import Path
 import pytest
 
 import prodg
-from vilain_models import Detection, from_json
-
-PYTHON_DIR = str(prodg.ROOT / "python")
+from vilain.models import Detection, from_json
 
 
 def detect(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
-    e = dict(os.environ, PYTHONPATH=PYTHON_DIR, **(env or {}))
+    e = dict(os.environ, **(env or {}))
     return subprocess.run(
-        [sys.executable, "-m", "vilain_models", "detect", *args], capture_output=True, text=True, env=e, timeout=120
+        [sys.executable, "-m", "vilain.models", "detect", *args], capture_output=True, text=True, env=e, timeout=120
     )
 
 
@@ -84,7 +82,7 @@ def test_missing_models_exit_4_with_the_install_command(tmp_path: Path) -> None:
         [
             sys.executable,
             "-m",
-            "vilain_models",
+            "vilain.models",
             "detect",
             "--image",
             IMAGE,
@@ -95,7 +93,7 @@ def test_missing_models_exit_4_with_the_install_command(tmp_path: Path) -> None:
         ],
         capture_output=True,
         text=True,
-        env=dict(os.environ, PYTHONPATH=f"{hide}{os.pathsep}{PYTHON_DIR}"),
+        env=dict(os.environ, PYTHONPATH=str(hide)),
         timeout=120,
     )
     assert r.returncode == 4, r.stderr
@@ -104,22 +102,20 @@ def test_missing_models_exit_4_with_the_install_command(tmp_path: Path) -> None:
 
 def test_importing_the_package_does_not_import_torch() -> None:
     code = (
-        "import sys, vilain_models\n"
-        "from vilain_models import ColorDetector, Detection\n"
+        "import sys, vilain.models\n"
+        "from vilain.models import ColorDetector, Detection\n"
         "ColorDetector().detect(sys.argv[1], ['green disk'])\n"
-        "import vilain_models.cli, vilain_models.runtime\n"
+        "import vilain.models.cli, vilain.models.runtime\n"
         "assert 'torch' not in sys.modules and 'transformers' not in sys.modules, 'torch imported'\n"
     )
-    r = subprocess.run(
-        [sys.executable, "-c", code, IMAGE], capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=PYTHON_DIR)
-    )
+    r = subprocess.run([sys.executable, "-c", code, IMAGE], capture_output=True, text=True, env=dict(os.environ))
     assert r.returncode == 0, r.stderr
 
 
 def test_a_captioner_that_loses_boxes_is_a_model_error(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from vilain_models import cli
+    from vilain.models import cli
 
     class Short:
         def caption(self, image: object, detections: Sequence[Detection], color_order: str = "bgr") -> list[str]:

@@ -15,8 +15,8 @@ import pytest
 
 import prodg
 from prereq import need
-from vilain_models import Detection, DeviceError, MissingWeightsError
-from vilain_models.boxes import cxcywh_to_pixels, is_degenerate
+from vilain.models import Detection, DeviceError, MissingWeightsError
+from vilain.models.boxes import cxcywh_to_pixels, is_degenerate
 
 HAVE_MODELS = all(importlib.util.find_spec(m) is not None for m in ("torch", "transformers"))
 PHRASES = ["green disk", "blue disk", "wooden stick"]
@@ -79,8 +79,8 @@ def test_box_conversion_to_pixels_of_a_non_square_image() -> None:
 def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: np.ndarray) -> None:
     import torch
 
-    from vilain_models import GroundingDinoDetector
-    from vilain_models.grounding_dino import text_query
+    from vilain.models import GroundingDinoDetector
+    from vilain.models.grounding_dino import text_query
 
     det = GroundingDinoDetector(model_dir=dino_dir, device="cpu", box_threshold=0.0, text_threshold=0.0, nms_iou=None)
     found = det.detect(image, PHRASES, color_order="rgb")
@@ -101,7 +101,7 @@ def test_grounding_dino_one_detection_per_box_in_pixels(dino_dir: Path, image: n
 
 
 def test_grounding_dino_thresholds(dino_dir: Path, image: np.ndarray) -> None:
-    from vilain_models import GroundingDinoDetector
+    from vilain.models import GroundingDinoDetector
 
     det = GroundingDinoDetector(model_dir=dino_dir, device="cpu")
     assert (det.box_threshold, det.text_threshold) == (0.35, 0.25)
@@ -130,7 +130,7 @@ def owlv2_patch_boxes(det: Any, image: np.ndarray) -> list[tuple[float, float, f
 
 
 def test_owlv2_boxes_labels_and_threshold(owl_dir: Path, image: np.ndarray) -> None:
-    from vilain_models import Owlv2Detector
+    from vilain.models import Owlv2Detector
 
     det = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0, nms_iou=None)
     found = det.detect(image, PHRASES, color_order="rgb")
@@ -149,7 +149,7 @@ def test_owlv2_boxes_labels_and_threshold(owl_dir: Path, image: np.ndarray) -> N
 def test_owlv2_overlapping_boxes_of_a_phrase_are_one_and_the_core_takes_the_scene(
     owl_dir: Path, image: np.ndarray
 ) -> None:
-    from vilain_models import Owlv2Detector, to_json
+    from vilain.models import Owlv2Detector, to_json
 
     raw = Owlv2Detector(model_dir=owl_dir, device="cpu", box_threshold=0.0, nms_iou=None)
     everything = raw.detect(image, PHRASES, color_order="rgb")
@@ -168,7 +168,7 @@ def test_owlv2_overlapping_boxes_of_a_phrase_are_one_and_the_core_takes_the_scen
 
 
 def test_blip2_one_caption_per_box_batched(blip_dir: Path, image: np.ndarray) -> None:
-    from vilain_models import Blip2Captioner
+    from vilain.models import Blip2Captioner
 
     dets = [
         Detection(p, (10.0 * i, 5.0, 10.0 * i + 60, 90.0))
@@ -183,13 +183,13 @@ def test_blip2_one_caption_per_box_batched(blip_dir: Path, image: np.ndarray) ->
 
 
 def test_blip2_prompt_is_the_papers() -> None:
-    from vilain_models.blip2 import PROMPT
+    from vilain.models.blip2 import PROMPT
 
     assert PROMPT.format(phrase="carrot") == "Question: describe this carrot? Answer:"
 
 
 def test_missing_weights_name_the_model_and_the_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from vilain_models import Blip2Captioner, GroundingDinoDetector, Owlv2Detector
+    from vilain.models import Blip2Captioner, GroundingDinoDetector, Owlv2Detector
 
     with pytest.raises(MissingWeightsError, match=r"IDEA-Research/grounding-dino-tiny.*huggingface-cli download"):
         GroundingDinoDetector(model_dir=tmp_path / "absent")
@@ -206,7 +206,7 @@ def test_missing_weights_name_the_model_and_the_command(tmp_path: Path, monkeypa
 def test_device_choice_cuda_half_when_present(monkeypatch: pytest.MonkeyPatch) -> None:
     import torch
 
-    from vilain_models.runtime import pick_device
+    from vilain.models.runtime import pick_device
 
     assert pick_device("cpu") == (torch.device("cpu"), torch.float32)
     monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
@@ -219,7 +219,7 @@ def test_device_choice_cuda_half_when_present(monkeypatch: pytest.MonkeyPatch) -
 def test_a_device_that_is_none_or_absent_is_a_usage_error(monkeypatch: pytest.MonkeyPatch) -> None:
     import torch
 
-    from vilain_models.runtime import pick_device
+    from vilain.models.runtime import pick_device
 
     for bad, why in (("gpu", "not a device"), ("cuda:x", "not a device"), ("meta", "not supported")):
         with pytest.raises(DeviceError, match=rf"`{re.escape(bad)}` is {why}"):
@@ -239,7 +239,7 @@ def test_detect_with_a_bad_device_exits_2_naming_it(
 ) -> None:
     import torch
 
-    from vilain_models import cli
+    from vilain.models import cli
 
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)  # a CPU-only machine
     image, knowledge = str(prodg.image_path("hanoi", 1)), str(prodg.ROOT / "knowledge" / "hanoi.toml")
@@ -256,7 +256,7 @@ def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
     except ImportError:
         need(False, "the vilain bindings are not installed")
         raise
-    from vilain_models import GroundingDinoDetector
+    from vilain.models import GroundingDinoDetector
 
     found = GroundingDinoDetector(model_dir=dino_dir, box_threshold=0.0, text_threshold=0.0).detect(
         image, PHRASES, color_order="rgb"
@@ -278,7 +278,7 @@ def test_weights_load_from_the_local_hugging_face_cache(
     import shutil
     import socket
 
-    from vilain_models import Owlv2Detector
+    from vilain.models import Owlv2Detector
 
     repo = tmp_path / "hub" / "models--test-org--tiny-owlv2"
     shutil.copytree(owl_dir, repo / "snapshots" / "0123abcd")

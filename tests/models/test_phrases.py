@@ -1,4 +1,4 @@
-"""The knowledge file's detector queries as `vilain_models` reads them without the bindings (its
+"""The knowledge file's detector queries as `vilain.models` reads them without the bindings (its
 own TOML reader): each entry type-checked, every fault a KnowledgeError naming the file and the
 entry, never a traceback or a query split into characters."""
 
@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from vilain_models import KnowledgeError
-from vilain_models.phrases import _read_phrases
+from vilain.models import KnowledgeError
+from vilain.models.phrases import _read_phrases
 
 
 def knowledge(tmp_path: Path, text: str) -> Path:

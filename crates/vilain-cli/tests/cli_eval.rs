@@ -419,7 +419,7 @@ fn offline_refuses_the_llm_options() {
     }
 }
 
-/// A stand-in for `python -m vilain_models detect`: it copies the scene's annotated boxes to
+/// A stand-in for `python -m vilain.models detect`: it copies the scene's annotated boxes to
 /// `--out` (a detector that is always right) and logs each call, so the caching can be counted
 /// without OpenCV. The real detector runs in tests/models/test_eval_offline_color.py.
 fn fake_python(dir: &Path) -> PathBuf {
@@ -511,7 +511,7 @@ fn a_detector_without_its_python_package_gives_the_install_hint_before_any_llm_c
     // A python that is not there, and (when it lacks the package, as the system's does) the
     // system's python3 with nothing on its path.
     let mut pythons = vec!["/nonexistent/python3".to_string()];
-    let system = Command::new("python3").args(["-c", "import vilain_models"]).env_remove("PYTHONPATH").output();
+    let system = Command::new("python3").args(["-c", "import vilain.models"]).env_remove("PYTHONPATH").output();
     if system.is_ok_and(|o| !o.status.success()) {
         pythons.push("python3".into());
     }

@@ -129,7 +129,7 @@ fn a_key_without_a_model_runs_offline_and_says_it_ignored_the_key() {
     assert!(e.contains("validator: plan valid") && !e.contains("sk-not-used"), "{e}");
 }
 
-/// `--image` runs the Python detector; without `vilain_models` the message says how to install it.
+/// `--image` runs the Python detector; without `vilain.models` the message says how to install it.
 #[test]
 fn an_image_without_the_python_models_says_how_to_install_them() {
     let mut args = BASE.to_vec();
@@ -142,11 +142,11 @@ fn an_image_without_the_python_models_says_how_to_install_them() {
         .output()
         .unwrap();
     let e = stderr(&o);
-    if e.contains("No module named vilain_models") {
+    if e.contains("No module named vilain.models") {
         assert_eq!(o.status.code(), Some(2));
         assert!(e.contains("pip install \".[vision]\"") && e.contains("--detections"), "{e}");
     } else {
-        // This python has vilain_models installed: then the detector ran, and only the
+        // This python has vilain.models installed: then the detector ran, and only the
         // unreachable LLM failed.
         assert_eq!(o.status.code(), Some(3), "{e}");
         assert!(e.contains("detector: color found"), "{e}");

@@ -1,5 +1,5 @@
-//! The detector and captioner, which live in Python (`vilain_models`): this module runs
-//! `python -m vilain_models detect` and reads the detections it writes.
+//! The detector and captioner, which live in Python (`vilain.models`): this module runs
+//! `python -m vilain.models detect` and reads the detections it writes.
 //!
 //! Why a process and not an embedded interpreter: the Rust binary must not link Python, and the
 //! models (OpenCV, torch) belong to the Python environment the user installed them into. Which
@@ -13,7 +13,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 use wait_timeout::ChildExt as _;
 
-/// What the user picked: detector and captioner names as `vilain_models` spells them.
+/// What the user picked: detector and captioner names as `vilain.models` spells them.
 #[derive(Clone, Debug)]
 pub struct PerceptionOptions {
     /// `color` (OpenCV, no weights), `grounding-dino` or `owlv2`.
@@ -76,7 +76,7 @@ pub fn detect(
 ) -> Result<Scene, PerceptionError> {
     let python = python();
     let mut cmd = Command::new(&python);
-    cmd.args(["-m", "vilain_models", "detect", "--image"])
+    cmd.args(["-m", "vilain.models", "detect", "--image"])
         .arg(image)
         .arg("--knowledge")
         .arg(knowledge)
@@ -114,7 +114,7 @@ pub fn detect(
     match status.code() {
         Some(0) => Ok(Scene::load(out_json)?),
         // Python itself says the package is missing (exit 1, ModuleNotFoundError), or
-        // vilain_models says its models are (exit 4).
+        // vilain.models says its models are (exit 4).
         Some(1) if stderr.contains("No module named") => {
             Err(PerceptionError::NotInstalled { python, reason: stderr.lines().last().unwrap_or_default().to_string() })
         }

@@ -20,7 +20,7 @@ pub struct DatasetArgs {
     pub domain: String,
 }
 
-/// The detectors `vilain_models` ships: color (OpenCV, no weights), grounding-dino, owlv2.
+/// The detectors `vilain.models` ships: color (OpenCV, no weights), grounding-dino, owlv2.
 pub const DETECTORS: [&str; 3] = ["color", "grounding-dino", "owlv2"];
 
 /// The captioner and weights that go with a detector.

@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     knowledge: Option<PathBuf>,
     /// Where the boxes come from: the dataset's annotations, or a detector (Python package
-    /// `vilain_models`) run once on each scene image, its boxes cached in OUT/detections/.
+    /// `vilain.models`) run once on each scene image, its boxes cached in OUT/detections/.
     #[arg(long, default_value = "annotated",
           value_parser = clap::builder::PossibleValuesParser::new(std::iter::once("annotated").chain(super::args::DETECTORS)))]
     boxes: String,

@@ -29,7 +29,7 @@ pub struct Args {
     /// Detected boxes (ProDG `annotated_bboxes` JSON, or vilain's `{"detections": [...]}`).
     #[arg(long, conflicts_with = "image", required_unless_present = "image")]
     detections: Option<PathBuf>,
-    /// A camera image: the detector (Python package `vilain_models`) finds the knowledge file's
+    /// A camera image: the detector (Python package `vilain.models`) finds the knowledge file's
     /// objects on it; the boxes are written to `--out` as detections.json.
     #[arg(long)]
     image: Option<PathBuf>,

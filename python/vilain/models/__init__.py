@@ -1,4 +1,4 @@
-"""# vilain_models — perception for vilain
+"""# vilain.models — perception for vilain
 
 Architecture: a detector turns an image and the knowledge file's phrases into detections
 (phrase, pixel box, score); a captioner adds one caption per box; the Rust core (through the
@@ -8,8 +8,8 @@ knowledge rules. Nothing here maps phrases to PDDL names.
 - `contract`: the `Detector` / `Captioner` protocols, `Detection`, image loading, detections JSON.
 - `color_detector` + `color_table.toml`: `ColorDetector`, OpenCV only, no weights (the default).
 - `grounding_dino`, `owlv2`, `blip2`: transformers models; `runtime` finds local weights and the
-  device. torch is imported only when one of them is built, never by `import vilain_models`.
-- `cli` (`python -m vilain_models detect`): what `vilain interpret --image` runs.
+  device. torch is imported only when one of them is built, never by `import vilain.models`.
+- `cli` (`python -m vilain.models detect`): what `vilain interpret --image` runs.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def __getattr__(name: str) -> Any:
         import importlib
 
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module 'vilain_models' has no attribute {name!r}")
+    raise AttributeError(f"module 'vilain.models' has no attribute {name!r}")
 
 
 __all__ = [

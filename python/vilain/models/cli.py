@@ -1,6 +1,6 @@
-"""`python -m vilain_models detect`: an image and a knowledge file in, a detections JSON out.
+"""`python -m vilain.models detect`: an image and a knowledge file in, a detections JSON out.
 
-    python -m vilain_models detect --image IMG --knowledge K.toml \\
+    python -m vilain.models detect --image IMG --knowledge K.toml \\
         [--detector color|grounding-dino|owlv2] [--captioner none|blip2] \\
         [--model-dir DIR] [--captioner-dir DIR] [--device auto|cpu|cuda] [--out detections.json]
 
@@ -54,7 +54,7 @@ def make_captioner(name: str, model_dir: str | None, device: str | None) -> Capt
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m vilain_models", description="Perception for vilain.")
+    p = argparse.ArgumentParser(prog="python -m vilain.models", description="Perception for vilain.")
     sub = p.add_subparsers(dest="command", required=True)
     d = sub.add_parser("detect", help="detect the knowledge file's objects on an image, write detections JSON")
     d.add_argument("--image", required=True, type=Path)
