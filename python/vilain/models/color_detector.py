@@ -98,7 +98,10 @@ class ColorTable:
 
 
 class ColorDetector:
-    """Finds the coloured objects that the phrases name. No weights; OpenCV and numpy only."""
+    """Finds the coloured objects that the phrases name. No weights; OpenCV and numpy only.
+
+    It has no score thresholds: a knowledge file's `box_threshold` / `text_threshold` (which the
+    worker passes to Grounding DINO and OWLv2) do not apply to it, and `detect` takes neither."""
 
     def __init__(self, table: ColorTable | None = None) -> None:
         self.table = table or ColorTable.default()

@@ -55,10 +55,20 @@ class GroundingDinoDetector(Pretrained):
         self.nms_iou = nms_iou
 
     def detect(
-        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+        self,
+        image: ImageInput,
+        phrases: Sequence[str],
+        *,
+        color_order: ColorOrder | None = None,
+        box_threshold: float | None = None,
+        text_threshold: float | None = None,
     ) -> list[Detection]:
+        """The thresholds, when given, replace the detector's own for this call (the worker passes
+        the knowledge file's `[detector]` ones)."""
         if not phrases:
             return []
+        box_min = self.box_threshold if box_threshold is None else box_threshold
+        text_min = self.text_threshold if text_threshold is None else text_threshold
         torch = self._torch
         rgb = load_rgb(image, color_order)
         h, w = rgb.shape[:2]
@@ -70,12 +80,12 @@ class GroundingDinoDetector(Pretrained):
         boxes = out.pred_boxes[0].float()
         spans = phrase_token_spans(self.processor.tokenizer, phrases)
         n_tokens = probs.shape[1]
-        keep = probs.max(dim=1).values > self.box_threshold
+        keep = probs.max(dim=1).values > box_min
         found = []
         for q in torch.nonzero(keep).flatten().tolist():
             scores = [float(probs[q, a:b].max()) if a < min(b, n_tokens) else 0.0 for a, b in spans]
             best = max(range(len(phrases)), key=lambda i: (scores[i], -i))
-            if scores[best] <= self.text_threshold:
+            if scores[best] <= text_min:
                 continue
             (box,) = cxcywh_to_pixels([boxes[q].tolist()], (w, h), (w, h))
             found.append(Detection(phrases[best], box, float(probs[q].max())))

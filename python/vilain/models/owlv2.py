@@ -35,10 +35,18 @@ class Owlv2Detector(Pretrained):
         self.nms_iou = nms_iou
 
     def detect(
-        self, image: ImageInput, phrases: Sequence[str], *, color_order: ColorOrder | None = None
+        self,
+        image: ImageInput,
+        phrases: Sequence[str],
+        *,
+        color_order: ColorOrder | None = None,
+        box_threshold: float | None = None,
     ) -> list[Detection]:
+        """`box_threshold`, when given, replaces the detector's own for this call. OWLv2 has no text
+        threshold: each box takes its best-scoring phrase."""
         if not phrases:
             return []
+        box_min = self.box_threshold if box_threshold is None else box_threshold
         torch = self._torch
         rgb = load_rgb(image, color_order)
         h, w = rgb.shape[:2]
@@ -51,7 +59,7 @@ class Owlv2Detector(Pretrained):
         scores, labels = probs.max(dim=1)
         side = float(max(w, h))
         found = []
-        for q in torch.nonzero(scores > self.box_threshold).flatten().tolist():
+        for q in torch.nonzero(scores > box_min).flatten().tolist():
             (box,) = cxcywh_to_pixels([out.pred_boxes[0, q].float().tolist()], (side, side), (w, h))
             found.append(Detection(phrases[int(labels[q])], box, float(scores[q])))
         # One box per patch: thousands on a real image, many the same object or in the padding.

@@ -346,9 +346,11 @@ pub async fn run(
 
     // Inputs per ground-truth problem, read (or detected) once, before any generation.
     let mut inputs = Vec::with_capacity(n);
+    // The detector's worker: started at the first scene not cached, then kept for every scene.
+    let perceiver = super::boxes::Perceiver::new(config, paths);
     for i in 1..=n {
         let cached = super::boxes::boxes_path(config, &paths.data, &paths.out, i).is_file();
-        let scene = super::boxes::scene(config, paths, i)?;
+        let scene = super::boxes::scene(config, paths, i, &perceiver)?;
         if super::boxes::perception_options(config).is_some() {
             on_event(EvalEvent::Detected { problem: i, count: scene.detections.len(), cached });
         }
@@ -356,6 +358,7 @@ pub async fn run(
         let instruction = io(&ipath, std::fs::read_to_string(&ipath))?.trim().to_string();
         inputs.push((scene, instruction));
     }
+    drop(perceiver); // the worker and its models are not needed by the generations
     on_event(EvalEvent::Started { total, done: done.len() });
     let inputs = Arc::new(inputs);
     let results = Arc::new(Mutex::new(io(

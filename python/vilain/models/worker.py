@@ -1,0 +1,207 @@
+"""`python -m vilain.models.worker`: a detector (and captioner) loaded once, serving image after image.
+
+    python -m vilain.models.worker --detector color|grounding-dino|owlv2 --captioner none|blip2 \\
+        [--model-dir DIR] [--captioner-dir DIR] [--device auto|cpu|cuda]
+
+The Rust core (`vilain interpret --image`, `vilain eval --boxes DETECTOR`) starts it once and
+sends it every image of the run, so the weights are read once, not per image
+(crates/vilain-core/src/perception/). The protocol is JSON lines, version 1:
+
+- once the models are built, one line on stdout: `{"ready": true, "protocol": 1, "detector": ...,
+  "captioner": ..., "pid": ...}`; or, when they cannot be, `{"ready": false, "code": ..., "message":
+  ...}` and the worker exits (status 3). The codes: `models-not-installed` (torch / transformers,
+  or OpenCV for `color`, not importable), `missing-weights`, `bad-device`, `bad-arguments`, `model`
+  (anything else that failed while building).
+- then per line on stdin, `{"id": N, "image": "/abs/path", "phrases": [...], "box_threshold": f,
+  "text_threshold": f}` (the thresholds are optional: without them, the detector's own), one line
+  on stdout: `{"id": N, "ok": true, "image_size": [w, h], "detections": [{"phrase", "bbox",
+  "score", "caption"}, ...]}` (the records of `vilain.models.to_json`), or `{"id": N, "ok": false,
+  "code": ..., "message": ...}` with the codes `bad-request` (not such an object; `id` is null
+  when it could not be read), `image-unreadable`, `models-not-installed`, `missing-weights`,
+  `bad-device`, `model`. A failed request leaves the worker serving.
+- stdin's end: exit status 0.
+
+stdout carries the protocol lines only: `sys.stdout` is pointed at stderr, so a library that prints
+cannot break a line. The worker never outlives the process that started it: a watchdog thread exits
+it (status 5) within a quarter of a second of its parent's end, even in the middle of a detection.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import os
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from typing import IO, Any
+
+from .contract import Captioner, Detection, Detector, ImageError, load_rgb
+from .errors import ModelError, ModelsNotInstalledError
+
+PROTOCOL = 1
+OK, NOT_READY, ORPHANED = 0, 3, 5
+WATCH_PERIOD_S = 0.25
+DETECTORS = ("color", "grounding-dino", "owlv2")
+CAPTIONERS = ("none", "blip2")
+THRESHOLDS = ("box_threshold", "text_threshold")
+
+
+class BadRequestError(ValueError):
+    """A request line that is not `{"id": int, "image": str, "phrases": [str], ...}`; `rid` is its
+    id when that much could be read."""
+
+    code = "bad-request"
+
+    def __init__(self, message: str, rid: int | None = None) -> None:
+        super().__init__(message)
+        self.rid = rid
+
+
+def watch_parent(parent: int, period: float = WATCH_PERIOD_S) -> threading.Thread:
+    """Exits the process (`os._exit`, no cleanup to hang on) once its parent is gone: the parent
+    id changes when the parent dies and the worker is re-parented."""
+
+    def run() -> None:
+        while True:
+            time.sleep(period)
+            if os.getppid() != parent:
+                os._exit(ORPHANED)
+
+    t = threading.Thread(target=run, name="vilain-worker-watchdog", daemon=True)
+    t.start()
+    return t
+
+
+def build(args: argparse.Namespace) -> tuple[Detector, Captioner | None]:
+    """The detector and captioner, as `python -m vilain.models detect` builds them."""
+    from .cli import make_captioner, make_detector
+
+    device = None if args.device == "auto" else args.device
+    try:
+        detector = make_detector(args.detector, args.model_dir, device)
+    except ImportError as e:  # cv2 for ColorDetector (the `vision` extra)
+        if isinstance(e, ModelError):
+            raise
+        raise ModelsNotInstalledError(
+            f"the {args.detector} detector cannot be imported ({e}); install it with "
+            '`pip install ".[vision]"` (OpenCV) or `pip install ".[models]"` (torch, transformers)'
+        ) from e
+    captioner = make_captioner(args.captioner, args.captioner_dir, device)
+    return detector, captioner
+
+
+def threshold_names(detector: Detector) -> tuple[str, ...]:
+    """The thresholds the detector's `detect` takes as keywords (Grounding DINO both, OWLv2 the box
+    one, ColorDetector none): a request's thresholds reach the detector through these."""
+    try:
+        params = inspect.signature(detector.detect).parameters
+    except (TypeError, ValueError):
+        return ()
+    return tuple(n for n in THRESHOLDS if n in params)
+
+
+def _request(line: str) -> dict[str, Any]:
+    try:
+        req = json.loads(line)
+    except json.JSONDecodeError as e:
+        raise BadRequestError(f"not JSON: {e}") from e
+    if not isinstance(req, dict):
+        raise BadRequestError(f"expected a JSON object, got {type(req).__name__}")
+    rid = req.get("id")
+    if not isinstance(rid, int) or isinstance(rid, bool):
+        raise BadRequestError(f"`id` must be an integer, got {json.dumps(rid)}")
+    if not isinstance(req.get("image"), str) or not req["image"]:
+        raise BadRequestError(f"`image` must be a path, got {json.dumps(req.get('image'))}", rid)
+    phrases = req.get("phrases")
+    if not isinstance(phrases, list) or not all(isinstance(p, str) for p in phrases):
+        raise BadRequestError(f"`phrases` must be a list of strings, got {json.dumps(phrases)}", rid)
+    for name in THRESHOLDS:
+        v = req.get(name)
+        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 <= v <= 1):
+            raise BadRequestError(f"`{name}` must be a number in [0, 1], got {json.dumps(v)}", rid)
+    return req
+
+
+def answer(detector: Detector, captioner: Captioner | None, line: str, thresholds: Sequence[str]) -> dict[str, Any]:
+    """The answer line to one request line; never raises for a bad request, image or model."""
+    rid = None
+    try:
+        req = _request(line)
+        rid = req["id"]
+        rgb = load_rgb(req["image"])
+        kwargs = {n: float(req[n]) for n in thresholds if req.get(n) is not None}
+        detections = detector.detect(rgb, req["phrases"], color_order="rgb", **kwargs)
+        if captioner is not None and detections:
+            captions = captioner.caption(rgb, detections, color_order="rgb")
+            if len(captions) != len(detections):
+                raise ModelError(f"the captioner gave {len(captions)} captions for {len(detections)} boxes")
+            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions)]
+    except BadRequestError as e:
+        return {"id": e.rid, "ok": False, "code": e.code, "message": str(e)}
+    except ImageError as e:
+        return {"id": rid, "ok": False, "code": "image-unreadable", "message": str(e)}
+    except ModelError as e:
+        return {"id": rid, "ok": False, "code": e.code, "message": str(e)}
+    except Exception as e:  # a model failing on one image (CUDA out of memory, ...): keep serving
+        return {"id": rid, "ok": False, "code": "model", "message": f"{type(e).__name__}: {e}"}
+    h, w = rgb.shape[:2]
+    return {"id": rid, "ok": True, "image_size": [int(w), int(h)], "detections": [d.to_dict() for d in detections]}
+
+
+def serve(detector: Detector, captioner: Captioner | None, requests: IO[str], answers: IO[str]) -> int:
+    """Answers each request line until `requests` ends; the exit status (0)."""
+    thresholds = threshold_names(detector)
+    for line in requests:
+        if not line.strip():
+            continue
+        answers.write(json.dumps(answer(detector, captioner, line, thresholds)) + "\n")
+        answers.flush()
+    return OK
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m vilain.models.worker", description=__doc__.split("\n")[0])
+    p.add_argument("--detector", choices=DETECTORS, default="color")
+    p.add_argument("--captioner", choices=CAPTIONERS, default="none")
+    p.add_argument("--model-dir", help="local folder with the detector's weights (default: the HF cache)")
+    p.add_argument("--captioner-dir", help="local folder with the captioner's weights (default: the HF cache)")
+    p.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, cuda, cuda:N")
+    return p
+
+
+def _line(out: IO[str], doc: dict[str, Any]) -> None:
+    out.write(json.dumps(doc) + "\n")
+    out.flush()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    # The protocol keeps the real stdout; everything else printed goes to stderr.
+    protocol = os.fdopen(os.dup(sys.stdout.fileno()), "w", encoding="utf-8", buffering=1)
+    sys.stdout = sys.stderr
+    watch_parent(os.getppid())
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as e:  # argparse printed why on stderr
+        if e.code == 0:  # --help
+            return OK
+        _line(protocol, {"ready": False, "code": "bad-arguments", "message": "bad arguments (see stderr)"})
+        return NOT_READY
+    try:
+        detector, captioner = build(args)
+    except ModelError as e:
+        _line(protocol, {"ready": False, "code": e.code, "message": str(e)})
+        return NOT_READY
+    except Exception as e:
+        _line(protocol, {"ready": False, "code": "model", "message": f"{type(e).__name__}: {e}"})
+        return NOT_READY
+    ready = {"ready": True, "protocol": PROTOCOL, "detector": args.detector, "captioner": args.captioner}
+    _line(protocol, {**ready, "pid": os.getpid()})
+    with open(sys.stdin.fileno(), encoding="utf-8", errors="replace", closefd=False) as requests:
+        return serve(detector, captioner, requests, protocol)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
