@@ -419,20 +419,37 @@ fn offline_refuses_the_llm_options() {
     }
 }
 
-/// A stand-in for `python -m vilain.models detect`: it copies the scene's annotated boxes to
-/// `--out` (a detector that is always right) and logs each call, so the caching can be counted
-/// without OpenCV. The real detector runs in tests/models/test_eval_offline_color.py.
+/// A stand-in for the detector worker (`python -m vilain.models.worker`, which `eval --boxes`
+/// starts once per run): a `VILAIN_PYTHON` that appends a line to `$FAKE_WORKER_STARTS` per start,
+/// then runs a stdlib-only worker speaking the same protocol. It answers each image with the
+/// scene's annotated boxes (a detector that is always right, their labels kept) and appends the
+/// image's name to `$FAKE_DETECT_LOG`, so starts and detections can be counted without OpenCV.
+/// The real detector runs in tests/models/test_eval_offline_color.py.
 fn fake_python(dir: &Path) -> PathBuf {
-    let script = dir.join("fake-python");
-    let text = r#"#!/bin/sh
-while [ $# -gt 0 ]; do
-  case "$1" in --image) image="$2"; shift;; --out) out="$2"; shift;; esac; shift
-done
-n=$(basename "$image" | sed 's/\..*//')
-echo "$n" >> "$FAKE_DETECT_LOG"
-cp "$(dirname "$image")/../annotated_bboxes/$n.json" "$out"
+    let worker = dir.join("fake_worker.py");
+    let worker_text = r#"import json, os, sys
+out = sys.stdout
+out.write(json.dumps({"ready": True, "protocol": 1, "detector": "fake", "captioner": "none", "pid": os.getpid()}) + "\n")
+out.flush()
+for line in sys.stdin:
+    req = json.loads(line)
+    image = req["image"]
+    n = os.path.splitext(os.path.basename(image))[0]
+    with open(os.environ["FAKE_DETECT_LOG"], "a") as log:
+        log.write(n + "\n")
+    with open(os.path.join(os.path.dirname(image), "..", "annotated_bboxes", n + ".json")) as f:
+        boxes = json.load(f)
+    detections = [dict(b, label=label, score=1.0) for label, b in boxes.items()]
+    out.write(json.dumps({"id": req["id"], "ok": True, "image_size": [512, 512], "detections": detections}) + "\n")
+    out.flush()
 "#;
+    let script = dir.join("fake-python");
+    let text = format!(
+        "#!/bin/sh\necho \"$*\" >> \"${{FAKE_WORKER_STARTS:-/dev/null}}\"\nexec python3 {} \"$@\"\n",
+        worker.display()
+    );
     std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(&worker, worker_text).unwrap();
     std::fs::write(&script, text).unwrap();
     use std::os::unix::fs::PermissionsExt as _;
     std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
@@ -470,15 +487,10 @@ fn a_detector_runs_once_per_scene_and_its_boxes_are_reused_and_drawn() {
     // The report draws the boxes the run used: relabel a cached box (labels are hints for humans,
     // not read by the chain) and find the label in the report of the rerun.
     let p1 = out.join("detections/problem1.json");
-    // The fake detector copied ProDG's format: a map from label to box.
-    let scene: serde_json::Map<String, serde_json::Value> =
-        serde_json::from_str(&std::fs::read_to_string(&p1).unwrap()).unwrap();
-    let relabelled: serde_json::Map<String, serde_json::Value> = scene
-        .into_iter()
-        .enumerate()
-        .map(|(i, (k, v))| (if i == 0 { "drawn_from_the_cache".to_string() } else { k }, v))
-        .collect();
-    std::fs::write(&p1, serde_json::to_string(&relabelled).unwrap()).unwrap();
+    // The cache is the worker's answer in vilain's layout; the fake one keeps ProDG's labels.
+    let mut scene: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p1).unwrap()).unwrap();
+    scene["detections"][0]["label"] = "drawn_from_the_cache".into();
+    std::fs::write(&p1, serde_json::to_string(&scene).unwrap()).unwrap();
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(!html.contains("drawn_from_the_cache"));
 
@@ -578,4 +590,32 @@ fn a_damaged_results_line_is_named_and_nothing_is_dropped() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("results.jsonl` line 5 is not a result vilain wrote"), "{err}");
     assert_eq!(std::fs::read_to_string(&path).unwrap(), damaged, "no line dropped");
+}
+
+/// `eval --boxes DETECTOR` loads the model once per run: one worker start for the 10 scenes (the
+/// stand-in counts its starts), none for a rerun whose boxes are all cached.
+#[test]
+fn a_detector_is_started_once_per_run_not_once_per_scene() {
+    let out = fresh("eval-detector-starts");
+    let (log, starts) = (out.with_extension("log"), out.with_extension("starts"));
+    let _ = std::fs::remove_file(&log);
+    let _ = std::fs::remove_file(&starts);
+    let python = fake_python(&fresh("eval-fake-worker"));
+    let run = || {
+        offline_cmd("hanoi", &out, &["--boxes", "grounding-dino"])
+            .env("VILAIN_PYTHON", &python)
+            .env("FAKE_DETECT_LOG", &log)
+            .env("FAKE_WORKER_STARTS", &starts)
+            .output()
+            .unwrap()
+    };
+    let s = summary(&run());
+    let started = std::fs::read_to_string(&starts).unwrap();
+    assert_eq!(started.lines().count(), 1, "one worker for 10 scenes: {started}");
+    assert!(started.contains("-m vilain.models.worker --detector grounding-dino --captioner none"), "{started}");
+    assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 10, "each scene detected once");
+    assert_eq!(s["config"]["boxes"], "grounding-dino");
+    assert_all_ones(&s["steps"][0], "hanoi, boxes as annotated");
+    summary(&run());
+    assert_eq!(std::fs::read_to_string(&starts).unwrap().lines().count(), 1, "all cached: no worker started");
 }

@@ -135,14 +135,15 @@ fn a_worker_killed_by_a_signal_reports_it() {
 #[test]
 fn a_worker_that_hangs_on_an_image_is_killed_at_the_time_limit() {
     let body = "say(READY)\nsys.stdin.readline()\ntime.sleep(120)\n";
-    let mut s = Session::start_command(&options(0.5), fake("hang", body)).unwrap();
+    // The limit covers the start too: long enough for python3's start on a loaded machine.
+    let mut s = Session::start_command(&options(3.0), fake("hang", body)).unwrap();
     let pid = s.pid().unwrap();
     let t0 = Instant::now();
     let e = s.detect(&image(1), &query()).unwrap_err();
     assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
     assert_eq!(e.code(), "timed-out");
     assert!(matches!(e, PerceptionError::TimedOut { stage: Stage::Image, .. }), "{e:?}");
-    assert!(e.to_string().contains("did not finish within 0.5 s"), "{e}");
+    assert!(e.to_string().contains("did not finish within 3 s (on the image)"), "{e}");
     assert!(gone(pid), "killed and reaped");
     assert_eq!(s.pid(), None);
 }
