@@ -192,12 +192,14 @@ fn an_answer_to_another_request_is_a_protocol_error() {
 
 #[test]
 fn a_ready_line_that_says_missing_weights_is_that_error() {
-    let body = "say({'ready': False, 'code': 'missing-weights', 'message': 'no weights in /w: huggingface-cli download X'})\n\
+    let body =
+        "say({'ready': False, 'code': 'missing-weights', 'message': 'no weights in /w: huggingface-cli download X'})\n\
                 sys.exit(3)\n";
     let e = Session::start_command(&options(20.0), fake("weights", body)).err().unwrap();
     assert_eq!(e.code(), "missing-weights");
     assert!(e.to_string().contains("huggingface-cli download X"), "{e}");
-    for (code, ours) in [("bad-device", "bad-device"), ("models-not-installed", "not-installed"), ("new-code", "model")] {
+    for (code, ours) in [("bad-device", "bad-device"), ("models-not-installed", "not-installed"), ("new-code", "model")]
+    {
         let body = format!("say({{'ready': False, 'code': {code:?}, 'message': 'm'}})\nsys.exit(3)\n");
         let e = Session::start_command(&options(20.0), fake(code, &body)).err().unwrap();
         assert_eq!(e.code(), ours, "{code}: {e}");
@@ -266,7 +268,9 @@ fn python_with_models() -> Option<String> {
         return Some(python);
     }
     assert!(std::env::var_os("CI").is_none(), "CI must install the wheel with the vision extra for `{python}`");
-    eprintln!("skipping: `{python}` cannot import vilain.models.worker and cv2 (pip install \".[vision]\", VILAIN_PYTHON)");
+    eprintln!(
+        "skipping: `{python}` cannot import vilain.models.worker and cv2 (pip install \".[vision]\", VILAIN_PYTHON)"
+    );
     None
 }
 
@@ -308,12 +312,8 @@ fn a_killed_parent_leaves_no_worker_behind() {
         w = subprocess.Popen([sys.executable, '-m', 'vilain.models.worker', '--detector', 'color'], stdout=subprocess.PIPE)\n\
         print(json.loads(w.stdout.readline())['pid'], flush=True)\n\
         time.sleep(300)\n";
-    let mut parent = Command::new(&python)
-        .args(["-c", parent_script])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut parent =
+        Command::new(&python).args(["-c", parent_script]).stdin(Stdio::piped()).stdout(Stdio::piped()).spawn().unwrap();
     let mut line = String::new();
     BufReader::new(parent.stdout.take().unwrap()).read_line(&mut line).unwrap();
     let worker: u32 = line.trim().parse().unwrap_or_else(|_| panic!("the worker's pid, got {line:?}"));
