@@ -163,6 +163,31 @@ pub fn parse_seconds(text: &str) -> Result<Duration, String> {
     })
 }
 
+/// A time limit as the front ends take it: parsed by [`parse_seconds`], printed in seconds (a
+/// CLI's default shown in `--help` is the core's constant, printed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Seconds(pub Duration);
+
+impl Seconds {
+    /// `secs` by the rule of [`seconds`]; for the defaults the front ends declare.
+    pub fn of(secs: f64) -> Result<Seconds, String> {
+        seconds(secs).map(Seconds)
+    }
+}
+
+impl std::str::FromStr for Seconds {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        parse_seconds(text).map(Seconds)
+    }
+}
+
+impl std::fmt::Display for Seconds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0.as_secs_f64())
+    }
+}
+
 #[cfg(test)]
 mod seconds_tests {
     use super::*;

@@ -221,7 +221,8 @@ fn init_from_picks_who_decides_the_initial_state() {
     };
     let got = init(&json);
     assert!(got.contains("(on pink_block purple_block)") && !got.contains("(on blue_block purple_block)"), "{got}");
-    assert_eq!(json["trace"]["provenance"][1]["estimator"], "geometry (the LLM was not asked for it)");
+    assert_eq!(json["trace"]["provenance"][1]["estimator"], "geometry");
+    assert_eq!(json["provenance"], json["trace"]["provenance"], "the same at the top");
     assert_eq!(json["disagreements"], serde_json::json!([]));
 
     let o = run("llm");

@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use vilain_core::{offline, Knowledge, Scene};
+use vilain_core::{InterpretOptions, Interpreter, Knowledge, Scene};
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
@@ -28,12 +28,14 @@ fn main() -> ExitCode {
             None => read(dir.join(format!("instructions/problem{n}.txt")))?,
         };
         println!("instruction: {}", instruction.trim());
-        let out = offline::interpret(&domain, &knowledge, &scene, &instruction, &Default::default())
+        // No LLM: the interpreter's offline configuration.
+        let interpreter = Interpreter::new(domain, knowledge, None, InterpretOptions::default())
             .map_err(|e| format!("[{}] {e}", e.code()))?;
-        for p in &out.provenance {
+        let out = interpreter.interpret_blocking(&scene, &instruction).map_err(|e| format!("[{}] {e}", e.code()))?;
+        for p in &out.trace.provenance {
             println!("{p}");
         }
-        for w in &out.warnings {
+        for w in &out.trace.warnings {
             println!("warning: {w}");
         }
         println!("\n{}", out.problem);

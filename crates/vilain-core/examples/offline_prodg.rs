@@ -2,7 +2,8 @@
 //! R_syntax, R_plan (plan found and validated), exact matches of O, I, G and all three against
 //! the ground truth, goals that hold the whole ground-truth goal (a superset: what R_part and
 //! R_all count; blocksworld's stack tops add `clear` atoms most ground truths leave out), and
-//! the chain's time per problem without process start-up.
+//! the chain's time per problem without process start-up (the domain and knowledge file read
+//! and checked once, as a robot stack holds one interpreter).
 //!
 //!     cargo run --release -p vilain-core --example offline_prodg [-- REPEATS]
 //!
@@ -11,7 +12,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::Instant;
-use vilain_core::{offline, Knowledge, Scene, Verdict};
+use vilain_core::{InterpretOptions, Interpreter, Knowledge, Scene, Verdict};
 
 fn parts(text: &str) -> Option<[BTreeSet<String>; 3]> {
     let src = pddl::SourceFile::new("p.pddl", text.to_string());
@@ -56,6 +57,8 @@ fn main() {
         let dir = root.join("data/prodg").join(name);
         let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
         let knowledge = Knowledge::load(&root.join(format!("knowledge/{name}.toml"))).unwrap();
+        // No LLM: the interpreter's offline configuration, the domain checked once.
+        let interpreter = Interpreter::new(domain, knowledge, None, InterpretOptions::default()).unwrap();
         let (mut syntax, mut planned, mut exact, mut all) = (0, 0, [0; 3], 0);
         let (mut holds, mut all_holds) = (0, 0);
         let (mut est, mut chain) = (Vec::new(), Vec::new());
@@ -69,7 +72,7 @@ fn main() {
             let mut last = None;
             for _ in 0..repeats.max(1) {
                 let t = Instant::now();
-                let r = offline::interpret(&domain, &knowledge, &scene, &text, &Default::default());
+                let r = interpreter.interpret_blocking(&scene, &text);
                 times.push(t.elapsed().as_secs_f64() * 1e3);
                 last = Some(r);
             }

@@ -1,26 +1,26 @@
-//! The geometric initial state inside the LLM interpreter: computed once per interpretation
-//! from the knowledge file's `[init]` rules over the boxes, then, for every P the model writes,
-//! compared with the model's `(:init ...)` ([`crate::offline::cross_check`]) and applied by the
-//! [`InitPolicy`]: the model's init kept (`llm`), replaced by the geometric one (`geometry`), or
-//! by their agreement (`agreement`). The disagreements are located warnings for the corrective
-//! re-prompt; see [`crate::refine::feedback`].
+//! The geometric initial state inside the interpreter: computed once per interpretation from
+//! the knowledge file's `[init]` rules over the boxes. It is the init itself under `geometry`;
+//! under `llm` and `agreement` it is compared, for every P the model writes, with the model's
+//! `(:init ...)` ([`crate::cross_check`]) and applied by the source: the model's init kept
+//! (`llm`) or replaced by their agreement (`agreement`). The disagreements are located warnings
+//! for the corrective re-prompt; see [`crate::refine::feedback`].
 //!
-//! Only when the knowledge file has `[init]` rules, the scene has boxes and the policy is not
-//! `llm-only`; otherwise the model's init is used unchecked, as in the paper's ViLaIn.
+//! The cross-check needs `[init]` rules and boxes; without them, or under `llm-only`, the model's
+//! init is used unchecked, as in the paper's ViLaIn.
 
-use crate::estimate::geometric_init::{self, Evidence, GeometricInit, InitRules};
-use crate::estimate::objects::Objects;
-use crate::estimate::pattern_goal;
-use crate::estimate::vocabulary::{self, Thing};
+use crate::cross_check::{cross_check, decide_init, Disagreement};
+use crate::estimate::geometric_init::{self, GeometricInit, InitRules};
+use crate::estimate::pattern_goal::PatternGoal;
+use crate::estimate::vocabulary::Thing;
 use crate::knowledge::{Knowledge, KnowledgeError};
-use crate::offline::{cross_check, decide_init, Disagreement, InitPolicy, Provenance};
-use crate::scene::Scene;
+use crate::sources::InitSource;
+use crate::trace::Provenance;
 
 pub(crate) struct InitCheck<'k> {
     rules: &'k InitRules,
     things: Vec<Thing>,
     pub geometric: GeometricInit,
-    pub policy: InitPolicy,
+    pub policy: InitSource,
     /// What the geometry could not decide, and what was left out of the check.
     pub warnings: Vec<String>,
 }
@@ -36,32 +36,30 @@ pub(crate) fn check_rules(knowledge: &Knowledge) -> Result<(), KnowledgeError> {
 }
 
 impl<'k> InitCheck<'k> {
-    /// `None` when the knowledge file has no `[init]` rules or the scene has no boxes.
+    /// The geometric init over `things` for `policy`, or why there is none: no `[init]` rules,
+    /// or (to cross-check an LLM's init) no boxes. `grammar` is the instruction grammar's reading
+    /// when it read the instruction: what it says about the objects' state ("the sliced
+    /// tomato") feeds the rules. Without it, state atoms are left out of a cross-check (a default
+    /// "whole" against the model's "sliced" would be a guess, not geometry).
     pub fn new(
         knowledge: &'k Knowledge,
-        domain: &pddl::Domain,
-        scene: &Scene,
-        named: &Objects,
-        instruction: &str,
-        policy: InitPolicy,
-    ) -> Option<InitCheck<'k>> {
-        let rules = knowledge.init.as_ref()?;
-        if scene.detections.is_empty() || policy == InitPolicy::LlmOnly {
-            return None;
+        things: &[Thing],
+        boxes: usize,
+        grammar: Option<&PatternGoal>,
+        policy: InitSource,
+    ) -> Result<InitCheck<'k>, String> {
+        let rules = knowledge.init.as_ref().ok_or("the knowledge file has no [init] rules")?;
+        if boxes == 0 {
+            return Err("the scene has no boxes".into());
         }
-        let things = vocabulary::things(named, scene, knowledge, Some(domain));
-        // What the instruction says about the objects' state ("the sliced tomato") comes from
-        // the goal grammar. When it cannot read the instruction, state atoms are not checked:
-        // a default ("whole") against the model's "sliced" would be a guess, not geometry.
-        let (evidence, states_known) = match pattern_goal::estimate(knowledge.goal.as_ref(), &things, instruction) {
-            Ok(goal) => (goal.evidence, true),
-            Err(_) => (Evidence::default(), false),
-        };
-        // Compiled in `Interpreter::new` (check_rules): a failure here cannot happen, and would
-        // only switch the check off.
-        let mut geometric = geometric_init::estimate(rules, &knowledge.facts, &things, &evidence).ok()?;
+        let evidence = grammar.map(|g| g.evidence.clone()).unwrap_or_default();
+        let mut geometric = geometric_init::estimate(rules, &knowledge.facts, things, &evidence)
+            .map_err(|e| format!("the [init] rules failed: {e}"))?;
         let mut warnings = std::mem::take(&mut geometric.warnings);
-        if !states_known && geometric.atoms.iter().any(|a| a.source.starts_with("state:")) {
+        if grammar.is_none()
+            && policy != InitSource::Geometry
+            && geometric.atoms.iter().any(|a| a.source.starts_with("state:"))
+        {
             geometric.atoms.retain(|a| !a.source.starts_with("state:"));
             warnings.push(
                 "the instruction grammar does not read this instruction: object states (`[[init.state]]`) \
@@ -69,7 +67,7 @@ impl<'k> InitCheck<'k> {
                     .into(),
             );
         }
-        Some(InitCheck { rules, things, geometric, policy, warnings })
+        Ok(InitCheck { rules, things: things.to_vec(), geometric, policy, warnings })
     }
 
     /// P as judged under the policy, and where the model's init in `problem` disagrees with the
@@ -81,12 +79,12 @@ impl<'k> InitCheck<'k> {
         };
         let replace = |init: &str| format!("{}{init}{}", &problem[..start], &problem[start + llm_init.len()..]);
         match self.policy {
-            InitPolicy::Geometry => (replace(&self.geometric.to_pddl()), Vec::new()),
-            InitPolicy::Llm => (problem.to_string(), self.disagreements(&llm_init)),
+            InitSource::Geometry => (replace(&self.geometric.to_pddl()), Vec::new()),
+            InitSource::Llm => (problem.to_string(), self.disagreements(&llm_init)),
             // Never built for this policy (`new` gives `None`); as without a check.
-            InitPolicy::LlmOnly => (problem.to_string(), Vec::new()),
-            InitPolicy::Agreement => (
-                replace(&decide_init(InitPolicy::Agreement, &self.geometric, &llm_init)),
+            InitSource::LlmOnly => (problem.to_string(), Vec::new()),
+            InitSource::Agreement => (
+                replace(&decide_init(InitSource::Agreement, &self.geometric, &llm_init)),
                 self.disagreements(&llm_init),
             ),
         }
@@ -100,11 +98,11 @@ impl<'k> InitCheck<'k> {
     /// How the init part of P was made, for the trace.
     pub fn provenance(&self, whole: bool) -> Provenance {
         let estimator = match (self.policy, whole) {
-            (InitPolicy::Geometry, false) => "geometry (the LLM was not asked for it)",
-            (InitPolicy::Geometry, true) => "geometry (replacing the init of the LLM's whole problem)",
-            (InitPolicy::Llm, _) => "llm, cross-checked by geometry",
-            (InitPolicy::Agreement, _) => "agreement of llm and geometry",
-            (InitPolicy::LlmOnly, _) => "llm",
+            (InitSource::Geometry, false) => "geometry",
+            (InitSource::Geometry, true) => "geometry (replacing the init of the LLM's whole problem)",
+            (InitSource::Llm, _) => "llm, cross-checked by geometry",
+            (InitSource::Agreement, _) => "agreement of llm and geometry",
+            (InitSource::LlmOnly, _) => "llm",
         };
         Provenance {
             part: "init".into(),

@@ -19,6 +19,7 @@
 //! cross-check of an LLM's initial state. No domain-specific
 //! code anywhere: a domain is a PDDL file and a knowledge file.
 
+pub mod cross_check;
 pub mod estimate;
 pub mod eval;
 pub mod examples;
@@ -26,15 +27,16 @@ pub(crate) mod init_check;
 pub mod interpreter;
 pub mod knowledge;
 pub mod llm;
-pub mod offline;
 pub mod output;
 pub mod perception;
 pub mod prompt;
 pub mod refine;
 pub mod scene;
+pub mod sources;
 pub mod trace;
 
 pub use interpreter::{InterpretError, InterpretOptions, Interpretation, Interpreter};
 pub use knowledge::Knowledge;
 pub use scene::Scene;
+pub use sources::{GoalFrom, GoalSource, InitFrom, InitSource};
 pub use trace::{Attempt, Trace, TraceDiagnostic, Verdict};

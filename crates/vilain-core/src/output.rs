@@ -1,8 +1,7 @@
 //! What an interpretation leaves behind: the `--out` folder (`problem.pddl`, `plan`,
-//! `trace.json`, and `detections.json` when the boxes came from a detector), written the same
-//! way by every caller, and the JSON shape of `vilain interpret --json` for an LLM run (the
-//! offline chain prints its own [`crate::offline::OfflineInterpretation`]; the bindings build
-//! Python objects from the same data).
+//! `trace.json`, and `detections.json`, the boxes the run used), written the same way by every
+//! caller and every configuration, and the JSON shape of `vilain interpret --json` (the bindings
+//! build Python objects from the same data).
 //!
 //! The folder is written as a set: the files go into a fresh staging folder beside the
 //! destination, which then replaces it by renames. A reader sees the old set or the new one,
@@ -13,9 +12,11 @@
 //! [`OutputDir::prepare`] checks the destination and creates the staging folder (so that an
 //! unwritable place is found before any LLM call); [`OutputDir::commit`] writes and swaps.
 
+use crate::cross_check::Disagreement;
 use crate::interpreter::Interpretation;
-use crate::offline::Disagreement;
-use crate::trace::{Trace, Verdict};
+use crate::interpreter::Timings;
+use crate::refine::Validated;
+use crate::trace::{Provenance, Trace, Verdict};
 use serde::Serialize;
 use std::fs;
 use std::io;
@@ -102,17 +103,23 @@ impl OutputDir {
         &self.dest
     }
 
-    /// Writes the files for `out` and puts them in place of the destination's contents.
-    /// Returns the paths written. On an error the destination holds the old set (or is absent
-    /// as before), except when the old set could not be removed after the swap (a warning).
-    pub fn commit(self, out: &Interpretation) -> Result<Vec<PathBuf>, OutputError> {
+    /// Writes the files for `out` (and `detections.json`, the boxes it used, when given) and
+    /// puts them in place of the destination's contents. Returns the paths written. On an error
+    /// the destination holds the old set (or is absent as before), except when the old set could
+    /// not be removed after the swap (a warning).
+    pub fn commit(self, out: &Interpretation, detections: Option<&str>) -> Result<Vec<PathBuf>, OutputError> {
         let trace = serde_json::to_string_pretty(&out.trace).map_err(|e| OutputError::Io {
             action: "serialize the trace for",
             path: self.dest.join("trace.json"),
             source: io::Error::other(e),
         })?;
         let plan = out.plan.as_ref().map(|p| p.to_string());
-        self.commit_files(&[("problem.pddl", Some(out.problem.clone())), ("plan", plan), ("trace.json", Some(trace))])
+        self.commit_files(&[
+            ("problem.pddl", Some(out.problem.clone())),
+            ("plan", plan),
+            ("trace.json", Some(trace)),
+            ("detections.json", detections.map(str::to_string)),
+        ])
     }
 
     /// Writes these files (names from [`FILES`]; `None` = not written) as the new set.
@@ -156,7 +163,7 @@ impl Drop for OutputDir {
 
 /// Writes `out` into the folder `dest` as a set (see the module note).
 pub fn write_interpretation(dest: &Path, out: &Interpretation) -> Result<Vec<PathBuf>, OutputError> {
-    OutputDir::prepare(dest)?.commit(out)
+    OutputDir::prepare(dest)?.commit(out, None)
 }
 
 /// Whether `dest` exists; an error when it is something other than an output folder.
@@ -218,6 +225,13 @@ pub struct InterpretationJson<'a> {
     pub feedback: &'a str,
     /// Corrective re-prompting rounds run.
     pub rounds: usize,
+    /// The independent validator's verdict on the plan.
+    pub validation: Option<&'a Validated>,
+    /// Which source made each part of P.
+    pub provenance: &'a [Provenance],
+    /// What the estimators could not decide.
+    pub warnings: &'a [String],
+    pub timings: &'a Timings,
     /// Where the final P's initial state disagrees with the boxes (each attempt's are in the
     /// trace); empty without geometric `[init]` rules or boxes.
     pub disagreements: &'a [Disagreement],
@@ -238,6 +252,10 @@ impl Interpretation {
             plan: self.plan.as_ref().map(|p| p.to_string()),
             feedback: &self.feedback,
             rounds: self.rounds(),
+            validation: self.validation.as_ref(),
+            provenance: &self.trace.provenance,
+            warnings: &self.trace.warnings,
+            timings: &self.timings,
             disagreements: &self.disagreements,
             trace: &self.trace,
         }
@@ -254,6 +272,8 @@ mod tests {
             problem: problem.to_string(),
             verdict: if plan { Verdict::Solved } else { Verdict::Unsolvable },
             plan: plan.then(|| pddl::planner::Plan { steps: Vec::new(), cost: 0, unit_cost: true }),
+            validation: None,
+            timings: Timings::default(),
             feedback: String::new(),
             disagreements: Vec::new(),
             trace: Trace {
@@ -306,7 +326,7 @@ mod tests {
         let staged = OutputDir::prepare(&dest).unwrap();
         fs::create_dir_all(&dest).unwrap();
         fs::write(dest.join("notes.txt"), "mine").unwrap();
-        let e = staged.commit(&interpretation("(p)", true)).unwrap_err();
+        let e = staged.commit(&interpretation("(p)", true), None).unwrap_err();
         assert_eq!((e.code(), e.path()), ("out-foreign-entry", dest.join("notes.txt").as_path()));
         assert_eq!(listing(&dest), ["notes.txt"]);
         assert_eq!(listing(&base), ["out"], "the staging folder is removed");

@@ -7,10 +7,10 @@
 //! their bare names (`problem.pddl`, `domain.pddl`): a local path would leak to the LLM
 //! provider and make a recorded prompt miss on a machine where the path differs.
 
+use crate::cross_check::{render_disagreements, Disagreement};
 use crate::estimate::read_problem;
 use crate::examples::Example;
 use crate::llm::LlmError;
-use crate::offline::{render_disagreements, Disagreement};
 use crate::prompt::{self, DomainContext, Target};
 use crate::trace::{
     codes, ms, Attempt, Explanation, Recorder, RepairReason, Severity, Stage, TraceDiagnostic, Verdict,
@@ -32,6 +32,32 @@ fn off_the_runtime<T>(work: impl FnOnce() -> T) -> T {
     match tokio::runtime::Handle::try_current() {
         Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => tokio::task::block_in_place(work),
         _ => work(),
+    }
+}
+
+/// The independent validator's verdict on a plan, as data.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Validated {
+    pub valid: bool,
+    /// The validator's message when invalid.
+    pub message: String,
+}
+
+/// Validates `plan` on the problem text the way a plan file is validated: the plan is printed
+/// and read back, then simulated by [`pddl::validate`], independently of the planner that
+/// found it.
+pub(crate) fn validate(domain: &pddl::Domain, problem: &str, plan: &Plan) -> Validated {
+    let file = pddl::SourceFile::new(PROBLEM_FILE, problem);
+    let Some(p) = pddl::parse_problem(&file).value else {
+        return Validated { valid: false, message: "the problem does not read".into() };
+    };
+    let pf = pddl::SourceFile::new("plan", plan.to_string());
+    match pddl::validate::parse_plan(&pf) {
+        Ok(steps) => {
+            let v = pddl::validate::validate_in(domain, &p, &pf, &steps);
+            Validated { valid: v.valid, message: v.failure.map(|f| f.message).unwrap_or_default() }
+        }
+        Err(d) => Validated { valid: false, message: d.iter().map(|d| d.short()).collect::<Vec<_>>().join("; ") },
     }
 }
 

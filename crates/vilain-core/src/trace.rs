@@ -7,11 +7,28 @@
 //! the record says cannot drift apart. Field names are a stable contract (`trace.json`): add
 //! fields, never rename one. Every type here round-trips through serde.
 
+use crate::cross_check::Disagreement;
 use crate::estimate::objects::Objects;
 use crate::llm::ChatMessage;
-use crate::offline::{Disagreement, Provenance};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+/// Which source made a part of P, as shown to the user and in the trace.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// `objects`, `init` or `goal`.
+    pub part: String,
+    /// `knowledge rules`, `geometry`, `llm`, `pattern: <the constructions read>`, ...
+    pub estimator: String,
+    /// Per atom or clause, which rule or pattern made it.
+    pub details: Vec<String>,
+}
+
+impl std::fmt::Display for Provenance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.part, self.estimator)
+    }
+}
 
 /// Where P stands after a round.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -298,14 +315,15 @@ impl Trace {
 }
 
 /// Makes the LLM calls of one interpretation and records each as a [`Step`]: the one door the
-/// estimators and CR go through, so no call escapes the trace.
+/// estimators and CR go through, so no call escapes the trace. Without an LLM (the offline
+/// configuration) no source asks; [`Recorder::ask`] would say that none is configured.
 pub(crate) struct Recorder<'a> {
-    llm: &'a dyn crate::llm::ChatModel,
+    llm: Option<&'a dyn crate::llm::ChatModel>,
     pub trace: Trace,
 }
 
 impl<'a> Recorder<'a> {
-    pub fn new(llm: &'a dyn crate::llm::ChatModel, trace: Trace) -> Self {
+    pub fn new(llm: Option<&'a dyn crate::llm::ChatModel>, trace: Trace) -> Self {
         Recorder { llm, trace }
     }
 
@@ -315,9 +333,12 @@ impl<'a> Recorder<'a> {
         round: usize,
         messages: Vec<ChatMessage>,
     ) -> Result<String, crate::llm::LlmError> {
+        let llm = self.llm.ok_or_else(|| crate::llm::LlmError::NotConfigured {
+            hint: "this interpreter has no LLM, and a source asked one".into(),
+        })?;
         let t = std::time::Instant::now();
         let req = crate::llm::ChatRequest::new(messages);
-        let reply = self.llm.complete(&req).await?;
+        let reply = llm.complete(&req).await?;
         self.trace.prompt_tokens += u64::from(reply.prompt_tokens);
         self.trace.completion_tokens += u64::from(reply.completion_tokens);
         self.trace.steps.push(Step {

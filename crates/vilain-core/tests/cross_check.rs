@@ -12,9 +12,10 @@ use std::time::Duration;
 use support::atoms::init_atoms;
 use support::mock_llm::{MockLlm, MockReply};
 use support::prompts::stage;
+use vilain_core::cross_check::Side;
 use vilain_core::interpreter::Stage;
 use vilain_core::llm::{LlmClient, LlmConfig};
-use vilain_core::offline::{InitPolicy, Side};
+use vilain_core::sources::{InitSource, Sources};
 use vilain_core::trace::RepairReason;
 use vilain_core::{InterpretOptions, Interpretation, Interpreter, Knowledge, Scene, Verdict};
 
@@ -54,7 +55,7 @@ fn interpreter(mock: &MockLlm, knowledge: Knowledge, options: InterpretOptions) 
     let llm = Arc::new(LlmClient::new(config).unwrap());
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(blocksworld("domain.pddl")).unwrap());
     let options = InterpretOptions { exclude_examples: vec!["problem2".into()], cot: false, ..options };
-    Interpreter::new(domain, knowledge, llm, options).unwrap()
+    Interpreter::new(domain, knowledge, Some(llm), options).unwrap()
 }
 
 fn knowledge() -> Knowledge {
@@ -169,7 +170,7 @@ fn with_llm_when_the_rounds_run_out_the_last_p_is_kept_and_the_disagreements_sta
 #[test]
 fn with_geometry_no_init_is_asked_and_p_uses_the_geometric_one() {
     let mock = reversing_model();
-    let options = InterpretOptions { init_from: InitPolicy::Geometry, ..Default::default() };
+    let options = InterpretOptions { init_from: Some(Sources::one(InitSource::Geometry)), ..Default::default() };
     let out = run(&interpreter(&mock, knowledge(), options), &scene());
     let stages: Vec<&str> = mock.requests().iter().map(stage).collect();
     assert_eq!(stages, ["goal"], "no init request");
@@ -181,7 +182,7 @@ fn with_geometry_no_init_is_asked_and_p_uses_the_geometric_one() {
     let goal_prompt = mock.requests()[0].last_user_message().unwrap();
     assert!(goal_prompt.contains("(on pink_block purple_block)"), "{goal_prompt}");
     assert!(out.trace.attempts.iter().all(|a| a.disagreements.is_empty()));
-    assert_eq!(out.trace.provenance[1].to_string(), "init: geometry (the LLM was not asked for it)");
+    assert_eq!(out.trace.provenance[1].to_string(), "init: geometry");
     assert_eq!(out.trace.provenance[2].to_string(), "goal: llm");
 }
 
@@ -194,7 +195,8 @@ fn with_agreement_p_holds_the_atoms_both_give_and_the_disagreements_feed_a_round
         "rewrite" => MockReply::ok(fixed.clone()),
         other => MockReply::error(400, format!("unexpected prompt: {other}")),
     });
-    let options = InterpretOptions { init_from: InitPolicy::Agreement, cr_rounds: 0, ..Default::default() };
+    let options =
+        InterpretOptions { init_from: Some(Sources::one(InitSource::Agreement)), cr_rounds: 0, ..Default::default() };
     let out = run(&interpreter(&mock, knowledge(), options), &scene());
     // Both give: red on the table and clear, the hand empty. Neither stack atom survives, nor
     // blue's `clear` or pink's `ontable`, which only the LLM gives; `ontable blue_block` and
@@ -213,7 +215,7 @@ fn with_agreement_p_holds_the_atoms_both_give_and_the_disagreements_feed_a_round
         "rewrite" => MockReply::ok(fixed.clone()),
         other => MockReply::error(400, format!("unexpected prompt: {other}")),
     });
-    let options = InterpretOptions { init_from: InitPolicy::Agreement, ..Default::default() };
+    let options = InterpretOptions { init_from: Some(Sources::one(InitSource::Agreement)), ..Default::default() };
     let out = run(&interpreter(&mock, knowledge(), options), &scene());
     assert_eq!(mock.requests().iter().map(stage).collect::<Vec<_>>(), ["init", "goal", "rewrite"]);
     assert_eq!(init_atoms(&out.problem), init_atoms(&truth_text()));
@@ -233,13 +235,20 @@ fn without_boxes_or_without_rules_nothing_is_cross_checked() {
     assert!(out.problem.contains("(on blue_block purple_block)"));
     assert_eq!(out.trace.provenance[1].to_string(), "init: llm");
 
-    // A scene without boxes: the robot alone. Even `geometry` asks the LLM then.
+    // A scene without boxes: the robot alone. `geometry` refuses, and the fallback list
+    // `geometry,llm` asks the LLM then, and says why.
     let mock = reversing_model();
     let empty = Scene { detections: Vec::new(), ..scene() };
-    let options = InterpretOptions { init_from: InitPolicy::Geometry, ..Default::default() };
+    let options = InterpretOptions { init_from: Some("geometry,llm".parse().unwrap()), ..Default::default() };
     let out = run(&interpreter(&mock, knowledge(), options), &empty);
     assert_eq!(mock.requests().iter().map(stage).collect::<Vec<_>>()[0], "init");
     assert!(out.trace.attempts.iter().all(|a| a.disagreements.is_empty()));
+    let fell_back = "init_from falls back to `llm` (geometry: the scene has no boxes)";
+    assert!(out.trace.warnings.iter().any(|w| w == fell_back), "{:?}", out.trace.warnings);
+    let options = InterpretOptions { init_from: Some(Sources::one(InitSource::Geometry)), ..Default::default() };
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let e = rt.block_on(interpreter(&reversing_model(), knowledge(), options).interpret(&empty, "x")).unwrap_err();
+    assert_eq!(e.code(), "no-init", "{e}");
 }
 
 #[test]
@@ -254,7 +263,8 @@ fn whole_mode_under_geometry_replaces_the_init_of_the_llms_problem() {
         "whole" => MockReply::ok(answer.clone()),
         other => MockReply::error(400, format!("unexpected prompt: {other}")),
     });
-    let options = InterpretOptions { whole: true, init_from: InitPolicy::Geometry, ..Default::default() };
+    let options =
+        InterpretOptions { whole: true, init_from: Some(Sources::one(InitSource::Geometry)), ..Default::default() };
     let out = run(&interpreter(&mock, knowledge(), options), &scene());
     assert_eq!(mock.request_count(), 1);
     assert_eq!(out.verdict, Verdict::Solved);
@@ -291,7 +301,7 @@ fn object_states_are_not_checked_when_the_grammar_cannot_read_the_instruction() 
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
     let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
     let options = InterpretOptions { exclude_examples: vec!["problem8".into()], ..Default::default() };
-    let interp = Interpreter::new(domain, knowledge, Arc::new(LlmClient::new(config).unwrap()), options).unwrap();
+    let interp = Interpreter::new(domain, knowledge, Some(Arc::new(LlmClient::new(config).unwrap())), options).unwrap();
     let scene = Scene::load(&dir.join("annotated_bboxes/problem8.json")).unwrap();
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     let out = rt.block_on(interp.interpret(&scene, "Juggle the cucumber, then the tomatoes, into a bowl")).unwrap();

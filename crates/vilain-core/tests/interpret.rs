@@ -65,8 +65,13 @@ fn client(mock: &MockLlm, cache: Option<(&Path, CacheMode)>) -> Arc<LlmClient> {
 fn interpreter(llm: Arc<LlmClient>, options: InterpretOptions) -> Interpreter {
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
     let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
-    Interpreter::new(domain, knowledge, llm, InterpretOptions { exclude_examples: vec!["problem1".into()], ..options })
-        .unwrap()
+    Interpreter::new(
+        domain,
+        knowledge,
+        Some(llm),
+        InterpretOptions { exclude_examples: vec!["problem1".into()], ..options },
+    )
+    .unwrap()
 }
 
 fn scene() -> Scene {
@@ -148,7 +153,7 @@ fn the_target_is_never_its_own_example_even_unnamed() {
     let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
     // No exclusion given, and k = 9 of a pool of 10: only the target can be left out.
     let options = InterpretOptions { k: Some(9), ..InterpretOptions::default() };
-    let interp = Interpreter::new(domain, knowledge, client(&mock, None), options).unwrap();
+    let interp = Interpreter::new(domain, knowledge, Some(client(&mock, None)), options).unwrap();
     let out = rt().block_on(interp.interpret(&scene(), &instruction())).unwrap();
     assert_eq!(out.trace.examples.len(), 9);
     assert!(!out.trace.examples.contains(&"problem1".to_string()), "{:?}", out.trace.examples);
@@ -299,7 +304,7 @@ fn interpreter_with_domain_named(name: &str, llm: Arc<LlmClient>) -> Interpreter
     let domain = pddl::SourceFile::new(name, std::fs::read_to_string(cooking("domain.pddl")).unwrap());
     let knowledge = Knowledge::load(&root().join("knowledge/cooking.toml")).unwrap();
     let options = InterpretOptions { exclude_examples: vec!["problem1".into()], ..InterpretOptions::default() };
-    Interpreter::new(domain, knowledge, llm, options).unwrap()
+    Interpreter::new(domain, knowledge, Some(llm), options).unwrap()
 }
 
 #[test]
@@ -386,7 +391,8 @@ fn a_knowledge_type_not_in_the_domain_is_refused_before_any_call() {
     let text = text.replacen("type = \"vegetable\"", "type = \"vegetabl\"", 1);
     let knowledge = Knowledge::from_toml(&text, "cooking.toml", root().join("knowledge")).unwrap();
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
-    let err = Interpreter::new(domain, knowledge, client(&mock, None), InterpretOptions::default()).err().unwrap();
+    let err =
+        Interpreter::new(domain, knowledge, Some(client(&mock, None)), InterpretOptions::default()).err().unwrap();
     let text = err.to_string();
     assert!(text.contains("cooking.toml") && text.contains("[[object]]") && text.contains("`vegetabl`"), "{text}");
     assert_eq!(mock.request_count(), 0);
@@ -419,13 +425,14 @@ fn the_knowledge_files_k_is_the_librarys_fallback() {
     let knowledge = Knowledge::from_toml(&text, "cooking.toml", root().join("knowledge")).unwrap();
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
     let options = InterpretOptions { exclude_examples: vec!["problem1".into()], ..InterpretOptions::default() };
-    let interp = Interpreter::new(domain.clone(), knowledge.clone(), client(&mock, None), options.clone()).unwrap();
+    let interp =
+        Interpreter::new(domain.clone(), knowledge.clone(), Some(client(&mock, None)), options.clone()).unwrap();
     assert_eq!(interp.options().k, Some(5));
     let out = rt().block_on(interp.interpret(&scene(), &instruction())).unwrap();
     assert_eq!(out.trace.examples.len(), 5);
     // An explicit k wins over the file's.
     let explicit = InterpretOptions { k: Some(2), ..options };
-    assert_eq!(Interpreter::new(domain, knowledge, client(&mock, None), explicit).unwrap().options().k, Some(2));
+    assert_eq!(Interpreter::new(domain, knowledge, Some(client(&mock, None)), explicit).unwrap().options().k, Some(2));
 }
 
 #[test]
@@ -444,7 +451,8 @@ fn an_example_that_does_not_fit_the_domain_is_refused_before_any_call() {
     let knowledge = Knowledge::from_toml(&text, "cooking.toml", root().join("knowledge")).unwrap();
     let mock = MockLlm::handler(|_| MockReply::ok("(:init)"));
     let domain = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(cooking("domain.pddl")).unwrap());
-    let err = Interpreter::new(domain, knowledge, client(&mock, None), InterpretOptions::default()).err().unwrap();
+    let err =
+        Interpreter::new(domain, knowledge, Some(client(&mock, None)), InterpretOptions::default()).err().unwrap();
     let shown = err.to_string();
     assert!(shown.contains("example `problem1`") && shown.contains("undefined-predicate"), "{shown}");
     assert_eq!(mock.request_count(), 0);
@@ -459,6 +467,4 @@ fn the_interpreters_planner_defaults_are_the_command_lines() {
     let lib = InterpretOptions::default().planner;
     assert_eq!((lib.search, lib.heuristic, lib.max_memory), (cli.search, cli.heuristic, cli.max_memory));
     assert_eq!(lib.max_memory, pddl::pipeline::address_space_memory_limit());
-    let offline = vilain_core::offline::OfflineOptions::default().planner;
-    assert_eq!((offline.search, offline.max_memory), (cli.search, cli.max_memory));
 }

@@ -5,8 +5,11 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use vilain_core::offline::{self, InitPolicy, Side};
-use vilain_core::{Knowledge, Scene, Verdict};
+use vilain_core::cross_check::{self, Side};
+use vilain_core::estimate;
+use vilain_core::{
+    InitSource, InterpretError, InterpretOptions, Interpretation, Interpreter, Knowledge, Scene, Verdict,
+};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -54,13 +57,17 @@ fn load(name: &str) -> (pddl::SourceFile, Knowledge) {
     (d, Knowledge::load(&root().join(format!("knowledge/{name}.toml"))).unwrap())
 }
 
-fn run(name: &str, n: usize) -> offline::OfflineInterpretation {
+/// The offline configuration: an interpreter with no LLM.
+fn offline(d: &pddl::SourceFile, k: &Knowledge, scene: &Scene, text: &str) -> Result<Interpretation, InterpretError> {
+    Interpreter::new(d.clone(), k.clone(), None, InterpretOptions::default())?.interpret_blocking(scene, text)
+}
+
+fn run(name: &str, n: usize) -> Interpretation {
     let (d, k) = load(name);
     let dir = root().join("data/prodg").join(name);
     let scene = Scene::load(&dir.join(format!("annotated_bboxes/problem{n}.json"))).unwrap();
     let text = std::fs::read_to_string(dir.join(format!("instructions/problem{n}.txt"))).unwrap();
-    offline::interpret(&d, &k, &scene, &text, &offline::OfflineOptions::default())
-        .unwrap_or_else(|e| panic!("{name} {n}: {e}"))
+    offline(&d, &k, &scene, &text).unwrap_or_else(|e| panic!("{name} {n}: {e}"))
 }
 
 #[test]
@@ -81,7 +88,7 @@ fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_trut
                 let dir = root().join("data/prodg").join(name);
                 let scene = Scene::load(&dir.join("annotated_bboxes/problem7.json")).unwrap();
                 let text = std::fs::read_to_string(dir.join("instructions/problem7.txt")).unwrap();
-                let e = offline::interpret(&d, &k, &scene, &text, &Default::default()).unwrap_err();
+                let e = offline(&d, &k, &scene, &text).unwrap_err();
                 assert_eq!(e.code(), "goal-unknown-word", "{e}");
                 continue;
             }
@@ -91,9 +98,10 @@ fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_trut
             assert!(v.valid, "{name} {n}: {}", v.message);
             // blocksworld 4 says "blue purple" for "blue over purple": read as a chain, and said.
             if (name, n) == ("blocksworld", 4) {
-                assert!(out.warnings.len() == 1 && out.warnings[0].contains("`blue purple`"), "{:?}", out.warnings);
+                let w = &out.trace.warnings;
+                assert!(w.len() == 1 && w[0].contains("`blue purple`"), "{w:?}");
             } else {
-                assert!(out.warnings.is_empty(), "{name} {n}: {:?}", out.warnings);
+                assert!(out.trace.warnings.is_empty(), "{name} {n}: {:?}", out.trace.warnings);
             }
             let truth =
                 std::fs::read_to_string(root().join(format!("data/prodg/{name}/problems/problem{n}.pddl"))).unwrap();
@@ -112,20 +120,21 @@ fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_trut
 #[test]
 fn each_part_says_which_estimator_made_it() {
     let out = run("cooking", 8);
-    let shown: Vec<String> = out.provenance.iter().map(|p| p.to_string()).collect();
+    let provenance = &out.trace.provenance;
+    let shown: Vec<String> = provenance.iter().map(|p| p.to_string()).collect();
     assert_eq!(shown[0], "objects: knowledge rules");
     assert_eq!(shown[1], "init: geometry");
     assert!(shown[2].starts_with("goal: pattern: action `slice` on cucumber"), "{shown:?}");
     // The tomato's sliced state comes from the instruction, and the trace says so.
     assert!(
-        out.provenance[1]
+        provenance[1]
             .details
             .iter()
             .any(|d| d.starts_with("(is-sliced tomato) <- state: the instruction calls tomato")),
         "{:?}",
-        out.provenance[1].details
+        provenance[1].details
     );
-    assert!(out.init.contains("(carry b_bot knife)") && out.init.contains("(at tomato cutting_board)"));
+    assert!(out.problem.contains("(carry b_bot knife)") && out.problem.contains("(at tomato cutting_board)"));
 }
 
 #[test]
@@ -135,10 +144,10 @@ fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
     let dir = root().join("data/prodg/blocksworld");
     let scene = Scene::load(&dir.join("annotated_bboxes/problem2.json")).unwrap();
     let domain = pddl::parse_domain(&d).value.unwrap();
-    let (_, things, geo, _) = offline::estimate(&domain, &k, &scene, "red over blue").unwrap();
+    let estimate::Offline { things, init: geo, .. } = estimate::offline(&domain, &k, &scene, "red over blue").unwrap();
     let llm = "(:init\n    (ontable blue_block) (ontable red_block)\n    (on red_block blue_block)\n    (on pink_block purple_block)\n    (clear pink_block) (handempty robot))";
     let rules = k.init.as_ref().unwrap();
-    let found = offline::cross_check(rules, &geo, llm, &things);
+    let found = cross_check::cross_check(rules, &geo, llm, &things);
     let wrong = found.iter().find(|x| x.atom == "(on red_block blue_block)").unwrap();
     assert_eq!((wrong.side, wrong.line, wrong.column), (Side::OnlyOther, Some(3), Some(5)));
     assert_eq!(
@@ -155,16 +164,16 @@ fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
     assert_eq!(clear.message, "you left out (clear red_block) but the boxes give no (on _ red_block)");
     let clear_pink = found.iter().find(|x| x.atom == "(clear purple_block)");
     assert!(clear_pink.is_none(), "neither side has it: {found:?}");
-    let prompt = offline::render_disagreements(&found);
+    let prompt = cross_check::render_disagreements(&found);
     assert!(prompt.starts_with("warning: init line 3, column 5: you wrote (on red_block blue_block)"), "{prompt}");
     assert!(!found.iter().any(|x| x.atom == "(on pink_block purple_block)"), "agreed atoms are not reported");
     // An agreeing init has no disagreement.
-    assert!(offline::cross_check(rules, &geo, &geo.to_pddl(), &things).is_empty());
+    assert!(cross_check::cross_check(rules, &geo, &geo.to_pddl(), &things).is_empty());
 
-    let by = |p| offline::decide_init(p, &geo, llm);
-    assert_eq!(by(InitPolicy::Geometry), geo.to_pddl());
-    assert!(by(InitPolicy::Llm).contains("(on red_block blue_block)"));
-    let agreed = by(InitPolicy::Agreement);
+    let by = |p| cross_check::decide_init(p, &geo, llm);
+    assert_eq!(by(InitSource::Geometry), geo.to_pddl());
+    assert!(by(InitSource::Llm).contains("(on red_block blue_block)"));
+    let agreed = by(InitSource::Agreement);
     assert!(agreed.contains("(on pink_block purple_block)") && !agreed.contains("(on red_block blue_block)"));
 }
 
@@ -172,16 +181,17 @@ fn cross_check_locates_an_llms_wrong_stack_in_the_scenes_terms() {
 fn no_rules_or_an_unreadable_goal_is_a_named_error() {
     let (d, mut k) = load("hanoi");
     let scene = Scene::load(&root().join("data/prodg/hanoi/annotated_bboxes/problem1.json")).unwrap();
-    let e = offline::interpret(&d, &k, &scene, "Juggle the disks", &Default::default()).unwrap_err();
+    let e = offline(&d, &k, &scene, "Juggle the disks").unwrap_err();
     assert_eq!(e.code(), "goal-unknown-word");
     assert!(e.to_string().contains("`juggle`") && e.to_string().contains("--llm-url"), "{e}");
     k.init = None;
-    let e = offline::interpret(&d, &k, &scene, "Move all disks to peg 3", &Default::default()).unwrap_err();
-    assert_eq!(e.code(), "offline-no-init-rules");
+    let e = offline(&d, &k, &scene, "Move all disks to peg 3").unwrap_err();
+    assert_eq!(e.code(), "config");
+    assert!(e.to_string().contains("no [init] rules"), "{e}");
     let (c, _) = load("cooking");
     let (_, k) = load("hanoi");
-    let e = offline::interpret(&c, &k, &scene, "x", &Default::default()).unwrap_err();
-    assert_eq!(e.code(), "offline-domain-mismatch");
+    let e = offline(&c, &k, &scene, "x").unwrap_err();
+    assert_eq!(e.code(), "domain-mismatch");
 }
 
 #[test]
@@ -189,10 +199,11 @@ fn cross_check_explains_hanoi_size_facts_by_the_widths() {
     let (d, k) = load("hanoi");
     let scene = Scene::load(&root().join("data/prodg/hanoi/annotated_bboxes/problem1.json")).unwrap();
     let domain = pddl::parse_domain(&d).value.unwrap();
-    let (_, things, geo, _) = offline::estimate(&domain, &k, &scene, "Move all disks to peg 3").unwrap();
+    let estimate::Offline { things, init: geo, .. } =
+        estimate::offline(&domain, &k, &scene, "Move all disks to peg 3").unwrap();
     // The LLM reversed one size fact and put the top disk on the peg.
     let llm = "(smaller green_disk1 blue_disk1) (on green_disk1 peg1)";
-    let found = offline::cross_check(k.init.as_ref().unwrap(), &geo, llm, &things);
+    let found = cross_check::cross_check(k.init.as_ref().unwrap(), &geo, llm, &things);
     let size = found.iter().find(|x| x.atom == "(smaller green_disk1 blue_disk1)").unwrap();
     assert_eq!(
         size.message,

@@ -8,8 +8,8 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use std::path::{Path, PathBuf};
 use vilain_core::estimate::pattern_goal::GoalError;
-use vilain_core::offline::{self, OfflineError, OfflineOptions};
 use vilain_core::scene::Detection;
+use vilain_core::{InterpretError, InterpretOptions, Interpreter, Verdict};
 use vilain_core::{Knowledge, Scene};
 
 const DOMAINS: [&str; 3] = ["cooking", "blocksworld", "hanoi"];
@@ -19,8 +19,8 @@ fn root() -> PathBuf {
 }
 
 struct Setup {
-    knowledge: Knowledge,
-    domain: pddl::SourceFile,
+    /// The offline configuration: no LLM.
+    interpreter: Interpreter,
     /// Every word of the domain's ten instructions, so random sentences reach deep into the grammar.
     words: Vec<String>,
     phrases: Vec<String>,
@@ -38,15 +38,17 @@ fn setup(name: &str) -> Setup {
     words.sort();
     words.dedup();
     let phrases = knowledge.queries();
-    Setup { knowledge, domain, words, phrases }
+    let interpreter = Interpreter::new(domain, knowledge, None, InterpretOptions::default()).unwrap();
+    Setup { interpreter, words, phrases }
 }
 
 fn run(s: &Setup, scene: &Scene, instruction: &str) -> Result<String, String> {
-    let options = OfflineOptions::default();
-    match offline::interpret(&s.domain, &s.knowledge, scene, instruction, &options) {
+    match s.interpreter.interpret_blocking(scene, instruction) {
+        Ok(out) if out.verdict == Verdict::InputErrors => {
+            panic!("the chain wrote a problem the checker rejects:\n{}\n{}", out.problem, out.feedback)
+        }
         Ok(out) => Ok(out.problem),
-        Err(OfflineError::Problem(text)) => panic!("the chain wrote a problem the checker rejects:\n{text}"),
-        Err(OfflineError::Goal(GoalError { at: Some(at), .. })) if at > instruction.chars().count() + 1 => {
+        Err(InterpretError::Goal(GoalError { at: Some(at), .. })) if at > instruction.chars().count() + 1 => {
             panic!("goal error column {at} is past the end of {instruction:?}")
         }
         Err(e) => Err(e.to_string()),

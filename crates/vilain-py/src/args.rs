@@ -69,7 +69,8 @@ extractors! {
     exclude_examples("exclude_examples"): Vec<String>, "a list of str";
     interpreter_time_limit("time_limit"): f64, "a number of seconds";
     max_diagnostics("max_diagnostics"): usize, "an int >= 0";
-    init_from("init_from"): String, "str";
+    init_from("init_from"): Option<String>, "str (a source or a list: \"geometry,llm\") or None";
+    goal_from("goal_from"): Option<String>, "str (a source or a list: \"grammar,llm\") or None";
     instruction("instruction"): String, "str";
     argv("argv"): Vec<OsString>, "a list of str";
 }

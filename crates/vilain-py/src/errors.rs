@@ -29,6 +29,12 @@ pub enum Kind {
     Scene,
     /// A path that cannot be read (missing, a directory, no permission): `FileError`.
     File,
+    /// The options cannot run together (an LLM source without an LLM, ...): `ConfigError`, a
+    /// `ValueError`.
+    Config,
+    /// The instruction and scene make no problem (the grammar refuses the instruction, no
+    /// source gives an initial state): `InstructionError`.
+    Instruction,
 }
 
 impl Kind {
@@ -42,6 +48,8 @@ impl Kind {
             Kind::Knowledge => "knowledge",
             Kind::Scene => "scene",
             Kind::File => "file",
+            Kind::Config => "config",
+            Kind::Instruction => "instruction",
         }
     }
 }

@@ -12,12 +12,13 @@ use pyo3::prelude::*;
 use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Duration;
+use vilain_core::interpreter::{self as core_interp, InterpretOptions};
 use vilain_core::knowledge::KnowledgeError;
+use vilain_core::llm::ChatModel;
 use vilain_core::llm::{CacheMode, LlmClient, LlmConfig, LlmError, RetryPolicy};
-use vilain_core::offline::InitPolicy;
 use vilain_core::scene::{Detection, SceneError};
-use vilain_core::{InterpretError, InterpretOptions};
+use vilain_core::sources::{GoalFrom, GoalSource, InitFrom, InitSource, Source};
+use vilain_core::InterpretError;
 
 fn knowledge_fail(e: &KnowledgeError) -> Fail {
     let path = match e {
@@ -68,8 +69,13 @@ fn interpret_fail(e: &InterpretError) -> Fail {
             fail
         }
         InterpretError::Examples(_) | InterpretError::DomainMismatch { .. } => {
-            Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null }))
+            Fail::new(Kind::Knowledge, e.to_string(), json!({ "path": null, "code": e.code() }))
         }
+        InterpretError::Config(_) => Fail::new(Kind::Config, e.to_string(), json!({ "code": e.code() })),
+        InterpretError::Goal(g) => {
+            Fail::new(Kind::Instruction, e.to_string(), json!({ "code": e.code(), "at": g.at, "symbol": g.symbol }))
+        }
+        InterpretError::NoInit { .. } => Fail::new(Kind::Instruction, e.to_string(), json!({ "code": e.code() })),
         InterpretError::Domain { diagnostics } => Fail::rejected(diagnostics),
     }
 }
@@ -138,19 +144,20 @@ impl Knowledge {
         self.inner.detector.text_threshold
     }
 
-    /// The PDDL objects the file's rules make from a scene: `(name, type)`, type `None` when
-    /// untyped. The core's object estimator, no LLM.
+    /// The PDDL objects the file's rules make from a scene: `(name, type, detection)`, type
+    /// `None` when untyped, detection the index of the box that became the object (`None` for a
+    /// fixed object). The core's object estimator, no LLM.
     fn objects(
         &self,
         py: Python<'_>,
         #[pyo3(from_py_with = scene_arg)] scene: Bound<'_, Scene>,
-    ) -> Vec<(String, Option<String>)> {
+    ) -> Vec<(String, Option<String>, Option<usize>)> {
         let scene = &scene.get().inner;
         py.detach(|| {
             vilain_core::estimate::objects::estimate(scene, &self.inner)
                 .objects
                 .into_iter()
-                .map(|o| (o.name, o.ty))
+                .map(|o| (o.name, o.ty, o.detection))
                 .collect()
         })
     }
@@ -169,7 +176,8 @@ pub struct Scene {
 #[pymethods]
 impl Scene {
     /// From detections: `{"phrase": str, "bbox": [x1, y1, x2, y2], "score"?: float,
-    /// "caption"?: str, "label"?: str}` each.
+    /// "caption"?: str, "label"?: str}` each, or the detectors' `Detection` objects (anything
+    /// with a `to_dict()` giving that dict).
     #[staticmethod]
     #[pyo3(signature = (detections, image_size = None))]
     fn from_detections(
@@ -177,16 +185,20 @@ impl Scene {
         detections: &Bound<'_, PyAny>,
         #[pyo3(from_py_with = args::image_size)] image_size: Option<(u32, u32)>,
     ) -> PyResult<Self> {
+        let expected = "a list of dicts or Detections";
         if detections.cast::<pyo3::types::PyString>().is_ok() || detections.cast::<pyo3::types::PyDict>().is_ok() {
-            return Err(type_error("detections", "a list of dicts", detections));
+            return Err(type_error("detections", expected, detections));
         }
-        let iter = detections.try_iter().map_err(|_| type_error("detections", "a list of dicts", detections))?;
+        let iter = detections.try_iter().map_err(|_| type_error("detections", expected, detections))?;
         let mut out = Vec::new();
         for (i, item) in iter.enumerate() {
-            let item = item?;
+            let mut item = item?;
+            if item.cast::<pyo3::types::PyDict>().is_err() && item.hasattr("to_dict")? {
+                item = item.call_method0("to_dict")?;
+            }
             if item.cast::<pyo3::types::PyDict>().is_err() {
                 return Err(PyTypeError::new_err(format!(
-                    "detections[{i}]: expected a dict, got {}",
+                    "detections[{i}]: expected a dict or a Detection, got {}",
                     item.get_type().name()?
                 )));
             }
@@ -234,9 +246,19 @@ impl Scene {
         self.inner.image_size.map(|[w, h]| (w, h))
     }
 
-    /// ProDG's `annotated_bboxes` JSON.
+    /// vilain's detections JSON (`{"image_size", "detections"}`): `Scene.from_json` reads it
+    /// back to an equal scene.
     fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&self.inner).expect("plain data serializes")
+    }
+
+    /// ProDG's `annotated_bboxes` JSON (no image size: the layout has none).
+    fn to_prodg_json(&self) -> String {
         self.inner.to_prodg_json()
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<Scene>().is_ok_and(|o| o.get().inner == self.inner)
     }
 
     fn __len__(&self) -> usize {
@@ -290,10 +312,8 @@ impl Llm {
             b = b.cache_mode(m.parse::<CacheMode>().map_err(|e| PyValueError::new_err(format!("cache_mode: {e}")))?);
         }
         if let Some(t) = timeout {
-            if !(t.is_finite() && t > 0.0) {
-                return Err(PyValueError::new_err(format!("timeout: {t} is not a number of seconds > 0")));
-            }
-            b = b.request_timeout(Duration::from_secs_f64(t)).connect_timeout(Duration::from_secs_f64(t));
+            let t = pddl::limits::seconds(t).map_err(|e| PyValueError::new_err(format!("timeout: {e}")))?;
+            b = b.request_timeout(t).connect_timeout(t);
         }
         if let Some(n) = max_attempts {
             b = b.retry(RetryPolicy { max_attempts: n.max(1), ..RetryPolicy::default() });
@@ -334,18 +354,61 @@ fn knowledge_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<vilain_core
     if let Ok(k) = obj.cast::<Knowledge>() {
         return Ok(k.get().inner.clone());
     }
+    // As for the domain: a `str` is the file's text, an `os.PathLike` the file.
     match text_or_path(obj)? {
         Some(Input::Path(p)) => Ok(Knowledge::new(py, p)?.inner),
-        Some(Input::Text(s)) => Ok(Knowledge::new(py, PathBuf::from(s))?.inner),
-        _ => Err(type_error("knowledge", "vilain.Knowledge, str or os.PathLike (a knowledge file)", obj)),
+        Some(Input::Text(s)) => {
+            let looks_like_a_file = !s.contains('\n') && std::path::Path::new(&s).is_file();
+            py.detach(move || {
+                vilain_core::Knowledge::from_toml(&s, "<knowledge>", PathBuf::new()).map_err(|e| {
+                    let mut f = knowledge_fail(&e);
+                    if looks_like_a_file {
+                        f.message = format!("{} (a str is TOML text: pass pathlib.Path(...) for a file)", f.message);
+                    }
+                    f
+                })
+            })
+            .or_raise(py)
+        }
+        _ => Err(type_error("knowledge", "vilain.Knowledge, str (TOML text) or os.PathLike (a knowledge file)", obj)),
     }
+}
+
+/// A source list argument (`"grammar,llm"`), by the core's parser; `None`: the default.
+fn sources_arg<S: Source>(text: Option<String>) -> PyResult<Option<vilain_core::sources::Sources<S>>> {
+    text.map(|t| t.parse().map_err(|e: vilain_core::sources::SourceError| PyValueError::new_err(e.to_string())))
+        .transpose()
+}
+
+/// The interpreter's defaults and source names, as the core declares them: the Python
+/// signature (`vilain.Interpreter`) takes its defaults from here, and a test compares the CLI's.
+#[pyfunction]
+pub fn interpret_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    let d = InterpretOptions::default();
+    let names = |all: &[&'static str]| all.to_vec();
+    let v = json!({
+        "cr_rounds": d.cr_rounds,
+        "cot": d.cot,
+        "whole": d.whole,
+        "k": d.k,
+        "seed": d.seed,
+        "time_limit": core_interp::DEFAULT_TIME_LIMIT_S,
+        "max_diagnostics": d.max_diagnostics,
+        "init_from": null,
+        "goal_from": null,
+        "init_sources": names(&<InitSource as Source>::ALL.iter().map(|s| Source::name(*s)).collect::<Vec<_>>()),
+        "goal_sources": names(&<GoalSource as Source>::ALL.iter().map(|s| Source::name(*s)).collect::<Vec<_>>()),
+    });
+    Ok(pythonize::pythonize(py, &v)?)
 }
 
 #[pymethods]
 impl Interpreter {
+    /// Every option is required here: `vilain.Interpreter` (python/vilain/_api.py) declares the
+    /// signature once, its defaults from [`interpret_defaults`].
     #[new]
-    #[pyo3(signature = (domain, knowledge, llm = None, *, cr_rounds = 2, cot = true, whole = false, k = None,
-        seed = 0, exclude_examples = Vec::new(), time_limit = 10.0, max_diagnostics = 10, init_from = String::from("llm")))]
+    #[pyo3(signature = (domain, knowledge, llm, *, cr_rounds, cot, whole, k, seed, exclude_examples, time_limit,
+        max_diagnostics, init_from, goal_from))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -360,36 +423,40 @@ impl Interpreter {
         #[pyo3(from_py_with = args::exclude_examples)] exclude_examples: Vec<String>,
         #[pyo3(from_py_with = args::interpreter_time_limit)] time_limit: f64,
         #[pyo3(from_py_with = args::max_diagnostics)] max_diagnostics: usize,
-        #[pyo3(from_py_with = args::init_from)] init_from: String,
+        #[pyo3(from_py_with = args::init_from)] init_from: Option<String>,
+        #[pyo3(from_py_with = args::goal_from)] goal_from: Option<String>,
     ) -> PyResult<Self> {
         let d = domain_input(domain, "domain")?;
         let knowledge = knowledge_arg(py, knowledge)?;
-        let client: Arc<LlmClient> = match llm {
-            Some(l) => l.cast::<Llm>().map_err(|_| type_error("llm", "vilain.LLM or None", l))?.get().client.clone(),
-            None => Llm::new(py, None, None, None, None, None, None, None, None)?.client,
+        // No LLM: the offline configuration (unless the sources ask for one: a ValueError).
+        let client: Option<Arc<dyn ChatModel>> = match llm {
+            Some(l) => {
+                let c: Arc<LlmClient> =
+                    l.cast::<Llm>().map_err(|_| type_error("llm", "vilain.LLM or None", l))?.get().client.clone();
+                Some(c)
+            }
+            None => None,
         };
-        if !(time_limit.is_finite() && time_limit > 0.0) {
-            return Err(PyValueError::new_err(format!("time_limit: {time_limit} is not a number of seconds > 0")));
+        let time_limit =
+            pddl::limits::seconds(time_limit).map_err(|e| PyValueError::new_err(format!("time_limit: {e}")))?;
+        let init_from: Option<InitFrom> = sources_arg(init_from)?;
+        let goal_from: Option<GoalFrom> = sources_arg(goal_from)?;
+        if k == Some(0) {
+            return Err(PyValueError::new_err("k: 0 examples; at least 1 (as in the knowledge file)"));
         }
-        let init_from = InitPolicy::from_name(&init_from).ok_or_else(|| {
-            let known: Vec<&str> = InitPolicy::ALL.iter().map(|p| p.name()).collect();
-            PyValueError::new_err(format!("init_from: `{init_from}` is not one of {}", known.join(", ")))
-        })?;
         let mut options = InterpretOptions {
             init_from,
+            goal_from,
             cr_rounds,
             cot,
             whole,
             seed,
+            k,
             exclude_examples,
             max_diagnostics,
             ..InterpretOptions::default()
         };
-        if k == Some(0) {
-            return Err(PyValueError::new_err("k: 0 examples; at least 1 (as in the knowledge file)"));
-        }
-        options.k = k;
-        options.planner.time_limit = Some(Duration::from_secs_f64(time_limit));
+        options.planner.time_limit = Some(time_limit);
         let inner = py
             .detach(move || -> Result<vilain_core::Interpreter, Fail> {
                 let file = load(d, "domain", "<domain>")?;
@@ -399,7 +466,14 @@ impl Interpreter {
         Ok(Interpreter { inner: Arc::new(inner) })
     }
 
-    /// Interprets `instruction` in `scene`: `{"problem", "verdict", "plan", "feedback", "trace"}`.
+    /// The sources in force: `(init_from, goal_from)` as lists of names.
+    #[getter]
+    fn sources(&self) -> (String, String) {
+        let (i, g) = self.inner.sources();
+        (i.to_string(), g.to_string())
+    }
+
+    /// Interprets `instruction` in `scene`: the core's `Interpretation` as plain data.
     fn interpret<'py>(
         &self,
         py: Python<'py>,
@@ -409,7 +483,13 @@ impl Interpreter {
         let (inner, scene) = (&self.inner, &scene.get().inner);
         let rt = crate::runtime::get()?;
         let out = py
-            .detach(|| rt.block_on(inner.interpret(scene, &instruction)))
+            .detach(|| {
+                if inner.has_llm() {
+                    rt.block_on(inner.interpret(scene, &instruction))
+                } else {
+                    inner.interpret_blocking(scene, &instruction)
+                }
+            })
             .map_err(|e| interpret_fail(&e))
             .or_raise(py)?;
         Ok(pythonize::pythonize(py, &interpretation_json(&out))?)

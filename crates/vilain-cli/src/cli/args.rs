@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use std::time::Duration;
 use vilain_core::llm::{CacheMode, LlmConfig, LlmConfigBuilder};
-use vilain_core::offline::InitPolicy;
 use vilain_core::perception::PerceptionOptions;
+use vilain_core::sources::{InitSource, Source, Sources};
 
 /// A ProDG domain: `vilain score` and `vilain eval` read its ground truth.
 #[derive(clap::Args, Clone, Debug)]
@@ -110,12 +110,22 @@ pub const LLM_HINT: &str = "Configure an LLM with --llm-url URL --model NAME, or
      (any OpenAI-compatible server: OpenAI, vLLM, Ollama, llama.cpp), OPENAI_API_KEY, OPENAI_MODEL; or run \
      without one: --offline.";
 
-/// `--init-from`: who decides the initial state when an LLM writes it (the names of
-/// [`InitPolicy::ALL`], listed in `--help`).
-pub fn init_policy() -> impl clap::builder::TypedValueParser<Value = InitPolicy> {
+/// `--init-from` in `eval`: one source (the names of [`InitSource`], listed in `--help`).
+pub fn init_source() -> impl clap::builder::TypedValueParser<Value = InitSource> {
     use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(InitPolicy::ALL.map(InitPolicy::name))
-        .try_map(|name: String| InitPolicy::from_name(&name).ok_or_else(|| format!("`{name}` is no --init-from")))
+    let names: Vec<&'static str> = <InitSource as Source>::ALL.iter().map(|s| Source::name(*s)).collect();
+    clap::builder::PossibleValuesParser::new(names).try_map(|name: String| name.parse::<InitSource>())
+}
+
+/// `--init-from` / `--goal-from` in `interpret`: a source or a fallback list, by the core's
+/// parser (its message lists the names).
+pub fn sources<S: Source>(text: &str) -> Result<Sources<S>, String> {
+    text.parse::<Sources<S>>().map_err(|e| e.to_string())
+}
+
+/// The planner's time limit per attempt, the core's default.
+pub fn default_time_limit() -> pddl::limits::Seconds {
+    pddl::limits::Seconds::of(vilain_core::interpreter::DEFAULT_TIME_LIMIT_S).expect("a valid default")
 }
 
 /// A time limit in seconds, by the one rule every front end uses ([`pddl::limits::parse_seconds`]).

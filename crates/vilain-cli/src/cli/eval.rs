@@ -48,8 +48,8 @@ pub struct Args {
     /// `llm-only` (the paper's ViLaIn, the default here so that the numbers compare with the
     /// paper's), `llm` (cross-checked by the boxes, disagreements fed to CR), `geometry`,
     /// `agreement`; as `vilain interpret --init-from`.
-    #[arg(long, default_value = "llm-only", value_parser = super::args::init_policy())]
-    init_from: vilain_core::offline::InitPolicy,
+    #[arg(long, default_value = "llm-only", value_parser = super::args::init_source())]
+    init_from: vilain_core::InitSource,
     /// Corrective re-prompting rounds.
     #[arg(long, default_value_t = 2)]
     cr: usize,

@@ -1,17 +1,17 @@
-//! `vilain interpret`: instruction + scene → PDDL problem, plan and verdict, through an LLM.
+//! `vilain interpret`: instruction + scene → PDDL problem, plan and verdict: argument parsing
+//! and printing around one [`Interpreter`], with an LLM or in its offline configuration.
 
 use super::exit::{self, ExitStatus};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
-use std::time::Duration;
-use vilain_core::interpreter::{InterpretError, InterpretOptions, Interpreter};
+use vilain_core::interpreter::{self, InterpretError, InterpretOptions, Interpretation, Interpreter};
 use vilain_core::knowledge::Knowledge;
-use vilain_core::llm::LlmClient;
-use vilain_core::offline::{self, InitPolicy, OfflineError, OfflineOptions, Provenance};
+use vilain_core::llm::{ChatModel, LlmClient};
 use vilain_core::output::OutputDir;
 use vilain_core::perception;
 use vilain_core::scene::Scene;
+use vilain_core::sources::{GoalFrom, InitFrom};
 
 #[derive(clap::Args)]
 #[command(
@@ -45,8 +45,8 @@ pub struct Args {
     /// The instruction L, e.g. "Slice the carrot and put it in the bowl".
     #[arg(long)]
     instruction: String,
-    /// Corrective re-prompting rounds.
-    #[arg(long, default_value_t = InterpretOptions::default().cr_rounds)]
+    /// Corrective re-prompting rounds (where an LLM made a part).
+    #[arg(long, default_value_t = interpreter::DEFAULT_CR_ROUNDS)]
     cr: usize,
     /// No chain-of-thought question before a rewrite.
     #[arg(long)]
@@ -54,13 +54,18 @@ pub struct Args {
     /// ViLaIn-whole: one prompt writes the whole problem.
     #[arg(long)]
     whole: bool,
-    /// With an LLM: who decides the initial state when the knowledge file has geometric [init]
-    /// rules and the scene has boxes. `llm`: the LLM's, cross-checked (disagreements go back to
-    /// it as located warnings and call for a CR round by themselves while rounds remain);
-    /// `geometry`: the boxes' (the LLM is not asked for it); `agreement`: the atoms both give;
-    /// `llm-only`: the LLM's, not cross-checked (the paper's ViLaIn).
-    #[arg(long, default_value = "llm", value_parser = super::args::init_policy())]
-    init_from: InitPolicy,
+    /// Where the initial state comes from: one source or a fallback list tried in order
+    /// (`geometry,llm`). `geometry`: the knowledge file's [init] rules over the boxes; `llm`: the
+    /// LLM's, cross-checked by the boxes (disagreements go back to it as located warnings and
+    /// call for a CR round by themselves); `agreement`: the atoms both give; `llm-only`: the
+    /// LLM's, not cross-checked (the paper's ViLaIn). Default: `llm` with an LLM, else `geometry`.
+    #[arg(long, value_name = "SOURCES", value_parser = super::args::sources::<vilain_core::InitSource>)]
+    init_from: Option<InitFrom>,
+    /// Where the goal comes from: `grammar` (the instruction grammar; it refuses what it cannot
+    /// read), `llm`, or a fallback list (`grammar,llm`: the LLM only when the grammar refuses).
+    /// Default: `llm` with an LLM, else `grammar`.
+    #[arg(long, value_name = "SOURCES", value_parser = super::args::sources::<vilain_core::GoalSource>)]
+    goal_from: Option<GoalFrom>,
     /// Few-shot examples per prompt, at least 1 (default: the knowledge file's, else 3).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     k: Option<u32>,
@@ -71,8 +76,8 @@ pub struct Args {
     #[arg(long = "exclude-example")]
     exclude_examples: Vec<String>,
     /// Planner time limit per attempt, in seconds.
-    #[arg(long, default_value = "10", value_name = "S", value_parser = super::args::positive_seconds)]
-    time_limit: Duration,
+    #[arg(long, value_name = "S", default_value_t = super::args::default_time_limit())]
+    time_limit: pddl::limits::Seconds,
     #[command(flatten)]
     llm: super::args::LlmArgs,
     /// Write problem.pddl, plan and trace.json into this folder.
@@ -97,11 +102,11 @@ fn env_set(name: &str) -> bool {
 
 pub fn run(args: Args) -> ExitCode {
     let offline = args.offline || !llm_requested(&args);
-    let client = if offline {
+    let client: Option<Arc<dyn ChatModel>> = if offline {
         None
     } else {
         match llm_client(&args) {
-            Ok(c) => Some(c),
+            Ok(c) => Some(Arc::new(c)),
             Err(code) => return code,
         }
     };
@@ -120,72 +125,7 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(exit::USAGE);
         }
     };
-    // Checked before any detector or LLM call: a destination that cannot take the results
-    // costs nothing.
-    let out_dir = match args.out.as_deref().map(OutputDir::prepare).transpose() {
-        Ok(d) => d,
-        Err(e) => {
-            errln!("error: --out: {e}");
-            return ExitCode::from(exit::USAGE);
-        }
-    };
-    let (scene, detections_json) = match read_scene(&args) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
-    match client {
-        None => run_offline(&args, &domain, &knowledge, &scene, out_dir, detections_json),
-        Some(client) => run_llm(&args, domain, knowledge, client, &scene, out_dir, detections_json),
-    }
-}
-
-fn llm_client(args: &Args) -> Result<LlmClient, ExitCode> {
-    args.llm.builder().build().and_then(LlmClient::new).map_err(|e| {
-        errln!("error: {e}\n{}", super::args::LLM_HINT);
-        ExitCode::from(exit::USAGE)
-    })
-}
-
-/// The boxes: given, or found on the image by the detector. Returns the detections JSON as
-/// read or written, for `--out`.
-fn read_scene(args: &Args) -> Result<(Scene, String), ExitCode> {
-    let usage = |e: &dyn std::fmt::Display| {
-        errln!("error: {e}");
-        ExitCode::from(exit::USAGE)
-    };
-    if let Some(image) = &args.image {
-        let options = args.perception.options(&args.detector);
-        let (scene, text) = perception::detect_to_text(image, &args.knowledge, &options).map_err(|e| usage(&e))?;
-        errln!("detector: {} found {} object(s) on {}", args.detector, scene.detections.len(), image.display());
-        return Ok((scene, text));
-    }
-    let path = args.detections.as_ref().expect("clap: --detections or --image");
-    let text = std::fs::read_to_string(path).map_err(|e| usage(&format!("cannot read `{}`: {e}", path.display())))?;
-    let scene = Scene::load(path).map_err(|e| usage(&e))?;
-    Ok((scene, text))
-}
-
-/// Commits the output folder, if any; a folder that fails now does not cost the result: it is
-/// still printed, then exit 4.
-fn commit(out_dir: Option<OutputDir>, files: &[(&str, Option<String>)]) -> bool {
-    match out_dir.map(|d| d.commit_files(files)) {
-        Some(Err(e)) => {
-            errln!("error: --out: {e}");
-            true
-        }
-        _ => false,
-    }
-}
-
-fn run_offline(
-    args: &Args,
-    domain: &pddl::SourceFile,
-    knowledge: &Knowledge,
-    scene: &Scene,
-    out_dir: Option<OutputDir>,
-    detections_json: String,
-) -> ExitCode {
-    if !args.offline {
+    if offline && !args.offline {
         let ignored: Vec<&str> = ["OPENAI_API_KEY", "OPENAI_BASE_URL"].into_iter().filter(|k| env_set(k)).collect();
         let ignored = if ignored.is_empty() {
             String::new()
@@ -194,54 +134,6 @@ fn run_offline(
         };
         errln!("no LLM configured{ignored}: the offline chain writes the problem (geometry for the initial state, the instruction grammar for the goal); for an LLM set --model (or OPENAI_MODEL) and --llm-url (or OPENAI_BASE_URL)");
     }
-    let options = OfflineOptions { planner: pddl::pipeline::default_config(Some(args.time_limit)) };
-    let out = match offline::interpret(domain, knowledge, scene, &args.instruction, &options) {
-        Ok(o) => o,
-        Err(e) => {
-            errln!("error[{}]: {e}", e.code());
-            return ExitCode::from(match e {
-                OfflineError::Goal(_) | OfflineError::Problem(_) => exit::INPUT_ERRORS,
-                _ => exit::USAGE,
-            });
-        }
-    };
-    let trace = serde_json::to_string_pretty(&out).expect("plain data serializes");
-    let plan = out.plan.as_ref().map(|p| p.to_string());
-    let failed = commit(
-        out_dir,
-        &[
-            ("problem.pddl", Some(out.problem.clone())),
-            ("plan", plan),
-            ("trace.json", Some(trace.clone())),
-            ("detections.json", Some(detections_json)),
-        ],
-    );
-    if args.json {
-        outln!("{trace}");
-    } else {
-        print_result(&out.provenance, &out.warnings, &out.problem, out.plan.as_ref(), &out.feedback);
-        match &out.validation {
-            Some(v) if v.valid => errln!("validator: plan valid"),
-            Some(v) => errln!("validator: plan invalid: {}", v.message),
-            None => {}
-        }
-        errln!("verdict: {:?} (offline, {:.1} ms before planning)", out.verdict, out.timings.estimate_ms);
-    }
-    if failed {
-        return ExitCode::from(exit::OUTPUT);
-    }
-    ExitStatus::from(out.verdict).into()
-}
-
-fn run_llm(
-    args: &Args,
-    domain: pddl::SourceFile,
-    knowledge: Knowledge,
-    client: LlmClient,
-    scene: &Scene,
-    out_dir: Option<OutputDir>,
-    detections_json: String,
-) -> ExitCode {
     let mut options = InterpretOptions {
         // None: the library falls back to the knowledge file's k, then its default.
         k: args.k.map(|k| k as usize),
@@ -250,55 +142,60 @@ fn run_llm(
         whole: args.whole,
         seed: args.seed,
         exclude_examples: args.exclude_examples.clone(),
-        init_from: args.init_from,
+        init_from: args.init_from.clone(),
+        goal_from: args.goal_from.clone(),
         ..InterpretOptions::default()
     };
-    options.planner.time_limit = Some(args.time_limit);
-    let interpreter = match Interpreter::new(domain, knowledge, Arc::new(client), options) {
+    options.planner.time_limit = Some(args.time_limit.0);
+    // Checked before any detector or LLM call: a configuration or a destination that cannot
+    // take the results costs nothing.
+    let interpreter = match Interpreter::new(domain, knowledge, client, options) {
         Ok(i) => i,
         Err(e) => {
-            errln!("error: {e}");
+            errln!("error[{}]: {e}", e.code());
             return ExitCode::from(exit::USAGE);
         }
+    };
+    let out_dir = match args.out.as_deref().map(OutputDir::prepare).transpose() {
+        Ok(d) => d,
+        Err(e) => {
+            errln!("error: --out: {e}");
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let (scene, detections_json) = match read_scene(&args, interpreter.knowledge()) {
+        Ok(s) => s,
+        Err(code) => return code,
     };
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a tokio runtime");
     // An LLM failure in a repair round still leaves the earlier rounds' work: written and shown
     // like a result, then the failure decides the exit status.
-    let (out, failure) = match runtime.block_on(interpreter.interpret(scene, &args.instruction)) {
+    let (out, failure) = match runtime.block_on(interpreter.interpret(&scene, &args.instruction)) {
         Ok(o) => (o, None),
+        Err(InterpretError::LlmDuringRepair { round, error, partial }) => {
+            let message = InterpretError::LlmDuringRepair { round, error, partial: partial.clone() }.to_string();
+            (*partial, Some(message))
+        }
         Err(e) => {
-            let message = e.to_string();
-            match e {
-                InterpretError::LlmDuringRepair { partial, .. } => (*partial, Some(message)),
-                _ => {
-                    errln!("error: {message}");
-                    return ExitCode::from(exit::LLM);
-                }
-            }
+            errln!("error[{}]: {e}", e.code());
+            return ExitCode::from(match e {
+                InterpretError::Llm(_) => exit::LLM,
+                InterpretError::Goal(_) | InterpretError::NoInit { .. } => exit::INPUT_ERRORS,
+                _ => exit::USAGE,
+            });
         }
     };
-    let trace = serde_json::to_string_pretty(&out.trace).expect("plain data serializes");
-    let plan = out.plan.as_ref().map(|p| p.to_string());
-    let out_failed = commit(
-        out_dir,
-        &[
-            ("problem.pddl", Some(out.problem.clone())),
-            ("plan", plan),
-            ("trace.json", Some(trace)),
-            ("detections.json", Some(detections_json)),
-        ],
-    );
+    let out_failed = match out_dir.map(|d| d.commit(&out, Some(&detections_json))) {
+        Some(Err(e)) => {
+            errln!("error: --out: {e}");
+            true
+        }
+        _ => false,
+    };
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out.to_json()).expect("plain data serializes"));
     } else {
-        print_result(&out.trace.provenance, &out.trace.warnings, &out.problem, out.plan.as_ref(), &out.feedback);
-        errln!(
-            "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
-            out.verdict,
-            out.trace.steps.len(),
-            out.rounds(),
-            out.trace.total_ms
-        );
+        print_result(&out, interpreter.has_llm());
     }
     if let Some(message) = failure {
         errln!("error: {message}");
@@ -310,26 +207,62 @@ fn run_llm(
     ExitStatus::from(out.verdict).into()
 }
 
-/// The text report both chains print: who made each part and the warnings (stderr), the
-/// problem and its plan (stdout), then the feedback (stderr).
-fn print_result(
-    provenance: &[Provenance],
-    warnings: &[String],
-    problem: &str,
-    plan: Option<&pddl::planner::Plan>,
-    feedback: &str,
-) {
-    for p in provenance {
+fn llm_client(args: &Args) -> Result<LlmClient, ExitCode> {
+    args.llm.builder().build().and_then(LlmClient::new).map_err(|e| {
+        errln!("error: {e}\n{}", super::args::LLM_HINT);
+        ExitCode::from(exit::USAGE)
+    })
+}
+
+/// The boxes: given, or found on the image by the detector. Returns the detections JSON as
+/// read or written, for `--out`.
+fn read_scene(args: &Args, knowledge: &Knowledge) -> Result<(Scene, String), ExitCode> {
+    let usage = |e: &dyn std::fmt::Display| {
+        errln!("error: {e}");
+        ExitCode::from(exit::USAGE)
+    };
+    if let Some(image) = &args.image {
+        let options = args.perception.options(&args.detector);
+        let (scene, text) = perception::detect_to_text(image, knowledge, &options).map_err(|e| usage(&e))?;
+        errln!("detector: {} found {} object(s) on {}", args.detector, scene.detections.len(), image.display());
+        return Ok((scene, text));
+    }
+    let path = args.detections.as_ref().expect("clap: --detections or --image");
+    let text = std::fs::read_to_string(path).map_err(|e| usage(&format!("cannot read `{}`: {e}", path.display())))?;
+    let scene = Scene::load(path).map_err(|e| usage(&e))?;
+    Ok((scene, text))
+}
+
+/// The text report: who made each part and the warnings (stderr), the problem and its plan
+/// (stdout), then the feedback, the validator's verdict and a summary line (stderr).
+fn print_result(out: &Interpretation, llm: bool) {
+    for p in &out.trace.provenance {
         errln!("{p}");
     }
-    for w in warnings {
+    for w in &out.trace.warnings {
         errln!("warning: {w}");
     }
-    outln!("{}", problem.trim_end());
-    if let Some(plan) = plan {
+    outln!("{}", out.problem.trim_end());
+    if let Some(plan) = &out.plan {
         outln!("\n; plan\n{plan}");
     }
-    if !feedback.is_empty() {
-        errln!("{feedback}");
+    if !out.feedback.is_empty() {
+        errln!("{}", out.feedback);
+    }
+    match &out.validation {
+        Some(v) if v.valid => errln!("validator: plan valid"),
+        Some(v) => errln!("validator: plan invalid: {}", v.message),
+        None => {}
+    }
+    if llm {
+        errln!(
+            "verdict: {:?} after {} LLM call(s), {} CR round(s), {:.0} ms",
+            out.verdict,
+            out.trace.steps.len(),
+            out.rounds(),
+            out.trace.total_ms
+        );
+    } else {
+        errln!("verdict: {:?} (offline, {:.1} ms before planning)", out.verdict, out.timings.estimate_ms);
     }
 }

@@ -30,11 +30,11 @@
 
 use super::score::{score_written, ScoreOptions, ScoreReport};
 use super::Compat;
-use crate::interpreter::{InterpretError, InterpretOptions, Interpreter, Verdict};
+use crate::interpreter::{InterpretError, InterpretOptions, Interpretation, Interpreter, Verdict, NO_LLM};
 use crate::knowledge::Knowledge;
 use crate::llm::ChatModel;
-use crate::offline::{self, InitPolicy, OfflineError, OfflineOptions};
 use crate::perception::PerceptionError;
+use crate::sources::{InitSource, Sources};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write as _;
@@ -68,11 +68,11 @@ pub struct EvalConfig {
     /// Who decides the initial state (`--init-from`). Absent from configurations written before
     /// the geometric cross-check existed, which ran the paper's ViLaIn: read as `llm-only`.
     #[serde(default = "paper_init")]
-    pub init_from: InitPolicy,
+    pub init_from: InitSource,
 }
 
-fn paper_init() -> InitPolicy {
-    InitPolicy::LlmOnly
+fn paper_init() -> InitSource {
+    InitSource::LlmOnly
 }
 
 fn no_captioner() -> String {
@@ -80,7 +80,7 @@ fn no_captioner() -> String {
 }
 
 /// The model name an offline run records.
-pub const OFFLINE_MODEL: &str = "offline";
+pub const OFFLINE_MODEL: &str = NO_LLM;
 
 impl EvalConfig {
     /// The configuration of an offline-chain run: the LLM's knobs do not apply and are pinned
@@ -94,7 +94,7 @@ impl EvalConfig {
             cot: false,
             seed: 0,
             // The offline chain's initial state is the geometric one.
-            init_from: InitPolicy::Geometry,
+            init_from: InitSource::Geometry,
             ..self
         }
     }
@@ -105,7 +105,7 @@ impl EvalConfig {
 pub enum Generator {
     /// ViLaIn's prompts through this model, with corrective re-prompting.
     Llm(Arc<dyn ChatModel>),
-    /// The offline chain ([`crate::offline`]): no LLM.
+    /// The offline configuration of the [`Interpreter`] (geometry and grammar): no LLM.
     Offline,
 }
 
@@ -201,8 +201,6 @@ pub enum EvalError {
     NoImage(PathBuf),
     #[error("`{}` is not a detections file: {message}; remove it to detect again", path.display())]
     BadDetections { path: PathBuf, message: String },
-    #[error("offline chain [{code}]: {source}", code = .source.code())]
-    Offline { source: OfflineError },
 }
 
 /// The scores of every CR step, and what each round's problems got wrong.
@@ -328,16 +326,13 @@ pub async fn run(
     if n == 0 {
         return Err(EvalError::NoProblems(dir.join("problems")));
     }
-    let base = match &generator {
-        // The domain, knowledge file and example pool are read and checked once, not per generation.
-        Generator::Llm(llm) => {
-            Some(Interpreter::new(domain_file.clone(), knowledge.clone(), llm.clone(), InterpretOptions::default())?)
-        }
-        Generator::Offline => {
-            offline_setup(&domain_file, &knowledge).map_err(|source| EvalError::Offline { source })?;
-            None
-        }
+    // The domain, knowledge file and example pool are read and checked once, not per generation.
+    let llm = match &generator {
+        Generator::Llm(llm) => Some(llm.clone()),
+        Generator::Offline => None,
     };
+    let offline = llm.is_none();
+    let base = Interpreter::new(domain_file, knowledge, llm, InterpretOptions::default())?;
     io(&paths.out, std::fs::create_dir_all(&paths.out))?;
     pin_config(&paths.out, config)?;
     let results_path = paths.out.join("results.jsonl");
@@ -366,7 +361,6 @@ pub async fn run(
         std::fs::OpenOptions::new().create(true).append(true).open(&results_path),
     )?));
     let semaphore = Arc::new(tokio::sync::Semaphore::new(concurrency.max(1)));
-    let offline_inputs = Arc::new((domain_file, knowledge));
     let planner = pddl::pipeline::default_config(Some(Duration::from_secs_f64(config.time_limit_s)));
     let mut tasks = tokio::task::JoinSet::new();
     for k in (1..=total).filter(|k| !done.contains(k)) {
@@ -375,8 +369,10 @@ pub async fn run(
         let (inputs, semaphore, results, on_event) =
             (inputs.clone(), semaphore.clone(), results.clone(), on_event.clone());
         let (out, cr_rounds) = (paths.out.clone(), config.cr_rounds);
-        let interpreter = base.as_ref().map(|base| {
-            base.with_options(InterpretOptions {
+        let options = if offline {
+            InterpretOptions { cr_rounds: 0, planner: planner.clone(), ..InterpretOptions::default() }
+        } else {
+            InterpretOptions {
                 k: Some(config.examples),
                 seed,
                 cr_rounds: config.cr_rounds,
@@ -384,35 +380,35 @@ pub async fn run(
                 whole: config.whole,
                 exclude_examples: vec![format!("problem{ground_truth}")],
                 planner: planner.clone(),
-                init_from: config.init_from,
+                init_from: Some(Sources::one(config.init_from)),
                 ..InterpretOptions::default()
-            })
-        });
-        let (offline_inputs, planner) = (offline_inputs.clone(), planner.clone());
+            }
+        };
+        let interpreter = base.with_options(options)?;
         // The caller's tracing subscriber goes with each task (a CLI installs one for its thread
         // only), so the LLM client's retry and give-up warnings reach it from the workers.
         tasks.spawn(
             async move {
                 let _permit = semaphore.acquire_owned().await.expect("the semaphore is never closed");
                 let t0 = Instant::now();
-                let generated = match interpreter {
-                    Some(interpreter) => {
+                let interpreted = if offline {
+                    // No LLM to wait for: the chain is CPU work, off the runtime's threads.
+                    tokio::task::spawn_blocking(move || {
                         let (scene, instruction) = &inputs[ground_truth - 1];
-                        match interpreter.interpret(scene, instruction).await {
-                            Ok(interp) => Ok(llm_generation(k, ground_truth, seed, cr_rounds, &interp, t0)),
-                            Err(e) => Err(e.to_string()),
-                        }
-                    }
-                    None => tokio::task::spawn_blocking(move || {
-                        let (scene, instruction) = &inputs[ground_truth - 1];
-                        let (domain, knowledge) = &*offline_inputs;
-                        let options = OfflineOptions { planner };
-                        let result = offline::interpret(domain, knowledge, scene, instruction, &options);
-                        offline_generation(k, ground_truth, seed, result, t0)
+                        interpreter.interpret_blocking(scene, instruction)
                     })
                     .await
-                    .map_err(|e| format!("the offline chain's task failed: {e}")),
+                    .map_err(|e| format!("the offline chain's task failed: {e}"))
+                } else {
+                    let (scene, instruction) = &inputs[ground_truth - 1];
+                    Ok(interpreter.interpret(scene, instruction).await)
                 };
+                let generated = interpreted.and_then(|r| match r {
+                    Ok(interp) => Ok(generation(k, ground_truth, seed, cr_rounds, &interp, t0)),
+                    // The same inputs would fail the same way: recorded, with its code.
+                    Err(e) if e.is_deterministic() => Ok(failed_generation(k, ground_truth, seed, &e, t0)),
+                    Err(e) => Err(e.to_string()),
+                });
                 let record = generated.and_then(|g| commit(&out, k, &g, &results).map(|()| g.record));
                 match &record {
                     Ok(r) => on_event(EvalEvent::Finished { k, verdict: r.verdict }),
@@ -437,14 +433,6 @@ pub async fn run(
     summarize(config, paths, &read_results(&results_path)?)
 }
 
-/// What would fail every offline generation alike, checked once before any runs: the domain
-/// reads, the knowledge file is for it and its `[init]` rules compile.
-fn offline_setup(domain_file: &pddl::SourceFile, knowledge: &Knowledge) -> Result<(), OfflineError> {
-    offline::domain_for(domain_file, knowledge)?;
-    knowledge.init.as_ref().ok_or(OfflineError::NoInitRules)?.check()?;
-    Ok(())
-}
-
 /// A finished generation: the problem of each step (`None`: no problem was written), its trace,
 /// and its line.
 struct Generation {
@@ -453,16 +441,16 @@ struct Generation {
     record: GenerationRecord,
 }
 
-fn llm_generation(
+fn generation(
     k: usize,
     ground_truth: usize,
     seed: u64,
     cr_rounds: usize,
-    interp: &crate::interpreter::Interpretation,
+    interp: &Interpretation,
     t0: Instant,
 ) -> Generation {
     let attempts = &interp.trace.attempts;
-    let rounds = attempts
+    let mut rounds: Vec<RoundRecord> = attempts
         .iter()
         .map(|a| RoundRecord {
             round: a.round,
@@ -470,6 +458,11 @@ fn llm_generation(
             codes: a.diagnostics.iter().map(|d| d.code.clone()).collect(),
         })
         .collect();
+    if let (Some(last), Some(v)) = (rounds.last_mut(), &interp.validation) {
+        if !v.valid {
+            last.codes.push(PLAN_INVALID.into());
+        }
+    }
     let problems = (0..=cr_rounds)
         .map(|round| {
             let problem = attempts.get(round).or(attempts.last());
@@ -485,56 +478,36 @@ fn llm_generation(
         elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
         prompt_tokens: interp.trace.prompt_tokens,
         completion_tokens: interp.trace.completion_tokens,
-        provenance: Vec::new(),
+        provenance: interp.trace.provenance.iter().map(|p| p.to_string()).collect(),
         error: None,
     };
     Generation { problems, trace: serde_json::to_string_pretty(&interp.trace).expect("plain data serializes"), record }
 }
 
-/// The offline chain's result as a generation of the single `plain` step. A failure (the grammar
-/// cannot read the instruction, the problem does not check, the planner fails) is recorded with
-/// its code: the chain would give the same answer on a rerun.
-fn offline_generation(
-    k: usize,
-    ground_truth: usize,
-    seed: u64,
-    result: Result<offline::OfflineInterpretation, OfflineError>,
-    t0: Instant,
-) -> Generation {
-    let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let record = |verdict, codes: Vec<String>, provenance, error| GenerationRecord {
-        k,
-        ground_truth,
-        seed,
-        verdict,
-        rounds: vec![RoundRecord { round: 0, verdict, codes }],
-        elapsed_ms,
-        prompt_tokens: 0,
-        completion_tokens: 0,
-        provenance,
-        error,
-    };
-    match result {
-        Ok(out) => {
-            let codes = match &out.validation {
-                Some(v) if !v.valid => vec!["offline-plan-invalid".to_string()],
-                _ => Vec::new(),
-            };
-            let provenance = out.provenance.iter().map(|p| p.to_string()).collect();
-            Generation {
-                problems: vec![Some(out.problem.clone())],
-                trace: serde_json::to_string_pretty(&out).expect("plain data serializes"),
-                record: record(out.verdict, codes, provenance, None),
-            }
-        }
-        Err(e) => {
-            let trace = serde_json::json!({ "error": { "code": e.code(), "message": e.to_string() } });
-            Generation {
-                problems: vec![None],
-                trace: serde_json::to_string_pretty(&trace).expect("plain data serializes"),
-                record: record(Verdict::InputErrors, vec![e.code().to_string()], Vec::new(), Some(e.to_string())),
-            }
-        }
+/// The code a round records when the validator rejects the planner's plan.
+pub const PLAN_INVALID: &str = "plan-invalid";
+
+/// A generation whose inputs cannot make a problem (the grammar cannot read the instruction,
+/// no source gives an initial state): recorded with its code as a single `plain` step with no
+/// problem (scored as missing); a rerun would give the same answer.
+fn failed_generation(k: usize, ground_truth: usize, seed: u64, e: &InterpretError, t0: Instant) -> Generation {
+    let trace = serde_json::json!({ "error": { "code": e.code(), "message": e.to_string() } });
+    let verdict = Verdict::InputErrors;
+    Generation {
+        problems: vec![None],
+        trace: serde_json::to_string_pretty(&trace).expect("plain data serializes"),
+        record: GenerationRecord {
+            k,
+            ground_truth,
+            seed,
+            verdict,
+            rounds: vec![RoundRecord { round: 0, verdict, codes: vec![e.code().to_string()] }],
+            elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
+            prompt_tokens: 0,
+            completion_tokens: 0,
+            provenance: Vec::new(),
+            error: Some(e.to_string()),
+        },
     }
 }
 
@@ -607,7 +580,7 @@ mod tests {
             "cr_rounds":2,"whole":false,"cot":true,"seed":0,"time_limit_s":10.0}"#;
         let c: EvalConfig = serde_json::from_str(old).unwrap();
         assert_eq!((c.captioner.as_str(), c.model_dir.as_deref()), ("none", None));
-        assert_eq!(c.init_from, InitPolicy::LlmOnly, "what ran before the cross-check existed");
+        assert_eq!(c.init_from, InitSource::LlmOnly, "what ran before the cross-check existed");
         // Written again, it has the new field and reads back the same.
         let again: EvalConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
         assert_eq!(again, c);
@@ -629,7 +602,7 @@ mod tests {
                 cot: true,
                 seed,
                 time_limit_s: 10.0,
-                init_from: InitPolicy::Llm,
+                init_from: InitSource::Llm,
             }
             .offline()
         };
