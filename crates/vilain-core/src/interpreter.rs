@@ -18,14 +18,15 @@
 //! ```
 //!
 //! [`Interpreter::interpret`] reads top to bottom like the paper's figure: check the scene, name
-//! the objects ([`estimate::objects`]), read the instruction with the grammar, make I and G from
-//! their sources (or the whole problem, [`estimate::whole`]), assemble P, then judge and repair
+//! the objects ([`objects`]), read the instruction with the grammar, make I and G from
+//! their sources (or the whole problem, [`ask::whole`]), assemble P, then judge and repair
 //! it ([`refine`]) until it plans or the rounds run out. Estimators return values; this module
 //! records them in the [`Trace`].
 
+use crate::ask::{self, Part};
 use crate::cross_check::Disagreement;
 use crate::estimate::pattern_goal::{self, GoalError, PatternGoal};
-use crate::estimate::{self, objects, vocabulary, Part};
+use crate::estimate::{objects, vocabulary};
 use crate::examples::{self, Example};
 use crate::init_check::{self, InitCheck};
 use crate::knowledge::Knowledge;
@@ -413,15 +414,15 @@ impl Interpreter {
         // P = (O, I, G).
         let objects_pddl = named.to_pddl();
         let Part { text: problem, diagnostics: read_diags } = if whole {
-            estimate::whole::estimate(&mut rec, &ctx, &examples, target).await?
+            ask::whole::estimate(&mut rec, &ctx, &examples, target).await?
         } else {
             let init = match &geometric_init {
                 Some(text) => Part { text: text.clone(), diagnostics: Vec::new() },
-                None => estimate::init::estimate(&mut rec, &ctx, &examples, target, &objects_pddl).await?,
+                None => ask::init::estimate(&mut rec, &ctx, &examples, target, &objects_pddl).await?,
             };
             let goal = match grammar_goal {
                 Some(g) => Part { text: g.to_pddl(), diagnostics: Vec::new() },
-                None => estimate::goal::estimate(&mut rec, &ctx, &examples, target, &objects_pddl, &init.text).await?,
+                None => ask::goal::estimate(&mut rec, &ctx, &examples, target, &objects_pddl, &init.text).await?,
             };
             Part {
                 text: assemble(&self.domain.name.text, &objects_pddl, &init.text, &goal.text),

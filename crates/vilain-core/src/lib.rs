@@ -8,17 +8,26 @@
 //! May depend on: `pddl`, tokio, reqwest, serde. Never on clap (the CLI's) or on Python: the
 //! bindings (`vilain-py`) depend on this crate, not the other way round.
 //!
-//! Modules: [`scene`] (detections) and [`knowledge`] (D_K files) are the inputs, both checked
-//! before any LLM call; [`estimate`] holds one module per estimator (objects, init, goal,
-//! whole); [`examples`] the few-shot pool; [`prompt`] the texts; [`refine`] corrective
-//! re-prompting (judge, feedback, repair); [`trace`] the record of a run, as serde data;
-//! [`interpreter`] the short orchestration of them all, with `init_check` (the geometric
-//! cross-check of the LLM's initial state, by [`offline::InitPolicy`]); [`llm`] the client; [`output`] the `--out` folder and the
-//! `--json` shape of a result; [`eval`] the ProDG scores, runs and reports; [`offline`] the
-//! chain with no LLM (geometric initial state, instruction grammar, planner, validator) and the
-//! cross-check of an LLM's initial state. No domain-specific
-//! code anywhere: a domain is a PDDL file and a knowledge file.
+//! Layers; a module imports only modules named before it here (`tests/module_layers.rs` fails
+//! on an import cycle):
+//! 1. Inputs and the client: [`scene`] (detections), [`knowledge`] (D_K files, with the schema
+//!    of their `[init]` rules and `[goal]` words), [`sources`] (where each part of P comes from),
+//!    [`perception`] (the detector process), [`llm`].
+//! 2. [`estimate`]: the estimators with no LLM (objects, spatial relations, the vocabulary of
+//!    classes, the geometric initial state, the instruction grammar), pure functions that return
+//!    values and record nothing.
+//! 3. What the LLM side is made of: [`cross_check`] (boxes against another initial state's
+//!    atoms), [`examples`] (the few-shot pool), [`trace`] (the record of a run, as serde data),
+//!    [`prompt`] (the texts).
+//! 4. [`ask`]: the LLM estimators (init, goal, whole); [`refine`]: corrective re-prompting
+//!    (judge, feedback, repair); `init_check`: the geometric check of an LLM's initial state.
+//! 5. [`interpreter`]: the one orchestration, for every configuration from the offline chain to
+//!    the paper's ViLaIn; then [`output`] (the `--out` folder and the `--json` shape) and
+//!    [`eval`] (the ProDG scores, runs and reports).
+//!
+//! No domain-specific code anywhere: a domain is a PDDL file and a knowledge file.
 
+pub mod ask;
 pub mod cross_check;
 pub mod estimate;
 pub mod eval;

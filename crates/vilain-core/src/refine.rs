@@ -7,8 +7,8 @@
 //! their bare names (`problem.pddl`, `domain.pddl`): a local path would leak to the LLM
 //! provider and make a recorded prompt miss on a machine where the path differs.
 
+use crate::ask::read_problem;
 use crate::cross_check::{render_disagreements, Disagreement};
-use crate::estimate::read_problem;
 use crate::examples::Example;
 use crate::llm::LlmError;
 use crate::prompt::{self, DomainContext, Target};

@@ -1,76 +1,16 @@
 //! The geometric initial-state estimator: a small rule engine over spatial relations between
 //! boxes ([`super::spatial`]) and object classes ([`super::vocabulary`]). The rules are data,
-//! in the knowledge file's `[init]` section; no domain has Rust of its own.
+//! in the knowledge file's `[init]` section ([`crate::knowledge::init_rules`], where the schema
+//! is); no domain has Rust of its own.
 //!
-//! ```toml
-//! [init.tolerance]              # optional, fractions of box sizes (spatial::Tolerances)
-//! touch = 0.35
-//!
-//! [[init.rule]]                 # one atom per binding of `vars` that satisfies `when`
-//! vars = { a = "disk", b = "disk" }      # variable = class (`disk|peg` for either)
-//! when = "on(a, b)"             # relations joined by `and`, each maybe `not`; `_` = some box
-//! emit = "(on ?a ?b)"
-//!
-//! [[init.rule]]                 # a closed-world default: unless an atom emitted by an
-//! vars = { a = "block" }        # earlier rule matches (`_` = anything)
-//! unless = ["(on _ ?a)"]
-//! emit = "(clear ?a)"
-//!
-//! [[init.rule]]
-//! vars = { a = "object", b = "location" }
-//! when = "in(a, b)"
-//! one = "b"                     # for each a keep one b: the smallest box (the most specific place)
-//! emit = "(at ?a ?b)"
-//!
-//! [[init.state]]                # what boxes cannot show: from the caption or the instruction
-//! class = "vegetable"
-//! words = ["sliced", "chopped"] # a caption with one of these, or the instruction calling the
-//! emit = "(is-sliced ?a)"       # object so while not asking to make it so ("already sliced")
-//! default = "(is-whole ?a)"     # otherwise
-//! ```
-//!
-//! A rule with no `when` holds for every binding: all-pairs static facts such as hanoi's
-//! `(smaller ?peg ?disk)`. A relation involving an object without a box (a fixed object) is
-//! false. The knowledge file's `facts` are added when their objects exist.
+//! A rule with no `when` holds for every binding. A relation involving an object without a box
+//! (a fixed object) is false. The knowledge file's `facts` are added when their objects exist.
 
 use super::spatial::{self, Rect, Relation, Tolerances};
 use super::vocabulary::Thing;
-use serde::{Deserialize, Serialize};
+pub use crate::knowledge::init_rules::{InitRule, InitRules, StateRule};
+use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
-
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct InitRules {
-    #[serde(default)]
-    pub tolerance: Tolerances,
-    #[serde(default, rename = "rule")]
-    pub rules: Vec<InitRule>,
-    #[serde(default, rename = "state")]
-    pub states: Vec<StateRule>,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct InitRule {
-    pub vars: BTreeMap<String, String>,
-    #[serde(default)]
-    pub when: Option<String>,
-    #[serde(default)]
-    pub unless: Vec<String>,
-    #[serde(default)]
-    pub one: Option<String>,
-    pub emit: String,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct StateRule {
-    pub class: String,
-    pub words: Vec<String>,
-    pub emit: String,
-    #[serde(default)]
-    pub default: Option<String>,
-}
 
 /// A rule that does not read; `rule` is 1-based in file order, `what` names the key.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -5,35 +5,8 @@
 //! These are the only geometric primitives the initial-state rules ([`super::geometric_init`])
 //! can name; each is documented with the test that pins it down in `tests/geometry.rs`.
 
-use serde::{Deserialize, Serialize};
-
-/// How far each relation may bend, as fractions of box sizes. `[init.tolerance]` in a knowledge
-/// file; every key optional.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Tolerances {
-    /// `on`: the gap (or overlap) between a's bottom and b's top, as a fraction of the lower of
-    /// the two heights. Annotators draw boxes that overlap or gap by a few pixels.
-    pub touch: f64,
-    /// `on`, `left_of`, `right_of`, `lowest`: horizontal overlap, as a fraction of the narrower
-    /// width, above which two boxes count as one above the other rather than side by side.
-    pub overlap: f64,
-    /// `in`: how far outside b a's base point may lie, as a fraction of b's width and height.
-    pub margin: f64,
-    /// `held`: the part of a's area inside the gripper's box.
-    pub held: f64,
-    /// `overlaps`: the intersection as a fraction of the smaller box's area.
-    pub overlaps: f64,
-    /// `wider`, `narrower`: widths closer than this fraction of the larger are not ordered (and
-    /// the estimator says so rather than guess).
-    pub same_width: f64,
-}
-
-impl Default for Tolerances {
-    fn default() -> Self {
-        Tolerances { touch: 0.35, overlap: 0.5, margin: 0.05, held: 0.3, overlaps: 0.1, same_width: 0.02 }
-    }
-}
+/// `[init.tolerance]` in a knowledge file, so the type is the knowledge schema's.
+pub use crate::knowledge::init_rules::Tolerances;
 
 /// The relations a rule may name. Binary ones read `rel(a, b)`: "a rel b".
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

@@ -1,35 +1,7 @@
 //! The goal estimator without an LLM: a small English grammar over the domain's own words. The
-//! knowledge file's `[goal]` section gives the words; the grammar (clauses, lists, "both",
-//! pronouns, ordinals, "from bottom to top", chains, constraint clauses) is the same for every
-//! domain.
-//!
-//! ```toml
-//! [goal.synonyms]              # word = other words for it, e.g. a head noun or a colour
-//! block = ["cube", "brick"]
-//!
-//! [[goal.action]]              # a verb that changes its objects: "slice the carrot"
-//! words = ["slice", "cut"]     # also read as gerunds ("after slicing it")
-//! adjectives = ["sliced"]      # "put the sliced carrot in the bowl": it must be sliced too
-//! class = "vegetable"
-//! emit = "(is-sliced ?x)"
-//!
-//! [[goal.relation]]            # "X in Y", "X over Y over Z"
-//! words = ["in", "into", "on top of"]
-//! x = "vegetable"              # classes of the two sides (`a|b` for either)
-//! y = "location"
-//! emit = "(at ?x ?y)"
-//! chain = false                # true: "A over B over C" = A over B, B over C
-//! stack = "widest-first"       # several x onto one y: a tower, the widest at the bottom
-//!
-//! [[goal.surface]]             # a place that is no object: "on the table"
-//! words = ["table", "floor"]
-//! class = "block"
-//! emit = "(ontable ?x)"
-//!
-//! [goal.stack_top]             # optional: what "a stack: X over Y" says of its top X
-//! stacked = "(on ?x ?y)"       # a goal atom that puts ?x on ?y
-//! emit = "(clear ?x)"          # for each ?x of those that is no such atom's ?y
-//! ```
+//! knowledge file's `[goal]` section gives the words ([`crate::knowledge::goal_words`], where the
+//! schema is); the grammar (clauses, lists, "both", pronouns, ordinals, "from bottom to top",
+//! chains, constraint clauses) is the same for every domain.
 //!
 //! Clauses split at "then", "after", a second verb, ";" and "."; "the carrot in the bowl and the
 //! tomato on the board" is two placements; "from the first peg" names a source and is no goal;
@@ -46,75 +18,11 @@ mod words;
 
 use super::geometric_init::Evidence;
 use super::vocabulary::Thing;
+pub use crate::knowledge::goal_words::{ActionWords, GoalGrammar, RelationWords, StackOrder, StackTop, SurfaceWords};
 use phrases::{elements, err, El, Resolver};
 use reader::Reader;
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use serde::Serialize;
 use words::{Kind, Tok, Vocab};
-
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct GoalGrammar {
-    #[serde(default)]
-    pub synonyms: BTreeMap<String, Vec<String>>,
-    #[serde(default, rename = "action")]
-    pub actions: Vec<ActionWords>,
-    #[serde(default, rename = "relation")]
-    pub relations: Vec<RelationWords>,
-    #[serde(default, rename = "surface")]
-    pub surfaces: Vec<SurfaceWords>,
-    /// What the top of each described stack gets; none by default.
-    #[serde(default)]
-    pub stack_top: Option<StackTop>,
-}
-
-/// The top of a described stack: every `?x` of a goal atom shaped like `stacked` that is the
-/// `?y` of none gets `emit` ("yellow over green over pink": yellow is the top, and clear).
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct StackTop {
-    pub stacked: String,
-    pub emit: String,
-}
-
-/// A place that is no object: "on the table" → `(ontable ?x)`.
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct SurfaceWords {
-    pub words: Vec<String>,
-    pub class: String,
-    pub emit: String,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct ActionWords {
-    pub words: Vec<String>,
-    #[serde(default)]
-    pub adjectives: Vec<String>,
-    pub class: String,
-    pub emit: String,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RelationWords {
-    pub words: Vec<String>,
-    pub x: String,
-    pub y: String,
-    pub emit: String,
-    #[serde(default)]
-    pub chain: bool,
-    #[serde(default)]
-    pub stack: Option<StackOrder>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum StackOrder {
-    /// The widest box at the bottom (towers of hanoi).
-    WidestFirst,
-}
 
 /// Closed set of reasons the grammar gives up; `code` is stable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

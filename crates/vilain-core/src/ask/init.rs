@@ -1,8 +1,8 @@
 //! The initial-state estimator: objects and boxes → `(:init ...)` by a few-shot prompt, then the
 //! knowledge file's always-true facts added where the model left them out.
 
-use super::objects::Objects;
 use super::{read_section, Part};
+use crate::estimate::objects::Objects;
 use crate::examples::Example;
 use crate::llm::LlmError;
 use crate::prompt::{self, DomainContext, Target};

@@ -40,6 +40,9 @@
 //! k = 3                             # few-shot examples per prompt
 //! ```
 
+pub mod goal_words;
+pub mod init_rules;
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -64,12 +67,14 @@ pub struct Knowledge {
     /// classes). See [`crate::estimate::vocabulary`].
     #[serde(default)]
     pub classes: std::collections::BTreeMap<String, Vec<String>>,
-    /// `[init]`: the geometric initial-state rules ([`crate::estimate::geometric_init`]).
+    /// `[init]`: the geometric initial-state rules ([`init_rules`], applied by
+    /// [`crate::estimate::geometric_init`]).
     #[serde(default)]
-    pub init: Option<crate::estimate::geometric_init::InitRules>,
-    /// `[goal]`: the instruction grammar's domain words ([`crate::estimate::pattern_goal`]).
+    pub init: Option<init_rules::InitRules>,
+    /// `[goal]`: the instruction grammar's domain words ([`goal_words`], read by
+    /// [`crate::estimate::pattern_goal`]).
     #[serde(default)]
-    pub goal: Option<crate::estimate::pattern_goal::GoalGrammar>,
+    pub goal: Option<goal_words::GoalGrammar>,
     /// The folder the file was read from; relative paths resolve against it.
     #[serde(skip)]
     pub base_dir: PathBuf,
