@@ -4,10 +4,11 @@
 #   2. plan it with the embedded planner and write the plan,
 #   3. validate the plan with the independent validator,
 #   4. interpret the scene image and the instruction into a new problem, plan it and validate
-#      the plan: with no LLM configured, the offline chain (ColorDetector boxes from the image,
-#      the initial state from their geometry, the goal from the instruction grammar); with an
-#      LLM configured (OPENAI_BASE_URL / OPENAI_MODEL, see README), the LLM writes it from the
-#      annotated boxes, with corrective re-prompting.
+#      the plan, with no LLM configured: the offline chain (ColorDetector boxes from the image,
+#      the initial state from their geometry, the goal from the instruction grammar), from the
+#      `vilain` command and then in one Python call (vilain.Interpreter);
+#   5. with an LLM configured (OPENAI_BASE_URL / OPENAI_MODEL, see README), the LLM writes it
+#      from the annotated boxes, with corrective re-prompting.
 # Usage: bash scripts/main.sh [DOMAIN_DIR [N]]   e.g. bash scripts/main.sh data/prodg/blocksworld 3
 # (default: hanoi problem 4)
 set -euo pipefail
@@ -31,16 +32,13 @@ echo "== vilain plan (plan written to $out/plan)"
 echo "== vilain validate"
 "$vilain" validate "$domain" "$problem" "$out/plan"
 
-# The detector needs OpenCV (the light `vision` extra, never torch): a venv under target/.
+# The detector is the wheel's `vilain.models` with its `vision` extra (OpenCV, never torch), in
+# a venv under target/, at the versions of requirements/dev.lock (the ones the tests ran on).
+# pip builds the wheel from this checkout (maturin, cargo's incremental release build).
 venv=target/vision-venv
-# tomli: the knowledge-file reader of vilain.models before Python 3.11 (tomllib).
-if ! "$venv/bin/python" -c "import cv2, numpy; import sys; sys.version_info >= (3, 11) or __import__('tomli')" 2>/dev/null; then
-  echo "== installing opencv-python-headless, numpy (and tomli before Python 3.11) into $venv (once)"
-  python3 -m venv "$venv"
-  # The versions of requirements/dev.lock, the ones the tests ran on.
-  "$venv/bin/pip" install --quiet --disable-pip-version-check --constraint requirements/dev.lock \
-    opencv-python-headless numpy "tomli; python_version < '3.11'"
-fi
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+echo "== installing this checkout's wheel with its vision extra into $venv"
+PIP_CONSTRAINT="$PWD/requirements/dev.lock" "$venv/bin/pip" install --quiet --disable-pip-version-check ".[vision]"
 # ColorDetector finds coloured blocks, disks and pegs; cooking's vegetables and tools need a
 # neural detector, so cooking uses its annotated boxes here.
 if [ "$name" = cooking ]; then
@@ -49,11 +47,26 @@ else
   scene=(--image "$dir/observations/problem$n.jpg")
 fi
 echo "== vilain interpret ${scene[*]} --offline (ColorDetector, geometry, instruction grammar; no LLM, no weights)"
-VILAIN_PYTHON="$PWD/$venv/bin/python" PYTHONPATH="$PWD/python" "$vilain" interpret --offline \
+VILAIN_PYTHON="$PWD/$venv/bin/python" "$vilain" interpret --offline \
   --domain "$domain" --knowledge "knowledge/$name.toml" "${scene[@]}" \
   --instruction "$(cat "$dir/instructions/problem$n.txt")" --out "$out/offline"
 echo "== vilain validate (the offline plan, against the offline problem)"
 "$vilain" validate "$domain" "$out/offline/problem.pddl" "$out/offline/plan"
+echo "== Python: vilain.Interpreter(domain, knowledge).interpret(scene, instruction), one call, nothing configured"
+"$venv/bin/python" - "$domain" "knowledge/$name.toml" "${scene[1]}" "$dir/instructions/problem$n.txt" <<'PY'
+import sys
+from pathlib import Path
+
+import vilain
+
+domain, knowledge, scene, instruction = sys.argv[1:]
+out = vilain.Interpreter(Path(domain), Path(knowledge)).interpret(Path(scene), Path(instruction).read_text())
+for p in out.provenance:
+    print(p)
+print(out.verdict, "validated" if out.valid else "NOT validated")
+print(out.plan.to_ipc() if out.plan else out.feedback, end="")
+sys.exit(0 if out.valid else 1)
+PY
 
 if [ -n "${OPENAI_MODEL:-}" ] && { [ -n "${OPENAI_BASE_URL:-}" ] || [ -n "${OPENAI_API_KEY:-}" ]; }; then
   echo "== vilain interpret (LLM: ${OPENAI_MODEL})"

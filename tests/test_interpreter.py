@@ -234,7 +234,8 @@ def test_init_from_geometry_asks_no_init_and_uses_the_boxes(mock_llm: MockLlm) -
     assert out.solved
     assert len(mock_llm.requests) == 1 and "Write the goal" in mock_llm.requests[0].last_user_message()
     assert init_atoms(out.problem) == init_atoms(BLOCKS_TRUTH)
-    assert out.trace["provenance"][1]["estimator"] == "geometry (the LLM was not asked for it)"
+    assert out.trace["provenance"][1]["estimator"] == "geometry"
+    assert str(out.provenance[1]) == "init: geometry" and str(out.provenance[2]) == "goal: llm"
     assert out.disagreements == ()
 
 

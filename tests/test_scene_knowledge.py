@@ -27,8 +27,9 @@ def test_objects_from_detections_follow_the_rules() -> None:
         image_size=(512, 512),
     )
     assert len(scene) == 3 and scene.image_size == (512, 512)
+    # (name, type, index of the box that became it): the left stick is detections[1].
     objs = k.objects(scene)
-    assert ("peg1", None) in objs and ("peg2", None) in objs and ("green_disk1", None) in objs
+    assert ("peg1", None, 1) in objs and ("peg2", None, 0) in objs and ("green_disk1", None, 2) in objs
     assert scene.detections[1]["caption"] == "a stick" and scene.detections[0]["score"] == 0.9
     assert list(scene.detections[0]["bbox"]) == [300.0, 10.0, 310.0, 200.0]
 
@@ -37,8 +38,12 @@ def test_prodg_json_round_trip_and_typed_objects() -> None:
     k = vilain.Knowledge(ROOT / "knowledge" / "cooking.toml")
     s = vilain.Scene.load(PRODG / "cooking" / "annotated_bboxes" / "problem1.json")
     again = vilain.Scene.from_json(s.to_json())
-    assert again.detections == s.detections
-    objs = dict(k.objects(s))
+    assert again.detections == s.detections and again == s
+    # ProDG's layout has no image size; vilain's keeps it.
+    sized = vilain.Scene.from_detections(s.detections, image_size=(512, 512))
+    assert vilain.Scene.from_json(sized.to_json()).image_size == (512, 512)
+    assert vilain.Scene.from_json(s.to_prodg_json()).detections == s.detections
+    objs = {name: ty for name, ty, _ in k.objects(s)}
     truth = vilain.Problem(PRODG / "cooking" / "problems" / "problem1.pddl")
     assert objs == dict(truth.objects)
     assert json.loads(s.to_json())
@@ -48,4 +53,4 @@ def test_knowledge_from_toml() -> None:
     k = vilain.Knowledge.from_toml('domain = "d"\n[[object]]\nphrase = "red cube"\nname = "cube"\n')
     assert k.phrases == ["red cube"] and k.domain == "d"
     s = vilain.Scene.from_detections([{"phrase": "Red Cube", "bbox": [0, 0, 1, 1]}])
-    assert k.objects(s) == [("cube", None)]
+    assert k.objects(s) == [("cube", None, 0)]

@@ -39,7 +39,7 @@ def plan_and_validate(domain: Path, problem: Path) -> float:
     return v.cost
 
 
-def perceive(knowledge: Path) -> list[tuple[str, str | None]]:
+def perceive(knowledge: Path) -> list[tuple[str, str | None, int | None]]:
     k = vilain.Knowledge(knowledge)
     queries: list[str] = k.phrases
     scene = vilain.Scene.from_detections(

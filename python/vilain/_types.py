@@ -231,10 +231,49 @@ class Disagreement:
 
 
 @dataclass(frozen=True)
+class Provenance:
+    """Which source made a part of P (`objects`, `init`, `goal`): `knowledge rules`,
+    `geometry`, `llm`, `pattern: ...`; `details` per atom or clause."""
+
+    part: str
+    source: str
+    details: tuple[str, ...] = ()
+
+    @classmethod
+    def _from_native(cls, d: Mapping[str, Any]) -> Provenance:
+        return cls(part=d["part"], source=d["estimator"], details=tuple(d.get("details", ())))
+
+    def __str__(self) -> str:
+        return f"{self.part}: {self.source}"
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """A PDDL object of P and the box it came from: `detection` indexes the scene's
+    detections (`None` for a fixed object of the knowledge file), `box` is that detection's
+    pixel `[x1, y1, x2, y2]`."""
+
+    name: str
+    type: str | None
+    detection: int | None
+    box: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class PlanCheck:
+    """The independent validator's verdict on the interpreter's plan."""
+
+    valid: bool
+    message: str = ""
+
+
+@dataclass(frozen=True)
 class Interpretation:
     """What the interpreter made of an instruction: the final problem P, its verdict, its plan
-    when solved, the last feedback (diagnostics or explanation; empty when solved) and the full
-    trace (every prompt, answer, attempt, timing and token count) as plain data."""
+    when solved and the validator's verdict on it, the last feedback (diagnostics or
+    explanation; empty when solved), which source made each part, the objects with the boxes
+    they came from, and the full trace (every prompt, answer, attempt, timing and token count)
+    as plain data. The same for every configuration, with an LLM or without."""
 
     problem: str
     verdict: Verdict
@@ -243,19 +282,50 @@ class Interpretation:
     trace: Mapping[str, Any] = field(repr=False, compare=False)
     # The final P's disagreements with the boxes (each attempt's are in `trace["attempts"]`).
     disagreements: tuple[Disagreement, ...] = ()
+    validation: PlanCheck | None = None
+    provenance: tuple[Provenance, ...] = ()
+    warnings: tuple[str, ...] = ()
+    objects: tuple[SceneObject, ...] = ()
+    timings: Mapping[str, float] = field(default_factory=dict, repr=False, compare=False)
+    # The detections the objects were made from (the scene as dicts), for drawing.
+    detections: tuple[Mapping[str, Any], ...] = field(default=(), repr=False, compare=False)
 
     @property
     def solved(self) -> bool:
         return self.verdict == "solved"
 
+    @property
+    def valid(self) -> bool:
+        """Solved, and the validator accepts the plan."""
+        return self.solved and self.validation is not None and self.validation.valid
+
     @classmethod
-    def _from_native(cls, d: Mapping[str, Any]) -> Interpretation:
+    def _from_native(cls, d: Mapping[str, Any], detections: Sequence[Mapping[str, Any]] = ()) -> Interpretation:
         plan = d.get("plan")
+        trace = d.get("trace", {})
+        v = d.get("validation")
+
+        def box(i: int | None) -> tuple[float, float, float, float] | None:
+            if i is None or i >= len(detections):
+                return None
+            x1, y1, x2, y2 = detections[i]["bbox"]
+            return (float(x1), float(y1), float(x2), float(y2))
+
+        objects = tuple(
+            SceneObject(o["name"], o.get("ty"), o.get("detection"), box(o.get("detection")))
+            for o in trace.get("objects", {}).get("objects", ())
+        )
         return cls(
             problem=d["problem"],
             verdict=d["verdict"],
             plan=Plan._from_native(plan) if plan is not None else None,
             feedback=d.get("feedback", ""),
-            trace=d.get("trace", {}),
+            trace=trace,
             disagreements=tuple(Disagreement._from_native(x) for x in d.get("disagreements", ())),
+            validation=PlanCheck(bool(v["valid"]), v.get("message", "")) if v is not None else None,
+            provenance=tuple(Provenance._from_native(p) for p in trace.get("provenance", ())),
+            warnings=tuple(trace.get("warnings", ())),
+            objects=objects,
+            timings=dict(d.get("timings", {})),
+            detections=tuple(detections),
         )

@@ -1,7 +1,7 @@
 # Stubs of the native module (crates/vilain-py). Checked against it by stubtest in tests/.
 import os
 from collections.abc import Awaitable, Iterable, Sequence
-from typing import Any, Literal, NoReturn, Union, final
+from typing import Any, Literal, NoReturn, Protocol, Union, final
 
 __version__: str
 __all__ = [
@@ -16,6 +16,8 @@ __all__ = [
     "_panic_for_tests",
     "_settle",
     "check",
+    "choices",
+    "interpret_defaults",
     "plan",
     "run_cli",
     "validate",
@@ -23,6 +25,9 @@ __all__ = [
 
 # Union, not `|`: this alias is evaluated as an expression, and the stubs serve Python 3.9.
 _Source = Union[str, os.PathLike[str]]  # noqa: UP007
+
+class _HasToDict(Protocol):
+    def to_dict(self) -> dict[str, Any]: ...
 
 @final
 class Action:
@@ -90,8 +95,8 @@ def plan(
     domain: _Source | Domain,
     problem: _Source | Problem,
     *,
-    search: str | None = None,
-    heuristic: str | None = None,
+    search: Literal["lazy-gbfs", "gbfs", "astar", "wastar"] | None = None,
+    heuristic: Literal["ff", "add", "max", "goalcount", "blind"] | None = None,
     time_limit: float | None = None,
     max_states: int | None = None,
     weight: int | None = None,
@@ -122,7 +127,7 @@ class Knowledge:
     def box_threshold(self) -> float: ...
     @property
     def text_threshold(self) -> float: ...
-    def objects(self, scene: Scene) -> list[tuple[str, str | None]]: ...
+    def objects(self, scene: Scene) -> list[tuple[str, str | None, int | None]]: ...
 
 @final
 class Scene:
@@ -133,7 +138,7 @@ class Scene:
     def __new__(cls, *, _no_constructor: NoReturn) -> Scene: ...
     @staticmethod
     def from_detections(
-        detections: Sequence[dict[str, Any]], image_size: tuple[int, int] | None = None
+        detections: Sequence[dict[str, Any] | _HasToDict], image_size: tuple[int, int] | None = None
     ) -> Scene: ...
     @staticmethod
     def from_json(text: str) -> Scene: ...
@@ -144,6 +149,7 @@ class Scene:
     @property
     def image_size(self) -> tuple[int, int] | None: ...
     def to_json(self) -> str: ...
+    def to_prodg_json(self) -> str: ...
     def __len__(self) -> int: ...
 
 @final
@@ -158,7 +164,7 @@ class LLM:
         base_url: str | None = None,
         api_key: str | None = None,
         cache_dir: _Source | None = None,
-        cache_mode: str | None = None,
+        cache_mode: Literal["off", "read-write", "record", "replay"] | None = None,
         timeout: float | None = None,
         max_attempts: int | None = None,
         max_concurrency: int | None = None,
@@ -170,25 +176,32 @@ class LLM:
 
 @final
 class Interpreter:
+    # Every option is required: vilain.Interpreter (_api.py) declares the one signature, its
+    # defaults from interpret_defaults().
     def __new__(
         cls,
         domain: _Source | Domain,
         knowledge: Knowledge | _Source,
-        llm: LLM | None = None,
+        llm: LLM | None,
         *,
-        cr_rounds: int = 2,
-        cot: bool = True,
-        whole: bool = False,
-        k: int | None = None,
-        seed: int = 0,
-        exclude_examples: Sequence[str] = ...,
-        time_limit: float = 10.0,
-        max_diagnostics: int = 10,
-        init_from: Literal["llm", "geometry", "agreement", "llm-only"] = ...,  # "llm"
+        cr_rounds: int,
+        cot: bool,
+        whole: bool,
+        k: int | None,
+        seed: int,
+        exclude_examples: Sequence[str],
+        time_limit: float,
+        max_diagnostics: int,
+        init_from: str | None,
+        goal_from: str | None,
     ) -> Interpreter: ...
+    @property
+    def sources(self) -> tuple[str, str]: ...
     def interpret(self, scene: Scene, instruction: str) -> dict[str, Any]: ...
     def interpret_async(self, scene: Scene, instruction: str) -> Awaitable[dict[str, Any]]: ...
 
+def interpret_defaults() -> dict[str, Any]: ...
+def choices() -> dict[str, list[str]]: ...
 def run_cli(argv: list[str]) -> int: ...
 
 # For the test suite only: panics in Rust ("held", "detached" or "async"), to show that a panic

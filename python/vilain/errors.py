@@ -143,6 +143,28 @@ class FileError(Error, OSError):
         return {**self.__dict__, "errno": self.errno, "filename": self.filename}
 
 
+class ConfigError(Error, ValueError):
+    """Options that cannot run together: a source that needs an LLM when none is given, `whole`
+    without one, `init_from="geometry"` with a knowledge file that has no `[init]` rules. A
+    `ValueError` too, as a bad argument value is."""
+
+    def __init__(self, message: str, code: str = "config") -> None:
+        super().__init__(message)
+        self.code = code
+
+
+class InstructionError(Error):
+    """The instruction and the scene make no problem: the instruction grammar cannot read the
+    instruction (and no LLM was given to ask), or no source gives an initial state. `code` is
+    stable (`goal-unread`, `no-init`, ...); `at` is the character the grammar stopped at, when
+    it says."""
+
+    def __init__(self, message: str, code: str = "", at: int | None = None) -> None:
+        super().__init__(message)
+        self.code = code
+        self.at = at
+
+
 def _from_native(kind: str, message: str, data: Mapping[str, Any]) -> Error:
     """The exception for a failure of the native module (`crates/vilain-py/src/errors.rs`)."""
     if kind == "parse":
@@ -167,4 +189,8 @@ def _from_native(kind: str, message: str, data: Mapping[str, Any]) -> Error:
         return SceneError(message, data.get("path"), data.get("index"))
     if kind == "file":
         return FileError(message, str(data.get("path", "")), data.get("errno"))
+    if kind == "config":
+        return ConfigError(message, str(data.get("code", "config")))
+    if kind == "instruction":
+        return InstructionError(message, str(data.get("code", "")), data.get("at"))
     return Error(message)

@@ -262,8 +262,8 @@ def test_names_come_from_the_core(dino_dir: Path, image: np.ndarray) -> None:
         image, PHRASES, color_order="rgb"
     )
     k: Any = vilain.Knowledge(str(Path(__file__).parents[2] / "knowledge" / "hanoi.toml"))
-    scene = vilain.Scene.from_detections([{"phrase": d.phrase, "bbox": list(d.box), "score": d.score} for d in found])
-    names = [n for n, _ in k.objects(scene)]
+    scene = vilain.Scene.from_detections(found)  # the detector's own Detection objects
+    names = [n for n, _, _ in k.objects(scene)]
     assert len(names) == len(found) and len(set(names)) == len(names)
 
 

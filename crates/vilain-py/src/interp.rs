@@ -402,6 +402,22 @@ pub fn interpret_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
     Ok(pythonize::pythonize(py, &v)?)
 }
 
+/// Every closed set of names an option takes, as the core declares them: the stubs' `Literal`
+/// types are compared with these by a test.
+#[pyfunction]
+pub fn choices(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    use pddl::heuristic::HeuristicKind;
+    use pddl::planner::SearchKind;
+    let v = json!({
+        "search": SearchKind::ALL.iter().map(|k| k.name()).collect::<Vec<_>>(),
+        "heuristic": HeuristicKind::ALL.iter().map(|k| k.name()).collect::<Vec<_>>(),
+        "cache_mode": CacheMode::ALL.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "init_from": <InitSource as Source>::ALL.iter().map(|s| Source::name(*s)).collect::<Vec<_>>(),
+        "goal_from": <GoalSource as Source>::ALL.iter().map(|s| Source::name(*s)).collect::<Vec<_>>(),
+    });
+    Ok(pythonize::pythonize(py, &v)?)
+}
+
 #[pymethods]
 impl Interpreter {
     /// Every option is required here: `vilain.Interpreter` (python/vilain/_api.py) declares the

@@ -52,6 +52,7 @@ fn _vilain(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<interp::Interpreter>()?;
     m.add_function(wrap_pyfunction!(cli::run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(interp::interpret_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(interp::choices, m)?)?;
     m.add_function(wrap_pyfunction!(panics::_panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(runtime::_settle, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

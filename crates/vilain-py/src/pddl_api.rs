@@ -238,19 +238,12 @@ fn plan_options(
     improve: bool,
     prepass: bool,
 ) -> PyResult<PlanOptions> {
+    // The planner's own names and message (`SearchKind::ALL`, `HeuristicKind::ALL`).
     let search = search
-        .map(|s| {
-            SearchKind::parse(s).ok_or_else(|| {
-                PyValueError::new_err(format!("search: unknown search `{s}` (lazy-gbfs, gbfs, astar, wastar)"))
-            })
-        })
+        .map(|s| s.parse::<SearchKind>().map_err(|e| PyValueError::new_err(format!("search: {e}"))))
         .transpose()?;
     let heuristic = heuristic
-        .map(|h| {
-            HeuristicKind::parse(h).ok_or_else(|| {
-                PyValueError::new_err(format!("heuristic: unknown heuristic `{h}` (ff, add, max, goalcount, blind)"))
-            })
-        })
+        .map(|h| h.parse::<HeuristicKind>().map_err(|e| PyValueError::new_err(format!("heuristic: {e}"))))
         .transpose()?;
     let time_limit = match time_limit {
         Some(s) if !(s.is_finite() && s >= 0.0) => {

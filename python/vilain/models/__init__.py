@@ -22,6 +22,7 @@ from .errors import DeviceError, KnowledgeError, MissingWeightsError, ModelError
 if TYPE_CHECKING:
     from .blip2 import Blip2Captioner
     from .color_detector import ColorDetector, ColorTable
+    from .drawing import draw
     from .grounding_dino import GroundingDinoDetector
     from .owlv2 import Owlv2Detector
 
@@ -32,6 +33,7 @@ _LAZY = {
     "GroundingDinoDetector": "grounding_dino",
     "Owlv2Detector": "owlv2",
     "Blip2Captioner": "blip2",
+    "draw": "drawing",
 }
 
 
@@ -59,6 +61,7 @@ __all__ = [
     "ModelError",
     "ModelsNotInstalledError",
     "Owlv2Detector",
+    "draw",
     "from_json",
     "load_rgb",
     "to_json",

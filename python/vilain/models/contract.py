@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING, Any, Literal, Protocol, Union, runtime_checkab
 import numpy as np
 import numpy.typing as npt
 
+from vilain.errors import Error
+
 if TYPE_CHECKING:
     from PIL.Image import Image as PILImage
 
@@ -29,7 +31,7 @@ BOX_DECIMALS = 2
 """Pixel coordinates are written with this many decimals (`Detection.to_dict`)."""
 
 
-class ImageError(ValueError):
+class ImageError(Error, ValueError):
     """An image that cannot be read, or an array whose channel order was not said."""
 
 
@@ -135,7 +137,7 @@ def to_json(detections: Sequence[Detection], image_size: tuple[int, int] | None 
     return json.dumps(doc, indent=2) + "\n"
 
 
-class DetectionsError(ValueError):
+class DetectionsError(Error, ValueError):
     """Text that is not a detections file; the message names the record at fault
     (`detections[3]` in vilain's layout, `box "bowl"` in ProDG's)."""
 

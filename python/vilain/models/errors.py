@@ -1,9 +1,13 @@
-"""Closed set of perception errors, each with a stable code and the CLI exit status it maps to."""
+"""Closed set of perception errors, each with a stable code and the CLI exit status it maps to.
+They are `vilain.Error`s: one hierarchy for the package, `except vilain.Error` catches them."""
 
 from __future__ import annotations
 
+from vilain.errors import Error
+from vilain.errors import KnowledgeError as _CoreKnowledgeError
 
-class ModelError(Exception):
+
+class ModelError(Error):
     """Base of the errors below; `code` is stable across releases, `exit_status` is the CLI's."""
 
     code = "model"
@@ -30,7 +34,7 @@ class DeviceError(ModelError):
     exit_status = 2
 
 
-class KnowledgeError(ValueError):
+class KnowledgeError(_CoreKnowledgeError, ValueError):
     """A knowledge file that cannot be read for its phrases."""
 
     code = "knowledge"

@@ -21,6 +21,33 @@ pub enum HeuristicKind {
 }
 
 impl HeuristicKind {
+    /// Every heuristic, in the order `--help` lists them; [`HeuristicKind::name`] is the
+    /// spelling every front end takes.
+    pub const ALL: [HeuristicKind; 5] =
+        [HeuristicKind::Ff, HeuristicKind::Add, HeuristicKind::Max, HeuristicKind::GoalCount, HeuristicKind::Blind];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            HeuristicKind::Ff => "ff",
+            HeuristicKind::Add => "add",
+            HeuristicKind::Max => "max",
+            HeuristicKind::GoalCount => "goalcount",
+            HeuristicKind::Blind => "blind",
+        }
+    }
+
+    /// One line for `--help`.
+    pub fn about(self) -> &'static str {
+        match self {
+            HeuristicKind::Ff => "FF, with helpful actions (the default)",
+            HeuristicKind::Add => "h_add",
+            HeuristicKind::Max => "h_max (admissible; the default for astar)",
+            HeuristicKind::GoalCount => "Goal atoms not yet true",
+            HeuristicKind::Blind => "0 at the goal, else the cheapest action's cost (admissible)",
+        }
+    }
+
+    /// The name, or one of its aliases (`hadd`, `hmax`, `goal-count`), any case.
     pub fn parse(s: &str) -> Option<HeuristicKind> {
         Some(match s.to_ascii_lowercase().as_str() {
             "ff" => HeuristicKind::Ff,
@@ -35,6 +62,16 @@ impl HeuristicKind {
     /// Admissible: safe for optimal A*.
     pub fn admissible(self) -> bool {
         matches!(self, HeuristicKind::Max | HeuristicKind::Blind)
+    }
+}
+
+impl std::str::FromStr for HeuristicKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        HeuristicKind::parse(s).ok_or_else(|| {
+            let names: Vec<&str> = HeuristicKind::ALL.iter().map(|k| k.name()).collect();
+            format!("unknown heuristic `{s}` ({})", names.join(", "))
+        })
     }
 }
 

@@ -34,6 +34,30 @@ pub enum SearchKind {
 }
 
 impl SearchKind {
+    /// Every search, in the order `--help` lists them; [`SearchKind::name`] is the spelling
+    /// every front end takes (the CLI's `--search`, Python's `search=`).
+    pub const ALL: [SearchKind; 4] = [SearchKind::LazyGbfs, SearchKind::Gbfs, SearchKind::Astar, SearchKind::Wastar];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SearchKind::Gbfs => "gbfs",
+            SearchKind::LazyGbfs => "lazy-gbfs",
+            SearchKind::Astar => "astar",
+            SearchKind::Wastar => "wastar",
+        }
+    }
+
+    /// One line for `--help`.
+    pub fn about(self) -> &'static str {
+        match self {
+            SearchKind::Gbfs => "Eager greedy best-first search",
+            SearchKind::LazyGbfs => "Lazy greedy best-first search (the default)",
+            SearchKind::Astar => "A* (optimal with an admissible heuristic: max or blind)",
+            SearchKind::Wastar => "Weighted A* (see --weight)",
+        }
+    }
+
+    /// The name, or one of its aliases (`lazy`, `greedy`, `a*`, ...), any case.
     pub fn parse(s: &str) -> Option<SearchKind> {
         Some(match s.to_ascii_lowercase().as_str() {
             "gbfs" | "eager-gbfs" | "greedy" => SearchKind::Gbfs,
@@ -41,6 +65,16 @@ impl SearchKind {
             "astar" | "a*" => SearchKind::Astar,
             "wastar" | "wa*" => SearchKind::Wastar,
             _ => return None,
+        })
+    }
+}
+
+impl std::str::FromStr for SearchKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        SearchKind::parse(s).ok_or_else(|| {
+            let names: Vec<&str> = SearchKind::ALL.iter().map(|k| k.name()).collect();
+            format!("unknown search `{s}` ({})", names.join(", "))
         })
     }
 }

@@ -68,16 +68,8 @@ pub struct LlmArgs {
     #[arg(long)]
     pub cache: Option<PathBuf>,
     /// How the cache is used (or VILAIN_LLM_CACHE_MODE).
-    #[arg(long, value_enum)]
-    pub cache_mode: Option<CacheModeArg>,
-}
-
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum CacheModeArg {
-    Off,
-    ReadWrite,
-    Record,
-    Replay,
+    #[arg(long, value_parser = named(&CacheMode::ALL, CacheMode::name, CacheMode::about))]
+    pub cache_mode: Option<CacheMode>,
 }
 
 impl LlmArgs {
@@ -94,12 +86,7 @@ impl LlmArgs {
             b = b.cache_dir(dir);
         }
         if let Some(mode) = self.cache_mode {
-            b = b.cache_mode(match mode {
-                CacheModeArg::Off => CacheMode::Off,
-                CacheModeArg::ReadWrite => CacheMode::ReadWrite,
-                CacheModeArg::Record => CacheMode::Record,
-                CacheModeArg::Replay => CacheMode::Replay,
-            });
+            b = b.cache_mode(mode);
         }
         b
     }
@@ -121,6 +108,20 @@ pub fn init_source() -> impl clap::builder::TypedValueParser<Value = InitSource>
 /// parser (its message lists the names).
 pub fn sources<S: Source>(text: &str) -> Result<Sources<S>, String> {
     text.parse::<Sources<S>>().map_err(|e| e.to_string())
+}
+
+/// A closed set of names declared in the core (`ALL`, `name`, `about`): each is a possible
+/// value, with its line in `--help`.
+pub fn named<T: Copy + Send + Sync + 'static>(
+    all: &'static [T],
+    name: fn(T) -> &'static str,
+    about: fn(T) -> &'static str,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser as _};
+    let values: Vec<PossibleValue> = all.iter().map(|v| PossibleValue::new(name(*v)).help(about(*v))).collect();
+    PossibleValuesParser::new(values).map(move |chosen: String| {
+        *all.iter().find(|v| name(**v) == chosen).expect("clap admits only the listed names")
+    })
 }
 
 /// The planner's time limit per attempt, the core's default.

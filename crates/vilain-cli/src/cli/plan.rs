@@ -16,27 +16,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-enum Search {
-    /// Eager greedy best-first search.
-    Gbfs,
-    /// Lazy greedy best-first search (the default).
-    LazyGbfs,
-    /// A* (optimal with an admissible heuristic: max or blind).
-    Astar,
-    /// Weighted A* (see --weight).
-    Wastar,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-enum Heuristic {
-    Ff,
-    Add,
-    Max,
-    Goalcount,
-    Blind,
-}
-
 /// Find a plan for a PDDL problem, or prove that none exists and say why.
 ///
 /// Default: a short uniform-cost pass (optimal on small tasks), then lazy greedy best-first
@@ -49,11 +28,11 @@ pub struct Args {
     /// The problem file.
     problem: PathBuf,
     /// Search algorithm (default: lazy-gbfs).
-    #[arg(long, value_enum)]
-    search: Option<Search>,
+    #[arg(long, value_parser = super::args::named(&SearchKind::ALL, SearchKind::name, SearchKind::about))]
+    search: Option<SearchKind>,
     /// Heuristic (default: ff; max for astar).
-    #[arg(long, value_enum)]
-    heuristic: Option<Heuristic>,
+    #[arg(long, value_parser = super::args::named(&HeuristicKind::ALL, HeuristicKind::name, HeuristicKind::about))]
+    heuristic: Option<HeuristicKind>,
     /// Weight of h for wastar (default: 2).
     #[arg(long)]
     weight: Option<u32>,
@@ -136,19 +115,8 @@ pub fn run(args: Args) -> ExitCode {
 /// The command line's choices; every default is decided in [`pddl::PlanOptions::config`].
 fn options(args: &Args) -> PlanOptions {
     PlanOptions {
-        search: args.search.map(|s| match s {
-            Search::Gbfs => SearchKind::Gbfs,
-            Search::LazyGbfs => SearchKind::LazyGbfs,
-            Search::Astar => SearchKind::Astar,
-            Search::Wastar => SearchKind::Wastar,
-        }),
-        heuristic: args.heuristic.map(|h| match h {
-            Heuristic::Ff => HeuristicKind::Ff,
-            Heuristic::Add => HeuristicKind::Add,
-            Heuristic::Max => HeuristicKind::Max,
-            Heuristic::Goalcount => HeuristicKind::GoalCount,
-            Heuristic::Blind => HeuristicKind::Blind,
-        }),
+        search: args.search,
+        heuristic: args.heuristic,
         weight: args.weight,
         time_limit: args.time_limit,
         max_states: args.max_states,

@@ -129,7 +129,7 @@ fn on_shape(a: &Rect, b: &Rect, t: &Tolerances) -> bool {
     a.y1 < b.y1 && a.cy() < b.cy() && a.y2 >= b.y1 - t.touch * h && a.y2 <= b.y2 && x_overlap_frac(a, b) >= t.overlap
 }
 
-/// a rests directly on b: [`on_shape`], and no box of `others` lies between them (above b and
+/// a rests directly on b: `on_shape`, and no box of `others` lies between them (above b and
 /// under a, within their joint vertical span, overlapping a horizontally). A peg that spans the
 /// whole tower is not between any two of its disks.
 pub fn on(a: &Rect, b: &Rect, others: &[Rect], t: &Tolerances) -> bool {

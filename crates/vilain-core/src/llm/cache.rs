@@ -31,16 +31,46 @@ pub enum CacheMode {
     Replay,
 }
 
+impl CacheMode {
+    /// Every mode; [`CacheMode::name`] is the spelling every front end takes (`--cache-mode`,
+    /// `cache_mode=`, `VILAIN_LLM_CACHE_MODE`).
+    pub const ALL: [CacheMode; 4] = [CacheMode::Off, CacheMode::ReadWrite, CacheMode::Record, CacheMode::Replay];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CacheMode::Off => "off",
+            CacheMode::ReadWrite => "read-write",
+            CacheMode::Record => "record",
+            CacheMode::Replay => "replay",
+        }
+    }
+
+    /// One line for `--help`.
+    pub fn about(self) -> &'static str {
+        match self {
+            CacheMode::Off => "No cache",
+            CacheMode::ReadWrite => "Answer from the cache when possible; store new answers",
+            CacheMode::Record => "Always call the server; store (overwrite) the answer",
+            CacheMode::Replay => "Never call the server; a miss is an error",
+        }
+    }
+}
+
 impl FromStr for CacheMode {
     type Err = String;
-    /// `off`, `read-write` (or `rw`), `record`, `replay`.
+    /// A name of [`CacheMode::ALL`], or an alias (`rw`, `on`, `none`), any case.
     fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "off" | "none" => Ok(CacheMode::Off),
-            "read-write" | "readwrite" | "rw" | "on" => Ok(CacheMode::ReadWrite),
-            "record" => Ok(CacheMode::Record),
-            "replay" => Ok(CacheMode::Replay),
-            other => Err(format!("unknown cache mode `{other}` (off, read-write, record, replay)")),
+        let s = s.trim().to_ascii_lowercase();
+        if let Some(m) = CacheMode::ALL.into_iter().find(|m| m.name() == s) {
+            return Ok(m);
+        }
+        match s.as_str() {
+            "none" => Ok(CacheMode::Off),
+            "readwrite" | "rw" | "on" => Ok(CacheMode::ReadWrite),
+            other => {
+                let names: Vec<&str> = CacheMode::ALL.iter().map(|m| m.name()).collect();
+                Err(format!("unknown cache mode `{other}` ({})", names.join(", ")))
+            }
         }
     }
 }
