@@ -15,7 +15,6 @@ in_ci() { [ -n "${CI:-}" ]; }
 
 cargo fmt --all -- --check
 cargo clippy --locked --workspace --all-targets -- -D warnings
-cargo test --locked --workspace
 
 # Python: build the wheel once, the way `pip install .` builds it (pip's PEP 517 build with the
 # maturin of pyproject.toml's build-system, release profile), install it into a fresh virtual
@@ -37,6 +36,9 @@ else
 fi
 "$venv/bin/pip" install --quiet pillow "$wheel[vision]"
 "$venv/bin/python" scripts/check_env.py "${extras[@]}"
+# The Rust tests, once the wheel is installed: those of the detector worker run the real
+# `python -m vilain.models.worker` of this environment (VILAIN_PYTHON), as the CLI would.
+VILAIN_PYTHON="$PWD/$venv/bin/python" cargo test --locked --workspace
 "$venv/bin/ruff" check python tests bench scripts
 "$venv/bin/ruff" format --check python tests bench scripts
 "$venv/bin/mypy" python/vilain

@@ -88,24 +88,24 @@ class Problem:
     @property
     def objects(self) -> list[tuple[str, str | None]]: ...
 
-def check(
-    domain: _Source | Domain, problem: _Source | Problem | None = None, val_compat: bool = False
-) -> dict[str, Any]: ...
+# check, plan and validate take every parameter: vilain.check / plan / validate (_api.py) declare
+# the signatures and their defaults once.
+def check(domain: _Source | Domain, problem: _Source | Problem | None, val_compat: bool) -> dict[str, Any]: ...
 def plan(
     domain: _Source | Domain,
     problem: _Source | Problem,
     *,
-    search: Literal["lazy-gbfs", "gbfs", "astar", "wastar"] | None = None,
-    heuristic: Literal["ff", "add", "max", "goalcount", "blind"] | None = None,
-    time_limit: float | None = None,
-    max_states: int | None = None,
-    weight: int | None = None,
-    preferred: bool = True,
-    improve: bool = True,
-    prepass: bool = True,
+    search: Literal["lazy-gbfs", "gbfs", "astar", "wastar"] | None,
+    heuristic: Literal["ff", "add", "max", "goalcount", "blind"] | None,
+    time_limit: float | None,
+    max_states: int | None,
+    weight: int | None,
+    preferred: bool,
+    improve: bool,
+    prepass: bool,
 ) -> dict[str, Any]: ...
 def validate(
-    domain: _Source | Domain, problem: _Source | Problem, plan: _Source, *, val_compat: bool = False
+    domain: _Source | Domain, problem: _Source | Problem, plan: _Source, *, val_compat: bool
 ) -> dict[str, Any]: ...
 
 @final

@@ -16,7 +16,6 @@ use pyo3::types::{PyDict, PyTuple};
 use serde::Serialize;
 use serde_json::json;
 use std::collections::HashMap;
-use std::time::Duration;
 
 /// A parsed PDDL domain (syntax checked; `check` and `plan` check its semantics).
 #[pyclass(module = "vilain._vilain", frozen)]
@@ -205,7 +204,8 @@ struct CheckOut {
 
 /// Parses and checks; returns `{"ok", "diagnostics"}`.
 #[pyfunction]
-#[pyo3(signature = (domain, problem = None, val_compat = false))]
+// Every parameter required: `vilain.check` declares the signature and its defaults once.
+#[pyo3(signature = (domain, problem, val_compat))]
 pub fn check<'py>(
     py: Python<'py>,
     domain: &Bound<'py, PyAny>,
@@ -245,14 +245,10 @@ fn plan_options(
     let heuristic = heuristic
         .map(|h| h.parse::<HeuristicKind>().map_err(|e| PyValueError::new_err(format!("heuristic: {e}"))))
         .transpose()?;
-    let time_limit = match time_limit {
-        Some(s) if !(s.is_finite() && s >= 0.0) => {
-            return Err(PyValueError::new_err(format!("time_limit: {s} is not a number of seconds >= 0")))
-        }
-        // A number of seconds too large for a `Duration` is no limit.
-        Some(s) => Duration::try_from_secs_f64(s).ok(),
-        None => None,
-    };
+    // The one rule for seconds (`vilain plan --time-limit`'s too); `None` is no limit.
+    let time_limit = time_limit
+        .map(|s| pddl::limits::seconds(s).map_err(|e| PyValueError::new_err(format!("time_limit: {e}"))))
+        .transpose()?;
     Ok(PlanOptions {
         search,
         heuristic,
@@ -277,8 +273,9 @@ pub fn plan_json(plan: &pddl::planner::Plan) -> serde_json::Value {
 /// Checks and plans; returns `{"plan": {"actions", "cost", "unit_cost"}, "stats", "call_ms"}` or raises
 /// `ParseError`, `CheckError`, `Unsolvable` or `LimitReached`.
 #[pyfunction]
-#[pyo3(signature = (domain, problem, *, search = None, heuristic = None, time_limit = None,
-    max_states = None, weight = None, preferred = true, improve = true, prepass = true))]
+// Every parameter required: `vilain.plan` (python/vilain/_api.py) declares the signature and its
+// defaults once.
+#[pyo3(signature = (domain, problem, *, search, heuristic, time_limit, max_states, weight, preferred, improve, prepass))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -405,7 +402,8 @@ impl Solved {
 /// (`{"valid", "cost", "steps_executed", "failure", "diagnostics"}`). An invalid plan is a
 /// verdict, not an exception; inputs that do not read or check raise.
 #[pyfunction]
-#[pyo3(signature = (domain, problem, plan, *, val_compat = false))]
+// Every parameter required: `vilain.validate` declares the signature and its defaults once.
+#[pyo3(signature = (domain, problem, plan, *, val_compat))]
 pub fn validate<'py>(
     py: Python<'py>,
     domain: &Bound<'py, PyAny>,
