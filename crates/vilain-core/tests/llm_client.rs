@@ -617,3 +617,75 @@ async fn failures_are_classified() {
     }
     assert_eq!(kinds, ["connection", "invalid", "invalid", "invalid"]);
 }
+
+/// No piece of `secret` of `min` characters or more is in `text`: a key cut in two by a length
+/// limit leaks all but its tail.
+fn holds_no_piece_of(text: &str, secret: &str, min: usize) -> bool {
+    (0..=secret.len() - min).all(|i| !text.contains(&secret[i..i + min]))
+}
+
+#[tokio::test]
+async fn a_key_across_the_message_limit_is_redacted_before_the_cut() {
+    // The key straddles character 1000 of the server's message: redacting after the cut left
+    // all of it but its last character (issue 23).
+    for offset in [990, 995, 999, 1000, 1001] {
+        let message = format!("{}{KEY} and more", "x".repeat(offset));
+        let mock = MockLlm::script([MockReply::error(401, message)]);
+        let err = client(&mock).chat(&request()).await.unwrap_err();
+        let text = err.to_string();
+        assert!(holds_no_piece_of(&text, KEY, 6), "offset {offset}: {text}");
+        assert!(matches!(err, LlmError::Http { status: 401, .. }), "{err:?}");
+    }
+}
+
+#[tokio::test]
+async fn a_server_that_echoes_the_key_in_every_field_leaves_it_nowhere() {
+    // `model`, the answer, and the usage-free body all carry the key; the cache, the response
+    // and its model name must not.
+    let dir = temp_dir("echo-every-field");
+    let body = serde_json::json!({
+        "id": KEY,
+        "object": "chat.completion",
+        "model": format!("gpt-{KEY}"),
+        "choices": [{"index": 0, "message": {"role": "assistant", "content": format!("(:init) {KEY}")}, "finish_reason": "stop"}],
+    })
+    .to_string();
+    let mock = MockLlm::script([MockReply::Raw { code: 200, headers: Vec::new(), body }]);
+    let client = LlmClient::new(builder(&mock).cache_dir(&dir).build().unwrap()).unwrap();
+    let resp = client.chat(&request()).await.unwrap();
+    assert!(!resp.content.contains(KEY) && !resp.model.contains(KEY), "{resp:?}");
+    assert_eq!(resp.model, "gpt-***");
+    let cached = read_all(&dir);
+    assert!(holds_no_piece_of(&cached, KEY, 6), "{cached}");
+    // A replay gives the same clean answer.
+    let again = LlmClient::new(builder(&mock).cache_dir(&dir).cache_mode(CacheMode::Replay).build().unwrap()).unwrap();
+    assert_eq!(again.chat(&request()).await.unwrap().model, "gpt-***");
+}
+
+#[tokio::test]
+async fn a_key_in_the_urls_query_string_is_never_printed() {
+    // Gateways take keys as `?api-key=...`: a connection error, the displayed URL and a server
+    // echoing it keep none of it.
+    const QUERY_KEY: &str = "qk-SECRET-in-the-url-987654";
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let config = LlmConfig::builder()
+        .base_url(format!("http://127.0.0.1:{port}/v1?api-version=2024-06-01&api-key={QUERY_KEY}"))
+        .model("m")
+        .retry(fast_retry(1))
+        .build()
+        .unwrap();
+    assert_eq!(config.display_url(), format!("http://127.0.0.1:{port}/v1?api-version=***&api-key=***"));
+    assert!(!format!("{config:?}").contains(QUERY_KEY));
+    let err = LlmClient::new(config).unwrap().chat(&request()).await.unwrap_err();
+    assert!(!err.to_string().contains(QUERY_KEY) && !format!("{err:?}").contains(QUERY_KEY), "{err}");
+
+    let mock = MockLlm::script([MockReply::error(403, format!("key {QUERY_KEY} is revoked"))]);
+    let config = LlmConfig::builder()
+        .base_url(format!("{}?api-key={QUERY_KEY}", mock.base_url()))
+        .model("m")
+        .retry(fast_retry(1))
+        .build()
+        .unwrap();
+    let err = LlmClient::new(config).unwrap().chat(&request()).await.unwrap_err();
+    assert_eq!(err.to_string(), "LLM server answered HTTP 403: key *** is revoked");
+}

@@ -14,7 +14,7 @@ use tracing::Instrument;
 use super::cache::{CacheMode, ResponseCache};
 use super::config::{AuthStyle, LlmConfig};
 use super::retry::parse_retry_after;
-use super::wire::{error_message, parse_completion, Completion, RequestBody};
+use super::wire::{cut, error_message, parse_completion, Completion, RequestBody};
 use super::{BoxFuture, ChatModel, ChatRequest, ChatResponse, LlmError};
 
 /// An OpenAI-compatible Chat Completions client. Cheap to share: wrap it in an `Arc`.
@@ -243,7 +243,8 @@ impl LlmClient {
         let bytes = resp.bytes().await.map_err(|e| (self.transport_error(&e, true), None))?;
         let latency_ms = t0.elapsed().as_millis() as u64;
         if !(200..300).contains(&status) {
-            let message = self.redact(&error_message(&bytes));
+            // Redacted whole, then cut: a key across the cut must not survive in part.
+            let message = cut(self.redact(&error_message(&bytes)));
             tracing::info!(
                 status,
                 latency_ms,
@@ -257,6 +258,7 @@ impl LlmClient {
                 // A model may echo the key (it saw it in a tool output, a prompt injection): the
                 // answer goes to stdout, the trace and the cache, so the key is cut here.
                 c.content = self.redact(&c.content);
+                c.model = c.model.map(|m| self.redact(&m));
                 tracing::info!(
                     status,
                     latency_ms,
@@ -267,6 +269,7 @@ impl LlmClient {
                 Ok(c)
             }
             Err(message) => {
+                let message = cut(self.redact(&message));
                 tracing::info!(status, latency_ms, error = %message, "LLM answer unreadable");
                 Err((LlmError::InvalidResponse { message }, None))
             }
@@ -286,12 +289,10 @@ impl LlmClient {
         }
     }
 
-    /// Removes the API key from text that came from outside (servers echo keys in 401s).
+    /// Removes every secret of the configuration (the key, the URL's password and query values)
+    /// from text that came from outside: servers echo keys in 401s, in `model`, in answers.
     fn redact(&self, text: &str) -> String {
-        match &self.config.api_key {
-            Some(k) if !k.expose().is_empty() => text.replace(k.expose(), "***"),
-            _ => text.to_string(),
-        }
+        self.config.secrets().iter().fold(text.to_string(), |t, s| t.replace(s.as_str(), "***"))
     }
 }
 

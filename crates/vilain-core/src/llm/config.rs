@@ -115,6 +115,21 @@ impl LlmConfig {
     pub fn display_url(&self) -> String {
         redact_url(&self.base_url)
     }
+
+    /// Every secret this configuration holds, longest first: the key, the URL's password and
+    /// its query values (what [`redact_url`] masks). Text from outside is cleaned of each.
+    pub(crate) fn secrets(&self) -> Vec<String> {
+        let mut out: Vec<String> = self.api_key.iter().map(|k| k.expose().to_string()).collect();
+        if let Ok(u) = reqwest::Url::parse(&self.base_url) {
+            out.extend(u.password().map(str::to_string));
+            out.extend(u.query_pairs().map(|(_, v)| v.into_owned()));
+        }
+        // A one- or two-character value (`?v=1`) would mask half of every message.
+        out.retain(|s| s.chars().count() >= 4);
+        out.sort_by_key(|s| std::cmp::Reverse(s.len()));
+        out.dedup();
+        out
+    }
 }
 
 /// Builds an [`LlmConfig`]; every setter overrides what was there.
@@ -315,15 +330,26 @@ fn not_configured(problem: String) -> LlmError {
     }
 }
 
-/// `url` with a password (`https://user:secret@host`) replaced by `***`; unparsable URLs are
+/// `url` with a password (`https://user:secret@host`) and every query value (`?api-key=...`:
+/// gateways take keys there) replaced by `***`; unparsable URLs are
 /// cut at the last `@` so that nothing before it shows.
 pub(crate) fn redact_url(url: &str) -> String {
+    // A URL that does not parse keeps its query as written; cut it rather than show it.
+    let url = match reqwest::Url::parse(url) {
+        Ok(_) => url,
+        Err(_) => url.split('?').next().unwrap_or(url),
+    };
     match reqwest::Url::parse(url) {
         Ok(mut u) => {
             if u.password().is_some() {
                 let _ = u.set_password(Some("***"));
             }
-            u.to_string()
+            let names: Vec<String> = u.query_pairs().map(|(k, _)| k.into_owned()).collect();
+            if !names.is_empty() {
+                u.query_pairs_mut().clear().extend_pairs(names.iter().map(|k| (k.as_str(), "***")));
+            }
+            // The serializer percent-encodes `*`: shown as written.
+            u.to_string().replace("%2A%2A%2A", "***")
         }
         Err(_) => match url.rsplit_once('@') {
             Some((_, host)) => format!("***@{host}"),

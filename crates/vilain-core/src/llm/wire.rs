@@ -88,8 +88,9 @@ pub(crate) fn parse_completion(body: &[u8]) -> Result<Completion, String> {
 /// The server's own explanation in an error body: OpenAI's `{"error": {"message": ..}}`,
 /// `{"error": ".."}`, FastAPI's `{"detail": ..}`, `{"message": ..}`, or the text itself; cut to
 /// a readable length.
+/// The server's explanation in an error body, whole: the caller redacts it, then [`cut`]s it
+/// (in that order, so that a key across the cut cannot survive in part).
 pub(crate) fn error_message(body: &[u8]) -> String {
-    const MAX: usize = 1000;
     let text = String::from_utf8_lossy(body);
     let from_json = serde_json::from_slice::<serde_json::Value>(body).ok().and_then(|v| {
         let pick = |v: &serde_json::Value| match v {
@@ -104,8 +105,19 @@ pub(crate) fn error_message(body: &[u8]) -> String {
             .or_else(|| v.get("message").and_then(pick))
     });
     let msg = from_json.unwrap_or_else(|| text.trim().to_string());
-    let msg = if msg.is_empty() { "(empty body)".to_string() } else { msg };
-    match msg.char_indices().nth(MAX) {
+    if msg.is_empty() {
+        "(empty body)".to_string()
+    } else {
+        msg
+    }
+}
+
+/// Characters of a server's message kept in an error.
+pub(crate) const MAX_MESSAGE: usize = 1000;
+
+/// `msg` cut to [`MAX_MESSAGE`] characters, `…` marking the cut.
+pub(crate) fn cut(msg: String) -> String {
+    match msg.char_indices().nth(MAX_MESSAGE) {
         Some((i, _)) => format!("{}…", &msg[..i]),
         None => msg,
     }
