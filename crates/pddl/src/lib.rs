@@ -36,6 +36,7 @@ pub mod explain;
 pub mod extract;
 pub mod ground;
 pub mod heuristic;
+pub mod input;
 pub mod limits;
 pub mod normalize;
 pub mod parse;

@@ -30,6 +30,11 @@ struct Cli {
     /// chooses instead (e.g. RUST_LOG=vilain_core=debug). Default: warnings (retries, waits).
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     verbose: u8,
+    /// The largest input file read, in MiB (PDDL, plans, knowledge files, detections,
+    /// instructions); only regular files are read.
+    #[arg(long, value_name = "MB", global = true, default_value_t = pddl::input::DEFAULT_MAX_INPUT_BYTES >> 20,
+          value_parser = clap::value_parser!(u64).range(1..=1 << 20))]
+    max_input_mb: u64,
     #[command(subcommand)]
     command: Command,
 }
@@ -72,6 +77,7 @@ where
     let code = match Cli::try_parse_from(args) {
         Ok(cli) => {
             let _logging = cli::logging::init(cli.verbose);
+            pddl::input::set_max_input_bytes(cli.max_input_mb << 20);
             match cli.command {
                 Command::Check(args) => cli::check::run(args),
                 Command::Eval(args) => cli::eval::run_cmd(*args),

@@ -52,7 +52,7 @@ pub fn load(dir: &Path, knowledge: &Knowledge) -> Result<Vec<Example>, ExamplesE
     let mut out = Vec::new();
     for id in ids {
         let bad = |message: String| ExamplesError::Bad { id: id.clone(), dir: dir.display().to_string(), message };
-        let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| bad(format!("{}: {e}", p.display())));
+        let read = |p: &Path| pddl::input::read_text(p).map_err(|e| bad(format!("{}: {e}", p.display())));
         let instruction_path = dir.join("instructions").join(format!("{id}.txt"));
         let boxes_path = dir.join("annotated_bboxes").join(format!("{id}.json"));
         if !instruction_path.exists() || !boxes_path.exists() {

@@ -143,7 +143,7 @@ impl Scene {
     }
 
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path)
+        let text = pddl::input::read_text(path)
             .map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
         let name = path.display().to_string();
         let scene = Scene::from_json(&text, &name)?;

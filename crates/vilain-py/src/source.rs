@@ -49,7 +49,7 @@ pub fn load(input: Input, what: &str, text_name: &str) -> Result<pddl::SourceFil
         Input::NotUtf8(b) => pddl::source_from_bytes(text_name, &b).map_err(|d| Fail::diagnostics(Kind::Parse, &[d])),
         Input::Source(f) => Ok(f),
         Input::Path(p) => {
-            let bytes = std::fs::read(&p).map_err(|e| Fail::file(&p, what, &e))?;
+            let bytes = pddl::input::read_bytes(&p).map_err(|e| Fail::file(&p, what, &e))?;
             pddl::source_from_bytes(&p.display().to_string(), &bytes).map_err(|d| {
                 let mut f = Fail::diagnostics(Kind::Parse, std::slice::from_ref(&d));
                 f.data["path"] = json!(p.display().to_string());

@@ -228,7 +228,7 @@ fn read_scene(args: &Args, knowledge: &Knowledge) -> Result<(Scene, String), Exi
         return Ok((scene, text));
     }
     let path = args.detections.as_ref().expect("clap: --detections or --image");
-    let text = std::fs::read_to_string(path).map_err(|e| usage(&format!("cannot read `{}`: {e}", path.display())))?;
+    let text = pddl::input::read_text(path).map_err(|e| usage(&format!("cannot read `{}`: {e}", path.display())))?;
     let scene = Scene::load(path).map_err(|e| usage(&e))?;
     Ok((scene, text))
 }

@@ -47,7 +47,7 @@ impl ColorChoice {
 /// with it); the inner one is a file that is not text (invalid UTF-8, too large), as a
 /// diagnostic to show like any other.
 pub fn read_source(path: &Path, what: &str) -> Result<Result<pddl::SourceFile, pddl::Diagnostic>, ExitCode> {
-    match std::fs::read(path) {
+    match pddl::input::read_bytes(path) {
         Ok(bytes) => Ok(pddl::source_from_bytes(&path.display().to_string(), &bytes)),
         Err(e) => {
             errln!("error: cannot read {what} file `{}`: {e}", path.display());

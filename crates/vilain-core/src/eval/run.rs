@@ -319,7 +319,7 @@ pub async fn run(
 ) -> Result<EvalSummary, EvalError> {
     let dir = paths.data.join(&config.domain);
     let domain_path = dir.join("domain.pddl");
-    let domain_text = io(&domain_path, std::fs::read_to_string(&domain_path))?;
+    let domain_text = io(&domain_path, pddl::input::read_text(&domain_path))?;
     let domain_file = pddl::SourceFile::new("domain.pddl", domain_text);
     let knowledge = Knowledge::load(&paths.knowledge).map_err(InterpretError::from)?;
     let n = (1..).take_while(|i| dir.join(format!("problems/problem{i}.pddl")).is_file()).count();
@@ -350,7 +350,7 @@ pub async fn run(
             on_event(EvalEvent::Detected { problem: i, count: scene.detections.len(), cached });
         }
         let ipath = dir.join(format!("instructions/problem{i}.txt"));
-        let instruction = io(&ipath, std::fs::read_to_string(&ipath))?.trim().to_string();
+        let instruction = io(&ipath, pddl::input::read_text(&ipath))?.trim().to_string();
         inputs.push((scene, instruction));
     }
     drop(perceiver); // the worker and its models are not needed by the generations

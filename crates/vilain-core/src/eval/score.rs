@@ -223,8 +223,12 @@ fn score(
     })
 }
 
+/// The code of a generated problem that exists but is not read: not a regular file, or over
+/// the input limit ([`pddl::input`]).
+pub const UNREADABLE: &str = "unreadable-file";
+
 fn read(path: &Path, what: &'static str) -> Result<String, ScoreError> {
-    std::fs::read_to_string(path).map_err(|source| ScoreError::Io { what, path: path.to_path_buf(), source })
+    pddl::input::read_text(path).map_err(|source| ScoreError::Io { what, path: path.to_path_buf(), source })
 }
 
 /// `problem1.pddl`, `problem2.pddl`, ... up to the first number missing.
@@ -264,19 +268,22 @@ fn score_one(
 ) -> ProblemRow {
     // Read as Python does (lossy is not Python's behaviour, but a file that is not UTF-8 still
     // gets rows instead of aborting the whole run; the checker reports it as not text).
-    let text = match std::fs::read(path) {
+    let text = match pddl::input::read_bytes(path) {
         Ok(bytes) => bytes,
-        Err(_) => {
+        Err(e) => {
+            // Absent is a missing problem; anything else (a FIFO, a link to a device, a file
+            // over the input limit) says why in its row.
+            let codes = if e.kind() == std::io::ErrorKind::NotFound { Vec::new() } else { vec![UNREADABLE.into()] };
             return ProblemRow {
                 k,
                 ground_truth,
                 syntax_ok: false,
-                codes: Vec::new(),
+                codes,
                 plan: PlanVerdict::Missing,
                 missing: gt.clone(),
                 extra: Parts::default(),
                 complete: false,
-            }
+            };
         }
     };
     let file_name = format!("problem{k}.pddl");

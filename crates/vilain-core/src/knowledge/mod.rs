@@ -188,7 +188,7 @@ pub enum KnowledgeError {
 
 impl Knowledge {
     pub fn load(path: &Path) -> Result<Knowledge, KnowledgeError> {
-        let text = std::fs::read_to_string(path)
+        let text = pddl::input::read_text(path)
             .map_err(|source| KnowledgeError::Io { path: path.display().to_string(), source })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Knowledge::from_toml(&text, &path.display().to_string(), base)

@@ -1,0 +1,137 @@
+//! What `vilain` reads: only regular files, at most `--max-input-mb`. A FIFO given as a domain,
+//! problem, knowledge or detections file used to hang forever, and `score` read a problem linked
+//! to `/dev/zero` until memory ran out (issue 23); each is now a prompt, named error.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("inputs-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fifo(dir: &Path, name: &str) -> PathBuf {
+    let p = dir.join(name);
+    assert!(Command::new("mkfifo").arg(&p).status().unwrap().success());
+    p
+}
+
+/// Runs `vilain ARGS`, killed (and the test failed) if it takes more than 20 s: a hang is the bug.
+fn run(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vilain"))
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("vilain {args:?} hung");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const DOMAIN: &str = "data/prodg/hanoi/domain.pddl";
+const PROBLEM: &str = "data/prodg/hanoi/problems/problem1.pddl";
+
+#[test]
+fn a_fifo_is_refused_at_once_wherever_a_file_is_read() {
+    let dir = scratch("fifo");
+    let f = fifo(&dir, "input");
+    let f = f.to_str().unwrap();
+    let cases: [Vec<&str>; 6] = [
+        vec!["check", f],
+        vec!["check", DOMAIN, f],
+        vec!["plan", DOMAIN, f],
+        vec!["interpret", "--domain", DOMAIN, "--knowledge", f, "--detections", "x.json", "--instruction", "x"],
+        vec![
+            "interpret",
+            "--domain",
+            DOMAIN,
+            "--knowledge",
+            "knowledge/hanoi.toml",
+            "--detections",
+            f,
+            "--instruction",
+            "x",
+        ],
+        vec![
+            "interpret",
+            "--domain",
+            f,
+            "--knowledge",
+            "knowledge/hanoi.toml",
+            "--detections",
+            f,
+            "--instruction",
+            "x",
+        ],
+    ];
+    for args in cases {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("a FIFO: only a regular file is read"), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn score_names_a_problem_linked_to_a_device_and_goes_on() {
+    let dir = scratch("score-dev-zero");
+    for n in 1..=10 {
+        let src = root().join(format!("data/prodg/hanoi/problems/problem{n}.pddl"));
+        let dst = dir.join(format!("problem{n}.pddl"));
+        if n == 3 {
+            std::os::unix::fs::symlink("/dev/zero", &dst).unwrap();
+        } else {
+            std::fs::copy(src, dst).unwrap();
+        }
+    }
+    let gen = dir.to_str().unwrap();
+    let o = run(&["score", "--data", "data/prodg", "--domain", "hanoi", "--generated", gen, "--repeat", "1", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let row = &v["rows"][2];
+    assert_eq!((row["k"].as_u64(), row["syntax_ok"].as_bool()), (Some(3), Some(false)), "{row}");
+    assert_eq!(row["codes"], serde_json::json!(["unreadable-file"]), "{row}");
+    assert_eq!(v["metrics"]["r_syntax"], 0.9);
+}
+
+#[test]
+fn max_input_mb_bounds_what_is_read() {
+    let dir = scratch("limit");
+    let big = dir.join("big.pddl");
+    let mut text = std::fs::read_to_string(root().join(PROBLEM)).unwrap();
+    text.push_str(&format!("\n;{}\n", "x".repeat(2 << 20)));
+    std::fs::write(&big, text).unwrap();
+    let big = big.to_str().unwrap();
+    let o = run(&["--max-input-mb", "1", "check", DOMAIN, big]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("larger than the input limit of 1 MiB (raise it with --max-input-mb)"),
+        "{}",
+        stderr(&o)
+    );
+    // The default limit reads it, and the comment makes no difference.
+    let o = run(&["check", DOMAIN, big]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run(&["--max-input-mb", "0", "check", DOMAIN, big]);
+    assert_eq!(o.status.code(), Some(2), "0 MiB is no limit: {}", stderr(&o));
+}
