@@ -135,3 +135,44 @@ fn max_input_mb_bounds_what_is_read() {
     let o = run(&["--max-input-mb", "0", "check", DOMAIN, big]);
     assert_eq!(o.status.code(), Some(2), "0 MiB is no limit: {}", stderr(&o));
 }
+
+/// A PNG whose header declares `w` x `h` pixels, with no pixel data: what a decompression bomb
+/// looks like before it is decoded.
+fn png_header(w: u32, h: u32) -> Vec<u8> {
+    let mut b = b"\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR".to_vec();
+    b.extend(w.to_be_bytes());
+    b.extend(h.to_be_bytes());
+    b.extend([8, 2, 0, 0, 0, 0, 0, 0, 0]); // depth, colour type, methods, a CRC nobody reads first
+    b
+}
+
+#[test]
+fn an_image_is_checked_before_anything_decodes_it() {
+    let dir = scratch("images");
+    let bomb = dir.join("bomb.png");
+    std::fs::write(&bomb, png_header(15000, 15000)).unwrap();
+    let empty = dir.join("empty.jpg");
+    std::fs::write(&empty, b"").unwrap();
+    let fifo = fifo(&dir, "fifo.jpg");
+    let base = ["interpret", "--offline", "--domain", DOMAIN, "--knowledge", "knowledge/hanoi.toml"];
+    let cases = [
+        (
+            bomb.clone(),
+            "the header declares 15000x15000 = 225000000 pixels, more than the limit of 64000000 (--max-pixels)",
+        ),
+        (empty, "an empty file, not an image"),
+        (fifo, "not a regular file (a folder, a FIFO or a device)"),
+        (dir.clone(), "not a regular file (a folder, a FIFO or a device)"),
+    ];
+    for (image, says) in cases {
+        let image = image.to_str().unwrap();
+        let o = run(&[&base[..], &["--image", image, "--instruction", "Move all disks to peg 3"]].concat());
+        assert_eq!(o.status.code(), Some(2), "{image}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{image}: {}", stderr(&o));
+    }
+    // The limit is the option's: a 1-pixel limit refuses a 512x512 photo.
+    let photo = root().join("data/prodg/hanoi/observations/problem1.jpg");
+    let o =
+        run(&[&base[..], &["--image", photo.to_str().unwrap(), "--max-pixels", "1", "--instruction", "x"]].concat());
+    assert!(stderr(&o).contains("512x512 = 262144 pixels, more than the limit of 1 (--max-pixels)"), "{}", stderr(&o));
+}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,8 @@ import numpy as np
 import numpy.typing as npt
 
 from vilain.errors import Error
+
+from .header import MAX_PIXELS, declared_size
 
 if TYPE_CHECKING:
     from PIL.Image import Image as PILImage
@@ -76,14 +79,17 @@ class Captioner(Protocol):
     ) -> list[str]: ...
 
 
-def load_rgb(image: ImageInput, color_order: ColorOrder | None = None) -> npt.NDArray[np.uint8]:
+def load_rgb(
+    image: ImageInput, color_order: ColorOrder | None = None, *, max_pixels: int = MAX_PIXELS
+) -> npt.NDArray[np.uint8]:
     """The image as an RGB uint8 array of shape (H, W, 3).
 
     A numpy array must say its channel order: OpenCV gives BGR, PIL and most others RGB, and
-    guessing would silently swap red and blue.
+    guessing would silently swap red and blue. A file is read only when it is a regular file
+    whose header declares at most `max_pixels` pixels (checked before decoding).
     """
     if isinstance(image, (str, os.PathLike)):
-        return _read_path(Path(image))
+        return _read_path(Path(image), max_pixels)
     if isinstance(image, np.ndarray):
         if color_order not in ("bgr", "rgb"):
             raise ImageError("a numpy image needs color_order='bgr' (OpenCV) or color_order='rgb' (PIL, matplotlib)")
@@ -115,11 +121,26 @@ def _bgr_to_rgb(bgr: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
     return np.asarray(cv2.cvtColor(np.ascontiguousarray(bgr), code), dtype=np.uint8)
 
 
-def _read_path(path: Path) -> npt.NDArray[np.uint8]:
+def _read_path(path: Path, max_pixels: int) -> npt.NDArray[np.uint8]:
     import cv2
 
-    if not path.is_file():
-        raise ImageError(f"{path}: no such image file")
+    try:
+        mode = path.stat().st_mode
+    except OSError as e:
+        raise ImageError(f"{path}: no such image file ({e.strerror})") from e
+    if not stat.S_ISREG(mode):
+        raise ImageError(f"{path}: not a regular file (a folder, a FIFO or a device): no image is read from it")
+    with open(path, "rb") as f:
+        head = f.read(1 << 16)
+    if not head:
+        raise ImageError(f"{path}: an empty file, not an image")
+    size = declared_size(head)
+    if size is not None and size[0] * size[1] > max_pixels:
+        w, h = size
+        raise ImageError(
+            f"{path}: the header declares {w}x{h} = {w * h} pixels, more than the limit of "
+            f"{max_pixels} (max_pixels, the CLI's --max-pixels)"
+        )
     # imdecode over bytes rather than imread: imread returns None silently on non-ASCII paths.
     data = np.fromfile(str(path), dtype=np.uint8)
     bgr = cv2.imdecode(data, cv2.IMREAD_COLOR)

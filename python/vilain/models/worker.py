@@ -13,7 +13,8 @@ sends it every image of the run, so the weights are read once, not per image
   or OpenCV for `color`, not importable), `missing-weights`, `bad-device`, `bad-arguments`, `model`
   (anything else that failed while building).
 - then per line on stdin, `{"id": N, "image": "/abs/path", "phrases": [...], "box_threshold": f,
-  "text_threshold": f}` (the thresholds are optional: without them, the detector's own), one line
+  "text_threshold": f, "max_pixels": n}` (the thresholds are optional: without them, the
+  detector's own; `max_pixels` too: without it, 64 MP, checked on the header), one line
   on stdout: `{"id": N, "ok": true, "image_size": [w, h], "detections": [{"phrase", "bbox",
   "score", "caption"}, ...]}` (the records of `vilain.models.to_json`), or `{"id": N, "ok": false,
   "code": ..., "message": ...}` with the codes `bad-request` (not such an object; `id` is null
@@ -40,6 +41,7 @@ from typing import IO, Any
 
 from .contract import Captioner, Detection, Detector, ImageError, load_rgb
 from .errors import ModelError, ModelsNotInstalledError
+from .header import MAX_PIXELS
 
 PROTOCOL = 1
 OK, NOT_READY, ORPHANED = 0, 3, 5
@@ -118,6 +120,9 @@ def _request(line: str) -> dict[str, Any]:
     phrases = req.get("phrases")
     if not isinstance(phrases, list) or not all(isinstance(p, str) for p in phrases):
         raise BadRequestError(f"`phrases` must be a list of strings, got {json.dumps(phrases)}", rid)
+    mp = req.get("max_pixels")
+    if mp is not None and (not isinstance(mp, int) or isinstance(mp, bool) or mp < 1):
+        raise BadRequestError(f"`max_pixels` must be an integer >= 1, got {json.dumps(mp)}", rid)
     for name in THRESHOLDS:
         v = req.get(name)
         if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 <= v <= 1):
@@ -131,7 +136,8 @@ def answer(detector: Detector, captioner: Captioner | None, line: str, threshold
     try:
         req = _request(line)
         rid = req["id"]
-        rgb = load_rgb(req["image"])
+        max_pixels = req.get("max_pixels")
+        rgb = load_rgb(req["image"], max_pixels=int(max_pixels) if max_pixels else MAX_PIXELS)
         kwargs = {n: float(req[n]) for n in thresholds if req.get(n) is not None}
         detections = detector.detect(rgb, req["phrases"], color_order="rgb", **kwargs)
         if captioner is not None and detections:

@@ -32,6 +32,10 @@ pub struct PerceptionArgs {
     /// A local folder with the detector's weights (never downloaded at run time).
     #[arg(long)]
     pub model_dir: Option<PathBuf>,
+    /// The most pixels an image may declare in its header, checked before it is decoded.
+    #[arg(long, value_name = "N", default_value_t = vilain_core::perception::DEFAULT_MAX_PIXELS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_pixels: u64,
     /// Seconds the detector (and captioner) may run on one image before it is stopped.
     #[arg(long, value_name = "S", default_value = "900", value_parser = positive_seconds)]
     pub detect_timeout: Duration,
@@ -44,6 +48,7 @@ impl PerceptionArgs {
             captioner: self.captioner.clone(),
             model_dir: self.model_dir.clone(),
             timeout: Some(self.detect_timeout),
+            max_pixels: self.max_pixels,
         }
     }
 }

@@ -125,6 +125,7 @@ pub fn run_cmd(args: Args) -> ExitCode {
             .unwrap_or_else(|| PathBuf::from(format!("knowledge/{}.toml", args.dataset.domain))),
         out: args.out.clone(),
         detect_timeout: Some(args.perception.detect_timeout),
+        max_pixels: args.perception.max_pixels,
     };
     let progress = Progress::new();
     let on_event = {

@@ -56,7 +56,11 @@ pub struct Perceiver {
 impl Perceiver {
     /// The run's detector (none for annotated boxes); nothing is started yet.
     pub fn new(config: &EvalConfig, paths: &EvalPaths) -> Perceiver {
-        let options = perception_options(config).map(|o| PerceptionOptions { timeout: paths.detect_timeout, ..o });
+        let options = perception_options(config).map(|o| PerceptionOptions {
+            timeout: paths.detect_timeout,
+            max_pixels: paths.max_pixels,
+            ..o
+        });
         Perceiver { options, knowledge: paths.knowledge.clone(), session: Mutex::new(None) }
     }
 

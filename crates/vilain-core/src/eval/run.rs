@@ -119,6 +119,8 @@ pub struct EvalPaths {
     pub out: PathBuf,
     /// The detector process's time limit per image (see [`crate::perception`]).
     pub detect_timeout: Option<std::time::Duration>,
+    /// The detector's pixel limit per image (see [`crate::perception::PerceptionOptions`]).
+    pub max_pixels: u64,
 }
 
 /// One CR round of one generation, as recorded.

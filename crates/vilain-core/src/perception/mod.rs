@@ -41,7 +41,13 @@ pub struct PerceptionOptions {
     /// is killed (`None`: no limit). A hung Python or a model far too slow for the machine must
     /// not hang `interpret` or `eval`.
     pub timeout: Option<Duration>,
+    /// The most pixels an image's header may declare: checked before the worker decodes it (a
+    /// small PNG can declare 15000 x 15000 pixels, 5.8 GB decoded).
+    pub max_pixels: u64,
 }
+
+/// 64 MP, above an 8K frame (33 MP); the Python side's default (`vilain.models.header`) too.
+pub const DEFAULT_MAX_PIXELS: u64 = 64_000_000;
 
 /// Generous: BLIP-2 captioning every box of a scene on a CPU takes minutes.
 pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(900);
@@ -53,6 +59,7 @@ impl Default for PerceptionOptions {
             captioner: "none".into(),
             model_dir: None,
             timeout: Some(DEFAULT_TIMEOUT),
+            max_pixels: DEFAULT_MAX_PIXELS,
         }
     }
 }
@@ -186,6 +193,7 @@ pub struct Detected {
 pub struct Session {
     command: WorkerCommand,
     timeout: Option<Duration>,
+    max_pixels: u64,
     worker: Option<worker::Worker>,
     starts: usize,
 }
@@ -198,7 +206,8 @@ impl Session {
 
     /// Starts another worker command (it must speak [`protocol`]); `options` gives the time limit.
     pub fn start_command(options: &PerceptionOptions, command: WorkerCommand) -> Result<Session, PerceptionError> {
-        let mut session = Session { command, timeout: options.timeout, worker: None, starts: 0 };
+        let mut session =
+            Session { command, timeout: options.timeout, max_pixels: options.max_pixels, worker: None, starts: 0 };
         session.ensure_started()?;
         Ok(session)
     }
@@ -222,9 +231,11 @@ impl Session {
         let path = absolute.to_str().ok_or_else(|| PerceptionError::Image {
             message: format!("{name}: the path is not UTF-8 and cannot be sent to the detector"),
         })?;
+        check_image(image, self.max_pixels)?;
         self.ensure_started()?;
         let worker = self.worker.as_mut().expect("started");
-        let result = worker.detect(path, &query.phrases, (query.box_threshold, query.text_threshold), self.timeout);
+        let thresholds = (query.box_threshold, query.text_threshold);
+        let result = worker.detect(path, &query.phrases, thresholds, self.max_pixels, self.timeout);
         if result.is_err() && !worker.is_alive() {
             self.worker = None;
         }
@@ -257,7 +268,39 @@ pub fn detect_to_text(
     knowledge: &Knowledge,
     options: &PerceptionOptions,
 ) -> Result<(Scene, String), PerceptionError> {
+    // Before the worker starts: a refused image costs no Python.
+    check_image(image, options.max_pixels)?;
     let mut session = Session::start(options)?;
     let Detected { scene, json } = session.detect(image, &Query::from_knowledge(knowledge))?;
     Ok((scene, json))
+}
+
+/// An image the worker may be given: a regular file whose header declares at most `max_pixels`
+/// pixels. Checked here, before the worker decodes anything; a header this does not read is
+/// the worker's to refuse (it checks the same limit).
+fn check_image(image: &Path, max_pixels: u64) -> Result<(), PerceptionError> {
+    let name = image.display();
+    let meta = std::fs::metadata(image)
+        .map_err(|e| PerceptionError::Image { message: format!("{name}: cannot read the image ({e})") })?;
+    if !meta.is_file() {
+        return Err(PerceptionError::Image {
+            message: format!("{name}: not a regular file (a folder, a FIFO or a device): no image is read from it"),
+        });
+    }
+    if meta.len() == 0 {
+        return Err(PerceptionError::Image { message: format!("{name}: an empty file, not an image") });
+    }
+    if let Ok(size) = imagesize::size(image) {
+        let pixels = (size.width as u64).saturating_mul(size.height as u64);
+        if pixels > max_pixels {
+            return Err(PerceptionError::Image {
+                message: format!(
+                    "{name}: the header declares {}x{} = {pixels} pixels, more than the limit of {max_pixels} \
+                     (--max-pixels)",
+                    size.width, size.height
+                ),
+            });
+        }
+    }
+    Ok(())
 }

@@ -25,6 +25,8 @@ pub struct Request<'a> {
     pub phrases: &'a [String],
     pub box_threshold: f64,
     pub text_threshold: f64,
+    /// The image's pixel limit, checked on its header before it is decoded.
+    pub max_pixels: u64,
 }
 
 /// The worker's first line.
@@ -127,10 +129,11 @@ mod tests {
     #[test]
     fn a_request_is_one_json_object() {
         let phrases = vec!["green disk".to_string()];
-        let r = Request { id: 7, image: "/a.jpg", phrases: &phrases, box_threshold: 0.35, text_threshold: 0.25 };
+        let (box_threshold, text_threshold, max_pixels) = (0.35, 0.25, 1000);
+        let r = Request { id: 7, image: "/a.jpg", phrases: &phrases, box_threshold, text_threshold, max_pixels };
         assert_eq!(
             serde_json::to_string(&r).unwrap(),
-            r#"{"id":7,"image":"/a.jpg","phrases":["green disk"],"box_threshold":0.35,"text_threshold":0.25}"#
+            r#"{"id":7,"image":"/a.jpg","phrases":["green disk"],"box_threshold":0.35,"text_threshold":0.25,"max_pixels":1000}"#
         );
     }
 }

@@ -158,11 +158,13 @@ impl Worker {
         image: &str,
         phrases: &[String],
         thresholds: (f64, f64),
+        max_pixels: u64,
         limit: Option<Duration>,
     ) -> Result<(Option<[u32; 2]>, Vec<serde_json::Value>), PerceptionError> {
         let id = self.next_id;
         self.next_id += 1;
-        let request = Request { id, image, phrases, box_threshold: thresholds.0, text_threshold: thresholds.1 };
+        let (box_threshold, text_threshold) = thresholds;
+        let request = Request { id, image, phrases, box_threshold, text_threshold, max_pixels };
         let mut text = serde_json::to_string(&request).expect("plain data serializes");
         text.push('\n');
         let written = match self.stdin.as_mut() {
