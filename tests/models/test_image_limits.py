@@ -13,8 +13,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import prodg
 import pytest
+
+import prodg
 import vilain
 from vilain.models import ColorDetector, ImageError, load_rgb
 from vilain.models.header import MAX_PIXELS, declared_size
