@@ -176,3 +176,24 @@ fn an_image_is_checked_before_anything_decodes_it() {
         run(&[&base[..], &["--image", photo.to_str().unwrap(), "--max-pixels", "1", "--instruction", "x"]].concat());
     assert!(stderr(&o).contains("512x512 = 262144 pixels, more than the limit of 1 (--max-pixels)"), "{}", stderr(&o));
 }
+
+#[test]
+fn repeat_has_one_bound_for_score_and_eval() {
+    // 4294967295 once made `score` allocate 9.6 TB and abort (exit 134); the bound is the core's.
+    let bound = vilain_core::eval::MAX_REPEAT.to_string();
+    let over = (vilain_core::eval::MAX_REPEAT + 1).to_string();
+    for repeat in ["4294967295", over.as_str()] {
+        let score = ["score", "--data", "data/prodg", "--domain", "hanoi", "--generated", "data/prodg/hanoi/problems"];
+        let o = run(&[&score[..], &["--repeat", repeat]].concat());
+        assert_eq!(o.status.code(), Some(2), "{repeat}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("1..={bound}")), "{}", stderr(&o));
+        let out = scratch("repeat-eval");
+        let eval = ["eval", "--offline", "--data", "data/prodg", "--domain", "hanoi", "--out", out.to_str().unwrap()];
+        let o = run(&[&eval[..], &["--repeat", repeat]].concat());
+        assert_eq!(o.status.code(), Some(2), "{repeat}: {}", stderr(&o));
+    }
+    // The library refuses what the CLI cannot pass.
+    let options = vilain_core::eval::ScoreOptions { repeat: vilain_core::eval::MAX_REPEAT + 1, ..Default::default() };
+    let e = vilain_core::eval::score_dir(&root().join("data/prodg"), "hanoi", &root().join("x"), &options).unwrap_err();
+    assert!(e.to_string().contains("more than 10000 generations per problem"), "{e}");
+}

@@ -39,7 +39,8 @@ pub struct Args {
     #[arg(long, conflicts_with_all = ["llm_url", "model", "cache", "cache_mode", "request_timeout", "deadline"])]
     offline: bool,
     /// Generations per problem.
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 10,
+          value_parser = clap::value_parser!(u32).range(1..=vilain_core::eval::MAX_REPEAT as i64))]
     repeat: u32,
     /// Few-shot examples per prompt (at least 1, as in the knowledge file).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]

@@ -29,7 +29,8 @@ pub struct Args {
     #[arg(long)]
     generated: PathBuf,
     /// Generations per ground-truth problem.
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 10,
+          value_parser = clap::value_parser!(u32).range(1..=vilain_core::eval::MAX_REPEAT as i64))]
     repeat: u32,
     /// Whose rules decide.
     #[arg(long, value_enum, default_value = "default")]

@@ -19,6 +19,11 @@ pub mod run;
 pub mod score;
 
 pub use parts::Parts;
+
+/// Generations per ground-truth problem, at most: the one rule `score --repeat` and
+/// `eval --repeat` take. The paper's protocol uses 10; ten thousand bounds what a run lists and
+/// writes (a typed 4294967295 once tried to allocate 9.6 TB).
+pub const MAX_REPEAT: usize = 10_000;
 pub use score::{score_dir, Metrics, ProblemRow, ScoreError, ScoreOptions, ScoreReport};
 
 /// How problems are judged and taken apart.

@@ -191,6 +191,8 @@ pub enum EvalError {
     BadResultLine { path: PathBuf, line: usize, message: String },
     #[error("no ground-truth problems in `{}`", .0.display())]
     NoProblems(PathBuf),
+    #[error("repeat {0}: a run makes 1 to {max} generations per problem", max = super::MAX_REPEAT)]
+    Repeat(usize),
     #[error(transparent)]
     Setup(#[from] InterpretError),
     #[error("{failed} of {total} generations failed (the LLM kept failing; rerun to retry them): first: {first}")]
@@ -319,6 +321,9 @@ pub async fn run(
     concurrency: usize,
     on_event: Arc<dyn Fn(EvalEvent) + Send + Sync>,
 ) -> Result<EvalSummary, EvalError> {
+    if !(1..=super::MAX_REPEAT).contains(&config.repeat) {
+        return Err(EvalError::Repeat(config.repeat));
+    }
     let dir = paths.data.join(&config.domain);
     let domain_path = dir.join("domain.pddl");
     let domain_text = io(&domain_path, pddl::input::read_text(&domain_path))?;
@@ -362,14 +367,23 @@ pub async fn run(
         &results_path,
         std::fs::OpenOptions::new().create(true).append(true).open(&results_path),
     )?));
-    let semaphore = Arc::new(tokio::sync::Semaphore::new(concurrency.max(1)));
     let planner = pddl::pipeline::default_config(Some(Duration::from_secs_f64(config.time_limit_s)));
+    // Streamed: at most `concurrency` generations exist at once (each holds its interpreter, a
+    // copy of the domain and the example pool), so a long run's memory does not grow with it.
     let mut tasks = tokio::task::JoinSet::new();
+    let mut failures = Vec::new();
+    let mut settle = |joined: Option<Result<Result<GenerationRecord, String>, tokio::task::JoinError>>| match joined {
+        Some(Ok(Ok(_))) | None => {}
+        Some(Ok(Err(e))) => failures.push(e),
+        Some(Err(e)) => failures.push(format!("a generation's task failed: {e}")),
+    };
     for k in (1..=total).filter(|k| !done.contains(k)) {
+        while tasks.len() >= concurrency.max(1) {
+            settle(tasks.join_next().await);
+        }
         let ground_truth = (k - 1) / config.repeat + 1;
         let seed = config.seed.wrapping_add(k as u64);
-        let (inputs, semaphore, results, on_event) =
-            (inputs.clone(), semaphore.clone(), results.clone(), on_event.clone());
+        let (inputs, results, on_event) = (inputs.clone(), results.clone(), on_event.clone());
         let (out, cr_rounds) = (paths.out.clone(), config.cr_rounds);
         let options = if offline {
             InterpretOptions { cr_rounds: 0, planner: planner.clone(), ..InterpretOptions::default() }
@@ -391,7 +405,6 @@ pub async fn run(
         // only), so the LLM client's retry and give-up warnings reach it from the workers.
         tasks.spawn(
             async move {
-                let _permit = semaphore.acquire_owned().await.expect("the semaphore is never closed");
                 let t0 = Instant::now();
                 let interpreted = if offline {
                     // No LLM to wait for: the chain is CPU work, off the runtime's threads.
@@ -421,13 +434,8 @@ pub async fn run(
             .with_current_subscriber(),
         );
     }
-    let mut failures = Vec::new();
-    while let Some(joined) = tasks.join_next().await {
-        match joined {
-            Ok(Ok(_)) => {}
-            Ok(Err(e)) => failures.push(e),
-            Err(e) => failures.push(format!("a generation's task failed: {e}")),
-        }
+    while !tasks.is_empty() {
+        settle(tasks.join_next().await);
     }
     if !failures.is_empty() {
         return Err(EvalError::Generations { failed: failures.len(), total, first: failures.swap_remove(0) });

@@ -45,6 +45,8 @@ pub enum ScoreError {
     BadGroundTruth { path: PathBuf, message: String },
     #[error("--repeat must be at least 1")]
     ZeroRepeat,
+    #[error("--repeat {0} is more than {max} generations per problem", max = super::MAX_REPEAT)]
+    RepeatTooLarge(usize),
     /// A mistyped folder would otherwise score every problem as missing: zeros, not an error.
     #[error("`{}` is not a folder of generated problems", .0.display())]
     NotAFolder(PathBuf),
@@ -179,6 +181,9 @@ fn score(
 ) -> Result<ScoreReport, ScoreError> {
     if options.repeat == 0 {
         return Err(ScoreError::ZeroRepeat);
+    }
+    if options.repeat > super::MAX_REPEAT {
+        return Err(ScoreError::RepeatTooLarge(options.repeat));
     }
     let dir = data.join(domain);
     let domain_path = dir.join("domain.pddl");
