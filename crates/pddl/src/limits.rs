@@ -51,6 +51,14 @@ impl Limits {
         start.checked_add(d)
     }
 
+    /// Whether `states` stored states reach the state budget: a comparison, so the searches
+    /// make it before every expansion (the full [`Limits::check`] reads the clock, and runs
+    /// every so many). `max_states` is thus a hard bound on expansions: none starts once the
+    /// budget is reached, and the states stored pass it by at most one expansion's successors.
+    pub fn states_reached(&self, states: usize) -> bool {
+        self.max_states.is_some_and(|m| states >= m)
+    }
+
     /// Called at fixed points of a loop (every so many expansions), so the state and
     /// successor budgets stop a given run at the same place every time.
     pub fn check(&self, u: Usage) -> Option<Limit> {

@@ -229,3 +229,23 @@ fn a_huge_time_limit_is_no_limit() {
         assert!(matches!(r.outcome, Outcome::Solved(_)), "{limit:?}: {:?}", r.outcome);
     }
 }
+
+/// `max_states` bounds every search exactly, the default (pre-pass, lazy GBFS, shortening)
+/// included: `--max-states 1` used to expand 37 states, the limit being read every 64
+/// expansions (issue 23). ProDG's hanoi 10 needs far more than 100 states.
+#[test]
+fn max_states_is_a_hard_bound_for_every_search() {
+    use pddl::planner::{plan, Limit, Outcome};
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/prodg/hanoi");
+    let (d, p) = load_pair(&root.join("domain.pddl"), &root.join("problems/problem10.pddl"));
+    for search in [SearchKind::LazyGbfs, SearchKind::Gbfs, SearchKind::Astar, SearchKind::Wastar] {
+        for max in [1, 5, 100] {
+            let cfg = PlannerConfig { search, max_states: Some(max), ..PlannerConfig::default() };
+            let r = plan(&d, &p, &cfg).unwrap();
+            assert!(matches!(r.outcome, Outcome::LimitReached { limit: Limit::States }), "{search:?} {max}");
+            // No expansion starts at the budget; one expansion's successors may pass it.
+            assert!(r.stats.search.expanded <= max as u64, "{search:?} {max}: {:?}", r.stats.search);
+            assert!(r.stats.search.states <= max as u64 + r.stats.operators as u64, "{search:?} {max}");
+        }
+    }
+}

@@ -9,6 +9,7 @@
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::ground::fx::hash_words;
+use crate::limits::Limit;
 use crate::task::Task;
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
@@ -37,6 +38,10 @@ fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (Sea
     let (mut cur, mut next, mut ops, mut hashes) = (s0.clone(), Vec::new(), Vec::new(), Vec::new());
     let mut id = 0u32;
     while (id as usize) < sp.reg.len() {
+        if limits.states_reached(sp.reg.len()) {
+            st.states = sp.reg.len() as u64;
+            return (SearchOutcome::Limit(Limit::States), st);
+        }
         st.expanded += 1;
         if st.expanded & 255 == 0 {
             if let Some(l) = limits.check(sp.usage(st.generated, 0)) {

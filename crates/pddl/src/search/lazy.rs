@@ -8,6 +8,7 @@ use super::open::Alternation;
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
+use crate::limits::Limit;
 use crate::task::{OpId, Task};
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
@@ -84,6 +85,10 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
             }
         }
         iter += 1;
+        if limits.states_reached(sp.reg.len()) {
+            st.states = sp.reg.len() as u64;
+            return (SearchOutcome::Limit(Limit::States), st);
+        }
         if iter & 63 == 0 {
             if let Some(l) = limits.check(sp.usage(st.generated, open.bytes() + runs.capacity() * 4)) {
                 st.states = sp.reg.len() as u64;
