@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 import vilain
 from conftest import PRODG, ROOT
 
@@ -47,6 +48,12 @@ def test_prodg_json_round_trip_and_typed_objects() -> None:
     truth = vilain.Problem(PRODG / "cooking" / "problems" / "problem1.pddl")
     assert objs == dict(truth.objects)
     assert json.loads(s.to_json())
+
+
+@pytest.mark.parametrize("score", [float("nan"), float("inf"), -0.1, 2.0])
+def test_a_score_off_zero_to_one_is_a_scene_error(score: float) -> None:
+    with pytest.raises(vilain.SceneError, match=r"the score .* is not a number in \[0, 1\]"):
+        vilain.Scene.from_detections([{"phrase": "red cube", "bbox": [0, 0, 1, 1], "score": score}])
 
 
 def test_knowledge_from_toml() -> None:

@@ -197,3 +197,15 @@ fn repeat_has_one_bound_for_score_and_eval() {
     let e = vilain_core::eval::score_dir(&root().join("data/prodg"), "hanoi", &root().join("x"), &options).unwrap_err();
     assert!(e.to_string().contains("more than 10000 generations per problem"), "{e}");
 }
+
+#[test]
+fn eval_out_naming_a_file_says_so() {
+    let dir = scratch("eval-out-file");
+    let file = dir.join("results.txt");
+    std::fs::write(&file, "mine").unwrap();
+    let o = run(&["eval", "--offline", "--data", "data/prodg", "--domain", "hanoi", "--out", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is not a folder: --out names the results folder"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("os error 17"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine", "untouched");
+}

@@ -133,7 +133,10 @@ impl Scene {
             } else if d.phrase.trim().is_empty() {
                 Some("the phrase is empty".to_string())
             } else {
-                None
+                // A detector's confidence: NaN or 1e300 is a broken detector, not a box to trust.
+                d.score
+                    .filter(|s| !(s.is_finite() && (0.0..=1.0).contains(s)))
+                    .map(|s| format!("the score {s} is not a number in [0, 1]"))
             };
             if let Some(reason) = reason {
                 return Err(SceneError::BadBox { path: path.into(), index, label: d.label.clone(), reason });
@@ -197,6 +200,14 @@ mod tests {
             assert!(e.contains("box 1 (`bowl`)") && e.contains(reason), "{bbox}: {e}");
         }
         let mut s = Scene::from_json(r#"{"a": {"bbox": [1, 1, 600, 5], "phrase": "x"}}"#, "c.json").unwrap();
+        // Scores are a detector's confidence: NaN, infinities and numbers off [0, 1] are refused.
+        for bad in [f64::NAN, f64::INFINITY, 1e300, -0.5, 1.5] {
+            let mut t = s.clone();
+            t.detections[0].bbox = [1.0, 1.0, 5.0, 5.0];
+            t.detections[0].score = Some(bad);
+            let e = t.validate("s.json").unwrap_err().to_string();
+            assert!(e.contains(&format!("the score {bad} is not a number in [0, 1]")), "{bad}: {e}");
+        }
         s.image_size = Some([512, 512]);
         assert!(s.validate("c.json").unwrap_err().to_string().contains("past the 512x512 image"));
     }

@@ -113,6 +113,9 @@ class ColorDetector:
     ) -> list[Detection]:
         import cv2
 
+        if isinstance(phrases, (str, bytes)):
+            # A str is a sequence of characters: "green disk" would be read as 10 phrases.
+            raise TypeError(f"phrases: expected a list of phrases, got {type(phrases).__name__} {phrases!r}")
         rgb = _white_balance(load_rgb(image, color_order))
         h, w = rgb.shape[:2]
         parsed = [(p, *self.table.parse(p)) for p in phrases]

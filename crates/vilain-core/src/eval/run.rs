@@ -193,6 +193,8 @@ pub enum EvalError {
     NoProblems(PathBuf),
     #[error("repeat {0}: a run makes 1 to {max} generations per problem", max = super::MAX_REPEAT)]
     Repeat(usize),
+    #[error("`{}` is not a folder: --out names the results folder (new, or an earlier run's)", .0.display())]
+    OutNotAFolder(PathBuf),
     #[error(transparent)]
     Setup(#[from] InterpretError),
     #[error("{failed} of {total} generations failed (the LLM kept failing; rerun to retry them): first: {first}")]
@@ -340,6 +342,10 @@ pub async fn run(
     };
     let offline = llm.is_none();
     let base = Interpreter::new(domain_file, knowledge, llm, InterpretOptions::default())?;
+    if paths.out.exists() && !paths.out.is_dir() {
+        // `create_dir_all` would say "File exists (os error 17)".
+        return Err(EvalError::OutNotAFolder(paths.out.clone()));
+    }
     io(&paths.out, std::fs::create_dir_all(&paths.out))?;
     pin_config(&paths.out, config)?;
     let results_path = paths.out.join("results.jsonl");
