@@ -209,3 +209,55 @@ fn eval_out_naming_a_file_says_so() {
     assert!(!stderr(&o).contains("os error 17"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine", "untouched");
 }
+
+fn eval_offline(out: &Path) -> Output {
+    let out = out.to_str().unwrap();
+    run(&["eval", "--offline", "--data", "data/prodg", "--domain", "hanoi", "--repeat", "1", "--out", out])
+}
+
+#[test]
+fn an_eval_folder_takes_one_run_at_a_time() {
+    // Two runs on one folder both exited 0 with every generation recorded twice (issue 23).
+    let out = scratch("eval-lock");
+    let lock = std::fs::File::create(out.join(".vilain-eval.lock")).unwrap();
+    lock.try_lock().unwrap();
+    let o = eval_offline(&out);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is in use by another `vilain eval`"), "{}", stderr(&o));
+    assert!(!out.join("results.jsonl").exists(), "nothing written");
+    drop(lock);
+    let o = eval_offline(&out);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(out.join("results.jsonl")).unwrap().lines().count(), 10);
+}
+
+#[test]
+fn hand_edited_results_lines_are_checked_against_the_configuration() {
+    let out = scratch("eval-lines");
+    assert_eq!(eval_offline(&out).status.code(), Some(0));
+    let results = out.join("results.jsonl");
+    let good = std::fs::read_to_string(&results).unwrap();
+    let first: serde_json::Value = serde_json::from_str(good.lines().next().unwrap()).unwrap();
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = first.clone();
+        f(&mut v);
+        format!("{good}{}\n", serde_json::to_string(&v).unwrap())
+    };
+    let cases = [
+        (edit(&|_| {}), "line 11 is not a result vilain wrote (generation 1 is recorded twice (first on line 1))"),
+        (
+            edit(&|v| v["k"] = 0.into()),
+            "line 11 is not a result vilain wrote (generation 0 is not one of this run's 1..=10)",
+        ),
+        (edit(&|v| v["k"] = 999.into()), "line 11 is not a result vilain wrote (generation 999 is not one of"),
+        (good.replacen("\"seed\":1,", "\"seed\":77,", 1), "line 1 is not a result vilain wrote (its seed 77 is not"),
+        (good.replacen("\"ground_truth\":1,", "\"ground_truth\":4,", 1), "(generation 1 belongs to problem 1, not 4)"),
+    ];
+    for (text, says) in cases {
+        std::fs::write(&results, &text).unwrap();
+        let o = eval_offline(&out);
+        assert_eq!(o.status.code(), Some(2), "{says}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{says}: {}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(&results).unwrap(), text, "a refused file is left as it was");
+    }
+}

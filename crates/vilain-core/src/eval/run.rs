@@ -195,6 +195,8 @@ pub enum EvalError {
     Repeat(usize),
     #[error("`{}` is not a folder: --out names the results folder (new, or an earlier run's)", .0.display())]
     OutNotAFolder(PathBuf),
+    #[error("`{}` is in use by another `vilain eval` (its lock is held): wait for it, or use another --out", .0.display())]
+    Busy(PathBuf),
     #[error(transparent)]
     Setup(#[from] InterpretError),
     #[error("{failed} of {total} generations failed (the LLM kept failing; rerun to retry them): first: {first}")]
@@ -315,6 +317,47 @@ pub fn read_results(path: &Path) -> Result<Vec<GenerationRecord>, EvalError> {
     Ok(out)
 }
 
+/// The file whose lock marks a folder in use by a run.
+pub const LOCK_FILE: &str = ".vilain-eval.lock";
+
+/// The generations the records hold, each checked against this run's configuration: a record
+/// that could not come from it (k out of 1..=total, twice the same k, another problem, seed or
+/// number of rounds) is an error naming its line, never trusted (it would block its generation
+/// or count twice).
+fn check_records(
+    path: &Path,
+    config: &EvalConfig,
+    total: usize,
+    records: &[GenerationRecord],
+) -> Result<BTreeSet<usize>, EvalError> {
+    let mut seen = BTreeMap::new();
+    for (i, r) in records.iter().enumerate() {
+        let bad = |message: String| EvalError::BadResultLine { path: path.to_path_buf(), line: i + 1, message };
+        if !(1..=total).contains(&r.k) {
+            return Err(bad(format!("generation {} is not one of this run's 1..={total}", r.k)));
+        }
+        if let Some(first) = seen.insert(r.k, i + 1) {
+            return Err(bad(format!("generation {} is recorded twice (first on line {first})", r.k)));
+        }
+        let problem = (r.k - 1) / config.repeat + 1;
+        if r.ground_truth != problem {
+            return Err(bad(format!("generation {} belongs to problem {problem}, not {}", r.k, r.ground_truth)));
+        }
+        let seed = config.seed.wrapping_add(r.k as u64);
+        if r.seed != seed {
+            return Err(bad(format!("its seed {} is not this configuration's {seed}", r.seed)));
+        }
+        if r.rounds.len() > config.cr_rounds + 1 {
+            return Err(bad(format!(
+                "{} rounds, more than this configuration's {}",
+                r.rounds.len(),
+                config.cr_rounds + 1
+            )));
+        }
+    }
+    Ok(seen.into_keys().collect())
+}
+
 /// Runs (or resumes) the evaluation and scores every step.
 pub async fn run(
     config: &EvalConfig,
@@ -347,10 +390,19 @@ pub async fn run(
         return Err(EvalError::OutNotAFolder(paths.out.clone()));
     }
     io(&paths.out, std::fs::create_dir_all(&paths.out))?;
+    // One run per folder: a second one on the same folder would record every generation twice.
+    // The lock is the kernel's (flock), so a killed run leaves none behind.
+    let lock_path = paths.out.join(LOCK_FILE);
+    let lock = io(&lock_path, std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path))?;
+    match lock.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => return Err(EvalError::Busy(paths.out.clone())),
+        Err(std::fs::TryLockError::Error(e)) => return Err(EvalError::Io { path: lock_path, source: e }),
+    }
     pin_config(&paths.out, config)?;
     let results_path = paths.out.join("results.jsonl");
-    let done: BTreeSet<usize> = read_results(&results_path)?.iter().map(|r| r.k).collect();
     let total = n * config.repeat;
+    let done: BTreeSet<usize> = check_records(&results_path, config, total, &read_results(&results_path)?)?;
 
     // Inputs per ground-truth problem, read (or detected) once, before any generation.
     let mut inputs = Vec::with_capacity(n);
