@@ -237,27 +237,50 @@ fn hand_edited_results_lines_are_checked_against_the_configuration() {
     assert_eq!(eval_offline(&out).status.code(), Some(0));
     let results = out.join("results.jsonl");
     let good = std::fs::read_to_string(&results).unwrap();
-    let first: serde_json::Value = serde_json::from_str(good.lines().next().unwrap()).unwrap();
-    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+    // Lines are in the order generations finished: find generation 1's.
+    let lines: Vec<serde_json::Value> = good.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let at = lines.iter().position(|v| v["k"] == 1).unwrap();
+    let first = lines[at].clone();
+    let appended = |f: &dyn Fn(&mut serde_json::Value)| {
         let mut v = first.clone();
         f(&mut v);
         format!("{good}{}\n", serde_json::to_string(&v).unwrap())
     };
+    let changed = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut all = lines.clone();
+        f(&mut all[at]);
+        all.iter().map(|v| serde_json::to_string(v).unwrap() + "\n").collect::<String>()
+    };
+    let (line, first_line) = (format!("line {} is", at + 1), at + 1);
     let cases = [
-        (edit(&|_| {}), "line 11 is not a result vilain wrote (generation 1 is recorded twice (first on line 1))"),
         (
-            edit(&|v| v["k"] = 0.into()),
-            "line 11 is not a result vilain wrote (generation 0 is not one of this run's 1..=10)",
+            appended(&|_| {}),
+            format!(
+                "line 11 is not a result vilain wrote (generation 1 is recorded twice (first on line {first_line}))"
+            ),
         ),
-        (edit(&|v| v["k"] = 999.into()), "line 11 is not a result vilain wrote (generation 999 is not one of"),
-        (good.replacen("\"seed\":1,", "\"seed\":77,", 1), "line 1 is not a result vilain wrote (its seed 77 is not"),
-        (good.replacen("\"ground_truth\":1,", "\"ground_truth\":4,", 1), "(generation 1 belongs to problem 1, not 4)"),
+        (
+            appended(&|v| v["k"] = 0.into()),
+            "line 11 is not a result vilain wrote (generation 0 is not one of this run's 1..=10)".into(),
+        ),
+        (
+            appended(&|v| v["k"] = 999.into()),
+            "line 11 is not a result vilain wrote (generation 999 is not one of".into(),
+        ),
+        (
+            changed(&|v| v["seed"] = 77.into()),
+            format!("{line} not a result vilain wrote (its seed 77 is not this configuration's 1)"),
+        ),
+        (
+            changed(&|v| v["ground_truth"] = 4.into()),
+            format!("{line} not a result vilain wrote (generation 1 belongs to problem 1, not 4)"),
+        ),
     ];
     for (text, says) in cases {
         std::fs::write(&results, &text).unwrap();
         let o = eval_offline(&out);
         assert_eq!(o.status.code(), Some(2), "{says}: {}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{says}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says.as_str()), "{says}: {}", stderr(&o));
         assert_eq!(std::fs::read_to_string(&results).unwrap(), text, "a refused file is left as it was");
     }
 }
