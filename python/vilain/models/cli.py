@@ -22,7 +22,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .contract import Captioner, Detection, Detector, ImageError, load_rgb, to_json
+from .contract import Captioner, Detector, ImageError, load_rgb, to_json, with_captions
 from .errors import KnowledgeError, ModelError
 from .phrases import knowledge_phrases
 
@@ -83,12 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         detector = make_detector(args.detector, args.model_dir, args.device)
         detections = detector.detect(rgb, phrases, color_order="rgb")
         captioner = make_captioner(args.captioner, args.captioner_dir, args.device)
-        if captioner is not None and detections:
-            captions = captioner.caption(rgb, detections, color_order="rgb")
-            # A length check, not zip(strict=True): that is Python 3.10+, the floor is 3.9.
-            if len(captions) != len(detections):
-                raise ModelError(f"the captioner gave {len(captions)} captions for {len(detections)} boxes")
-            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions)]
+        detections = with_captions(captioner, rgb, detections)
     except ModelError as e:
         print(f"error [{e.code}]: {e}", file=sys.stderr)
         return e.exit_status

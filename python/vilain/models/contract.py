@@ -22,6 +22,7 @@ import numpy.typing as npt
 
 from vilain.errors import Error
 
+from .errors import ModelError
 from .header import MAX_PIXELS, declared_size
 
 if TYPE_CHECKING:
@@ -147,6 +148,20 @@ def _read_path(path: Path, max_pixels: int) -> npt.NDArray[np.uint8]:
     if bgr is None:
         raise ImageError(f"{path}: not an image OpenCV can decode")
     return _bgr_to_rgb(np.asarray(bgr, dtype=np.uint8))
+
+
+def with_captions(
+    captioner: Captioner | None, rgb: npt.NDArray[np.uint8], detections: Sequence[Detection]
+) -> list[Detection]:
+    """`detections` (on the RGB image `rgb`) with the captioner's caption on each, or as they
+    are without a captioner. A captioner that loses or adds boxes is a `ModelError`."""
+    if captioner is None or not detections:
+        return list(detections)
+    captions = captioner.caption(rgb, detections, color_order="rgb")
+    # A length check, not zip(strict=True): that is Python 3.10+, the floor is 3.9.
+    if len(captions) != len(detections):
+        raise ModelError(f"the captioner gave {len(captions)} captions for {len(detections)} boxes")
+    return [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions)]
 
 
 def to_json(detections: Sequence[Detection], image_size: tuple[int, int] | None = None) -> str:

@@ -39,7 +39,7 @@ import time
 from collections.abc import Sequence
 from typing import IO, Any
 
-from .contract import Captioner, Detection, Detector, ImageError, load_rgb
+from .contract import Captioner, Detector, ImageError, load_rgb, with_captions
 from .errors import ModelError, ModelsNotInstalledError
 from .header import MAX_PIXELS
 
@@ -140,11 +140,7 @@ def answer(detector: Detector, captioner: Captioner | None, line: str, threshold
         rgb = load_rgb(req["image"], max_pixels=int(max_pixels) if max_pixels else MAX_PIXELS)
         kwargs = {n: float(req[n]) for n in thresholds if req.get(n) is not None}
         detections = detector.detect(rgb, req["phrases"], color_order="rgb", **kwargs)
-        if captioner is not None and detections:
-            captions = captioner.caption(rgb, detections, color_order="rgb")
-            if len(captions) != len(detections):
-                raise ModelError(f"the captioner gave {len(captions)} captions for {len(detections)} boxes")
-            detections = [Detection(d.phrase, d.box, d.score, c) for d, c in zip(detections, captions)]
+        detections = with_captions(captioner, rgb, detections)
     except BadRequestError as e:
         return {"id": e.rid, "ok": False, "code": e.code, "message": str(e)}
     except ImageError as e:
