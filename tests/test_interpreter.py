@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import asyncio
 import json
+import os
+import pickle
+import subprocess
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -271,3 +275,43 @@ def test_k_samples_one_chosen_without_the_ground_truth(mock_llm: MockLlm) -> Non
     assert out.trace["chosen"].startswith("sample 1 of 2: it plans (1 of 2 plan)")
     with pytest.raises(ValueError, match="samples: 0"):
         interpreter(mock_llm, samples=0)
+
+
+# A key as long as a real one, so that any 6-character piece of it left behind is found.
+LONG_KEY = "sk-live-" + "Q7w2E9r4T1y8U3i6O5p0A9s8D7f6G5h4"
+
+
+def holds_a_piece_of(text: str, secret: str, piece: int = 6) -> bool:
+    return any(secret[i : i + piece] in text for i in range(len(secret) - piece + 1))
+
+
+@pytest.mark.parametrize("offset", [985, 990, 995, 999, 1000, 1001])
+def test_a_key_across_the_message_cut_reaches_neither_the_error_nor_its_pickle(
+    mock_llm: MockLlm, rust_vilain: Path, tmp_path: Path, offset: int
+) -> None:
+    # Issue 23, item 1: the server's message was cut to 1000 characters before the key was
+    # removed, so a key straddling the cut survived but its last character, in str(LlmError),
+    # in its pickle and on the CLI's stderr. The offsets put the key across the cut and on both sides.
+    message = "x" * offset + LONG_KEY + " was refused"
+    llm = vilain.LLM("mock-model", base_url=mock_llm.base_url, api_key=LONG_KEY, max_attempts=1)
+    interp = vilain.Interpreter(
+        COOKING / "domain.pddl", ROOT / "knowledge" / "cooking.toml", llm, exclude_examples=["problem1"]
+    )
+    mock_llm.script = [(400, message)]
+    with pytest.raises(vilain.LlmError) as e:
+        interp.interpret(scene(), INSTRUCTION)
+    assert e.value.status == 400
+    for shown in (str(e.value), repr(e.value), pickle.dumps(e.value).decode("latin-1")):
+        assert not holds_a_piece_of(shown, LONG_KEY), shown[-120:]
+    assert "xxxx" in str(e.value), "the server's message is still shown, redacted"
+
+    mock_llm.script = [(400, message)]
+    args = ["--domain", str(COOKING / "domain.pddl"), "--knowledge", str(ROOT / "knowledge" / "cooking.toml")]
+    args += ["--detections", str(COOKING / "annotated_bboxes" / "problem1.json"), "--instruction", INSTRUCTION]
+    env = {**os.environ, "OPENAI_BASE_URL": mock_llm.base_url, "OPENAI_API_KEY": LONG_KEY}
+    cli = subprocess.run(
+        [str(rust_vilain), "interpret", *args, "--model", "mock-model"],
+        capture_output=True, text=True, timeout=60, check=False, cwd=tmp_path, env=env,
+    )  # fmt: skip
+    assert cli.returncode == 3, cli.stderr
+    assert "xxxx" in cli.stderr and not holds_a_piece_of(cli.stdout + cli.stderr, LONG_KEY), cli.stderr[-200:]
