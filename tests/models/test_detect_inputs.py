@@ -15,6 +15,7 @@ import time
 import zlib
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -428,3 +429,16 @@ def test_main_in_process_returns_128_plus_the_signal(
     assert cli.main(["detect", "--image", str(IMAGE), "--knowledge", str(KNOWLEDGE)]) == 128 + signal.SIGINT
     assert capsys.readouterr().err.strip() == "error: interrupted by SIGINT"
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before, "the handlers are restored"
+
+
+@pytest.mark.parametrize("phrases", ["green disk", b"green disk"])
+def test_one_string_for_the_phrases_is_a_type_error_not_no_boxes(phrases: Any) -> None:
+    # Issue 23, item 7: a str is a sequence of characters, so `detect(img, "green disk")` read ten
+    # one-letter phrases and returned [] without a word. The image has green disks (hanoi 1), so
+    # the list spelling of the same phrase finds them.
+    from vilain.models import ColorDetector
+
+    img = load_rgb(IMAGE)
+    assert ColorDetector().detect(img, ["green disk"], color_order="rgb"), "the phrase in a list finds the disks"
+    with pytest.raises(TypeError, match="expected a list of phrases"):
+        ColorDetector().detect(img, phrases, color_order="rgb")
