@@ -1,7 +1,8 @@
 //! The offline chain (no LLM) on ProDG's 30 problems with the annotated boxes: per domain,
 //! R_syntax, R_plan (plan found and validated), exact matches of O, I, G and all three against
 //! the ground truth, goals that hold the whole ground-truth goal (a superset: what R_part and
-//! R_all count; blocksworld's stack tops add `clear` atoms most ground truths leave out), and
+//! R_all count; blocksworld 3's ground truth adds its towers' tops `clear`, which its instruction
+//! does not say), and
 //! the chain's time per problem without process start-up (the domain and knowledge file read
 //! and checked once, as a robot stack holds one interpreter).
 //!

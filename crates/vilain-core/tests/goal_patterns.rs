@@ -6,7 +6,7 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use vilain_core::estimate::objects;
-use vilain_core::estimate::pattern_goal::{self, GoalErrorKind, PatternGoal};
+use vilain_core::estimate::pattern_goal::{self, GoalErrorKind, PatternGoal, StackTop};
 use vilain_core::estimate::vocabulary::{self, Thing};
 use vilain_core::{Knowledge, Scene};
 
@@ -81,15 +81,15 @@ fn prodg_instructions_give_the_ground_truth_goals() {
             match read(&d, &ts, &text) {
                 Ok(g) => {
                     let (got, want) = (atoms(&g), truth_goal(name, n));
-                    // blocksworld's `[goal.stack_top]` gives each stack's top `clear`: problem
-                    // 3's ground truth has these atoms, the others leave them out. A superset
-                    // by exactly those, never anything else.
-                    let extra: Vec<&String> = got.difference(&want).collect();
-                    let tops = extra.iter().all(|a| name == "blocksworld" && a.starts_with("(clear "));
-                    if !got.is_superset(&want) || !tops {
+                    // ProDG blocksworld 3's ground truth also makes its two towers' tops clear,
+                    // which its instruction never says (6, 8 and 10, worded alike, leave them
+                    // out): there the goal read lacks exactly those `clear` atoms.
+                    let missing: Vec<&String> = want.difference(&got).collect();
+                    let tops = missing.iter().all(|a| (name, n) == ("blocksworld", 3) && a.starts_with("(clear "));
+                    if !got.is_subset(&want) || !tops {
                         wrong.push((name, n, format!("got {:?}, want {want:?}", g.atoms)));
                     }
-                    exact += usize::from(extra.is_empty());
+                    exact += usize::from(missing.is_empty());
                 }
                 Err(e) => wrong.push((name, n, e.to_string())),
             }
@@ -100,13 +100,22 @@ fn prodg_instructions_give_the_ground_truth_goals() {
     assert!(unexpected.is_empty(), "{unexpected:#?}");
     assert_eq!(wrong.len(), GOAL_EXCEPTIONS.len(), "an exception went away: {wrong:?}");
     assert!(wrong[0].2.contains("goal-unknown-word") && wrong[0].2.contains("`blue`"), "{wrong:?}");
-    // 29 of 30 hold the ground truth; exactly it: cooking 10, hanoi 10, blocksworld 3 only.
-    assert_eq!(exact, 21);
+    // 29 of 30 read; exactly the ground truth on all but blocksworld 3 (its tops' `clear`).
+    assert_eq!(exact, 28);
+}
+
+/// `[goal.stack_top]`, a knowledge file's optional rule, given here: no shipped domain sets it
+/// (blocksworld's was fitted to ProDG problem 3; knowledge/blocksworld.toml says why).
+fn with_stack_top() -> Domain {
+    let mut d = domain("blocksworld");
+    d.knowledge.goal.as_mut().unwrap().stack_top =
+        Some(StackTop { stacked: "(on ?x ?y)".into(), emit: "(clear ?x)".into() });
+    d
 }
 
 #[test]
-fn the_tops_of_described_stacks_are_clear() {
-    let d = domain("blocksworld");
+fn a_stack_top_rule_makes_the_tops_of_described_stacks_clear() {
+    let d = with_stack_top();
     let text = std::fs::read_to_string(root().join("data/prodg/blocksworld/instructions/problem3.txt")).unwrap();
     let g = read(&d, &things(&d, "blocksworld", 3), &text).unwrap();
     assert_eq!(atoms(&g), truth_goal("blocksworld", 3), "ProDG blocksworld 3's goal, clear tops included");
@@ -120,14 +129,14 @@ fn the_tops_of_described_stacks_are_clear() {
     let g = read(&d, &ts, "Stack pink under green under yellow").unwrap();
     assert!(atoms(&g).contains("(clear yellow_block)") && !atoms(&g).contains("(clear pink_block)"), "{g:?}");
 
-    // None by default.
-    let mut plain = domain("blocksworld");
-    plain.knowledge.goal.as_mut().unwrap().stack_top = None;
+    // None as shipped.
+    let plain = domain("blocksworld");
+    assert!(plain.knowledge.goal.as_ref().unwrap().stack_top.is_none());
     let g = read(&plain, &ts, &text).unwrap();
     assert!(!g.atoms.iter().any(|a| a.starts_with("(clear")), "{g:?}");
 
     // A rule that does not say which side is on top is the knowledge file's error, named.
-    let mut bad = domain("blocksworld");
+    let mut bad = with_stack_top();
     bad.knowledge.goal.as_mut().unwrap().stack_top.as_mut().unwrap().stacked = "(on ?x)".into();
     let e = read(&bad, &ts, &text).unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::BadRule);
@@ -146,7 +155,7 @@ fn the_sliced_state_the_instruction_implies_is_evidence_for_the_initial_state() 
 }
 
 /// (domain, scene, instruction, expected goal): worded as people word these tasks, none of them
-/// ProDG's sentences. A blocksworld stack's top is clear (`[goal.stack_top]`).
+/// ProDG's sentences.
 const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
     ("cooking", 2, "Cut the tomato, then put it into the bowl.", &["(is-sliced tomato)", "(at tomato bowl)"]),
     ("cooking", 3, "Dice the carrot. Place the carrot in the dish.", &["(is-sliced carrot)", "(at carrot bowl)"]),
@@ -186,53 +195,27 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
         "blocksworld",
         1,
         "Stack the pink block on the red one, the red on the yellow, and the yellow on the green.",
-        &[
-            "(on pink_block red_block)",
-            "(on red_block yellow_block)",
-            "(on yellow_block green_block)",
-            "(clear pink_block)",
-        ],
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
     ),
     (
         "blocksworld",
         1,
         "Build a tower from bottom to top: green, yellow, red, pink.",
-        &[
-            "(on pink_block red_block)",
-            "(on red_block yellow_block)",
-            "(on yellow_block green_block)",
-            "(clear pink_block)",
-        ],
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
     ),
     (
         "blocksworld",
         2,
         "Put the red cube on top of the blue cube, the blue on the purple and the purple on the pink",
-        &[
-            "(on red_block blue_block)",
-            "(on blue_block purple_block)",
-            "(on purple_block pink_block)",
-            "(clear red_block)",
-        ],
+        &["(on red_block blue_block)", "(on blue_block purple_block)", "(on purple_block pink_block)"],
     ),
     (
         "blocksworld",
         3,
         "Make two towers; yellow on green on pink, and red on purple.",
-        &[
-            "(on yellow_block green_block)",
-            "(on green_block pink_block)",
-            "(on red_block purple_block)",
-            "(clear yellow_block)",
-            "(clear red_block)",
-        ],
+        &["(on yellow_block green_block)", "(on green_block pink_block)", "(on red_block purple_block)"],
     ),
-    (
-        "blocksworld",
-        6,
-        "Place the purple block under the pink one.",
-        &["(on pink_block purple_block)", "(clear pink_block)"],
-    ),
+    ("blocksworld", 6, "Place the purple block under the pink one.", &["(on pink_block purple_block)"]),
     (
         "blocksworld",
         9,
@@ -243,7 +226,6 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
             "(on green_block yellow_block)",
             "(on yellow_block red_block)",
             "(on red_block orange_block)",
-            "(clear purple_block)",
         ],
     ),
     (
@@ -278,23 +260,13 @@ const PARAPHRASES: &[(&str, usize, &str, &[&str])] = &[
         "Move the disks from the first peg to the last peg",
         &["(on pink_disk1 peg3)", "(on blue_disk1 pink_disk1)", "(on green_disk1 blue_disk1)"],
     ),
-    (
-        "blocksworld",
-        1,
-        "I want the pink block on top of the red block",
-        &["(on pink_block red_block)", "(clear pink_block)"],
-    ),
+    ("blocksworld", 1, "I want the pink block on top of the red block", &["(on pink_block red_block)"]),
     ("blocksworld", 5, "Put the green block on the table", &["(ontable green_block)"]),
     (
         "blocksworld",
         1,
         "Place pink onto red, then red onto yellow, then yellow onto green",
-        &[
-            "(on pink_block red_block)",
-            "(on red_block yellow_block)",
-            "(on yellow_block green_block)",
-            "(clear pink_block)",
-        ],
+        &["(on pink_block red_block)", "(on red_block yellow_block)", "(on yellow_block green_block)"],
     ),
     (
         "cooking",

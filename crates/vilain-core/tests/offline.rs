@@ -72,13 +72,12 @@ fn run(name: &str, n: usize) -> Interpretation {
 
 #[test]
 fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_truth() {
-    // Matches per domain (objects and init exact; goal holding the ground truth), of the
+    // Exact matches per domain (objects, init and goal), of the
     // problems that plan. blocksworld 7 does not run: the box phrased "orange block" is
     // blue_block in the ground truth, and the grammar refuses the instruction's `blue`, which
-    // names nothing in the scene. blocksworld's goals also give the stack tops `clear`
-    // (`[goal.stack_top]`): problem 3's ground truth has them, the others leave them out, so
-    // their goals are supersets by those atoms alone, and their plans are still valid.
-    let expected = [("cooking", (10, 10, 10)), ("blocksworld", (9, 9, 9)), ("hanoi", (10, 10, 10))];
+    // names nothing in the scene. blocksworld 3's ground truth also makes its towers' tops
+    // `clear`, which its instruction does not say: its goal lacks those atoms alone.
+    let expected = [("cooking", (10, 10, 10)), ("blocksworld", (9, 9, 8)), ("hanoi", (10, 10, 10))];
     for (name, (eo, ei, eg)) in expected {
         let (mut o, mut i, mut g) = (0, 0, 0);
         for n in 1..=10 {
@@ -108,10 +107,11 @@ fn the_chain_plans_and_validates_every_prodg_problem_and_matches_the_ground_trut
             let (got, want) = (parts(&out.problem), parts(&truth));
             o += usize::from(got.objects == want.objects);
             i += usize::from(got.init == want.init);
-            let extra: Vec<&String> = got.goal.difference(&want.goal).collect();
-            assert!(extra.iter().all(|a| name == "blocksworld" && a.starts_with("(clear ")), "{name} {n}: {extra:?}");
-            assert_eq!(extra.is_empty(), name != "blocksworld" || n == 3, "{name} {n}: {extra:?}");
-            g += usize::from(got.goal.is_superset(&want.goal));
+            let missing: Vec<&String> = want.goal.difference(&got.goal).collect();
+            assert!(got.goal.is_subset(&want.goal), "{name} {n}: {:?}", got.goal);
+            assert!(missing.iter().all(|a| a.starts_with("(clear ")), "{name} {n}: {missing:?}");
+            assert_eq!(missing.is_empty(), (name, n) != ("blocksworld", 3), "{name} {n}: {missing:?}");
+            g += usize::from(got.goal == want.goal);
         }
         assert_eq!((o, i, g), (eo, ei, eg), "{name}: exact matches (objects, init, goal)");
     }

@@ -6,9 +6,9 @@
 //!
 //! Each line is `domain, problem, instruction, goal`: the scene is the problem's, and the goal
 //! (written by hand) is its ground truth, which the test checks against the problem file. A goal
-//! read is right when it is that goal; in a domain with `[goal.stack_top]` it may also make the
-//! top of each stack clear (what ProDG blocksworld 3's ground truth says and the rest leave out).
-//! Anything else read is wrong, the serious failure; a refusal is a named, located error. The
+//! read is right when it is that goal; on ProDG blocksworld 3 it may also leave out the `clear`
+//! atoms of its towers' tops, which that ground truth adds and no instruction of that task says
+//! (6, 8 and 10, the same task told alike, leave them out). Anything else read is wrong, the serious failure; a refusal is a named, located error. The
 //! development set and the first test set are never wrong.
 //!
 //! `cargo test -p vilain-core --test rewordings -- --nocapture` prints the table
@@ -83,7 +83,8 @@ fn truth_goal(name: &str, n: usize) -> BTreeSet<String> {
     out
 }
 
-/// `(clear x)` for each x that a goal atom `(on x y)` puts on something and none puts anything on.
+/// `(clear x)` for each x that a goal atom `(on x y)` puts on something and none puts anything on:
+/// the tops of the towers a goal describes.
 fn clear_tops(goal: &BTreeSet<String>) -> BTreeSet<String> {
     let pairs: Vec<(String, String)> = goal
         .iter()
@@ -148,7 +149,6 @@ fn score(file: &str) -> Scored {
         let dir = root().join("data/prodg").join(name);
         let src = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
         let domain = pddl::parse_domain(&src).value.unwrap();
-        let tops = knowledge.goal.as_ref().is_some_and(|g| g.stack_top.is_some());
         let mut tally = Tally::default();
         for l in all.iter().filter(|l| l.domain == name) {
             assert_eq!(l.goal, truth_goal(name, l.problem), "{file}:{}: the goal is not problem {}'s", l.at, l.problem);
@@ -157,8 +157,9 @@ fn score(file: &str) -> Scored {
             let outcome = match pattern_goal::estimate(knowledge.goal.as_ref(), &things, &l.text) {
                 Ok(g) => {
                     let got: BTreeSet<String> = g.atoms.iter().cloned().collect();
-                    let with_tops: BTreeSet<String> = l.goal.union(&clear_tops(&l.goal)).cloned().collect();
-                    if got == l.goal || (tops && got == with_tops) {
+                    let with_tops: BTreeSet<String> = got.union(&clear_tops(&got)).cloned().collect();
+                    let tops_said_by_truth = (name, l.problem) == ("blocksworld", 3);
+                    if got == l.goal || (tops_said_by_truth && with_tops == l.goal) {
                         Outcome::Right
                     } else {
                         Outcome::Wrong(g.atoms)
