@@ -316,3 +316,43 @@ fn hand_edited_results_lines_are_checked_against_the_configuration() {
         assert_eq!(std::fs::read_to_string(&results).unwrap(), text, "a refused file is left as it was");
     }
 }
+
+/// The peak memory (VmHWM, KiB) of an offline `eval --repeat REPEAT`, read once 20 generations are
+/// recorded; the run is then stopped.
+#[cfg(target_os = "linux")]
+fn eval_peak_kib(repeat: &str) -> u64 {
+    let out = scratch(&format!("eval-stream-{repeat}"));
+    let args = ["eval", "--offline", "--data", "data/prodg", "--domain", "hanoi", "--concurrency", "1"];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vilain"))
+        .args(args)
+        .args(["--repeat", repeat, "--out", out.to_str().unwrap()])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let recorded = || std::fs::read_to_string(out.join("results.jsonl")).map_or(0, |s| s.lines().count());
+    while recorded() < 20 {
+        assert!(child.try_wait().unwrap().is_none(), "eval --repeat {repeat} ended before 20 generations");
+        assert!(t0.elapsed() < Duration::from_secs(120), "eval --repeat {repeat}: no 20 generations in 120 s");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap();
+    line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn eval_streams_its_generations_instead_of_building_them_all() {
+    // Issue 23: every generation's task (an interpreter each) was built before the first ran, so
+    // memory grew with --repeat (--repeat 100000: about 3 GB). Streamed, at most --concurrency
+    // exist at once, and the peak does not depend on --repeat. At 2f3ca5f, 20 generations into
+    // the run, this measured 49-67 MB at --repeat 10000 against 18-19 MB at 10; now both ~20 MB.
+    let (small, large) = (eval_peak_kib("10"), eval_peak_kib("10000"));
+    assert!(large < small + 16 * 1024, "peak {large} KiB at --repeat 10000 against {small} KiB at 10");
+}
