@@ -542,3 +542,97 @@ fn lists_floated_quantifiers_and_several_stacks_read_right_or_refuse() {
         read(&hanoi, &things(&hanoi, "hanoi", 2), "Put the tower of disks on peg three, larger disks below.").unwrap();
     assert_eq!(atoms(&g), truth_goal("hanoi", 2), "{:?}", g.patterns);
 }
+
+/// A count without a noun names the objects just named. It once read as every object of the
+/// place's classes, so "put all three in the bowl" put the knife there too.
+#[test]
+fn a_count_without_a_noun_names_the_objects_just_named() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 7);
+    let g = read(&d, &ts, "Cut the tomato, the carrot and the cucumber, and move all three into the bowl").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 7), "{g:?}");
+    let g = read(&d, &ts, "Chop the carrot, then the cucumber; put the two in the bowl").unwrap();
+    let want = ["(is-sliced carrot)", "(is-sliced cucumber)", "(at carrot bowl)", "(at cucumber bowl)"];
+    assert_eq!(atoms(&g), set(&want), "{g:?}");
+    // Fewer named than counted, or no kind named over a place's several kinds: not guessed.
+    for text in ["Slice the carrot and put all three in the bowl", "Put all of the objects in the bowl"] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{text}: {e}");
+    }
+    // A count the scene does not have is not this scene's task.
+    let e = read(&d, &ts, "Slice all four vegetables").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::NoObject, "{e}");
+}
+
+/// A place said after an action that moves nothing is where the objects are or where the action
+/// is done. "slice every vegetable on the counter" once read as a placement on the counter.
+#[test]
+fn a_place_after_an_action_that_moves_nothing_is_where_things_are() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 7);
+    // The scene's vegetables are on the counter: a description.
+    let g = read(&d, &ts, "First slice every vegetable on the counter, then move them all to the bowl").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 7), "{g:?}");
+    let g = read(&d, &ts, "Slice every vegetable on the counter").unwrap();
+    assert_eq!(atoms(&g), set(&["(is-sliced carrot)", "(is-sliced cucumber)", "(is-sliced tomato)"]), "{g:?}");
+    // Not there yet: where to slice it, when a later clause places it elsewhere...
+    let ts = things(&d, "cooking", 3);
+    let g = read(&d, &ts, "Chop the carrot on the cutting board and put it in the bowl").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 3), "{g:?}");
+    // ...and otherwise maybe where it should end up: refused.
+    let e = read(&d, &ts, "Chop the carrot on the cutting board").unwrap_err();
+    assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::Ambiguous, Some("on the cutting board")), "{e}");
+    // "into" still places it.
+    let g = read(&d, &ts, "Chop the carrot into the bowl").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 3), "{g:?}");
+}
+
+/// Structures of English the grammar reads (issue 20 item 5), each in a sentence of its own.
+#[test]
+fn gapping_relatives_pick_up_verbs_and_purpose_clauses() {
+    let cooking = domain("cooking");
+    let ts = things(&cooking, "cooking", 2);
+    for text in [
+        // A verb that picks up names the objects; the action then has them.
+        "Grab the tomato, slice it and put it in the bowl",
+        "Get the tomato cut into pieces and put them in the bowl",
+        // A hyphenated word read as its parts.
+        "Put the tomato in the bowl once it is well-sliced",
+    ] {
+        match read(&cooking, &ts, text) {
+            Ok(g) => assert_eq!(atoms(&g), truth_goal("cooking", 2), "{text}: {g:?}"),
+            Err(e) => assert!(text.contains("well-sliced") && e.symbol.as_deref() == Some("well"), "{text}: {e}"),
+        }
+    }
+    // The place of the clause before, for a clause of objects alone.
+    let ts = things(&cooking, "cooking", 4);
+    let g =
+        read(&cooking, &ts, "Slice the carrot and the tomato. Put the carrot in the bowl, then the tomato").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 4), "{g:?}");
+
+    let bw = domain("blocksworld");
+    let ts = things(&bw, "blocksworld", 2);
+    let want = truth_goal("blocksworld", 2);
+    for text in [
+        "Red on top of blue, which sits on purple, which in turn sits on pink.",
+        "Stack the blocks so that red is on blue, blue is on purple and purple is on pink.",
+        "Pink at the bottom, purple on it, then blue, and red at the top.",
+    ] {
+        assert_eq!(atoms(&read(&bw, &ts, text).unwrap()), want, "{text}");
+    }
+    // "under it" runs the other way than the ends say.
+    let e = read(&bw, &ts, "Pink at the bottom, purple under it, then blue, and red at the top.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Contradiction, "{e}");
+    // In a chain domain a clause of objects alone is not given the last place: "stack orange on
+    // green, then yellow" may mean yellow on orange.
+    assert!(read(&bw, &ts, "Put red on blue, then purple.").is_err());
+
+    let hanoi = domain("hanoi");
+    let ts = things(&hanoi, "hanoi", 5);
+    for text in [
+        "Move all seven disks to the right end peg, and no disk may ever sit on a smaller one.",
+        "Move the tower to the third rod one disk at a time, always keeping smaller discs above larger discs.",
+    ] {
+        assert_eq!(atoms(&read(&hanoi, &ts, text).unwrap()), truth_goal("hanoi", 5), "{text}");
+    }
+}

@@ -216,8 +216,9 @@ fn the_development_set_reads_at_least_nine_in_ten_and_never_wrong() {
 /// the grammar frozen at 0dfd03a); its five wrong goals were then fixed to be read right or
 /// refused (goal_patterns.rs tests each structure in sentences of its own), which gave 81 right,
 /// 0 wrong. That fix looked at this set's wrong lines, so it is seen data now: `fresh.tsv` is the
-/// held-out set.
-const TEST_RIGHT_PIN: usize = 81;
+/// held-out set. The grammar grown after the fresh set's measurement (gapping, relatives, pick-up
+/// verbs, purpose clauses, "on it" in a tower, counts; its refusals were read) gives 97.
+const TEST_RIGHT_PIN: usize = 97;
 
 #[test]
 fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
@@ -228,14 +229,11 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// right, a regression pin of that measurement.
 const FRESH_RIGHT_PIN: usize = 52;
 
-/// Its wrong goals at that measurement, each a grammar bug left for a later change (a fix must
-/// take its line out of this list; any other wrong goal fails).
-const FRESH_KNOWN_WRONG: &[&str] = &[
-    // "all three" with no noun reads as every object of the place's classes: the knife too.
-    "and put all three in the bowl",
-    // "every vegetable on the counter" describes where they are; it is read as a placement.
-    "First slice every vegetable on the counter",
-];
+/// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
+/// this list; any other wrong goal fails). The two of that measurement are fixed as structures
+/// (goal_patterns.rs: a count without a noun names the objects just named; a place after an
+/// action that moves nothing is where they are), tested in sentences of their own.
+const FRESH_KNOWN_WRONG: &[&str] = &[];
 
 #[test]
 fn the_fresh_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {

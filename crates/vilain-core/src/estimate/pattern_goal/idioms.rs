@@ -81,6 +81,20 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), k.clone()));
         }
     }
+    // "one disk at a time", "one at a time": how, not what.
+    for n in [1, 2] {
+        if w.first() == Some(&"one") && w.len() >= n + 3 && w[n..n + 3] == ["at", "a", "time"] {
+            return Some((n + 3, Kind::Filler));
+        }
+    }
+    if !after_noun {
+        // "the right end peg", "the left-end rod": a place among its kind, before the noun.
+        for (side, o) in [("right", Ordinal::Last), ("left", Ordinal::Nth(1))] {
+            if at(&[side, "end"]) && w.get(2).is_some_and(|x| v.starts_np(x)) {
+                return Some((2, Kind::Ordinal(o)));
+            }
+        }
+    }
     if after_noun {
         // "the peg on the far right", "the rod at the left end": a place among its kind.
         for (side, o) in [("right", Ordinal::Last), ("left", Ordinal::Nth(1))] {

@@ -11,7 +11,13 @@
 //!   cut") or already true ("the tomato is already cut"), and "with"/"along with" after a place;
 //! - places named first (`reverse` relations: "the bowl should contain ..."), an omitted object
 //!   ("slice the carrot and put in the bowl": the last clause's), and size rules checked against
-//!   the stacking order (`rules.rs`).
+//!   the stacking order (`rules.rs`);
+//! - a clause of objects alone after "then" repeats the last clause's action or place ("cut the
+//!   carrot, then the cucumber"; never a chain's or a stack's place, which may mean "on it"); a
+//!   relative "which" after a comma is the object named last; pick-up verbs ("take the tomato,
+//!   cut it") and headings ("rebuild the stack so that ...") name objects and no goal; a count
+//!   without a noun ("all three") is the objects just named; a place after an action that moves
+//!   nothing ("slice every vegetable on the counter") is where they are (`locative.rs`).
 //!
 //! "from the first peg" names a source and is no goal; a heading before ":" only contributes an
 //! order. Objects are named by the words of their detector phrase, their PDDL name, their
@@ -20,6 +26,7 @@
 //! options.
 
 mod idioms;
+mod locative;
 mod phrases;
 mod reader;
 mod rules;
@@ -32,7 +39,7 @@ pub use crate::knowledge::goal_words::{ActionWords, GoalGrammar, RelationWords, 
 use phrases::{elements, err, El, Resolver};
 use reader::Reader;
 use serde::Serialize;
-use words::{Kind, Tok, Vocab, BIG, DOWN, SEVERAL, SMALL, UP};
+use words::{Kind, Tok, Vocab, BIG, DOWN, PICK_VERBS, SEVERAL, SMALL, UP};
 
 /// Closed set of reasons the grammar gives up; `code` is stable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -119,8 +126,14 @@ fn split_rule(toks: &[Tok], stacks: bool) -> (&[Tok], &[Tok]) {
     let sized = |t: &Tok| BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str());
     let word = toks.iter().position(|t| t.kind == Kind::Constraint);
     let size = toks.iter().enumerate().position(|(i, t)| stacks && sized(t) && toks[i + 1..].iter().any(positional));
-    let Some(mut at) = word.into_iter().chain(size).min() else { return (toks, &toks[..0]) };
-    while at > 0 && matches!(toks[at - 1].kind, Kind::Det { .. } | Kind::Conj | Kind::Punct(',')) {
+    // "and no disk may ever sit on a smaller one": a negated subject before a size.
+    let negated =
+        toks.iter().enumerate().position(|(i, t)| stacks && t.text == "no" && toks[i + 1..].iter().any(sized));
+    let Some(mut at) = word.into_iter().chain(size).chain(negated).min() else { return (toks, &toks[..0]) };
+    while at > 0
+        && (matches!(toks[at - 1].kind, Kind::Det { .. } | Kind::Conj | Kind::Punct(','))
+            || matches!(toks[at - 1].text.as_str(), "always" | "but"))
+    {
         at -= 1;
     }
     toks.split_at(at)
@@ -192,19 +205,69 @@ fn several_lists(t: &Tok) -> GoalError {
     )
 }
 
+/// Words that begin a purpose clause ("so that pink is on red").
+const PURPOSE: &[&str] = &["so that", "such that", "make sure", "making sure", "ensure", "ensuring"];
+
+/// What a clause that names only objects repeats of the clause before it.
+enum Frame {
+    None,
+    Action(usize, Tok),
+    /// A placement's relation and place: only where that relation neither chains nor stacks,
+    /// since "stack orange on green, then yellow" may mean yellow on orange.
+    Place(Vec<El>),
+}
+
+impl Frame {
+    fn of(g: &GoalGrammar, verb: Option<&Tok>, els: &[El]) -> Frame {
+        let rels: Vec<&El> = els.iter().filter(|e| matches!(e, El::Rel(..))).collect();
+        match (verb, rels.as_slice()) {
+            (Some(v), []) => match v.kind {
+                Kind::Action(a) => Frame::Action(a, v.clone()),
+                _ => Frame::None,
+            },
+            (None, [El::Rel(rs, ..)])
+                if rs
+                    .iter()
+                    .all(|&i| !g.relations[i].chain && g.relations[i].stack.is_none() && !g.relations[i].reverse) =>
+            {
+                let at = els.iter().position(|e| matches!(e, El::Rel(..))).expect("has a relation");
+                let tail = els[at..].to_vec();
+                if matches!(tail.as_slice(), [El::Rel(..), El::Np(_)]) {
+                    Frame::Place(tail)
+                } else {
+                    Frame::None
+                }
+            }
+            _ => Frame::None,
+        }
+    }
+}
+
 /// Reads a goal from the instruction, over the scene's things.
 pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &str) -> Result<PatternGoal, GoalError> {
     let Some(g) = grammar else {
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let toks = vocab.tokens(instruction);
+    let mut toks = vocab.tokens(instruction);
+    let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
+    if !stacks {
+        // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose
+        // clause is no rule but the goal itself.
+        for t in toks.iter_mut().filter(|t| t.kind == Kind::Constraint && PURPOSE.contains(&t.text.as_str())) {
+            t.kind = Kind::Then;
+        }
+    }
     let mut reader = Reader {
         g,
         r: Resolver { things, bags: &vocab.bags, last: Vec::new(), mentioned: Vec::new(), warnings: Vec::new() },
         out: PatternGoal::default(),
     };
     let mut lists = Lists::default();
+    let mut locatives = Vec::new();
+    // The last clause's verb and place, for a clause that leaves them out ("cut the carrot,
+    // then the cucumber"; "put the carrot in the bowl, then the tomato").
+    let mut frame = Frame::None;
     for sentence in toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))) {
         // A header before ':' ("Create two stacks of blocks:") only contributes an order.
         let (header, body) = match sentence.iter().position(|t| t.kind == Kind::Punct(':')) {
@@ -215,7 +278,6 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         for t in header.iter().filter(|t| t.kind == Kind::Unknown) {
             reader.r.warnings.push(format!("word `{}` at column {} in a heading is ignored", t.text, t.col));
         }
-        let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
         let (body, constraint) = split_rule(body, stacks);
         // An order or a tower's ends read one list. "one ..., the other ..." in the same
         // sentence are several lists that no relation word splits; a heading "two stacks:" needs
@@ -243,7 +305,13 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             }
             continue;
         }
-        for clause in clauses(body) {
+        let cls = clauses(body);
+        for (ci, clause) in cls.iter().enumerate() {
+            let clause = clause.clone();
+            let purpose_next = cls
+                .get(ci + 1)
+                .and_then(|c| c.first())
+                .is_some_and(|t| t.kind == Kind::Then && PURPOSE.contains(&t.text.as_str()));
             let els = elements(&clause)?;
             if let Some(o) = els.iter().find_map(|e| if let El::Order(o) = e { Some(*o) } else { None }) {
                 order = Some(o);
@@ -252,8 +320,54 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             let has_rel = els.iter().any(|e| matches!(e, El::Rel(..)));
             let verb = clause.iter().find(|t| matches!(t.kind, Kind::Action(_)));
             if !has_np && !has_rel {
+                // "get the carrot cut into pieces": an action whose object was named before.
+                if let Some(v) = verb.filter(|_| !reader.r.last.is_empty()) {
+                    let Kind::Action(a) = v.kind else { unreachable!("matched an action") };
+                    let last = El::Np(phrases::Np { pronoun: true, ..Default::default() });
+                    reader.action(a, &[last], v)?;
+                    frame = Frame::Action(a, v.clone());
+                }
                 continue;
             }
+            let place_verb = clause.iter().find(|t| t.kind == Kind::Place);
+            let only_nps = els.iter().all(|e| matches!(e, El::Np(n) if n.post.is_empty()) || matches!(e, El::Conj));
+            if verb.is_none() && !has_rel && order.is_none() && only_nps {
+                if let Some(p) = place_verb {
+                    let picks = std::iter::once(p.text.clone()).chain(words::verb_forms(&p.text));
+                    let nps = els.iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None });
+                    if picks.into_iter().any(|w| PICK_VERBS.contains(&w.as_str())) {
+                        // "take the tomato, cut it, ...": names the objects, no goal.
+                        reader.introduce(&els)?;
+                        continue;
+                    }
+                    let heading = |n: &phrases::Np| {
+                        (n.collective && n.nouns.is_empty() && cls.len() > 1)
+                            || (purpose_next && n.is_group() && !n.pronoun)
+                    };
+                    if nps.clone().all(heading) {
+                        // "rebuild the stack", "stack the blocks so that ...": a heading.
+                        continue;
+                    }
+                }
+                // "then the cucumber": the last clause's verb or place again.
+                let new_objects = els.iter().all(|e| !matches!(e, El::Np(n) if n.pronoun));
+                if place_verb.is_none() && new_objects && clause.first().is_some_and(|t| t.kind == Kind::Then) {
+                    match &frame {
+                        Frame::Action(a, v) => {
+                            reader.action(*a, &els, v)?;
+                            continue;
+                        }
+                        Frame::Place(tail) => {
+                            let mut with_place = els.clone();
+                            with_place.extend(tail.iter().cloned());
+                            reader.relation(&with_place, None)?;
+                            continue;
+                        }
+                        Frame::None => {}
+                    }
+                }
+            }
+            frame = Frame::of(g, verb, &els);
             match (verb, has_rel, order) {
                 (Some(v), false, _) => {
                     let Kind::Action(a) = v.kind else { unreachable!("matched an action") };
@@ -264,7 +378,13 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                     let Kind::Action(a) = v.kind else { unreachable!("matched an action") };
                     let at = els.iter().position(|e| matches!(e, El::Rel(..))).expect("has a relation");
                     reader.action(a, &els[..at], v)?;
-                    reader.relation(&els, o)?
+                    match &els[at] {
+                        // "slice every vegetable on the counter": where they are, not where they go.
+                        El::Rel(_, word, _) if locative::STATIC.contains(&word.as_str()) => {
+                            reader.locative(&els[at..], &mut locatives)?
+                        }
+                        _ => reader.relation(&els, o)?,
+                    }
                 }
                 (None, true, o) => reader.relation(&els, o)?,
                 (None, false, Some(o)) => {
@@ -291,6 +411,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         }
     }
     lists.check()?;
+    reader.settle_locatives(&locatives)?;
     if reader.out.atoms.is_empty() {
         return Err(err(GoalErrorKind::NoGoal, None, None, format!("no goal in `{}`", instruction.trim())));
     }

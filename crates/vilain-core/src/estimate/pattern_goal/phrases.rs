@@ -19,12 +19,16 @@ pub(super) struct Np {
     pub(super) post: Vec<(usize, String, bool)>,
     pub(super) ordinal: Option<Ordinal>,
     pub(super) number: Option<usize>,
+    /// "all three": how many objects the phrase names.
+    pub(super) count: Option<usize>,
     pub(super) nouns: Vec<String>,
     pub(super) plural: bool,
     pub(super) collective: bool,
     pub(super) pronoun: bool,
     /// "both" alone: the two objects named last.
     pub(super) both: bool,
+    /// "which" after a comma: the object named last.
+    pub(super) relative: bool,
 }
 
 impl Np {
@@ -142,6 +146,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             }
             Kind::Ordinal(o) => starts(&mut np, t.col).ordinal = Some(*o),
             Kind::Number(k) => starts(&mut np, t.col).number = Some(*k),
+            Kind::Count(k) => starts(&mut np, t.col).count = Some(*k),
             Kind::Noun { word, plural } => {
                 // "the stack orange, yellow, ...": a collective noun ends its phrase.
                 if np.as_ref().is_some_and(|n| n.collective && n.nouns.is_empty()) {
@@ -156,6 +161,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 let n = starts(&mut np, t.col);
                 n.pronoun = true;
                 n.both |= t.text == "both";
+                n.relative |= t.text == "which";
             }
             Kind::Result(a) => {
                 // "the tomato slices" is the sliced tomato; "the slices", what was just sliced.
@@ -272,11 +278,35 @@ impl Resolver<'_> {
             }
             return Ok(vec![two]);
         }
+        if np.relative {
+            let Some(&i) = self.mentioned.iter().rev().find(|&&i| self.things[i].is(class)) else {
+                return Err(e(GoalErrorKind::Incomplete, format!("`{}` refers to nothing before it", np.text)));
+            };
+            return Ok(vec![vec![i]]);
+        }
         if np.pronoun {
             if self.last.is_empty() {
                 return Err(e(GoalErrorKind::Incomplete, format!("`{}` refers to nothing before it", np.text)));
             }
             return Ok(vec![self.last.clone()]);
+        }
+        if let Some(k) = np.count.filter(|_| np.nouns.is_empty() && !np.collective) {
+            // "slice the carrot, the tomato and the cucumber and put all three in the bowl": a
+            // count without a noun names the objects just named, never every object of the class.
+            let of = |v: &[usize]| -> Vec<usize> { v.iter().copied().filter(|&i| self.things[i].is(class)).collect() };
+            let last = of(&self.last);
+            let mentioned = of(&self.mentioned);
+            let pick = if last.len() == k {
+                last
+            } else if mentioned.len() == k {
+                mentioned
+            } else {
+                return Err(e(
+                    GoalErrorKind::Ambiguous,
+                    format!("`{}` does not say which {k} objects: none or more than {k} were named before it", np.text),
+                ));
+            };
+            return Ok(vec![pick]);
         }
         if np.nouns.is_empty() && !np.collective && !np.all {
             return Err(e(GoalErrorKind::Incomplete, format!("`{}` names no object", np.text)));
@@ -347,6 +377,22 @@ impl Resolver<'_> {
                     ))
                 }
             };
+        }
+        // "all three vegetables" in a scene with two is not this scene's task.
+        if let Some(k) = np.count.filter(|&k| !np.nouns.is_empty() && c.len() != k) {
+            return Err(e(GoalErrorKind::NoObject, format!("`{}` names {} objects here, not {k}", np.text, c.len())));
+        }
+        // "everything", "all of the objects": a phrase naming no kind, over a place's several
+        // kinds (vegetable|tool), is not guessed (the knife is rarely meant).
+        let kinds: Vec<&str> = class.split('|').map(str::trim).collect();
+        if kinds.len() > 1 && c.len() > 1 {
+            let one_kind = kinds.iter().any(|k| c.iter().all(|&i| self.things[i].is(k)));
+            if !one_kind {
+                return Err(e(
+                    GoalErrorKind::Ambiguous,
+                    format!("`{}` names objects of several kinds ({}): say which", np.text, kinds.join(", ")),
+                ));
+            }
         }
         if np.both && c.len() != 2 {
             return Err(e(GoalErrorKind::Ambiguous, format!("`{}` names {} objects, not two", np.text, c.len())));

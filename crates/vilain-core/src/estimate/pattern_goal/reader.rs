@@ -91,6 +91,25 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// "take the tomato": the objects, for a pronoun or an omitted object after it; no goal.
+    pub(super) fn introduce(&mut self, els: &[El]) -> Result<(), GoalError> {
+        let mut kinds: Vec<&str> = self.g.relations.iter().map(|r| r.x.as_str()).collect();
+        kinds.extend(self.g.actions.iter().map(|a| a.class.as_str()));
+        let class = kinds.join("|");
+        let mut objs = Vec::new();
+        for el in els {
+            if let El::Np(np) = el {
+                for o in self.r.resolve(np, &class)? {
+                    objs.extend(o);
+                }
+            }
+        }
+        let names: Vec<String> = objs.iter().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("named: {}", names.join(", ")));
+        self.r.last = objs;
+        Ok(())
+    }
+
     pub(super) fn action(&mut self, a: usize, els: &[El], verb: &Tok) -> Result<(), GoalError> {
         let action = &self.g.actions[a];
         let mut list = Vec::new();

@@ -9,6 +9,27 @@ impl Reader<'_> {
     /// "green at the bottom, then yellow, then red, with pink on top", "purple on top, then
     /// blue, and orange at the bottom": a list whose ends say which way it runs.
     pub(super) fn tower(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
+        // "green at the bottom, yellow on it, then red": "on it" says the list runs upwards
+        // ("under it", downwards) and adds no member.
+        let mut said_order: Vec<(Order, usize)> = Vec::new();
+        let mut kept: Vec<El> = Vec::new();
+        let mut k = 0;
+        while k < els.len() {
+            if let (El::Rel(rs, _, col), Some(El::Np(it))) = (&els[k], els.get(k + 1)) {
+                let lone_it = it.pronoun && it.nouns.is_empty() && !it.both && it.text == "it";
+                let base = self.g.relations.iter().find(|r| r.chain).map(|r| r.emit.replace(' ', ""));
+                let chained: Vec<_> = rs.iter().map(|&i| &self.g.relations[i]).filter(|r| r.chain).collect();
+                if let (true, Some(base), [r]) = (lone_it, base, chained.as_slice()) {
+                    let up = r.emit.replace(' ', "") == base;
+                    said_order.push((if up { Order::BottomToTop } else { Order::TopToBottom }, *col));
+                    k += 2;
+                    continue;
+                }
+            }
+            kept.push(els[k].clone());
+            k += 1;
+        }
+        let els = kept.as_slice();
         if let Some(El::Rel(_, text, col)) = els.iter().find(|e| matches!(e, El::Rel(..))) {
             return Err(err(
                 GoalErrorKind::Incomplete,
@@ -81,6 +102,14 @@ impl Reader<'_> {
                 "a tower needs two or more objects, with the named ends (\"at the bottom\", \"on top\") at the ends of the list".into(),
             ));
         };
+        if let Some((_, c)) = said_order.iter().find(|(o, _)| *o != read) {
+            return Err(err(
+                GoalErrorKind::Contradiction,
+                Some(*c),
+                None,
+                "\"on it\" (or \"under it\") in the tower runs against its named ends".into(),
+            ));
+        }
         if order.is_some_and(|o| o != read) {
             return Err(err(GoalErrorKind::Contradiction, col, None, "the tower's ends and its order disagree".into()));
         }

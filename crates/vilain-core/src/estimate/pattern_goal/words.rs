@@ -10,8 +10,11 @@ use std::collections::{BTreeMap, BTreeSet};
 pub(super) const PLACE_VERBS: &[&str] = &[
     "put", "place", "move", "transfer", "set", "drop", "bring", "stack", "pile", "build", "create", "make", "arrange",
     "get", "lay", "position", "carry", "shift", "relocate", "load", "stick", "form", "assemble", "leave", "go", "end",
-    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish",
+    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish", "take", "grab", "pick",
 ];
+/// Verbs that only pick things up: without a place they name the objects for what follows
+/// ("take the tomato, cut it, ..."), and say no goal.
+pub(super) const PICK_VERBS: &[&str] = &["take", "grab", "pick", "get", "fetch"];
 /// Before a participle, an action verb's adjective is the verb: "once you have sliced it".
 pub(super) const AUX: &[&str] =
     &["have", "has", "had", "been", "being", "be", "is", "are", "was", "were", "got", "gotten", "gets", "get"];
@@ -81,6 +84,13 @@ pub(super) const FILLERS: &[&str] = &[
     "separately",
     "as",
     "far",
+    // "build the tower again", "the tower should read green, yellow, ...".
+    "again",
+    "read",
+    "anew",
+    "now",
+    "simply",
+    "carefully",
 ];
 pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
@@ -137,6 +147,11 @@ pub(super) const RULE_WORDS: &[&str] = &[
     "order",
     "size",
     "sizes",
+    "letting",
+    "let",
+    "lets",
+    "allow",
+    "allowing",
 ];
 /// What turns a rule around: "never a bigger disk on a smaller one".
 pub(super) const NEGATION: &[&str] = &["never", "no", "not", "nothing", "without"];
@@ -183,6 +198,11 @@ pub(super) fn number(w: &str) -> Option<usize> {
         "three" => Some(3),
         "four" => Some(4),
         "five" => Some(5),
+        "six" => Some(6),
+        "seven" => Some(7),
+        "eight" => Some(8),
+        "nine" => Some(9),
+        "ten" => Some(10),
         _ => w.parse().ok().filter(|n| *n > 0 && *n < 100),
     }
 }
@@ -218,6 +238,9 @@ pub(super) enum Kind {
     Pronoun,
     Ordinal(Ordinal),
     Number(usize),
+    /// A count before its noun or alone ("all three vegetables", "all three"): how many the
+    /// phrase names.
+    Count(usize),
     Noun {
         word: String,
         plural: bool,
@@ -410,7 +433,7 @@ impl<'a> Vocab<'a> {
     }
 
     pub(super) fn tokens(&self, text: &str) -> Vec<Tok> {
-        let words = lex(text);
+        let words = self.split_hyphens(lex(text));
         let mut out: Vec<Tok> = Vec::new();
         let mut i = 0;
         while i < words.len() {
@@ -453,9 +476,10 @@ impl<'a> Vocab<'a> {
                 out.iter().rev().take_while(|t| t.kind == Kind::Already || AUX.contains(&t.text.as_str())).collect();
             let after_aux = aux_run.iter().any(|t| AUX.contains(&t.text.as_str()));
             let said_already = aux_run.iter().any(|t| t.kind == Kind::Already);
-            let gerund_on_object = c.ends_with("ing")
+            // On the word itself: "chopping" may be a synonym of "board" too ("chopping board").
+            let gerund_on_object = w.ends_with("ing")
                 && !prev_is_np
-                && self.action(&c).is_some()
+                && self.action(w).is_some()
                 && here(1).is_some_and(|n| PRONOUNS.contains(&n) || DETERMINERS.contains(&n));
             let kind = if w.len() == 1 && ",.;:!?".contains(w.as_str()) {
                 Kind::Punct(w.chars().next().expect("one char"))
@@ -491,21 +515,33 @@ impl<'a> Vocab<'a> {
                 self.phrases.iter().find(|(p, _)| p.len() == 1 && p[0] == c).map(|(_, r)| r.clone())
             {
                 Kind::Relation(rels)
-            } else if let Some(a) = self.action(&c).filter(|_| gerund_on_object) {
+            } else if let Some(a) = self.action(w).filter(|_| gerund_on_object) {
                 // "after cutting them", though "cutting" also names the cutting board.
                 Kind::Action(a)
             } else if (prev_is_np || !self.is_place(&c)) && self.is_noun(&c) {
-                Kind::Noun { word: c, plural: false }
+                // "discs", "veggies": a synonym's plural is listed as a synonym too.
+                let plural = *w != c && singulars(w).iter().any(|s| self.canonical(s) == c);
+                Kind::Noun { word: c, plural }
             } else if let Some(a) = self.action(&c).filter(|_| !prev_is_np) {
                 Kind::Action(a)
             } else if COLLECTIVE.contains(&c.as_str()) && prev_is_np {
                 Kind::Collective
             } else if self.is_place(&c) {
                 Kind::Place
-            } else if c == "both" && here(1).is_some_and(|n| DETERMINERS.contains(&n)) {
+            } else if c == "both"
+                && (here(1).is_some_and(|n| DETERMINERS.contains(&n))
+                    || (here(1).is_some_and(|n| PRONOUNS.contains(&n)) && here(2) == Some("and")))
+            {
                 // "both the carrot and the cucumber": the list says how many.
                 Kind::Filler
-            } else if c == "both" && here(1).is_some_and(|n| !self.starts_np(n)) {
+            } else if (c == "both" && here(1).is_some_and(|n| !self.starts_np(n)))
+                || (c == "which" && out.last().is_some_and(|t| t.kind == Kind::Punct(',')) && {
+                    // "..., which sits on the yellow block": the object named just before.
+                    let next =
+                        (1..4).map_while(here).find(|w| !matches!(*w, "in" | "turn" | "then" | "also" | "itself"));
+                    next.is_some_and(|w| self.is_place(&self.canonical(w)))
+                })
+            {
                 Kind::Pronoun
             } else if DETERMINERS.contains(&c.as_str()) {
                 Kind::Det { all: QUANT_ALL.contains(&c.as_str()) }
@@ -523,6 +559,11 @@ impl<'a> Vocab<'a> {
                 Kind::Noun { word: s, plural: true }
             } else if let Some(n) = number(&c).filter(|_| after_noun) {
                 Kind::Number(n)
+            } else if let Some(n) = number(&c).filter(|&n| {
+                // "two towers" counts lists, not objects: a heading, as before.
+                n >= 2 && !FILLERS.contains(&c.as_str()) && here(1).is_none_or(|w| !COLLECTIVE.contains(&w))
+            }) {
+                Kind::Count(n)
             } else if FILLERS.contains(&c.as_str()) || COLLECTIVE.contains(&c.as_str()) || number(&c).is_some() {
                 // A count before a noun ("two stacks") says nothing the list does not.
                 Kind::Filler
@@ -533,6 +574,32 @@ impl<'a> Vocab<'a> {
             i += 1;
         }
         super::idioms::settle(&mut out);
+        out
+    }
+
+    /// "already-sliced", "the tomato-slices": a hyphenated word the grammar does not know is
+    /// read as its parts ("bottom-up", "right-hand" are words of their own).
+    fn split_hyphens(&self, words: Vec<(String, usize)>) -> Vec<(String, usize)> {
+        let mut out = Vec::new();
+        for (w, col) in words {
+            let known = |w: &str| {
+                let c = self.canonical(w);
+                ordinal(&c).is_some()
+                    || matches!(c.as_str(), "bottom-up" | "top-down")
+                    || self.is_noun(&c)
+                    || self.action(&c).is_some()
+                    || self.adjective(&c).is_some()
+            };
+            if !w.contains('-') || known(&w) || w.split('-').any(str::is_empty) {
+                out.push((w, col));
+                continue;
+            }
+            let mut at = col;
+            for part in w.split('-') {
+                out.push((part.to_string(), at));
+                at += part.chars().count() + 1;
+            }
+        }
         out
     }
 
