@@ -73,6 +73,11 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["making", "sure"], Kind::Constraint),
         (&["make", "sure"], Kind::Constraint),
         (&["as", "well"], Kind::Filler),
+        (&["at", "the", "end"], Kind::Filler),
+        (&["in", "the", "end"], Kind::Filler),
+        (&["by", "the", "end"], Kind::Filler),
+        (&["in", "that", "order"], Kind::Filler),
+        (&["in", "this", "order"], Kind::Filler),
         (&["at", "a", "time"], Kind::Filler),
         (&["in", "turn"], Kind::Filler),
     ];

@@ -154,7 +154,11 @@ fn clauses(toks: &[Tok]) -> Vec<Vec<Tok>> {
             || (toks.get(i + 1).is_some_and(|n| n.kind == Kind::Conj) && toks.get(i + 2).is_some_and(is_verb));
         let only_order =
             cur.iter().all(|t| matches!(t.kind, Kind::Order(_) | Kind::Punct(_) | Kind::Filler | Kind::Then));
-        if t.kind == Kind::Then && has_content && !only_order {
+        // "should end up stacked on ...": verbs in a row are one predicate.
+        let after_verb = cur.iter().rev().find(|t| t.kind != Kind::Filler).is_some_and(|t| t.kind == Kind::Place);
+        if t.kind == Kind::Place && after_verb {
+            cur.push(t.clone());
+        } else if t.kind == Kind::Then && has_content && !only_order {
             out.push(vec![t.clone()]);
         } else if is_verb(t) && has_content && !only_order && predicate {
             let cut = cur.iter().rposition(|t| matches!(t.kind, Kind::Conj | Kind::Punct(',')));

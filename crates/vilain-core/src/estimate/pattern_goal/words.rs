@@ -91,14 +91,40 @@ pub(super) const FILLERS: &[&str] = &[
     "now",
     "simply",
     "carefully",
+    // Manner and reason, which say nothing of the goal: "finely dice", "since it is cut".
+    "finely",
+    "thinly",
+    "roughly",
+    "neatly",
+    "gently",
+    "quickly",
+    "given",
+    "still",
+    "done",
+    // "when you're done", with the apostrophe dropped by the lexer.
+    "youre",
+    "youve",
 ];
 pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
 pub(super) const QUANT_ALL: &[&str] = &["all", "every", "each", "whole", "entire", "both"];
 pub(super) const PRONOUNS: &[&str] = &["it", "them", "they", "those", "these", "both"];
-pub(super) const CONJ: &[&str] = &["and", "&", "plus"];
-pub(super) const THEN: &[&str] =
-    &["then", "next", "afterwards", "after", "before", "finally", "first", "lastly", "later", "once", "when"];
+pub(super) const CONJ: &[&str] = &["and", "&", "plus", "but"];
+pub(super) const THEN: &[&str] = &[
+    "then",
+    "next",
+    "afterwards",
+    "after",
+    "before",
+    "finally",
+    "first",
+    "lastly",
+    "later",
+    "once",
+    "when",
+    "since",
+    "because",
+];
 pub(super) const CONSTRAINT: &[&str] =
     &["while", "keeping", "keep", "ensuring", "ensure", "making", "such", "obeying", "with", "never", "without"];
 /// Words a size rule may use besides the size, place and grammar words ("obeying the rule that
@@ -480,13 +506,19 @@ impl<'a> Vocab<'a> {
             let gerund_on_object = w.ends_with("ing")
                 && !prev_is_np
                 && self.action(w).is_some()
-                && here(1).is_some_and(|n| PRONOUNS.contains(&n) || DETERMINERS.contains(&n));
+                && (here(1).is_some_and(|n| PRONOUNS.contains(&n) || DETERMINERS.contains(&n))
+                    // "the cucumber still needs cutting": what is needed.
+                    || out.last().is_some_and(|t| matches!(t.text.as_str(), "need" | "needs" | "want" | "wants")));
             let kind = if w.len() == 1 && ",.;:!?".contains(w.as_str()) {
                 Kind::Punct(w.chars().next().expect("one char"))
             } else if c == "from" {
                 Kind::From
-            } else if c == "to" && here(1) == Some("be") {
-                // "needs to be sliced": no place.
+            } else if c == "to"
+                && here(1).is_some_and(|n| {
+                    n == "be" || (!self.is_noun(n) && (self.action(n).is_some() || PLACE_VERBS.contains(&n)))
+                })
+            {
+                // "needs to be sliced", "you only need to slice the tomato": no place.
                 Kind::Filler
             } else if w == "&" || CONJ.contains(&c.as_str()) {
                 Kind::Conj
@@ -533,6 +565,21 @@ impl<'a> Vocab<'a> {
                     || (here(1).is_some_and(|n| PRONOUNS.contains(&n)) && here(2) == Some("and")))
             {
                 // "both the carrot and the cucumber": the list says how many.
+                Kind::Filler
+            } else if matches!(c.as_str(), "one" | "ones")
+                && out.last().is_some_and(|t| matches!(t.kind, Kind::Det { all: true }))
+            {
+                // "each one", "every one of them": the objects just named.
+                Kind::Pronoun
+            } else if c == "both"
+                && out
+                    .iter()
+                    .rev()
+                    .find(|t| t.kind != Kind::Filler)
+                    .is_some_and(|t| matches!(t.kind, Kind::Noun { .. }))
+                && here(1).is_none_or(|n| !self.starts_np(n))
+            {
+                // "the carrot and the tomato both need slicing": floated, the list says it.
                 Kind::Filler
             } else if (c == "both" && here(1).is_some_and(|n| !self.starts_np(n)))
                 || (c == "which" && out.last().is_some_and(|t| t.kind == Kind::Punct(',')) && {
