@@ -129,10 +129,21 @@ fn split_rule(toks: &[Tok], stacks: bool) -> (&[Tok], &[Tok]) {
     // "and no disk may ever sit on a smaller one": a negated subject before a size.
     let negated =
         toks.iter().enumerate().position(|(i, t)| stacks && t.text == "no" && toks[i + 1..].iter().any(sized));
-    let Some(mut at) = word.into_iter().chain(size).chain(negated).min() else { return (toks, &toks[..0]) };
+    // "following the usual rules", "in order of size": a rule named, not told.
+    let named = toks.iter().position(|t| {
+        stacks
+            && (matches!(t.text.as_str(), "following" | "obeying" | "respecting" | "observing")
+                || (matches!(t.text.as_str(), "size" | "sizes") && t.kind == Kind::Unknown))
+    });
+    let Some(mut at) = word.into_iter().chain(size).chain(negated).chain(named).min() else {
+        return (toks, &toks[..0]);
+    };
     while at > 0
         && (matches!(toks[at - 1].kind, Kind::Det { .. } | Kind::Conj | Kind::Punct(','))
-            || matches!(toks[at - 1].text.as_str(), "always" | "but"))
+            || matches!(
+                toks[at - 1].text.as_str(),
+                "always" | "but" | "in" | "of" | "order" | "by" | "according" | "to"
+            ))
     {
         at -= 1;
     }
@@ -356,18 +367,30 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 // "then the cucumber": the last clause's verb or place again.
                 let new_objects = els.iter().all(|e| !matches!(e, El::Np(n) if n.pronoun));
                 if place_verb.is_none() && new_objects && clause.first().is_some_and(|t| t.kind == Kind::Then) {
-                    match &frame {
+                    // "cut the carrot, then the tomato, and put them ...": one group with the
+                    // clause before, for what follows.
+                    let before = reader.r.last.clone();
+                    let done = match &frame {
                         Frame::Action(a, v) => {
                             reader.action(*a, &els, v)?;
-                            continue;
+                            true
                         }
                         Frame::Place(tail) => {
                             let mut with_place = els.clone();
                             with_place.extend(tail.iter().cloned());
                             reader.relation(&with_place, None)?;
-                            continue;
+                            true
                         }
-                        Frame::None => {}
+                        Frame::None => false,
+                    };
+                    if done {
+                        let added = std::mem::replace(&mut reader.r.last, before);
+                        for i in added {
+                            if !reader.r.last.contains(&i) {
+                                reader.r.last.push(i);
+                            }
+                        }
+                        continue;
                     }
                 }
             }
@@ -416,6 +439,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     }
     lists.check()?;
     reader.settle_locatives(&locatives)?;
+    reader.one_place_each()?;
     if reader.out.atoms.is_empty() {
         return Err(err(GoalErrorKind::NoGoal, None, None, format!("no goal in `{}`", instruction.trim())));
     }

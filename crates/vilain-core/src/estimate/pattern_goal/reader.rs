@@ -91,6 +91,43 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// An object goes to one place, and on a stack one thing sits on another: "move the disks to
+    /// the third peg, then the green disk to peg 2" asks for both, which cannot hold together.
+    pub(super) fn one_place_each(&self) -> Result<(), GoalError> {
+        for rel in &self.g.relations {
+            let Some(pred) = rel.emit.trim().strip_prefix('(').and_then(|t| t.split_whitespace().next()) else {
+                continue;
+            };
+            let shape: Vec<&str> = rel.emit.trim_matches(|c| c == '(' || c == ')').split_whitespace().collect();
+            let (Some(xi), Some(yi)) = (shape.iter().position(|w| *w == "?x"), shape.iter().position(|w| *w == "?y"))
+            else {
+                continue;
+            };
+            let pairs: Vec<(&str, &str)> = self
+                .out
+                .atoms
+                .iter()
+                .map(|a| a.trim_matches(|c| c == '(' || c == ')').split_whitespace().collect::<Vec<_>>())
+                .filter(|w| w.len() == shape.len() && w[0] == pred.to_ascii_lowercase())
+                .map(|w| (w[xi], w[yi]))
+                .collect();
+            let stacked = rel.chain || rel.stack.is_some();
+            for (k, (x, y)) in pairs.iter().enumerate() {
+                let clash =
+                    pairs[k + 1..].iter().find(|(x2, y2)| (x2 == x && y2 != y) || (stacked && y2 == y && x2 != x));
+                if let Some((x2, y2)) = clash {
+                    return Err(err(
+                        GoalErrorKind::Contradiction,
+                        None,
+                        Some(x),
+                        format!("the goal asks for ({pred} {x} {y}) and ({pred} {x2} {y2}), which cannot both hold"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// "take the tomato": the objects, for a pronoun or an omitted object after it; no goal.
     pub(super) fn introduce(&mut self, els: &[El]) -> Result<(), GoalError> {
         let mut kinds: Vec<&str> = self.g.relations.iter().map(|r| r.x.as_str()).collect();

@@ -40,7 +40,13 @@ impl Reader<'_> {
                 matches!(t.kind, Kind::End(_))
                     || (t.text != "up" && (in_set(t, DOWN) || in_set(t, UP) || in_set(t, ON)))
             });
+            let said = |w: &[&str]| part.iter().any(|t| w.contains(&t.text.as_str()));
             let (s, p) = match (size, place) {
+                // "following the usual rules", "in order of size": the domain's own order, named.
+                (None, None) if said(&["rule", "rules", "size", "sizes"]) && !said(NEGATION) => {
+                    understood += 1;
+                    continue;
+                }
                 (None, None) => continue,
                 (Some(s), Some(p)) => (s, p),
                 _ => return Err(unread()),

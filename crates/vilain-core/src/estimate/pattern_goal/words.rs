@@ -100,6 +100,11 @@ pub(super) const FILLERS: &[&str] = &[
     "quickly",
     "given",
     "still",
+    // "pre-sliced", "sliced earlier": already, said otherwise.
+    "pre",
+    "earlier",
+    "previously",
+    "beforehand",
     "done",
     // "when you're done", with the apostrophe dropped by the lexer.
     "youre",
@@ -173,6 +178,18 @@ pub(super) const RULE_WORDS: &[&str] = &[
     "order",
     "size",
     "sizes",
+    "usual",
+    "standard",
+    "normal",
+    "classic",
+    "regular",
+    "hanoi",
+    "game",
+    "puzzle",
+    "of",
+    "by",
+    "according",
+    "their",
     "letting",
     "let",
     "lets",
@@ -566,6 +583,9 @@ impl<'a> Vocab<'a> {
             {
                 // "both the carrot and the cucumber": the list says how many.
                 Kind::Filler
+            } else if matches!(c.as_str(), "where") && out.last().is_some_and(|t| t.kind == Kind::Collective) {
+                // "a stack where pink is on red": what the stack is, said next.
+                Kind::Then
             } else if matches!(c.as_str(), "one" | "ones")
                 && out.last().is_some_and(|t| matches!(t.kind, Kind::Det { all: true }))
             {
