@@ -16,8 +16,9 @@ tests/models/test_color_fit.py) fails when the shipped file differs from what th
 
 How a prototype is fitted (deterministic: no random draw anywhere):
 1. Each calibration image is white-balanced on its background as the detector does it
-   (`color_detector._white_balance`), and its V scaled so that its 99th percentile is the
-   reference value: the median of that percentile over the calibration images.
+   (`color_detector._white_balance`, with the table's hand-set `tint_offset`), and its V scaled
+   so that its 99th percentile is the reference value: the median of that percentile over the
+   calibration images.
 2. Each annotated box whose phrase names a colour (a colour word, or a thing of the table such as
    `carrot`) gives one sample: the median HSV of the colourful pixels (chroma over the detector's
    floor) in the box's core (its middle 40% across and down), when at least half the core is
@@ -31,6 +32,20 @@ How a prototype is fitted (deterministic: no random draw anywhere):
    samples. A sample alone in its group that lies that close to a sample of another colour is
    that colour (a box on another object: a peg's core covered by a disk, a box annotated on the
    wrong block) and is left out.
+4. White has no prototype but a rule (`[white]`): from the core of each annotated box whose
+   phrase names white (cooking's bowl), the 90th percentile of its saturation and the median
+   value of its brighter half (the lit face). A white pixel has a saturation at most
+   `WHITE_SAT_MARGIN` times the first (medians over the samples) and a value at least
+   `WHITE_VALUE_FRACTION` times the second (`min_value`), and is among the image's
+   `top_fraction` brightest pixels: the median over the white samples' images of the part of
+   the image that `min_value` leaves (a rank, which exposure, contrast and gamma do not move).
+   `WHITE_SHADE` is written as chosen by hand.
+5. A thing seen by a part of it (`REACH`: the knife, by its wooden handle) has a `[reach]`:
+   with the table fitted so far, the detector finds the part in each calibration image that
+   has the thing annotated, and `along` is how many part lengths the annotated box reaches beyond
+   it along the part's long side, `across` how many times the part's width it is across it
+   (medians, the way `color_detector._reach` grows a box). Those boxes give no colour sample:
+   their core is the part without colour (the blade).
 """
 
 from __future__ import annotations
@@ -54,6 +69,17 @@ FITTED_MARK = (
 # hue/sat/val scales) is the same colour seen again (odd images' disk samples of one colour lie
 # within 0.6 of each other; lime and dark green disks, 1.9 apart, stay two prototypes).
 MERGE_DISTANCE = 1.0
+# Chosen by hand on the calibration half. The bowl's core pixels have a saturation of 30 or less
+# at their 90th percentile (after the white balance; 60 or more is a cream or pale wood, cooking's
+# knife handle at 80); its lit face has a value of 170 to 180, the grey table and steel of the
+# cell 110 to 150: three quarters of the lit face's value keeps the bowl and drops most of them.
+# Its side in shade is at 90 to 130, the black counter under it at 20 to 40: 0.4 of the lit
+# face's value lies between.
+WHITE_SAT_MARGIN = 1.5
+WHITE_VALUE_FRACTION = 0.75
+WHITE_SHADE = 0.4
+# Things found by a part of them, whose box reaches beyond it (see step 5).
+REACH = ("knife",)
 VERBOSE = False  # print every sample (to stderr)
 CORE = 0.3  # the core leaves this fraction of the box out on each side
 
@@ -67,13 +93,13 @@ def _detector_module():  # type: ignore[no-untyped-def]
     return color_detector
 
 
-def _balanced(cd, path: Path):  # type: ignore[no-untyped-def]
+def _balanced(cd, path: Path, tint: float):  # type: ignore[no-untyped-def]
     """The image's HSV after the detector's white balance, and its V's 99th percentile."""
     import cv2
 
     rgb = cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB)
     hsv0 = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-    hsv = np.asarray(cv2.cvtColor(cd._white_balance(rgb, hsv0), cv2.COLOR_RGB2HSV), dtype=np.uint8)
+    hsv = np.asarray(cv2.cvtColor(cd._white_balance(rgb, hsv0, tint), cv2.COLOR_RGB2HSV), dtype=np.uint8)
     return hsv, max(cd._percentile99(hsv, 2), 1.0)
 
 
@@ -134,19 +160,27 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
     table = cd.ColorTable.from_toml(TABLE.read_text(encoding="utf-8").split(FITTED_MARK)[0])
     px = table.pixel
     images = [(d, i) for d in domains for i in problems]
-    balanced = {k: _balanced(cd, DATA / k[0] / "observations" / f"problem{k[1]}.jpg") for k in images}
+    tint = px.get("tint_offset", float("inf"))
+    balanced = {k: _balanced(cd, DATA / k[0] / "observations" / f"problem{k[1]}.jpg", tint) for k in images}
     reference = float(np.median([p99 for _, p99 in balanced.values()]))
     samples: dict[str, list[tuple[float, float, float]]] = {}
+    white: list[tuple[float, float]] = []
+    whites = []  # the images of the white samples
     for d, i in images:
         hsv, p99 = balanced[(d, i)]
         chroma = cd._chroma(hsv)
         colourful = chroma >= max(px["min_chroma"], px["chroma_over_median"] * cd._median(chroma))
         boxes = json.loads((DATA / d / "annotated_bboxes" / f"problem{i}.json").read_text())
-        named = [(v["bbox"], table.parse(v["phrase"])[0]) for v in boxes.values()]
-        for box, color in named:
-            if color is None:
+        parsed = [(v["bbox"], *table.parse_thing(v["phrase"])) for v in boxes.values()]
+        named = [(b, c) for b, c, _, _ in parsed]
+        for box, color, _, thing in parsed:
+            if color is None or (thing is not None and thing.name in REACH):
                 continue
             if any(o is not box and c is not None and _inside(box, o) >= 0.5 for o, c in named):
+                continue
+            if color == cd.WHITE:
+                white.append(_white_sample(hsv, box, reference / p99))
+                whites.append((hsv, p99))
                 continue
             pix = _sample(hsv, colourful, box)
             if pix is None or len(pix) == 0:
@@ -171,7 +205,83 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
         )
         if protos:
             colors[color] = (protos, len(samples[color]))
-    return {"reference_value": round(reference, 1), "colors": colors}
+    fitted: dict[str, object] = {"reference_value": round(reference, 1), "colors": colors}
+    if white:
+        min_value = round(WHITE_VALUE_FRACTION * float(np.median([w[1] for w in white])))
+        # The part of each image at least that bright (V normalised as the detector does).
+        tops = [
+            float((np.minimum(hsv[:, :, 2].astype(np.float64) * reference / p99, 255.0) >= min_value).mean())
+            for hsv, p99 in whites
+        ]
+        fitted["white"] = {
+            "max_sat": round(WHITE_SAT_MARGIN * float(np.median([w[0] for w in white]))),
+            "min_value": min_value,
+            "top_fraction": round(float(np.median(tops)), 3),
+            "shade": WHITE_SHADE,
+            "samples": len(white),
+        }
+    fitted["reach"] = _fit_reach(cd, fitted, images)
+    return fitted
+
+
+def _knowledge_phrases(domain: str) -> list[str]:
+    try:
+        from vilain.models.phrases import knowledge_phrases
+    except ImportError:
+        sys.path.insert(0, str(ROOT / "python"))
+        from vilain.models.phrases import knowledge_phrases
+    return knowledge_phrases(ROOT / "knowledge" / f"{domain}.toml")
+
+
+def _white_sample(hsv, box: list[float], gain: float) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    """(90th percentile of S, median normalised V of the brighter half) of a box's core."""
+    x1, y1, x2, y2 = _core(box)
+    core = hsv[max(y1, 0) : y2, max(x1, 0) : x2].reshape(-1, 3).astype(np.float64)
+    value = np.minimum(core[:, 2] * gain, 255.0)
+    lit = value[value >= np.median(value)]
+    return float(np.percentile(core[:, 1], 90)), float(np.median(lit))
+
+
+Reach = dict[str, tuple[float, float, int]]
+
+
+def _fit_reach(cd, fitted: dict[str, object], images: list[tuple[str, int]]) -> Reach:  # type: ignore[no-untyped-def]
+    """{thing: (along, across, samples)}: step 5 of the module's docstring."""
+    import cv2
+
+    shipped = TABLE.read_text(encoding="utf-8").split(FITTED_MARK)[0]
+    partial = dict(fitted, reach={})
+    table = cd.ColorTable.from_toml(shipped + "\n" + render(partial))
+    det = cd.ColorDetector(table)
+    out: Reach = {}
+    for name in REACH:
+        along, across = [], []
+        for d, i in images:
+            boxes = json.loads((DATA / d / "annotated_bboxes" / f"problem{i}.json").read_text())
+            for v in boxes.values():
+                thing = table.parse_thing(v["phrase"])[2]
+                if thing is None or thing.name != name:
+                    continue
+                img = cv2.imread(str(DATA / d / "observations" / f"problem{i}.jpg"))
+                # The domain's knowledge file's phrases, as the detector is given them: which
+                # colours are in play decides which pixels are the part's.
+                phrases = _knowledge_phrases(d)
+                found = [f for f in det.detect(img, phrases, color_order="bgr") if f.phrase == v["phrase"]]
+                ax1, ay1, ax2, ay2 = v["bbox"]
+                if len(found) != 1 or _inside(list(found[0].box), v["bbox"]) < 0.5:
+                    continue  # not found, or not the part of this box
+                px1, py1, px2, py2 = found[0].box
+                if px2 - px1 >= py2 - py1:  # the part's long side is across the image
+                    along.append(((ax2 - ax1) - (px2 - px1)) / (px2 - px1))
+                    across.append((ay2 - ay1) / (py2 - py1))
+                else:
+                    along.append(((ay2 - ay1) - (py2 - py1)) / (py2 - py1))
+                    across.append((ax2 - ax1) / (px2 - px1))
+                if VERBOSE:
+                    print(name, d, i, found[0].box, v["bbox"], file=sys.stderr)
+        if along:
+            out[name] = (round(float(np.median(along)), 2), round(float(np.median(across)), 2), len(along))
+    return out
 
 
 def _circular_median(hue: np.ndarray) -> float:
@@ -236,6 +346,30 @@ def render(fitted: dict[str, object]) -> str:
             f"# {n} samples",
             f"prototypes = {json.dumps(protos).replace('],[', '], [')}",
         ]
+    white = fitted.get("white")
+    if isinstance(white, dict):
+        lines += [
+            "",
+            "[white]",
+            f"# {white['samples']} samples. A white pixel: saturation at most `max_sat`, normalised value at",
+            "# least `min_value`, and among the image's `top_fraction` brightest (the median part of a",
+            "# calibration image that `min_value` leaves); a white object's shaded side: `shade` times its",
+            "# lit face's value (by hand).",
+            f"max_sat = {white['max_sat']}",
+            f"min_value = {white['min_value']}",
+            f"top_fraction = {white['top_fraction']}",
+            f"shade = {white['shade']}",
+        ]
+    reach = fitted.get("reach")
+    if isinstance(reach, dict):
+        for name, (along, across, n) in reach.items():
+            lines += [
+                "",
+                f"[reach.{name}]",
+                f"# {n} samples: the annotated box against the part the detector finds.",
+                f"along = {along}",
+                f"across = {across}",
+            ]
     return "\n".join(lines) + "\n"
 
 

@@ -63,12 +63,15 @@ def test_prodg_images_meet_the_goals() -> None:
 # independent source: the copies come from the images the detector was fitted on (see the module
 # docstring), so they show how its output moves with each change, not how it does on new
 # photos. A change of the detector that moves a value updates the table, with the reason.
+# jpeg: hanoi7 (a ten-disk tower) went wrong with the two-pass white balance (issue 20, for a
+# cool light on cooking's knife handle): at JPEG quality 35 its second green disk takes in the
+# lowest rows of the yellow disk above it.
 CHANGED_COPIES = {
     "darker": (86, 86, 86, ["blocksworld7", "blocksworld8"]),
     "brighter": (86, 87, 86, ["blocksworld8", "hanoi7"]),
     "gamma": (85, 86, 86, ["blocksworld7", "hanoi3"]),
     "blur": (85, 86, 86, ["blocksworld8", "hanoi8"]),
-    "jpeg": (86, 86, 86, ["blocksworld8"]),
+    "jpeg": (85, 86, 86, ["blocksworld8", "hanoi7"]),
     "larger": (86, 86, 86, ["blocksworld8"]),
     "smaller": (86, 86, 86, []),
     "warm": (86, 86, 86, []),

@@ -15,6 +15,14 @@ works on other photo sizes and lighting. Objects that stack (disks) have their l
 edges read to a fraction of a pixel at their widest rows, and a tower's near-equal widths are
 ordered by its stacking (a legal tower is larger below: `_larger_below`). A thing's word
 (`carrot`) names its colour and shape through the table's `[thing]` entries.
+
+White has no hue: where a phrase names it, a white pixel is a bright one of little saturation
+(`[white]`), and a white object's box takes in its side in shade below its lit top. A shape
+marked `one` (a bowl, a knife's handle) is one object per scene: the best region of those that
+fit is kept. A thing with a `[reach]` is seen by one part of it (a knife by its wooden handle;
+its steel blade has no colour to find it by) and its box reaches beyond that part. A thing with
+`pieces` may lie cut up (a sliced cucumber): its pieces together are one box when no region has
+its shape.
 """
 
 from __future__ import annotations
@@ -45,6 +53,10 @@ rounding: JPEG's colour conversion and the chroma's own. No pixel this grey is e
 pixel (the table's `min_chroma` is far above), so such an image can only give no boxes."""
 
 
+WHITE = "white"
+"""The colour without a hue: `[white]` in color_table.toml says what a white pixel is."""
+
+
 class GrayscaleImageError(ImageError):
     """ColorDetector was given an image without colour: it would find nothing, and says so."""
 
@@ -63,6 +75,8 @@ class Shape:
     max_elongation: float = math.inf
     min_fill: float = 0.0
     max_area: float = 1.0
+    opening: float = 0.0
+    one: bool = False
 
 
 @dataclass(frozen=True)
@@ -73,6 +87,19 @@ class Thing:
     words: tuple[str, ...]
     color: str
     shape: str
+    reach: tuple[float, float] | None = None
+    pieces: float = 0.0
+
+
+@dataclass(frozen=True)
+class White:
+    """The white rule (see color_table.toml's `[white]`): a white object is not a hue but a
+    bright, unsaturated region, lit on top and shaded on its sides."""
+
+    max_sat: float
+    min_value: float
+    shade: float
+    top_fraction: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -85,6 +112,7 @@ class ColorTable:
     shape_words: dict[str, str]
     pixel: dict[str, float]
     things: dict[str, Thing] = field(default_factory=dict)
+    white: White | None = None
 
     @classmethod
     def from_toml(cls, text: str) -> ColorTable:
@@ -114,17 +142,29 @@ class ColorTable:
                 float(entry.get("max_elongation", math.inf)),
                 float(entry.get("min_fill", 0.0)),
                 float(entry.get("max_area", 1.0)),
+                float(entry.get("opening", 0.0)),
+                bool(entry.get("one", False)),
             )
             for w in entry["words"]:
                 shape_words[w] = name
         things: dict[str, Thing] = {}
+        reaches = doc.get("reach", {})
         for name, entry in doc.get("thing", {}).items():
-            thing = Thing(name, tuple(entry["words"]), str(entry["color"]), str(entry["shape"]))
+            r = reaches.get(name)
+            reach = (float(r["along"]), float(r["across"])) if r is not None else None
+            words, color, shape = tuple(entry["words"]), str(entry["color"]), str(entry["shape"])
+            thing = Thing(name, words, color, shape, reach, float(entry.get("pieces", 0.0)))
             for w in thing.words:
                 things[w] = thing
         pixel = {k: float(v) for k, v in doc["pixel"].items()}
         pixel.update({k: float(v) for k, v in doc.get("balance", {}).items()})
-        return cls(colors, color_words, shapes, shape_words, pixel, things)
+        white = None
+        if "white" in doc:
+            wd = doc["white"]
+            white = White(
+                float(wd["max_sat"]), float(wd["min_value"]), float(wd["shade"]), float(wd.get("top_fraction", 1.0))
+            )
+        return cls(colors, color_words, shapes, shape_words, pixel, things, white)
 
     @classmethod
     def default(cls) -> ColorTable:
@@ -133,6 +173,11 @@ class ColorTable:
     def parse(self, phrase: str) -> tuple[str | None, Shape]:
         """The colour and shape a phrase names; the shape is `any` without a shape word. A thing's
         word (`carrot`) names both, unless the phrase names them itself."""
+        color, shape, _ = self.parse_thing(phrase)
+        return color, shape
+
+    def parse_thing(self, phrase: str) -> tuple[str | None, Shape, Thing | None]:
+        """`parse`, and the thing the phrase names (None without a thing's word)."""
         color = None
         shape = None
         thing = None
@@ -146,7 +191,7 @@ class ColorTable:
         if thing is not None:
             color = color or thing.color
             shape = shape or self.shapes[thing.shape]
-        return color, shape or self.shapes["any"]
+        return color, shape or self.shapes["any"], thing
 
 
 class ColorDetector:
@@ -169,8 +214,8 @@ class ColorDetector:
             # A str is a sequence of characters: "green disk" would be read as 10 phrases.
             raise TypeError(f"phrases: expected a list of phrases, got {type(phrases).__name__} {phrases!r}")
         raw = load_rgb(image, color_order)
-        parsed = [(p, *self.table.parse(p)) for p in phrases]
-        colors = sorted({c for _, c, _ in parsed if c is not None})
+        parsed = [(p, *self.table.parse_thing(p)) for p in phrases]
+        colors = sorted({c for _, c, _, _ in parsed if c is not None})
         if not colors:
             return []
         hsv = np.asarray(cv2.cvtColor(raw, cv2.COLOR_RGB2HSV), dtype=np.uint8)
@@ -180,26 +225,33 @@ class ColorDetector:
                 "ColorDetector finds objects by their colour and cannot on it; give it a colour image, "
                 "or use a detector that reads shapes (grounding-dino, owlv2)"
             )
-        rgb = _white_balance(raw, hsv)
+        rgb = _white_balance(raw, hsv, self.table.pixel.get("tint_offset", math.inf))
         h, w = rgb.shape[:2]
-        labels = self._classify(np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8), tuple(colors))
+        balanced = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+        labels = self._classify(balanced, tuple(colors))
+        value = _normalised_value(balanced, self.table.pixel["reference_value"])
         found: list[tuple[Detection, int]] = []
         upright: list[Detection] = []
-        for phrase, color, shape in parsed:
+        for phrase, color, shape, thing in parsed:
             if color is None:
                 continue
             full = labels == colors.index(color) + 1
             # Work on the part of the image where the colour is, with a margin wider than any
             # kernel, so that the morphology gives what it gives on the whole image, faster.
-            x0, y0, x9, y9 = _bounds(full, margin=_odd(0.08 * max(h, w)) + 4)
+            x0, y0, x9, y9 = _bounds(full, margin=_odd(max(0.08, shape.opening) * max(h, w)) + 4)
             if x9 <= x0:
                 continue
             mask = full[y0:y9, x0:x9].astype(np.uint8)
             if shape.vertical:
                 others = ((labels[y0:y9, x0:x9] != 0) & (mask == 0)).astype(np.uint8)
                 boxes = _vertical_boxes(mask, others, shape, (h, w))
+            elif shape.one:
+                crop = (balanced[y0:y9, x0:x9], value[y0:y9, x0:x9])
+                boxes = self._one_box(mask, shape, (h, w), color, thing, crop, (x0, y0))
             else:
                 boxes = _blob_boxes(mask, shape, (h, w), rgb[y0:y9, x0:x9] if shape.stacks else None)
+                if not boxes and thing is not None and thing.pieces > 0:
+                    boxes = _pieces(mask, thing.pieces, (h, w))
             for (x1, y1, x2, y2), score in ((_shift(b, x0, y0), sc) for b, sc in boxes):
                 det = Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), round(score, 4))
                 if shape.vertical:  # behind the others by nature: not a fringe
@@ -207,17 +259,66 @@ class ColorDetector:
                 else:
                     found.append((det, round(score * (x2 - x1) * (y2 - y1))))
         kept = _one_per_place(found, (h, w))
-        return upright + _larger_below(kept, [c for _, c, s in parsed if s.larger_below], self.table)
+        return upright + _larger_below(kept, [c for _, c, s, _ in parsed if s.larger_below], self.table)
+
+    def _one_box(
+        self,
+        mask: U8,
+        shape: Shape,
+        size: tuple[int, int],
+        color: str,
+        thing: Thing | None,
+        crop: tuple[U8, U8],
+        origin: tuple[int, int],
+    ) -> list[BoxScore]:
+        """The one object of a `one` shape (a scene's bowl, its knife): of the regions of the
+        colour that fit the shape, the one with the most pixels of the colour (area times fill)
+        and the nearest to it (the region's median colour against the colour's prototypes: a
+        greyish region that the nearest-colour rule gave the colour is a worse one). A white
+        region then takes in its shaded side (`_shaded_side`); a thing with a `reach` (a knife
+        seen by its handle) grows from the part seen (`_reach`)."""
+        import cv2
+
+        hsv, value = crop
+        m = _open(mask, shape, size)
+        n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+        best: tuple[float, int] | None = None
+        protos = self.table.colors.get(color, ())
+        for i in range(1, n):
+            x, y, bw, bh, area = (int(v) for v in stats[i])
+            piece = lab[y : y + bh, x : x + bw] == i
+            if not _fits(shape, piece, area, size):
+                continue
+            d = 0.0
+            if protos:
+                px = self.table.pixel
+                box_hsv = hsv[y : y + bh, x : x + bw][piece]
+                vv = float(np.median(value[y : y + bh, x : x + bw][piece]))
+                hh, ss = float(np.median(box_hsv[:, 0])), float(np.median(box_hsv[:, 1]))
+                d = min(_hsv_distance((hh, ss, vv), p, px) for p in protos)
+            rank = area * (area / (bw * bh)) * math.exp(-d * d)
+            if best is None or rank > best[0]:
+                best = (rank, i)
+        if best is None:
+            return []
+        i = best[1]
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        box = (x, y, x + bw, y + bh)
+        region = lab == i
+        if color == WHITE and self.table.white is not None:
+            box = _shaded_side(region, hsv[:, :, 1], value, box, self.table.white)
+        fill = area / (bw * bh)
+        if thing is not None and thing.reach is not None:
+            out = _reach(box, thing.reach, size, origin)
+            return [(out, min(1.0, fill))]
+        return [((float(box[0]), float(box[1]), float(box[2]), float(box[3])), min(1.0, fill))]
 
     def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
         """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
         px = self.table.pixel
         chroma = _chroma(hsv)
         floor = max(px["min_chroma"], px["chroma_over_median"] * _median(chroma))
-        p99 = max(_percentile99(hsv, 2), 1.0)
-        gain = px["reference_value"] / p99
-        v_lut = np.clip(np.arange(256) * gain, 0, 255).astype(np.uint8)
-        v_norm = cv2_lut(hsv[:, :, 2], v_lut)
+        v_norm = _normalised_value(hsv, px["reference_value"])
         lut = self._luts.get(colors)
         if lut is None:
             lut = self._luts[colors] = _build_class_lut(self.table, colors)
@@ -226,7 +327,158 @@ class ColorDetector:
         index = (hsv[:, :, 0].astype(np.int32) << 12) | sv
         labels = np.take(lut.ravel(), index)
         labels *= chroma >= floor
+        white = self.table.white
+        if WHITE in colors and white is not None:
+            # White is no hue: a bright pixel of little saturation, whatever its chroma (which
+            # can be over the floor: a warm white), when white is in play.
+            labels[(hsv[:, :, 1] <= white.max_sat) & (v_norm >= _white_value(v_norm, white))] = colors.index(WHITE) + 1
         return labels
+
+
+def _white_value(v_norm: U8, white: White) -> float:
+    """The least normalised value of a white pixel: `min_value`, or more where more than
+    `top_fraction` of the image is that bright. The second is the value's rank in the image,
+    which no change of exposure, contrast or gamma moves (where they clip the highlights, as a
+    brighter exposure does, the first would take the greys for white)."""
+    n = v_norm.shape[0] * v_norm.shape[1]
+    ranked = _sorted_at(_histogram(v_norm), min(n - 1, max(0, round((1 - white.top_fraction) * n))))
+    return max(white.min_value, float(ranked))
+
+
+def _normalised_value(hsv: U8, reference: float) -> U8:
+    """V scaled so that its 99th percentile is `reference`: a darker or brighter photo of a
+    scene gives the same values."""
+    gain = reference / max(_percentile99(hsv, 2), 1.0)
+    return cv2_lut(hsv[:, :, 2], np.clip(np.arange(256) * gain, 0, 255).astype(np.uint8))
+
+
+def _hsv_distance(a: tuple[float, float, float], b: tuple[float, float, float], px: dict[str, float]) -> float:
+    """The detector's distance between two colours (H, S, normalised V), in units of the table's
+    scales: what `_build_class_lut` takes the nearest prototype by."""
+    dh = abs(a[0] - b[0])
+    dh = min(dh, 180 - dh)
+    return math.sqrt(
+        (dh / px["hue_scale"]) ** 2 + ((a[1] - b[1]) / px["sat_scale"]) ** 2 + ((a[2] - b[2]) / px["val_scale"]) ** 2
+    )
+
+
+def _open(mask: U8, shape: Shape, size: tuple[int, int]) -> U8:
+    """The mask cleaned for a shape: a shape with an `opening` (a fraction of the image's smaller
+    side) is opened with a disk that wide, which cuts a compact object (a tomato, a bowl) from
+    the thin fringes of its colour that touch it; else `_clean`'s light opening and closing."""
+    import cv2
+
+    if shape.opening <= 0:
+        return _clean(mask, size)
+    k = _odd(shape.opening * min(size))
+    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
+    return np.asarray(cv2.morphologyEx(mask, cv2.MORPH_OPEN, disk), dtype=np.uint8)
+
+
+def _fits(shape: Shape, piece: npt.NDArray[np.bool_], area: int, size: tuple[int, int]) -> bool:
+    """Whether a region (`piece`: its mask over its box) has the shape's size and form."""
+    import cv2
+
+    h, w = size
+    ph, pw = piece.shape
+    if area < shape.min_area * h * w or area > shape.max_area * h * w:
+        return False
+    if not shape.min_aspect <= pw / ph <= shape.max_aspect or area < shape.min_fill * pw * ph:
+        return False
+    if shape.min_elongation > 0 or math.isfinite(shape.max_elongation):
+        (_, _), (rw, rh), _ = cv2.minAreaRect(cv2.findNonZero(piece.astype(np.uint8)))
+        elong = max(rw, rh) / max(min(rw, rh), 1.0)
+        if not shape.min_elongation <= elong <= shape.max_elongation:
+            return False
+    return True
+
+
+def _pieces(mask: U8, min_piece: float, size: tuple[int, int]) -> list[BoxScore]:
+    """A thing cut up (a sliced cucumber) when no region of its colour has its shape: its pieces,
+    two or more regions of the colour of at least `min_piece` of the image each, lying together
+    (each within its own size of another: single linkage), as one box. The group with the most
+    pixels is the thing."""
+    import cv2
+
+    h, w = size
+    n, _, stats, _ = cv2.connectedComponentsWithStats(_clean(mask, size), connectivity=8)
+    parts = [tuple(int(v) for v in stats[i]) for i in range(1, n) if stats[i][4] >= min_piece * h * w]
+    group = list(range(len(parts)))
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i, (xi, yi, wi, hi, _) in enumerate(parts):
+        for j in range(i):
+            xj, yj, wj, hj, _ = parts[j]
+            gap = max(max(xi, xj) - min(xi + wi, xj + wj), max(yi, yj) - min(yi + hi, yj + hj))
+            if gap <= max(wi, hi, wj, hj):
+                group[root(i)] = root(j)
+    groups: dict[int, list[int]] = {}
+    for i in range(len(parts)):
+        groups.setdefault(root(i), []).append(i)
+    best = max((g for g in groups.values() if len(g) >= 2), key=lambda g: sum(parts[i][4] for i in g), default=None)
+    if best is None:
+        return []
+    x1 = min(parts[i][0] for i in best)
+    y1 = min(parts[i][1] for i in best)
+    x2 = max(parts[i][0] + parts[i][2] for i in best)
+    y2 = max(parts[i][1] + parts[i][3] for i in best)
+    area = sum(parts[i][4] for i in best)
+    return [((float(x1), float(y1), float(x2), float(y2)), min(1.0, area / ((x2 - x1) * (y2 - y1))))]
+
+
+def _shaded_side(
+    region: npt.NDArray[np.bool_], sat: U8, value: U8, box: tuple[int, int, int, int], white: White
+) -> tuple[int, int, int, int]:
+    """A white object is lit from above: its top (a bowl's rim and inside) is what the white
+    rule finds, its side below is as unsaturated but in shade. The box grows down over the
+    unsaturated pixels under the region, in its columns, that are at least `shade` times as
+    bright as the region (its median), connected to it: a dark support (a black counter) stops
+    it."""
+    import cv2
+
+    x1, y1, x2, y2 = box
+    floor = white.shade * float(np.median(value[region]))
+    grow = ((sat[y1:, x1:x2] <= white.max_sat) & (value[y1:, x1:x2] >= floor)) | region[y1:, x1:x2]
+    _, lab = cv2.connectedComponents(grow.astype(np.uint8), connectivity=8)
+    ids = np.unique(lab[region[y1:, x1:x2]])
+    rows = np.flatnonzero(np.isin(lab, ids[ids > 0]).any(axis=1))
+    if rows.size == 0:
+        return box
+    return (x1, y1, x2, max(y2, y1 + int(rows[-1]) + 1))
+
+
+def _reach(
+    box: tuple[int, int, int, int], reach: tuple[float, float], size: tuple[int, int], origin: tuple[int, int]
+) -> tuple[float, float, float, float]:
+    """The box of a thing seen by one part of it (a knife by its wooden handle: the steel blade
+    has no colour to find it by against a dark wall, or a steel one): the part's box, made
+    `along` of its lengths longer along its long side and `across` times as wide across it,
+    about its centre. The rest lies on the side of the part with the more room in the image (a
+    handle at the image's edge has its blade inward). `origin` is where the crop that `box` is
+    in lies in the image. scripts/fit_color_table.py fits `reach` with this same reading."""
+    h, w = size
+    along, across = reach
+    x1, y1, x2, y2 = (float(v) for v in box)
+    ox, oy = origin
+    if x2 - x1 >= y2 - y1:
+        half, cy = (y2 - y1) * across / 2, (y1 + y2) / 2
+        if x1 + ox >= w - (x2 + ox):  # more room on the left
+            x1 -= along * (x2 - x1)
+        else:
+            x2 += along * (x2 - x1)
+        y1, y2 = cy - half, cy + half
+    else:
+        half, cx = (x2 - x1) * across / 2, (x1 + x2) / 2
+        if y1 + oy >= h - (y2 + oy):  # more room above
+            y1 -= along * (y2 - y1)
+        else:
+            y2 += along * (y2 - y1)
+        x1, x2 = cx - half, cx + half
+    return (max(x1, -ox), max(y1, -oy), min(x2, w - ox), min(y2, h - oy))
 
 
 def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
@@ -235,25 +487,45 @@ def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
     return np.asarray(cv2.LUT(channel, table), dtype=np.uint8)
 
 
-def _white_balance(rgb: U8, hsv: U8) -> U8:
-    """Scales the channels so that the background (the least colourful half of the image) is
-    grey: a warmer or cooler light then leaves the objects' hues where the table has them.
-    `hsv` is `rgb` in HSV."""
+def _white_balance(rgb: U8, hsv: U8, tint: float = math.inf, passes: int = 2) -> U8:
+    """Maps the channels so that the background (the least colourful half of the image) is grey:
+    a warmer or cooler light, or a tinted background, then leaves the objects' hues where the
+    table has them. Two parts, per channel. An offset: the colour of the background's darkest
+    tenth (by V), taken off when one channel's is `tint` or more from their mean. A light's cast scales
+    every level and leaves black nearly black; a tint laid over the background (a coloured cloth,
+    coloured light on it alone) adds to every level, and a scaling fitted to it would carry the
+    tint, multiplied, onto the objects that do not have it. Then a gain, which makes the rest of
+    the background's mean grey (a light's cast). `hsv` is `rgb` in HSV. Which pixels are the
+    least colourful depends on the cast itself (a cool light makes the bluish greys the
+    colourful ones), so the background is chosen again on the balanced image and both refitted:
+    `passes` rounds, one table for the result."""
     import cv2
 
-    chroma = _chroma(hsv)
-    background = (chroma <= _median(chroma)).view(np.uint8)
-    count = int(np.count_nonzero(background))
-    if count < 16:
-        return rgb
-    # The background's channel sums, exact: cv2.mean's average times the count, rounded (an
-    # integer sum below 2**53 is what numpy's float64 mean of the same pixels divides by it).
-    sums = np.rint(np.asarray(cv2.mean(rgb, mask=background)[:3]) * count)
-    means = sums / count + 1.0
-    gains = np.clip(means.mean() / means, 0.6, 1.6)
-    # One three-channel table: cv2.LUT maps each channel through its own column.
-    lut = np.stack([np.clip(np.arange(256) * g, 0, 255).astype(np.uint8) for g in gains], axis=1)
-    return np.asarray(cv2.LUT(rgb, lut.reshape(1, 256, 3)), dtype=np.uint8)
+    out = rgb
+    for k in range(passes):
+        if k > 0:
+            hsv = np.asarray(cv2.cvtColor(out, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+        chroma = _chroma(hsv)
+        background = (chroma <= _median(chroma)).view(np.uint8)
+        count = int(np.count_nonzero(background))
+        if count < 16:
+            break
+        # The darkest tenth by V (of a grey pixel, its level), read off the histogram of the
+        # background's; the means by cv2.mean over a mask, without copying the pixels out.
+        hist = cv2.calcHist([hsv], [2], background, [256], [0, 256]).ravel().astype(np.int64)
+        dark = background & (hsv[:, :, 2] <= _sorted_at(hist, count // 10)).view(np.uint8)
+        dark_mean = np.asarray(cv2.mean(rgb, mask=dark)[:3])
+        offsets = dark_mean - dark_mean.mean()
+        if float(np.abs(offsets).max()) < tint:
+            offsets[:] = 0.0
+        means = np.asarray(cv2.mean(rgb, mask=background)[:3]) - offsets + 1.0
+        gains = np.clip(means.mean() / means, 0.6, 1.6)
+        # One three-channel table: cv2.LUT maps each channel through its own column.
+        lut = np.stack(
+            [np.clip((np.arange(256) - o) * g, 0, 255).astype(np.uint8) for o, g in zip(offsets, gains)], axis=1
+        )
+        out = np.asarray(cv2.LUT(rgb, lut.reshape(1, 256, 3)), dtype=np.uint8)
+    return out
 
 
 def _chroma(hsv: U8) -> U8:
@@ -307,7 +579,7 @@ def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:
     best = np.full((180, 64, 64), np.inf, dtype=np.float32)
     label = np.zeros((180, 64, 64), dtype=np.uint8)
     for i, c in enumerate(colors):
-        for ph, ps, pv in table.colors[c]:
+        for ph, ps, pv in table.colors.get(c, ()):  # white has none: `_classify` finds it
             dh = np.abs(hue - ph)
             dh = np.minimum(dh, 180 - dh)
             d = np.sqrt(
@@ -359,7 +631,7 @@ def _blob_boxes(mask: U8, shape: Shape, size: tuple[int, int], rgb: U8 | None = 
     import cv2
 
     h, w = size
-    n, lab, stats, _ = cv2.connectedComponentsWithStats(_clean(mask, size), connectivity=8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(_open(mask, shape, size), connectivity=8)
     out: list[BoxScore] = []
     for i in range(1, n):
         x, y, bw, bh, area = (int(v) for v in stats[i])
