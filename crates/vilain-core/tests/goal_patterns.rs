@@ -513,12 +513,39 @@ fn lists_floated_quantifiers_and_several_stacks_read_right_or_refuse() {
     let things8 = things(&blocks, "blocksworld", 8);
     // Several stacks in one ordered list: where it splits is not said.
     for (text, word) in [
-        ("Bottom to top, one tower is green, yellow, pink and the other is red, orange, purple.", "other"),
         ("Make two stacks: green, yellow, pink, red, orange, purple from the bottom up.", "stacks"),
+        ("Bottom to top, the towers are green, yellow, pink, red, orange, purple.", "towers"),
     ] {
         let e = read(&blocks, &things8, text).unwrap_err();
         assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::Ambiguous, Some(word)), "`{text}`: {e}");
     }
+    // Each tower after its label ("one tower is ..., and the other is ..."): the split is said,
+    // and the sentence's order holds for both.
+    let g = read(
+        &blocks,
+        &things8,
+        "Bottom to top, one tower is green, yellow, pink and the other is red, orange, purple.",
+    )
+    .unwrap();
+    let want = [
+        "(on yellow_block green_block)",
+        "(on pink_block yellow_block)",
+        "(on orange_block red_block)",
+        "(on purple_block orange_block)",
+    ];
+    assert_eq!(atoms(&g), set(&want), "{g:?}");
+    let things10 = things(&blocks, "blocksworld", 10);
+    for text in [
+        "Make a tower of blue over pink over red and another of yellow over orange over green.",
+        "The first tower, top to bottom: blue, pink, red. The second, top to bottom: yellow, orange, green.",
+        "Build the first tower with red at the bottom, then pink, then blue on top; and the second with green at \
+         the bottom, then orange, then yellow on top.",
+    ] {
+        assert_eq!(atoms(&read(&blocks, &things10, text).unwrap()), truth_goal("blocksworld", 10), "{text}");
+    }
+    // "the other blocks" names blocks, no tower: on the table and on red at once is refused.
+    let e = read(&blocks, &things8, "Put pink on red and the other one on the table.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Contradiction, "{e}");
     // Two lists, each ended by ";", under a heading of two stacks.
     let g = read(
         &blocks,

@@ -217,8 +217,9 @@ fn the_development_set_reads_at_least_nine_in_ten_and_never_wrong() {
 /// refused (goal_patterns.rs tests each structure in sentences of its own), which gave 81 right,
 /// 0 wrong. That fix looked at this set's wrong lines, so it is seen data now: `fresh.tsv` is the
 /// held-out set. The grammar grown after the fresh set's measurement (gapping, relatives, pick-up
-/// verbs, purpose clauses, "on it" in a tower, counts; its refusals were read) gives 97.
-const TEST_RIGHT_PIN: usize = 97;
+/// verbs, purpose clauses, "on it" in a tower, counts, towers after labels; its refusals were
+/// read) gives 101.
+const TEST_RIGHT_PIN: usize = 101;
 
 #[test]
 fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {

@@ -17,7 +17,10 @@
 //!   relative "which" after a comma is the object named last; pick-up verbs ("take the tomato,
 //!   cut it") and headings ("rebuild the stack so that ...") name objects and no goal; a count
 //!   without a noun ("all three") is the objects just named; a place after an action that moves
-//!   nothing ("slice every vegetable on the counter") is where they are (`locative.rs`).
+//!   nothing ("slice every vegetable on the counter") is where they are (`locative.rs`);
+//! - where blocks chain, several towers told in one sentence after labels ("one stack is ...
+//!   and the other is ...", "a tower of ... and another of ...": `lists.rs`); a goal that puts
+//!   an object in two places, or two things on one, is refused as a contradiction.
 //!
 //! "from the first peg" names a source and is no goal; a heading before ":" only contributes an
 //! order. Objects are named by the words of their detector phrase, their PDDL name, their
@@ -26,6 +29,7 @@
 //! options.
 
 mod idioms;
+mod lists;
 mod locative;
 mod phrases;
 mod reader;
@@ -265,6 +269,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     };
     let vocab = Vocab::new(g, things);
     let mut toks = vocab.tokens(instruction);
+    if g.relations.iter().any(|r| r.chain) {
+        toks = lists::split_towers(toks);
+    }
     let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
     if !stacks {
         // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose

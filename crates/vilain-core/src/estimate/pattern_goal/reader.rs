@@ -112,6 +112,21 @@ impl Reader<'_> {
                 .map(|w| (w[xi], w[yi]))
                 .collect();
             let stacked = rel.chain || rel.stack.is_some();
+            // "pink on red, and the blocks on the table": on the table and on red at once.
+            for (x, y) in &pairs {
+                let on_surface = self.g.surfaces.iter().find(|s| self.out.atoms.contains(&fill(&s.emit, x, None)));
+                if let Some(s) = on_surface {
+                    return Err(err(
+                        GoalErrorKind::Contradiction,
+                        None,
+                        Some(x),
+                        format!(
+                            "the goal asks for ({pred} {x} {y}) and {}, which cannot both hold",
+                            fill(&s.emit, x, None)
+                        ),
+                    ));
+                }
+            }
             for (k, (x, y)) in pairs.iter().enumerate() {
                 let clash =
                     pairs[k + 1..].iter().find(|(x2, y2)| (x2 == x && y2 != y) || (stacked && y2 == y && x2 != x));
@@ -372,6 +387,9 @@ impl Reader<'_> {
             if heading && all.is_empty() {
                 continue;
             }
+            // "a tower of blue over pink over red": the group named first is the chain itself.
+            let lead = seg.iter().take_while(|e| matches!(e, El::Np(n) if n.is_group() && !n.pronoun)).count();
+            let seg = if lead > 0 && seg[lead..].iter().any(|e| matches!(e, El::Np(_))) { &seg[lead..] } else { seg };
             let mut items: Vec<usize> = Vec::new();
             let mut reversed_at: Vec<bool> = Vec::new();
             let mut expect_np = true;

@@ -614,8 +614,8 @@ impl<'a> Vocab<'a> {
                 Kind::Det { all: QUANT_ALL.contains(&c.as_str()) }
             } else if PRONOUNS.contains(&c.as_str()) {
                 Kind::Pronoun
-            } else if let Some(o) =
-                ordinal(&c).filter(|_| !(c == "first" && here(1).is_none_or(|n| !self.starts_np(n))))
+            } else if let Some(o) = ordinal(&c)
+                .filter(|_| !(c == "first" && here(1).is_none_or(|n| !self.starts_np(n) && !COLLECTIVE.contains(&n))))
             {
                 Kind::Ordinal(o)
             } else if THEN.contains(&c.as_str()) {
