@@ -663,3 +663,24 @@ fn gapping_relatives_pick_up_verbs_and_purpose_clauses() {
         assert_eq!(atoms(&read(&hanoi, &ts, text).unwrap()), truth_goal("hanoi", 5), "{text}");
     }
 }
+
+/// Readings that would lose part of the task are refused, located: "in slices" with no action
+/// before it asks for one, and "there" is a place said before.
+#[test]
+fn words_that_would_drop_part_of_the_task_are_refused() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 10);
+    for (text, word) in [
+        ("Get the tomato into the bowl in slices.", "slices"),
+        ("Slice the tomato and put it in the bowl. The carrot, already sliced, goes there too.", "there"),
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::UnknownWord, Some(word)), "{text}: {e}");
+    }
+    // Pegs by letter, and "the final peg".
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 1);
+    for text in ["Move the disks from peg A to peg C.", "Move every disk onto the final peg."] {
+        assert_eq!(atoms(&read(&h, &ts, text).unwrap()), truth_goal("hanoi", 1), "{text}");
+    }
+}

@@ -44,7 +44,6 @@ pub(super) const FILLERS: &[&str] = &[
     "ones",
     "only",
     "just",
-    "there",
     "them",
     "it",
     "can",
@@ -100,6 +99,8 @@ pub(super) const FILLERS: &[&str] = &[
     "quickly",
     "given",
     "still",
+    "complete",
+    "together",
     // "pre-sliced", "sliced earlier": already, said otherwise.
     "pre",
     "earlier",
@@ -232,6 +233,18 @@ pub(super) fn ordinal(w: &str) -> Option<Ordinal> {
         "smallest" | "narrowest" => Ordinal::Narrowest,
         _ => return None,
     })
+}
+
+/// "peg a" .. "peg e": a letter after a noun, counted from the left.
+pub(super) fn letter(w: &str) -> Option<usize> {
+    match w {
+        "a" => Some(1),
+        "b" => Some(2),
+        "c" => Some(3),
+        "d" => Some(4),
+        "e" => Some(5),
+        _ => None,
+    }
 }
 
 pub(super) fn number(w: &str) -> Option<usize> {
@@ -551,8 +564,16 @@ impl<'a> Vocab<'a> {
             }) {
                 Kind::Adjective(a)
             } else if let Some(a) = self.result(&c).filter(|_| !self.is_noun(&c)) {
-                // "into slices" only repeats the action.
-                if out.last().is_some_and(|t| matches!(t.text.as_str(), "in" | "into")) && !prev_is_np {
+                // "into slices" only repeats the action; with no action before it in the sentence
+                // ("get the cucumber into the bowl in slices") it asks for one: not read.
+                let acted = out
+                    .iter()
+                    .rev()
+                    .take_while(|t| !matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')))
+                    .any(|t| matches!(t.kind, Kind::Action(_)));
+                if out.last().is_some_and(|t| matches!(t.text.as_str(), "in" | "into")) && !prev_is_np && !acted {
+                    Kind::Unknown
+                } else if out.last().is_some_and(|t| matches!(t.text.as_str(), "in" | "into")) && !prev_is_np {
                     if let Some(t) = out.last_mut() {
                         t.kind = Kind::Filler;
                     }
@@ -610,10 +631,16 @@ impl<'a> Vocab<'a> {
                 })
             {
                 Kind::Pronoun
+            } else if c == "a" && after_noun && here(1).is_none_or(|n| !self.starts_np(n)) {
+                // "from peg A to peg C": a letter, not an article.
+                Kind::Number(1)
             } else if DETERMINERS.contains(&c.as_str()) {
                 Kind::Det { all: QUANT_ALL.contains(&c.as_str()) }
             } else if PRONOUNS.contains(&c.as_str()) {
                 Kind::Pronoun
+            } else if c == "final" && here(1).is_some_and(|n| self.is_noun(&self.canonical(n))) {
+                // "the final peg", though "the final tower" is a heading.
+                Kind::Ordinal(Ordinal::Last)
             } else if let Some(o) = ordinal(&c)
                 .filter(|_| !(c == "first" && here(1).is_none_or(|n| !self.starts_np(n) && !COLLECTIVE.contains(&n))))
             {
@@ -625,6 +652,9 @@ impl<'a> Vocab<'a> {
             } else if let Some(s) = singulars(&c).into_iter().map(|s| self.canonical(&s)).find(|s| self.is_noun(s)) {
                 Kind::Noun { word: s, plural: true }
             } else if let Some(n) = number(&c).filter(|_| after_noun) {
+                Kind::Number(n)
+            } else if let Some(n) = letter(&c).filter(|_| after_noun && here(1).is_none_or(|n| !self.starts_np(n))) {
+                // "peg C": pegs lettered from the left.
                 Kind::Number(n)
             } else if let Some(n) = number(&c).filter(|&n| {
                 // "two towers" counts lists, not objects: a heading, as before.
