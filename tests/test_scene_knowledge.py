@@ -61,3 +61,27 @@ def test_knowledge_from_toml() -> None:
     assert k.phrases == ["red cube"] and k.domain == "d"
     s = vilain.Scene.from_detections([{"phrase": "Red Cube", "bbox": [0, 0, 1, 1]}])
     assert k.objects(s) == [("cube", None, 0)]
+
+
+def test_with_fixtures_puts_the_calibrated_boxes_in_a_detectors_scene() -> None:
+    # What `Interpreter.scene` gives an image, as the CLI's --image does: the detector's boxes
+    # plus knowledge/cooking.toml's four [[fixture]] boxes (fractions of the image, read off the
+    # file by hand: the counter is [0.1, 0.6488, 0.9337, 0.9993]), and a detector box for a
+    # fixed phrase replaced by the fixture's.
+    k = vilain.Knowledge(ROOT / "knowledge" / "cooking.toml")
+    detected = [
+        {"phrase": "red tomato", "bbox": [10, 20, 30, 40], "score": 0.9},
+        {"phrase": "black countertop", "bbox": [0, 0, 5, 5], "score": 0.5},
+    ]
+    scene = k.with_fixtures(vilain.Scene.from_detections(detected, (1000, 500)))
+    boxes = [(d["phrase"], [round(v, 1) for v in d["bbox"]], d.get("source")) for d in scene.detections]
+    assert boxes[0] == ("red tomato", [10.0, 20.0, 30.0, 40.0], None)
+    assert ("black countertop", [100.0, 324.4, 933.7, 499.6], "fixture") in boxes
+    assert [b for b in boxes if b[0] == "black countertop"] == [
+        ("black countertop", [100.0, 324.4, 933.7, 499.6], "fixture")
+    ]
+    assert sum(b[0] == "black robotic gripper" for b in boxes) == 2 and len(boxes) == 5
+    assert {name for name, _, _ in k.objects(scene)} >= {"a_bot", "b_bot", "counter", "cutting_board", "tomato"}
+    # Without an image size a fraction has nothing to scale to: the scene is as it was.
+    bare = vilain.Scene.from_detections(detected)
+    assert k.with_fixtures(bare) == bare

@@ -221,7 +221,8 @@ class Interpreter:
 
     def scene(self, image: ImageLike, *, color_order: Literal["rgb", "bgr"] = "rgb") -> Scene:
         """The detector's scene of an image (a path, an RGB or BGR array, or a PIL image): the
-        knowledge file's phrases, its thresholds, and the image size."""
+        knowledge file's phrases, its thresholds, and the image size, with the file's
+        `[[fixture]]` boxes (as `vilain interpret --image` makes it)."""
         from vilain.models import load_rgb
 
         rgb = load_rgb(image, color_order)
@@ -230,7 +231,7 @@ class Interpreter:
 
             self._detector = ColorDetector()
         found = self._detector.detect(rgb, self.knowledge.phrases, color_order="rgb")
-        return Scene.from_detections(found, (int(rgb.shape[1]), int(rgb.shape[0])))
+        return self.knowledge.with_fixtures(Scene.from_detections(found, (int(rgb.shape[1]), int(rgb.shape[0]))))
 
     def _input(self, scene: SceneLike | ImageLike, color_order: Literal["rgb", "bgr"]) -> Scene:
         if isinstance(scene, Scene):

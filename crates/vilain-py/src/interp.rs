@@ -162,6 +162,16 @@ impl Knowledge {
         })
     }
 
+    /// `scene` with the file's `[[fixture]]` boxes, scaled to its image size and marked
+    /// `source = "fixture"`, in place of the detector's boxes for those phrases: what
+    /// `vilain interpret --image` does with a detector's scene. A scene without an image size
+    /// comes back unchanged (a fixture is a fraction of the image).
+    fn with_fixtures(&self, #[pyo3(from_py_with = scene_arg)] scene: Bound<'_, Scene>) -> Scene {
+        let mut inner = scene.get().inner.clone();
+        inner.add_fixtures(&self.inner.fixtures);
+        Scene { inner }
+    }
+
     fn __repr__(&self) -> String {
         format!("Knowledge(domain={:?}, phrases={:?})", self.inner.domain, self.inner.queries())
     }
