@@ -684,3 +684,13 @@ fn words_that_would_drop_part_of_the_task_are_refused() {
         assert_eq!(atoms(&read(&h, &ts, text).unwrap()), truth_goal("hanoi", 1), "{text}");
     }
 }
+
+/// An ordinal over a phrase naming no kind, where a place may be of several kinds, is refused:
+/// "the third tower" in hanoi once read as the third of the disks and pegs together.
+#[test]
+fn an_ordinal_of_no_kind_over_several_kinds_is_refused() {
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 1);
+    let e = read(&h, &ts, "Move the disks to the third tower.").unwrap_err();
+    assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::Ambiguous, Some("the third tower")), "{e}");
+}

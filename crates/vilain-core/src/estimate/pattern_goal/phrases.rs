@@ -311,6 +311,10 @@ impl Resolver<'_> {
         if np.nouns.is_empty() && !np.collective && !np.all {
             return Err(e(GoalErrorKind::Incomplete, format!("`{}` names no object", np.text)));
         }
+        if np.nouns.is_empty() && np.ordinal.is_some() && class.contains('|') {
+            // "the third tower" in hanoi: third of the disks and pegs together is no place.
+            return Err(e(GoalErrorKind::Ambiguous, format!("`{}` does not say of which kind", np.text)));
+        }
         let c = self.named(np, class)?;
         for objs in &c {
             for &i in objs {

@@ -68,6 +68,7 @@ impl Reader<'_> {
             }
         }
         let mut items = Vec::new();
+        let mut item_of: Vec<usize> = Vec::new();
         for np in &members {
             let parts = self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))?;
             let [o] = parts.concat()[..] else {
@@ -78,7 +79,18 @@ impl Reader<'_> {
                     format!("`{}` in a tower must be one object", np.text),
                 ));
             };
-            items.push(o);
+            // "a stack of green, yellow, red and pink, with green at the bottom": a block named
+            // again is the one named before, and what is said of it is said of that one.
+            match items.iter().position(|&i| i == o) {
+                Some(first) => item_of.push(first),
+                None => {
+                    item_of.push(items.len());
+                    items.push(o);
+                }
+            }
+        }
+        for s in &mut said {
+            s.0 = item_of[s.0];
         }
         let n = items.len();
         let fits = |o: Order| {

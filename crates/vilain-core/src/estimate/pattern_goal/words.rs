@@ -222,11 +222,11 @@ pub(super) enum Ordinal {
 
 pub(super) fn ordinal(w: &str) -> Option<Ordinal> {
     Some(match w {
-        "first" | "leftmost" | "left" | "left-hand" | "left-most" => Ordinal::Nth(1),
-        "second" => Ordinal::Nth(2),
-        "third" => Ordinal::Nth(3),
-        "fourth" => Ordinal::Nth(4),
-        "fifth" => Ordinal::Nth(5),
+        "first" | "1st" | "leftmost" | "left" | "left-hand" | "left-most" => Ordinal::Nth(1),
+        "second" | "2nd" => Ordinal::Nth(2),
+        "third" | "3rd" => Ordinal::Nth(3),
+        "fourth" | "4th" => Ordinal::Nth(4),
+        "fifth" | "5th" => Ordinal::Nth(5),
         "last" | "rightmost" | "right" | "right-hand" | "right-most" => Ordinal::Last,
         "middle" | "center" | "centre" | "central" => Ordinal::Middle,
         "largest" | "biggest" | "widest" => Ordinal::Widest,
