@@ -168,10 +168,15 @@ def test_a_knowledge_str_is_toml_text_as_a_domain_str_is_pddl_text() -> None:
 @pytest.mark.parametrize("bad", [0, -1, 1e-12, 1e20, 1e300, float("nan"), float("inf")])
 def test_time_limits_follow_the_one_rule_and_never_panic(rust_vilain: Path, bad: float) -> None:
     dom, know, _, _ = files("hanoi", 1)
-    with pytest.raises(ValueError, match="time_limit"):
-        vilain.Interpreter(dom, know, time_limit=bad)
+    # At 2f3ca5f, LLM(timeout=1e20) and Interpreter(time_limit=1e20) raised PanicException, which
+    # `except Exception` does not catch (issue 23).
     with pytest.raises(ValueError, match="timeout"):
         vilain.LLM("m", base_url="http://127.0.0.1:9/v1", timeout=bad)
+    llm = vilain.LLM("m", base_url="http://127.0.0.1:9/v1")
+    with pytest.raises(ValueError, match="time_limit"):
+        vilain.Interpreter(dom, know, llm, time_limit=bad)
+    with pytest.raises(ValueError, match="time_limit"):
+        vilain.Interpreter(dom, know, time_limit=bad)
     with pytest.raises(ValueError, match="time_limit"):
         vilain.plan(dom, PRODG / "hanoi" / "problems" / "problem1.pddl", time_limit=bad)
     # The CLI refuses the same values with the same rule.
