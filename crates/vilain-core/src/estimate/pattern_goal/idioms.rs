@@ -38,6 +38,12 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), Kind::Order(*o)));
         }
     }
+    // "pink, green, yellow from the bottom": the list's order, when no place follows.
+    for (p, o) in [(&["from", "the", "bottom"][..], Up), (&["from", "the", "top"], Down)] {
+        if at(p) && not_of(p.len()) {
+            return Some((p.len(), Kind::Order(o)));
+        }
+    }
     let ends: &[(&[&str], End)] = &[
         (&["at", "the", "very", "bottom"], End::Bottom),
         (&["at", "the", "very", "top"], End::Top),

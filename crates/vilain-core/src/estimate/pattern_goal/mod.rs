@@ -412,9 +412,15 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                     let Kind::Action(a) = v.kind else { unreachable!("matched an action") };
                     let at = els.iter().position(|e| matches!(e, El::Rel(..))).expect("has a relation");
                     reader.action(a, &els[..at], v)?;
+                    // The verb before its objects: "slice every vegetable on the counter"; after
+                    // them the place is said of them ("the carrot should be sliced and in the bowl").
+                    let verb_first = els
+                        .iter()
+                        .find_map(|e| if let El::Np(n) = e { Some(n.col) } else { None })
+                        .is_some_and(|c| v.col < c);
                     match &els[at] {
                         // "slice every vegetable on the counter": where they are, not where they go.
-                        El::Rel(_, word, _) if locative::STATIC.contains(&word.as_str()) => {
+                        El::Rel(_, word, _) if verb_first && locative::STATIC.contains(&word.as_str()) => {
                             reader.locative(&els[at..], &mut locatives)?
                         }
                         _ => reader.relation(&els, o)?,
