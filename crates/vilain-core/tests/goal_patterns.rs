@@ -694,3 +694,25 @@ fn an_ordinal_of_no_kind_over_several_kinds_is_refused() {
     let e = read(&h, &ts, "Move the disks to the third tower.").unwrap_err();
     assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::Ambiguous, Some("the third tower")), "{e}");
 }
+
+/// A later clause that places an object again says where it ends up; one clause placing it in
+/// two places, or "leave"/"stay" with a place (where it is now, or where it should stay), is
+/// refused.
+#[test]
+fn a_later_placement_says_where_an_object_ends_up() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 2);
+    let g = read(&d, &ts, "Put the tomato on the cutting board, slice it, then move it into the bowl.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 2), "{g:?}");
+    let e = read(&d, &ts, "Slice the tomato and put it in the bowl, leaving the knife on the counter.").unwrap_err();
+    assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::Ambiguous, Some("leaving")), "{e}");
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 1);
+    let g = read(&h, &ts, "Move the disks to the middle peg and then to the right peg.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    // Two blocks on one: refused.
+    let b = domain("blocksworld");
+    let ts = things(&b, "blocksworld", 1);
+    let e = read(&b, &ts, "Put pink on red. Put yellow on red.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Contradiction, "{e}");
+}

@@ -284,6 +284,8 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         g,
         r: Resolver { things, bags: &vocab.bags, last: Vec::new(), mentioned: Vec::new(), warnings: Vec::new() },
         out: PatternGoal::default(),
+        clause: 0,
+        placed: Vec::new(),
     };
     let mut lists = Lists::default();
     let mut locatives = Vec::new();
@@ -330,6 +332,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         let cls = clauses(body);
         for (ci, clause) in cls.iter().enumerate() {
             let clause = clause.clone();
+            reader.clause += 1;
             let purpose_next = cls
                 .get(ci + 1)
                 .and_then(|c| c.first())
@@ -352,6 +355,22 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 continue;
             }
             let place_verb = clause.iter().find(|t| t.kind == Kind::Place);
+            // "leaving the knife on the counter", "green stays on the table": where a thing is
+            // now, or where it must end up; not guessed.
+            let keeps = |t: &&Tok| {
+                t.kind == Kind::Place
+                    && std::iter::once(t.text.clone())
+                        .chain(words::verb_forms(&t.text))
+                        .any(|w| matches!(w.as_str(), "leave" | "stay" | "remain"))
+            };
+            if let Some(t) = clause.iter().find(keeps).filter(|_| has_rel) {
+                return Err(err(
+                    GoalErrorKind::Ambiguous,
+                    Some(t.col),
+                    Some(&t.text),
+                    format!("`{}` may say where a thing already is or where it should end up: say \"put\"", t.text),
+                ));
+            }
             let only_nps = els.iter().all(|e| matches!(e, El::Np(n) if n.post.is_empty()) || matches!(e, El::Conj));
             if verb.is_none() && !has_rel && order.is_none() && only_nps {
                 if let Some(p) = place_verb {

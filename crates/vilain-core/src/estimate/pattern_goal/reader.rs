@@ -10,6 +10,11 @@ pub(super) struct Reader<'a> {
     pub(super) g: &'a GoalGrammar,
     pub(super) r: Resolver<'a>,
     pub(super) out: PatternGoal,
+    /// The clause being read, and for each placement atom the clause that wrote it: a later
+    /// clause that places the same object again says where it ends up ("put the tomato on the
+    /// board, slice it, then move it to the bowl").
+    pub(super) clause: usize,
+    pub(super) placed: Vec<(String, usize)>,
 }
 
 pub(super) fn fill(template: &str, x: &str, y: Option<&str>) -> String {
@@ -91,13 +96,37 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// Takes out the placements of `x` by `emit` that an earlier clause wrote.
+    fn replace_earlier(&mut self, emit: &str, x: &str) {
+        let shape: Vec<String> = fill(emit, x, Some("\u{1}")).split_whitespace().map(str::to_string).collect();
+        let fits = |a: &str| {
+            let w: Vec<&str> = a.split_whitespace().collect();
+            w.len() == shape.len() && shape.iter().zip(&w).all(|(s, w)| s.contains('\u{1}') || s == w)
+        };
+        let clause = self.clause;
+        let earlier: Vec<String> =
+            self.placed.iter().filter(|(a, c)| *c < clause && fits(a)).map(|(a, _)| a.clone()).collect();
+        if earlier.is_empty() {
+            return;
+        }
+        self.out.atoms.retain(|a| !earlier.contains(a));
+        self.placed.retain(|(a, _)| !earlier.contains(a));
+        self.out.patterns.push(format!("placed again later: {} replaced", earlier.join(", ")));
+    }
+
     /// An object goes to one place, and on a stack one thing sits on another: "move the disks to
     /// the third peg, then the green disk to peg 2" asks for both, which cannot hold together.
     pub(super) fn one_place_each(&self) -> Result<(), GoalError> {
+        let mut seen: Vec<&str> = Vec::new();
         for rel in &self.g.relations {
             let Some(pred) = rel.emit.trim().strip_prefix('(').and_then(|t| t.split_whitespace().next()) else {
                 continue;
             };
+            // "under" writes `on` the other way round: each predicate once, by its first relation.
+            if seen.contains(&pred) {
+                continue;
+            }
+            seen.push(pred);
             let shape: Vec<&str> = rel.emit.trim_matches(|c| c == '(' || c == ')').split_whitespace().collect();
             let (Some(xi), Some(yi)) = (shape.iter().position(|w| *w == "?x"), shape.iter().position(|w| *w == "?y"))
             else {
@@ -348,6 +377,9 @@ impl Reader<'_> {
         }
         let emit = rel.emit.clone();
         let yname = self.name(*y);
+        for &x in &xs {
+            self.replace_earlier(&emit, &self.name(x));
+        }
         let stack = rel.stack;
         match stack {
             Some(StackOrder::WidestFirst) if xs.len() > 1 => {
@@ -356,6 +388,7 @@ impl Reader<'_> {
                 let mut below = yname.clone();
                 for &x in &tower {
                     let atom = fill(&emit, &self.name(x), Some(&below));
+                    self.placed.push((atom.clone(), self.clause));
                     self.push(atom);
                     below = self.name(x);
                 }
@@ -365,6 +398,7 @@ impl Reader<'_> {
             _ => {
                 for &x in &xs {
                     let atom = fill(&emit, &self.name(x), Some(&yname));
+                    self.placed.push((atom.clone(), self.clause));
                     self.push(atom);
                 }
                 let names: Vec<String> = xs.iter().map(|&i| self.name(i)).collect();
