@@ -80,6 +80,7 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["make", "sure"], Kind::Constraint),
         (&["as", "well"], Kind::Filler),
         (&["at", "the", "end"], Kind::Filler),
+        (&["one", "by", "one"], Kind::Filler),
         (&["in", "the", "end"], Kind::Filler),
         (&["by", "the", "end"], Kind::Filler),
         (&["in", "that", "order"], Kind::Filler),

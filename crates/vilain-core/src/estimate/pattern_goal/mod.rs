@@ -225,7 +225,7 @@ fn several_lists(t: &Tok) -> GoalError {
 }
 
 /// Words that begin a purpose clause ("so that pink is on red").
-const PURPOSE: &[&str] = &["so that", "such that", "make sure", "making sure", "ensure", "ensuring"];
+const PURPOSE: &[&str] = &["so that", "such that", "make sure", "making sure", "ensure", "ensuring", "until"];
 
 /// What a clause that names only objects repeats of the clause before it.
 enum Frame {
@@ -386,7 +386,11 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                             || (purpose_next && n.is_group() && !n.pronoun)
                     };
                     if nps.clone().all(heading) {
-                        // "rebuild the stack", "stack the blocks so that ...": a heading.
+                        // "rebuild the stack", "stack the blocks so that ...": a heading, which
+                        // names the objects for a pronoun after it ("until they are all on ...").
+                        if purpose_next {
+                            reader.introduce(&els)?;
+                        }
                         continue;
                     }
                 }

@@ -10,11 +10,11 @@ use std::collections::{BTreeMap, BTreeSet};
 pub(super) const PLACE_VERBS: &[&str] = &[
     "put", "place", "move", "transfer", "set", "drop", "bring", "stack", "pile", "build", "create", "make", "arrange",
     "get", "lay", "position", "carry", "shift", "relocate", "load", "stick", "form", "assemble", "leave", "go", "end",
-    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish", "take", "grab", "pick",
+    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish", "take", "grab", "pick", "use",
 ];
 /// Verbs that only pick things up: without a place they name the objects for what follows
 /// ("take the tomato, cut it, ..."), and say no goal.
-pub(super) const PICK_VERBS: &[&str] = &["take", "grab", "pick", "get", "fetch"];
+pub(super) const PICK_VERBS: &[&str] = &["take", "grab", "pick", "get", "fetch", "use"];
 /// Before a participle, an action verb's adjective is the verb: "once you have sliced it".
 pub(super) const AUX: &[&str] =
     &["have", "has", "had", "been", "being", "be", "is", "are", "was", "were", "got", "gotten", "gets", "get"];
@@ -117,6 +117,7 @@ pub(super) const QUANT_ALL: &[&str] = &["all", "every", "each", "whole", "entire
 pub(super) const PRONOUNS: &[&str] = &["it", "them", "they", "those", "these", "both"];
 pub(super) const CONJ: &[&str] = &["and", "&", "plus", "but"];
 pub(super) const THEN: &[&str] = &[
+    "until",
     "then",
     "next",
     "afterwards",
