@@ -21,6 +21,7 @@ pub(crate) struct Eval<'w> {
     pub world: &'w World,
     pub state: &'w HashSet<Fact>,
     budget: Cell<u64>,
+    scratch: Cell<String>,
 }
 
 /// Why a condition has the value it has.
@@ -48,7 +49,7 @@ fn truth(v: bool) -> &'static str {
 
 impl<'w> Eval<'w> {
     pub fn new(world: &'w World, state: &'w HashSet<Fact>) -> Self {
-        Eval { world, state, budget: Cell::new(BUDGET) }
+        Eval { world, state, budget: Cell::new(BUDGET), scratch: Cell::new(String::new()) }
     }
 
     pub fn exhausted(&self) -> bool {
@@ -64,19 +65,51 @@ impl<'w> Eval<'w> {
         true
     }
 
-    fn term(&self, t: &Term, env: &Env) -> String {
+    /// Appends the object key `t` names under `env` to `out` (an unbound variable as `?name`).
+    /// Conditions are read millions of times on big states: this allocates nothing.
+    fn push_term(&self, t: &Term, env: &Env, out: &mut String) {
+        let lower = |out: &mut String, s: &str| out.extend(s.chars().map(|c| c.to_ascii_lowercase()));
         match t {
-            Term::Name(n) => n.key(),
-            Term::Var(v) => {
-                let k = v.key();
-                env.iter().rev().find(|(var, _)| *var == k).map_or_else(|| format!("?{k}"), |(_, o)| o.clone())
-            }
+            Term::Name(n) => lower(out, &n.text),
+            Term::Var(v) => match env.iter().rev().find(|(var, _)| var.eq_ignore_ascii_case(&v.name)) {
+                Some((_, o)) => out.push_str(o),
+                None => {
+                    out.push('?');
+                    lower(out, &v.name);
+                }
+            },
+        }
+    }
+
+    fn term(&self, t: &Term, env: &Env) -> String {
+        let mut s = String::new();
+        self.push_term(t, env, &mut s);
+        s
+    }
+
+    /// The fact key of `a` under `env` (as `world::fact_key` writes it) into `out`.
+    fn write_fact(&self, a: &Atom, env: &Env, out: &mut String) {
+        out.clear();
+        out.extend(a.predicate.text.chars().map(|c| c.to_ascii_lowercase()));
+        for t in &a.args {
+            out.push(' ');
+            self.push_term(t, env, out);
         }
     }
 
     pub fn fact(&self, a: &Atom, env: &Env) -> Fact {
-        let args: Vec<String> = a.args.iter().map(|t| self.term(t, env)).collect();
-        fact_key(&a.predicate.text, args.iter().map(String::as_str))
+        let mut k = String::new();
+        self.write_fact(a, env, &mut k);
+        k
+    }
+
+    /// Whether `a` holds under `env`, its key written into a buffer the evaluator keeps.
+    fn atom_holds(&self, a: &Atom, env: &Env) -> bool {
+        let mut buf = self.scratch.take();
+        self.write_fact(a, env, &mut buf);
+        let holds = self.state.contains(buf.as_str());
+        self.scratch.set(buf);
+        holds
     }
 
     fn show_term(&self, t: &Term, env: &Env) -> String {
@@ -137,7 +170,7 @@ impl<'w> Eval<'w> {
                 return false;
             }
             match c {
-                Condition::Atom(a) => self.state.contains(&self.fact(a, env)),
+                Condition::Atom(a) => self.atom_holds(a, env),
                 Condition::Equal(a, b, _) => self.term(a, env) == self.term(b, env),
                 Condition::Not(c, _) => !self.holds(c, env),
                 Condition::And(cs, _) => cs.iter().all(|c| self.holds(c, env)),
@@ -150,17 +183,42 @@ impl<'w> Eval<'w> {
     }
 
     /// Bindings of `vs` (extending `env`) under which `body` evaluates to `want`, if any.
+    ///
+    /// Looking for a true conjunction (an `exists`, or a derived predicate's body), a conjunct
+    /// is checked as soon as the variables of `vs` it reads are bound: when it is false, no
+    /// extension of that binding makes the body true, so they are skipped. The answer is the
+    /// enumeration's; only the work shrinks (from every binding of `vs` times the body to the
+    /// bindings that get past the conjuncts, as a nested-loop join would).
     fn find(&self, vs: &[TypedVar], body: &Condition, env: &mut Env, want: bool) -> Option<Env> {
+        let early: Vec<(usize, &Condition)> = match body {
+            Condition::And(cs, _) if want && cs.len() > 1 => cs.iter().map(|c| (bound_after(c, vs), c)).collect(),
+            _ => Vec::new(),
+        };
+        self.bind(vs, 0, body, &early, env, want)
+    }
+
+    fn bind(
+        &self,
+        vs: &[TypedVar],
+        i: usize,
+        body: &Condition,
+        early: &[(usize, &Condition)],
+        env: &mut Env,
+        want: bool,
+    ) -> Option<Env> {
         crate::sexpr::deep(|| {
-            let Some((first, rest)) = vs.split_first() else {
+            if i < vs.len() && early.iter().any(|&(at, c)| at == i && !self.holds(c, env)) {
+                return None;
+            }
+            let Some(v) = vs.get(i) else {
                 return (self.holds(body, env) == want).then(|| env.clone());
             };
-            for o in self.world.of_type(first.ty.as_ref()) {
+            for o in self.world.of_type(v.ty.as_ref()) {
                 if !self.spend() {
                     return None;
                 }
-                env.push((first.var.key(), o.to_string()));
-                let found = self.find(rest, body, env, want);
+                env.push((v.var.key(), o.to_string()));
+                let found = self.bind(vs, i + 1, body, early, env, want);
                 env.pop();
                 if found.is_some() {
                     return found;
@@ -302,4 +360,47 @@ pub(crate) struct Changes {
 pub(crate) fn show_vars(vs: &[TypedVar]) -> String {
     let parts: Vec<String> = vs.iter().map(|v| format!("?{} - {}", v.var.name, show_type(v.ty.as_ref()))).collect();
     parts.join(" ")
+}
+
+/// How many of `vs` must be bound before `c` can be evaluated: one past the last of them that
+/// `c` reads free (a repeated name counts at its last, innermost, binding).
+fn bound_after(c: &Condition, vs: &[TypedVar]) -> usize {
+    let mut n = 0;
+    free_vars(c, &mut Vec::new(), &mut |k| {
+        if let Some(at) = vs.iter().rposition(|v| v.var.key() == k) {
+            n = n.max(at + 1);
+        }
+    });
+    n
+}
+
+/// Calls `f` with the key of every variable `c` reads that no quantifier inside `c` binds.
+fn free_vars(c: &Condition, inner: &mut Vec<String>, f: &mut impl FnMut(&str)) {
+    fn term(t: &Term, inner: &[String], f: &mut impl FnMut(&str)) {
+        if let Term::Var(v) = t {
+            let k = v.key();
+            if !inner.contains(&k) {
+                f(&k);
+            }
+        }
+    }
+    crate::sexpr::deep(|| match c {
+        Condition::Atom(a) => a.args.iter().for_each(|t| term(t, inner, f)),
+        Condition::Equal(a, b, _) => {
+            term(a, inner, f);
+            term(b, inner, f);
+        }
+        Condition::Not(x, _) => free_vars(x, inner, f),
+        Condition::And(xs, _) | Condition::Or(xs, _) => xs.iter().for_each(|x| free_vars(x, inner, f)),
+        Condition::Imply(a, b, _) => {
+            free_vars(a, inner, f);
+            free_vars(b, inner, f);
+        }
+        Condition::Exists(vs, x, _) | Condition::Forall(vs, x, _) => {
+            let depth = inner.len();
+            inner.extend(vs.iter().map(|v| v.var.key()));
+            free_vars(x, inner, f);
+            inner.truncate(depth);
+        }
+    })
 }
