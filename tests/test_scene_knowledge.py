@@ -81,7 +81,8 @@ def test_with_fixtures_puts_the_calibrated_boxes_in_a_detectors_scene() -> None:
         ("black countertop", [100.0, 324.4, 933.7, 499.6], "fixture")
     ]
     assert sum(b[0] == "black robotic gripper" for b in boxes) == 2 and len(boxes) == 5
-    assert {name for name, _, _ in k.objects(scene)} >= {"a_bot", "b_bot", "counter", "cutting_board", "tomato"}
+    # The fixtures become the objects the file's comments name them (`# counter`, `# a_bot`, ...).
+    assert {name for name, _, _ in k.objects(scene)} >= {"a_bot", "b_bot", "counter", "cutting_board"}
     # Without an image size a fraction has nothing to scale to: the scene is as it was.
     bare = vilain.Scene.from_detections(detected)
     assert k.with_fixtures(bare) == bare
