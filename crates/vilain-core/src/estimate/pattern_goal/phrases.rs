@@ -29,6 +29,8 @@ pub(super) struct Np {
     pub(super) both: bool,
     /// "which" after a comma: the object named last.
     pub(super) relative: bool,
+    /// After "both" as in "both the carrot and the cucumber": the list it begins is one.
+    pub(super) both_list: bool,
 }
 
 impl Np {
@@ -94,8 +96,10 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // "the carrot and tomato chopped": said of a list whose later members share the
                 // first one's determiner, it is said of them all; "the carrot and the tomato
                 // chopped" may mean the tomato alone, so it is not guessed.
-                let shared =
-                    list[1..].iter().all(|&k| matches!(&out[k], El::Np(m) if !m.det && m.adjectives.is_empty()));
+                // "both the carrot and the cucumber ... sliced": "both" makes the list one.
+                let both = matches!(&out[list[0]], El::Np(m) if m.both_list);
+                let shared = both
+                    || list[1..].iter().all(|&k| matches!(&out[k], El::Np(m) if !m.det && m.adjectives.is_empty()));
                 if list.len() > 1 && !shared {
                     return Err(err(
                         GoalErrorKind::Ambiguous,
@@ -194,6 +198,10 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::From => {
                 flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
                 source = true;
+            }
+            // Before its list; a "both" floated after a phrase ("the tomato both") says nothing more.
+            Kind::Filler if t.text == "both" && np.is_none() => {
+                starts(&mut np, t.col).both_list = true;
             }
             Kind::Filler | Kind::Place | Kind::Action(_) | Kind::Then | Kind::Punct(_) | Kind::Constraint => {}
             Kind::Unknown => {
@@ -401,7 +409,7 @@ impl Resolver<'_> {
         if np.both && c.len() != 2 {
             return Err(e(GoalErrorKind::Ambiguous, format!("`{}` names {} objects, not two", np.text, c.len())));
         }
-        if c.len() > 1 && !(np.plural || np.all || np.collective) {
+        if c.len() > 1 && !(np.plural || np.all || np.collective || np.count.is_some()) {
             let names: Vec<&str> = c.iter().map(|&i| self.things[i].name.as_str()).collect();
             return Err(e(GoalErrorKind::Ambiguous, format!("`{}` could be any of {}", np.text, names.join(", "))));
         }

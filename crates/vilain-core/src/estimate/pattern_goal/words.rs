@@ -101,6 +101,11 @@ pub(super) const FILLERS: &[&str] = &[
     "still",
     "complete",
     "together",
+    // "the goal is to have ...".
+    "goal",
+    "objective",
+    "aim",
+    "task",
     // "pre-sliced", "sliced earlier": already, said otherwise.
     "pre",
     "earlier",
@@ -544,9 +549,16 @@ impl<'a> Vocab<'a> {
                 Kind::Punct(w.chars().next().expect("one char"))
             } else if c == "from" {
                 Kind::From
+            } else if matches!(w.as_str(), "serving" | "mixing" | "salad")
+                && here(1).is_some_and(|n| self.is_noun(&self.canonical(n)))
+            {
+                // "the serving bowl", "the salad bowl": a kind of bowl, not a verb.
+                Kind::Filler
             } else if c == "to"
                 && here(1).is_some_and(|n| {
-                    n == "be" || (!self.is_noun(n) && (self.action(n).is_some() || PLACE_VERBS.contains(&n)))
+                    n == "be"
+                        || n == "have"
+                        || (!self.is_noun(n) && (self.action(n).is_some() || PLACE_VERBS.contains(&n)))
                 })
             {
                 // "needs to be sliced", "you only need to slice the tomato": no place.
