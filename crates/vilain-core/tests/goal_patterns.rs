@@ -716,3 +716,18 @@ fn a_later_placement_says_where_an_object_ends_up() {
     let e = read(&b, &ts, "Put pink on red. Put yellow on red.").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Contradiction, "{e}");
 }
+
+/// "but" joins clauses ("put them in the bowl, but slice them first"); before a phrase it
+/// excepts ("all but the tomato"), which the grammar does not read: refused, never all of them.
+#[test]
+fn but_before_a_phrase_is_refused() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 7);
+    for text in ["Slice all but the tomato.", "Slice every vegetable but the tomato and put them in the bowl."] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!((e.kind, e.symbol.as_deref()), (GoalErrorKind::UnknownWord, Some("but")), "{text}: {e}");
+    }
+    let ts = things(&d, "cooking", 4);
+    let g = read(&d, &ts, "Put the carrot and the tomato in the bowl, but slice them first.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 4), "{g:?}");
+}

@@ -120,7 +120,7 @@ pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
 pub(super) const QUANT_ALL: &[&str] = &["all", "every", "each", "whole", "entire", "both"];
 pub(super) const PRONOUNS: &[&str] = &["it", "them", "they", "those", "these", "both"];
-pub(super) const CONJ: &[&str] = &["and", "&", "plus", "but"];
+pub(super) const CONJ: &[&str] = &["and", "&", "plus"];
 pub(super) const THEN: &[&str] = &[
     "until",
     "then",
@@ -565,6 +565,19 @@ impl<'a> Vocab<'a> {
                 Kind::Filler
             } else if w == "&" || CONJ.contains(&c.as_str()) {
                 Kind::Conj
+            } else if c == "but" {
+                // "..., but slice it first" joins clauses; "all but the tomato" excepts, and is
+                // not read.
+                let next = (1..4).map_while(here).find(|w| !matches!(*w, "only" | "just" | "first" | "then" | "also"));
+                let verb = next.is_some_and(|w| {
+                    let w = self.canonical(w);
+                    !self.is_noun(&w) && (self.action(&w).is_some() || self.is_place(&w))
+                });
+                if verb {
+                    Kind::Conj
+                } else {
+                    Kind::Unknown
+                }
             } else if c == "already" {
                 Kind::Already
             } else if let Some(a) = self.adjective(&c).filter(|_| after_aux && !said_already) {
