@@ -43,7 +43,7 @@ pub use crate::knowledge::goal_words::{ActionWords, GoalGrammar, RelationWords, 
 use phrases::{elements, err, El, Resolver};
 use reader::Reader;
 use serde::Serialize;
-use words::{Kind, Tok, Vocab, BIG, DOWN, PICK_VERBS, SEVERAL, SMALL, UP};
+use words::{Kind, Tok, Vocab, BIG, DOWN, ON, PICK_VERBS, SEVERAL, SMALL, UP};
 
 /// Closed set of reasons the grammar gives up; `code` is stable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -137,17 +137,33 @@ fn split_rule(toks: &[Tok], stacks: bool) -> (&[Tok], &[Tok]) {
     let named = toks.iter().position(|t| {
         stacks
             && (matches!(t.text.as_str(), "following" | "obeying" | "respecting" | "observing")
-                || (matches!(t.text.as_str(), "size" | "sizes") && t.kind == Kind::Unknown))
+                || (matches!(t.text.as_str(), "size" | "sizes" | "rule" | "rules") && t.kind == Kind::Unknown)
+                || matches!(
+                    t.text.as_str(),
+                    "maintaining" | "preserving" | "honoring" | "honouring" | "remembering" | "remember"
+                ))
     });
-    let Some(mut at) = word.into_iter().chain(size).chain(negated).chain(named).min() else {
+    // "you may only place a smaller disk on a larger one": a size on each side of a place word.
+    let on = |t: &Tok| positional(t) || ON.contains(&t.text.as_str());
+    let both_sized = toks.iter().enumerate().position(|(i, t)| {
+        stacks && sized(t) && toks[i + 1..].iter().position(on).is_some_and(|p| toks[i + 1 + p + 1..].iter().any(sized))
+    });
+    let Some(mut at) = word.into_iter().chain(size).chain(negated).chain(named).chain(both_sized).min() else {
         return (toks, &toks[..0]);
     };
+    // Back over the words that lead into the rule ("and remember that", "under the rule that").
     while at > 0
         && (matches!(toks[at - 1].kind, Kind::Det { .. } | Kind::Conj | Kind::Punct(','))
             || matches!(
                 toks[at - 1].text.as_str(),
-                "always" | "but" | "in" | "of" | "order" | "by" | "according" | "to"
-            ))
+                "always" | "but" | "in" | "of" | "order" | "by" | "according" | "to" | "with"
+            )
+            || matches!(toks[at - 1].kind, Kind::Filler | Kind::Collective)
+            // "you may only place ...": a verb after a modal is the rule's.
+            || (toks[at - 1].kind == Kind::Place
+                && at >= 2
+                && matches!(toks[at - 2].text.as_str(), "may" | "can" | "must" | "should" | "only" | "cannot" | "cant"))
+            || (toks[at - 1].kind == Kind::Unknown && words::RULE_WORDS.contains(&toks[at - 1].text.as_str())))
     {
         at -= 1;
     }
