@@ -83,6 +83,8 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["as", "well"], Kind::Filler),
         (&["at", "the", "end"], Kind::Filler),
         (&["one", "by", "one"], Kind::Filler),
+        // "a tower of blocks in which pink is over red".
+        (&["in", "which"], Kind::Then),
         (&["at", "all", "times"], Kind::Filler),
         (&["at", "any", "time"], Kind::Filler),
         (&["at", "every", "step"], Kind::Filler),
@@ -100,6 +102,14 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
     for (p, k) in others {
         if at(p) {
             return Some((p.len(), k.clone()));
+        }
+    }
+    // "all in one tower", "into a single stack": what the list makes, said again.
+    for lead in
+        [&["in", "one"][..], &["into", "one"], &["in", "a", "single"], &["into", "a", "single"], &["all", "in", "one"]]
+    {
+        if at(lead) && w.get(lead.len()).is_some_and(|x| matches!(*x, "tower" | "stack" | "pile" | "column")) {
+            return Some((lead.len() + 1, Kind::Filler));
         }
     }
     // "one disk at a time", "one at a time": how, not what.

@@ -14,7 +14,8 @@ const AFTER_LABEL: &[&str] = &["is", "of", "with", "should", "be", "has", "will"
 /// length, or none. A label is never followed by a noun ("the other blocks" names blocks).
 fn label(toks: &[Tok], i: usize) -> Option<usize> {
     let mut j = i;
-    while toks.get(j).is_some_and(|t| t.kind == Kind::Conj || t.kind == Kind::Punct(',')) {
+    // "...; in the second, red goes over purple".
+    while toks.get(j).is_some_and(|t| t.kind == Kind::Conj || t.kind == Kind::Punct(',') || t.text == "in") {
         j += 1;
     }
     if toks.get(j).is_some_and(|t| matches!(t.kind, Kind::Det { all: false })) {

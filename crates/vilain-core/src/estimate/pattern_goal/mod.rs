@@ -308,7 +308,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     // The last clause's verb and place, for a clause that leaves them out ("cut the carrot,
     // then the cucumber"; "put the carrot in the bowl, then the tomato").
     let mut frame = Frame::None;
-    for sentence in toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))) {
+    let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
+    let last_sentence = sentences.iter().rposition(|s| !s.is_empty()).unwrap_or(0);
+    for (si, sentence) in sentences.iter().copied().enumerate() {
         // A header before ':' ("Create two stacks of blocks:") only contributes an order.
         let (header, body) = match sentence.iter().position(|t| t.kind == Kind::Punct(':')) {
             Some(c) => (&sentence[..c], &sentence[c + 1..]),
@@ -397,8 +399,10 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                         reader.introduce(&els)?;
                         continue;
                     }
+                    let names_stack = clause.iter().any(|t| words::COLLECTIVE.contains(&t.text.as_str()));
                     let heading = |n: &phrases::Np| {
-                        (n.collective && n.nouns.is_empty() && cls.len() > 1)
+                        // "Create two towers of blocks. In the first, ...": a sentence of its own.
+                        (n.is_group() && !n.pronoun && names_stack && (cls.len() > 1 || si < last_sentence))
                             || (purpose_next && n.is_group() && !n.pronoun)
                     };
                     if nps.clone().all(heading) {

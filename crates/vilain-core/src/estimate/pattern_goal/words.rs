@@ -102,6 +102,10 @@ pub(super) const FILLERS: &[&str] = &[
     "complete",
     "together",
     "ever",
+    "single",
+    "separate",
+    "namely",
+    "consisting",
     // "the goal is to have ...".
     "goal",
     "objective",
@@ -667,7 +671,13 @@ impl<'a> Vocab<'a> {
                 Kind::Noun { word: c, plural }
             } else if let Some(a) = self.action(&c).filter(|_| !prev_is_np) {
                 Kind::Action(a)
-            } else if COLLECTIVE.contains(&c.as_str()) && prev_is_np {
+            } else if COLLECTIVE.contains(&c.as_str())
+                && (prev_is_np
+                    || out.iter().rev().find(|t| t.kind != Kind::Filler).is_some_and(|t| {
+                        // "a single stack": an adjective the grammar passes over.
+                        matches!(t.kind, Kind::Det { .. } | Kind::Adjective(_) | Kind::Ordinal(_))
+                    }))
+            {
                 Kind::Collective
             } else if self.is_place(&c) {
                 Kind::Place
@@ -677,7 +687,8 @@ impl<'a> Vocab<'a> {
             {
                 // "both the carrot and the cucumber": the list says how many.
                 Kind::Filler
-            } else if matches!(c.as_str(), "where") && out.last().is_some_and(|t| t.kind == Kind::Collective) {
+            } else if matches!(c.as_str(), "where") && out.last().is_some_and(|t| COLLECTIVE.contains(&t.text.as_str()))
+            {
                 // "a stack where pink is on red": what the stack is, said next.
                 Kind::Then
             } else if matches!(c.as_str(), "one" | "ones")
