@@ -731,3 +731,13 @@ fn but_before_a_phrase_is_refused() {
     let g = read(&d, &ts, "Put the carrot and the tomato in the bowl, but slice them first.").unwrap();
     assert_eq!(atoms(&g), truth_goal("cooking", 4), "{g:?}");
 }
+
+/// A tool used is no antecedent: "slice the cucumber using the knife and put it in a bowl" once
+/// put the knife in the bowl.
+#[test]
+fn a_tool_used_is_not_what_it_refers_to() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 1);
+    let g = read(&d, &ts, "Slice the cucumber using the knife and put it in a bowl.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 1), "{g:?}");
+}

@@ -89,6 +89,12 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["at", "any", "time"], Kind::Filler),
         (&["at", "every", "step"], Kind::Filler),
         (&["the", "goal", "is"], Kind::Filler),
+        // "the robot should slice ...": who does it, not what.
+        (&["the", "robot", "should"], Kind::Filler),
+        (&["the", "robot", "must"], Kind::Filler),
+        (&["the", "robot", "will"], Kind::Filler),
+        (&["the", "robot", "needs", "to"], Kind::Filler),
+        (&["the", "robot", "has", "to"], Kind::Filler),
         (&["the", "task", "is"], Kind::Filler),
         (&["the", "aim", "is"], Kind::Filler),
         (&["the", "objective", "is"], Kind::Filler),

@@ -394,9 +394,16 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 if let Some(p) = place_verb {
                     let picks = std::iter::once(p.text.clone()).chain(words::verb_forms(&p.text));
                     let nps = els.iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None });
-                    if picks.into_iter().any(|w| PICK_VERBS.contains(&w.as_str())) {
-                        // "take the tomato, cut it, ...": names the objects, no goal.
+                    let picks: Vec<String> = picks.collect();
+                    if picks.iter().any(|w| PICK_VERBS.contains(&w.as_str())) {
+                        // "take the tomato, cut it, ...": names the objects, no goal. A tool
+                        // used ("slice the cucumber using the knife and put it ...") is no
+                        // antecedent: "it" stays the cucumber.
+                        let before = reader.r.last.clone();
                         reader.introduce(&els)?;
+                        if picks.iter().any(|w| w == "use") {
+                            reader.r.last = before;
+                        }
                         continue;
                     }
                     let names_stack = clause.iter().any(|t| words::COLLECTIVE.contains(&t.text.as_str()));

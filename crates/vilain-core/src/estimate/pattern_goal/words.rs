@@ -103,6 +103,8 @@ pub(super) const FILLERS: &[&str] = &[
     "together",
     "ever",
     "single",
+    "thin",
+    "thick",
     "separate",
     "namely",
     "consisting",
@@ -648,12 +650,13 @@ impl<'a> Vocab<'a> {
                     .rev()
                     .take_while(|t| !matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')))
                     .any(|t| matches!(t.kind, Kind::Action(_)));
-                if out.last().is_some_and(|t| matches!(t.text.as_str(), "in" | "into")) && !prev_is_np && !acted {
+                // "into thin slices": over the words that only say how.
+                let into = out.iter().rposition(|t| t.kind != Kind::Filler || matches!(t.text.as_str(), "in" | "into"));
+                let into = into.filter(|&k| matches!(out[k].text.as_str(), "in" | "into"));
+                if into.is_some() && !prev_is_np && !acted {
                     Kind::Unknown
-                } else if out.last().is_some_and(|t| matches!(t.text.as_str(), "in" | "into")) && !prev_is_np {
-                    if let Some(t) = out.last_mut() {
-                        t.kind = Kind::Filler;
-                    }
+                } else if let Some(k) = into.filter(|_| !prev_is_np) {
+                    out[k].kind = Kind::Filler;
                     Kind::Filler
                 } else {
                     Kind::Result(a)
