@@ -289,11 +289,20 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         toks = lists::split_towers(toks);
     }
     let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
-    if !stacks {
-        // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose
-        // clause is no rule but the goal itself.
-        for t in toks.iter_mut().filter(|t| t.kind == Kind::Constraint && PURPOSE.contains(&t.text.as_str())) {
-            t.kind = Kind::Then;
+    // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose
+    // clause is no rule but the goal itself; where disks stack, it is the goal when a place word
+    // comes before any size ("move the disks so that they are all on the last peg, ...").
+    for i in 0..toks.len() {
+        if toks[i].kind != Kind::Constraint || !PURPOSE.contains(&toks[i].text.as_str()) {
+            continue;
+        }
+        // Up to the next comma: a place and no size ("so that each disk sits on a bigger one"
+        // stays a rule).
+        let part: Vec<&Tok> = toks[i + 1..].iter().take_while(|t| !matches!(t.kind, Kind::Punct(_))).collect();
+        let sized = |t: &&Tok| BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str());
+        let placed_first = part.iter().any(|t| matches!(t.kind, Kind::Relation(_))) && !part.iter().any(sized);
+        if !stacks || placed_first {
+            toks[i].kind = Kind::Then;
         }
     }
     let mut reader = Reader {
