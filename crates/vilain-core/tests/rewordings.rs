@@ -257,3 +257,20 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
     assert_eq!(t.wrong, known_wrong.len(), "a known wrong goal went away: update its list\n{:#?}", s.wrong);
     assert!(t.right >= right_pin, "{} of {n} right, pinned at {right_pin}", t.right);
 }
+
+/// The third set, written blind (the writer saw only ProDG's files) while the grammar was grown
+/// on dev sentences, committed before it ran (8035c3b), and scored once against the grammar
+/// frozen at 2ff6a4d: 67 right, 2 wrong, 51 refused (cooking 27/1/12, blocksworld 21/1/18,
+/// hanoi 19/0/21). The pins hold that measurement.
+const BLIND_RIGHT_PIN: usize = 67;
+
+/// Its two wrong goals, grammar bugs left for a later change: "in it" after a list is attached
+/// to the list's first member ("the bowl should end up with the sliced tomato and the sliced
+/// carrot in it" puts the carrot in the tomato), and an order "read from top to bottom, they go
+/// A, B, C, D" loses its top pair.
+const BLIND_KNOWN_WRONG: &[&str] = &["blind.tsv:40 cooking 10", "blind.tsv:49 blocksworld 2"];
+
+#[test]
+fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind.tsv", BLIND_RIGHT_PIN, BLIND_KNOWN_WRONG);
+}
