@@ -53,9 +53,12 @@ impl PlannerConfig {
     pub fn default_heuristic(search: SearchKind) -> HeuristicKind {
         match search {
             SearchKind::Astar => HeuristicKind::Max,
-            SearchKind::Gbfs | SearchKind::LazyGbfs | SearchKind::Wastar | SearchKind::Lama | SearchKind::Portfolio => {
-                HeuristicKind::Ff
-            }
+            SearchKind::Gbfs
+            | SearchKind::LazyGbfs
+            | SearchKind::Wastar
+            | SearchKind::Lama
+            | SearchKind::Bfws
+            | SearchKind::Portfolio => HeuristicKind::Ff,
         }
     }
 
@@ -234,8 +237,10 @@ pub(crate) fn plan_within(
         preferred: config.preferred,
         bound: None,
     };
-    let greedy =
-        matches!(config.search, SearchKind::Gbfs | SearchKind::LazyGbfs | SearchKind::Lama | SearchKind::Portfolio);
+    let greedy = matches!(
+        config.search,
+        SearchKind::Gbfs | SearchKind::LazyGbfs | SearchKind::Lama | SearchKind::Bfws | SearchKind::Portfolio
+    );
     let mut pre_out = None;
     if let (true, Some(budget)) = (greedy, config.optimal_prepass) {
         let blind = SearchParams {

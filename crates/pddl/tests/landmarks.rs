@@ -303,9 +303,9 @@ fn lama_plans_are_valid_and_deterministic() {
     }
 }
 
-/// The portfolio's second stage runs: a task the first stage's budget cannot finish (the
-/// depots task the default lazy FF does not solve at 10 s) is solved, with more successors
-/// generated than the first stage may.
+/// The portfolio's later stages run: a task the first stage's budget cannot finish (the
+/// depots task lazy FF does not solve at 10 s) is solved, with more successors generated than
+/// the first stage may.
 #[test]
 fn portfolio_hands_over_to_lama() {
     let Some(root) = common::shared("benchmarks") else { return };

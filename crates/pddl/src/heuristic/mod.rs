@@ -135,6 +135,18 @@ impl Heuristic {
         }
     }
 
+    /// FF's relaxed plan from `s` (unit or real costs as built), whatever this heuristic's
+    /// kind: its cost ([`INF`] for a proven dead end) and, into `subgoals` (sorted), the task
+    /// facts false in `s` it achieves (width-based search counts them on the way).
+    pub fn relaxed_plan_facts(&mut self, s: &[u64], subgoals: &mut Vec<crate::task::FactId>) -> u64 {
+        subgoals.clear();
+        let h = self.ex.explore(&self.rt, s, Combine::Add);
+        if h == INF || h == 0 {
+            return h;
+        }
+        self.ex.relaxed_plan_with(&self.rt, s, None, Some(subgoals))
+    }
+
     /// Whether the goal is reachable from `s` in the delete relaxation.
     pub fn relaxed_reachable(&mut self, s: &[u64]) -> bool {
         self.ex.explore(&self.rt, s, Combine::Max) != INF

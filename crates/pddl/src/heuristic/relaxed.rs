@@ -421,7 +421,20 @@ impl Exploration {
 
     /// FF: the cost of a relaxed plan built from the best supporters of the last
     /// [`explore`](Self::explore) (with [`Combine::Add`]); collects helpful actions into `pref`.
-    pub fn relaxed_plan(&mut self, rt: &RelaxedTask, s: &[u64], mut pref: Option<&mut Vec<OpId>>) -> u64 {
+    pub fn relaxed_plan(&mut self, rt: &RelaxedTask, s: &[u64], pref: Option<&mut Vec<OpId>>) -> u64 {
+        self.relaxed_plan_with(rt, s, pref, None)
+    }
+
+    /// [`relaxed_plan`](Self::relaxed_plan), also collecting into `subgoals` (sorted) the task
+    /// facts the relaxed plan makes true: the facts false in `s` it backchained through, goals
+    /// included. Complement facts are left out: they are no state atoms.
+    pub fn relaxed_plan_with(
+        &mut self,
+        rt: &RelaxedTask,
+        s: &[u64],
+        mut pref: Option<&mut Vec<OpId>>,
+        subgoals: Option<&mut Vec<FactId>>,
+    ) -> u64 {
         let mut h = 0u64;
         self.stack.clear();
         for &g in &rt.goal {
@@ -472,6 +485,11 @@ impl Exploration {
         }
         for &f in &self.touched_facts {
             self.marked_fact[f as usize] = false;
+        }
+        if let Some(out) = subgoals {
+            out.clear();
+            out.extend(self.touched_facts.iter().copied().filter(|&f| (f as usize) < rt.n_task_facts));
+            out.sort_unstable();
         }
         self.touched.clear();
         self.touched_origin.clear();

@@ -1,15 +1,18 @@
 //! Forward state-space search over the ground [`Task`]: eager best-first (greedy, A*,
 //! weighted A*) and lazy greedy best-first, with FF's helpful actions as preferred operators
 //! in a boosted dual queue (as Fast Downward does), and LAMA's first iteration (FF and the
-//! landmark count alternating, `lama`). Ties are broken by insertion order, so
+//! landmark count alternating, `lama`), and best-first width search (`bfws`: novelty pruning,
+//! then landmarks and FF with novelty). Ties are broken by insertion order, so
 //! runs are deterministic. [`Limits`] (time, stored states, generated successors, memory,
 //! cancellation) are checked every few hundred expansions.
 
 mod bfs;
+pub mod bfws;
 mod eager;
 mod lama;
 mod lazy;
 mod masks;
+pub mod novelty;
 pub mod open;
 pub mod plan_tools;
 pub mod registry;
@@ -34,8 +37,12 @@ pub enum SearchKind {
     Wastar,
     /// LAMA's first iteration: lazy greedy search alternating FF and the landmark count.
     Lama,
-    /// Lazy greedy FF within [`PORTFOLIO_LAZY`] work, then [`Lama`](SearchKind::Lama) with
-    /// what is left of the limits: the default.
+    /// Dual-BFWS: best-first width search with novelty pruning over goal count and
+    /// relaxed-plan atoms, then landmarks and FF with novelty (`search/bfws.rs`).
+    Bfws,
+    /// Lazy greedy FF within [`PORTFOLIO_LAZY`] work, the width-based stages of
+    /// [`PORTFOLIO_WIDTH`], then [`Lama`](SearchKind::Lama) with what is left of the limits:
+    /// the default.
     #[default]
     Portfolio,
 }
@@ -46,16 +53,29 @@ pub enum SearchKind {
 /// takes 7k successors); past it the landmark search takes over after well under a second.
 pub const PORTFOLIO_LAZY: crate::limits::Budget = crate::limits::Budget { states: 50_000, generated: 50_000 };
 
+/// The width-based stages of [`SearchKind::Portfolio`], between lazy FF and LAMA, each within
+/// its budget of work: the landmark-count width search (the depots and driverlog tasks LAMA
+/// takes 2-7 s on come out within 0.2-3 s, driverlog p15 within 430k successors), then
+/// landmarks and FF with novelty (blocks-typed p13, which LAMA misses at 10 s, within 55k
+/// successors; FF on every successor makes it the dearer one per successor). Where they
+/// decide nothing they cost a few seconds on the project's 2-core machine: blocks-typed p15,
+/// which LAMA alone solved at 8.6 s, is lost to them.
+pub const PORTFOLIO_WIDTH: [(bfws::Stage, Option<crate::limits::Budget>); 2] = [
+    (bfws::Stage::Landmarks, Some(crate::limits::Budget { states: 450_000, generated: 450_000 })),
+    (bfws::Stage::LandmarksFf, Some(crate::limits::Budget { states: 60_000, generated: 60_000 })),
+];
+
 impl SearchKind {
     /// Every search, in the order `--help` lists them; [`SearchKind::name`] is the spelling
     /// every front end takes (the CLI's `--search`, Python's `search=`).
-    pub const ALL: [SearchKind; 6] = [
+    pub const ALL: [SearchKind; 7] = [
         SearchKind::Portfolio,
         SearchKind::LazyGbfs,
         SearchKind::Gbfs,
         SearchKind::Astar,
         SearchKind::Wastar,
         SearchKind::Lama,
+        SearchKind::Bfws,
     ];
 
     pub fn name(self) -> &'static str {
@@ -65,6 +85,7 @@ impl SearchKind {
             SearchKind::Astar => "astar",
             SearchKind::Wastar => "wastar",
             SearchKind::Lama => "lama",
+            SearchKind::Bfws => "bfws",
             SearchKind::Portfolio => "portfolio",
         }
     }
@@ -77,7 +98,8 @@ impl SearchKind {
             SearchKind::Astar => "A* (optimal with an admissible heuristic: max or blind)",
             SearchKind::Wastar => "Weighted A* (see --weight)",
             SearchKind::Lama => "LAMA's first iteration: lazy greedy, FF and landmarks (ignores --heuristic)",
-            SearchKind::Portfolio => "lazy-gbfs within a work budget, then lama (the default)",
+            SearchKind::Bfws => "Dual-BFWS: width search by novelty, then landmarks + FF (ignores --heuristic)",
+            SearchKind::Portfolio => "lazy-gbfs, then bfws stages, within work budgets, then lama (the default)",
         }
     }
 
@@ -89,6 +111,7 @@ impl SearchKind {
             "astar" | "a*" => SearchKind::Astar,
             "wastar" | "wa*" => SearchKind::Wastar,
             "lama" | "lama-first" | "lazy-lm-ff" => SearchKind::Lama,
+            "bfws" | "dual-bfws" => SearchKind::Bfws,
             "portfolio" => SearchKind::Portfolio,
             _ => return None,
         })
@@ -139,6 +162,7 @@ pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOut
     let (out, mut stats) = match params.kind {
         SearchKind::LazyGbfs => lazy::run(task, params, limits),
         SearchKind::Lama => lama::run(task, params, limits),
+        SearchKind::Bfws => bfws::run(task, limits),
         SearchKind::Portfolio => portfolio(task, params, limits),
         SearchKind::Astar if params.heuristic == HeuristicKind::Blind && task.unit_cost => {
             bfs::run(task, params, limits)
@@ -150,33 +174,49 @@ pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOut
 }
 
 /// [`SearchKind::Portfolio`]: lazy FF within [`PORTFOLIO_LAZY`]; when that budget (not the
-/// caller's) runs out, LAMA with the caller's limits, less the successors already generated.
-/// The statistics add up both stages.
+/// caller's) runs out, the width-based stages of [`PORTFOLIO_WIDTH`], then LAMA with the
+/// caller's limits, each later stage with the successors already generated taken off them.
+/// The statistics add up the stages.
 fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let first = SearchParams { kind: SearchKind::LazyGbfs, heuristic: HeuristicKind::Ff, ..*params };
     let (out, s1) = lazy::run(task, &first, &PORTFOLIO_LAZY.within(limits));
-    let caller_binds = |l: Limit| match l {
-        Limit::States => limits.max_states.is_some_and(|m| m <= PORTFOLIO_LAZY.states),
-        Limit::Generated => limits.max_generated.is_some_and(|m| m <= PORTFOLIO_LAZY.generated),
-        _ => true,
-    };
     match out {
-        SearchOutcome::Limit(l) if !caller_binds(l) => {
-            let rest = Limits {
-                max_generated: limits.max_generated.map(|m| m.saturating_sub(s1.generated)),
-                ..limits.clone()
-            };
-            let (out, mut s2) = lama::run(task, params, &rest);
-            s2.expanded += s1.expanded;
-            s2.generated += s1.generated;
-            s2.evaluated += s1.evaluated;
-            s2.dead_ends += s1.dead_ends;
-            s2.states = s2.states.max(s1.states);
-            s2.initial_h = s1.initial_h;
-            (out, s2)
-        }
-        out => (out, s1),
+        SearchOutcome::Limit(l) if !caller_binds(limits, PORTFOLIO_LAZY, l) => {}
+        out => return (out, s1),
     }
+    let (out, s2) = bfws::run_stages(task, &rest_after(limits, s1.generated), &PORTFOLIO_WIDTH);
+    let st = add_stats(s1, s2);
+    if let Some(out) = out {
+        return (out, st);
+    }
+    let (out, s3) = lama::run(task, params, &rest_after(limits, st.generated));
+    (out, add_stats(st, s3))
+}
+
+/// Whether limit `l`, which stopped a stage run within `budget.within(limits)`, is the
+/// caller's own (then the whole search stops) rather than the stage's budget.
+pub(crate) fn caller_binds(limits: &Limits, budget: crate::limits::Budget, l: Limit) -> bool {
+    match l {
+        Limit::States => limits.max_states.is_some_and(|m| m <= budget.states),
+        Limit::Generated => limits.max_generated.is_some_and(|m| m <= budget.generated),
+        _ => true,
+    }
+}
+
+/// The caller's limits for a later stage, less the successors earlier ones generated.
+pub(crate) fn rest_after(limits: &Limits, generated: u64) -> Limits {
+    Limits { max_generated: limits.max_generated.map(|m| m.saturating_sub(generated)), ..limits.clone() }
+}
+
+/// The statistics of two stages run one after the other (the later one's outcome).
+pub(crate) fn add_stats(s1: SearchStats, mut s2: SearchStats) -> SearchStats {
+    s2.expanded += s1.expanded;
+    s2.generated += s1.generated;
+    s2.evaluated += s1.evaluated;
+    s2.dead_ends += s1.dead_ends;
+    s2.states = s2.states.max(s1.states);
+    s2.initial_h = s1.initial_h;
+    s2
 }
 
 /// Per-state search data beside the registry.
