@@ -39,13 +39,9 @@ venv=target/vision-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 echo "== installing this checkout's wheel with its vision extra into $venv"
 PIP_CONSTRAINT="$PWD/requirements/dev.lock" "$venv/bin/pip" install --quiet --disable-pip-version-check ".[vision]"
-# ColorDetector finds coloured blocks, disks and pegs; cooking's vegetables and tools need a
-# neural detector, so cooking uses its annotated boxes here.
-if [ "$name" = cooking ]; then
-  scene=(--detections "$dir/annotated_bboxes/problem$n.json")
-else
-  scene=(--image "$dir/observations/problem$n.jpg")
-fi
+# ColorDetector finds the coloured blocks, disks and pegs, and cooking's vegetables, bowl and
+# knife; the kitchen's counter, board and grippers are the knowledge file's [[fixture]] boxes.
+scene=(--image "$dir/observations/problem$n.jpg")
 echo "== vilain interpret ${scene[*]} --offline (ColorDetector, geometry, instruction grammar; no LLM, no weights)"
 VILAIN_PYTHON="$PWD/$venv/bin/python" "$vilain" interpret --offline \
   --domain "$domain" --knowledge "knowledge/$name.toml" "${scene[@]}" \

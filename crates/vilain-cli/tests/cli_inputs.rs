@@ -23,16 +23,16 @@ fn fifo(dir: &Path, name: &str) -> PathBuf {
     p
 }
 
+/// `vilain ARGS` from the checkout's root, with no stdin.
+fn vilain(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vilain"));
+    c.args(args).current_dir(root()).stdin(Stdio::null());
+    c
+}
+
 /// Runs `vilain ARGS`, killed (and the test failed) if it takes more than 20 s: a hang is the bug.
 fn run(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vilain"))
-        .args(args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = vilain(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let t0 = Instant::now();
     while child.try_wait().unwrap().is_none() {
         if t0.elapsed() > Duration::from_secs(20) {
@@ -322,12 +322,8 @@ fn hand_edited_results_lines_are_checked_against_the_configuration() {
 #[cfg(target_os = "linux")]
 fn eval_peak_kib(repeat: &str) -> u64 {
     let out = scratch(&format!("eval-stream-{repeat}"));
-    let args = ["eval", "--offline", "--data", "data/prodg", "--domain", "hanoi", "--concurrency", "1"];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vilain"))
-        .args(args)
-        .args(["--repeat", repeat, "--out", out.to_str().unwrap()])
-        .current_dir(root())
-        .stdin(Stdio::null())
+    let args = ["eval", "--offline", "--data", "data/prodg", "--domain", "hanoi", "--concurrency", "1", "--repeat"];
+    let mut child = vilain(&[&args[..], &[repeat, "--out", out.to_str().unwrap()]].concat())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
