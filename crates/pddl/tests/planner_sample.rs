@@ -28,7 +28,7 @@ fn one_instance_per_domain() {
 }
 
 /// The least the whole-corpus run must solve at 10 s per task.
-const MIN_SOLVED_AT_10S: usize = 295;
+const MIN_SOLVED_AT_10S: usize = 302;
 
 /// The whole corpus with a 10 s limit per task, every plan checked, at least
 /// [`MIN_SOLVED_AT_10S`] solved, none claimed unsolvable: run in release,
@@ -55,8 +55,9 @@ fn whole_corpus_plans_are_valid() {
     }
     eprintln!("solved {solved}/{total}, every plan valid");
     assert_eq!(total, 310);
-    // A regression floor below what bench/compare.py measures (301 at 10 s, load 1-3:
-    // bench/results/corpus-10s.md): a few tasks finish near the limit, so a loaded machine may
-    // lose them.
+    // A regression floor 5 below what bench/compare.py measures for the default (307 at 10 s,
+    // load 2-3: bench/results/bfws-default-fd-corpus-10s_9f9c5cf.md): a few tasks finish at
+    // 2-7 s (blocks-typed p13, depots p12, driverlog p14, satellite p16), so a loaded machine
+    // may lose them.
     assert!(solved >= MIN_SOLVED_AT_10S, "solved {solved}/{total}, fewer than {MIN_SOLVED_AT_10S}");
 }
