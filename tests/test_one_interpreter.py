@@ -127,7 +127,7 @@ def test_every_literal_type_lists_the_cores_names() -> None:
         literal = "Literal[" + ", ".join(f'"{n}"' for n in names[key]) + "]"
         assert f"{key}: {literal}" in stubs, (key, literal)
     with pytest.raises(
-        ValueError, match=r"search: unknown search `bfs` \(portfolio, lazy-gbfs, gbfs, astar, wastar, lama\)"
+        ValueError, match=r"search: unknown search `bfs` \(portfolio, lazy-gbfs, gbfs, astar, wastar, lama, bfws\)"
     ):
         vilain.plan(PRODG / "hanoi" / "domain.pddl", PRODG / "hanoi" / "problems" / "problem1.pddl", search="bfs")  # type: ignore[arg-type]
 

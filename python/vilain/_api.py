@@ -56,8 +56,8 @@ def plan(
 ) -> Plan:
     """Checks, then plans with the embedded planner; the same plan as `vilain plan`.
 
-    `search`: `portfolio` (default: `lazy-gbfs` within a work budget, then `lama`), `lazy-gbfs`,
-    `gbfs`, `astar`, `wastar` (with `weight`, default 2) or `lama`;
+    `search`: `portfolio` (default: `lazy-gbfs`, then width stages, within work budgets, then
+    `lama`), `lazy-gbfs`, `gbfs`, `astar`, `wastar` (with `weight`, default 2), `lama` or `bfws`;
     `heuristic`: `ff` (default), `add`, `max`, `goalcount`, `blind` (`max` by default for
     `astar`). `time_limit` in seconds and `max_states` stop the search. `preferred`, `improve`
     and `prepass` turn off helpful actions, plan shortening and the short optimal pre-pass.
@@ -91,7 +91,7 @@ def validate(domain: DomainLike, problem: ProblemLike, plan: PlanLike, *, val_co
     return Validation._from_native(_vilain.validate(domain, problem, text, val_compat=val_compat))
 
 
-Search = Literal["portfolio", "lazy-gbfs", "gbfs", "astar", "wastar", "lama"]
+Search = Literal["portfolio", "lazy-gbfs", "gbfs", "astar", "wastar", "lama", "bfws"]
 """The planner's searches (`vilain plan --search`)."""
 Heuristic = Literal["ff", "add", "max", "goalcount", "blind"]
 """The planner's heuristics (`vilain plan --heuristic`)."""

@@ -95,7 +95,7 @@ def plan(
     domain: _Source | Domain,
     problem: _Source | Problem,
     *,
-    search: Literal["portfolio", "lazy-gbfs", "gbfs", "astar", "wastar", "lama"] | None,
+    search: Literal["portfolio", "lazy-gbfs", "gbfs", "astar", "wastar", "lama", "bfws"] | None,
     heuristic: Literal["ff", "add", "max", "goalcount", "blind"] | None,
     time_limit: float | None,
     max_states: int | None,
