@@ -205,6 +205,20 @@ fn made_true<'a>(cur: &'a [u64], next: &'a [u64]) -> impl Iterator<Item = FactId
     })
 }
 
+/// Records the landmarks accepted on the path to state `t`: a new state takes `acc`, and a
+/// known one reached again keeps what both paths accepted. Returns whether `t` is new.
+fn record_accepted(accepted: &mut Vec<u64>, lw: usize, t: u32, new: bool, acc: &[u64]) -> bool {
+    if new {
+        accepted.extend_from_slice(acc);
+    } else {
+        let ta = t as usize * lw;
+        for (w, &x) in accepted[ta..ta + lw].iter_mut().zip(acc) {
+            *w &= x;
+        }
+    }
+    new
+}
+
 fn key(a: u64, b: u64) -> u64 {
     (a.min(u32::MAX as u64) << 32) | b.min(u32::MAX as u64)
 }
@@ -298,15 +312,9 @@ fn width(task: &Task, limits: &Limits, measure: Measure, prune: bool) -> (Search
                 lm.progress(Some(&accepted[pa..pa + lw]), &next, &mut acc_next);
             }
             let (t, new) = sp.insert(&next, id, o, ng);
-            if !new {
-                // Another path to a known state: it keeps what both paths accepted.
-                let ta = t as usize * lw;
-                for (w, &x) in accepted[ta..ta + lw].iter_mut().zip(&acc_next) {
-                    *w &= x;
-                }
+            if !record_accepted(&mut accepted, lw, t, new, &acc_next) {
                 continue;
             }
-            accepted.extend_from_slice(&acc_next);
             if task.is_goal(&next) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Plan(sp.plan(t), ng), st);
@@ -405,15 +413,9 @@ fn landmarks_ff(task: &Task, limits: &Limits) -> (SearchOutcome, SearchStats) {
             let pa = pid * lw;
             lm.progress(Some(&accepted[pa..pa + lw]), &next, &mut acc_next);
             let (t, new) = sp.insert(&next, id, o, ng);
-            if !new {
-                // Another path to a known state: it keeps what both paths accepted.
-                let ta = t as usize * lw;
-                for (w, &x) in accepted[ta..ta + lw].iter_mut().zip(&acc_next) {
-                    *w &= x;
-                }
+            if !record_accepted(&mut accepted, lw, t, new, &acc_next) {
                 continue;
             }
-            accepted.extend_from_slice(&acc_next);
             if task.is_goal(&next) {
                 st.states = sp.reg.len() as u64;
                 return (SearchOutcome::Plan(sp.plan(t), ng), st);
