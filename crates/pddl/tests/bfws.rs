@@ -152,21 +152,7 @@ fn bfws_params() -> SearchParams {
 /// A task far too big for the bound: 40 blocks on the table, the goal a tower of all.
 fn big_task() -> Task {
     let dom = include_str!("../../../data/prodg/blocksworld/domain.pddl");
-    let n = 40;
-    let mut s = String::from("(define (problem big) (:domain blocksworld) (:objects robot - robot");
-    for i in 0..n {
-        s.push_str(&format!(" b{i}"));
-    }
-    s.push_str(" - block) (:init (handempty robot)");
-    for i in 0..n {
-        s.push_str(&format!(" (ontable b{i}) (clear b{i})"));
-    }
-    s.push_str(") (:goal (and");
-    for i in 0..n - 1 {
-        s.push_str(&format!(" (on b{i} b{})", i + 1));
-    }
-    s.push_str(")))");
-    ground(dom, &s)
+    ground(dom, &planner_common::blocks_on_table(40, 40))
 }
 
 /// `max_states` is a hard bound across the stages: each stops before an expansion once its

@@ -17,16 +17,7 @@ const DOMAIN: &str = include_str!("../../../data/prodg/blocksworld/domain.pddl")
 
 /// `n` blocks on the table, the goal a tower of the first three.
 fn blocksworld(n: usize) -> String {
-    let mut s = String::from("(define (problem big) (:domain blocksworld) (:objects robot - robot");
-    for i in 0..n {
-        s.push_str(&format!(" b{i}"));
-    }
-    s.push_str(" - block) (:init (handempty robot)");
-    for i in 0..n {
-        s.push_str(&format!(" (ontable b{i}) (clear b{i})"));
-    }
-    s.push_str(") (:goal (and (on b0 b1) (on b1 b2))))");
-    s
+    planner_common::blocks_on_table(n, 3)
 }
 
 fn limit_of(cfg: &PlannerConfig, n: usize) -> (Limit, Duration) {

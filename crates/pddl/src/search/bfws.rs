@@ -29,7 +29,7 @@ use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchStats, Space};
 use crate::heuristic::landmarks::LandmarkCount;
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
-use crate::limits::{Budget, Limit};
+use crate::limits::Budget;
 use crate::task::{bit, FactId, Task};
 
 /// The first stage's work before the later ones take over, should it neither find a plan nor
@@ -282,21 +282,16 @@ fn width(task: &Task, limits: &Limits, measure: Measure, prune: bool) -> (Search
     let mut iter = 0u64;
     while let Some(id) = open.pop() {
         iter += 1;
-        if limits.states_reached(sp.reg.len()) {
-            st.states = sp.reg.len() as u64;
-            return (SearchOutcome::Limit(Limit::States), st);
-        }
-        if iter.is_multiple_of(CHECK_EVERY) {
-            let extra = open.bytes()
+        let extra = || {
+            open.bytes()
                 + plans.bytes()
                 + nov.bytes()
                 + gc.capacity() * 4
                 + part.capacity() * 8
-                + accepted.capacity() * 8;
-            if let Some(l) = limits.check(sp.usage(st.generated, extra)) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Limit(l), st);
-            }
+                + accepted.capacity() * 8
+        };
+        if let Some(out) = sp.limit_reached(limits, &mut st, iter.is_multiple_of(CHECK_EVERY), extra) {
+            return (out, st);
         }
         st.expanded += 1;
         let pid = id as usize;
@@ -390,16 +385,9 @@ fn landmarks_ff(task: &Task, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let mut iter = 0u64;
     while let Some(id) = open.pop() {
         iter += 1;
-        if limits.states_reached(sp.reg.len()) {
-            st.states = sp.reg.len() as u64;
-            return (SearchOutcome::Limit(Limit::States), st);
-        }
-        if iter.is_multiple_of(CHECK_EVERY) {
-            let extra = open.bytes() + nov.bytes() + accepted.capacity() * 8 + part.capacity() * 8;
-            if let Some(l) = limits.check(sp.usage(st.generated, extra)) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Limit(l), st);
-            }
+        let extra = || open.bytes() + nov.bytes() + accepted.capacity() * 8 + part.capacity() * 8;
+        if let Some(out) = sp.limit_reached(limits, &mut st, iter.is_multiple_of(CHECK_EVERY), extra) {
+            return (out, st);
         }
         st.expanded += 1;
         let pid = id as usize;

@@ -6,7 +6,6 @@ use super::open::Alternation;
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchKind, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::heuristic::{CostMode, Heuristic, INF};
-use crate::limits::Limit;
 use crate::task::Task;
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
@@ -53,16 +52,9 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
     let mut iter = 0u64;
     while let Some(id) = open.pop() {
         iter += 1;
-        if limits.states_reached(sp.reg.len()) {
-            st.states = sp.reg.len() as u64;
-            return (SearchOutcome::Limit(Limit::States), st);
-        }
-        if iter & 7 == 0 {
-            if let Some(l) = limits.check(sp.usage(st.generated, open.bytes() + hv.capacity() * 8 + closed.capacity()))
-            {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Limit(l), st);
-            }
+        let extra = || open.bytes() + hv.capacity() * 8 + closed.capacity();
+        if let Some(out) = sp.limit_reached(limits, &mut st, iter & 7 == 0, extra) {
+            return (out, st);
         }
         if closed[id as usize] {
             continue;

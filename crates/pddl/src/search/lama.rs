@@ -16,7 +16,6 @@ use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::heuristic::landmarks::LandmarkCount;
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
-use crate::limits::Limit;
 use crate::task::{OpId, Task};
 
 /// The four queues: FF, FF preferred, landmarks, landmarks preferred.
@@ -122,16 +121,9 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
             }
         }
         iter += 1;
-        if limits.states_reached(sp.reg.len()) {
-            st.states = sp.reg.len() as u64;
-            return (SearchOutcome::Limit(Limit::States), st);
-        }
-        if iter & 63 == 0 {
-            let extra = open.bytes() + runs.capacity() * 4 + accepted.capacity() * 8;
-            if let Some(l) = limits.check(sp.usage(st.generated, extra)) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Limit(l), st);
-            }
+        let extra = || open.bytes() + runs.capacity() * 4 + accepted.capacity() * 8;
+        if let Some(out) = sp.limit_reached(limits, &mut st, iter & 63 == 0, extra) {
+            return (out, st);
         }
         // A run is shared by two queues: each queue's entry keeps its own cursor.
         let Some(q) = open.next() else { break };

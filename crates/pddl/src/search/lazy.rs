@@ -8,7 +8,6 @@ use super::open::Alternation;
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
-use crate::limits::Limit;
 use crate::task::{OpId, Task};
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
@@ -85,15 +84,8 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
             }
         }
         iter += 1;
-        if limits.states_reached(sp.reg.len()) {
-            st.states = sp.reg.len() as u64;
-            return (SearchOutcome::Limit(Limit::States), st);
-        }
-        if iter & 63 == 0 {
-            if let Some(l) = limits.check(sp.usage(st.generated, open.bytes() + runs.capacity() * 4)) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Limit(l), st);
-            }
+        if let Some(out) = sp.limit_reached(limits, &mut st, iter & 63 == 0, || open.bytes() + runs.capacity() * 4) {
+            return (out, st);
         }
         let Some((parent, o)) = open.pop_step(|r| r.step(&runs)) else { break };
         cur.copy_from_slice(sp.reg.get(parent));

@@ -257,6 +257,27 @@ impl Space {
         Usage { states: self.reg.len(), generated, bytes: self.bytes() + extra }
     }
 
+    /// The limits a search checks before each expansion: the state bound every time, and the
+    /// time, memory and cancellation when `check` holds (the search's own period); `extra` is
+    /// what the search holds besides this space. On a limit, `st.states` is set for the return.
+    pub fn limit_reached(
+        &self,
+        limits: &Limits,
+        st: &mut SearchStats,
+        check: bool,
+        extra: impl FnOnce() -> usize,
+    ) -> Option<SearchOutcome> {
+        let l = if limits.states_reached(self.reg.len()) {
+            Limit::States
+        } else if check {
+            limits.check(self.usage(st.generated, extra()))?
+        } else {
+            return None;
+        };
+        st.states = self.reg.len() as u64;
+        Some(SearchOutcome::Limit(l))
+    }
+
     pub fn plan(&self, mut id: StateId) -> Vec<OpId> {
         let mut ops = Vec::new();
         // Each state is on the path once; the length bound keeps a corrupted parent chain (it

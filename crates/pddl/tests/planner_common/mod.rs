@@ -66,3 +66,22 @@ pub fn solve_checked(d: &Domain, p: &Problem, cfg: &PlannerConfig, what: &str) -
         o => panic!("{what}: not solved: {o:?}"),
     }
 }
+
+/// A ProDG blocksworld problem with `n` blocks on the table and the goal a tower of the first
+/// `tower` (b0 on b1 on ...): big tasks for the limits, of a size the tests choose.
+pub fn blocks_on_table(n: usize, tower: usize) -> String {
+    let mut s = String::from("(define (problem big) (:domain blocksworld) (:objects robot - robot");
+    for i in 0..n {
+        s.push_str(&format!(" b{i}"));
+    }
+    s.push_str(" - block) (:init (handempty robot)");
+    for i in 0..n {
+        s.push_str(&format!(" (ontable b{i}) (clear b{i})"));
+    }
+    s.push_str(") (:goal (and");
+    for i in 0..tower.saturating_sub(1) {
+        s.push_str(&format!(" (on b{i} b{})", i + 1));
+    }
+    s.push_str(")))");
+    s
+}
