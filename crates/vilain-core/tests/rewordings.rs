@@ -274,3 +274,34 @@ const BLIND_KNOWN_WRONG: &[&str] = &["blind.tsv:40 cooking 10", "blind.tsv:49 bl
 fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind.tsv", BLIND_RIGHT_PIN, BLIND_KNOWN_WRONG);
 }
+
+/// A probe for development, never run by default: `REWORD_PROBE=FILE cargo test -p vilain-core
+/// --test rewordings probe -- --ignored --nocapture` reads FILE's lines `domain<TAB>problem<TAB>
+/// instruction` and prints each reading (its atoms and constructions) or its refusal.
+#[test]
+#[ignore]
+fn probe() {
+    let Ok(file) = std::env::var("REWORD_PROBE") else { return };
+    for l in std::fs::read_to_string(file).unwrap().lines().filter(|l| !l.trim().is_empty()) {
+        let f: Vec<&str> = l.split('\t').collect();
+        let (name, n, text) = (f[0], f[1], f[2]);
+        let knowledge = Knowledge::load(&root().join(format!("knowledge/{name}.toml"))).unwrap();
+        let dir = root().join("data/prodg").join(name);
+        let src = pddl::SourceFile::new("domain.pddl", std::fs::read_to_string(dir.join("domain.pddl")).unwrap());
+        let domain = pddl::parse_domain(&src).value.unwrap();
+        let scene = Scene::load(&dir.join(format!("annotated_bboxes/problem{n}.json"))).unwrap();
+        let things = vocabulary::things(&objects::estimate(&scene, &knowledge), &scene, &knowledge, Some(&domain));
+        println!("## {name} {n} `{text}`");
+        match pattern_goal::estimate(knowledge.goal.as_ref(), &things, text) {
+            Ok(g) => {
+                let truth = truth_goal(name, n.parse().unwrap());
+                let got: BTreeSet<String> = g.atoms.iter().cloned().collect();
+                println!("   {} {:?}", if got == truth { "RIGHT" } else { "differs" }, g.atoms);
+                for p in &g.patterns {
+                    println!("   - {p}");
+                }
+            }
+            Err(e) => println!("   refused [{}] {:?} {}", e.kind.code(), e.symbol, e.message),
+        }
+    }
+}

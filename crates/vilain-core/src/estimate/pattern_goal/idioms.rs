@@ -68,6 +68,9 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), Kind::End(*e)));
         }
     }
+    if let Some(n) = same_order(&w) {
+        return Some((n, Kind::Constraint));
+    }
     let others: &[(&[&str], Kind)] = &[
         (&["as", "well", "as"], Kind::Conj),
         (&["along", "with"], Kind::With),
@@ -169,6 +172,98 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
     None
 }
 
+/// Words that name an order kept: "in the same order (as now)", "keeping its order", "in their
+/// current order". Read as a rule: the goal's stacks must be stacked so now.
+fn same_order(w: &[&str]) -> Option<usize> {
+    let noun = |x: Option<&&str>| x.is_some_and(|x| matches!(*x, "order" | "sequence" | "arrangement"));
+    let keep = |x: &str| {
+        matches!(
+            x,
+            "keeping" | "keep" | "preserving" | "preserve" | "maintaining" | "maintain" | "retaining" | "retain"
+        )
+    };
+    let owner = |x: &str| matches!(x, "its" | "their" | "the");
+    let now = |x: &str| matches!(x, "current" | "present" | "original" | "existing" | "initial" | "starting");
+    let mut i = 0;
+    if w.first().is_some_and(|x| matches!(*x, "in" | "with")) {
+        i += 1;
+    }
+    let core = if w.get(i) == Some(&"the") && w.get(i + 1) == Some(&"same") && noun(w.get(i + 2)) {
+        i + 3
+    } else if w.get(i) == Some(&"same") && noun(w.get(i + 1)) {
+        i + 2
+    } else if i > 0 && w.get(i).is_some_and(|x| owner(x)) && w.get(i + 1).is_some_and(|x| now(x)) && noun(w.get(i + 2))
+    {
+        i + 3
+    } else if i == 0 && w.first().is_some_and(|x| keep(x)) && w.get(1).is_some_and(|x| owner(x)) && noun(w.get(2)) {
+        3
+    } else if i == 0
+        && w.first().is_some_and(|x| keep(x))
+        && w.get(1).is_some_and(|x| owner(x))
+        && w.get(2).is_some_and(|x| now(x) || *x == "same")
+        && noun(w.get(3))
+    {
+        4
+    } else if i > 0 && w.get(i) == Some(&"the") && noun(w.get(i + 1)) {
+        // "in the order it is in now": only with its "now".
+        i + 2
+    } else {
+        return None;
+    };
+    let told_now = core == i + 2 && w.get(i) == Some(&"the");
+    // "... as it is now", "... it has now", "... as at the start".
+    let mut n = core;
+    let mut now_said = false;
+    loop {
+        let rest = &w[n.min(w.len())..];
+        if rest.len() >= 3
+            && rest[0] == "at"
+            && rest[1] == "the"
+            && matches!(rest[2], "moment" | "start" | "beginning" | "outset")
+        {
+            n += 3;
+            now_said = true;
+        } else if rest.len() >= 2 && rest[0] == "right" && rest[1] == "now" {
+            n += 2;
+            now_said = true;
+        } else if told_now && rest.len() >= 2 && rest[0] == "in" && matches!(rest[1], "now" | "currently" | "presently")
+        {
+            // "in the order it is in now".
+            n += 1;
+        } else if rest.first().is_some_and(|x| {
+            matches!(
+                *x,
+                "as" | "it"
+                    | "they"
+                    | "is"
+                    | "are"
+                    | "was"
+                    | "were"
+                    | "has"
+                    | "have"
+                    | "had"
+                    | "now"
+                    | "currently"
+                    | "before"
+                    | "presently"
+                    | "originally"
+                    | "initially"
+                    | "already"
+                    | "stand"
+                    | "stands"
+                    | "sit"
+                    | "sits"
+            )
+        }) {
+            now_said |= matches!(rest[0], "now" | "currently" | "presently" | "before" | "originally" | "initially");
+            n += 1;
+        } else {
+            break;
+        }
+    }
+    (!told_now || now_said).then_some(n)
+}
+
 /// What only the rest of the sentence decides: "with" is a size rule when a size follows it
 /// ("with larger disks below") and otherwise adds objects ("with the tomato"); "once" before a
 /// participle only introduces it ("the cucumber, once sliced,").
@@ -176,10 +271,9 @@ pub(super) fn settle(toks: &mut [Tok]) {
     let ends = |t: &Tok| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'));
     for i in 0..toks.len() {
         if toks[i].text == "with" && toks[i].kind == Kind::Constraint {
-            let sized = toks[i + 1..]
-                .iter()
-                .take_while(|t| !ends(t))
-                .any(|t| BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()));
+            let sized = toks[i + 1..].iter().take_while(|t| !ends(t)).any(|t| {
+                !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
+            });
             if !sized {
                 toks[i].kind = Kind::With;
             }

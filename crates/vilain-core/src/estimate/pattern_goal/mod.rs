@@ -28,6 +28,7 @@
 //! is either read whole or not at all, and the error says which word and points to the LLM
 //! options.
 
+mod headings;
 mod idioms;
 mod lists;
 mod locative;
@@ -122,12 +123,14 @@ impl PatternGoal {
 /// Where a sentence's rule begins: at a constraint word ("while", "never", "with" before a
 /// size), or, where the domain stacks by size, at a size word that a place word follows
 /// ("largest at the bottom"), with the words that lead up to it ("the", ",").
-fn split_rule(toks: &[Tok], stacks: bool) -> (&[Tok], &[Tok]) {
+fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok], &'t [Tok]) {
     let positional = |t: &Tok| {
         matches!(t.kind, Kind::End(_))
             || (t.text != "up" && (DOWN.contains(&t.text.as_str()) || UP.contains(&t.text.as_str())))
     };
-    let sized = |t: &Tok| BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str());
+    let sized = |t: &Tok| {
+        !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
+    };
     let word = toks.iter().position(|t| t.kind == Kind::Constraint);
     let size = toks.iter().enumerate().position(|(i, t)| stacks && sized(t) && toks[i + 1..].iter().any(positional));
     // "and no disk may ever sit on a smaller one": a negated subject before a size.
@@ -166,6 +169,26 @@ fn split_rule(toks: &[Tok], stacks: bool) -> (&[Tok], &[Tok]) {
             || (toks[at - 1].kind == Kind::Unknown && words::RULE_WORDS.contains(&toks[at - 1].text.as_str())))
     {
         at -= 1;
+    }
+    // "a disk may only ever rest on a larger one", "no disk can sit on a smaller disk": a
+    // sentence that names only the kind that stacks, with modal and place words, is all rule.
+    let kind =
+        |w: &str| g.relations.iter().filter(|r| r.stack.is_some()).any(|r| r.x.split('|').any(|x| x.trim() == w));
+    let rule_like = |t: &Tok| match &t.kind {
+        Kind::Det { .. }
+        | Kind::Filler
+        | Kind::Conj
+        | Kind::Punct(',')
+        | Kind::Constraint
+        | Kind::Place
+        | Kind::End(_) => true,
+        Kind::Noun { word, .. } => kind(word),
+        Kind::Relation(_) => ON.contains(&t.text.as_str()),
+        Kind::Unknown => words::RULE_WORDS.contains(&t.text.as_str()),
+        _ => false,
+    };
+    if stacks && at > 0 && toks[..at].iter().all(rule_like) {
+        at = 0;
     }
     toks.split_at(at)
 }
@@ -287,6 +310,8 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut toks = vocab.tokens(instruction);
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
+    } else {
+        toks = headings::split_headings(g, toks);
     }
     let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
     // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose
@@ -299,7 +324,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         // Up to the next comma: a place and no size ("so that each disk sits on a bigger one"
         // stays a rule).
         let part: Vec<&Tok> = toks[i + 1..].iter().take_while(|t| !matches!(t.kind, Kind::Punct(_))).collect();
-        let sized = |t: &&Tok| BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str());
+        let sized = |t: &&Tok| {
+            !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
+        };
         let placed_first = part.iter().any(|t| matches!(t.kind, Kind::Relation(_))) && !part.iter().any(sized);
         if !stacks || placed_first {
             toks[i].kind = Kind::Then;
@@ -311,6 +338,8 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         out: PatternGoal::default(),
         clause: 0,
         placed: Vec::new(),
+        checks: Vec::new(),
+        same_order: None,
     };
     let mut lists = Lists::default();
     let mut locatives = Vec::new();
@@ -329,7 +358,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         for t in header.iter().filter(|t| t.kind == Kind::Unknown) {
             reader.r.warnings.push(format!("word `{}` at column {} in a heading is ignored", t.text, t.col));
         }
-        let (body, constraint) = split_rule(body, stacks);
+        let (body, constraint) = split_rule(g, body, stacks);
         // An order or a tower's ends read one list. "one ..., the other ..." in the same
         // sentence are several lists that no relation word splits; a heading "two stacks:" needs
         // as many lists after it ("two stacks: A, B; C, D").
@@ -512,6 +541,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     lists.check()?;
     reader.settle_locatives(&locatives)?;
     reader.one_place_each()?;
+    reader.check_orders()?;
     if reader.out.atoms.is_empty() {
         return Err(err(GoalErrorKind::NoGoal, None, None, format!("no goal in `{}`", instruction.trim())));
     }

@@ -1,7 +1,7 @@
 //! Noun phrases and clause elements from tokens, and their resolution to the scene's objects
 //! (ordinals, numbers, plurals, pronouns, run-together names).
 
-use super::words::{End, Kind, Order, Ordinal, Tok};
+use super::words::{End, Kind, Order, Ordinal, Size, Tok};
 use super::{GoalError, GoalErrorKind};
 use crate::estimate::vocabulary::Thing;
 use std::collections::BTreeSet;
@@ -18,6 +18,8 @@ pub(super) struct Np {
     /// the goal asks for, or one that holds already.
     pub(super) post: Vec<(usize, String, bool)>,
     pub(super) ordinal: Option<Ordinal>,
+    /// "the larger pink disk": which of the objects the other words name, by width.
+    pub(super) size: Option<Size>,
     pub(super) number: Option<usize>,
     /// "all three": how many objects the phrase names.
     pub(super) count: Option<usize>,
@@ -149,6 +151,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 already = false;
             }
             Kind::Ordinal(o) => starts(&mut np, t.col).ordinal = Some(*o),
+            Kind::Size(s) => starts(&mut np, t.col).size = Some(*s),
             Kind::Number(k) => starts(&mut np, t.col).number = Some(*k),
             Kind::Count(k) => starts(&mut np, t.col).count = Some(*k),
             Kind::Noun { word, plural } => {
@@ -386,6 +389,30 @@ impl Resolver<'_> {
                     return Err(e(
                         GoalErrorKind::Ambiguous,
                         format!("`{}` does not pick one of {} objects", np.text, c.len()),
+                    ))
+                }
+            };
+        }
+        if let Some(s) = np.size {
+            // "the larger pink disk": of two, by width; "medium" of three. Among more it does
+            // not say which.
+            let mut by_w = c.clone();
+            by_w.sort_by(|a, b| self.width(*a).total_cmp(&self.width(*b)));
+            let pick = match (s, by_w.len()) {
+                (_, 1) => Some(by_w[0]),
+                (Size::Big, 2) => Some(by_w[1]),
+                (Size::Small, 2) => Some(by_w[0]),
+                (Size::Medium, 3) => Some(by_w[1]),
+                _ => None,
+            };
+            // Two of nearly one width are not told apart by a size.
+            let close = by_w.windows(2).any(|w| (self.width(w[1]) - self.width(w[0])) < 0.02 * self.width(w[1]));
+            c = match pick {
+                Some(i) if !close => vec![i],
+                _ => {
+                    return Err(e(
+                        GoalErrorKind::Ambiguous,
+                        format!("`{}` does not pick one of {} objects by its size", np.text, c.len()),
                     ))
                 }
             };

@@ -15,6 +15,11 @@ pub(super) struct Reader<'a> {
     /// board, slice it, then move it to the bowl").
     pub(super) clause: usize,
     pub(super) placed: Vec<(String, usize)>,
+    /// Where things stack by size: orders told without a place ("from top to bottom: A, B, C"),
+    /// top first, each checked at the end against the stacks the goal builds.
+    pub(super) checks: Vec<(Vec<usize>, usize)>,
+    /// "in the same order as now": the goal's stacks must keep the scene's order.
+    pub(super) same_order: Option<usize>,
 }
 
 pub(super) fn fill(template: &str, x: &str, y: Option<&str>) -> String {
@@ -279,11 +284,11 @@ impl Reader<'_> {
             let res = if self.g.relations[ri].chain && !ends_on_surface {
                 self.chain(ri, els)
             } else {
-                self.place(ri, els, &text, col)
+                self.place(ri, els, &text, col, order)
             };
             match res {
                 Ok(()) => {
-                    if order.is_some() {
+                    if order.is_some() && self.g.relations[ri].stack.is_none() {
                         self.r
                             .warnings
                             .push("an order (\"from bottom to top\") beside explicit relations is ignored".into());
@@ -300,7 +305,14 @@ impl Reader<'_> {
         Err(first.expect("a relation word has at least one relation"))
     }
 
-    pub(super) fn place(&mut self, ri: usize, els: &[El], text: &str, col: usize) -> Result<(), GoalError> {
+    pub(super) fn place(
+        &mut self,
+        ri: usize,
+        els: &[El],
+        text: &str,
+        col: usize,
+        order: Option<Order>,
+    ) -> Result<(), GoalError> {
         let rel = self.g.relations[ri].clone();
         let at = els.iter().position(|e| matches!(e, El::Rel(..))).expect("has a relation");
         let incomplete = |m: String| err(GoalErrorKind::Incomplete, Some(col), Some(text), m);
@@ -385,6 +397,22 @@ impl Reader<'_> {
             Some(StackOrder::WidestFirst) if xs.len() > 1 => {
                 let mut tower = xs.clone();
                 tower.sort_by(|a, b| self.r.width(*b).total_cmp(&self.r.width(*a)));
+                // "from the bottom up, the peg should hold A, B, C": the list's order must be
+                // the stacking order.
+                if let Some(o) = order {
+                    let mut listed = xs.clone();
+                    if o == Order::TopToBottom {
+                        listed.reverse();
+                    }
+                    if listed != tower {
+                        return Err(err(
+                            GoalErrorKind::Contradiction,
+                            Some(col),
+                            Some(text),
+                            format!("the order of the disks listed at `{text}` is not widest at the bottom"),
+                        ));
+                    }
+                }
                 let mut below = yname.clone();
                 for &x in &tower {
                     let atom = fill(&emit, &self.name(x), Some(&below));
@@ -511,7 +539,8 @@ impl Reader<'_> {
 
     /// "from bottom to top: green, yellow, red" with no relation word: the first chain relation.
     pub(super) fn ordered(&mut self, els: &[El], order: Order) -> Result<(), GoalError> {
-        let Some(ri) = self.g.relations.iter().position(|r| r.chain) else {
+        let stack = self.g.relations.iter().position(|r| r.stack.is_some() && !r.chain);
+        let Some(ri) = self.g.relations.iter().position(|r| r.chain).or(stack) else {
             return Err(err(
                 GoalErrorKind::Incomplete,
                 None,
@@ -532,6 +561,10 @@ impl Reader<'_> {
         if order == Order::BottomToTop {
             items.reverse();
         }
+        if !rel.chain {
+            let col = els.iter().find_map(|e| if let El::Np(n) = e { Some(n.col) } else { None }).unwrap_or(0);
+            return self.stack_order(items, None, col);
+        }
         for pair in items.windows(2) {
             let atom = fill(&rel.emit, &self.name(pair[0]), Some(&self.name(pair[1])));
             self.push(atom);
@@ -540,6 +573,110 @@ impl Reader<'_> {
         self.out.patterns.push(format!("ordered list, top first: {}", names.join(" / ")));
         self.r.last = items;
         Ok(())
+    }
+
+    /// A list of things that stack by size, top first: with a place ("on the last peg"), stacked
+    /// there; without one, a check on the goal's stacks, run at the end.
+    pub(super) fn stack_order(
+        &mut self,
+        items: Vec<usize>,
+        place: Option<Vec<El>>,
+        col: usize,
+    ) -> Result<(), GoalError> {
+        if items.len() < 2 {
+            return Err(err(GoalErrorKind::Incomplete, Some(col), None, "an order needs at least two objects".into()));
+        }
+        if let Some(place) = place {
+            let mut els: Vec<El> = Vec::new();
+            for &i in items.iter().rev() {
+                if !els.is_empty() {
+                    els.push(El::Conj);
+                }
+                let name = self.r.things[i].name.clone();
+                els.push(El::Np(Np { col, text: name.clone(), nouns: vec![name], det: true, ..Np::default() }));
+            }
+            let reverse = !matches!(place.first(), Some(El::Rel(..)));
+            let mut all = Vec::new();
+            if reverse {
+                all.extend(place.iter().cloned());
+                all.extend(els);
+            } else {
+                all.extend(els);
+                all.extend(place.iter().cloned());
+            }
+            self.relation(&all, Some(Order::BottomToTop))?;
+        }
+        self.checks.push((items.clone(), col));
+        let names: Vec<String> = items.iter().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("stacking order, top first: {}", names.join(" / ")));
+        self.r.last = items;
+        Ok(())
+    }
+
+    /// The orders told without relation words, and "the same order as now", against the goal's
+    /// stacks: each told pair must be a goal atom, and each stacked pair must be stacked so now.
+    pub(super) fn check_orders(&self) -> Result<(), GoalError> {
+        let Some(rel) = self.g.relations.iter().find(|r| r.stack.is_some() && !r.chain) else { return Ok(()) };
+        for (items, col) in &self.checks {
+            for pair in items.windows(2) {
+                let atom = fill(&rel.emit, &self.name(pair[0]), Some(&self.name(pair[1])));
+                if !self.out.atoms.contains(&atom) {
+                    return Err(err(
+                        GoalErrorKind::Incomplete,
+                        Some(*col),
+                        None,
+                        format!(
+                            "the order told puts {} on {}, and no part of the instruction says where that stack goes",
+                            self.name(pair[0]),
+                            self.name(pair[1])
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some(col) = self.same_order {
+            let stacked = self.stacked_pairs(&rel.emit);
+            let unsure = |m: String| err(GoalErrorKind::Ambiguous, Some(col), Some("same order"), m);
+            if stacked.is_empty() {
+                return Err(unsure("\"the same order\" names no stack the goal builds".into()));
+            }
+            for (x, y) in stacked {
+                let (Some(a), Some(b)) = (self.r.things[x].rect(), self.r.things[y].rect()) else {
+                    return Err(unsure("\"the same order\": the scene does not show where the disks are".into()));
+                };
+                // Now on one stack, x just above y.
+                let one_stack = (a.cx() - b.cx()).abs() < 0.5 * a.width().min(b.width());
+                if !one_stack || a.cy() >= b.cy() {
+                    return Err(unsure(format!(
+                        "\"the same order\": {} is not on {}'s stack above it now",
+                        self.name(x),
+                        self.name(y)
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The goal's pairs (x on y) by `emit` where both are things that stack (not their base).
+    fn stacked_pairs(&self, emit: &str) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for x in 0..self.r.things.len() {
+            for y in 0..self.r.things.len() {
+                if x != y
+                    && self.r.things[y].is(self
+                        .g
+                        .relations
+                        .iter()
+                        .find(|r| r.stack.is_some())
+                        .map_or("", |r| r.x.as_str()))
+                    && self.out.atoms.contains(&fill(emit, &self.name(x), Some(&self.name(y))))
+                {
+                    out.push((x, y));
+                }
+            }
+        }
+        out
     }
 
     /// `[goal.stack_top]`: the top of each stack the goal describes, over all its clauses (a

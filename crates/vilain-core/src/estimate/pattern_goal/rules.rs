@@ -41,6 +41,15 @@ impl Reader<'_> {
                     || (t.text != "up" && (in_set(t, DOWN) || in_set(t, UP) || in_set(t, ON)))
             });
             let said = |w: &[&str]| part.iter().any(|t| w.contains(&t.text.as_str()));
+            // "in the same order as now": checked at the end against the scene's stacks.
+            let same = part.iter().find(|t| {
+                t.kind == Kind::Constraint && ["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
+            });
+            if let Some(t) = same.filter(|_| !said(NEGATION)) {
+                self.same_order.get_or_insert(t.col);
+                understood += 1;
+                continue;
+            }
             let (s, p) = match (size, place) {
                 // "following the usual rules", "in order of size": the domain's own order, named.
                 (None, None) if said(&["rule", "rules", "size", "sizes"]) && !said(NEGATION) => {

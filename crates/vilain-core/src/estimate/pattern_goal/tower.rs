@@ -29,7 +29,23 @@ impl Reader<'_> {
             kept.push(els[k].clone());
             k += 1;
         }
-        let els = kept.as_slice();
+        let mut els = kept;
+        // Where disks stack by size, "the last peg should end up with A at the bottom, then B"
+        // or "A at the bottom, then B, on the last peg": the tower's place, taken out.
+        let stack = self.g.relations.iter().position(|r| r.stack.is_some() && !r.chain);
+        let mut place: Option<Vec<El>> = None;
+        if let (None, Some(_)) = (self.g.relations.iter().position(|r| r.chain), stack) {
+            let rels: Vec<usize> = (0..els.len()).filter(|&k| matches!(els[k], El::Rel(..))).collect();
+            if let [k] = rels[..] {
+                let reverse = matches!(&els[k], El::Rel(rs, ..) if rs.iter().any(|&i| self.g.relations[i].reverse));
+                let np_at = if reverse { k.checked_sub(1) } else { Some(k + 1) };
+                if let Some(p) = np_at.filter(|&p| matches!(els.get(p), Some(El::Np(_)))) {
+                    let (lo, hi) = if reverse { (p, k) } else { (k, p) };
+                    place = Some(els.drain(lo..=hi).collect());
+                }
+            }
+        }
+        let els = els.as_slice();
         if let Some(El::Rel(_, text, col)) = els.iter().find(|e| matches!(e, El::Rel(..))) {
             return Err(err(
                 GoalErrorKind::Incomplete,
@@ -38,7 +54,7 @@ impl Reader<'_> {
                 format!("`{text}` beside a tower's named ends (\"at the bottom\", \"on top\") is not understood"),
             ));
         }
-        let Some(ri) = self.g.relations.iter().position(|r| r.chain) else {
+        let Some(ri) = self.g.relations.iter().position(|r| r.chain).or(stack) else {
             return Err(err(
                 GoalErrorKind::Incomplete,
                 None,
@@ -128,6 +144,9 @@ impl Reader<'_> {
         order = Some(read);
         if order == Some(Order::BottomToTop) {
             items.reverse();
+        }
+        if !rel.chain {
+            return self.stack_order(items, place, col.unwrap_or(0));
         }
         for pair in items.windows(2) {
             let atom = fill(&rel.emit, &self.name(pair[0]), Some(&self.name(pair[1])));

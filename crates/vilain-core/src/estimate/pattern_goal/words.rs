@@ -122,6 +122,8 @@ pub(super) const FILLERS: &[&str] = &[
     // "when you're done", with the apostrophe dropped by the lexer.
     "youre",
     "youve",
+    // "put the tower back together", "move the disks back onto ...": the place says where.
+    "back",
 ];
 pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
@@ -322,6 +324,30 @@ pub(super) fn number(w: &str) -> Option<usize> {
     }
 }
 
+/// A size that picks an object among those its other words name, by width.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Size {
+    /// "big", "larger": the wider of two.
+    Big,
+    /// "small", "smaller": the narrower of two.
+    Small,
+    /// "medium", "middle-sized": the middle one of three.
+    Medium,
+}
+
+/// A size word that may pick an object: "larger", "small", "medium".
+pub(super) fn size(w: &str) -> Option<Size> {
+    if BIG.contains(&w) {
+        Some(Size::Big)
+    } else if SMALL.contains(&w) {
+        Some(Size::Small)
+    } else if matches!(w, "medium" | "mid-sized" | "middle-sized" | "medium-sized" | "midsize" | "midsized") {
+        Some(Size::Medium)
+    } else {
+        None
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Order {
     BottomToTop,
@@ -368,6 +394,9 @@ pub(super) enum Kind {
     End(End),
     /// What an action makes, "slices": the sliced object.
     Result(usize),
+    /// A size before a colour ("the larger pink disk", "small orange"): which of the objects of
+    /// that colour, by width.
+    Size(Size),
     Filler,
     Unknown,
 }
@@ -466,6 +495,8 @@ pub(super) struct Vocab<'a> {
     pub(super) bags: Vec<BTreeSet<String>>,
     /// multi-word relation phrases, longest first: (words, relation indices)
     pub(super) phrases: Vec<(Vec<String>, Vec<usize>)>,
+    /// The words of the things' classes and names of kind ("disk", "peg"), and their synonyms.
+    pub(super) kinds: BTreeSet<String>,
 }
 
 impl<'a> Vocab<'a> {
@@ -508,7 +539,13 @@ impl<'a> Vocab<'a> {
         }
         let mut phrases: Vec<(Vec<String>, Vec<usize>)> = phrases.into_iter().filter(|(k, _)| !k.is_empty()).collect();
         phrases.sort_by_key(|(k, _)| std::cmp::Reverse(k.len()));
-        Vocab { g, canon, bags, phrases }
+        // A class of one word ("disk"); "orange disk", a detector phrase among the classes, is not.
+        let mut kinds: BTreeSet<String> = things
+            .iter()
+            .flat_map(|t| t.classes.iter().filter(|c| split(c).len() == 1).flat_map(|c| split(c)))
+            .collect();
+        kinds.extend(things.iter().filter_map(|t| t.ty.as_deref()).flat_map(split));
+        Vocab { g, canon, bags, phrases, kinds }
     }
 
     pub(super) fn canonical(&self, w: &str) -> String {
@@ -517,6 +554,12 @@ impl<'a> Vocab<'a> {
 
     pub(super) fn is_noun(&self, w: &str) -> bool {
         self.bags.iter().any(|b| b.contains(w)) || self.surface(w).is_some()
+    }
+
+    /// A word that names some objects and is no class's name: a colour ("pink" of "pink disk").
+    pub(super) fn is_colour(&self, w: &str) -> bool {
+        let c = self.canonical(w);
+        self.bags.iter().any(|b| b.contains(&c)) && !self.kinds.contains(&c) && self.surface(&c).is_none()
     }
 
     pub(super) fn surface(&self, w: &str) -> Option<usize> {
@@ -725,6 +768,9 @@ impl<'a> Vocab<'a> {
                 Kind::Det { all: QUANT_ALL.contains(&c.as_str()) }
             } else if PRONOUNS.contains(&c.as_str()) {
                 Kind::Pronoun
+            } else if c == "same" && here(1).is_some_and(|n| COLLECTIVE.contains(&n)) {
+                // "rebuild the same tower on ...": the tower there is.
+                Kind::Filler
             } else if c == "final" && here(1).is_some_and(|n| self.is_noun(&self.canonical(n))) {
                 // "the final peg", though "the final tower" is a heading.
                 Kind::Ordinal(Ordinal::Last)
@@ -734,6 +780,10 @@ impl<'a> Vocab<'a> {
                 Kind::Ordinal(o)
             } else if THEN.contains(&c.as_str()) {
                 Kind::Then
+            } else if let Some(s) = size(&c).filter(|_| here(1).is_some_and(|n| self.is_colour(n))) {
+                // "the larger pink disk", "small orange": a size among the objects of a colour;
+                // before a kind alone ("a larger disk") it stays a rule's word.
+                Kind::Size(s)
             } else if CONSTRAINT.contains(&c.as_str()) || BIG.contains(&c.as_str()) || SMALL.contains(&c.as_str()) {
                 Kind::Constraint
             } else if let Some(s) = singulars(&c).into_iter().map(|s| self.canonical(&s)).find(|s| self.is_noun(s)) {

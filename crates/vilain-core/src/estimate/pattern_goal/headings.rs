@@ -1,0 +1,105 @@
+//! Headings before ":" where nothing chains (hanoi, cooking), which would otherwise only give an
+//! order: a place in the heading is the list's ("On the rightmost peg, from the bottom: A, B,
+//! C"; "the right peg should end up with: A, B"), and a heading that places things is a
+//! sentence of its own before an order, a tower or a rule ("Move the tower to the last peg,
+//! keeping its order: A at the bottom, then B"; "... following the rule: never a larger disk on
+//! a smaller one"), its order carried over to the list.
+
+use super::words::{Kind, Tok};
+use super::GoalGrammar;
+
+fn ends(t: &Tok) -> bool {
+    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
+}
+
+fn verb(t: &Tok) -> bool {
+    matches!(t.kind, Kind::Place | Kind::Action(_))
+}
+
+/// The tokens with each such heading rewritten.
+pub(super) fn split_headings(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
+    let mut out: Vec<Tok> = Vec::new();
+    let mut start = 0;
+    while start < toks.len() {
+        let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
+        let sentence = &toks[start..end];
+        out.extend(rewrite(g, sentence));
+        if end < toks.len() {
+            out.push(toks[end].clone());
+        }
+        start = end + 1;
+    }
+    out
+}
+
+fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
+    let Some(c) = sentence.iter().position(|t| t.kind == Kind::Punct(':')) else { return sentence.to_vec() };
+    let (header, body) = (&sentence[..c], &sentence[c + 1..]);
+    let rels: Vec<&Tok> = header.iter().filter(|t| matches!(t.kind, Kind::Relation(_))).collect();
+    let [rel] = rels.as_slice() else { return sentence.to_vec() };
+    let named = header.iter().any(|t| matches!(t.kind, Kind::Noun { .. }));
+    if !named || body.is_empty() {
+        return sentence.to_vec();
+    }
+    let Kind::Relation(rs) = &rel.kind else { unreachable!("a relation") };
+    let reverse = rs.iter().any(|&i| g.relations[i].reverse);
+    // A list alone after a heading that is only a place ("On the last peg, from the bottom:"),
+    // or that places a group the list names ("Stack them on the last peg, bottom to top:", "the
+    // peg should end up with these:"): the list is the heading's objects.
+    let rel_at = header.iter().position(|t| matches!(t.kind, Kind::Relation(_))).expect("one relation");
+    // Only a pronoun: "the disks: A, B" may list some of them, and is read as two sentences.
+    let group = |t: &Tok| t.kind == Kind::Pronoun;
+    let allowed = |t: &Tok| {
+        group(t)
+            || matches!(
+                t.kind,
+                Kind::Order(_)
+                    | Kind::Punct(',')
+                    | Kind::Det { .. }
+                    | Kind::Ordinal(_)
+                    | Kind::Number(_)
+                    | Kind::Noun { plural: false, .. }
+                    | Kind::Filler
+                    | Kind::Relation(_)
+                    | Kind::Place
+            )
+    };
+    let groups_placed =
+        header.iter().enumerate().filter(|(_, t)| group(t)).all(|(k, _)| if reverse { k > rel_at } else { k < rel_at });
+    let bare_list = !body
+        .iter()
+        .any(|t| verb(t) || matches!(t.kind, Kind::Relation(_) | Kind::End(_) | Kind::Constraint | Kind::Punct(':')));
+    if header.iter().all(allowed) && groups_placed && bare_list {
+        let mut m: Vec<Tok> = Vec::new();
+        if reverse {
+            m.extend(header.iter().filter(|t| !group(t)).cloned());
+            m.extend(body.iter().cloned());
+        } else {
+            m.extend(header[..rel_at].iter().filter(|t| !group(t) && !matches!(t.kind, Kind::Order(_))).cloned());
+            m.extend(body.iter().cloned());
+            m.extend(header[rel_at..].iter().cloned());
+            // The heading's order, wherever it was said.
+            m.extend(header[..rel_at].iter().filter(|t| matches!(t.kind, Kind::Order(_))).cloned());
+        }
+        return m;
+    }
+    // Where things stack by size, a heading that places things before an order, a tower or a
+    // rule: a sentence of its own, its order given to what follows.
+    let stacks = g.relations.iter().any(|r| r.stack.is_some());
+    let told = body.iter().any(|t| matches!(t.kind, Kind::End(_) | Kind::Order(_) | Kind::Constraint))
+        || header.iter().any(|t| matches!(t.kind, Kind::Order(_)))
+        || body.first().is_some_and(|t| t.text == "never" || t.text == "no");
+    if !stacks || !told || !header.iter().any(verb) {
+        return sentence.to_vec();
+    }
+    let colon = &sentence[c];
+    let mut m: Vec<Tok> = header.iter().filter(|t| !matches!(t.kind, Kind::Order(_))).cloned().collect();
+    m.push(Tok { text: ";".into(), col: colon.col, kind: Kind::Punct(';') });
+    let orders: Vec<Tok> = header.iter().filter(|t| matches!(t.kind, Kind::Order(_))).cloned().collect();
+    if !orders.is_empty() {
+        m.extend(orders);
+        m.push(colon.clone());
+    }
+    m.extend(body.iter().cloned());
+    m
+}
