@@ -264,11 +264,10 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
 /// hanoi 19/0/21). The pins hold that measurement.
 const BLIND_RIGHT_PIN: usize = 67;
 
-/// Its two wrong goals, grammar bugs left for a later change: "in it" after a list is attached
-/// to the list's first member ("the bowl should end up with the sliced tomato and the sliced
-/// carrot in it" puts the carrot in the tomato), and an order "read from top to bottom, they go
-/// A, B, C, D" loses its top pair.
-const BLIND_KNOWN_WRONG: &[&str] = &["blind.tsv:40 cooking 10", "blind.tsv:49 blocksworld 2"];
+/// Its wrong goals: none now. The two of that measurement are fixed as structures: "in it" after a
+/// place named first says that place again ("the bowl should end up with A and B in it", "a bowl
+/// with A in it"), and a pronoun or a verb ends a noun phrase ("they go red, blue, ..." names red).
+const BLIND_KNOWN_WRONG: &[&str] = &[];
 
 #[test]
 fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {

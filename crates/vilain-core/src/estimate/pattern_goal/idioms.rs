@@ -68,6 +68,12 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), Kind::End(*e)));
         }
     }
+    // "arrange them so they go ...": "so" before a clause is "so that".
+    if w.first() == Some(&"so")
+        && w.get(1).is_some_and(|x| matches!(*x, "they" | "it" | "the" | "every" | "each" | "all" | "there"))
+    {
+        return Some((1, Kind::Constraint));
+    }
     if let Some(n) = same_order(&w) {
         return Some((n, Kind::Constraint));
     }

@@ -264,7 +264,7 @@ fn several_lists(t: &Tok) -> GoalError {
 }
 
 /// Words that begin a purpose clause ("so that pink is on red").
-const PURPOSE: &[&str] = &["so that", "such that", "make sure", "making sure", "ensure", "ensuring", "until"];
+const PURPOSE: &[&str] = &["so", "so that", "such that", "make sure", "making sure", "ensure", "ensuring", "until"];
 
 /// What a clause that names only objects repeats of the clause before it.
 enum Frame {
@@ -449,11 +449,13 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                         // "Create two towers of blocks. In the first, ...": a sentence of its own.
                         (n.is_group() && !n.pronoun && names_stack && (cls.len() > 1 || si < last_sentence))
                             || (purpose_next && n.is_group() && !n.pronoun)
+                            // "arrange them so they go ...": what the purpose then names.
+                            || (purpose_next && n.pronoun && !n.both && reader.r.last.is_empty())
                     };
                     if nps.clone().all(heading) {
                         // "rebuild the stack", "stack the blocks so that ...": a heading, which
                         // names the objects for a pronoun after it ("until they are all on ...").
-                        if purpose_next {
+                        if purpose_next && !nps.clone().any(|n| n.pronoun) {
                             reader.introduce(&els)?;
                         }
                         continue;

@@ -100,7 +100,9 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // chopped" may mean the tomato alone, so it is not guessed.
                 // "both the carrot and the cucumber ... sliced": "both" makes the list one.
                 let both = matches!(&out[list[0]], El::Np(m) if m.both_list);
+                // "..., both cut": the predicate says it of the two.
                 let shared = both
+                    || (n.both && list.len() == 2)
                     || list[1..].iter().all(|&k| matches!(&out[k], El::Np(m) if !m.det && m.adjectives.is_empty()));
                 if list.len() > 1 && !shared {
                     return Err(err(
@@ -155,8 +157,9 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Number(k) => starts(&mut np, t.col).number = Some(*k),
             Kind::Count(k) => starts(&mut np, t.col).count = Some(*k),
             Kind::Noun { word, plural } => {
-                // "the stack orange, yellow, ...": a collective noun ends its phrase.
-                if np.as_ref().is_some_and(|n| n.collective && n.nouns.is_empty()) {
+                // "the stack orange, yellow, ...": a collective noun ends its phrase; so does a
+                // pronoun ("they go red, blue, ...").
+                if np.as_ref().is_some_and(|n| (n.collective || n.pronoun) && n.nouns.is_empty()) {
                     flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
                 }
                 let n = starts(&mut np, t.col);
@@ -165,6 +168,10 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             }
             Kind::Collective => starts(&mut np, t.col).collective = true,
             Kind::Pronoun => {
+                // "the bowl should have both in it": a pronoun after a noun is a phrase of its own.
+                if np.as_ref().is_some_and(|n| !n.nouns.is_empty()) {
+                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                }
                 let n = starts(&mut np, t.col);
                 n.pronoun = true;
                 n.both |= t.text == "both";
@@ -206,7 +213,12 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Filler if t.text == "both" && np.is_none() => {
                 starts(&mut np, t.col).both_list = true;
             }
-            Kind::Filler | Kind::Place | Kind::Action(_) | Kind::Then | Kind::Punct(_) | Kind::Constraint => {}
+            // A verb ends the phrase before it: "they go red, blue, ...".
+            Kind::Place | Kind::Action(_) if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) => {
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?
+            }
+            Kind::Place | Kind::Action(_) => {}
+            Kind::Filler | Kind::Then | Kind::Punct(_) | Kind::Constraint => {}
             Kind::Unknown => {
                 return Err(err(
                     GoalErrorKind::UnknownWord,

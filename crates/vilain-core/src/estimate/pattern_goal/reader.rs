@@ -230,6 +230,8 @@ impl Reader<'_> {
 
     /// Relations: "X and Y in Z", chains "A over B over C, D over E", stacks "all disks to P".
     pub(super) fn relation(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
+        let resumed = self.resumptive(els);
+        let els = resumed.as_deref().unwrap_or(els);
         let (rels, text, col) = els
             .iter()
             .find_map(|e| match e {
@@ -303,6 +305,40 @@ impl Reader<'_> {
             }
         }
         Err(first.expect("a relation word has at least one relation"))
+    }
+
+    /// "the bowl should end up with A and B in it", "a bowl with A in it", "the bowl should
+    /// have A in it": the place named first, "in it" at the end says it again. The elements
+    /// with that place once, or none where no place comes first.
+    fn resumptive(&self, els: &[El]) -> Option<Vec<El>> {
+        let n = els.len();
+        let it = |e: &El| matches!(e, El::Np(p) if p.pronoun && p.nouns.is_empty() && !p.both && !p.relative);
+        let forward = |e: &El| matches!(e, El::Rel(rs, ..) if rs.iter().any(|&i| !self.g.relations[i].reverse));
+        let reverse = |e: &El| matches!(e, El::Rel(rs, ..) if rs.iter().all(|&i| self.g.relations[i].reverse));
+        if n < 4 || !it(&els[n - 1]) || !forward(&els[n - 2]) {
+            return None;
+        }
+        let body = &els[..n - 2];
+        let place = |e: &El| matches!(e, El::Np(p) if !p.pronoun && !p.nouns.is_empty());
+        if body.iter().any(reverse) && body.iter().filter(|e| matches!(e, El::Rel(..))).count() == 1 {
+            return Some(body.to_vec());
+        }
+        // "a bowl with A and B in it", "the bowl should have A in it".
+        let objects_at = match body {
+            [p, El::With, ..] if place(p) => 2,
+            [p, El::Np(_), ..] if place(p) => 1,
+            _ => return None,
+        };
+        if body.iter().any(|e| matches!(e, El::Rel(..) | El::With)) && objects_at == 1 {
+            return None;
+        }
+        if body[objects_at..].iter().any(|e| matches!(e, El::Rel(..) | El::With)) {
+            return None;
+        }
+        let mut out = body[objects_at..].to_vec();
+        out.push(els[n - 2].clone());
+        out.push(body[0].clone());
+        Some(out)
     }
 
     pub(super) fn place(

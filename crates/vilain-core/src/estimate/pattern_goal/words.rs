@@ -655,6 +655,10 @@ impl<'a> Vocab<'a> {
                     n == "be"
                         || n == "have"
                         || (!self.is_noun(n) && (self.action(n).is_some() || PLACE_VERBS.contains(&n)))
+                        // "I want the bowl to hold ...": a place named first.
+                        || self.phrases.iter().any(|(p, r)| {
+                            p.len() == 1 && p[0] == n && r.iter().all(|&i| self.g.relations[i].reverse)
+                        })
                 })
             {
                 // "needs to be sliced", "you only need to slice the tomato": no place.
@@ -749,6 +753,12 @@ impl<'a> Vocab<'a> {
                     .find(|t| t.kind != Kind::Filler)
                     .is_some_and(|t| matches!(t.kind, Kind::Noun { .. }))
                 && here(1).is_none_or(|n| !self.starts_np(n))
+                // After a list: "the bowl should have both in it" names no list.
+                && out
+                    .iter()
+                    .rev()
+                    .take_while(|t| !matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')))
+                    .any(|t| t.kind == Kind::Conj)
             {
                 // "the carrot and the tomato both need slicing": floated, the list says it.
                 Kind::Filler
