@@ -16,6 +16,8 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
     let orders: &[(&[&str], Order)] = &[
         (&["from", "the", "bottom", "to", "the", "top"], Up),
         (&["from", "the", "top", "to", "the", "bottom"], Down),
+        (&["starting", "with"], Up),
+        (&["beginning", "with"], Up),
         (&["starting", "from", "the", "bottom"], Up),
         (&["starting", "from", "the", "top"], Down),
         (&["starting", "at", "the", "bottom"], Up),

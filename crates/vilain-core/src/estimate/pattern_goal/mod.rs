@@ -348,6 +348,14 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut frame = Frame::None;
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
     let last_sentence = sentences.iter().rposition(|s| !s.is_empty()).unwrap_or(0);
+    // What ends each sentence: a heading's order carries over ";" ("two stacks, bottom up: A,
+    // then B; C, then D"), never over ".".
+    let enders: Vec<char> = toks
+        .iter()
+        .filter_map(|t| if let Kind::Punct(c @ ('.' | ';' | '!' | '?')) = t.kind { Some(c) } else { None })
+        .collect();
+    let mut carried: Option<words::Order> = None;
+    let several = |toks: &[Tok]| toks.iter().find(|t| SEVERAL.contains(&t.text.to_ascii_lowercase().as_str())).cloned();
     for (si, sentence) in sentences.iter().copied().enumerate() {
         // A header before ':' ("Create two stacks of blocks:") only contributes an order.
         let (header, body) = match sentence.iter().position(|t| t.kind == Kind::Punct(':')) {
@@ -355,6 +363,14 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             None => (&sentence[..0], sentence),
         };
         let mut order = header.iter().find_map(|t| if let Kind::Order(o) = t.kind { Some(o) } else { None });
+        if header.is_empty() && !body.iter().any(|t| matches!(t.kind, Kind::Order(_))) {
+            order = order.or(carried);
+        }
+        carried = match (enders.get(si), several(header)) {
+            (Some(';'), Some(_)) => order,
+            (Some(';'), None) if header.is_empty() => carried,
+            _ => None,
+        };
         for t in header.iter().filter(|t| t.kind == Kind::Unknown) {
             reader.r.warnings.push(format!("word `{}` at column {} in a heading is ignored", t.text, t.col));
         }
@@ -362,8 +378,6 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         // An order or a tower's ends read one list. "one ..., the other ..." in the same
         // sentence are several lists that no relation word splits; a heading "two stacks:" needs
         // as many lists after it ("two stacks: A, B; C, D").
-        let several =
-            |toks: &[Tok]| toks.iter().find(|t| SEVERAL.contains(&t.text.to_ascii_lowercase().as_str())).cloned();
         if let Some(t) = several(header) {
             lists.check()?;
             lists = Lists { heading: Some(t), read: 0 };
@@ -384,6 +398,27 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 reader.constraint(constraint)?;
             }
             continue;
+        }
+        // "bottom up: green, then yellow, and finally pink", "a stack starting with green, then
+        // orange": in a list told in order, with no verb of its own that acts or relation, "then"
+        // only joins its members.
+        let listed: Vec<Tok>;
+        let mut body = body;
+        let ordered = order.is_some() || body.iter().any(|t| matches!(t.kind, Kind::Order(_)));
+        if ordered && !body.iter().any(|t| matches!(t.kind, Kind::Relation(_) | Kind::Action(_) | Kind::End(_))) {
+            listed = body
+                .iter()
+                .map(|t| {
+                    let mut t = t.clone();
+                    let joins =
+                        matches!(t.text.as_str(), "then" | "next" | "finally" | "lastly" | "and then" | "after that");
+                    if t.kind == Kind::Then && joins {
+                        t.kind = Kind::Conj;
+                    }
+                    t
+                })
+                .collect();
+            body = &listed;
         }
         let cls = clauses(body);
         for (ci, clause) in cls.iter().enumerate() {

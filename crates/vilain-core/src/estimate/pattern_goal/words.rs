@@ -784,6 +784,12 @@ impl<'a> Vocab<'a> {
             } else if c == "final" && here(1).is_some_and(|n| self.is_noun(&self.canonical(n))) {
                 // "the final peg", though "the final tower" is a heading.
                 Kind::Ordinal(Ordinal::Last)
+            } else if c == "first"
+                && here(1).is_some_and(|n| self.action(n).is_some() || self.is_place(&self.canonical(n)))
+                && out.last().is_none_or(|t| matches!(t.kind, Kind::Punct(_) | Kind::Conj | Kind::Then))
+            {
+                // "First cut up the cucumber, then ...": the first step, before a verb.
+                Kind::Then
             } else if let Some(o) = ordinal(&c)
                 .filter(|_| !(c == "first" && here(1).is_none_or(|n| !self.starts_np(n) && !COLLECTIVE.contains(&n))))
             {
