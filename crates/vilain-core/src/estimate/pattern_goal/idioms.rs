@@ -92,6 +92,14 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["making", "sure"], Kind::Constraint),
         (&["make", "sure"], Kind::Constraint),
         (&["as", "well"], Kind::Filler),
+        // Politeness: "..., thank you", "if you can", "of course".
+        (&["thank", "you"], Kind::Filler),
+        (&["of", "course"], Kind::Filler),
+        (&["if", "possible"], Kind::Filler),
+        (&["if", "you", "can"], Kind::Filler),
+        (&["if", "you", "could"], Kind::Filler),
+        (&["if", "you", "would"], Kind::Filler),
+        (&["if", "you", "dont", "mind"], Kind::Filler),
         (&["at", "the", "end"], Kind::Filler),
         (&["one", "by", "one"], Kind::Filler),
         // "a tower of blocks in which pink is over red".

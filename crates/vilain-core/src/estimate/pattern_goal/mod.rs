@@ -374,6 +374,16 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         for t in header.iter().filter(|t| t.kind == Kind::Unknown) {
             reader.r.warnings.push(format!("word `{}` at column {} in a heading is ignored", t.text, t.col));
         }
+        // "Tomato: sliced, in the bowl", "carrot: slice it": a heading that only names objects
+        // is what the body speaks of.
+        let topic = !header.is_empty()
+            && header.iter().any(|t| matches!(t.kind, Kind::Noun { .. }))
+            && header.iter().all(|t| {
+                matches!(t.kind, Kind::Noun { .. } | Kind::Det { .. } | Kind::Conj | Kind::Punct(',') | Kind::Filler)
+            });
+        if topic {
+            reader.introduce(&elements(header)?)?;
+        }
         let (body, constraint) = split_rule(g, body, stacks);
         // An order or a tower's ends read one list. "one ..., the other ..." in the same
         // sentence are several lists that no relation word splits; a heading "two stacks:" needs
@@ -468,6 +478,24 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                     let picks = std::iter::once(p.text.clone()).chain(words::verb_forms(&p.text));
                     let nps = els.iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None });
                     let picks: Vec<String> = picks.collect();
+                    // "make carrot slices": the action, said by what it makes.
+                    let makes = picks.iter().any(|w| matches!(w.as_str(), "make" | "prepare" | "produce" | "create"));
+                    let made = |n: &phrases::Np| {
+                        !n.pronoun
+                            && !n.nouns.is_empty()
+                            && n.adjectives.iter().any(|(a, w, already)| {
+                                !already
+                                    && g.actions[*a].results.iter().any(|r| {
+                                        r.eq_ignore_ascii_case(w)
+                                            || words::singulars(w).iter().any(|s| r.eq_ignore_ascii_case(s))
+                                    })
+                            })
+                    };
+                    if makes && nps.clone().all(made) {
+                        reader.state(&els)?;
+                        frame = Frame::None;
+                        continue;
+                    }
                     if picks.iter().any(|w| PICK_VERBS.contains(&w.as_str())) {
                         // "take the tomato, cut it, ...": names the objects, no goal. A tool
                         // used ("slice the cucumber using the knife and put it ...") is no
@@ -579,6 +607,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     reader.settle_locatives(&locatives)?;
     reader.one_place_each()?;
     reader.check_orders()?;
+    reader.states_said()?;
     if reader.out.atoms.is_empty() {
         return Err(err(GoalErrorKind::NoGoal, None, None, format!("no goal in `{}`", instruction.trim())));
     }

@@ -331,6 +331,14 @@ impl Resolver<'_> {
             };
             return Ok(vec![pick]);
         }
+        if np.is_predicate() && (!np.det || np.all) && !self.last.is_empty() {
+            // "Tomato: sliced, in the bowl", "tomato and carrot: both sliced": said of what was
+            // just named.
+            if np.both && self.last.len() != 2 {
+                return Err(e(GoalErrorKind::Ambiguous, format!("`{}` does not name two objects before it", np.text)));
+            }
+            return Ok(vec![self.last.clone()]);
+        }
         if np.nouns.is_empty() && !np.collective && !np.all {
             return Err(e(GoalErrorKind::Incomplete, format!("`{}` names no object", np.text)));
         }

@@ -87,7 +87,12 @@ impl Reader<'_> {
         let mut list = Vec::new();
         for el in els {
             if let El::Np(np) = el {
-                let class = np.post.first().map_or("", |(a, ..)| self.g.actions[*a].class.as_str()).to_string();
+                let class = np
+                    .post
+                    .first()
+                    .or(np.adjectives.first())
+                    .map_or("", |(a, ..)| self.g.actions[*a].class.as_str())
+                    .to_string();
                 for objs in self.r.resolve(np, &class)? {
                     list.push((np.clone(), objs));
                 }
@@ -171,6 +176,47 @@ impl Reader<'_> {
                         Some(x),
                         format!("the goal asks for ({pred} {x} {y}) and ({pred} {x2} {y2}), which cannot both hold"),
                     ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// An object a plain placement moves ("put the carrot in the bowl") that an action could
+    /// change ("slice"), where the instruction says that action of other objects and nothing of
+    /// it ("tomato: cut it; then the tomato and the carrot into the bowl"): whether it should be
+    /// sliced too, or is already, is not said, and is not guessed. Stacks and chains (blocks, disks) are not asked.
+    pub(super) fn states_said(&self) -> Result<(), GoalError> {
+        for rel in self.g.relations.iter().filter(|r| !r.chain && r.stack.is_none()) {
+            for (i, t) in self.r.things.iter().enumerate() {
+                let name = self.name(i);
+                let placed = self.placed.iter().any(|(a, _)| {
+                    let y = a.split_whitespace().last().map(|w| w.trim_end_matches(')')).unwrap_or("");
+                    *a == fill(&rel.emit, &name, Some(y))
+                });
+                if !placed {
+                    continue;
+                }
+                for action in self.g.actions.iter().filter(|a| t.is(&a.class)) {
+                    let atom = fill(&action.emit, &name, None);
+                    // Only beside another object that the action is said of: "put the carrot on
+                    // the board" alone says the carrot is moved as it is.
+                    let said_of_others = (0..self.r.things.len())
+                        .any(|j| j != i && self.out.atoms.contains(&fill(&action.emit, &self.name(j), None)));
+                    if said_of_others && !self.out.atoms.contains(&atom) {
+                        return Err(err(
+                            GoalErrorKind::Incomplete,
+                            None,
+                            Some(&name),
+                            format!(
+                                "the instruction places {name} and does not say whether it is {} or should be: \
+                                 say so (\"the {name}, already {}\" or \"{} the {name}\")",
+                                action.adjectives.first().map_or("changed", String::as_str),
+                                action.adjectives.first().map_or("changed", String::as_str),
+                                action.words.first().map_or("change", String::as_str),
+                            ),
+                        ));
+                    }
                 }
             }
         }

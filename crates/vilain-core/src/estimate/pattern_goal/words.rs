@@ -10,7 +10,7 @@ use std::collections::{BTreeMap, BTreeSet};
 pub(super) const PLACE_VERBS: &[&str] = &[
     "put", "place", "move", "transfer", "set", "drop", "bring", "stack", "pile", "build", "create", "make", "arrange",
     "get", "lay", "position", "carry", "shift", "relocate", "load", "stick", "form", "assemble", "leave", "go", "end",
-    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish", "take", "grab", "pick", "use",
+    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish", "take", "grab", "pick", "use", "prepare",
 ];
 /// Verbs that only pick things up: without a place they name the objects for what follows
 /// ("take the tomato, cut it, ..."), and say no goal.
@@ -124,6 +124,12 @@ pub(super) const FILLERS: &[&str] = &[
     "youve",
     // "put the tower back together", "move the disks back onto ...": the place says where.
     "back",
+    "thanks",
+    "okay",
+    "ok",
+    "alright",
+    "hey",
+    "hi",
 ];
 pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
@@ -643,6 +649,9 @@ impl<'a> Vocab<'a> {
                     || out.last().is_some_and(|t| matches!(t.text.as_str(), "need" | "needs" | "want" | "wants")));
             let kind = if w.len() == 1 && ",.;:!?".contains(w.as_str()) {
                 Kind::Punct(w.chars().next().expect("one char"))
+            } else if w.chars().all(|c| c == '-') {
+                // "Carrot and tomato - sliced, into the bowl": a dash between words is a pause.
+                Kind::Punct(',')
             } else if c == "from" {
                 Kind::From
             } else if matches!(w.as_str(), "serving" | "mixing" | "salad")
