@@ -214,17 +214,18 @@ impl RelaxedTask {
 
 /// The priority queue of the exploration: a bucket queue for unit costs (much cheaper than the
 /// heap), the heap for general costs and for far values.
-struct Queue<'a> {
+/// `UNIT`: every cost is 0 or 1 (a constant, so that each exploration is compiled once per
+/// queue kind and the hot loop tests nothing about it).
+struct Queue<'a, const UNIT: bool> {
     heap: &'a mut BinaryHeap<Reverse<(u64, u32)>>,
     buckets: &'a mut Vec<Vec<u32>>,
     cursor: usize,
-    unit: bool,
 }
 
-impl Queue<'_> {
+impl<const UNIT: bool> Queue<'_, UNIT> {
     #[inline]
     fn push(&mut self, c: u64, f: u32) {
-        if self.unit && c < BUCKETS_MAX {
+        if UNIT && c < BUCKETS_MAX {
             let c = c as usize;
             if self.buckets.len() <= c {
                 self.buckets.resize(c + 1, Vec::new());
@@ -237,7 +238,7 @@ impl Queue<'_> {
 
     #[inline]
     fn pop(&mut self) -> Option<(u64, u32)> {
-        if self.unit {
+        if UNIT {
             while self.cursor < self.buckets.len() {
                 if let Some(f) = self.buckets[self.cursor].pop() {
                     // A far value in the heap may be smaller than the next bucket: never here,
@@ -315,6 +316,18 @@ impl Exploration {
     }
 
     fn explore_impl(&mut self, rt: &RelaxedTask, s: &[u64], comb: Combine, full: bool) -> u64 {
+        // Each combination compiled on its own: the inner loops then branch on neither.
+        match (comb, self.unit) {
+            (Combine::Add, true) => self.explore_mono::<true, true>(rt, s, full),
+            (Combine::Add, false) => self.explore_mono::<true, false>(rt, s, full),
+            (Combine::Max, true) => self.explore_mono::<false, true>(rt, s, full),
+            (Combine::Max, false) => self.explore_mono::<false, false>(rt, s, full),
+        }
+    }
+
+    /// [`explore_impl`](Self::explore_impl) with `ADD` (h_add, else h_max) and `UNIT` (the
+    /// bucket queue) fixed.
+    fn explore_mono<const ADD: bool, const UNIT: bool>(&mut self, rt: &RelaxedTask, s: &[u64], full: bool) -> u64 {
         let mut goals_left = 0usize;
         for &g in &rt.goal {
             if !rt.holds(s, g) {
@@ -325,7 +338,7 @@ impl Exploration {
             return 0;
         }
         // Local borrows: the hot loop below must not reload every vector through `self`.
-        let Exploration { fact_cost, supporter, unsat, acc, heap, buckets, unit, goal_mark, .. } = self;
+        let Exploration { fact_cost, supporter, unsat, acc, heap, buckets, goal_mark, .. } = self;
         let fact_cost = &mut fact_cost[..];
         let supporter = &mut supporter[..];
         let unsat = &mut unsat[..];
@@ -335,7 +348,7 @@ impl Exploration {
         supporter.fill(NONE);
         unsat.copy_from_slice(&rt.pre_count);
         acc.fill(0);
-        let mut q = Queue { heap, buckets, cursor: 0, unit: *unit };
+        let mut q = Queue::<UNIT> { heap, buckets, cursor: 0 };
         for (w, &word) in s.iter().enumerate() {
             let mut x = word;
             while x != 0 {
@@ -361,7 +374,7 @@ impl Exploration {
         }
         let (of_start, of, cost, add_start, add) =
             (&rt.of_start[..], &rt.of[..], &rt.cost[..], &rt.add_start[..], &rt.add[..]);
-        let mut fire = |o: usize, q: &mut Queue, fact_cost: &mut [u64], acc: &[u64]| {
+        let mut fire = |o: usize, q: &mut Queue<UNIT>, fact_cost: &mut [u64], acc: &[u64]| {
             let v = add_finite(acc[o], cost[o]);
             for &g in &add[add_start[o] as usize..add_start[o + 1] as usize] {
                 if v < fact_cost[g as usize] {
@@ -388,10 +401,7 @@ impl Exploration {
             }
             for &o in &of[of_start[f] as usize..of_start[f + 1] as usize] {
                 let o = o as usize;
-                acc[o] = match comb {
-                    Combine::Add => add_finite(acc[o], c),
-                    Combine::Max => acc[o].max(c),
-                };
+                acc[o] = if ADD { add_finite(acc[o], c) } else { acc[o].max(c) };
                 unsat[o] -= 1;
                 if unsat[o] == 0 {
                     fire(o, &mut q, fact_cost, acc);
@@ -411,10 +421,7 @@ impl Exploration {
         let mut total = 0u64;
         for &g in &rt.goal {
             let c = fact_cost[g as usize];
-            total = match comb {
-                Combine::Add => add_finite(total, c),
-                Combine::Max => total.max(c),
-            };
+            total = if ADD { add_finite(total, c) } else { total.max(c) };
         }
         total
     }

@@ -26,7 +26,9 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
 fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let w = if W == 0 { task.words() } else { W };
     let succ = SuccessorGenerator::new(task);
-    let mut sp = Space::new(task);
+    // Sized for the state budget: the pre-pass of the default planner runs to its budget on
+    // most tasks it does not solve, and growing there (rehashing, copying) costs a tenth of it.
+    let mut sp = Space::for_limits(task, limits);
     let mut st = SearchStats::default();
     let s0 = task.init_state();
     sp.insert(&s0, u32::MAX, u32::MAX, 0);

@@ -62,12 +62,23 @@ pub fn stage(
     which: Stage,
     budget: Option<Budget>,
 ) -> (Option<SearchOutcome>, SearchStats) {
+    stage_with(task, &SuccessorGenerator::new(task), limits, which, budget)
+}
+
+/// [`stage`] with the successors of `succ`.
+fn stage_with(
+    task: &Task,
+    succ: &SuccessorGenerator,
+    limits: &Limits,
+    which: Stage,
+    budget: Option<Budget>,
+) -> (Option<SearchOutcome>, SearchStats) {
     let own = budget.map(|b| b.within(limits));
     let l = own.as_ref().unwrap_or(limits);
     let (out, st) = match which {
-        Stage::Pruned => width(task, l, Measure::Goals, true),
-        Stage::Landmarks => width(task, l, Measure::Landmarks, false),
-        Stage::LandmarksFf => landmarks_ff(task, l),
+        Stage::Pruned => width(task, succ, l, Measure::Goals, true),
+        Stage::Landmarks => width(task, succ, l, Measure::Landmarks, false),
+        Stage::LandmarksFf => landmarks_ff(task, succ, l),
     };
     let undecided = match &out {
         SearchOutcome::Plan(..) => false,
@@ -81,13 +92,14 @@ pub fn stage(
 /// The last should be complete and without a budget of its own.
 pub fn run_stages(
     task: &Task,
+    succ: &SuccessorGenerator,
     limits: &Limits,
     stages: &[(Stage, Option<Budget>)],
 ) -> (Option<SearchOutcome>, SearchStats) {
     let mut total: Option<SearchStats> = None;
     for &(which, budget) in stages {
         let used = total.as_ref().map_or(0, |s| s.generated);
-        let (out, st) = stage(task, &super::rest_after(limits, used), which, budget);
+        let (out, st) = stage_with(task, succ, &super::rest_after(limits, used), which, budget);
         let st = match total.take() {
             Some(t) => super::add_stats(t, st),
             None => st,
@@ -104,7 +116,7 @@ pub fn run_stages(
 pub fn run(task: &Task, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let stages =
         [(Stage::Pruned, Some(FIRST_STAGE)), (Stage::Landmarks, Some(LANDMARK_STAGE)), (Stage::LandmarksFf, None)];
-    let (out, st) = run_stages(task, limits, &stages);
+    let (out, st) = run_stages(task, &SuccessorGenerator::new(task), limits, &stages);
     (out.unwrap_or(SearchOutcome::Exhausted), st)
 }
 
@@ -219,6 +231,50 @@ fn record_accepted(accepted: &mut Vec<u64>, lw: usize, t: u32, new: bool, acc: &
     new
 }
 
+/// What one generated successor comes to, for the stages' successor loops.
+enum Generated {
+    /// A state already registered (its accepted landmarks updated): nothing more to do.
+    Known,
+    /// A new goal state: the plan.
+    Goal(SearchOutcome),
+    /// A new state, id `t`, to evaluate.
+    New(u32),
+}
+
+/// The shared start of both width stages' successor loops: applies `o` to `cur` (node `id`)
+/// into `next`, progresses the landmarks accepted on the path when `lm` is given (into
+/// `acc_next`, `lw` words per node in `accepted`), registers the state and tests the goal.
+#[allow(clippy::too_many_arguments)]
+fn generate(
+    task: &Task,
+    succ: &SuccessorGenerator,
+    lm: Option<&LandmarkCount>,
+    sp: &mut Space,
+    st: &mut SearchStats,
+    (accepted, acc_next, lw): (&mut Vec<u64>, &mut [u64], usize),
+    id: u32,
+    o: crate::task::OpId,
+    cur: &[u64],
+    next: &mut [u64],
+) -> Generated {
+    succ.apply(task, o, cur, next);
+    st.generated += 1;
+    let ng = sp.g[id as usize].saturating_add(task.ops[o as usize].cost);
+    if let Some(lm) = lm {
+        let pa = id as usize * lw;
+        lm.progress(Some(&accepted[pa..pa + lw]), next, acc_next);
+    }
+    let (t, new) = sp.insert(next, id, o, ng);
+    if !record_accepted(accepted, lw, t, new, acc_next) {
+        return Generated::Known;
+    }
+    if task.is_goal(next) {
+        st.states = sp.reg.len() as u64;
+        return Generated::Goal(SearchOutcome::Plan(sp.plan(t), ng));
+    }
+    Generated::New(t)
+}
+
 fn key(a: u64, b: u64) -> u64 {
     (a.min(u32::MAX as u64) << 32) | b.min(u32::MAX as u64)
 }
@@ -233,13 +289,18 @@ enum Measure {
 /// BFWS ordered by (novelty in (`m`, `#r`), `m`) where `m` is the [`Measure`]; with `prune`,
 /// states of novelty above 2 are dropped and `Exhausted` means only that no unpruned state
 /// is left.
-fn width(task: &Task, limits: &Limits, measure: Measure, prune: bool) -> (SearchOutcome, SearchStats) {
+fn width(
+    task: &Task,
+    succ: &SuccessorGenerator,
+    limits: &Limits,
+    measure: Measure,
+    prune: bool,
+) -> (SearchOutcome, SearchStats) {
     let mut ff = Heuristic::new(task, HeuristicKind::Ff, CostMode::Unit);
     let lm = (measure == Measure::Landmarks).then(|| LandmarkCount::new(task));
     let lw = lm.as_ref().map_or(0, LandmarkCount::words);
     let mut accepted: Vec<u64> = Vec::new();
     let mut acc_next = vec![0u64; lw];
-    let succ = SuccessorGenerator::new(task);
     let mut sp = Space::new(task);
     let mut st = SearchStats::default();
     let mut nov = Novelty::new(task.fact_names.len(), 2);
@@ -297,23 +358,13 @@ fn width(task: &Task, limits: &Limits, measure: Measure, prune: bool) -> (Search
         let pid = id as usize;
         cur.copy_from_slice(sp.reg.get(id));
         succ.applicable(task, &cur, &mut ops);
-        let g = sp.g[pid];
         for &o in &ops {
-            succ.apply(task, o, &cur, &mut next);
-            st.generated += 1;
-            let ng = g.saturating_add(task.ops[o as usize].cost);
-            if let Some(lm) = &lm {
-                let pa = pid * lw;
-                lm.progress(Some(&accepted[pa..pa + lw]), &next, &mut acc_next);
-            }
-            let (t, new) = sp.insert(&next, id, o, ng);
-            if !record_accepted(&mut accepted, lw, t, new, &acc_next) {
-                continue;
-            }
-            if task.is_goal(&next) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Plan(sp.plan(t), ng), st);
-            }
+            let acc = (&mut accepted, &mut acc_next[..], lw);
+            let t = match generate(task, succ, lm.as_ref(), &mut sp, &mut st, acc, id, o, &cur, &mut next) {
+                Generated::Known => continue,
+                Generated::Goal(out) => return (out, st),
+                Generated::New(t) => t,
+            };
             let gt = match &lm {
                 None => goal_count(task, &next),
                 Some(lm) => lm.eval(task, &next, &acc_next, None).min(u32::MAX as u64) as u32,
@@ -348,11 +399,10 @@ fn width(task: &Task, limits: &Limits, measure: Measure, prune: bool) -> (Search
 }
 
 /// The complete fallback: no pruning, ordered by (novelty in (`hL`, `hFF`), `hL`, `hFF`).
-fn landmarks_ff(task: &Task, limits: &Limits) -> (SearchOutcome, SearchStats) {
+fn landmarks_ff(task: &Task, succ: &SuccessorGenerator, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let mut ff = Heuristic::new(task, HeuristicKind::Ff, CostMode::Unit);
     let lm = LandmarkCount::new(task);
     let lw = lm.words();
-    let succ = SuccessorGenerator::new(task);
     let mut sp = Space::new(task);
     let mut st = SearchStats::default();
     let mut nov = Novelty::new(task.fact_names.len(), 2);
@@ -393,21 +443,13 @@ fn landmarks_ff(task: &Task, limits: &Limits) -> (SearchOutcome, SearchStats) {
         let pid = id as usize;
         cur.copy_from_slice(sp.reg.get(id));
         succ.applicable(task, &cur, &mut ops);
-        let g = sp.g[pid];
         for &o in &ops {
-            succ.apply(task, o, &cur, &mut next);
-            st.generated += 1;
-            let ng = g.saturating_add(task.ops[o as usize].cost);
-            let pa = pid * lw;
-            lm.progress(Some(&accepted[pa..pa + lw]), &next, &mut acc_next);
-            let (t, new) = sp.insert(&next, id, o, ng);
-            if !record_accepted(&mut accepted, lw, t, new, &acc_next) {
-                continue;
-            }
-            if task.is_goal(&next) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Plan(sp.plan(t), ng), st);
-            }
+            let acc = (&mut accepted, &mut acc_next[..], lw);
+            let t = match generate(task, succ, Some(&lm), &mut sp, &mut st, acc, id, o, &cur, &mut next) {
+                Generated::Known => continue,
+                Generated::Goal(out) => return (out, st),
+                Generated::New(t) => t,
+            };
             let hf = ff.eval(task, &next, None);
             st.evaluated += 1;
             if hf == INF {

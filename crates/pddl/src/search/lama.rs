@@ -44,11 +44,20 @@ impl Open {
 }
 
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
+    run_with(task, &SuccessorGenerator::new(task), p, limits)
+}
+
+/// [`run`] with the successors of `succ`.
+pub fn run_with(
+    task: &Task,
+    succ: &SuccessorGenerator,
+    p: &SearchParams,
+    limits: &Limits,
+) -> (SearchOutcome, SearchStats) {
     let mut ff = Heuristic::new(task, HeuristicKind::Ff, CostMode::Unit);
     let lm = LandmarkCount::new(task);
     let lw = lm.words();
     let use_pref = p.preferred;
-    let succ = SuccessorGenerator::new(task);
     let mut sp = Space::new(task);
     let mut st = SearchStats::default();
     let mut open = Open { queues: std::array::from_fn(|_| Heap::new()), priority: [0; QUEUES] };

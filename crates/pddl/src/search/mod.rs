@@ -15,6 +15,7 @@ mod masks;
 pub mod novelty;
 pub mod open;
 pub mod plan_tools;
+pub mod prune;
 pub mod registry;
 pub mod succ;
 
@@ -184,12 +185,15 @@ fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutc
         SearchOutcome::Limit(l) if !caller_binds(limits, PORTFOLIO_LAZY, l) => {}
         out => return (out, s1),
     }
-    let (out, s2) = bfws::run_stages(task, &rest_after(limits, s1.generated), &PORTFOLIO_WIDTH);
+    // The later stages leave out the operators proven to lead only to dead ends
+    // (`search/prune.rs`): an analysis that only the tasks outlasting the first stage pay for.
+    let succ = succ::SuccessorGenerator::without(task, &prune::dead_end_ops(task));
+    let (out, s2) = bfws::run_stages(task, &succ, &rest_after(limits, s1.generated), &PORTFOLIO_WIDTH);
     let st = add_stats(s1, s2);
     if let Some(out) = out {
         return (out, st);
     }
-    let (out, s3) = lama::run(task, params, &rest_after(limits, st.generated));
+    let (out, s3) = lama::run_with(task, &succ, params, &rest_after(limits, st.generated));
     (out, add_stats(st, s3))
 }
 
@@ -230,6 +234,18 @@ pub(crate) struct Space {
 impl Space {
     pub fn new(task: &Task) -> Space {
         Space { reg: StateRegistry::new(task.words()), parent: Vec::new(), op: Vec::new(), g: Vec::new() }
+    }
+
+    /// [`Space::new`] sized for the state budget of `limits` (up to
+    /// [`PRESIZE_MAX`](registry::PRESIZE_MAX) states), for a search that expects to use it.
+    pub fn for_limits(task: &Task, limits: &Limits) -> Space {
+        let n = limits.max_states.unwrap_or(0).min(registry::PRESIZE_MAX);
+        Space {
+            reg: StateRegistry::with_capacity(task.words(), n),
+            parent: Vec::with_capacity(n),
+            op: Vec::with_capacity(n),
+            g: Vec::with_capacity(n),
+        }
     }
 
     /// Registers `s`; new states get the given parent data.

@@ -6,6 +6,10 @@ use crate::ground::fx::hash_words;
 
 pub type StateId = u32;
 
+/// The most states [`StateRegistry::with_capacity`] sizes for: 2 MiB of table (the
+/// breadth-first pre-pass's budget, 100k states, fits under it).
+pub const PRESIZE_MAX: usize = 1 << 17;
+
 pub struct StateRegistry {
     words: usize,
     arena: Vec<u64>,
@@ -24,6 +28,16 @@ fn slot(h: u64, id: StateId) -> u64 {
 impl StateRegistry {
     pub fn new(words: usize) -> StateRegistry {
         StateRegistry { words, arena: Vec::new(), len: 0, table: vec![0; 1024], mask: 1023 }
+    }
+
+    /// A registry sized for about `states` states from the start (a search that knows its
+    /// state budget), so that it neither rehashes nor copies its arena on the way there.
+    /// Capped at [`PRESIZE_MAX`] states: past it, growing costs little beside the search.
+    pub fn with_capacity(words: usize, states: usize) -> StateRegistry {
+        let states = states.min(PRESIZE_MAX);
+        let slots = (states * 2 + 1).next_power_of_two().max(1024);
+        let arena = Vec::with_capacity((states * words).min(PRESIZE_MAX * 8));
+        StateRegistry { words, arena, len: 0, table: vec![0; slots], mask: slots - 1 }
     }
 
     pub fn len(&self) -> usize {

@@ -82,6 +82,9 @@ pub struct SuccessorGenerator {
     /// Per operator: range into `effects`; `None` for conditional effects (the slow path).
     effect_range: Vec<Option<(u32, u32)>>,
     effects: Vec<WordEffect>,
+    /// The task has axioms: successors need their derived facts recomputed (else the call
+    /// is skipped, a few per cent of a blind search's time).
+    axioms: bool,
 }
 
 fn key_fact(task: &Task, cond: &Cond, per_pred: &HashMap<u32, usize>, users: &[u32]) -> Option<FactId> {
@@ -93,6 +96,12 @@ fn key_fact(task: &Task, cond: &Cond, per_pred: &HashMap<u32, usize>, users: &[u
 
 impl SuccessorGenerator {
     pub fn new(task: &Task) -> SuccessorGenerator {
+        SuccessorGenerator::without(task, &[])
+    }
+
+    /// A generator that never yields the operators of `pruned` (sorted), such as
+    /// [`prune::dead_end_ops`](super::prune::dead_end_ops).
+    pub fn without(task: &Task, pruned: &[OpId]) -> SuccessorGenerator {
         let n = task.fact_names.len();
         // Facts per predicate: a proxy for how rarely a fact is true.
         let mut per_pred: HashMap<u32, usize> = HashMap::new();
@@ -110,7 +119,7 @@ impl SuccessorGenerator {
         let mut buckets: Vec<Vec<OpId>> = vec![Vec::new(); n + 1];
         for (i, o) in task.ops.iter().enumerate() {
             // A fact both needed and forbidden: never applicable (word tests cannot say so).
-            if o.pre.neg.iter().any(|f| o.pre.pos.contains(f)) {
+            if o.pre.neg.iter().any(|f| o.pre.pos.contains(f)) || pruned.binary_search(&(i as OpId)).is_ok() {
                 continue;
             }
             let k = key_fact(task, &o.pre, &per_pred, &users).map_or(n, |f| f as usize);
@@ -125,6 +134,7 @@ impl SuccessorGenerator {
             switch_ops: Vec::new(),
             effect_range: Vec::with_capacity(task.ops.len()),
             effects: Vec::new(),
+            axioms: !task.axioms.list.is_empty(),
         };
         for (f, ops) in buckets.iter().enumerate() {
             if ops.is_empty() {
@@ -251,7 +261,9 @@ impl SuccessorGenerator {
             let w = &mut out[e.word as usize];
             *w = (*w & !e.clear) | e.set;
         }
-        task.axioms.evaluate(out);
+        if self.axioms {
+            task.axioms.evaluate(out);
+        }
     }
 }
 
