@@ -2,7 +2,7 @@
 //! bottom", "along with", "the peg on the far right"), and the words whose kind only the rest
 //! of the sentence decides ("with", "once").
 
-use super::words::{End, Kind, Order, Ordinal, Tok, Vocab, BIG, SMALL};
+use super::words::{End, Kind, Order, Ordinal, Tok, Vocab, BIG, ON, SMALL};
 
 /// Fixed phrases, longest first: orders, the ends of a tower, conjunctions, fillers, and
 /// places after a noun ("the peg on the right end").
@@ -286,6 +286,13 @@ fn same_order(w: &[&str]) -> Option<usize> {
 pub(super) fn settle(toks: &mut [Tok]) {
     let ends = |t: &Tok| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'));
     for i in 0..toks.len() {
+        // "keep the red and the yellow block clear": a state kept, no rule.
+        if matches!(toks[i].text.as_str(), "keep" | "keeping") && toks[i].kind == Kind::Constraint {
+            let said = toks[i + 1..].iter().take_while(|t| !ends(t)).any(|t| matches!(t.kind, Kind::Adjective(_)));
+            if said {
+                toks[i].kind = Kind::Place;
+            }
+        }
         if toks[i].text == "with" && toks[i].kind == Kind::Constraint {
             let sized = toks[i + 1..].iter().take_while(|t| !ends(t)).any(|t| {
                 !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
@@ -301,4 +308,123 @@ pub(super) fn settle(toks: &mut [Tok]) {
             toks[i].kind = Kind::Filler;
         }
     }
+}
+
+/// "leave nothing on top of the yellow block or the red block", "no block above red": the
+/// objects with the action's adjective "clear" after them ("the yellow block and red block
+/// clear"), when the domain has one. Under "nothing", "or" joins as "and"; the later phrases
+/// lose their determiners so that the adjective is said of them all. "clear on top" is "clear".
+pub(super) fn nothing_on(v: &Vocab, toks: Vec<Tok>) -> Vec<Tok> {
+    let Some(clear) = v.adjective("clear") else { return toks };
+    let ends = |t: &Tok| matches!(t.kind, Kind::Punct(_) | Kind::Then | Kind::Constraint | Kind::With);
+    let mut out: Vec<Tok> = Vec::new();
+    let mut i = 0;
+    while i < toks.len() {
+        let t = &toks[i];
+        // "nothing", "no block", "no other block".
+        let mut j = i + 1;
+        let lead = if t.text == "nothing" {
+            true
+        } else if t.text == "no" {
+            while toks.get(j).is_some_and(|t| matches!(t.text.as_str(), "other" | "more")) {
+                j += 1;
+            }
+            let kind =
+                toks.get(j).is_some_and(|t| matches!(&t.kind, Kind::Noun { word, .. } if v.kinds.contains(word)));
+            if kind {
+                j += 1;
+            }
+            kind
+        } else {
+            false
+        };
+        if !lead {
+            out.push(t.clone());
+            i += 1;
+            continue;
+        }
+        // "nothing else is stacked on", "nothing should sit on".
+        while toks.get(j).is_some_and(|t| {
+            matches!(t.kind, Kind::Filler | Kind::Place)
+                || matches!(t.text.as_str(), "else" | "left" | "may" | "can" | "could" | "shall" | "might" | "ever")
+        }) {
+            j += 1;
+        }
+        let on = toks.get(j).is_some_and(|t| {
+            matches!(t.kind, Kind::Relation(_))
+                && (ON.contains(&t.text.as_str()) || matches!(t.text.as_str(), "above" | "over"))
+        });
+        if !on {
+            out.push(t.clone());
+            i += 1;
+            continue;
+        }
+        j += 1;
+        let start = j;
+        // "nothing on yellow or on red": the place word again after the conjunction.
+        let again = |j: usize| {
+            j > start
+                && (toks[j - 1].kind == Kind::Conj || toks[j - 1].text == "or")
+                && matches!(toks[j].kind, Kind::Relation(_))
+                && ON.contains(&toks[j].text.as_str())
+        };
+        while j < toks.len()
+            && !ends(&toks[j])
+            && (again(j) || !matches!(toks[j].kind, Kind::Relation(_) | Kind::End(_)))
+        {
+            // "..., and put ...": a conjunction before a verb ends the objects.
+            if toks[j].kind == Kind::Conj
+                && toks.get(j + 1).is_some_and(|n| matches!(n.kind, Kind::Place | Kind::Action(_)))
+            {
+                break;
+            }
+            j += 1;
+        }
+        let scope = &toks[start..j];
+        if !scope.iter().any(|t| matches!(t.kind, Kind::Noun { .. } | Kind::Pronoun)) {
+            out.push(t.clone());
+            i += 1;
+            continue;
+        }
+        let scope_len = |scope: &[Tok]| {
+            let mut first = true;
+            scope
+                .iter()
+                .filter(|s| {
+                    if matches!(s.kind, Kind::Conj) || s.text == "or" {
+                        first = false;
+                    }
+                    first || !matches!(s.kind, Kind::Det { .. } | Kind::Relation(_))
+                })
+                .count()
+        };
+        let mut first = true;
+        for s in scope {
+            let mut s = s.clone();
+            if s.text == "or" {
+                s.kind = Kind::Conj;
+            }
+            if matches!(s.kind, Kind::Conj) {
+                first = false;
+            }
+            if !first && matches!(s.kind, Kind::Det { .. } | Kind::Relation(_)) {
+                continue;
+            }
+            out.push(s);
+        }
+        let col = t.col;
+        // Set off from any list before it: "red on purple and nothing on the red".
+        out.insert(out.len() - scope_len(scope), Tok { text: "with".into(), col, kind: Kind::With });
+        out.push(Tok { text: "clear".into(), col, kind: Kind::Adjective(clear) });
+        i = j;
+    }
+    // "left clear on top": the adjective says the top.
+    let mut k = 0;
+    while k + 1 < out.len() {
+        if matches!(out[k].kind, Kind::Adjective(a) if a == clear) && out[k + 1].kind == Kind::End(End::Top) {
+            out.remove(k + 1);
+        }
+        k += 1;
+    }
+    out
 }

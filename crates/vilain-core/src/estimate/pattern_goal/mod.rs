@@ -307,7 +307,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let mut toks = vocab.tokens(instruction);
+    let mut toks = idioms::nothing_on(&vocab, vocab.tokens(instruction));
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
@@ -383,6 +383,29 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             });
         if topic {
             reader.introduce(&elements(header)?)?;
+        }
+        // A heading is read for its order only: one that says where things go ("another of red
+        // over purple, with both tops uncovered: ...") would be dropped, and is refused.
+        // A heading that only says again what the body says of the objects it names ("Lift the
+        // whole stack onto the orange block, keeping its order: ..., red on orange") is kept.
+        let noun_in =
+            |w: &str, toks: &[Tok]| toks.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if word == w));
+        let restated = header.iter().all(|t| match &t.kind {
+            Kind::Noun { word, .. } => vocab.kinds.contains(word) || noun_in(word, body),
+            Kind::Adjective(_) | Kind::End(_) => false,
+            _ => true,
+        });
+        let placing = header.iter().find(|t| matches!(t.kind, Kind::Relation(_) | Kind::End(_) | Kind::Adjective(_)));
+        if let Some(t) = placing.filter(|_| !restated) {
+            return Err(err(
+                GoalErrorKind::Incomplete,
+                Some(t.col),
+                Some(&t.text),
+                format!(
+                    "`{}` in the heading before \":\" says what the goal is, and a heading is read only for its order",
+                    t.text
+                ),
+            ));
         }
         let (body, constraint) = split_rule(g, body, stacks);
         // An order or a tower's ends read one list. "one ..., the other ..." in the same
@@ -464,7 +487,15 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                         .chain(words::verb_forms(&t.text))
                         .any(|w| matches!(w.as_str(), "leave" | "stay" | "remain"))
             };
-            if let Some(t) = clause.iter().find(keeps).filter(|_| has_rel) {
+            // "with yellow and red left clear": a state kept, said by its adjective.
+            let keeps_state = |t: &&Tok| {
+                let at = clause.iter().position(|c| std::ptr::eq(c, *t)).unwrap_or(0);
+                clause[at + 1..]
+                    .iter()
+                    .find(|c| c.kind != Kind::Filler)
+                    .is_some_and(|c| matches!(c.kind, Kind::Adjective(_)))
+            };
+            if let Some(t) = clause.iter().find(|t| keeps(t) && !keeps_state(t)).filter(|_| has_rel) {
                 return Err(err(
                     GoalErrorKind::Ambiguous,
                     Some(t.col),
@@ -608,6 +639,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     reader.one_place_each()?;
     reader.check_orders()?;
     reader.states_said()?;
+    reader.clear_tops_free()?;
     if reader.out.atoms.is_empty() {
         return Err(err(GoalErrorKind::NoGoal, None, None, format!("no goal in `{}`", instruction.trim())));
     }

@@ -146,7 +146,8 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             }
             Kind::Already => already = true,
             Kind::Adjective(a) => {
-                if np.as_ref().is_some_and(|n| !n.nouns.is_empty()) {
+                // After a noun or a pronoun it is said of it: "the tomato sliced", "it clear".
+                if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) {
                     flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
                 }
                 starts(&mut np, t.col).adjectives.push((*a, t.text.clone(), already));

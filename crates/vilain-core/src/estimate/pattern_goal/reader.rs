@@ -223,6 +223,39 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// "clear" (the action whose adjective is "clear") of a block that the goal stacks something
+    /// on ("put pink on red, with nothing on red") cannot hold.
+    pub(super) fn clear_tops_free(&self) -> Result<(), GoalError> {
+        let Some(clear) = self.g.actions.iter().find(|a| a.adjectives.iter().any(|w| w.eq_ignore_ascii_case("clear")))
+        else {
+            return Ok(());
+        };
+        // The first chain relation says which side is below ("under" writes it the other way).
+        if let Some(rel) = self.g.relations.iter().find(|r| r.chain) {
+            for y in 0..self.r.things.len() {
+                let yname = self.name(y);
+                if !self.out.atoms.contains(&fill(&clear.emit, &yname, None)) {
+                    continue;
+                }
+                for x in 0..self.r.things.len() {
+                    let atom = fill(&rel.emit, &self.name(x), Some(&yname));
+                    if x != y && self.out.atoms.contains(&atom) {
+                        return Err(err(
+                            GoalErrorKind::Contradiction,
+                            None,
+                            Some(&yname),
+                            format!(
+                                "the goal asks for {atom} and {}, which cannot both hold",
+                                fill(&clear.emit, &yname, None)
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// "take the tomato": the objects, for a pronoun or an omitted object after it; no goal.
     pub(super) fn introduce(&mut self, els: &[El]) -> Result<(), GoalError> {
         let mut kinds: Vec<&str> = self.g.relations.iter().map(|r| r.x.as_str()).collect();
@@ -524,12 +557,27 @@ impl Reader<'_> {
         let rel = self.g.relations[ri].clone();
         // Segments between conjunctions; each is Np (Rel Np)+.
         let mut all = Vec::new();
+        let mut last_top: Option<usize> = None;
         for seg in els.split(|e| matches!(e, El::Conj | El::With)) {
             // "a stack with yellow on red, red on blue": the heading names no link.
             let heading = !seg.iter().any(|e| matches!(e, El::Rel(..)))
                 && seg.iter().all(|e| !matches!(e, El::Np(n) if !n.is_group()));
             if heading && all.is_empty() {
                 continue;
+            }
+            if seg.is_empty() {
+                continue;
+            }
+            // "..., with yellow and red clear": a state of blocks, not a link.
+            if let [El::Np(np)] = seg {
+                if !np.post.is_empty() && !seg.iter().any(|e| matches!(e, El::Rel(..))) {
+                    // "red goes on purple, with nothing above it": the block just put on top.
+                    if let Some(&top) = last_top.as_ref() {
+                        self.r.last = vec![top];
+                    }
+                    self.state(seg)?;
+                    continue;
+                }
             }
             // "a tower of blue over pink over red": the group named first is the chain itself.
             let lead = seg.iter().take_while(|e| matches!(e, El::Np(n) if n.is_group() && !n.pronoun)).count();
@@ -602,6 +650,7 @@ impl Reader<'_> {
             }
             let names: Vec<String> = items.iter().map(|&i| self.name(i)).collect();
             self.out.patterns.push(format!("chain: {}", names.join(" / ")));
+            last_top = items.first().copied().filter(|_| !reversed_at.first().copied().unwrap_or(false));
             all.extend(items);
         }
         self.r.last = all;

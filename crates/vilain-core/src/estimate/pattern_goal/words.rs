@@ -125,6 +125,8 @@ pub(super) const FILLERS: &[&str] = &[
     // "put the tower back together", "move the disks back onto ...": the place says where.
     "back",
     "thanks",
+    // "with nothing on the yellow block either".
+    "either",
     "okay",
     "ok",
     "alright",
@@ -689,6 +691,15 @@ impl<'a> Vocab<'a> {
                 }
             } else if c == "already" {
                 Kind::Already
+            } else if let Some(a) = self.adjective(&c).filter(|_| {
+                // "keep the yellow block clear.": after its noun, at a clause's end, an adjective.
+                after_noun
+                    && here(1).is_none_or(|n| {
+                        n.len() == 1 && ",.;:!?".contains(n) || CONJ.contains(&n) || matches!(n, "on" | "at" | "or")
+                    })
+                    && !after_aux
+            }) {
+                Kind::Adjective(a)
             } else if let Some(a) = self.adjective(&c).filter(|_| after_aux && !said_already) {
                 Kind::Action(a)
             } else if let Some(a) = self.adjective(&c).filter(|_| {
