@@ -79,7 +79,32 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
     if let Some(n) = same_order(&w) {
         return Some((n, Kind::Constraint));
     }
+    // "orange below, green above": an end of the tower after its object, at a clause's end.
+    if after_noun && w.get(1).is_none_or(|x| matches!(*x, "," | ";" | "." | ":" | "and" | "!" | "?")) {
+        if matches!(w.first(), Some(&("below" | "beneath" | "underneath" | "lowest" | "bottommost"))) {
+            return Some((1, Kind::End(End::Bottom)));
+        }
+        if matches!(w.first(), Some(&("above" | "highest" | "topmost" | "uppermost"))) {
+            return Some((1, Kind::End(End::Top)));
+        }
+    }
+    // "do the same with the tomato", "the same for the carrot", "repeat that with ...".
+    for lead in [
+        &["do", "the", "same"][..],
+        &["do", "likewise"],
+        &["do", "that", "again"],
+        &["repeat", "that"],
+        &["repeat", "this"],
+        &["repeat", "it"],
+        &["the", "same"],
+        &["same"],
+    ] {
+        if at(lead) && w.get(lead.len()).is_some_and(|x| matches!(*x, "with" | "for" | "to")) {
+            return Some((lead.len() + 1, Kind::Same));
+        }
+    }
     let others: &[(&[&str], Kind)] = &[
+        (&["in", "the", "same", "way"], Kind::Filler),
         (&["as", "well", "as"], Kind::Conj),
         (&["along", "with"], Kind::With),
         (&["together", "with"], Kind::With),

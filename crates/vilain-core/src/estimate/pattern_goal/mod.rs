@@ -198,7 +198,7 @@ fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok],
 /// with it: "..., and the red cube goes on the purple cube").
 fn clauses(toks: &[Tok]) -> Vec<Vec<Tok>> {
     let mut out: Vec<Vec<Tok>> = vec![Vec::new()];
-    let is_verb = |t: &Tok| matches!(t.kind, Kind::Action(_) | Kind::Place);
+    let is_verb = |t: &Tok| matches!(t.kind, Kind::Action(_) | Kind::Place | Kind::Same);
     for (i, t) in toks.iter().enumerate() {
         let cur = out.last_mut().expect("non-empty");
         let has_content =
@@ -340,12 +340,16 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         placed: Vec::new(),
         checks: Vec::new(),
         same_order: None,
+        sentence: 0,
+        ops: Vec::new(),
     };
     let mut lists = Lists::default();
     let mut locatives = Vec::new();
     // The last clause's verb and place, for a clause that leaves them out ("cut the carrot,
     // then the cucumber"; "put the carrot in the bowl, then the tomato").
     let mut frame = Frame::None;
+    // The relation and place of the last plain placement, for "add it".
+    let mut last_place: Option<Vec<El>> = None;
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
     let last_sentence = sentences.iter().rposition(|s| !s.is_empty()).unwrap_or(0);
     // What ends each sentence: a heading's order carries over ";" ("two stacks, bottom up: A,
@@ -357,6 +361,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut carried: Option<words::Order> = None;
     let several = |toks: &[Tok]| toks.iter().find(|t| SEVERAL.contains(&t.text.to_ascii_lowercase().as_str())).cloned();
     for (si, sentence) in sentences.iter().copied().enumerate() {
+        reader.sentence = si;
         // A header before ':' ("Create two stacks of blocks:") only contributes an order.
         let (header, body) = match sentence.iter().position(|t| t.kind == Kind::Punct(':')) {
             Some(c) => (&sentence[..c], &sentence[c + 1..]),
@@ -390,11 +395,13 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         // whole stack onto the orange block, keeping its order: ..., red on orange") is kept.
         let noun_in =
             |w: &str, toks: &[Tok]| toks.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if word == w));
-        let restated = header.iter().all(|t| match &t.kind {
-            Kind::Noun { word, .. } => vocab.kinds.contains(word) || noun_in(word, body),
-            Kind::Adjective(_) | Kind::End(_) => false,
-            _ => true,
-        });
+        let restated = header.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if !vocab.kinds.contains(word)))
+            && header.iter().all(|t| match &t.kind {
+                Kind::Noun { word, .. } => vocab.kinds.contains(word) || noun_in(word, body),
+                Kind::Adjective(_) | Kind::End(_) | Kind::Ordinal(_) | Kind::Number(_) => false,
+                Kind::Unknown => !words::NEGATION.contains(&t.text.as_str()),
+                _ => true,
+            });
         let placing = header.iter().find(|t| matches!(t.kind, Kind::Relation(_) | Kind::End(_) | Kind::Adjective(_)));
         if let Some(t) = placing.filter(|_| !restated) {
             return Err(err(
@@ -462,6 +469,18 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 .and_then(|c| c.first())
                 .is_some_and(|t| t.kind == Kind::Then && PURPOSE.contains(&t.text.as_str()));
             let els = elements(&clause)?;
+            if let Some(t) = clause.iter().find(|t| t.kind == Kind::Same) {
+                // Said in this sentence after what it repeats, or at the start of the next.
+                let here =
+                    cls[..ci].iter().flatten().any(|t| !matches!(t.kind, Kind::Punct(_) | Kind::Filler | Kind::Conj))
+                        || clause
+                            .iter()
+                            .take_while(|c| c.kind != Kind::Same)
+                            .any(|c| matches!(c.kind, Kind::Noun { .. } | Kind::Action(_) | Kind::Relation(_)));
+                reader.same(&els, here, t.col)?;
+                frame = Frame::None;
+                continue;
+            }
             if let Some(o) = els.iter().find_map(|e| if let El::Order(o) = e { Some(*o) } else { None }) {
                 order = Some(o);
             }
@@ -509,6 +528,16 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                     let picks = std::iter::once(p.text.clone()).chain(words::verb_forms(&p.text));
                     let nps = els.iter().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None });
                     let picks: Vec<String> = picks.collect();
+                    // "put the tomato in the bowl, then slice the cucumber and add it": "add"
+                    // puts it where the last placement put things.
+                    let adds = picks.iter().any(|w| w == "add");
+                    if let (true, Some(tail)) = (adds, last_place.as_ref()) {
+                        let mut with_place = els.clone();
+                        with_place.extend(tail.iter().cloned());
+                        reader.relation(&with_place, None)?;
+                        frame = Frame::None;
+                        continue;
+                    }
                     // "make carrot slices": the action, said by what it makes.
                     let makes = picks.iter().any(|w| matches!(w.as_str(), "make" | "prepare" | "produce" | "create"));
                     let made = |n: &phrases::Np| {
@@ -586,6 +615,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 }
             }
             frame = Frame::of(g, verb, &els);
+            if let Frame::Place(tail) = &frame {
+                last_place = Some(tail.clone());
+            }
             match (verb, has_rel, order) {
                 (Some(v), false, _) => {
                     let Kind::Action(a) = v.kind else { unreachable!("matched an action") };

@@ -219,7 +219,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?
             }
             Kind::Place | Kind::Action(_) => {}
-            Kind::Filler | Kind::Then | Kind::Punct(_) | Kind::Constraint => {}
+            Kind::Filler | Kind::Then | Kind::Punct(_) | Kind::Constraint | Kind::Same => {}
             Kind::Unknown => {
                 return Err(err(
                     GoalErrorKind::UnknownWord,
@@ -385,6 +385,17 @@ impl Resolver<'_> {
                 named
             } else {
                 c.sort_by(|a, b| self.cx(*a).total_cmp(&self.cx(*b)));
+                // Counted from the left only where they stand apart ("peg 2"), not in one stack.
+                let apart = c.windows(2).all(|w| {
+                    let narrow = self.width(w[0]).min(self.width(w[1]));
+                    (self.cx(w[1]) - self.cx(w[0])).abs() > 0.5 * narrow
+                });
+                if !apart {
+                    return Err(e(
+                        GoalErrorKind::Ambiguous,
+                        format!("`{}`: which is number {k} is not clear here", np.text),
+                    ));
+                }
                 c.get(k - 1).map(|&i| vec![i]).unwrap_or_default()
             };
             if c.is_empty() {

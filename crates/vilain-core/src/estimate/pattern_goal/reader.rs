@@ -20,6 +20,18 @@ pub(super) struct Reader<'a> {
     pub(super) checks: Vec<(Vec<usize>, usize)>,
     /// "in the same order as now": the goal's stacks must keep the scene's order.
     pub(super) same_order: Option<usize>,
+    /// The sentence being read, and what each sentence did to its objects, for "do the same
+    /// with ...": an action, or a plain placement (relation, place).
+    pub(super) sentence: usize,
+    pub(super) ops: Vec<(usize, Op)>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Op {
+    Action(usize),
+    Place(usize, usize),
+    /// Anything else ("stack", "chain", "surface"): not repeated.
+    Other,
 }
 
 pub(super) fn fill(template: &str, x: &str, y: Option<&str>) -> String {
@@ -295,6 +307,7 @@ impl Reader<'_> {
             ));
         }
         let objs: Vec<usize> = list.iter().flat_map(|(_, o)| o.clone()).collect();
+        self.ops.push((self.sentence, Op::Action(a)));
         for &i in &objs {
             let atom = fill(&action.emit, &self.name(i), None);
             self.out.evidence.asked.insert(atom.clone());
@@ -470,6 +483,7 @@ impl Reader<'_> {
             .last()
             .and_then(|w| self.g.surfaces.iter().find(|s| s.words.iter().any(|x| x.eq_ignore_ascii_case(w))));
         if let Some(surface) = surface {
+            self.ops.push((self.sentence, Op::Other));
             let xs: Vec<usize> =
                 left.iter().flat_map(|(_, o)| o.clone()).filter(|&x| self.r.things[x].is(&surface.class)).collect();
             if xs.is_empty() {
@@ -508,6 +522,8 @@ impl Reader<'_> {
             self.replace_earlier(&emit, &self.name(x));
         }
         let stack = rel.stack;
+        let op = if stack.is_none() && !rel.chain { Op::Place(ri, *y) } else { Op::Other };
+        self.ops.push((self.sentence, op));
         match stack {
             Some(StackOrder::WidestFirst) if xs.len() > 1 => {
                 let mut tower = xs.clone();
@@ -553,7 +569,55 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// "do the same with the tomato": the actions and plain placements of the sentence before
+    /// (or of this one, before "the same"), done to these objects.
+    pub(super) fn same(&mut self, els: &[El], here: bool, col: usize) -> Result<(), GoalError> {
+        let from = if here { self.sentence } else { self.sentence.saturating_sub(1) };
+        let ops: Vec<Op> = self.ops.iter().filter(|(s, _)| *s == from).map(|(_, o)| o.clone()).collect();
+        let unclear = |m: String| err(GoalErrorKind::Incomplete, Some(col), Some("the same"), m);
+        if ops.is_empty() || ops.contains(&Op::Other) || (!here && self.sentence == 0) {
+            return Err(unclear("\"the same\" says no action or plain placement before it to repeat".into()));
+        }
+        let mut names = Vec::new();
+        let mut objs = Vec::new();
+        for el in els {
+            if let El::Np(np) = el {
+                let mut kinds: Vec<&str> = self.g.relations.iter().map(|r| r.x.as_str()).collect();
+                kinds.extend(self.g.actions.iter().map(|a| a.class.as_str()));
+                for o in self.r.resolve(np, &kinds.join("|"))? {
+                    objs.extend(o);
+                }
+            }
+        }
+        if objs.is_empty() || els.iter().any(|e| matches!(e, El::Rel(..) | El::End(..) | El::Order(_))) {
+            return Err(unclear("\"the same with\" needs only the objects it is done to".into()));
+        }
+        for op in &ops {
+            for &x in &objs {
+                let atom = match op {
+                    Op::Action(a) if self.r.things[x].is(&self.g.actions[*a].class) => {
+                        let atom = fill(&self.g.actions[*a].emit, &self.name(x), None);
+                        self.out.evidence.asked.insert(atom.clone());
+                        atom
+                    }
+                    Op::Place(ri, y) if self.r.things[x].is(&self.g.relations[*ri].x) => {
+                        let atom = fill(&self.g.relations[*ri].emit, &self.name(x), Some(&self.name(*y)));
+                        self.placed.push((atom.clone(), self.clause));
+                        atom
+                    }
+                    _ => return Err(unclear(format!("\"the same\" cannot be done to {}", self.name(x)))),
+                };
+                self.push(atom);
+            }
+        }
+        names.extend(objs.iter().map(|&i| self.name(i)));
+        self.out.patterns.push(format!("the same as before, for {}", names.join(", ")));
+        self.r.last = objs;
+        Ok(())
+    }
+
     pub(super) fn chain(&mut self, ri: usize, els: &[El]) -> Result<(), GoalError> {
+        self.ops.push((self.sentence, Op::Other));
         let rel = self.g.relations[ri].clone();
         // Segments between conjunctions; each is Np (Rel Np)+.
         let mut all = Vec::new();
@@ -670,6 +734,7 @@ impl Reader<'_> {
 
     /// "from bottom to top: green, yellow, red" with no relation word: the first chain relation.
     pub(super) fn ordered(&mut self, els: &[El], order: Order) -> Result<(), GoalError> {
+        self.ops.push((self.sentence, Op::Other));
         let stack = self.g.relations.iter().position(|r| r.stack.is_some() && !r.chain);
         let Some(ri) = self.g.relations.iter().position(|r| r.chain).or(stack) else {
             return Err(err(

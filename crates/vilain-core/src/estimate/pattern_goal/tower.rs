@@ -9,6 +9,7 @@ impl Reader<'_> {
     /// "green at the bottom, then yellow, then red, with pink on top", "purple on top, then
     /// blue, and orange at the bottom": a list whose ends say which way it runs.
     pub(super) fn tower(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
+        self.ops.push((self.sentence, super::reader::Op::Other));
         // "green at the bottom, yellow on it, then red": "on it" says the list runs upwards
         // ("under it", downwards) and adds no member.
         let mut said_order: Vec<(Order, usize)> = Vec::new();
@@ -107,6 +108,25 @@ impl Reader<'_> {
         }
         for s in &mut said {
             s.0 = item_of[s.0];
+        }
+        // "stack all the blocks with green at the bottom and pink on top": a group beside the
+        // tower names more than its members; the ones between are not said.
+        for el in els {
+            let El::Np(g) = el else { continue };
+            // "the tower", "a stack" name the tower told; "all the blocks", "the disks" its kind.
+            let kind_named = (g.plural || g.all) && !g.collective && !g.nouns.is_empty();
+            if members.iter().any(|m| std::ptr::eq(*m, g)) || g.pronoun || !kind_named {
+                continue;
+            }
+            let group: Vec<usize> = self.r.resolve(g, &rel.x)?.concat();
+            if let Some(&o) = group.iter().find(|o| !items.contains(o)) {
+                return Err(err(
+                    GoalErrorKind::Incomplete,
+                    Some(g.col),
+                    Some(&g.text),
+                    format!("`{}` names {} too, which the tower told by its ends does not place", g.text, self.name(o)),
+                ));
+            }
         }
         let n = items.len();
         let fits = |o: Order| {

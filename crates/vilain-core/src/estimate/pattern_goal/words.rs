@@ -127,6 +127,9 @@ pub(super) const FILLERS: &[&str] = &[
     "thanks",
     // "with nothing on the yellow block either".
     "either",
+    // "..., and likewise the yellow onto the orange".
+    "likewise",
+    "similarly",
     "okay",
     "ok",
     "alright",
@@ -406,6 +409,8 @@ pub(super) enum Kind {
     /// that colour, by width.
     Size(Size),
     Filler,
+    /// "do the same with the tomato": what the sentence before did, to other objects.
+    Same,
     Unknown,
 }
 
@@ -605,7 +610,11 @@ impl<'a> Vocab<'a> {
         while i < words.len() {
             let here = |n: usize| words.get(i + n).map(|(w, _)| w.as_str());
             let (w, col) = (&words[i].0, words[i].1);
-            let after_noun = out.last().is_some_and(|t| matches!(t.kind, Kind::Noun { .. }));
+            // "the big orange one below": "one" stands for the noun.
+            let after_noun = out.last().is_some_and(|t| {
+                matches!(t.kind, Kind::Noun { .. })
+                    || (matches!(t.text.as_str(), "one" | "ones") && t.kind == Kind::Filler)
+            });
             let owned = |n: usize| words.get(i + n).map(|(w, _)| w.clone());
             if let Some((n, kind)) = super::idioms::fixed(self, &owned, after_noun) {
                 out.push(Tok {
@@ -824,7 +833,14 @@ impl<'a> Vocab<'a> {
                 Kind::Constraint
             } else if let Some(s) = singulars(&c).into_iter().map(|s| self.canonical(&s)).find(|s| self.is_noun(s)) {
                 Kind::Noun { word: s, plural: true }
-            } else if let Some(n) = number(&c).filter(|_| after_noun) {
+            } else if let Some(n) = number(&c).filter(|_| {
+                // "peg one", but "the orange one" is the orange disk, not number 1.
+                after_noun
+                    && (c != "one"
+                        || out
+                            .last()
+                            .is_some_and(|t| matches!(&t.kind, Kind::Noun { word, .. } if self.kinds.contains(word))))
+            }) {
                 Kind::Number(n)
             } else if let Some(n) = letter(&c).filter(|_| after_noun && here(1).is_none_or(|n| !self.starts_np(n))) {
                 // "peg C": pegs lettered from the left.
