@@ -468,7 +468,24 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 .get(ci + 1)
                 .and_then(|c| c.first())
                 .is_some_and(|t| t.kind == Kind::Then && PURPOSE.contains(&t.text.as_str()));
-            let els = elements(&clause)?;
+            // "put it in there as well": the place of the last placement.
+            let there = (1..clause.len()).find(|&k| {
+                clause[k].text == "there"
+                    && clause[k].kind == Kind::Unknown
+                    && matches!(clause[k - 1].kind, Kind::Relation(_))
+                    && clause[k + 1..].iter().all(|t| matches!(t.kind, Kind::Filler | Kind::Punct(_)))
+            });
+            let els = match (there, last_place.as_ref()) {
+                (Some(k), Some(tail)) => {
+                    let mut c = clause.clone();
+                    c.remove(k);
+                    let mut els = elements(&c)?;
+                    let at = els.iter().rposition(|e| matches!(e, El::Rel(..))).expect("the word before `there`");
+                    els.insert(at + 1, tail[1].clone());
+                    els
+                }
+                _ => elements(&clause)?,
+            };
             if let Some(t) = clause.iter().find(|t| t.kind == Kind::Same) {
                 // Said in this sentence after what it repeats, or at the start of the next.
                 let here =

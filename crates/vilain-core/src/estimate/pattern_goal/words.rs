@@ -86,6 +86,7 @@ pub(super) const FILLERS: &[&str] = &[
     // "build the tower again", "the tower should read green, yellow, ...".
     "again",
     "read",
+    "reads",
     "anew",
     "now",
     "simply",
@@ -606,8 +607,19 @@ impl<'a> Vocab<'a> {
     pub(super) fn tokens(&self, text: &str) -> Vec<Tok> {
         let words = self.split_hyphens(lex(text));
         let mut out: Vec<Tok> = Vec::new();
+        // The nouns after the last size that named a colour ("the larger orange disk"), for "the
+        // smaller one" after it.
+        let mut size_nouns: Vec<Tok> = Vec::new();
         let mut i = 0;
         while i < words.len() {
+            if words[i].0 == "one" && matches!(out.last().map(|t| &t.kind), Some(Kind::Size(_))) && !size_nouns.is_empty()
+            {
+                for n in &size_nouns {
+                    out.push(Tok { text: n.text.clone(), col: words[i].1, kind: n.kind.clone() });
+                }
+                i += 1;
+                continue;
+            }
             let here = |n: usize| words.get(i + n).map(|(w, _)| w.as_str());
             let (w, col) = (&words[i].0, words[i].1);
             // "the big orange one below": "one" stands for the noun.
@@ -825,7 +837,20 @@ impl<'a> Vocab<'a> {
                 Kind::Ordinal(o)
             } else if THEN.contains(&c.as_str()) {
                 Kind::Then
-            } else if let Some(s) = size(&c).filter(|_| here(1).is_some_and(|n| self.is_colour(n))) {
+            } else if let Some(s) = size(&c).filter(|_| {
+                here(1).is_some_and(|n| self.is_colour(n))
+                    || (here(1) == Some("one")
+                        && !size_nouns.is_empty()
+                        && out.last().is_some_and(|t| t.kind == Kind::Det { all: false }))
+                    // "then the smaller disk on top of it": one object, not a rule.
+                    || (here(1).is_some_and(|n| self.kinds.contains(&self.canonical(n)))
+                        && out.last().is_some_and(|t| t.text == "the")
+                        // "the larger disc underneath", "the largest at the bottom": a rule.
+                        && !here(2).is_some_and(|n| {
+                            DOWN.contains(&n) || UP.contains(&n) || n == "at"
+                        })
+                        && !(here(2) == Some("on") && here(3) == Some("top") && here(4) != Some("of")))
+            }) {
                 // "the larger pink disk", "small orange": a size among the objects of a colour;
                 // before a kind alone ("a larger disk") it stays a rule's word.
                 Kind::Size(s)
@@ -857,6 +882,11 @@ impl<'a> Vocab<'a> {
                 Kind::Unknown
             };
             out.push(Tok { text: w.clone(), col, kind });
+            if let Some(k) = out.iter().rposition(|t| !matches!(t.kind, Kind::Noun { .. })) {
+                if matches!(out[k].kind, Kind::Size(_)) && k + 1 < out.len() {
+                    size_nouns = out[k + 1..].to_vec();
+                }
+            }
             i += 1;
         }
         super::idioms::settle(&mut out);
