@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Side-by-side benchmark: vilain against Fast Downward and pyperplan.
+"""Side-by-side benchmark: vilain against Fast Downward, LAPKT and pyperplan.
 
 Runs every (planner, task) pair one process at a time (so wall times are comparable on a
 small machine), each in a scratch directory holding copies of the domain and problem: Fast
@@ -76,6 +76,12 @@ def planners(vilain):
     fd = fd_script()
     py = str(VENV / "bin" / "python")
     pyperplan = str(VENV / "bin" / "pyperplan")
+    lapkt = str(VENV / "bin" / "lapkt_cmd.py")
+
+    def lapkt_bfws(search):
+        # LAPKT grounds with tarski, whose gringo is clingo's Python module; the plan goes to plan.ipc.
+        return lambda d, p: [py, lapkt, "BFWS", "--search_type", search, "--plan_file", "plan.ipc", "-d", d, "-p", p]
+
     return {
         "vilain": lambda d, p: [str(vilain), "plan", d, p, "--json"],
         # LAMA's first iteration alone (lazy greedy, FF and landmark count alternating).
@@ -109,6 +115,11 @@ def planners(vilain):
             "--search",
             "eager_greedy([ff()])",
         ],
+        # The reference for `vilain plan --search bfws`: LAPKT's Dual-BFWS (1-BFWS, then
+        # BFWS(novelty, landmarks, h_FF)), and its BFWS(f5) alone.
+        "vilain-bfws": lambda d, p: [str(vilain), "plan", d, p, "--json", "--search", "bfws"],
+        "lapkt-dual-bfws": lapkt_bfws("DUAL-BFWS"),
+        "lapkt-bfws-f5": lapkt_bfws("BFWS-f5"),
         # pyperplan's own default is `-s bfs` (blind breadth-first); GBFS with h_FF is the
         # configuration comparable with the others.
         "pyperplan-gbf-hff": lambda d, p: [pyperplan, "-s", "gbf", "-H", "hff", d, p],
@@ -226,6 +237,19 @@ def parse_result(planner, rc, out, cwd):
         r["plan_cost"] = last(r"Plan cost: ([\d.]+)", out, float)
         if rc == 0 and (cwd / "plan.txt").exists():
             r["plan"] = plan_lines((cwd / "plan.txt").read_text())
+    elif planner.startswith("lapkt-"):
+        # One block per search stage, each with its own counts: the run's figures are their sums.
+        exp = [int(x) for x in re.findall(r"Nodes expanded during search: (\d+)", out)]
+        secs = [float(x) for x in re.findall(r"search completed in ([\d.]+) secs", out)]
+        r["expansions"] = sum(exp) if exp else ""
+        r["search_s"] = sum(secs) if secs else ""
+        cost = re.findall(r"Plan found with cost: ([\d.]+)", out)
+        if rc == 0 and cost and (cwd / "plan.ipc").exists():
+            r["plan"] = plan_lines((cwd / "plan.ipc").read_text())
+            r["plan_cost"] = float(cost[-1])
+            r["status"] = "solved"
+        elif rc == 0:
+            r["status"] = "unsolved"
     elif planner.startswith("pyperplan"):
         r["expansions"] = last(r"(\d+) Nodes expanded", out, int)
         r["search_s"] = last(r"Search time: ([\d.]+)", out, float)
@@ -528,7 +552,7 @@ def main():
     ap.add_argument("--time-limit", type=float, default=60, help="wall seconds per task (default 60)")
     ap.add_argument("--memory-mb", type=int, default=4096, help="address-space limit per run (default 4096)")
     ap.add_argument("--domains", help="comma-separated domain names to keep")
-    ap.add_argument("--planners", help="comma-separated: vilain,fd-lama-first,fd-eager-ff,pyperplan-gbf-hff")
+    ap.add_argument("--planners", help="comma-separated: vilain,fd-lama-first,fd-eager-ff,lapkt-dual-bfws,pyperplan-gbf-hff")
     ap.add_argument("--tasks", help="comma-separated domain/task names to keep (corpus: blocks/p01)")
     ap.add_argument("--suites", default="corpus,prodg", help="corpus and/or prodg (default both)")
     ap.add_argument("--corpus", default=str(CORPUS), help="benchmark corpus root")
