@@ -3,8 +3,9 @@
 //! in a boosted dual queue (as Fast Downward does), and LAMA's first iteration (FF and the
 //! landmark count alternating, `lama`), and best-first width search (`bfws`: novelty pruning,
 //! then landmarks and FF with novelty). Ties are broken by insertion order, so
-//! runs are deterministic. [`Limits`] (time, stored states, generated successors, memory,
-//! cancellation) are checked every few hundred expansions.
+//! runs are deterministic. The default's later stages leave out the operators that
+//! [`prune`] proves to lead only to dead ends. [`Limits`] (time, stored states, generated
+//! successors, memory, cancellation) are checked every few hundred expansions.
 
 mod bfs;
 pub mod bfws;
@@ -43,7 +44,8 @@ pub enum SearchKind {
     Bfws,
     /// Lazy greedy FF within [`PORTFOLIO_LAZY`] work, the width-based stages of
     /// [`PORTFOLIO_WIDTH`], then [`Lama`](SearchKind::Lama) with what is left of the limits:
-    /// the default.
+    /// the default. The stages after the first leave out the operators
+    /// [`prune::dead_end_ops`] proves useless.
     #[default]
     Portfolio,
 }
@@ -176,8 +178,10 @@ pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOut
 
 /// [`SearchKind::Portfolio`]: lazy FF within [`PORTFOLIO_LAZY`]; when that budget (not the
 /// caller's) runs out, the width-based stages of [`PORTFOLIO_WIDTH`], then LAMA with the
-/// caller's limits, each later stage with the successors already generated taken off them.
-/// The statistics add up the stages.
+/// caller's limits, each later stage with the successors already generated taken off them
+/// and without the operators of [`prune::dead_end_ops`] (sound: no plan uses one, so a
+/// stage finds what it would find with them, and an exhausted stage still proves the task
+/// unsolvable). The statistics add up the stages.
 fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let first = SearchParams { kind: SearchKind::LazyGbfs, heuristic: HeuristicKind::Ff, ..*params };
     let (out, s1) = lazy::run(task, &first, &PORTFOLIO_LAZY.within(limits));

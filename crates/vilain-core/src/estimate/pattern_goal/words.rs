@@ -612,7 +612,9 @@ impl<'a> Vocab<'a> {
         let mut size_nouns: Vec<Tok> = Vec::new();
         let mut i = 0;
         while i < words.len() {
-            if words[i].0 == "one" && matches!(out.last().map(|t| &t.kind), Some(Kind::Size(_))) && !size_nouns.is_empty()
+            if words[i].0 == "one"
+                && matches!(out.last().map(|t| &t.kind), Some(Kind::Size(_)))
+                && !size_nouns.is_empty()
             {
                 for n in &size_nouns {
                     out.push(Tok { text: n.text.clone(), col: words[i].1, kind: n.kind.clone() });
