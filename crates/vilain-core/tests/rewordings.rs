@@ -276,11 +276,14 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 
 /// The fourth set, written blind (the writer saw only ProDG's files: never the grammar, its
 /// lexicons or the earlier sets) and committed (4255b93) before it ran; scored once against the
-/// grammar frozen at e763aae. The pins are set from that one measurement.
-const BLIND2_RIGHT_PIN: usize = 0;
+/// grammar frozen at e763aae (run at dd29dd0, raw `bench/results/grammar_rewordings_dd29dd0.txt`):
+/// 86 right, 1 wrong, 33 refused (cooking 34/1/5, blocksworld 30/0/10, hanoi 22/0/18). The pins
+/// hold that measurement; its refusals were read after it, so it is no longer blind.
+const BLIND2_RIGHT_PIN: usize = 86;
 
-/// Its wrong goals at that measurement.
-const BLIND2_KNOWN_WRONG: &[&str] = &[];
+/// Its wrong goal at that measurement, a grammar bug: "the slices of each" puts only the last
+/// vegetable named in the bowl.
+const BLIND2_KNOWN_WRONG: &[&str] = &["drop the slices of each into the bowl"];
 
 #[test]
 fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
