@@ -741,3 +741,32 @@ fn a_tool_used_is_not_what_it_refers_to() {
     let g = read(&d, &ts, "Slice the cucumber using the knife and put it in a bowl.").unwrap();
     assert_eq!(atoms(&g), truth_goal("cooking", 1), "{g:?}");
 }
+
+/// "the slices of each" (of both, of them, of all three) after a noun made by an action is
+/// every object that action was just asked of, not only the last clause's; "the slices" alone
+/// after objects cut one clause each may be the last one's or all of theirs, and is refused, as
+/// is "of each" after one object.
+#[test]
+fn what_an_action_made_of_each_is_every_object_it_was_asked_of() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 4);
+    for text in [
+        "Cut the tomato, cut the carrot, and move the slices of each to the bowl.",
+        "Slice the carrot, then slice the tomato, and put the slices of them in the bowl.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("cooking", 4), "{text}: {g:?}");
+    }
+    for text in [
+        "Cut the tomato, cut the carrot, and move the slices to the bowl.",
+        "Cut the tomato and move the slices of each to the bowl.",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{text}: {e}");
+    }
+    let ts = things(&d, "cooking", 7);
+    let g =
+        read(&d, &ts, "Cut the carrot, cut the tomato, cut the cucumber, and put the slices of all three in the bowl.")
+            .unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 7), "{g:?}");
+}

@@ -281,9 +281,12 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// hold that measurement; its refusals were read after it, so it is no longer blind.
 const BLIND2_RIGHT_PIN: usize = 86;
 
-/// Its wrong goal at that measurement, a grammar bug: "the slices of each" puts only the last
-/// vegetable named in the bowl.
-const BLIND2_KNOWN_WRONG: &[&str] = &["drop the slices of each into the bowl"];
+/// Its wrong goals: none now. The one of that measurement ("the slices of each" put only the
+/// last vegetable named in the bowl) is fixed as a structure: "of each", "of both", "of them",
+/// "of all three" after what an action made is every object the action was just asked of, and
+/// "the slices" alone after objects cut one clause each is refused (goal_patterns.rs and dev
+/// sentences of their own).
+const BLIND2_KNOWN_WRONG: &[&str] = &[];
 
 #[test]
 fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {

@@ -334,7 +334,14 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     }
     let mut reader = Reader {
         g,
-        r: Resolver { things, bags: &vocab.bags, last: Vec::new(), mentioned: Vec::new(), warnings: Vec::new() },
+        r: Resolver {
+            things,
+            bags: &vocab.bags,
+            last: Vec::new(),
+            mentioned: Vec::new(),
+            acted: Vec::new(),
+            warnings: Vec::new(),
+        },
         out: PatternGoal::default(),
         clause: 0,
         placed: Vec::new(),

@@ -33,6 +33,11 @@ pub(super) struct Np {
     pub(super) relative: bool,
     /// After "both" as in "both the carrot and the cucumber": the list it begins is one.
     pub(super) both_list: bool,
+    /// "the slices": what an action made, with no noun of its own (the action's index).
+    pub(super) result: Option<usize>,
+    /// "the slices of each", "of both", "of them", "of all three": of every object the action
+    /// was just asked of, not only the last clause's.
+    pub(super) each_of: bool,
 }
 
 impl Np {
@@ -123,6 +128,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
         out.push(El::Np(n));
         Ok(())
     };
+    let mut prev: Option<&str> = None;
     for t in toks {
         fn starts(np: &mut Option<Np>, col: usize) -> &mut Np {
             np.get_or_insert_with(|| Np { col, ..Np::default() })
@@ -132,6 +138,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // "them all", "them both": a quantifier floated after its pronoun is the pronoun's.
                 if let Some(n) = np.as_mut() {
                     n.both |= t.text == "both";
+                    n.each_of |= n.result.is_some() && prev == Some("of");
                 }
             }
             Kind::Det { all } => {
@@ -174,6 +181,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                     flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
                 }
                 let n = starts(&mut np, t.col);
+                n.each_of |= n.result.is_some() && prev == Some("of");
                 n.pronoun = true;
                 n.both |= t.text == "both";
                 n.relative |= t.text == "which";
@@ -182,6 +190,9 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // "the tomato slices" is the sliced tomato; "the slices", what was just sliced.
                 let n = starts(&mut np, t.col);
                 n.pronoun |= n.nouns.is_empty();
+                if n.nouns.is_empty() {
+                    n.result = Some(*a);
+                }
                 n.adjectives.push((*a, t.text.clone(), std::mem::take(&mut already)));
             }
             Kind::With => {
@@ -235,6 +246,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             }
             n.text.push_str(&t.text);
         }
+        prev = Some(t.text.as_str());
     }
     flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
     while matches!(out.last(), Some(El::Conj)) {
@@ -267,6 +279,8 @@ pub(super) struct Resolver<'a> {
     pub(super) last: Vec<usize>,
     /// Every object named so far, the latest last, for "both".
     pub(super) mentioned: Vec<usize>,
+    /// Each action asked so far: (clause, action, object), for "the slices of each".
+    pub(super) acted: Vec<(usize, usize, usize)>,
     pub(super) warnings: Vec<String>,
 }
 
@@ -289,6 +303,11 @@ impl Resolver<'_> {
     /// words are two objects run together ("blue purple", a missing "over").
     pub(super) fn resolve(&mut self, np: &Np, class: &str) -> Result<Vec<Vec<usize>>, GoalError> {
         let e = |kind, m: String| err(kind, Some(np.col), Some(&np.text), m);
+        if let Some(a) = np.result.filter(|_| np.pronoun && np.nouns.is_empty()) {
+            if let Some(objs) = self.results(np, a, class)? {
+                return Ok(vec![objs]);
+            }
+        }
         if np.pronoun && np.both && self.last.len() != 2 {
             // "the cucumber is already sliced; slice the carrot and put both in the bowl".
             let mut two: Vec<usize> = self.last.clone();
@@ -355,6 +374,60 @@ impl Resolver<'_> {
             }
         }
         Ok(c)
+    }
+
+    /// "the slices of each": every object of `class` the action was asked of in the run of
+    /// clauses that asked it last. "the slices" alone after several objects were cut one clause
+    /// each may be the last one's or all of theirs, and is not guessed. `None`: read "the
+    /// slices" as a pronoun.
+    fn results(&self, np: &Np, a: usize, class: &str) -> Result<Option<Vec<usize>>, GoalError> {
+        let e = |kind, m: String| err(kind, Some(np.col), Some(&np.text), m);
+        let of_class = |i: &usize| self.things[*i].is(class);
+        let mut clauses: Vec<usize> = self.acted.iter().filter(|(_, x, _)| *x == a).map(|(c, ..)| *c).collect();
+        clauses.dedup();
+        let mut run: Vec<usize> = Vec::new();
+        if let Some(&top) = clauses.last() {
+            let mut c = top;
+            while clauses.contains(&c) {
+                for &(k, x, i) in &self.acted {
+                    if k == c && x == a && of_class(&i) && !run.contains(&i) {
+                        run.push(i);
+                    }
+                }
+                let Some(before) = c.checked_sub(1) else { break };
+                c = before;
+            }
+        }
+        run.sort_by_key(|i| self.acted.iter().position(|(_, _, j)| j == i));
+        let last: Vec<usize> = self.last.iter().copied().filter(of_class).collect();
+        if np.each_of {
+            let want = if np.both { Some(2) } else { np.count };
+            let fits = run.len() >= 2 && want.is_none_or(|k| run.len() == k) && last.iter().all(|i| run.contains(i));
+            if !fits {
+                return Err(e(
+                    GoalErrorKind::Ambiguous,
+                    format!(
+                        "`{}` does not say which objects: the action before it was asked of {}",
+                        np.text,
+                        run.len()
+                    ),
+                ));
+            }
+            return Ok(Some(run));
+        }
+        let all: BTreeSet<usize> =
+            self.acted.iter().filter(|(_, x, i)| *x == a && of_class(i)).map(|(.., i)| *i).collect();
+        let said: BTreeSet<usize> = last.iter().copied().collect();
+        if !all.is_empty() && !said.is_empty() && all != said && !np.both && np.count.is_none() {
+            return Err(e(
+                GoalErrorKind::Ambiguous,
+                format!(
+                    "`{}` may be what the last clause made or what all of them made: say \"the slices of each\" or name them",
+                    np.text
+                ),
+            ));
+        }
+        Ok(None)
     }
 
     fn named(&mut self, np: &Np, class: &str) -> Result<Vec<Vec<usize>>, GoalError> {

@@ -309,6 +309,7 @@ impl Reader<'_> {
         let objs: Vec<usize> = list.iter().flat_map(|(_, o)| o.clone()).collect();
         self.ops.push((self.sentence, Op::Action(a)));
         for &i in &objs {
+            self.r.acted.push((self.clause, a, i));
             let atom = fill(&action.emit, &self.name(i), None);
             self.out.evidence.asked.insert(atom.clone());
             self.push(atom);
