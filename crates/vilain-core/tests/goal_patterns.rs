@@ -770,3 +770,27 @@ fn what_an_action_made_of_each_is_every_object_it_was_asked_of() {
             .unwrap();
     assert_eq!(atoms(&g), truth_goal("cooking", 7), "{g:?}");
 }
+
+/// Where disks stack widest first, a colour named again in a tower told in order is the next
+/// narrower disk of that colour up the tower: the size rule makes it certain. A list that names
+/// a colour fewer times than it has disks, or that then does not narrow upward, is refused.
+#[test]
+fn a_colour_named_again_in_a_tower_is_told_apart_by_the_size_rule() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 10);
+    for text in [
+        "On the last peg, from the bottom up: orange, pink, yellow, pink, blue.",
+        "Rebuild the stack on the right peg: orange at the bottom, then pink, yellow, pink, and blue on top.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 10), "{text}: {g:?}");
+    }
+    for text in [
+        "On the last peg, from the bottom up: orange, pink, yellow, blue.",
+        "On the last peg, from the bottom up: orange, pink, yellow, blue, pink.",
+        "On the last peg, from the top down: orange, pink, yellow, pink, blue.",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert!(matches!(e.kind, GoalErrorKind::Ambiguous | GoalErrorKind::Contradiction), "{text}: {e}");
+    }
+}

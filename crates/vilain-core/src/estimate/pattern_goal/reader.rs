@@ -457,9 +457,23 @@ impl Reader<'_> {
         };
         let right = nps(&after[..with]);
         let mut left = Vec::new();
-        for np in nps(before).iter().chain(&nps(&after[with..])) {
-            for objs in self.r.resolve(np, &rel.x)? {
-                left.push((np.clone(), objs));
+        let listed: Vec<Np> = nps(before).into_iter().chain(nps(&after[with..])).collect();
+        // "on the last peg, bottom to top: orange, pink, orange": a colour named again is told
+        // apart by the size rule.
+        let sized = match order {
+            Some(o) if listed.len() >= 2 => {
+                let refs: Vec<&Np> = listed.iter().collect();
+                self.by_size_rule(&rel, &refs, &rel.x, o)?
+            }
+            _ => None,
+        };
+        if let Some(picked) = sized {
+            left.extend(listed.iter().cloned().zip(picked).map(|(np, o)| (np, vec![o])));
+        } else {
+            for np in &listed {
+                for objs in self.r.resolve(np, &rel.x)? {
+                    left.push((np.clone(), objs));
+                }
             }
         }
         if nps(before).is_empty() && !self.r.last.is_empty() {
@@ -747,9 +761,15 @@ impl Reader<'_> {
         };
         let rel = self.g.relations[ri].clone();
         let mut items = Vec::new();
-        for np in Self::members(els) {
-            for objs in self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))? {
-                items.extend(objs);
+        let class = format!("{}|{}", rel.x, rel.y);
+        let members = Self::members(els);
+        if let Some(picked) = self.by_size_rule(&rel, &members, &class, order)? {
+            items = picked;
+        } else {
+            for np in members {
+                for objs in self.r.resolve(np, &class)? {
+                    items.extend(objs);
+                }
             }
         }
         if items.len() < 2 {
@@ -770,6 +790,115 @@ impl Reader<'_> {
         self.out.patterns.push(format!("ordered list, top first: {}", names.join(" / ")));
         self.r.last = items;
         Ok(())
+    }
+
+    /// A tower told in order where things stack widest first and a colour names several of
+    /// them ("bottom to top: orange, pink, blue, orange, pink"): each time a colour comes back
+    /// it is the next narrower of its objects up the tower, which the size rule makes certain.
+    /// Only where the list names each of that colour's objects once, and the whole list then
+    /// narrows upward; else refused. `None`: no colour names several objects here.
+    pub(super) fn by_size_rule(
+        &mut self,
+        rel: &super::RelationWords,
+        members: &[&Np],
+        class: &str,
+        order: Order,
+    ) -> Result<Option<Vec<usize>>, GoalError> {
+        if rel.stack != Some(StackOrder::WidestFirst) || rel.chain {
+            return Ok(None);
+        }
+        let plain = |n: &Np| {
+            !n.pronoun
+                && !n.both
+                && !n.relative
+                && !n.plural
+                && !n.all
+                && !n.collective
+                && n.ordinal.is_none()
+                && n.size.is_none()
+                && n.number.is_none()
+                && n.count.is_none()
+                && !n.nouns.is_empty()
+        };
+        let cands: Vec<Vec<usize>> = members.iter().map(|n| self.r.candidates(&n.nouns, class)).collect();
+        let repeated: Vec<usize> = (0..members.len()).filter(|&k| cands[k].len() > 1 && plain(members[k])).collect();
+        if repeated.is_empty() {
+            return Ok(None);
+        }
+        let unsure = |n: &Np, m: String| err(GoalErrorKind::Ambiguous, Some(n.col), Some(&n.text), m);
+        // Bottom first.
+        let mut up: Vec<usize> = (0..members.len()).collect();
+        if order == Order::TopToBottom {
+            up.reverse();
+        }
+        let mut picked: Vec<Option<usize>> = vec![None; members.len()];
+        for &k in &repeated {
+            if picked[k].is_some() {
+                continue;
+            }
+            let same: Vec<usize> =
+                up.iter().copied().filter(|&j| repeated.contains(&j) && cands[j] == cands[k]).collect();
+            if same.len() != cands[k].len() {
+                let n = members[k];
+                return Err(unsure(
+                    n,
+                    format!(
+                        "`{}` could be any of {} objects, and the list names it {} times",
+                        n.text,
+                        cands[k].len(),
+                        same.len()
+                    ),
+                ));
+            }
+            let mut widest = cands[k].clone();
+            widest.sort_by(|a, b| self.r.width(*b).total_cmp(&self.r.width(*a)));
+            for (j, o) in same.into_iter().zip(widest) {
+                picked[j] = Some(o);
+            }
+        }
+        let mut bottom_up = Vec::new();
+        for &k in &up {
+            let o = match picked[k] {
+                Some(o) => o,
+                None => match self.r.resolve(members[k], class)?.concat()[..] {
+                    [o] => o,
+                    _ => {
+                        return Err(unsure(members[k], format!("`{}` in a tower must be one object", members[k].text)))
+                    }
+                },
+            };
+            if bottom_up.contains(&o) {
+                return Err(unsure(
+                    members[k],
+                    format!("`{}` names {} twice in one tower", members[k].text, self.name(o)),
+                ));
+            }
+            bottom_up.push(o);
+        }
+        // Each one narrower than the one below it, told apart by more than a little.
+        for w in bottom_up.windows(2) {
+            let (lo, hi) = (self.r.width(w[0]), self.r.width(w[1]));
+            if !(hi < 0.98 * lo) {
+                let k = up[bottom_up.iter().position(|&o| o == w[1]).expect("in the list")];
+                return Err(unsure(
+                    members[k],
+                    format!(
+                        "the colours named more than once are told apart by the size rule, and {} is not narrower than {}",
+                        self.name(w[1]),
+                        self.name(w[0])
+                    ),
+                ));
+            }
+        }
+        for &o in &bottom_up {
+            self.r.mentioned.retain(|&m| m != o);
+            self.r.mentioned.push(o);
+        }
+        // In the list's own order, as the callers read it.
+        if order == Order::TopToBottom {
+            bottom_up.reverse();
+        }
+        Ok(Some(bottom_up))
     }
 
     /// A list of things that stack by size, top first: with a place ("on the last peg"), stacked

@@ -86,7 +86,29 @@ impl Reader<'_> {
         }
         let mut items = Vec::new();
         let mut item_of: Vec<usize> = Vec::new();
-        for np in &members {
+        // A colour named again where things stack by size: its objects by the size rule, in
+        // the order the ends say (one order only).
+        let fits_members = |o: Order| {
+            said.iter().all(|&(at, end, _)| match (o, end) {
+                (Order::BottomToTop, End::Bottom) | (Order::TopToBottom, End::Top) => at == 0,
+                _ => at + 1 == members.len(),
+            })
+        };
+        let by_members = match (fits_members(Order::BottomToTop), fits_members(Order::TopToBottom)) {
+            (true, false) => Some(Order::BottomToTop),
+            (false, true) => Some(Order::TopToBottom),
+            _ => None,
+        };
+        let sized = match by_members.filter(|o| order.is_none_or(|w| w == *o)) {
+            Some(o) if members.len() >= 2 => self.by_size_rule(&rel, &members, &format!("{}|{}", rel.x, rel.y), o)?,
+            _ => None,
+        };
+        for (k, np) in members.iter().enumerate() {
+            if let Some(picked) = &sized {
+                item_of.push(k);
+                items.push(picked[k]);
+                continue;
+            }
             let parts = self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))?;
             let [o] = parts.concat()[..] else {
                 return Err(err(
