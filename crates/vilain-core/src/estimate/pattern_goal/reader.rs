@@ -878,7 +878,8 @@ impl Reader<'_> {
         // Each one narrower than the one below it, told apart by more than a little.
         for w in bottom_up.windows(2) {
             let (lo, hi) = (self.r.width(w[0]), self.r.width(w[1]));
-            if !(hi < 0.98 * lo) {
+            let narrower = hi < 0.98 * lo;
+            if !narrower {
                 let k = up[bottom_up.iter().position(|&o| o == w[1]).expect("in the list")];
                 return Err(unsure(
                     members[k],
