@@ -277,9 +277,11 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// The fourth set, written blind (the writer saw only ProDG's files: never the grammar, its
 /// lexicons or the earlier sets) and committed (4255b93) before it ran; scored once against the
 /// grammar frozen at e763aae (run at dd29dd0, raw `bench/results/grammar_rewordings_dd29dd0.txt`):
-/// 86 right, 1 wrong, 33 refused (cooking 34/1/5, blocksworld 30/0/10, hanoi 22/0/18). The pins
-/// hold that measurement; its refusals were read after it, so it is no longer blind.
-const BLIND2_RIGHT_PIN: usize = 86;
+/// 86 right, 1 wrong, 33 refused (cooking 34/1/5, blocksworld 30/0/10, hanoi 22/0/18). Its
+/// refusals were read after it, so it is no longer blind. The grammar grown after it ("the slices
+/// of each" at 9a13e0a, a colour named again in a hanoi tower told apart by the size rule at
+/// c300a50) gives 90: a regression pin after growth on seen data.
+const BLIND2_RIGHT_PIN: usize = 90;
 
 /// Its wrong goals: none now. The one of that measurement ("the slices of each" put only the
 /// last vegetable named in the bowl) is fixed as a structure: "of each", "of both", "of them",
