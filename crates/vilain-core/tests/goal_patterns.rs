@@ -794,3 +794,31 @@ fn a_colour_named_again_in_a_tower_is_told_apart_by_the_size_rule() {
         assert!(matches!(e.kind, GoalErrorKind::Ambiguous | GoalErrorKind::Contradiction), "{text}: {e}");
     }
 }
+
+/// Places among their kind counted otherwise: "the first peg from the right", "two pegs to the
+/// right" (from where the disks stand now, which must be one peg), and a place after the objects
+/// before where they go, which says where they are now and must hold of each ("everything on
+/// the left peg": in hanoi 4 the orange disk is on the middle one, so it is refused).
+#[test]
+fn places_counted_from_the_right_or_from_here_and_where_things_are_now() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    for text in [
+        "Move the tower to the first peg from the right.",
+        "Move the stack two pegs to the right.",
+        "The disks on the left peg should all end up on the right peg.",
+        "Take the tower on the left and put it on the last peg.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{text}: {g:?}");
+    }
+    let g = read(&d, &ts, "Move the tower to the second peg from the right.").unwrap();
+    assert!(atoms(&g).contains("(on pink_disk1 peg2)"), "{g:?}");
+    for text in ["Move the tower three pegs to the right.", "Move the tower to the last peg from the right."] {
+        assert!(read(&d, &ts, text).is_err(), "{text}");
+    }
+    let ts = things(&d, "hanoi", 4);
+    for text in ["Everything on the left peg goes onto the right peg.", "Move the disks one peg to the right."] {
+        assert!(read(&d, &ts, text).is_err(), "{text}");
+    }
+}

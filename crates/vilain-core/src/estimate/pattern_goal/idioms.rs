@@ -107,6 +107,9 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["in", "the", "same", "way"], Kind::Filler),
         (&["as", "well", "as"], Kind::Conj),
         (&["along", "with"], Kind::With),
+        // "instead of the left one", "off of the first peg": where things are now.
+        (&["instead", "of"], Kind::From),
+        (&["off", "of"], Kind::From),
         (&["together", "with"], Kind::With),
         (&["after", "that"], Kind::Then),
         (&["and", "then"], Kind::Then),
@@ -153,6 +156,9 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         if at(p) {
             return Some((p.len(), k.clone()));
         }
+    }
+    if w.first() == Some(&"off") && w.get(1).is_some_and(|x| v.starts_np(x)) {
+        return Some((1, Kind::From));
     }
     // "all in one tower", "into a single stack": what the list makes, said again.
     for lead in

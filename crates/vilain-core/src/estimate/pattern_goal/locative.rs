@@ -3,7 +3,7 @@
 //! done, never where they go. "into"/"onto"/"to" after it still place them ("chop the carrot
 //! into the bowl").
 
-use super::phrases::{err, El};
+use super::phrases::{err, El, Np};
 use super::reader::Reader;
 use super::{GoalError, GoalErrorKind};
 use crate::estimate::spatial::{inside, Tolerances};
@@ -90,6 +90,61 @@ impl Reader<'_> {
             self.out.patterns.push(format!("where the action is done, `{}`", l.text));
         }
         Ok(())
+    }
+}
+
+impl Reader<'_> {
+    /// "the disks on the left peg (go onto the right one)", "move everything on the middle peg
+    /// to ...": a place said right after the objects, before where they go, is where they are
+    /// now. It must hold of each object the phrase names (their boxes say so), or the phrase
+    /// may name only some of them, which is not guessed. The objects, for what follows.
+    pub(super) fn where_now(
+        &mut self,
+        subject: &Np,
+        rel: &El,
+        place: &Np,
+        goes_to: Option<&Np>,
+    ) -> Result<Vec<usize>, GoalError> {
+        let El::Rel(rs, word, col) = rel else { unreachable!("called at a relation") };
+        let text = format!("{word} {}", place.text);
+        let unclear = |m: String| err(GoalErrorKind::Ambiguous, Some(*col), Some(&text), m);
+        let Some(r) = rs.iter().map(|&i| self.g.relations[i].clone()).find(|r| !r.reverse) else {
+            return Err(unclear(format!("`{text}` after `{}` is not read", subject.text)));
+        };
+        let mut place = place.clone();
+        // "the tower on the left to the right peg": "the left" is of the kind it goes to.
+        if place.nouns.is_empty() && place.ordinal.is_some() {
+            place.nouns = goes_to.map(|g| g.nouns.clone()).unwrap_or_default();
+            // Else the one kind a place may be that is not placed: "the left" is the left peg.
+            let placed: Vec<&str> = r.x.split('|').map(str::trim).collect();
+            let kinds: Vec<&str> = r.y.split('|').map(str::trim).filter(|k| !placed.contains(k)).collect();
+            if let ([k], true) = (kinds.as_slice(), place.nouns.is_empty()) {
+                place.nouns = vec![k.to_string()];
+            }
+        }
+        let objs: Vec<usize> = self.r.resolve(subject, &r.x)?.concat();
+        let at = self.r.resolve(&place, &r.y)?.concat();
+        let [at] = at[..] else { return Err(unclear(format!("`{}` is not one place", place.text))) };
+        let tol = Tolerances::default();
+        let there = |i: usize| match (self.r.things[i].rect(), self.r.things[at].rect()) {
+            // In it, or threaded on it (its box around the place's axis, above its foot).
+            (Some(a), Some(b)) => inside(&a, &b, &tol) || (a.x1 <= b.cx() && b.cx() <= a.x2 && a.cy() < b.y2),
+            _ => false,
+        };
+        if objs.is_empty() || objs.contains(&at) {
+            return Err(unclear(format!("`{text}` does not say where `{}` is", subject.text)));
+        }
+        if let Some(&i) = objs.iter().find(|&&i| !there(i)) {
+            return Err(unclear(format!(
+                "`{}` {text}: {} is not {text} now, so the phrase may name only some of them",
+                subject.text,
+                self.name(i)
+            )));
+        }
+        let names: Vec<String> = objs.iter().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("where they are now, `{text}`: {}", names.join(", ")));
+        self.r.last = objs.clone();
+        Ok(objs)
     }
 }
 

@@ -32,6 +32,7 @@ mod headings;
 mod idioms;
 mod lists;
 mod locative;
+mod pegs;
 mod phrases;
 mod reader;
 mod rules;
@@ -307,7 +308,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let mut toks = idioms::nothing_on(&vocab, vocab.tokens(instruction));
+    let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, vocab.tokens(instruction)));
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
@@ -493,6 +494,70 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 }
                 _ => elements(&clause)?,
             };
+            // "the disks on the left peg go onto the right peg": the objects and where they are
+            // now, their verb and place in the next clause.
+            let is_static = |e: &El| matches!(e, El::Rel(_, w, _) if locative::STATIC.contains(&w.as_str()));
+            let verb_next = cls.get(ci + 1).is_some_and(|c| {
+                c.iter()
+                    .find(|t| !matches!(t.kind, Kind::Filler | Kind::Conj | Kind::Punct(_)))
+                    .is_some_and(|t| t.kind == Kind::Place)
+            });
+            let verbless = !clause.iter().any(|t| matches!(t.kind, Kind::Action(_) | Kind::Place | Kind::Same));
+            // "take the tower on the left and move it ...": what is picked up, and where it is.
+            let picks = clause.iter().any(|t| {
+                t.kind == Kind::Place
+                    && std::iter::once(t.text.clone())
+                        .chain(words::verb_forms(&t.text))
+                        .any(|w| matches!(w.as_str(), "take" | "grab" | "pick" | "fetch"))
+            });
+            let picked = picks
+                && !clause.iter().any(|t| matches!(t.kind, Kind::Action(_)))
+                && clause.iter().filter(|t| t.kind == Kind::Place).count() == 1
+                && cls.get(ci + 1).is_some_and(|c| c.iter().any(|t| matches!(t.kind, Kind::Place | Kind::Action(_))));
+            // "the disks on the left peg should all end up ...": a quantifier floated after them.
+            let floated = |q: &El| matches!(q, El::Np(q) if q.all && q.nouns.is_empty() && !q.pronoun && !q.collective);
+            let described = match els.as_slice() {
+                [El::Np(s), rel, El::Np(p)] => Some((s, rel, p)),
+                [El::Np(s), rel, El::Np(p), q] if floated(q) => Some((s, rel, p)),
+                _ => None,
+            };
+            if let Some((s, rel, p)) = described {
+                // The subject begins the clause ("I want all the disks on the peg, stacked"
+                // says where they go), and its verb follows with no comma or "and" between.
+                let subject_first = clause.iter().take_while(|t| t.col < s.col).all(|t| {
+                    matches!(t.kind, Kind::Then | Kind::Conj | Kind::Punct(_))
+                        || matches!(t.text.as_str(), "please" | "now" | "so" | "okay" | "ok")
+                });
+                let next_col = cls.get(ci + 1).and_then(|c| c.first()).map_or(0, |t| t.col);
+                let last_col = clause.last().map_or(0, |t| t.col);
+                let joined = !body
+                    .iter()
+                    .any(|t| t.col > last_col && t.col < next_col && matches!(t.kind, Kind::Punct(_) | Kind::Conj));
+                let moved = (verbless && verb_next && subject_first && joined && (s.is_group() || s.all)) || picked;
+                if moved && is_static(rel) && !s.pronoun {
+                    reader.where_now(s, rel, p, None)?;
+                    frame = Frame::None;
+                    continue;
+                }
+            }
+            // "move everything on the middle peg to the last one".
+            let mut els = els;
+            let rel_at: Vec<usize> = (0..els.len()).filter(|&k| matches!(els[k], El::Rel(..))).collect();
+            if let ([a, b], true) = (rel_at.as_slice(), clause.iter().any(|t| t.kind == Kind::Place)) {
+                let (a, b) = (*a, *b);
+                let shape = a >= 1 && b == a + 2 && els.len() == b + 2;
+                if let (true, Some(El::Np(s)), Some(El::Np(p)), Some(El::Np(to))) =
+                    (shape, els.get(a - 1), els.get(a + 1), els.get(b + 1))
+                {
+                    if is_static(&els[a]) && (s.is_group() || s.all) && !s.pronoun {
+                        let (s, rel, p, to) = (s.clone(), els[a].clone(), p.clone(), to.clone());
+                        reader.where_now(&s, &rel, &p, Some(&to))?;
+                        let pronoun =
+                            phrases::Np { pronoun: true, col: s.col, text: s.text.clone(), ..Default::default() };
+                        els.splice(a - 1..=a + 1, [El::Np(pronoun)]);
+                    }
+                }
+            }
             if let Some(t) = clause.iter().find(|t| t.kind == Kind::Same) {
                 // Said in this sentence after what it repeats, or at the start of the next.
                 let here =

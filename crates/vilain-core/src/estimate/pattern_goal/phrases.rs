@@ -174,7 +174,12 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 n.nouns.push(word.clone());
                 n.plural |= *plural;
             }
-            Kind::Collective => starts(&mut np, t.col).collective = true,
+            Kind::Collective => {
+                let n = starts(&mut np, t.col);
+                n.collective = true;
+                // "everything": all of them.
+                n.all |= t.text == "everything";
+            }
             Kind::Pronoun => {
                 // "the bowl should have both in it": a pronoun after a noun is a phrase of its own.
                 if np.as_ref().is_some_and(|n| !n.nouns.is_empty()) {
@@ -482,6 +487,7 @@ impl Resolver<'_> {
             };
             let pick = match o {
                 Ordinal::Nth(k) => by_x(self, c.clone()).get(k - 1).copied(),
+                Ordinal::FromRight(k) => by_x(self, c.clone()).iter().rev().nth(k - 1).copied(),
                 Ordinal::Last => by_x(self, c.clone()).last().copied(),
                 Ordinal::Middle if c.len() % 2 == 1 => Some(by_x(self, c.clone())[c.len() / 2]),
                 Ordinal::Middle => None,

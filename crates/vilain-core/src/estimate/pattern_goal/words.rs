@@ -287,6 +287,8 @@ pub(super) const ON: &[&str] = &["on", "onto", "atop", "upon", "on top of", "on 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Ordinal {
     Nth(usize),
+    /// "the first peg from the right".
+    FromRight(usize),
     Last,
     Middle,
     Widest,
