@@ -230,8 +230,11 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// right, 2 wrong, 66 refused). The grammar grown after it (from dev sentences, never from this
 /// set's lines, which were not read) gives 69 right, 0 wrong: the regression pin. Its pass or fail
 /// was watched while growing the grammar, and one change (a heading's objects as antecedents)
-/// was taken out when it failed, so it is no longer blind: the next blind set is.
-const FRESH_RIGHT_PIN: usize = 69;
+/// was taken out when it failed, so it is no longer blind: the next blind set is. Its refusals
+/// were then read (seen data); the grammar grown after that ("everything", a place after the
+/// objects that says where they are now, at ab62ab8) gives 91: a regression pin after growth on
+/// seen data.
+const FRESH_RIGHT_PIN: usize = 91;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -261,8 +264,10 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
 /// The third set, written blind (the writer saw only ProDG's files) while the grammar was grown
 /// on dev sentences, committed before it ran (8035c3b), and scored once against the grammar
 /// frozen at 2ff6a4d: 67 right, 2 wrong, 51 refused (cooking 27/1/12, blocksworld 21/1/18,
-/// hanoi 19/0/21). The pins hold that measurement.
-const BLIND_RIGHT_PIN: usize = 67;
+/// hanoi 19/0/21). The grammar grown after it, on sets seen since, gives 106 (pegs counted from
+/// where the disks stand, "two pegs to the right", at ab62ab8): a regression pin after growth on
+/// seen data.
+const BLIND_RIGHT_PIN: usize = 106;
 
 /// Its wrong goals: none now. The two of that measurement are fixed as structures: "in it" after a
 /// place named first says that place again ("the bowl should end up with A and B in it", "a bowl
@@ -280,8 +285,9 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// 86 right, 1 wrong, 33 refused (cooking 34/1/5, blocksworld 30/0/10, hanoi 22/0/18). Its
 /// refusals were read after it, so it is no longer blind. The grammar grown after it ("the slices
 /// of each" at 9a13e0a, a colour named again in a hanoi tower told apart by the size rule at
-/// c300a50) gives 90: a regression pin after growth on seen data.
-const BLIND2_RIGHT_PIN: usize = 90;
+/// c300a50; pegs counted from the right or from here, "off", "everything", a place that says
+/// where the objects are now, at ab62ab8) gives 95: a regression pin after growth on seen data.
+const BLIND2_RIGHT_PIN: usize = 95;
 
 /// Its wrong goals: none now. The one of that measurement ("the slices of each" put only the
 /// last vegetable named in the bowl) is fixed as a structure: "of each", "of both", "of them",
