@@ -822,3 +822,29 @@ fn places_counted_from_the_right_or_from_here_and_where_things_are_now() {
         assert!(read(&d, &ts, text).is_err(), "{text}");
     }
 }
+
+/// Size rules in other words: the other case after "or" ("on a bigger disk or an empty peg",
+/// "either on a bigger disk or on the peg itself"), a breach denied ("without breaking the size
+/// rule"), "down" as a verb's particle ("never setting a disk down on a smaller one"). A rule
+/// turned around is still refused.
+#[test]
+fn size_rules_in_other_words() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    for text in [
+        "Move the disks to the last peg; a disk may only go on a bigger disk or an empty peg.",
+        "Move the disks to the last peg so that each disk sits either on a larger disk or on the peg itself.",
+        "Move the disks to the last peg without breaking the size rule.",
+        "Move the disks to the last peg, never setting a disk down on a smaller one.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{text}: {g:?}");
+    }
+    for text in [
+        "Move the disks to the last peg, setting a bigger disk down on a smaller one.",
+        "Move the disks to the last peg; a disk may only go on a smaller disk or an empty peg.",
+        "Move the disks to the last peg, breaking the size rule.",
+    ] {
+        assert!(read(&d, &ts, text).is_err(), "{text}");
+    }
+}

@@ -325,7 +325,10 @@ pub(super) fn settle(toks: &mut [Tok]) {
             }
         }
         if toks[i].text == "with" && toks[i].kind == Kind::Constraint {
-            let sized = toks[i + 1..].iter().take_while(|t| !ends(t)).any(|t| {
+            // Up to the next comma or rule word: "end with pink on the peg, obeying the rule
+            // that a disk may only rest on a larger one" is no rule after "with".
+            let part = |t: &&Tok| !ends(t) && t.kind != Kind::Punct(',') && t.kind != Kind::Constraint;
+            let sized = toks[i + 1..].iter().take_while(part).any(|t| {
                 !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
             });
             if !sized {

@@ -34,11 +34,25 @@ impl Reader<'_> {
         }
         let in_set = |t: &Tok, set: &[&str]| set.contains(&t.text.as_str());
         let mut understood = 0;
-        for part in toks.split(|t| matches!(t.kind, Kind::Conj | Kind::Punct(_))) {
+        // "on a bigger disk or an empty peg": each alternative a part of its own.
+        let cut = |t: &Tok| matches!(t.kind, Kind::Conj | Kind::Punct(_)) || t.text == "or";
+        for (k, part) in toks.split(|t| cut(t)).enumerate() {
+            // "... or on the peg itself", "... or an empty peg": the other case, a place with no
+            // size, after a part that said the size.
+            let after_or = k > 0 && {
+                let start: usize = toks.split(|t| cut(t)).take(k).map(|p| p.len() + 1).sum();
+                toks[start - 1].text == "or"
+            };
+            if after_or && !part.iter().any(|t| in_set(t, BIG) || in_set(t, SMALL) || in_set(t, NEGATION)) {
+                continue;
+            }
             let size = part.iter().position(|t| in_set(t, BIG) || in_set(t, SMALL));
-            let place = part.iter().position(|t| {
+            // "setting a disk down on a smaller one": "down" before a place word is its verb's.
+            let particle = |k: usize| part[k].text == "down" && part.get(k + 1).is_some_and(|n| in_set(n, ON));
+            let place = (0..part.len()).find(|&k| {
+                let t = &part[k];
                 matches!(t.kind, Kind::End(_))
-                    || (t.text != "up" && (in_set(t, DOWN) || in_set(t, UP) || in_set(t, ON)))
+                    || (t.text != "up" && !particle(k) && (in_set(t, DOWN) || in_set(t, UP) || in_set(t, ON)))
             });
             let said = |w: &[&str]| part.iter().any(|t| w.contains(&t.text.as_str()));
             // "in the same order as now": checked at the end against the scene's stacks.
@@ -52,7 +66,11 @@ impl Reader<'_> {
             }
             let (s, p) = match (size, place) {
                 // "following the usual rules", "in order of size": the domain's own order, named.
-                (None, None) if said(&["rule", "rules", "size", "sizes"]) && !said(NEGATION) => {
+                // "without breaking the size rule": a breach denied is the rule kept.
+                (None, None)
+                    if said(&["rule", "rules", "size", "sizes"])
+                        && said(NEGATION) == said(&["breaking", "break", "violating", "violate"]) =>
+                {
                     understood += 1;
                     continue;
                 }

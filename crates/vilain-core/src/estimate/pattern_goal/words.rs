@@ -136,6 +136,8 @@ pub(super) const FILLERS: &[&str] = &[
     "alright",
     "hey",
     "hi",
+    // "the tall tower": how it looks, not which.
+    "tall",
 ];
 pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
@@ -266,6 +268,19 @@ pub(super) const RULE_WORDS: &[&str] = &[
     "lets",
     "allow",
     "allowing",
+    // "a disk may only go on a bigger disk or an empty peg", "... or on the peg itself".
+    "or",
+    "either",
+    "itself",
+    "empty",
+    "bare",
+    // "without breaking the size rule": the rule kept, said by its breach denied.
+    "breaking",
+    "break",
+    "violating",
+    "violate",
+    "setting",
+    "set",
 ];
 /// What turns a rule around: "never a bigger disk on a smaller one".
 pub(super) const NEGATION: &[&str] = &[
