@@ -848,3 +848,24 @@ fn size_rules_in_other_words() {
         assert!(read(&d, &ts, text).is_err(), "{text}");
     }
 }
+
+/// A quantifier after a list says its predicate of every member ("the carrot and the tomato,
+/// each cut into slices", "..., all sliced"), where a bare participle after "the carrot and the
+/// tomato" is still refused; "every slice", "all the slices" are of every object the action was
+/// asked of; "would you mind ..." asks politely.
+#[test]
+fn quantified_predicates_every_slice_and_polite_requests() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 4);
+    for text in [
+        "I want the carrot and the tomato in the bowl, each cut into slices.",
+        "I'd like the carrot and the tomato all sliced and in the bowl.",
+        "Cut the tomato, cut the carrot, and put every slice in the bowl.",
+        "Would you mind slicing the tomato and the carrot and putting them in the bowl?",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("cooking", 4), "{text}: {g:?}");
+    }
+    let e = read(&d, &ts, "I'd like the carrot and the tomato sliced and in the bowl.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
+}

@@ -128,6 +128,10 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["if", "you", "could"], Kind::Filler),
         (&["if", "you", "would"], Kind::Filler),
         (&["if", "you", "dont", "mind"], Kind::Filler),
+        // "would you mind slicing ...": asked politely.
+        (&["would", "you", "mind"], Kind::Filler),
+        (&["do", "you", "mind"], Kind::Filler),
+        (&["could", "you", "please"], Kind::Filler),
         (&["at", "the", "end"], Kind::Filler),
         (&["one", "by", "one"], Kind::Filler),
         // "a tower of blocks in which pink is over red".

@@ -106,7 +106,10 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // "both the carrot and the cucumber ... sliced": "both" makes the list one.
                 let both = matches!(&out[list[0]], El::Np(m) if m.both_list);
                 // "..., both cut": the predicate says it of the two.
+                // "..., all sliced", "..., each cut into slices": a quantifier says it of them all.
+                let quantified = n.all && n.det && n.nouns.is_empty() && !n.both;
                 let shared = both
+                    || quantified
                     || (n.both && list.len() == 2)
                     || list[1..].iter().all(|&k| matches!(&out[k], El::Np(m) if !m.det && m.adjectives.is_empty()));
                 if list.len() > 1 && !shared {
@@ -405,6 +408,10 @@ impl Resolver<'_> {
         }
         run.sort_by_key(|i| self.acted.iter().position(|(_, _, j)| j == i));
         let last: Vec<usize> = self.last.iter().copied().filter(of_class).collect();
+        // "every slice", "all the slices": of each object the action was asked of.
+        if np.all && !np.each_of && !np.both && !run.is_empty() && last.iter().all(|i| run.contains(i)) {
+            return Ok(Some(run));
+        }
         if np.each_of {
             let want = if np.both { Some(2) } else { np.count };
             let fits = run.len() >= 2 && want.is_none_or(|k| run.len() == k) && last.iter().all(|i| run.contains(i));

@@ -749,7 +749,12 @@ impl<'a> Vocab<'a> {
                     || out.last().is_some_and(|t| matches!(t.text.as_str(), "once" | "when" | "if"))
             }) {
                 Kind::Adjective(a)
-            } else if let Some(a) = self.result(&c).filter(|_| !self.is_noun(&c)) {
+            } else if let Some(a) = self
+                .result(&c)
+                // "every slice": a result named in the singular, after its determiner.
+                .or_else(|| self.result(&format!("{c}s")).filter(|_| prev_is_np))
+                .filter(|_| !self.is_noun(&c))
+            {
                 // "into slices" only repeats the action; with no action before it in the sentence
                 // ("get the cucumber into the bowl in slices") it asks for one: not read.
                 let acted = out
@@ -760,7 +765,10 @@ impl<'a> Vocab<'a> {
                 // "into thin slices": over the words that only say how.
                 let into = out.iter().rposition(|t| t.kind != Kind::Filler || matches!(t.text.as_str(), "in" | "into"));
                 let into = into.filter(|&k| matches!(out[k].text.as_str(), "in" | "into"));
-                if into.is_some() && !prev_is_np && !acted {
+                // "each cut into slices": the action's adjective just before.
+                let said =
+                    into.and_then(|k| k.checked_sub(1)).is_some_and(|j| matches!(out[j].kind, Kind::Adjective(_)));
+                if into.is_some() && !prev_is_np && !acted && !said {
                     Kind::Unknown
                 } else if let Some(k) = into.filter(|_| !prev_is_np) {
                     out[k].kind = Kind::Filler;
