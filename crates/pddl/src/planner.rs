@@ -242,6 +242,9 @@ pub(crate) fn plan_within(
         SearchKind::Gbfs | SearchKind::LazyGbfs | SearchKind::Lama | SearchKind::Bfws | SearchKind::Portfolio
     );
     let mut pre_out = None;
+    // The budget the pre-pass ran out of, when it did: the bounded search of `improve` can then
+    // find nothing within it.
+    let mut prepass_spent = None;
     if let (true, Some(budget)) = (greedy, config.optimal_prepass) {
         let blind = SearchParams {
             kind: SearchKind::Astar,
@@ -254,7 +257,10 @@ pub(crate) fn plan_within(
         match out {
             // Its own budget ran out (not the caller's deadline, not a cancellation): go greedy.
             // A caller's state limit below the budget ends the greedy search too, and says so.
-            SearchOutcome::Limit(Limit::States | Limit::Generated) => stats.prepass_ms = sst.search_ms,
+            SearchOutcome::Limit(Limit::States | Limit::Generated) => {
+                stats.prepass_ms = sst.search_ms;
+                prepass_spent = Some(budget);
+            }
             out => pre_out = Some((out, sst)),
         }
     }
@@ -271,7 +277,7 @@ pub(crate) fn plan_within(
             let t2 = Instant::now();
             let optimal =
                 matches!(config.search, SearchKind::Astar) && config.heuristic.admissible() || decided_by_prepass;
-            let ops = if config.improve && !optimal { improve(task, ops, &limits, &stats) } else { ops };
+            let ops = if config.improve && !optimal { improve(task, ops, &limits, &stats, prepass_spent) } else { ops };
             stats.improve_ms = ms(t2);
             Outcome::Solved(to_plan(task, &ops))
         }
@@ -298,13 +304,23 @@ pub fn plan_cost(task: &Task, ops: &[OpId]) -> u64 {
 /// Shortens a plan: greedy action elimination, then a uniform-cost search bounded by the plan's
 /// cost (only cheaper plans survive), with a work budget scaled to the search so far (blind
 /// search is cheap per state; h_max costs more than it prunes here).
-fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &Stats) -> Vec<OpId> {
+///
+/// That search is left out when the optimal pre-pass ran out of a budget at least as large in
+/// both counts (`prepass_spent`): both are blind uniform-cost searches from the initial state
+/// that store and count every successor alike, and the bound only keeps successors at or above
+/// it out of the open list, which are expanded after every cheaper one anyway. So the bounded
+/// search expands a prefix of what the pre-pass expanded without reaching a goal, or has
+/// expanded every state cheaper than the plan (then no cheaper plan exists).
+fn improve(task: &Task, ops: Vec<OpId>, limits: &Limits, stats: &Stats, prepass_spent: Option<Budget>) -> Vec<OpId> {
     let mut best = crate::search::plan_tools::eliminate_actions(task, &ops);
     let cost = plan_cost(task, &best);
     let budget = Budget {
         states: (stats.search.states as usize * 4).clamp(20_000, 200_000),
         generated: (stats.search.generated * 2).clamp(100_000, 2_000_000),
     };
+    if prepass_spent.is_some_and(|p| budget.states <= p.states && budget.generated <= p.generated) {
+        return best;
+    }
     let params = SearchParams {
         kind: SearchKind::Astar,
         heuristic: HeuristicKind::Blind,

@@ -27,8 +27,34 @@ fn one_instance_per_domain() {
     assert_eq!(domains.len(), 21);
 }
 
+/// The default leaves out the improving search after a greedy plan when the optimal pre-pass
+/// already ran out of a larger budget (it could find nothing): the plans are those of the same
+/// configuration without the pre-pass, whose improving search runs in full. On the p02
+/// to p04 of the STRIPS domains that outgrow the pre-pass.
+#[test]
+fn leaving_out_the_improving_search_after_the_prepass_keeps_every_plan() {
+    let Some(root) = shared("benchmarks") else { return };
+    let with = PlannerConfig::default();
+    let without = PlannerConfig { optimal_prepass: None, ..PlannerConfig::default() };
+    let mut compared = 0;
+    for dom in ["blocks", "depots", "ferry", "gripper", "logistics", "miconic"] {
+        for n in ["p02", "p03", "p04"] {
+            let (d, p) = load_pair(&root.join(dom).join("domain.pddl"), &root.join(dom).join(format!("{n}.pddl")));
+            let what = format!("{dom}/{n}");
+            let (a, ra) = solve_checked(&d, &p, &with, &what);
+            if ra.stats.prepass_ms == 0.0 {
+                continue; // the pre-pass decided it: its plan is optimal, not comparable
+            }
+            let (b, _) = solve_checked(&d, &p, &without, &what);
+            assert_eq!(a, b, "{what}: the plans differ");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 6, "only {compared} tasks outgrew the pre-pass");
+}
+
 /// The least the whole-corpus run must solve at 10 s per task.
-const MIN_SOLVED_AT_10S: usize = 302;
+const MIN_SOLVED_AT_10S: usize = 303;
 
 /// The whole corpus with a 10 s limit per task, every plan checked, at least
 /// [`MIN_SOLVED_AT_10S`] solved, none claimed unsolvable: run in release,
@@ -55,9 +81,9 @@ fn whole_corpus_plans_are_valid() {
     }
     eprintln!("solved {solved}/{total}, every plan valid");
     assert_eq!(total, 310);
-    // A regression floor 5 below what bench/compare.py measures for the default (307 at 10 s,
-    // load 2-3: bench/results/bfws-default-fd-corpus-10s_9f9c5cf.md): a few tasks finish at
-    // 2-7 s (blocks-typed p13, depots p12, driverlog p14, satellite p16), so a loaded machine
-    // may lose them.
+    // A regression floor 5 below what bench/compare.py measures for the default (308 at 10 s,
+    // load 1.4-1.7: bench/results/portfolio-prune-default-fd-corpus-10s_cfff897.md): a few tasks
+    // finish at 2-6 s (blocks-typed p13, hanoi p12, satellite p16), so a loaded machine may lose
+    // them.
     assert!(solved >= MIN_SOLVED_AT_10S, "solved {solved}/{total}, fewer than {MIN_SOLVED_AT_10S}");
 }
