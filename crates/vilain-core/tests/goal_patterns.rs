@@ -869,3 +869,26 @@ fn quantified_predicates_every_slice_and_polite_requests() {
     let e = read(&d, &ts, "I'd like the carrot and the tomato sliced and in the bowl.").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
 }
+
+/// "Reverse the stack", "flip the tower over", "turn the stack upside down": the scene's one
+/// stack in the opposite order; a purpose after it is checked against that tower and refused
+/// where it disagrees; a goal after "then" is read as ever.
+#[test]
+fn a_stack_reversed_is_the_scenes_stack_in_the_opposite_order() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 5);
+    for text in [
+        "Reverse the order of the stack.",
+        "Flip the stack over so that green is at the bottom and yellow at the top.",
+        "Turn the tower upside down so that yellow is on red, red on blue, blue on orange and orange on green.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("blocksworld", 5), "{text}: {g:?}");
+    }
+    for text in ["Reverse the stack so that green ends up on top.", "Reverse the stack so that red is on yellow."] {
+        assert!(read(&d, &ts, text).is_err(), "{text}");
+    }
+    let ts = things(&d, "blocksworld", 2);
+    let g = read(&d, &ts, "Flip the stack over, then put the red block on the blue one.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+}

@@ -35,6 +35,7 @@ mod locative;
 mod pegs;
 mod phrases;
 mod reader;
+mod reverse;
 mod rules;
 mod tower;
 mod words;
@@ -264,6 +265,63 @@ fn several_lists(t: &Tok) -> GoalError {
     )
 }
 
+/// "Flip the stack over so that pink ends up at the bottom, then put red on blue": the reversal,
+/// its purpose and what follows, each a sentence of its own (split at ";").
+fn split_reversal(toks: Vec<Tok>) -> Vec<Tok> {
+    let mut out: Vec<Tok> = Vec::new();
+    let mut i = 0;
+    let semi = |col: usize| Tok { text: ";".into(), col, kind: Kind::Punct(';') };
+    let ends = |t: &Tok| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'));
+    while i < toks.len() {
+        let start = i;
+        let end = toks[i..].iter().position(ends).map_or(toks.len(), |p| i + p);
+        let sentence = &toks[start..end];
+        // Where the reversal ends: at its purpose, or at "then" before a verb.
+        let then_verb = |k: usize| {
+            sentence[k].kind == Kind::Then
+                && sentence[k + 1..]
+                    .iter()
+                    .find(|t| t.kind != Kind::Filler)
+                    .is_some_and(|t| matches!(t.kind, Kind::Place | Kind::Action(_)))
+        };
+        let purpose = (0..sentence.len()).find(|&k| PURPOSE.contains(&sentence[k].text.as_str()) || then_verb(k));
+        match purpose.filter(|&p| reverse::asks(&sentence[..p]).is_some()) {
+            Some(p) => {
+                out.extend(sentence[..p].iter().filter(|t| t.kind != Kind::Punct(',')).cloned());
+                out.push(semi(sentence[p].col));
+                // "..., then put the red block on the blue one": a goal after the purpose.
+                let rest = &sentence[p..];
+                let next = (1..rest.len()).find(|&k| {
+                    rest[k].kind == Kind::Then
+                        && !PURPOSE.contains(&rest[k].text.as_str())
+                        && rest[k + 1..]
+                            .iter()
+                            .find(|t| t.kind != Kind::Filler)
+                            .is_some_and(|t| matches!(t.kind, Kind::Place | Kind::Action(_)))
+                });
+                match next {
+                    Some(k) => {
+                        let mut head: Vec<Tok> = rest[..k].to_vec();
+                        while head.last().is_some_and(|t| matches!(t.kind, Kind::Punct(',') | Kind::Conj)) {
+                            head.pop();
+                        }
+                        out.extend(head);
+                        out.push(semi(rest[k].col));
+                        out.extend(rest[k..].iter().cloned());
+                    }
+                    None => out.extend(rest.iter().cloned()),
+                }
+            }
+            None => out.extend(sentence.iter().cloned()),
+        }
+        if end < toks.len() {
+            out.push(toks[end].clone());
+        }
+        i = end + 1;
+    }
+    out
+}
+
 /// Words that begin a purpose clause ("so that pink is on red").
 const PURPOSE: &[&str] = &["so", "so that", "such that", "make sure", "making sure", "ensure", "ensuring", "until"];
 
@@ -350,6 +408,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         same_order: None,
         sentence: 0,
         ops: Vec::new(),
+        reversed: None,
+        checking: false,
+        check_failed: None,
     };
     let mut lists = Lists::default();
     let mut locatives = Vec::new();
@@ -358,7 +419,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut frame = Frame::None;
     // The relation and place of the last plain placement, for "add it".
     let mut last_place: Option<Vec<El>> = None;
+    let toks = split_reversal(toks);
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
+    let mut reversed_at: Option<usize> = None;
     let last_sentence = sentences.iter().rposition(|s| !s.is_empty()).unwrap_or(0);
     // What ends each sentence: a heading's order carries over ";" ("two stacks, bottom up: A,
     // then B; C, then D"), never over ".".
@@ -370,6 +433,24 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let several = |toks: &[Tok]| toks.iter().find(|t| SEVERAL.contains(&t.text.to_ascii_lowercase().as_str())).cloned();
     for (si, sentence) in sentences.iter().copied().enumerate() {
         reader.sentence = si;
+        // "reverse the stack", and what the purpose after it says, checked against it.
+        if let Some(v) = reverse::asks(sentence) {
+            reader.reverse_stack(v)?;
+            reversed_at = Some(si);
+            continue;
+        }
+        let purpose_first = sentence.first().is_some_and(|t| PURPOSE.contains(&t.text.as_str()));
+        reader.checking = reversed_at == Some(si.wrapping_sub(1)) && purpose_first;
+        if !reader.checking {
+            if let Some(a) = reader.check_failed.take() {
+                return Err(err(
+                    GoalErrorKind::Contradiction,
+                    None,
+                    None,
+                    format!("the purpose after reversing the stack does not hold of the reversed stack ({a})"),
+                ));
+            }
+        }
         // A header before ':' ("Create two stacks of blocks:") only contributes an order.
         let (header, body) = match sentence.iter().position(|t| t.kind == Kind::Punct(':')) {
             Some(c) => (&sentence[..c], &sentence[c + 1..]),
@@ -756,6 +837,15 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         }
     }
     lists.check()?;
+    reader.checking = false;
+    if let Some(a) = reader.check_failed.take() {
+        return Err(err(
+            GoalErrorKind::Contradiction,
+            None,
+            None,
+            format!("the purpose after reversing the stack does not hold of the reversed stack ({a})"),
+        ));
+    }
     reader.settle_locatives(&locatives)?;
     reader.one_place_each()?;
     reader.check_orders()?;

@@ -24,6 +24,11 @@ pub(super) struct Reader<'a> {
     /// with ...": an action, or a plain placement (relation, place).
     pub(super) sentence: usize,
     pub(super) ops: Vec<(usize, Op)>,
+    /// "reverse the stack": its atoms and its blocks bottom first; while `checking`, what a
+    /// clause would add must be among those atoms (the first that is not is kept here).
+    pub(super) reversed: Option<(Vec<String>, Vec<usize>)>,
+    pub(super) checking: bool,
+    pub(super) check_failed: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -44,6 +49,12 @@ pub(super) fn fill(template: &str, x: &str, y: Option<&str>) -> String {
 
 impl Reader<'_> {
     pub(super) fn push(&mut self, atom: String) {
+        if self.checking {
+            if !self.reversed.as_ref().is_some_and(|(r, _)| r.contains(&atom)) {
+                self.check_failed.get_or_insert(atom);
+            }
+            return;
+        }
         if !self.out.atoms.contains(&atom) {
             self.out.atoms.push(atom);
         }
@@ -128,7 +139,7 @@ impl Reader<'_> {
         let clause = self.clause;
         let earlier: Vec<String> =
             self.placed.iter().filter(|(a, c)| *c < clause && fits(a)).map(|(a, _)| a.clone()).collect();
-        if earlier.is_empty() {
+        if earlier.is_empty() || self.checking {
             return;
         }
         self.out.atoms.retain(|a| !earlier.contains(a));

@@ -187,6 +187,23 @@ impl Reader<'_> {
         if order == Some(Order::BottomToTop) {
             items.reverse();
         }
+        // After "reverse the stack": the tower told must be that one, in order, its ends its ends.
+        if let (true, Some((_, up))) = (self.checking, self.reversed.clone()) {
+            let top_first: Vec<usize> = up.iter().rev().copied().collect();
+            let mut rest = top_first.iter();
+            let in_order = items.iter().all(|i| rest.any(|j| j == i));
+            let ends_hold = said.iter().all(|&(at, end, _)| {
+                let k = if order == Some(Order::BottomToTop) { items.len() - 1 - at } else { at };
+                match end {
+                    End::Top => k == 0 && items[0] == top_first[0],
+                    End::Bottom => k + 1 == items.len() && items.last() == top_first.last(),
+                }
+            });
+            if !in_order || !ends_hold {
+                self.check_failed.get_or_insert("the tower told".into());
+            }
+            return Ok(());
+        }
         if !rel.chain {
             return self.stack_order(items, place, col.unwrap_or(0));
         }

@@ -1,0 +1,96 @@
+//! "Reverse the order of the stack", "flip the current tower over", "turn the stack upside
+//! down": the one stack the scene shows (its boxes say which blocks sit on which), built again
+//! in the opposite order. What a purpose clause after it says ("so that pink ends up at the
+//! bottom") is checked against that tower, never added: a clause that disagrees is refused.
+
+use super::phrases::err;
+use super::reader::{fill, Reader};
+use super::words::{Kind, Tok};
+use super::{GoalError, GoalErrorKind};
+
+const TURN: &[&str] = &["reverse", "flip", "invert", "turn"];
+/// The words such a clause may have besides its verb and the stack.
+const AROUND: &[&str] = &[
+    "the", "order", "of", "current", "present", "existing", "this", "that", "over", "upside", "down", "around",
+    "whole", "entire", "its", "sequence",
+];
+
+/// The clause, if it asks for the stack reversed: its verb.
+pub(super) fn asks(clause: &[Tok]) -> Option<&Tok> {
+    let content: Vec<&Tok> =
+        clause.iter().filter(|t| !matches!(t.kind, Kind::Then | Kind::Conj | Kind::Punct(_))).collect();
+    let verb = content.iter().position(|t| TURN.contains(&t.text.as_str()))?;
+    let stack = content.iter().any(|t| matches!(t.text.as_str(), "stack" | "tower" | "pile" | "column"));
+    let rest = content.iter().enumerate().all(|(k, t)| {
+        k == verb
+            || AROUND.contains(&t.text.as_str())
+            || matches!(t.text.as_str(), "stack" | "tower" | "pile" | "column")
+            || (k < verb && matches!(t.kind, Kind::Filler))
+    });
+    // "turn" only as "turn ... upside down" or "turn ... over".
+    let turn_said =
+        content[verb].text != "turn" || content.iter().any(|t| matches!(t.text.as_str(), "upside" | "over"));
+    (stack && rest && turn_said).then_some(content[verb])
+}
+
+impl Reader<'_> {
+    /// The scene's one stack of the chain relation's kind, reversed; its atoms are the goal's,
+    /// and later clauses of the sentence are checked against them.
+    pub(super) fn reverse_stack(&mut self, verb: &Tok) -> Result<(), GoalError> {
+        let unsure = |m: String| err(GoalErrorKind::Ambiguous, Some(verb.col), Some(&verb.text), m);
+        let Some(rel) = self.g.relations.iter().find(|r| r.chain).cloned() else {
+            return Err(unsure(format!("`{}` a stack: nothing here chains", verb.text)));
+        };
+        let things = self.r.things;
+        let blocks: Vec<usize> =
+            (0..things.len()).filter(|&i| things[i].is(&rel.x) && things[i].rect().is_some()).collect();
+        // x sits on y: their boxes overlap across most of the narrower one, x just above y.
+        let on = |x: usize, y: usize| {
+            let (a, b) = (things[x].rect().expect("boxed"), things[y].rect().expect("boxed"));
+            let narrow = a.width().min(b.width());
+            let h = a.height().min(b.height());
+            a.x_overlap(&b) > 0.5 * narrow && a.cy() < b.cy() && (b.y1 - a.y2).abs() < 0.3 * h
+        };
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for &x in &blocks {
+            let below: Vec<usize> = blocks.iter().copied().filter(|&y| y != x && on(x, y)).collect();
+            match below[..] {
+                [] => {}
+                [y] => pairs.push((x, y)),
+                _ => return Err(unsure(format!("the scene does not show what {} sits on", self.name(x)))),
+            }
+        }
+        // One stack: a chain from one bottom up.
+        let bottoms: Vec<usize> = pairs.iter().map(|p| p.1).filter(|y| !pairs.iter().any(|p| p.0 == *y)).collect();
+        let mut bottoms_unique = bottoms.clone();
+        bottoms_unique.dedup();
+        let [bottom] = bottoms_unique[..] else {
+            return Err(unsure(format!("`{}`: the scene shows {} stacks, not one", verb.text, bottoms_unique.len())));
+        };
+        let mut up = vec![bottom];
+        while let Some(&(x, _)) = pairs.iter().find(|p| p.1 == *up.last().expect("non-empty")) {
+            if up.contains(&x) || pairs.iter().filter(|p| p.1 == *up.last().expect("non-empty")).count() > 1 {
+                return Err(unsure("the scene's stack does not read as one column".into()));
+            }
+            up.push(x);
+        }
+        if up.len() != pairs.len() + 1 || up.len() < 2 {
+            return Err(unsure(format!("`{}`: the scene shows no single stack", verb.text)));
+        }
+        // Reversed: each block on the one that is now on it.
+        let mut atoms = Vec::new();
+        for w in up.windows(2) {
+            atoms.push(fill(&rel.emit, &self.name(w[0]), Some(&self.name(w[1]))));
+        }
+        for a in &atoms {
+            self.push(a.clone());
+        }
+        let names: Vec<String> = up.iter().rev().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("stack reversed, bottom first: {}", names.join(", ")));
+        let mut reversed_up = up.clone();
+        reversed_up.reverse();
+        self.reversed = Some((atoms, reversed_up.clone()));
+        self.r.last = reversed_up;
+        Ok(())
+    }
+}
