@@ -218,8 +218,9 @@ fn the_development_set_reads_at_least_nine_in_ten_and_never_wrong() {
 /// 0 wrong. That fix looked at this set's wrong lines, so it is seen data now: `fresh.tsv` is the
 /// held-out set. The grammar grown after the fresh set's measurement (gapping, relatives, pick-up
 /// verbs, purpose clauses, "on it" in a tower, counts, towers after labels; its refusals were
-/// read) gives 101.
-const TEST_RIGHT_PIN: usize = 101;
+/// read) gives 101; the grammar grown after that on seen data (size rules after "or", at
+/// 02d399b) gives 102: a regression pin after growth on seen data.
+const TEST_RIGHT_PIN: usize = 102;
 
 #[test]
 fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
@@ -232,9 +233,10 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// was watched while growing the grammar, and one change (a heading's objects as antecedents)
 /// was taken out when it failed, so it is no longer blind: the next blind set is. Its refusals
 /// were then read (seen data); the grammar grown after that ("everything", a place after the
-/// objects that says where they are now, at ab62ab8) gives 91: a regression pin after growth on
-/// seen data.
-const FRESH_RIGHT_PIN: usize = 91;
+/// objects that says where they are now, at ab62ab8; size rules in other words, at 02d399b; a
+/// quantifier after a list, "each cut", "all sliced", at 63d04b1) gives 94: a regression pin
+/// after growth on seen data.
+const FRESH_RIGHT_PIN: usize = 94;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -266,8 +268,8 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
 /// frozen at 2ff6a4d: 67 right, 2 wrong, 51 refused (cooking 27/1/12, blocksworld 21/1/18,
 /// hanoi 19/0/21). The grammar grown after it, on sets seen since, gives 106 (pegs counted from
 /// where the disks stand, "two pegs to the right", at ab62ab8): a regression pin after growth on
-/// seen data.
-const BLIND_RIGHT_PIN: usize = 106;
+/// seen data; a stack reversed, at 578fd02, gives 107.
+const BLIND_RIGHT_PIN: usize = 107;
 
 /// Its wrong goals: none now. The two of that measurement are fixed as structures: "in it" after a
 /// place named first says that place again ("the bowl should end up with A and B in it", "a bowl
@@ -286,8 +288,10 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// refusals were read after it, so it is no longer blind. The grammar grown after it ("the slices
 /// of each" at 9a13e0a, a colour named again in a hanoi tower told apart by the size rule at
 /// c300a50; pegs counted from the right or from here, "off", "everything", a place that says
-/// where the objects are now, at ab62ab8) gives 95: a regression pin after growth on seen data.
-const BLIND2_RIGHT_PIN: usize = 95;
+/// where the objects are now, at ab62ab8; size rules in other words, at 02d399b; "every slice",
+/// "would you mind", at 63d04b1; a stack reversed, at 578fd02) gives 103: a regression pin after
+/// growth on seen data.
+const BLIND2_RIGHT_PIN: usize = 103;
 
 /// Its wrong goals: none now. The one of that measurement ("the slices of each" put only the
 /// last vegetable named in the bowl) is fixed as a structure: "of each", "of both", "of them",
