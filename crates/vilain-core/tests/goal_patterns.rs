@@ -892,3 +892,17 @@ fn a_stack_reversed_is_the_scenes_stack_in_the_opposite_order() {
     let g = read(&d, &ts, "Flip the stack over, then put the red block on the blue one.").unwrap();
     assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
 }
+
+/// "keep the tops of both stacks clear": the state of the top of each tower the goal builds,
+/// as many towers as said ("both": two), else refused.
+#[test]
+fn the_tops_of_the_stacks_are_the_tops_of_the_towers_built() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 3);
+    let g =
+        read(&d, &ts, "Put green on pink, yellow on green and red on purple, and keep the tops of both stacks clear.")
+            .unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 3), "{g:?}");
+    let e = read(&d, &ts, "Put green on pink and yellow on green; keep the tops of both stacks clear.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
+}

@@ -265,6 +265,54 @@ fn several_lists(t: &Tok) -> GoalError {
     )
 }
 
+/// "keep the tops of both stacks clear", "leave the top of each tower free": taken out of the
+/// tokens; the state is said of the top of every tower the goal builds, and "both" ("the two")
+/// says how many there are. `None`: not said.
+fn tops_said(g: &GoalGrammar, toks: &mut Vec<Tok>) -> Option<(Option<usize>, usize, usize)> {
+    let clear = g.actions.iter().position(|a| a.adjectives.iter().any(|w| w.eq_ignore_ascii_case("clear")))?;
+    let at = toks.iter().position(|t| matches!(t.text.as_str(), "top" | "tops"))?;
+    let w = |k: usize| toks.get(k).map(|t| t.text.as_str());
+    let mut k = at + 1;
+    if w(k) != Some("of") {
+        return None;
+    }
+    k += 1;
+    let mut count = None;
+    while let Some(x) = w(k) {
+        match x {
+            "both" | "two" => count = Some(2),
+            "the" | "each" | "every" | "all" | "our" => {}
+            "three" => count = Some(3),
+            _ => break,
+        }
+        k += 1;
+    }
+    if !w(k).is_some_and(|x| matches!(x, "stack" | "stacks" | "tower" | "towers" | "pile" | "piles")) {
+        return None;
+    }
+    k += 1;
+    while toks.get(k).is_some_and(|t| t.kind == Kind::Filler || t.kind == Kind::Place) {
+        k += 1;
+    }
+    // "clear" after "stacks" may have been read as the verb; its place here says the state.
+    let said = |t: &Tok| t.kind == Kind::Adjective(clear) || g.actions[clear].adjectives.contains(&t.text);
+    if !toks.get(k).is_some_and(said) {
+        return None;
+    }
+    let mut from = at;
+    while from > 0 && matches!(toks[from - 1].kind, Kind::Det { .. }) {
+        from -= 1;
+    }
+    if from > 0
+        && matches!(toks[from - 1].text.as_str(), "keep" | "keeping" | "leave" | "leaving" | "make" | "with" | "and")
+    {
+        from -= 1;
+    }
+    let col = toks[at].col;
+    toks.drain(from..=k);
+    Some((count, col, clear))
+}
+
 /// "Flip the stack over so that pink ends up at the bottom, then put red on blue": the reversal,
 /// its purpose and what follows, each a sentence of its own (split at ";").
 fn split_reversal(toks: Vec<Tok>) -> Vec<Tok> {
@@ -419,6 +467,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut frame = Frame::None;
     // The relation and place of the last plain placement, for "add it".
     let mut last_place: Option<Vec<El>> = None;
+    let tops = tops_said(g, &mut toks);
     let toks = split_reversal(toks);
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
     let mut reversed_at: Option<usize> = None;
@@ -845,6 +894,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             None,
             format!("the purpose after reversing the stack does not hold of the reversed stack ({a})"),
         ));
+    }
+    if let Some((count, col, clear)) = tops {
+        reader.tops_clear(count, col, clear)?;
     }
     reader.settle_locatives(&locatives)?;
     reader.one_place_each()?;

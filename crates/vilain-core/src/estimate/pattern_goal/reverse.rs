@@ -34,6 +34,38 @@ pub(super) fn asks(clause: &[Tok]) -> Option<&Tok> {
 }
 
 impl Reader<'_> {
+    /// "keep the tops of both stacks clear": the state of the top of each tower the goal's chain
+    /// relation builds; as many towers as said, else refused.
+    pub(super) fn tops_clear(&mut self, count: Option<usize>, col: usize, clear: usize) -> Result<(), GoalError> {
+        let unsure = |m: String| err(GoalErrorKind::Ambiguous, Some(col), Some("tops"), m);
+        let Some(rel) = self.g.relations.iter().find(|r| r.chain).cloned() else {
+            return Err(unsure("\"the tops\" of stacks: nothing here chains".into()));
+        };
+        let mut pairs: Vec<(String, String)> = Vec::new();
+        for x in 0..self.r.things.len() {
+            for y in 0..self.r.things.len() {
+                if x != y && self.out.atoms.contains(&fill(&rel.emit, &self.name(x), Some(&self.name(y)))) {
+                    pairs.push((self.name(x), self.name(y)));
+                }
+            }
+        }
+        let mut tops: Vec<String> = Vec::new();
+        for (x, _) in &pairs {
+            if !pairs.iter().any(|(_, y)| y == x) && !tops.contains(x) {
+                tops.push(x.clone());
+            }
+        }
+        if tops.is_empty() || count.is_some_and(|k| k != tops.len()) {
+            return Err(unsure(format!("\"the tops\": the goal builds {} towers", tops.len())));
+        }
+        let emit = self.g.actions[clear].emit.clone();
+        for t in &tops {
+            self.push(fill(&emit, t, None));
+        }
+        self.out.patterns.push(format!("tops clear: {}", tops.join(", ")));
+        Ok(())
+    }
+
     /// The scene's one stack of the chain relation's kind, reversed; its atoms are the goal's,
     /// and later clauses of the sentence are checked against them.
     pub(super) fn reverse_stack(&mut self, verb: &Tok) -> Result<(), GoalError> {
