@@ -906,3 +906,26 @@ fn the_tops_of_the_stacks_are_the_tops_of_the_towers_built() {
     let e = read(&d, &ts, "Put green on pink and yellow on green; keep the tops of both stacks clear.").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
 }
+
+/// Other words for what the grammar reads: "looks the same as it does now" (the order kept),
+/// "X is the base", "as its base" (the bottom), "what I need is ..." and "for its part" (no
+/// goal of their own).
+#[test]
+fn other_words_for_orders_bottoms_and_asides() {
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 1);
+    let g = read(&h, &ts, "Move the disks to the last peg so that the tower looks the same as it does now.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 2);
+    let g = read(&d, &ts, "Build a stack where pink is the base, purple sits on it, then blue, and red goes on top.")
+        .unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+    let ts = things(&d, "blocksworld", 5);
+    let g = read(&d, &ts, "From the top down, what I want is yellow, red, blue, orange, green.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 5), "{g:?}");
+    let ts = things(&d, "blocksworld", 6);
+    let g =
+        read(&d, &ts, "Put the yellow block on the orange one; the pink one, for its part, goes on purple.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 6), "{g:?}");
+}

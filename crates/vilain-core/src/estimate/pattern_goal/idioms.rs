@@ -57,6 +57,11 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["at", "the", "base"], End::Bottom),
         (&["as", "the", "base"], End::Bottom),
         (&["as", "a", "base"], End::Bottom),
+        (&["as", "its", "base"], End::Bottom),
+        (&["as", "their", "base"], End::Bottom),
+        // "pink is the base": the bottom, said as what it is.
+        (&["is", "the", "base"], End::Bottom),
+        (&["is", "at", "the", "base"], End::Bottom),
         (&["on", "the", "base"], End::Bottom),
         (&["at", "the", "top"], End::Top),
         (&["on", "the", "top"], End::Top),
@@ -77,6 +82,10 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         return Some((1, Kind::Constraint));
     }
     if let Some(n) = same_order(&w) {
+        return Some((n, Kind::Constraint));
+    }
+    // "so that it looks the same as it does now": the order kept, said by how it looks.
+    if let Some(n) = looks_as_now(&w) {
         return Some((n, Kind::Constraint));
     }
     // "orange below, green above": an end of the tower after its object, at a clause's end.
@@ -140,6 +149,13 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["at", "any", "time"], Kind::Filler),
         (&["at", "every", "step"], Kind::Filler),
         (&["the", "goal", "is"], Kind::Filler),
+        // "what I need is ...", "what I'd like is ...": the goal, said after.
+        (&["what", "i", "need", "is"], Kind::Filler),
+        (&["what", "i", "want", "is"], Kind::Filler),
+        (&["what", "id", "like", "is"], Kind::Filler),
+        (&["what", "i", "would", "like", "is"], Kind::Filler),
+        (&["for", "its", "part"], Kind::Filler),
+        (&["for", "their", "part"], Kind::Filler),
         // "the robot should slice ...": who does it, not what.
         (&["the", "robot", "should"], Kind::Filler),
         (&["the", "robot", "must"], Kind::Filler),
@@ -221,6 +237,29 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         }
     }
     None
+}
+
+/// "looks the same as it does now", "looks exactly as it does now", "look just like they do
+/// now": the words' count, read as "in the same order as now".
+fn looks_as_now(w: &[&str]) -> Option<usize> {
+    if !w.first().is_some_and(|x| matches!(*x, "looks" | "look")) {
+        return None;
+    }
+    let mut i = 1;
+    while w.get(i).is_some_and(|x| matches!(*x, "the" | "same" | "exactly" | "just")) {
+        i += 1;
+    }
+    if !w.get(i).is_some_and(|x| matches!(*x, "as" | "like")) {
+        return None;
+    }
+    i += 1;
+    if !w.get(i).is_some_and(|x| matches!(*x, "it" | "they"))
+        || !w.get(i + 1).is_some_and(|x| matches!(*x, "does" | "do" | "is" | "are"))
+    {
+        return None;
+    }
+    i += 2;
+    w.get(i).is_some_and(|x| matches!(*x, "now" | "currently" | "today")).then_some(i + 1)
 }
 
 /// Words that name an order kept: "in the same order (as now)", "keeping its order", "in their

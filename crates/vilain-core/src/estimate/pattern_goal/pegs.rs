@@ -29,6 +29,17 @@ pub(super) fn rewrite(v: &Vocab, things: &[Thing], toks: Vec<Tok>) -> Vec<Tok> {
     let mut i = 0;
     while i < toks.len() {
         let t = &toks[i];
+        // "the pink block, for its part, goes ...": an aside, with its commas.
+        if matches!(t.text.as_str(), "for its part" | "for their part") {
+            if out.last().is_some_and(|o| o.kind == Kind::Punct(',')) {
+                out.pop();
+            }
+            i += 1;
+            if toks.get(i).is_some_and(|n| n.kind == Kind::Punct(',')) {
+                i += 1;
+            }
+            continue;
+        }
         // "everything": all the objects, as "all the things" would.
         // Only before anything is named: after it, "put everything in the bowl" is what was.
         let named = toks[..i].iter().any(|t| matches!(t.kind, Kind::Noun { .. } | Kind::Pronoun));

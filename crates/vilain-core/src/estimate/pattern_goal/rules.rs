@@ -57,7 +57,9 @@ impl Reader<'_> {
             let said = |w: &[&str]| part.iter().any(|t| w.contains(&t.text.as_str()));
             // "in the same order as now": checked at the end against the scene's stacks.
             let same = part.iter().find(|t| {
-                t.kind == Kind::Constraint && ["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
+                t.kind == Kind::Constraint
+                    && (["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
+                        || t.text.starts_with("look"))
             });
             if let Some(t) = same.filter(|_| !said(NEGATION)) {
                 self.same_order.get_or_insert(t.col);
