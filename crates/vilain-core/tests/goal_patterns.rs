@@ -929,3 +929,18 @@ fn other_words_for_orders_bottoms_and_asides() {
         read(&d, &ts, "Put the yellow block on the orange one; the pink one, for its part, goes on purple.").unwrap();
     assert_eq!(atoms(&g), truth_goal("blocksworld", 6), "{g:?}");
 }
+
+/// A heading that places the disks before a body of relations ("Rebuild the stack on the third
+/// peg: green on blue and blue on pink") is a sentence of its own; what the body says must then
+/// keep the widest at the bottom: no goal puts a disk on a clearly narrower one.
+#[test]
+fn a_heading_before_relations_and_no_disk_on_a_narrower_one() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "Move the stack to the third peg: green on blue and blue on pink.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    for text in ["Move the stack to the third peg: blue on green and green on pink.", "Put pink on green."] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Contradiction, "{text}: {e}");
+    }
+}

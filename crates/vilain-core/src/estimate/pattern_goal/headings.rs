@@ -88,7 +88,11 @@ fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
     let stacks = g.relations.iter().any(|r| r.stack.is_some());
     let told = body.iter().any(|t| matches!(t.kind, Kind::End(_) | Kind::Order(_) | Kind::Constraint))
         || header.iter().any(|t| matches!(t.kind, Kind::Order(_)))
-        || body.first().is_some_and(|t| t.text == "never" || t.text == "no");
+        || body.first().is_some_and(|t| t.text == "never" || t.text == "no")
+        // "Rebuild the tower on the third peg: orange on the peg, pink on orange, ...": the body
+        // places the same disks, which must agree with the heading.
+        || (body.iter().any(|t| matches!(t.kind, Kind::Relation(_)))
+            && body.iter().find(|t| !matches!(t.kind, Kind::Filler | Kind::Det { .. })).is_some_and(|t| matches!(t.kind, Kind::Noun { .. })));
     if !stacks || !told || !header.iter().any(verb) {
         return sentence.to_vec();
     }

@@ -899,6 +899,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         reader.tops_clear(count, col, clear)?;
     }
     reader.settle_locatives(&locatives)?;
+    reader.widest_first_holds()?;
     reader.one_place_each()?;
     reader.check_orders()?;
     reader.states_said()?;

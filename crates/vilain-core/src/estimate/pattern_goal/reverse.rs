@@ -34,6 +34,35 @@ pub(super) fn asks(clause: &[Tok]) -> Option<&Tok> {
 }
 
 impl Reader<'_> {
+    /// Where things stack widest first, no goal atom may put a thing on a clearly narrower one:
+    /// such a goal cannot be reached, and is refused as a contradiction.
+    pub(super) fn widest_first_holds(&self) -> Result<(), GoalError> {
+        for rel in self.g.relations.iter().filter(|r| r.stack == Some(super::StackOrder::WidestFirst)) {
+            for x in 0..self.r.things.len() {
+                for y in 0..self.r.things.len() {
+                    let both = self.r.things[x].is(&rel.x) && self.r.things[y].is(&rel.x);
+                    if x == y || !both {
+                        continue;
+                    }
+                    let atom = fill(&rel.emit, &self.name(x), Some(&self.name(y)));
+                    if self.out.atoms.contains(&atom) && self.r.width(y) < 0.98 * self.r.width(x) {
+                        return Err(err(
+                            GoalErrorKind::Contradiction,
+                            None,
+                            Some(&atom),
+                            format!(
+                                "the goal asks for {atom}, and {} is narrower than {}: against the stacking order",
+                                self.name(y),
+                                self.name(x)
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// "keep the tops of both stacks clear": the state of the top of each tower the goal's chain
     /// relation builds; as many towers as said, else refused.
     pub(super) fn tops_clear(&mut self, count: Option<usize>, col: usize, clear: usize) -> Result<(), GoalError> {
