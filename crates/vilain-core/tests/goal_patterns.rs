@@ -944,3 +944,18 @@ fn a_heading_before_relations_and_no_disk_on_a_narrower_one() {
         assert_eq!(e.kind, GoalErrorKind::Contradiction, "{text}: {e}");
     }
 }
+
+/// A place said first, before a comma and a verb whose clause names no place, is that clause's
+/// place: "On the last peg, put the pink disk, then ...", "In the bowl, put the carrot and the
+/// tomato".
+#[test]
+fn a_place_said_first_is_the_next_clauses_place() {
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 1);
+    let g = read(&h, &ts, "On the last peg, set the pink disk, then blue on pink and green on blue.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 4);
+    let g = read(&d, &ts, "In the bowl, put the carrot and the tomato, both sliced.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 4), "{g:?}");
+}

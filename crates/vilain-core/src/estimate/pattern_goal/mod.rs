@@ -265,6 +265,48 @@ fn several_lists(t: &Tok) -> GoalError {
     )
 }
 
+/// "On the right peg, put the pink disk, then ...": a place said first, before a comma and a
+/// verb whose clause names no place, is that clause's place (moved to its end).
+fn fronted_place(toks: Vec<Tok>) -> Vec<Tok> {
+    let mut out: Vec<Tok> = Vec::new();
+    let mut i = 0;
+    let starts = |out: &[Tok]| {
+        out.iter()
+            .rev()
+            .find(|t| t.kind != Kind::Filler)
+            .is_none_or(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')))
+    };
+    while i < toks.len() {
+        let fronted = matches!(toks[i].kind, Kind::Relation(_)) && starts(&out);
+        let np_end = (i + 1..toks.len()).find(|&k| {
+            !matches!(
+                toks[k].kind,
+                Kind::Det { .. } | Kind::Ordinal(_) | Kind::Number(_) | Kind::Noun { .. } | Kind::Filler
+            )
+        });
+        let (true, Some(comma)) = (fronted, np_end) else {
+            out.push(toks[i].clone());
+            i += 1;
+            continue;
+        };
+        let named = toks[i + 1..comma].iter().any(|t| matches!(t.kind, Kind::Noun { .. }));
+        let verb = toks.get(comma + 1).is_some_and(|t| t.kind == Kind::Place);
+        let clause_end = (comma + 1..toks.len())
+            .find(|&k| matches!(toks[k].kind, Kind::Punct(_) | Kind::Then))
+            .unwrap_or(toks.len());
+        let placed = toks[comma + 1..clause_end].iter().any(|t| matches!(t.kind, Kind::Relation(_) | Kind::End(_)));
+        if !(toks[comma].kind == Kind::Punct(',') && named && verb && !placed) {
+            out.push(toks[i].clone());
+            i += 1;
+            continue;
+        }
+        out.extend(toks[comma + 1..clause_end].iter().cloned());
+        out.extend(toks[i..comma].iter().cloned());
+        i = clause_end;
+    }
+    out
+}
+
 /// "keep the tops of both stacks clear", "leave the top of each tower free": taken out of the
 /// tokens; the state is said of the top of every tower the goal builds, and "both" ("the two")
 /// says how many there are. `None`: not said.
@@ -467,6 +509,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut frame = Frame::None;
     // The relation and place of the last plain placement, for "add it".
     let mut last_place: Option<Vec<El>> = None;
+    toks = fronted_place(toks);
     let tops = tops_said(g, &mut toks);
     let toks = split_reversal(toks);
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
