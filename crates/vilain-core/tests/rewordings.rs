@@ -234,9 +234,10 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// was taken out when it failed, so it is no longer blind: the next blind set is. Its refusals
 /// were then read (seen data); the grammar grown after that ("everything", a place after the
 /// objects that says where they are now, at ab62ab8; size rules in other words, at 02d399b; a
-/// quantifier after a list, "each cut", "all sliced", at 63d04b1) gives 94: a regression pin
-/// after growth on seen data.
-const FRESH_RIGHT_PIN: usize = 94;
+/// quantifier after a list, "each cut", "all sliced", at 63d04b1; "looks the same as it does
+/// now", "is the base", "for its part", at 0532119; a place said first, at 283e03d) gives 99: a
+/// regression pin after growth on seen data.
+const FRESH_RIGHT_PIN: usize = 99;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -289,9 +290,10 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// of each" at 9a13e0a, a colour named again in a hanoi tower told apart by the size rule at
 /// c300a50; pegs counted from the right or from here, "off", "everything", a place that says
 /// where the objects are now, at ab62ab8; size rules in other words, at 02d399b; "every slice",
-/// "would you mind", at 63d04b1; a stack reversed, at 578fd02) gives 103: a regression pin after
-/// growth on seen data.
-const BLIND2_RIGHT_PIN: usize = 103;
+/// "would you mind", at 63d04b1; a stack reversed, at 578fd02; the tops of the stacks, at
+/// 6133fc3; "looks the same as it does now", at 0532119) gives 105: a regression pin after growth
+/// on seen data.
+const BLIND2_RIGHT_PIN: usize = 105;
 
 /// Its wrong goals: none now. The one of that measurement ("the slices of each" put only the
 /// last vegetable named in the bowl) is fixed as a structure: "of each", "of both", "of them",
