@@ -959,3 +959,31 @@ fn a_place_said_first_is_the_next_clauses_place() {
     let g = read(&d, &ts, "In the bowl, put the carrot and the tomato, both sliced.").unwrap();
     assert_eq!(atoms(&g), truth_goal("cooking", 4), "{g:?}");
 }
+
+/// Parentheses: a list of names after a group is its members (its count must be theirs); "(A is
+/// the left one)" says the lettering again; a tower told in them is checked against the goal;
+/// an unmatched one is refused.
+#[test]
+fn what_is_said_in_parentheses() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 7);
+    let g = read(&d, &ts, "Cut all three vegetables (tomato, cucumber and carrot) and put them in the bowl.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 7), "{g:?}");
+    assert!(read(&d, &ts, "Cut all three vegetables (tomato, carrot) and put them in the bowl.").is_err());
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 1);
+    for text in [
+        "Move the three disks (pink at the bottom, then blue, then green) to the last peg.",
+        "Move the disks from peg A to peg C (A is the left one).",
+    ] {
+        let g = read(&h, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{text}: {g:?}");
+    }
+    for text in [
+        "Move the three disks (green at the bottom, then blue, then pink) to the last peg.",
+        "Move the disks from peg A to peg C (A is the right one).",
+        "Move the disks (to the last peg.",
+    ] {
+        assert!(read(&h, &ts, text).is_err(), "{text}");
+    }
+}

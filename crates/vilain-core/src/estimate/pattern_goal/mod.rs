@@ -265,6 +265,112 @@ fn several_lists(t: &Tok) -> GoalError {
     )
 }
 
+/// Parentheses: a list of names right after a phrase that names a group ("all three vegetables
+/// (cucumber, carrot, tomato)") is its members, read in its place; "(A is the left one)" says
+/// again how pegs are lettered (from the left); a tower told in them ("the three disks (pink at
+/// the bottom, then blue, then green)") is a sentence of its own after the sentence; anything
+/// else is read where it stands. Unmatched parentheses are refused where they stand.
+fn parentheses(toks: Vec<Tok>) -> Vec<Tok> {
+    let open = |t: &Tok| t.kind == Kind::Punct('(');
+    let close = |t: &Tok| t.kind == Kind::Punct(')');
+    let ends = |t: &Tok| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'));
+    let mut out: Vec<Tok> = Vec::new();
+    let mut after: Vec<Tok> = Vec::new();
+    let mut i = 0;
+    while i < toks.len() {
+        let t = &toks[i];
+        if ends(t) && !after.is_empty() {
+            out.push(Tok { text: ";".into(), col: t.col, kind: Kind::Punct(';') });
+            out.append(&mut after);
+        }
+        if close(t) {
+            let mut bad = t.clone();
+            bad.kind = Kind::Unknown;
+            out.push(bad);
+            i += 1;
+            continue;
+        }
+        if !open(t) {
+            out.push(t.clone());
+            i += 1;
+            continue;
+        }
+        let Some(end) = (i + 1..toks.len()).find(|&k| close(&toks[k]) || open(&toks[k]) || ends(&toks[k])) else {
+            let mut bad = t.clone();
+            bad.kind = Kind::Unknown;
+            out.push(bad);
+            i += 1;
+            continue;
+        };
+        if !close(&toks[end]) {
+            let mut bad = t.clone();
+            bad.kind = Kind::Unknown;
+            out.push(bad);
+            i += 1;
+            continue;
+        }
+        let inner = &toks[i + 1..end];
+        let names = !inner.is_empty()
+            && inner.iter().any(|t| matches!(t.kind, Kind::Noun { .. }))
+            && inner
+                .iter()
+                .all(|t| matches!(t.kind, Kind::Noun { .. } | Kind::Det { .. } | Kind::Conj | Kind::Punct(',')));
+        let w: Vec<&str> = inner.iter().map(|t| t.text.as_str()).collect();
+        let lettered_left = matches!(w.as_slice(), ["a", "is", "the", "left" | "leftmost" | "first", ..])
+            && w[4..].iter().all(|x| matches!(*x, "one" | "peg" | "rod" | "pole"));
+        if names {
+            // The group before it: from its determiner, count or quantifier on.
+            let start = out
+                .iter()
+                .rposition(|t| {
+                    !matches!(
+                        t.kind,
+                        Kind::Noun { .. } | Kind::Det { .. } | Kind::Count(_) | Kind::Collective | Kind::Filler
+                    )
+                })
+                .map_or(0, |k| k + 1);
+            let group = &out[start..];
+            let is_group = group.iter().any(|t| matches!(t.kind, Kind::Noun { plural: true, .. } | Kind::Collective))
+                && group.iter().any(|t| {
+                    matches!(t.kind, Kind::Det { all: true } | Kind::Count(_))
+                        || matches!(t.kind, Kind::Noun { plural: true, .. })
+                });
+            // "all three vegetables (tomato, carrot)": the count must be the list's.
+            let count = group.iter().find_map(|t| if let Kind::Count(n) = t.kind { Some(n) } else { None });
+            let members = inner.iter().filter(|t| matches!(t.kind, Kind::Noun { .. })).count();
+            if is_group && count.is_none_or(|n| n == members) {
+                out.truncate(start);
+                out.extend(inner.iter().cloned());
+                i = end + 1;
+                continue;
+            }
+        } else if lettered_left {
+            i = end + 1;
+            continue;
+        } else if inner.iter().any(|t| matches!(t.kind, Kind::End(_) | Kind::Order(_))) {
+            // A tower told aside: read after the sentence, whose goal it must agree with.
+            after.extend(inner.iter().cloned());
+            i = end + 1;
+            continue;
+        } else if !inner.is_empty() {
+            // "(the cucumber is already sliced)": read where it stands.
+            out.extend(inner.iter().cloned());
+            i = end + 1;
+            continue;
+        }
+        let mut bad = t.clone();
+        bad.kind = Kind::Unknown;
+        out.push(bad);
+        i += 1;
+    }
+    if !after.is_empty() {
+        let col = after[0].col;
+        out.push(Tok { text: ";".into(), col, kind: Kind::Punct(';') });
+        out.append(&mut after);
+    }
+    out
+}
+
 /// "On the right peg, put the pink disk, then ...": a place said first, before a comma and a
 /// verb whose clause names no place, is that clause's place (moved to its end).
 fn fronted_place(toks: Vec<Tok>) -> Vec<Tok> {
@@ -509,7 +615,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut frame = Frame::None;
     // The relation and place of the last plain placement, for "add it".
     let mut last_place: Option<Vec<El>> = None;
-    toks = fronted_place(toks);
+    toks = fronted_place(parentheses(toks));
     let tops = tops_said(g, &mut toks);
     let toks = split_reversal(toks);
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();

@@ -457,7 +457,7 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
             if !cur.is_empty() {
                 out.push((std::mem::take(&mut cur), start + 1));
             }
-            if ",.;:!?&".contains(c) {
+            if ",.;:!?&()".contains(c) {
                 out.push((c.to_string(), i + 1));
             }
         }
@@ -689,7 +689,7 @@ impl<'a> Vocab<'a> {
                 && (here(1).is_some_and(|n| PRONOUNS.contains(&n) || DETERMINERS.contains(&n))
                     // "the cucumber still needs cutting": what is needed.
                     || out.last().is_some_and(|t| matches!(t.text.as_str(), "need" | "needs" | "want" | "wants")));
-            let kind = if w.len() == 1 && ",.;:!?".contains(w.as_str()) {
+            let kind = if w.len() == 1 && ",.;:!?()".contains(w.as_str()) {
                 Kind::Punct(w.chars().next().expect("one char"))
             } else if w.chars().all(|c| c == '-') {
                 // "Carrot and tomato - sliced, into the bowl": a dash between words is a pause.
