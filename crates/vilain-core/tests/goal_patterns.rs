@@ -987,3 +987,16 @@ fn what_is_said_in_parentheses() {
         assert!(read(&h, &ts, text).is_err(), "{text}");
     }
 }
+
+/// "..., and remember: <rule>": the rule after the goal is a sentence of its own, checked as
+/// ever (a rule turned around is refused).
+#[test]
+fn a_rule_after_remember_and_a_colon() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "Move the tower to the last peg, and remember: smaller disks go on bigger ones.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let e =
+        read(&d, &ts, "Move the tower to the last peg, and remember: bigger disks go on smaller ones.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Contradiction, "{e}");
+}

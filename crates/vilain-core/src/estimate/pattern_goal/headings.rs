@@ -35,6 +35,19 @@ pub(super) fn split_headings(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
 fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
     let Some(c) = sentence.iter().position(|t| t.kind == Kind::Punct(':')) else { return sentence.to_vec() };
     let (header, body) = (&sentence[..c], &sentence[c + 1..]);
+    // "..., and remember: small disks on top of big ones only": a rule after the goal, its own
+    // sentence.
+    let last = header.iter().rev().find(|t| !matches!(t.kind, Kind::Punct(',')));
+    if last.is_some_and(|t| matches!(t.text.as_str(), "remember" | "note" | "mind")) && !body.is_empty() {
+        let cut = header.iter().rposition(|t| matches!(t.kind, Kind::Conj | Kind::Punct(','))).unwrap_or(0);
+        let mut m: Vec<Tok> = header[..cut].to_vec();
+        if !m.is_empty() {
+            m.push(Tok { text: ";".into(), col: sentence[c].col, kind: Kind::Punct(';') });
+        }
+        m.extend(header[cut..].iter().filter(|t| !matches!(t.kind, Kind::Conj | Kind::Punct(','))).cloned());
+        m.extend(body.iter().cloned());
+        return m;
+    }
     let rels: Vec<&Tok> = header.iter().filter(|t| matches!(t.kind, Kind::Relation(_))).collect();
     let [rel] = rels.as_slice() else { return sentence.to_vec() };
     let named = header.iter().any(|t| matches!(t.kind, Kind::Noun { .. }));
