@@ -14,7 +14,7 @@
 //! [`ground`] (relaxed reachability with joins) → [`task`] (facts, operators, `:derived` axioms,
 //! packed states) → [`search`] with [`heuristic`]s, composed by name in [`planner`]; [`limits`]
 //! (time, work, memory, cancellation) bound grounding and search alike; [`explain`] says why a problem has
-//! no plan. [`validate`] simulates a plan on the lifted actions, independently of
+//! no plan. One h² mutex computation (`h2`) serves the search's dead-end pruning and [`equiv`]. [`validate`] simulates a plan on the lifted actions, independently of
 //! all of the planner.
 //!
 //! [`equiv`] decides whether two problems describe the same task (objects, initial state, goals
@@ -39,6 +39,7 @@ pub mod equiv;
 pub mod explain;
 pub mod extract;
 pub mod ground;
+mod h2;
 pub mod heuristic;
 pub mod input;
 pub mod limits;

@@ -26,8 +26,7 @@
 //! **h²** over-approximates the pairs of facts that hold together in some reachable state, with
 //! the task relaxed wherever it could under-approximate: negative preconditions and residual
 //! formulas ignored, every conditional add a possible add, only unconditional deletes that are
-//! no possible add remove a fact. (The same construction as `equiv`'s invariants, which that
-//! module keeps private.) Tasks with axioms are left alone: derived facts change outside any
+//! no possible add remove a fact (`crate::h2`, shared with `equiv`'s invariants). Tasks with axioms are left alone: derived facts change outside any
 //! operator's effects, so `U(o)` would not bound them.
 //!
 //! **Cost.** One h² fixpoint, then a relaxed exploration per operator that passes a cheap
@@ -36,153 +35,13 @@
 //! h² gives up (nothing is pruned), and the checks stop (what they proved stays proved).
 //! Deterministic: the work is counted, never timed.
 
+use crate::h2::{get, relaxed, set, sorted, Work, H2};
 use crate::task::{FactId, OpId, Task};
 
 /// Work units (machine words and list entries touched, roughly) that the analysis may spend:
 /// chosen to stay a few milliseconds on the 2-core project machine, below the first stage of
 /// the default portfolio on any task that reaches it (not tuned on the corpus's outcomes).
 pub const WORK: u64 = 40_000_000;
-
-/// One operator as h² and the checks read it.
-struct RelOp {
-    pre: Vec<FactId>,
-    /// Unconditional and conditional adds.
-    adds: Vec<FactId>,
-    /// Unconditional deletes that are no possible add.
-    sure_dels: Vec<FactId>,
-}
-
-fn sorted(mut v: Vec<FactId>) -> Vec<FactId> {
-    v.sort_unstable();
-    v.dedup();
-    v
-}
-
-fn relaxed(task: &Task) -> Vec<RelOp> {
-    task.ops
-        .iter()
-        .map(|o| {
-            let adds = sorted(o.add.iter().chain(o.cond.iter().flat_map(|c| c.add.iter())).copied().collect());
-            let sure_dels = sorted(o.del.iter().copied().filter(|f| adds.binary_search(f).is_err()).collect());
-            RelOp { pre: sorted(o.pre.pos.clone()), adds, sure_dels }
-        })
-        .collect()
-}
-
-#[inline]
-fn get(row: &[u64], q: usize) -> bool {
-    (row[q >> 6] >> (q & 63)) & 1 == 1
-}
-
-#[inline]
-fn set(row: &mut [u64], q: usize) {
-    row[q >> 6] |= 1 << (q & 63);
-}
-
-/// h²: row `p` holds the facts that may hold together with `p`.
-struct H2 {
-    words: usize,
-    pairs: Vec<u64>,
-    /// The facts that may hold at all.
-    diag: Vec<u64>,
-}
-
-impl H2 {
-    fn row(&self, p: FactId) -> &[u64] {
-        &self.pairs[p as usize * self.words..(p as usize + 1) * self.words]
-    }
-
-    /// Into `out`: the facts that may hold together with all of `facts`; false when `facts`
-    /// may not hold together themselves.
-    fn compatible(&self, facts: &[FactId], out: &mut [u64]) -> bool {
-        out.copy_from_slice(&self.diag);
-        for &p in facts {
-            for (o, r) in out.iter_mut().zip(self.row(p)) {
-                *o &= r;
-            }
-        }
-        facts.iter().all(|&p| get(out, p as usize))
-    }
-
-    fn compute(task: &Task, ops: &[RelOp], work: &mut Work) -> Option<H2> {
-        let n = task.fact_names.len();
-        let words = n.div_ceil(64).max(1);
-        work.spend(n.checked_mul(words)?)?;
-        let mut h = H2 { words, pairs: vec![0; n * words], diag: vec![0; words] };
-        for &p in &task.init {
-            set(&mut h.diag, p as usize);
-            for &q in &task.init {
-                set(&mut h.pairs[p as usize * words..(p as usize + 1) * words], q as usize);
-            }
-        }
-        // Per operator, how many facts were compatible with its preconditions when it was last
-        // applied: the set only grows, so the same count is the same set, nothing new.
-        let mut last = vec![usize::MAX; ops.len()];
-        let mut compat = vec![0u64; words];
-        let mut after = Vec::new();
-        loop {
-            let mut changed = false;
-            for (i, o) in ops.iter().enumerate() {
-                work.spend(words * (o.pre.len() + 1))?;
-                if o.adds.is_empty() || !h.compatible(&o.pre, &mut compat) {
-                    continue;
-                }
-                let count: usize = compat.iter().map(|w| w.count_ones() as usize).sum();
-                if last[i] == count {
-                    continue;
-                }
-                last[i] = count;
-                // Beside an add, after the operator: what was compatible with its
-                // preconditions and is not surely deleted, and its adds.
-                for &d in &o.sure_dels {
-                    compat[d as usize >> 6] &= !(1 << (d & 63));
-                }
-                for &a in &o.adds {
-                    set(&mut compat, a as usize);
-                }
-                after.clear();
-                for (w, &bits) in compat.iter().enumerate() {
-                    let mut b = bits;
-                    while b != 0 {
-                        after.push(w * 64 + b.trailing_zeros() as usize);
-                        b &= b - 1;
-                    }
-                }
-                work.spend(o.adds.len() * (words + after.len()))?;
-                for &a in &o.adds {
-                    let a = a as usize;
-                    for (slot, &c) in h.pairs[a * words..(a + 1) * words].iter_mut().zip(&compat) {
-                        if *slot | c != *slot {
-                            *slot |= c;
-                            changed = true;
-                        }
-                    }
-                    for &q in &after {
-                        let slot = &mut h.pairs[q * words + (a >> 6)];
-                        if (*slot >> (a & 63)) & 1 == 0 {
-                            *slot |= 1 << (a & 63);
-                            changed = true;
-                        }
-                    }
-                    set(&mut h.diag, a);
-                }
-            }
-            if !changed {
-                return Some(h);
-            }
-        }
-    }
-}
-
-struct Work(u64);
-
-impl Work {
-    /// `None` once the budget is gone.
-    fn spend(&mut self, n: usize) -> Option<()> {
-        self.0 = self.0.checked_sub(n as u64)?;
-        Some(())
-    }
-}
 
 /// The relaxed rules for reachability: an operator's unconditional part, and each conditional
 /// effect with the operator's precondition, positive facts only.
@@ -219,7 +78,7 @@ impl Rules {
     /// Whether every fact of `goal` is relaxed-reachable from the facts of `start` (a bit set).
     fn reaches(&self, start: &[u64], goal: &[FactId], work: &mut Work, scratch: &mut Scratch) -> Option<bool> {
         let n = self.of.len();
-        work.spend(self.pre.len() + n)?;
+        work.take(self.pre.len() + n)?;
         let Scratch { reached, unsat, stack } = scratch;
         reached.clear();
         reached.resize(n, false);
@@ -247,7 +106,7 @@ impl Rules {
             if goals_left == 0 {
                 return Some(true);
             }
-            work.spend(self.of[f as usize].len())?;
+            work.take(self.of[f as usize].len())?;
             for &i in &self.of[f as usize] {
                 let i = i as usize;
                 unsat[i] -= 1;
@@ -279,7 +138,7 @@ pub fn dead_end_ops(task: &Task) -> Vec<OpId> {
     if !task.axioms.list.is_empty() {
         return Vec::new();
     }
-    let mut work = Work(WORK);
+    let mut work = Work::new(WORK);
     let ops = relaxed(task);
     let Some(h2) = H2::compute(task, &ops, &mut work) else { return Vec::new() };
     let rules = Rules::new(task);
@@ -287,7 +146,7 @@ pub fn dead_end_ops(task: &Task) -> Vec<OpId> {
     let words = h2.words;
     let (mut u, mut scratch, mut out) = (vec![0u64; words], Scratch::default(), Vec::new());
     for (i, (o, r)) in task.ops.iter().zip(&ops).enumerate() {
-        if work.spend(words * (r.pre.len() + r.adds.len() + 1)).is_none() {
+        if !work.spend(words * (r.pre.len() + r.adds.len() + 1)) {
             break;
         }
         if !h2.compatible(&r.pre, &mut u) {
@@ -300,7 +159,7 @@ pub fn dead_end_ops(task: &Task) -> Vec<OpId> {
         }
         // U(o): compatible with the preconditions and the adds, not deleted; and the adds.
         for &a in &r.adds {
-            for (x, y) in u.iter_mut().zip(h2.row(a)) {
+            for (x, y) in u.iter_mut().zip(h2.row(a as usize)) {
                 *x &= y;
             }
         }
@@ -311,7 +170,7 @@ pub fn dead_end_ops(task: &Task) -> Vec<OpId> {
             set(&mut u, a as usize);
         }
         // The filter: a surely deleted fact that no rule can add from within U(o).
-        if work.spend(r.sure_dels.iter().map(|&d| rules.adders[d as usize].len()).sum()).is_none() {
+        if !work.spend(r.sure_dels.iter().map(|&d| rules.adders[d as usize].len()).sum()) {
             break;
         }
         let stuck = r.sure_dels.iter().any(|&d| {
