@@ -1000,3 +1000,18 @@ fn a_rule_after_remember_and_a_colon() {
         read(&d, &ts, "Move the tower to the last peg, and remember: bigger disks go on smaller ones.").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Contradiction, "{e}");
 }
+
+/// "Put the whole stack onto the orange block (in the same order)": where blocks chain, the
+/// scene's one stack in its order, its bottom on the place; a place inside the stack is refused.
+#[test]
+fn a_stack_moved_whole_keeps_its_order() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 9);
+    for text in ["Move the whole tower onto the orange block.", "Put the stack on the orange block, in the same order."]
+    {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("blocksworld", 9), "{text}: {g:?}");
+    }
+    let ts = things(&d, "blocksworld", 5);
+    assert!(read(&d, &ts, "Move the stack onto the green block.").is_err());
+}

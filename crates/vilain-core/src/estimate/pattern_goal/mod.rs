@@ -607,6 +607,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         reversed: None,
         checking: false,
         check_failed: None,
+        moved_stack: false,
     };
     let mut lists = Lists::default();
     let mut locatives = Vec::new();
@@ -835,6 +836,18 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                             phrases::Np { pronoun: true, col: s.col, text: s.text.clone(), ..Default::default() };
                         els.splice(a - 1..=a + 1, [El::Np(pronoun)]);
                     }
+                }
+            }
+            // "move the entire tower onto the orange block": where blocks chain, the scene's stack.
+            let chain_on = |e: &El| matches!(e, El::Rel(rs, w, _) if words::ON.contains(&w.as_str()) && rs.iter().any(|&i| g.relations[i].chain));
+            if let (Some(v), [El::Np(s), rel, El::Np(p)]) =
+                (clause.iter().find(|t| t.kind == Kind::Place), els.as_slice())
+            {
+                let whole = s.collective && s.nouns.is_empty() && !s.pronoun && s.det;
+                if whole && chain_on(rel) && g.relations.iter().any(|r| r.chain) {
+                    reader.move_stack(p, v)?;
+                    frame = Frame::None;
+                    continue;
                 }
             }
             if let Some(t) = clause.iter().find(|t| t.kind == Kind::Same) {

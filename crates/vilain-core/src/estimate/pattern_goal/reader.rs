@@ -29,6 +29,8 @@ pub(super) struct Reader<'a> {
     pub(super) reversed: Option<(Vec<String>, Vec<usize>)>,
     pub(super) checking: bool,
     pub(super) check_failed: Option<String>,
+    /// "move the whole tower onto ...": the scene's stack moved in its order.
+    pub(super) moved_stack: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]

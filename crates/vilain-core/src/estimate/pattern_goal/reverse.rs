@@ -102,9 +102,55 @@ impl Reader<'_> {
         let Some(rel) = self.g.relations.iter().find(|r| r.chain).cloned() else {
             return Err(unsure(format!("`{}` a stack: nothing here chains", verb.text)));
         };
+        let up = self.scene_stack(&rel.x, verb)?;
+        // Reversed: each block on the one that is now on it.
+        let mut atoms = Vec::new();
+        for w in up.windows(2) {
+            atoms.push(fill(&rel.emit, &self.name(w[0]), Some(&self.name(w[1]))));
+        }
+        for a in &atoms {
+            self.push(a.clone());
+        }
+        let names: Vec<String> = up.iter().rev().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("stack reversed, bottom first: {}", names.join(", ")));
+        let mut reversed_up = up.clone();
+        reversed_up.reverse();
+        self.reversed = Some((atoms, reversed_up.clone()));
+        self.r.last = reversed_up;
+        Ok(())
+    }
+
+    /// "move the whole tower onto the orange block, keeping its order": the scene's one stack,
+    /// in its order, its bottom on the place.
+    pub(super) fn move_stack(&mut self, place: &super::phrases::Np, verb: &Tok) -> Result<(), GoalError> {
+        let unsure = |m: String| err(GoalErrorKind::Ambiguous, Some(verb.col), Some(&verb.text), m);
+        let Some(rel) = self.g.relations.iter().find(|r| r.chain).cloned() else {
+            return Err(unsure("a stack moved: nothing here chains".into()));
+        };
+        let up = self.scene_stack(&rel.x, verb)?;
+        let at = self.r.resolve(place, &rel.y)?.concat();
+        let [at] = at[..] else { return Err(unsure(format!("`{}` is not one place", place.text))) };
+        if up.contains(&at) {
+            return Err(unsure(format!("{} is in the stack moved", self.name(at))));
+        }
+        self.push(fill(&rel.emit, &self.name(up[0]), Some(&self.name(at))));
+        for w in up.windows(2) {
+            self.push(fill(&rel.emit, &self.name(w[1]), Some(&self.name(w[0]))));
+        }
+        let names: Vec<String> = up.iter().map(|&i| self.name(i)).collect();
+        self.out.patterns.push(format!("stack moved onto {}, bottom first: {}", self.name(at), names.join(", ")));
+        self.moved_stack = true;
+        self.r.last = up;
+        Ok(())
+    }
+
+    /// The scene's one stack of `class`, bottom first, from the boxes.
+    fn scene_stack(&self, class: &str, verb: &Tok) -> Result<Vec<usize>, GoalError> {
+        let unsure = |m: String| err(GoalErrorKind::Ambiguous, Some(verb.col), Some(&verb.text), m);
+        let rel_x = class;
         let things = self.r.things;
         let blocks: Vec<usize> =
-            (0..things.len()).filter(|&i| things[i].is(&rel.x) && things[i].rect().is_some()).collect();
+            (0..things.len()).filter(|&i| things[i].is(rel_x) && things[i].rect().is_some()).collect();
         // x sits on y: their boxes overlap across most of the narrower one, x just above y.
         let on = |x: usize, y: usize| {
             let (a, b) = (things[x].rect().expect("boxed"), things[y].rect().expect("boxed"));
@@ -138,20 +184,6 @@ impl Reader<'_> {
         if up.len() != pairs.len() + 1 || up.len() < 2 {
             return Err(unsure(format!("`{}`: the scene shows no single stack", verb.text)));
         }
-        // Reversed: each block on the one that is now on it.
-        let mut atoms = Vec::new();
-        for w in up.windows(2) {
-            atoms.push(fill(&rel.emit, &self.name(w[0]), Some(&self.name(w[1]))));
-        }
-        for a in &atoms {
-            self.push(a.clone());
-        }
-        let names: Vec<String> = up.iter().rev().map(|&i| self.name(i)).collect();
-        self.out.patterns.push(format!("stack reversed, bottom first: {}", names.join(", ")));
-        let mut reversed_up = up.clone();
-        reversed_up.reverse();
-        self.reversed = Some((atoms, reversed_up.clone()));
-        self.r.last = reversed_up;
-        Ok(())
+        Ok(up)
     }
 }

@@ -21,6 +21,16 @@ impl Reader<'_> {
             )
         };
         if !self.g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst)) {
+            // "move the whole tower onto ..., keeping its order": kept by the move itself.
+            let kept = toks.iter().any(|t| {
+                t.kind == Kind::Constraint && ["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
+            });
+            let only =
+                toks.iter().all(|t| matches!(t.kind, Kind::Constraint | Kind::Punct(_) | Kind::Conj | Kind::Filler));
+            if self.moved_stack && kept && only {
+                self.out.patterns.push("the stack moved keeps its order".into());
+                return Ok(());
+            }
             return Err(unread());
         }
         let known = |t: &Tok| [RULE_WORDS, DOWN, UP, ON, BIG, SMALL].iter().any(|set| set.contains(&t.text.as_str()));
