@@ -269,8 +269,8 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
 /// frozen at 2ff6a4d: 67 right, 2 wrong, 51 refused (cooking 27/1/12, blocksworld 21/1/18,
 /// hanoi 19/0/21). The grammar grown after it, on sets seen since, gives 106 (pegs counted from
 /// where the disks stand, "two pegs to the right", at ab62ab8): a regression pin after growth on
-/// seen data; a stack reversed, at 578fd02, gives 107.
-const BLIND_RIGHT_PIN: usize = 107;
+/// seen data; a stack reversed, at 578fd02, gives 107; a stack moved whole, at f3f6e66, gives 108.
+const BLIND_RIGHT_PIN: usize = 108;
 
 /// Its wrong goals: none now. The two of that measurement are fixed as structures: "in it" after a
 /// place named first says that place again ("the bowl should end up with A and B in it", "a bowl
