@@ -844,6 +844,12 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 (clause.iter().find(|t| t.kind == Kind::Place), els.as_slice())
             {
                 let whole = s.collective && s.nouns.is_empty() && !s.pronoun && s.det;
+                // "put the stack on the table" is no stack moved onto a block.
+                let surface = p
+                    .nouns
+                    .last()
+                    .is_some_and(|w| g.surfaces.iter().any(|f| f.words.iter().any(|x| x.eq_ignore_ascii_case(w))));
+                let whole = whole && !surface;
                 if whole && chain_on(rel) && g.relations.iter().any(|r| r.chain) {
                     reader.move_stack(p, v)?;
                     frame = Frame::None;
