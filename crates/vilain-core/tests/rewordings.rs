@@ -307,6 +307,20 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind2.tsv", BLIND2_RIGHT_PIN, BLIND2_KNOWN_WRONG);
 }
 
+/// The fifth set, written blind (the writer saw only ProDG's files: never the grammar, its
+/// lexicons or the earlier sets) and committed (8b5f28e) before it ran, while the grammar was
+/// grown on dev and on the seen sets by a developer who never read it; scored once against the
+/// grammar frozen at 4a067ca. The pins are set from that one measurement.
+const BLIND3_RIGHT_PIN: usize = 0;
+
+/// Its wrong goals at that measurement.
+const BLIND3_KNOWN_WRONG: &[&str] = &[];
+
+#[test]
+fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind3.tsv", BLIND3_RIGHT_PIN, BLIND3_KNOWN_WRONG);
+}
+
 /// A probe for development, never run by default: `REWORD_PROBE=FILE cargo test -p vilain-core
 /// --test rewordings probe -- --ignored --nocapture` reads FILE's lines `domain<TAB>problem<TAB>
 /// instruction` and prints each reading (its atoms and constructions) or its refusal.
