@@ -80,7 +80,19 @@ def planners(vilain):
 
     def lapkt_bfws(search):
         # LAPKT grounds with tarski, whose gringo is clingo's Python module; the plan goes to plan.ipc.
-        return lambda d, p: [py, lapkt, "BFWS", "--search_type", search, "--plan_file", "plan.ipc", "-d", d, "-p", p]
+        return lambda d, p: [
+            py,
+            lapkt,
+            "BFWS",
+            "--search_type",
+            search,
+            "--plan_file",
+            "plan.ipc",
+            "-d",
+            d,
+            "-p",
+            p,
+        ]
 
     return {
         "vilain": lambda d, p: [str(vilain), "plan", d, p, "--json"],
@@ -552,7 +564,9 @@ def main():
     ap.add_argument("--time-limit", type=float, default=60, help="wall seconds per task (default 60)")
     ap.add_argument("--memory-mb", type=int, default=4096, help="address-space limit per run (default 4096)")
     ap.add_argument("--domains", help="comma-separated domain names to keep")
-    ap.add_argument("--planners", help="comma-separated: vilain,fd-lama-first,fd-eager-ff,lapkt-dual-bfws,pyperplan-gbf-hff")
+    ap.add_argument(
+        "--planners", help="comma-separated: vilain,fd-lama-first,fd-eager-ff,lapkt-dual-bfws,pyperplan-gbf-hff"
+    )
     ap.add_argument("--tasks", help="comma-separated domain/task names to keep (corpus: blocks/p01)")
     ap.add_argument("--suites", default="corpus,prodg", help="corpus and/or prodg (default both)")
     ap.add_argument("--corpus", default=str(CORPUS), help="benchmark corpus root")
