@@ -312,8 +312,10 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// grown on dev and on the seen sets by a developer who never read it; scored once against the
 /// grammar frozen at 4a067ca (run at bb0a106, raw `bench/results/grammar_rewordings_bb0a106.txt`):
 /// 89 right, 0 wrong, 31 refused (cooking 35/0/5, blocksworld 29/0/11, hanoi 25/0/15). The pins
-/// hold that measurement; its refusals were read after it, so it is no longer blind.
-const BLIND3_RIGHT_PIN: usize = 89;
+/// hold that measurement; its refusals were read after it, so it is no longer blind. The grammar
+/// grown after it on seen data (a heading that is only a place and an order, "Right peg, bottom
+/// up: ...") gives 93: a regression pin after growth on seen data.
+const BLIND3_RIGHT_PIN: usize = 93;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];

@@ -34,6 +34,75 @@ pub(super) fn split_headings(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
 
 fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
     let Some(c) = sentence.iter().position(|t| t.kind == Kind::Punct(':')) else { return sentence.to_vec() };
+    if let Some(placed) = place_heading(g, &sentence[..c]) {
+        let mut m = placed;
+        m.extend(sentence[c..].iter().cloned());
+        return rewrite_placed(g, &m);
+    }
+    rewrite_placed(g, sentence)
+}
+
+/// What a heading before an order says before its place, the state it describes: "final state
+/// on the right peg, top to bottom:".
+const STATE_WORDS: &[&str] =
+    &["final", "finished", "resulting", "end", "state", "arrangement", "configuration", "layout", "setup", "result"];
+
+/// A heading that is a place and an order and nothing else ("Right peg, bottom up: A, B, C",
+/// "Final right peg, top to bottom: ...", "Final state on the right peg, top to bottom: ...")
+/// says where the list stands, as "on the right peg, bottom up:" does: its place gets the
+/// relation it leaves out, and the words of the state it describes go. Only a place of a class
+/// that nothing else is put on (a peg, not a disk): "Pink disk, bottom up:" stays a heading.
+fn place_heading(g: &GoalGrammar, header: &[Tok]) -> Option<Vec<Tok>> {
+    if !header.iter().any(|t| matches!(t.kind, Kind::Order(_))) {
+        return None;
+    }
+    let mut skip = header
+        .iter()
+        .take_while(|t| matches!(t.kind, Kind::Filler | Kind::Unknown) && STATE_WORDS.contains(&t.text.as_str()))
+        .count();
+    // "final layout of the right peg".
+    if skip > 0 && header.get(skip).is_some_and(|t| t.text == "of") {
+        skip += 1;
+    }
+    let rest = &header[skip..];
+    let first = rest.first()?;
+    if matches!(first.kind, Kind::Relation(_)) {
+        return (skip > 0).then(|| rest.to_vec());
+    }
+    if rest.iter().any(|t| verb(t) || matches!(t.kind, Kind::Relation(_) | Kind::Pronoun | Kind::Unknown)) {
+        return None;
+    }
+    // The place: the words before the first comma or order.
+    let np_len = rest.iter().position(|t| matches!(t.kind, Kind::Punct(',') | Kind::Order(_)))?;
+    let np = &rest[..np_len];
+    let place_only = |w: &str| {
+        g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
+            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w))
+    };
+    let nouns: Vec<&str> = np
+        .iter()
+        .filter_map(|t| match &t.kind {
+            Kind::Noun { word, plural: false } => Some(word.as_str()),
+            _ => None,
+        })
+        .collect();
+    let [noun] = nouns.as_slice() else { return None };
+    let np_ok = np
+        .iter()
+        .all(|t| matches!(t.kind, Kind::Det { all: false } | Kind::Ordinal(_) | Kind::Number(_) | Kind::Noun { .. }));
+    let rels: Vec<usize> = (0..g.relations.len())
+        .filter(|&i| !g.relations[i].reverse && g.relations[i].words.iter().any(|w| w == "on"))
+        .collect();
+    if !np_ok || !place_only(noun) || rels.is_empty() {
+        return None;
+    }
+    let mut m = vec![Tok { text: "on".into(), col: first.col, kind: Kind::Relation(rels) }];
+    m.extend(rest.iter().cloned());
+    Some(m)
+}
+
+fn rewrite_placed(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
+    let Some(c) = sentence.iter().position(|t| t.kind == Kind::Punct(':')) else { return sentence.to_vec() };
     let (header, body) = (&sentence[..c], &sentence[c + 1..]);
     // "..., and remember: small disks on top of big ones only": a rule after the goal, its own
     // sentence.
