@@ -851,7 +851,8 @@ fn size_rules_in_other_words() {
 
 /// A quantifier after a list says its predicate of every member ("the carrot and the tomato,
 /// each cut into slices", "..., all sliced"), where a bare participle after "the carrot and the
-/// tomato" is still refused; "every slice", "all the slices" are of every object the action was
+/// tomato" is still refused unless a verb of wanting takes them ("I'd like the carrot and the
+/// tomato sliced"); "every slice", "all the slices" are of every object the action was
 /// asked of; "would you mind ..." asks politely.
 #[test]
 fn quantified_predicates_every_slice_and_polite_requests() {
@@ -866,8 +867,12 @@ fn quantified_predicates_every_slice_and_polite_requests() {
         let g = read(&d, &ts, text).unwrap();
         assert_eq!(atoms(&g), truth_goal("cooking", 4), "{text}: {g:?}");
     }
-    let e = read(&d, &ts, "I'd like the carrot and the tomato sliced and in the bowl.").unwrap_err();
+    // Outside the object of a verb of wanting, the participle may be the last object's alone.
+    let e = read(&d, &ts, "Put the carrot and the tomato sliced in the bowl.").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
+    // The object of "want", "need", "like" is a small clause: the participle is the whole list's.
+    let g = read(&d, &ts, "I'd like the carrot and the tomato sliced and in the bowl.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 4), "{g:?}");
 }
 
 /// "Reverse the stack", "flip the tower over", "turn the stack upside down": the scene's one

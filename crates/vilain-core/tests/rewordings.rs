@@ -292,8 +292,10 @@ fn the_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// where the objects are now, at ab62ab8; size rules in other words, at 02d399b; "every slice",
 /// "would you mind", at 63d04b1; a stack reversed, at 578fd02; the tops of the stacks, at
 /// 6133fc3; "looks the same as it does now", at 0532119; parentheses, at bc61eed; "remember:"
-/// before a rule, at 6dedadd) gives 109: a regression pin after growth on seen data.
-const BLIND2_RIGHT_PIN: usize = 109;
+/// before a rule, at 6dedadd) gives 109: a regression pin after growth on seen data; a
+/// predicate said of the whole list that a verb of wanting takes ("I need A and B sliced") gives
+/// 111.
+const BLIND2_RIGHT_PIN: usize = 111;
 
 /// Its wrong goals: none now. The one of that measurement ("the slices of each" put only the
 /// last vegetable named in the bowl) is fixed as a structure: "of each", "of both", "of them",

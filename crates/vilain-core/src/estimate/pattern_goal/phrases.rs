@@ -72,6 +72,9 @@ pub(super) fn err(kind: GoalErrorKind, at: Option<usize>, symbol: Option<&str>, 
     GoalError { kind, at, symbol: symbol.map(str::to_string), message }
 }
 
+/// Verbs of wanting, whose object may be a small clause: "I need the carrot and the tomato sliced".
+const WANT: &[&str] = &["want", "wants", "need", "needs", "like"];
+
 /// Groups a clause's tokens into noun phrases, relations and conjunctions.
 pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
     let mut out = Vec::new();
@@ -82,10 +85,14 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
     // "from the first peg to the last one": a phrase with an ordinal and no noun takes the
     // noun of the last phrase that had both.
     let mut ordinal_nouns: Vec<String> = Vec::new();
+    // Where the object of a verb of wanting begins ("I want | the carrot and the tomato sliced"):
+    // the index in `out` its first phrase takes.
+    let mut wanted: Option<usize> = None;
     let flush = |np: &mut Option<Np>,
                  out: &mut Vec<El>,
                  source: &mut bool,
-                 ordinal_nouns: &mut Vec<String>|
+                 ordinal_nouns: &mut Vec<String>,
+                 wanted: Option<usize>|
      -> Result<(), GoalError> {
         let Some(mut n) = np.take() else { return Ok(()) };
         if n.ordinal.is_some() || n.number.is_some() {
@@ -108,8 +115,13 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // "..., both cut": the predicate says it of the two.
                 // "..., all sliced", "..., each cut into slices": a quantifier says it of them all.
                 let quantified = n.all && n.det && n.nouns.is_empty() && !n.both;
+                // "I want the carrot and the tomato sliced": the list and the predicate are the
+                // object of the wanting (a small clause), so the predicate is said of the whole
+                // list, as "I want them sliced" is.
+                let small_clause = wanted == Some(list[0]);
                 let shared = both
                     || quantified
+                    || small_clause
                     || (n.both && list.len() == 2)
                     || list[1..].iter().all(|&k| matches!(&out[k], El::Np(m) if !m.det && m.adjectives.is_empty()));
                 if list.len() > 1 && !shared {
@@ -147,7 +159,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Det { all } => {
                 // A determiner after a noun begins the next phrase ("the red the blue" is two).
                 if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) {
-                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 }
                 let n = starts(&mut np, t.col);
                 n.all |= *all;
@@ -158,7 +170,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Adjective(a) => {
                 // After a noun or a pronoun it is said of it: "the tomato sliced", "it clear".
                 if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) {
-                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 }
                 starts(&mut np, t.col).adjectives.push((*a, t.text.clone(), already));
                 already = false;
@@ -171,7 +183,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // "the stack orange, yellow, ...": a collective noun ends its phrase; so does a
                 // pronoun ("they go red, blue, ...").
                 if np.as_ref().is_some_and(|n| (n.collective || n.pronoun) && n.nouns.is_empty()) {
-                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 }
                 let n = starts(&mut np, t.col);
                 n.nouns.push(word.clone());
@@ -186,7 +198,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             Kind::Pronoun => {
                 // "the bowl should have both in it": a pronoun after a noun is a phrase of its own.
                 if np.as_ref().is_some_and(|n| !n.nouns.is_empty()) {
-                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 }
                 let n = starts(&mut np, t.col);
                 n.each_of |= n.result.is_some() && prev == Some("of");
@@ -204,29 +216,29 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 n.adjectives.push((*a, t.text.clone(), std::mem::take(&mut already)));
             }
             Kind::With => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 out.push(El::With);
             }
             Kind::End(e) => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 out.push(El::End(*e, t.col));
             }
             Kind::Relation(r) => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 out.push(El::Rel(r.clone(), t.text.clone(), t.col));
             }
             Kind::Conj | Kind::Punct(',') => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 if !matches!(out.last(), Some(El::Conj) | None) {
                     out.push(El::Conj);
                 }
             }
             Kind::Order(o) => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 out.push(El::Order(*o));
             }
             Kind::From => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
                 source = true;
             }
             // Before its list; a "both" floated after a phrase ("the tomato both") says nothing more.
@@ -235,9 +247,10 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             }
             // A verb ends the phrase before it: "they go red, blue, ...".
             Kind::Place | Kind::Action(_) if np.as_ref().is_some_and(|n| !n.nouns.is_empty() || n.pronoun) => {
-                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?
+                flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?
             }
             Kind::Place | Kind::Action(_) => {}
+            Kind::Filler if WANT.contains(&t.text.as_str()) && np.is_none() => wanted = Some(out.len()),
             Kind::Filler | Kind::Then | Kind::Punct(_) | Kind::Constraint | Kind::Same => {}
             Kind::Unknown => {
                 return Err(err(
@@ -256,7 +269,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
         }
         prev = Some(t.text.as_str());
     }
-    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns)?;
+    flush(&mut np, &mut out, &mut source, &mut ordinal_nouns, wanted)?;
     while matches!(out.last(), Some(El::Conj)) {
         out.pop();
     }
