@@ -316,8 +316,9 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// 89 right, 0 wrong, 31 refused (cooking 35/0/5, blocksworld 29/0/11, hanoi 25/0/15). The pins
 /// hold that measurement; its refusals were read after it, so it is no longer blind. The grammar
 /// grown after it on seen data (a heading that is only a place and an order, "Right peg, bottom
-/// up: ...") gives 93: a regression pin after growth on seen data.
-const BLIND3_RIGHT_PIN: usize = 93;
+/// up: ...") gives 93: a regression pin after growth on seen data; a count of a stack's objects
+/// before it ("a five-block stack") gives 95.
+const BLIND3_RIGHT_PIN: usize = 95;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];

@@ -2,7 +2,7 @@
 //! bottom", "along with", "the peg on the far right"), and the words whose kind only the rest
 //! of the sentence decides ("with", "once").
 
-use super::words::{End, Kind, Order, Ordinal, Tok, Vocab, BIG, ON, SMALL};
+use super::words::{End, Kind, Order, Ordinal, Tok, Vocab, BIG, COLLECTIVE, ON, SMALL};
 
 /// Fixed phrases, longest first: orders, the ends of a tower, conjunctions, fillers, and
 /// places after a noun ("the peg on the right end").
@@ -39,6 +39,12 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         if at(p) {
             return Some((p.len(), Kind::Order(*o)));
         }
+    }
+    // "a six-block tower", "the two-disk stack": a count of the stack's objects before it, which
+    // its list or its scene tells, says no more than "the tower" does.
+    let kind = |x: &str| v.kinds.contains(x) || v.kinds.contains(&v.canonical(x));
+    if w.len() >= 3 && super::words::number(w[0]).is_some_and(|n| n >= 2) && kind(w[1]) && COLLECTIVE.contains(&w[2]) {
+        return Some((2, Kind::Filler));
     }
     // "pink, green, yellow from the bottom": the list's order, when no place follows.
     for (p, o) in [(&["from", "the", "bottom"][..], Up), (&["from", "the", "top"], Down)] {
