@@ -279,6 +279,9 @@ fn same_order(w: &[&str]) -> Option<usize> {
         )
     };
     let owner = |x: &str| matches!(x, "its" | "their" | "the");
+    let change = |x: &str| {
+        matches!(x, "changing" | "altering" | "disturbing" | "upsetting" | "scrambling" | "breaking" | "reversing")
+    };
     let now = |x: &str| matches!(x, "current" | "present" | "original" | "existing" | "initial" | "starting");
     let mut i = 0;
     if w.first().is_some_and(|x| matches!(*x, "in" | "with")) {
@@ -303,6 +306,14 @@ fn same_order(w: &[&str]) -> Option<usize> {
     } else if i > 0 && w.get(i) == Some(&"the") && noun(w.get(i + 1)) {
         // "in the order it is in now": only with its "now".
         i + 2
+    } else if i == 0
+        && w.first() == Some(&"without")
+        && w.get(1).is_some_and(|x| change(x))
+        && w.get(2).is_some_and(|x| owner(x))
+        && noun(w.get(3))
+    {
+        // "without changing the order": a change denied is the order kept.
+        4
     } else {
         return None;
     };
@@ -322,15 +333,24 @@ fn same_order(w: &[&str]) -> Option<usize> {
         } else if rest.len() >= 2 && rest[0] == "right" && rest[1] == "now" {
             n += 2;
             now_said = true;
-        } else if told_now && rest.len() >= 2 && rest[0] == "in" && matches!(rest[1], "now" | "currently" | "presently")
-        {
-            // "in the order it is in now".
+        } else if rest.len() >= 2 && rest[0] == "in" && matches!(rest[1], "now" | "currently" | "presently") {
+            // "in the order it is in now", "in the same order they're in now".
             n += 1;
+        } else if rest.len() >= 3
+            && rest[0] == "of"
+            && matches!(rest[1], "the" | "its" | "their")
+            && matches!(rest[2], "disks" | "discs" | "rings" | "blocks" | "cubes" | "stack" | "tower" | "pile")
+        {
+            // "without changing the order of the disks": the objects whose order it is.
+            n += 3;
         } else if rest.first().is_some_and(|x| {
             matches!(
                 *x,
                 "as" | "it"
                     | "they"
+                    // "they're", "it's", their apostrophes dropped by the lexer.
+                    | "theyre"
+                    | "its"
                     | "is"
                     | "are"
                     | "was"
