@@ -446,16 +446,14 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
     let mut cur = String::new();
     let mut start = 0;
     for (i, c) in text.chars().enumerate() {
-        if c.is_alphanumeric() || c == '_' || c == '-' || c == '\'' {
+        if c.is_alphanumeric() || c == '_' || c == '-' || c == '\'' || c == '\u{2019}' {
             if cur.is_empty() {
                 start = i;
             }
-            if c != '\'' {
-                cur.extend(c.to_lowercase());
-            }
+            cur.extend(c.to_lowercase());
         } else {
             if !cur.is_empty() {
-                out.push((std::mem::take(&mut cur), start + 1));
+                contracted(&mut out, std::mem::take(&mut cur), start + 1);
             }
             if ",.;:!?&()".contains(c) {
                 out.push((c.to_string(), i + 1));
@@ -463,9 +461,30 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
         }
     }
     if !cur.is_empty() {
-        out.push((cur, start + 1));
+        contracted(&mut out, cur, start + 1);
     }
     out
+}
+
+/// A word with its apostrophes: a pronoun's "'s" and "'re" are the verb they stand for ("once
+/// it's sliced" is "once it is sliced", where "its" would be the possessive), read as two
+/// words; any other apostrophe is dropped ("I'd" → "id", "you're" → "youre", whose idioms know
+/// them so).
+fn contracted(out: &mut Vec<(String, usize)>, word: String, col: usize) {
+    let word = word.replace('\u{2019}', "'");
+    let split = word.split_once('\'').and_then(|(base, tail)| match (base, tail) {
+        ("it" | "that" | "there" | "here" | "what", "s") => Some((base, "is")),
+        ("they" | "we", "re") => Some((base, "are")),
+        _ => None,
+    });
+    match split {
+        Some((base, verb)) => {
+            let at = col + base.chars().count() + 1;
+            out.push((base.to_string(), col));
+            out.push((verb.to_string(), at));
+        }
+        None => out.push((word.replace('\'', ""), col)),
+    }
 }
 
 /// Singular forms to try for a word the vocabulary lacks: tomatoes → tomato, berries → berry.
