@@ -40,6 +40,14 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), Kind::Order(*o)));
         }
     }
+    // "Hey robot, ...", "OK there, ...": a greeting and its addressee before a comma, who is told
+    // the goal and is no part of it.
+    if w.first().is_some_and(|x| matches!(*x, "hey" | "hi" | "hello" | "ok" | "okay")) {
+        let named = usize::from(w.get(1).is_some_and(|x| matches!(*x, "robot" | "there" | "arm")));
+        if w.get(1 + named) == Some(&",") {
+            return Some((2 + named, Kind::Filler));
+        }
+    }
     // "a six-block tower", "the two-disk stack": a count of the stack's objects before it, which
     // its list or its scene tells, says no more than "the tower" does.
     let kind = |x: &str| v.kinds.contains(x) || v.kinds.contains(&v.canonical(x));
