@@ -136,8 +136,9 @@ pub(super) const FILLERS: &[&str] = &[
     "alright",
     "hey",
     "hi",
-    // "the tall tower": how it looks, not which.
+    // "the tall tower": how it looks, not which; "the full stack": all of it, as "the stack" is.
     "tall",
+    "full",
 ];
 pub(super) const DETERMINERS: &[&str] =
     &["the", "a", "an", "both", "all", "every", "each", "whole", "entire", "any", "this", "that"];
