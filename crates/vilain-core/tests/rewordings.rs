@@ -320,8 +320,9 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// before it ("a five-block stack") gives 95; an order kept in other words ("without changing the
 /// order of the disks", "in the same order they're in now") gives 97; a pronoun's "'s" read as
 /// "is" ("once it's sliced") gives 98; a greeting and its addressee ("Hey robot, ...") gives 99;
-/// "the full stack" read as "the stack" gives 100.
-const BLIND3_RIGHT_PIN: usize = 100;
+/// "the full stack" read as "the stack" gives 100; an order kept said between commas inside its
+/// clause ("Move the tower, keeping its order, onto ...") gives 101.
+const BLIND3_RIGHT_PIN: usize = 101;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];

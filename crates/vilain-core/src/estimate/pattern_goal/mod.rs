@@ -18,6 +18,8 @@
 //!   cut it") and headings ("rebuild the stack so that ...") name objects and no goal; a count
 //!   without a noun ("all three") is the objects just named; a place after an action that moves
 //!   nothing ("slice every vegetable on the counter") is where they are (`locative.rs`);
+//! - an order kept said between commas inside its clause ("move the tower, keeping its order,
+//!   onto the orange block") is read at the clause's end (`asides.rs`);
 //! - where blocks chain, several towers told in one sentence after labels ("one stack is ...
 //!   and the other is ...", "a tower of ... and another of ...": `lists.rs`); a goal that puts
 //!   an object in two places, or two things on one, is refused as a contradiction.
@@ -28,6 +30,7 @@
 //! is either read whole or not at all, and the error says which word and points to the LLM
 //! options.
 
+mod asides;
 mod headings;
 mod idioms;
 mod lists;
@@ -563,6 +566,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     };
     let vocab = Vocab::new(g, things);
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, vocab.tokens(instruction)));
+    toks = asides::move_asides(toks);
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
