@@ -14,6 +14,15 @@ per problem: the offline chain is deterministic). Since eval scores every proble
 it is given, a copy holding only the even problems is how the even half is scored. The raw eval
 folders are DIR/eval/<condition>-<domain>/ (results.jsonl, summary.json).
 
+`--halves` picks the halves and `--conditions` the changed copies made of each (default: the odd
+half's own images, the even half under every condition). Calibration work reads the odd half
+and its copies only (`--halves odd --conditions ...`); the even half is run once, at the end.
+The conditions `noise`, `vignette` and `perspective` (sensor noise, a lens's fall-off of light
+toward the corners, a mild rotation with a keystone) were added after the detector's robustness
+work on the odd half's copies and were never run on either half before its final even-half run:
+held-out conditions.
+A changed copy moves its boxes with the image (`perspective`: the box of the moved corners).
+
 VILAIN_PYTHON must be a Python with the vilain package and OpenCV (default: this one).
 """
 
@@ -27,6 +36,7 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -36,12 +46,52 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tests" / "models"), str(ROOT / "tests" / "support")]
 
 import prodg  # noqa: E402 (after the sys.path line)
-from vilain.models import ColorDetector  # noqa: E402
+from vilain.models import ColorDetector, Detection  # noqa: E402
 from vilain.models.phrases import knowledge_phrases  # noqa: E402
 
 DOMAINS = ("hanoi", "cooking", "blocksworld")
 HALVES = {"odd": (1, 3, 5, 7, 9), "even": (2, 4, 6, 8, 10)}
 KEYS = ["r_syntax", "r_plan", "r_part_objects", "r_part_init", "r_part_goal", "r_all"]
+
+
+Boxer = Callable[[list[float]], list[float]]
+
+
+def _scale(f: float) -> Boxer:
+    return lambda b: [x * f for x in b]
+
+
+def change_boxes(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
+    """A changed copy of an image and the map its boxes (x1, y1, x2, y2) go through.
+    Deterministic (the noise is drawn from a fixed seed)."""
+    if kind == "noise":  # a small sensor's noise: Gaussian, sigma 8 of 255, per channel
+        rng = np.random.default_rng(20)
+        noisy = bgr.astype(np.float32) + rng.normal(0.0, 8.0, bgr.shape).astype(np.float32)
+        return np.clip(noisy, 0, 255).astype(np.uint8), _scale(1.0)
+    if kind == "vignette":  # a wide lens's fall-off: the corners at 55% of the centre's light
+        h, w = bgr.shape[:2]
+        yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+        r2 = ((xx - w / 2) / (w / 2)) ** 2 + ((yy - h / 2) / (h / 2)) ** 2  # 2 at the corners
+        gain = (1.0 - 0.225 * r2)[:, :, None]
+        return np.clip(bgr.astype(np.float32) * gain, 0, 255).astype(np.uint8), _scale(1.0)
+    if kind == "perspective":
+        # A camera turned 3 degrees about its axis and tilted: the top edge 6% narrower than
+        # the bottom (a keystone), edges filled by replication.
+        h, w = bgr.shape[:2]
+        src = np.float32([[0, 0], [w, 0], [w, h], [0, h]])
+        dst = np.float32([[0.03 * w, 0], [0.97 * w, 0], [w, h], [0, h]])
+        m = cv2.getPerspectiveTransform(src, dst)
+        m = np.vstack([cv2.getRotationMatrix2D((w / 2, h / 2), 3.0, 1.0), [0, 0, 1]]) @ m
+        out = cv2.warpPerspective(bgr, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+        def moved(b: list[float]) -> list[float]:
+            pts = np.float32([[b[0], b[1]], [b[2], b[1]], [b[2], b[3]], [b[0], b[3]]]).reshape(-1, 1, 2)
+            q = cv2.perspectiveTransform(pts, m).reshape(-1, 2)
+            return [float(q[:, 0].min()), float(q[:, 1].min()), float(q[:, 0].max()), float(q[:, 1].max())]
+
+        return out, moved
+    img, f = change(bgr, kind)
+    return img, _scale(f)
 
 
 def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
@@ -80,9 +130,10 @@ def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
 
 
 CONDITIONS = ("dataset", "blur", "darker", "brighter", "gamma", "warm", "cool", "384", "1024", "tinted-background")
+HELD_OUT = ("noise", "vignette", "perspective")  # see the docstring: never run before the final run
 
 
-def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, float]:
+def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, Boxer]:
     src = prodg.DATA / domain
     dst = out / "data" / kind / domain
     if dst.exists():
@@ -90,18 +141,18 @@ def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> t
     for sub in ("problems", "instructions", "annotated_bboxes", "observations"):
         (dst / sub).mkdir(parents=True)
     shutil.copy(src / "domain.pddl", dst / "domain.pddl")
-    f = 1.0
+    f: Boxer = _scale(1.0)
     # eval reads problem1, problem2, ... up to the first missing one: the copy numbers its
     # problems from 1 in the half's order (even half: copy's problemK is ProDG's problem 2K),
     # as numbering.json records.
     for k, i in enumerate(problems, start=1):
         shutil.copy(src / "problems" / f"problem{i}.pddl", dst / "problems" / f"problem{k}.pddl")
         shutil.copy(src / "instructions" / f"problem{i}.txt", dst / "instructions" / f"problem{k}.txt")
-        img, f = change(cv2.imread(str(src / "observations" / f"problem{i}.jpg")), kind)
+        img, f = change_boxes(cv2.imread(str(src / "observations" / f"problem{i}.jpg")), kind)
         cv2.imwrite(str(dst / "observations" / f"problem{k}.png"), img)
         boxes = json.loads((src / "annotated_bboxes" / f"problem{i}.json").read_text())
         for v in boxes.values():
-            v["bbox"] = [x * f for x in v["bbox"]]
+            v["bbox"] = f(v["bbox"])
         (dst / "annotated_bboxes" / f"problem{k}.json").write_text(json.dumps(boxes))
     (dst / "numbering.json").write_text(
         json.dumps({f"problem{k}": f"problem{i}" for k, i in enumerate(problems, 1)})
@@ -109,7 +160,7 @@ def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> t
     return dst.parent, f
 
 
-def box_scores(data: Path, domain: str, problems: tuple[int, ...], f: float) -> tuple[prodg.BoxScore, float]:
+def box_scores(data: Path, domain: str, problems: tuple[int, ...], f: Boxer) -> tuple[prodg.BoxScore, float]:
     det = ColorDetector()
     phrases = knowledge_phrases(ROOT / "knowledge" / f"{domain}.toml")
     score, times = prodg.BoxScore(), []
@@ -122,7 +173,8 @@ def box_scores(data: Path, domain: str, problems: tuple[int, ...], f: float) -> 
             found = det.detect(img, phrases, color_order="bgr")
             runs.append(time.perf_counter() - t)
         times.append(min(runs))
-        score.add(prodg.scaled(found, 1 / f), prodg.annotated_boxes(domain, i))
+        truth = [Detection(d.phrase, tuple(f(list(d.box))), d.score) for d in prodg.annotated_boxes(domain, i)]
+        score.add(found, truth)
     return score, statistics.median(times)
 
 
@@ -144,13 +196,16 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", type=Path, default=ROOT / "target" / "debug" / "vilain")
     ap.add_argument("--out", type=Path, default=ROOT / "target" / "perception-split")
-    ap.add_argument("--conditions", nargs="*", default=list(CONDITIONS))
+    ap.add_argument("--halves", nargs="*", choices=list(HALVES), default=list(HALVES))
+    ap.add_argument("--conditions", nargs="*", choices=[*CONDITIONS, *HELD_OUT], default=None)
     ap.add_argument("--domains", nargs="*", default=list(DOMAINS))
     args = ap.parse_args()
     print("| half | condition | domain | box recall | box precision | ms/image | " + " | ".join(KEYS) + " |")
     print("|---|---|---|---|---|---|" + "---|" * len(KEYS))
-    for half, problems in HALVES.items():
-        for kind in args.conditions if half == "even" else ["dataset"]:
+    for half in args.halves:
+        problems = HALVES[half]
+        default = list(CONDITIONS) if half == "even" else ["dataset"]
+        for kind in default if args.conditions is None else args.conditions:
             for domain in args.domains:
                 data, f = make_copy(args.out / half, kind, domain, problems)
                 boxes, t = box_scores(data, domain, problems, f)

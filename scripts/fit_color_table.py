@@ -93,12 +93,15 @@ def _detector_module():  # type: ignore[no-untyped-def]
     return color_detector
 
 
-def _balanced(cd, path: Path, tint: float):  # type: ignore[no-untyped-def]
+def _balanced(cd, path: Path, tint: float, floor: float):  # type: ignore[no-untyped-def]
     """The image's HSV after the detector's white balance, and its V's 99th percentile."""
     import cv2
 
     rgb = cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB)
     hsv0 = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+    # The tone step leaves every calibration photo as it is (`tone_floor` is the darkest of their
+    # shadows); it is run so that the fit reads what the detector reads.
+    rgb, hsv0 = cd._tone(rgb, hsv0, floor)
     hsv = np.asarray(cv2.cvtColor(cd._white_balance(rgb, hsv0, tint), cv2.COLOR_RGB2HSV), dtype=np.uint8)
     return hsv, max(cd._percentile99(hsv, 2), 1.0)
 
@@ -161,7 +164,8 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
     px = table.pixel
     images = [(d, i) for d in domains for i in problems]
     tint = px.get("tint_offset", float("inf"))
-    balanced = {k: _balanced(cd, DATA / k[0] / "observations" / f"problem{k[1]}.jpg", tint) for k in images}
+    floor = _tone_floor(cd, images)
+    balanced = {k: _balanced(cd, DATA / k[0] / "observations" / f"problem{k[1]}.jpg", tint, floor) for k in images}
     reference = float(np.median([p99 for _, p99 in balanced.values()]))
     samples: dict[str, list[tuple[float, float, float]]] = {}
     white: list[tuple[float, float]] = []
@@ -205,7 +209,7 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
         )
         if protos:
             colors[color] = (protos, len(samples[color]))
-    fitted: dict[str, object] = {"reference_value": round(reference, 1), "colors": colors}
+    fitted: dict[str, object] = {"reference_value": round(reference, 1), "tone_floor": floor, "colors": colors}
     if white:
         min_value = round(WHITE_VALUE_FRACTION * float(np.median([w[1] for w in white])))
         # The part of each image at least that bright (V normalised as the detector does).
@@ -222,6 +226,20 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
         }
     fitted["reach"] = _fit_reach(cd, fitted, images)
     return fitted
+
+
+def _tone_floor(cd, images: list[tuple[str, int]]) -> float:  # type: ignore[no-untyped-def]
+    """The darkest shadows of the calibration photos (`color_detector._shadows`, rounded down to
+    0.01 so that none of them is below it): the detector's tone step leaves them as they are."""
+    import math
+
+    import cv2
+
+    def shadows(d: str, i: int) -> float:
+        rgb = cv2.cvtColor(cv2.imread(str(DATA / d / "observations" / f"problem{i}.jpg")), cv2.COLOR_BGR2RGB)
+        return float(cd._shadows(np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)))
+
+    return math.floor(100 * min(shadows(d, i) for d, i in images)) / 100
 
 
 def _knowledge_phrases(domain: str) -> list[str]:
@@ -338,6 +356,9 @@ def render(fitted: dict[str, object]) -> str:
         "[balance]",
         "# V's 99th percentile is scaled to this (the median of that percentile over the calibration images).",
         f"reference_value = {fitted['reference_value']}",
+        "# The darkest shadows of the calibration images (log of V's 10th percentile over its 99th): a",
+        "# photo whose shadows are darker is taken to have a steeper tone curve (`color_detector._tone`).",
+        f"tone_floor = {fitted['tone_floor']}",
     ]
     for name, (protos, n) in colors.items():
         lines += [

@@ -193,3 +193,21 @@ def test_bgr_input_is_reversed_exactly(channels: int) -> None:
     assert rgb.flags.c_contiguous and rgb.shape == (21, 34, 3)
     assert (rgb == bgr[:, :, 2::-1]).all()
     assert (load_rgb(bgr[::2, ::3], "bgr") == bgr[::2, ::3, 2::-1]).all()
+
+
+def test_the_tone_step_undoes_a_steeper_gamma_and_leaves_other_photos() -> None:
+    """`_tone`: a photo whose shadows are no darker than the floor is left as it is (the same
+    arrays); its copy under a gamma of 1.6 is brought back to within a few levels of it."""
+    from vilain.models import color_detector as cd
+
+    levels = np.linspace(20, 230, 256 * 256).reshape(256, 256)
+    rgb = np.dstack([levels, levels * 0.8, levels * 0.6]).astype(np.uint8)
+    hsv = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+    floor = cd._shadows(hsv)
+    same, same_hsv = cd._tone(rgb, hsv, floor)
+    assert same is rgb and same_hsv is hsv
+    lut = (((np.arange(256) / 255.0) ** 1.6) * 255).astype(np.uint8)
+    steep = np.asarray(cv2.LUT(rgb, lut), dtype=np.uint8)
+    back, _ = cd._tone(steep, np.asarray(cv2.cvtColor(steep, cv2.COLOR_RGB2HSV), dtype=np.uint8), floor)
+    assert np.median(np.abs(steep.astype(int) - rgb)) > 20
+    assert np.median(np.abs(back.astype(int) - rgb)) <= 3

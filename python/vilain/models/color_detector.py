@@ -2,13 +2,14 @@
 
 The knowledge file's phrases say what to look for ("green disk", "wooden stick"): a colour word
 picks the colour's prototypes and a shape word the shape hint, both read from `color_table.toml`.
-The image is white-balanced on its background (its least colourful half) and its brightness
-normalised. Each pixel then takes the nearest prototype among the colours that the phrases name
-(so "pink" only has to be told apart from the colours actually in play); a colour on the scene
-that no phrase names is taken for the nearest named one, so a knowledge file names every colour
-its scenes show. Connected regions become boxes, and the shape hint keeps the ones of a
-plausible form. Phrases without a colour word are not this detector's to find and give no
-detection.
+A photo with a steeper tone curve than any calibration photo (its shadows darker: a higher
+gamma) is brought back first (`_tone`). The image is white-balanced on its background (its least
+colourful half) and its brightness normalised. Each pixel then takes the nearest prototype
+among the colours that the phrases name (so "pink" only has to be told apart from the colours
+actually in play); a colour on the scene that no phrase names is taken for the nearest named
+one, so a knowledge file names every colour its scenes show. Connected regions become boxes,
+and the shape hint keeps the ones of a plausible form. Phrases without a colour word are not
+this detector's to find and give no detection.
 
 Every size is a fraction of the image, and brightness is normalised first, so the same table
 works on other photo sizes and lighting. Objects that stack (disks) have their left and right
@@ -225,6 +226,7 @@ class ColorDetector:
                 "ColorDetector finds objects by their colour and cannot on it; give it a colour image, "
                 "or use a detector that reads shapes (grounding-dino, owlv2)"
             )
+        raw, hsv = _tone(raw, hsv, self.table.pixel.get("tone_floor", -math.inf))
         rgb = _white_balance(raw, hsv, self.table.pixel.get("tint_offset", math.inf))
         h, w = rgb.shape[:2]
         balanced = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
@@ -316,9 +318,11 @@ class ColorDetector:
     def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
         """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
         px = self.table.pixel
-        chroma = _chroma(hsv)
-        floor = max(px["min_chroma"], px["chroma_over_median"] * _median(chroma))
         v_norm = _normalised_value(hsv, px["reference_value"])
+        # The chroma of the normalised value: a darker exposure of a scene keeps its colours'
+        # chroma, where the raw one falls under `min_chroma` (dark objects).
+        chroma = _chroma(np.dstack([hsv[:, :, :2], v_norm]))
+        floor = max(px["min_chroma"], px["chroma_over_median"] * _median(chroma))
         lut = self._luts.get(colors)
         if lut is None:
             lut = self._luts[colors] = _build_class_lut(self.table, colors)
@@ -485,6 +489,35 @@ def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
     import cv2
 
     return np.asarray(cv2.LUT(channel, table), dtype=np.uint8)
+
+
+def _tone(rgb: U8, hsv: U8, floor: float) -> tuple[U8, U8]:
+    """Undoes a steeper tone curve (a camera's higher gamma or contrast, which crushes the
+    shadows toward black and makes every colour more saturated: a pale wood reads orange). Its
+    sign is the image's shadows: log(V's 10th percentile / its 99th), which no exposure moves and
+    a gamma g multiplies by g. Where that lies below `floor` (the darkest the calibration photos
+    reach: the fitted table's `tone_floor`), the image is taken to carry the extra gamma
+    (its log ratio over the floor) and the channels are raised to its inverse; any other image,
+    every calibration photo among them, is left as it is. `hsv` is `rgb` in HSV; both are
+    returned (new ones where the tone is changed)."""
+    import cv2
+
+    if not math.isfinite(floor):
+        return rgb, hsv
+    shadows = _shadows(hsv)
+    if shadows >= floor:
+        return rgb, hsv
+    g = shadows / floor
+    lut = np.clip(np.round(255.0 * (np.arange(256) / 255.0) ** (1.0 / g)), 0, 255).astype(np.uint8)
+    out = np.asarray(cv2.LUT(rgb, lut), dtype=np.uint8)
+    return out, np.asarray(cv2.cvtColor(out, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+
+
+def _shadows(hsv: U8) -> float:
+    """`_tone`'s sign of the tone curve: log(V's 10th percentile / its 99th)."""
+    n = hsv.shape[0] * hsv.shape[1]
+    low = max(float(_sorted_at(_histogram(hsv, 2), round(0.1 * (n - 1)))), 0.5)
+    return math.log(low / max(_percentile99(hsv, 2), 1.0))
 
 
 def _white_balance(rgb: U8, hsv: U8, tint: float = math.inf, passes: int = 2) -> U8:
@@ -780,7 +813,14 @@ def _split_stack(
         above, below = float(np.percentile(extent[:cut], 90)), float(np.median(extent[cut:]))
         # Neither part may be flatter than the shape allows: a disk's top face is not a disk.
         flat = max(extent[:cut].max() / cut, extent[cut:].max() / (hgt - cut)) > max_aspect
-        if jumps.max() > 0 and above < 0.9 * below and not flat:
+        # The disk below a stacked one is wider on both sides (they share a peg): a step on one
+        # side alone is a fringe of another object's colour joined to one disk's side (seen on
+        # the calibration half's copy at 384 px: hanoi 9's top disk, a blue fringe on its right).
+        n = step + 1
+        wider = float(np.median(first[cut - n : cut])) - float(np.median(first[cut : cut + n]))
+        wider_right = float(np.median(last[cut : cut + n])) - float(np.median(last[cut - n : cut]))
+        both = min(wider, wider_right) > 0
+        if jumps.max() > 0 and above < 0.9 * below and not flat and both:
             return _split_stack(region[:cut], x0, y0, max_aspect) + _split_stack(region[cut:], x0, y0 + cut, max_aspect)
     ys, xs = np.nonzero(region)
     if ys.size == 0:
@@ -842,7 +882,11 @@ def _vertical_boxes(mask: U8, others: U8, shape: Shape, size: tuple[int, int]) -
         gap = max(2, round(0.01 * h))
         below = others[bottom : bottom + gap, x : x + bw]
         if support_top is not None and support_top > bottom and below.size and below.mean() > 0.5:
-            bottom = support_top
+            # Down to the support's top, and at least through the objects it goes behind (in
+            # its columns, across gaps of up to `gap` rows): where the support's top is read
+            # too high, the lowest disk would not be threaded (the calibration half's copy 1.3x
+            # brighter: hanoi 7's peg ended on its lowest disk's top row).
+            bottom = max(support_top, _behind_end(others[:, x : x + bw], bottom, gap))
         parts.append([x, y, x + bw, bottom, area])
     # Pieces of one stick seen between occluders share their columns: one box for them.
     parts.sort()
@@ -860,6 +904,21 @@ def _vertical_boxes(mask: U8, others: U8, shape: Shape, size: tuple[int, int]) -
             continue
         out.append(((x1, y1, x2, y2), min(1.0, area / (bw * bh))))
     return out
+
+
+def _behind_end(others: U8, start: int, gap: int) -> int:
+    """The row below the run of rows from `start` down that are mostly other objects' pixels
+    (`others`: the columns of a stick), gaps of up to `gap` rows bridged."""
+    covered = others[start:].mean(axis=1) > 0.5
+    end, miss = start, 0
+    for k, c in enumerate(covered):
+        if c:
+            end, miss = start + k + 1, 0
+        else:
+            miss += 1
+            if miss > gap:
+                break
+    return end
 
 
 def _support_top(horiz: U8) -> int | None:
