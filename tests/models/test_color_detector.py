@@ -66,15 +66,20 @@ def test_prodg_images_meet_the_goals() -> None:
 # jpeg: hanoi7 (a ten-disk tower) went wrong with the two-pass white balance (issue 20, for a
 # cool light on cooking's knife handle): at JPEG quality 35 its second green disk takes in the
 # lowest rows of the yellow disk above it.
+# Moved at 6785f8a (issue 20: tone step, chroma on the normalised value, two-sided stack split,
+# pegs through the disks they go behind; chosen on the odd half's copies), measured after the
+# even half's single bench run: blocksworld7 (darker, gamma), hanoi3 (gamma) and hanoi7 (jpeg)
+# now right; hanoi4 (darker, gamma), blocksworld6 (blur) and blocksworld2 (warm) now wrong; one
+# more hanoi box found under darker, one more matched under gamma and jpeg.
 CHANGED_COPIES = {
-    "darker": (86, 86, 86, ["blocksworld7", "blocksworld8"]),
+    "darker": (86, 87, 86, ["blocksworld8", "hanoi4"]),
     "brighter": (86, 87, 86, ["blocksworld8", "hanoi7"]),
-    "gamma": (85, 86, 86, ["blocksworld7", "hanoi3"]),
-    "blur": (85, 86, 86, ["blocksworld8", "hanoi8"]),
-    "jpeg": (85, 86, 86, ["blocksworld8", "hanoi7"]),
+    "gamma": (86, 87, 86, ["hanoi4"]),
+    "blur": (85, 86, 86, ["blocksworld6", "blocksworld8", "hanoi8"]),
+    "jpeg": (86, 86, 86, ["blocksworld8"]),
     "larger": (86, 86, 86, ["blocksworld8"]),
     "smaller": (86, 86, 86, []),
-    "warm": (86, 86, 86, []),
+    "warm": (86, 86, 86, ["blocksworld2"]),
     "cool": (86, 87, 86, ["blocksworld8", "hanoi4"]),
 }
 
