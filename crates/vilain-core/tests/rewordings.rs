@@ -332,6 +332,21 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind3.tsv", BLIND3_RIGHT_PIN, BLIND3_KNOWN_WRONG);
 }
 
+/// The sixth set, written blind by a helper that read only ProDG's files (never the grammar, its
+/// lexicons or the earlier sets), its goals copied by a script from each problem's `:goal`, and
+/// committed (8355809) before it ran; scored once against the grammar frozen at 98d4e2f (raw
+/// `bench/results/grammar_rewordings_blind4_98d4e2f.txt`): 73 right, 0 wrong, 47 refused
+/// (cooking 22/0/18, blocksworld 24/0/16, hanoi 27/0/13). The pins hold that measurement.
+const BLIND4_RIGHT_PIN: usize = 73;
+
+/// Its wrong goals at that measurement: none.
+const BLIND4_KNOWN_WRONG: &[&str] = &[];
+
+#[test]
+fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind4.tsv", BLIND4_RIGHT_PIN, BLIND4_KNOWN_WRONG);
+}
+
 /// A probe for development, never run by default: `REWORD_PROBE=FILE cargo test -p vilain-core
 /// --test rewordings probe -- --ignored --nocapture` reads FILE's lines `domain<TAB>problem<TAB>
 /// instruction` and prints each reading (its atoms and constructions) or its refusal.
