@@ -6,6 +6,9 @@
 //! [goal.synonyms]              # word = other words for it, e.g. a head noun or a colour
 //! block = ["cube", "brick"]
 //!
+//! [goal.looks]                 # object = words for how it looks, e.g. its colour:
+//! tomato = ["red"]             # "the red tomato" is the tomato ("the red one" too)
+//!
 //! [[goal.action]]              # a verb that changes its objects: "slice the carrot"
 //! words = ["slice", "cut"]     # also read as gerunds ("after slicing it")
 //! adjectives = ["sliced"]      # "put the sliced carrot in the bowl": it must be sliced too
@@ -41,6 +44,10 @@ use std::collections::BTreeMap;
 pub struct GoalGrammar {
     #[serde(default)]
     pub synonyms: BTreeMap<String, Vec<String>>,
+    /// An object's name or class → words for how it looks (its colour): they name it as its
+    /// detector phrase's words do.
+    #[serde(default)]
+    pub looks: BTreeMap<String, Vec<String>>,
     #[serde(default, rename = "action")]
     pub actions: Vec<ActionWords>,
     #[serde(default, rename = "relation")]

@@ -577,6 +577,12 @@ impl<'a> Vocab<'a> {
                 for c in &t.classes {
                     bag.extend(split(c));
                 }
+                // "the red tomato": the knowledge's words for how the object looks.
+                for (what, words) in &g.looks {
+                    if what.eq_ignore_ascii_case(&t.name) || t.classes.iter().any(|c| what.eq_ignore_ascii_case(c)) {
+                        bag.extend(words.iter().flat_map(|w| split(w)));
+                    }
+                }
                 // `a_bot` must not make "a" a noun.
                 bag.retain(|w| w.len() > 1 && !DETERMINERS.contains(&w.as_str()) && !FILLERS.contains(&w.as_str()));
                 bag
