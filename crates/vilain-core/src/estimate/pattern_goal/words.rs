@@ -74,6 +74,8 @@ pub(super) const FILLERS: &[&str] = &[
     "got",
     "gotten",
     "then",
+    // "I'm", "I am": the lexer spells out the contraction.
+    "am",
     // "I'd like", with the apostrophe dropped by the lexer.
     "id",
     "which",
@@ -467,15 +469,19 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
     out
 }
 
-/// A word with its apostrophes: a pronoun's "'s" and "'re" are the verb they stand for ("once
-/// it's sliced" is "once it is sliced", where "its" would be the possessive), read as two
-/// words; any other apostrophe is dropped ("I'd" → "id", "you're" → "youre", whose idioms know
+/// A word with its apostrophes: a pronoun's "'s", "'re", "'ve", "'m" and "'ll" are the verb they
+/// stand for ("once it's sliced" is "once it is sliced", where "its" would be the possessive;
+/// "once you've sliced them" is "once you have sliced them"), read as two words; any other apostrophe is dropped ("I'd" → "id", "you're" → "youre", whose idioms know
 /// them so).
 fn contracted(out: &mut Vec<(String, usize)>, word: String, col: usize) {
     let word = word.replace('\u{2019}', "'");
     let split = word.split_once('\'').and_then(|(base, tail)| match (base, tail) {
         ("it" | "that" | "there" | "here" | "what", "s") => Some((base, "is")),
         ("they" | "we", "re") => Some((base, "are")),
+        // "once you've sliced them", "I'm done", "you'll need": the verb, spelled out.
+        ("i" | "you" | "we" | "they", "ve") => Some((base, "have")),
+        ("i", "m") => Some((base, "am")),
+        ("i" | "you" | "we" | "they" | "it", "ll") => Some((base, "will")),
         _ => None,
     });
     match split {
