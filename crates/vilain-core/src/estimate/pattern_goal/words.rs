@@ -466,6 +466,38 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
     if !cur.is_empty() {
         contracted(&mut out, cur, start + 1);
     }
+    numbered_steps(out)
+}
+
+/// A numbered list of steps ("1. Pick up the tomato. 2. Cut it ...", "Steps: 1) slice the carrot
+/// 2) slice the tomato ..."): its markers, counting up from 1 outside parentheses, are sentence
+/// breaks. A number that does not count on from the marker before it ("peg 3.") is left as it is.
+fn numbered_steps(words: Vec<(String, usize)>) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::with_capacity(words.len());
+    let mut next = 1;
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < words.len() {
+        let (w, col) = &words[i];
+        match w.as_str() {
+            "(" => depth += 1,
+            ")" => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        let mark = words.get(i + 1).map(|(p, _)| p.as_str());
+        let counts = w.parse::<usize>().ok() == Some(next) && depth == 0;
+        let starts = out.last().is_none_or(|(p, _)| matches!(p.as_str(), "." | ":" | ";" | "!" | "?"));
+        if counts && (mark == Some(")") || (mark == Some(".") && starts)) {
+            if !starts {
+                out.push((".".to_string(), *col));
+            }
+            next += 1;
+            i += 2;
+            continue;
+        }
+        out.push((w.clone(), *col));
+        i += 1;
+    }
     out
 }
 
