@@ -339,8 +339,9 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// (cooking 22/0/18, blocksworld 24/0/16, hanoi 27/0/13). The pins held that measurement; the
 /// knowledge's words for how objects look ("the red tomato", "the wooden board") give 75: a
 /// regression pin after growth on seen data; the contractions "you've", "I'm", "you'll" spelled
-/// out give 76; numbered steps ("1. ... 2. ...", "1) ... 2) ...") read as sentences give 78.
-const BLIND4_RIGHT_PIN: usize = 78;
+/// out give 76; numbered steps ("1. ... 2. ...", "1) ... 2) ...") read as sentences give 78; an
+/// action's instrument ("slice it with the knife") dropped gives 79.
+const BLIND4_RIGHT_PIN: usize = 79;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];

@@ -981,6 +981,67 @@ impl<'a> Vocab<'a> {
             i += 1;
         }
         super::idioms::settle(&mut out);
+        self.drop_instruments(out)
+    }
+
+    /// "slice it with the knife": after an action's objects, "with" and a phrase that names only
+    /// objects the action cannot change (no thing of its class) say what to do it with, which
+    /// is no goal; the phrase is dropped. "cut the carrot with the tomato" is more objects.
+    fn drop_instruments(&self, toks: Vec<Tok>) -> Vec<Tok> {
+        let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
+        let mut i = 0;
+        while i < toks.len() {
+            if toks[i].kind != Kind::With || toks[i].text != "with" {
+                out.push(toks[i].clone());
+                i += 1;
+                continue;
+            }
+            // The action whose objects "with" follows, in the same clause.
+            let action = out
+                .iter()
+                .rev()
+                .take_while(|t| {
+                    matches!(
+                        t.kind,
+                        Kind::Action(_)
+                            | Kind::Det { .. }
+                            | Kind::Noun { .. }
+                            | Kind::Pronoun
+                            | Kind::Filler
+                            | Kind::Conj
+                    )
+                })
+                .find_map(|t| match t.kind {
+                    Kind::Action(a) => Some(a),
+                    _ => None,
+                });
+            let mut j = i + 1;
+            while toks.get(j).is_some_and(|t| matches!(t.kind, Kind::Det { .. })) {
+                j += 1;
+            }
+            let start = j;
+            while toks.get(j).is_some_and(|t| matches!(t.kind, Kind::Noun { .. })) {
+                j += 1;
+            }
+            let ends = toks.get(j).is_none_or(|t| matches!(t.kind, Kind::Punct(_) | Kind::Conj | Kind::Then));
+            let class: Vec<String> = action
+                .map(|a| self.g.actions[a].class.split('|').map(|c| c.trim().to_ascii_lowercase()).collect())
+                .unwrap_or_default();
+            let tool = |w: &str| {
+                let named: Vec<&BTreeSet<String>> = self.bags.iter().filter(|b| b.contains(w)).collect();
+                !named.is_empty() && named.iter().all(|b| class.iter().all(|c| !b.contains(c)))
+            };
+            let instrument = action.is_some()
+                && j > start
+                && ends
+                && toks[start..j].iter().all(|t| matches!(&t.kind, Kind::Noun { word, .. } if tool(word)));
+            if instrument {
+                i = j;
+                continue;
+            }
+            out.push(toks[i].clone());
+            i += 1;
+        }
         out
     }
 
