@@ -959,10 +959,15 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                         continue;
                     }
                     let names_stack = clause.iter().any(|t| words::COLLECTIVE.contains(&t.text.as_str()));
+                    let names_stacks =
+                        clause.iter().any(|t| matches!(t.text.as_str(), "towers" | "stacks" | "piles" | "columns"));
                     let heading = |n: &phrases::Np| {
                         // "Create two towers of blocks. In the first, ...": a sentence of its own.
                         (n.is_group() && !n.pronoun && names_stack && (cls.len() > 1 || si < last_sentence))
                             || (purpose_next && n.is_group() && !n.pronoun)
+                            // "rebuild it as two towers. Tower one: ...": the stacks the sentences
+                            // after it list.
+                            || (n.pronoun && !n.both && names_stacks && si < last_sentence)
                             // "arrange them so they go ...": what the purpose then names.
                             || (purpose_next && n.pronoun && !n.both && reader.r.last.is_empty())
                     };

@@ -913,6 +913,15 @@ impl<'a> Vocab<'a> {
             } else if c == "same" && here(1).is_some_and(|n| COLLECTIVE.contains(&n)) {
                 // "rebuild the same tower on ...": the tower there is.
                 Kind::Filler
+            } else if c == "apart"
+                && out
+                    .iter()
+                    .rev()
+                    .take_while(|t| !matches!(t.kind, Kind::Punct(_) | Kind::Conj | Kind::Then))
+                    .any(|t| matches!(t.text.as_str(), "take" | "taking" | "pull" | "pulling" | "break" | "breaking"))
+            {
+                // "take the stack apart": its objects taken, as "take the stack" names them.
+                Kind::Filler
             } else if c == "final" && here(1).is_some_and(|n| self.is_noun(&self.canonical(n))) {
                 // "the final peg", though "the final tower" is a heading.
                 Kind::Ordinal(Ordinal::Last)
