@@ -341,8 +341,9 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// regression pin after growth on seen data; the contractions "you've", "I'm", "you'll" spelled
 /// out give 76; numbered steps ("1. ... 2. ...", "1) ... 2) ...") read as sentences give 78; an
 /// action's instrument ("slice it with the knife") dropped gives 79; "take the stack apart and
-/// rebuild it as two towers" before the towers' lists gives 80.
-const BLIND4_RIGHT_PIN: usize = 80;
+/// rebuild it as two towers" before the towers' lists gives 80; a stack's size after it ("two
+/// towers of three") gives 81.
+const BLIND4_RIGHT_PIN: usize = 81;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];

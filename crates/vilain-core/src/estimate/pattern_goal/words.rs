@@ -970,6 +970,14 @@ impl<'a> Vocab<'a> {
             } else if let Some(n) = letter(&c).filter(|_| after_noun && here(1).is_none_or(|n| !self.starts_np(n))) {
                 // "peg C": pegs lettered from the left.
                 Kind::Number(n)
+            } else if number(&c).is_some()
+                && out.last().is_some_and(|t| t.text == "of")
+                && out.len() >= 2
+                && COLLECTIVE.contains(&out[out.len() - 2].text.as_str())
+                && here(1).is_none_or(|n| !self.starts_np(n))
+            {
+                // "two towers of three": the towers' size, which their lists say.
+                Kind::Filler
             } else if let Some(n) = number(&c).filter(|&n| {
                 // "two towers" counts lists, not objects: a heading, as before.
                 n >= 2 && !FILLERS.contains(&c.as_str()) && here(1).is_none_or(|w| !COLLECTIVE.contains(&w))
