@@ -143,6 +143,8 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["making", "sure"], Kind::Constraint),
         (&["make", "sure"], Kind::Constraint),
         (&["as", "well"], Kind::Filler),
+        // "..., that's all I need": the request closed, nothing more asked.
+        (&["that", "is", "all"], Kind::Filler),
         // Politeness: "..., thank you", "if you can", "of course".
         (&["thank", "you"], Kind::Filler),
         (&["of", "course"], Kind::Filler),

@@ -127,6 +127,8 @@ pub(super) const FILLERS: &[&str] = &[
     "youve",
     // "put the tower back together", "move the disks back onto ...": the place says where.
     "back",
+    // "... should end up on the right peg instead".
+    "instead",
     "thanks",
     // "with nothing on the yellow block either".
     "either",
