@@ -5,10 +5,10 @@
 mod common;
 mod planner_common;
 
-use pddl::heuristic::landmarks::{LandmarkCount, LandmarkGraph};
+use pddl::heuristic::landmarks::{LandmarkCount, LandmarkGraph, Options};
 use pddl::planner::{PlannerConfig, SearchKind};
 use pddl::search::{search, Limits, SearchOutcome, SearchParams};
-use pddl::task::{bit, OpId, Task};
+use pddl::task::{OpId, Task};
 use planner_common::{load_pair, parse_texts, solve_checked};
 
 fn ground(dom: &str, prob: &str) -> Task {
@@ -18,12 +18,16 @@ fn ground(dom: &str, prob: &str) -> Task {
 }
 
 fn names(task: &Task, g: &LandmarkGraph) -> (Vec<String>, Vec<(String, String)>) {
-    let name = |f: u32| task.fact_names[f as usize].clone();
-    let mut facts: Vec<String> = g.facts.iter().map(|&f| name(f)).collect();
+    let mut facts: Vec<String> = (0..g.len()).map(|i| g.name(task, i)).collect();
     facts.sort();
-    let mut ord: Vec<(String, String)> = g.orderings().into_iter().map(|(a, b)| (name(a), name(b))).collect();
-    ord.sort();
-    (facts, ord)
+    (facts, pairs(task, g, g.orderings()))
+}
+
+fn pairs(task: &Task, g: &LandmarkGraph, v: Vec<(u32, u32)>) -> Vec<(String, String)> {
+    let mut v: Vec<(String, String)> =
+        v.into_iter().map(|(a, b)| (g.name(task, a as usize), g.name(task, b as usize))).collect();
+    v.sort();
+    v
 }
 
 fn sorted(v: &[&str]) -> Vec<String> {
@@ -78,8 +82,7 @@ fn blocksworld_landmarks_by_hand() {
             ("(handempty)", "(clear b)"),
         ])
     );
-    let goal: Vec<String> =
-        (0..g.len()).filter(|&i| g.goal[i]).map(|i| task.fact_names[g.facts[i] as usize].clone()).collect();
+    let goal: Vec<String> = (0..g.len()).filter(|&i| g.goal[i]).map(|i| g.name(&task, i)).collect();
     assert_eq!(goal, ["(on b a)"]);
 }
 
@@ -148,13 +151,145 @@ fn logistics_landmarks_by_hand() {
     assert_eq!(pref, ["(drive-truck t l2 l1 c1)", "(fly-airplane a l3 l1)", "(load-truck p t l2)"]);
 }
 
-/// Along a plan (or any path) from the initial state: every landmark becomes true, and when
-/// one first does, each greedy-necessary parent held in the state before. Returns the raw
-/// counts along the path.
+/// A door either of two keys opens (derived by hand). `(open-door)` is the goal; its achievers
+/// are `open k1` (pre `have k1`) and `open k2` (pre `have k2`), both possible first achievers,
+/// sharing no condition; every one has a `have` fact: `{have k1 | have k2}` is a disjunctive
+/// landmark, greedy-necessarily before `(open-door)`. Its achievers `pick k1`, `pick k2` need
+/// `free k1`, `free k2`: true initially, so no further disjunction (FD drops those), and nothing
+/// is shared. Two landmarks, one ordering; with simple landmarks only, just the goal.
+#[test]
+fn disjunctive_landmark_by_hand() {
+    let dom = "(define (domain keys) (:requirements :strips)
+      (:predicates (free ?k) (have ?k) (fits ?k) (open-door))
+      (:action pick :parameters (?k) :precondition (free ?k) :effect (and (have ?k) (not (free ?k))))
+      (:action open :parameters (?k) :precondition (and (have ?k) (fits ?k)) :effect (open-door)))";
+    let prob = "(define (problem two-keys) (:domain keys) (:objects k1 k2 k3)
+      (:init (free k1) (free k2) (free k3) (fits k1) (fits k2)) (:goal (open-door)))";
+    let task = ground(dom, prob);
+    let g = LandmarkGraph::generate(&task);
+    assert!(g.complete);
+    let (facts, ord) = names(&task, &g);
+    assert_eq!(facts, sorted(&["(have k1) | (have k2)", "(open-door)"]));
+    assert_eq!(ord, sorted_pairs(&[("(have k1) | (have k2)", "(open-door)")]));
+    assert!(g.reasonable_orderings().is_empty());
+    let (facts, _) = names(&task, &LandmarkGraph::generate_with(&task, Options::SIMPLE));
+    assert_eq!(facts, sorted(&["(open-door)"]));
+    // The count: 2 initially; preferred `pick k1`, `pick k2` (the disjunction's parents are
+    // none); after `pick k2` the disjunction is accepted: 1, preferred `open k2`.
+    let lm = LandmarkCount::new(&task);
+    let s0 = task.init_state();
+    let mut acc = vec![0u64; lm.words()];
+    lm.progress(None, &s0, &mut acc);
+    let mut pref = Vec::new();
+    assert_eq!(lm.eval(&task, &s0, &acc, Some(&mut pref)), 2);
+    let pref_names = |pref: &[OpId]| {
+        let mut v: Vec<String> = pref.iter().map(|&o| task.op_name(o)).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(pref_names(&pref), ["(pick k1)", "(pick k2)"]);
+    let o = (0..task.ops.len() as OpId).find(|&o| task.op_name(o) == "(pick k2)").unwrap();
+    let mut s1 = s0.clone();
+    task.apply(o, &s0, &mut s1);
+    let mut acc1 = acc.clone();
+    lm.progress(Some(&acc), &s1, &mut acc1);
+    pref.clear();
+    assert_eq!(lm.eval(&task, &s1, &acc1, Some(&mut pref)), 1);
+    assert_eq!(pref_names(&pref), ["(open k2)"]);
+}
+
+/// Blocksworld, a b c on the table, goal `on a b` and `on b c` (derived by hand; h² mutexes
+/// as h² finds them for blocksworld: `on x y` with `clear y`, `ontable x`, `holding y`).
+///
+/// Landmarks: the goals; `holding a` (← `pick-up a`: `clear a`, `ontable a`, `handempty`) and
+/// `clear b` before `on a b`; `holding b` (← `pick-up b`: `clear b`, `ontable b`, `handempty`)
+/// and `clear c` before `on b c`. Ten, the six but the goals and `holding ?` true initially.
+/// Reasonable, goal `on a b` against every landmark not already its parent: `on b c`
+/// interferes (`stack b c`, its only achiever, adds `clear b`, mutex with `on a b`: Hoffmann's
+/// example), `holding b` and `ontable a` are mutex with it, `ontable b` interferes (`put-down
+/// b` adds `clear b`); the rest neither (`clear a`, `clear c`, `handempty` and `holding a` have
+/// achievers sharing no effect). Goal `on b c`: only `ontable b` (mutex). Non-goals false
+/// initially: `holding a` (the other parent of `on a b`, `clear b`, does not interfere) and
+/// `holding b` (`clear c` neither): none.
+///
+/// The count: 4 initially (the goals and `holding ?` not accepted). After `pick-up a`, `stack
+/// a b`: `on a b` holds but waits for `on b c` and `holding b`; unaccepted `holding b`, `on b
+/// c`, `on a b`, and required again `clear b` (false, before `holding b`) and `holding a`
+/// (false, before `on a b`): 5. Greedy-necessary orderings only: `on a b` accepted, so 2
+/// unaccepted and `clear b` required again: 3.
+#[test]
+fn reasonable_orderings_by_hand() {
+    let Some(dom) = corpus_domain("blocks") else { return };
+    let prob = "(define (problem three) (:domain BLOCKS) (:objects a b c)
+      (:init (clear a) (clear b) (clear c) (ontable a) (ontable b) (ontable c) (handempty))
+      (:goal (and (on a b) (on b c))))";
+    let task = ground(&dom, prob);
+    let g = LandmarkGraph::generate(&task);
+    let (facts, ord) = names(&task, &g);
+    assert_eq!(
+        facts,
+        sorted(&[
+            "(on a b)",
+            "(on b c)",
+            "(holding a)",
+            "(holding b)",
+            "(clear a)",
+            "(clear b)",
+            "(clear c)",
+            "(ontable a)",
+            "(ontable b)",
+            "(handempty)",
+        ])
+    );
+    assert_eq!(
+        ord,
+        sorted_pairs(&[
+            ("(holding a)", "(on a b)"),
+            ("(clear b)", "(on a b)"),
+            ("(holding b)", "(on b c)"),
+            ("(clear c)", "(on b c)"),
+            ("(clear a)", "(holding a)"),
+            ("(ontable a)", "(holding a)"),
+            ("(handempty)", "(holding a)"),
+            ("(clear b)", "(holding b)"),
+            ("(ontable b)", "(holding b)"),
+            ("(handempty)", "(holding b)"),
+        ])
+    );
+    assert_eq!(
+        pairs(&task, &g, g.reasonable_orderings()),
+        sorted_pairs(&[
+            ("(on b c)", "(on a b)"),
+            ("(holding b)", "(on a b)"),
+            ("(ontable a)", "(on a b)"),
+            ("(ontable b)", "(on a b)"),
+            ("(ontable b)", "(on b c)"),
+        ])
+    );
+    let op = |name: &str| (0..task.ops.len() as OpId).find(|&o| task.op_name(o) == name).unwrap();
+    for (lm, h) in [(LandmarkCount::new(&task), 5), (LandmarkCount::with_options(&task, Options::SIMPLE), 3)] {
+        let mut s = task.init_state();
+        let mut acc = vec![0u64; lm.words()];
+        lm.progress(None, &s, &mut acc);
+        assert_eq!(lm.eval(&task, &s, &acc, None), 4);
+        let mut next = s.clone();
+        for o in [op("(pick-up a)"), op("(stack a b)")] {
+            task.apply(o, &s, &mut next);
+            let prev = acc.clone();
+            lm.progress(Some(&prev), &next, &mut acc);
+            std::mem::swap(&mut s, &mut next);
+        }
+        assert_eq!(lm.eval(&task, &s, &acc, None), h);
+    }
+}
+
+/// Along a plan (or any path) from the initial state: every landmark becomes true (a
+/// disjunctive one: one of its facts), and when one first does, each greedy-necessary parent
+/// held in the state before. Returns the raw counts along the path.
 fn check_path(task: &Task, lm: &LandmarkCount, ops: &[OpId], what: &str) -> Vec<u64> {
     let g = &lm.graph;
     let mut s = task.init_state();
-    let mut seen: Vec<bool> = g.facts.iter().map(|&f| bit(&s, f)).collect();
+    let mut seen: Vec<bool> = (0..g.len()).map(|i| g.holds(i, &s)).collect();
     let mut acc = vec![0u64; lm.words()];
     lm.progress(None, &s, &mut acc);
     let mut counts = vec![lm.count(&s, &acc)];
@@ -163,15 +298,14 @@ fn check_path(task: &Task, lm: &LandmarkCount, ops: &[OpId], what: &str) -> Vec<
         assert!(task.applicable(o, &s), "{what}: not applicable");
         task.apply(o, &s, &mut next);
         for (i, seen) in seen.iter_mut().enumerate() {
-            if !*seen && bit(&next, g.facts[i]) {
+            if !*seen && g.holds(i, &next) {
                 *seen = true;
                 for &p in &g.parents[i] {
-                    let (pf, f) = (g.facts[p as usize], g.facts[i]);
                     assert!(
-                        bit(&s, pf),
+                        g.holds(p as usize, &s),
                         "{what}: {} ordered before {} but false when it first became true",
-                        task.fact_names[pf as usize],
-                        task.fact_names[f as usize]
+                        g.name(task, p as usize),
+                        g.name(task, i)
                     );
                 }
             }
@@ -183,7 +317,7 @@ fn check_path(task: &Task, lm: &LandmarkCount, ops: &[OpId], what: &str) -> Vec<
     }
     if task.is_goal(&s) {
         for (i, &seen) in seen.iter().enumerate() {
-            assert!(seen, "{what}: landmark {} never true along a plan", task.fact_names[g.facts[i] as usize]);
+            assert!(seen, "{what}: landmark {} never true along a plan", g.name(task, i));
         }
     }
     counts
@@ -219,7 +353,8 @@ fn lama_params() -> SearchParams {
 }
 
 /// The landmarks hold along the plans of both the new search and the default one (different
-/// plans), and the raw count is 0 at their goal states; `eval` is 0 exactly at goal states.
+/// plans), and the raw count without reasonable orderings is 0 at their goal states; `eval` is
+/// 0 exactly at goal states.
 #[test]
 fn landmarks_sound_along_plans_and_zero_exactly_at_goals() {
     for (dp, pp) in sample() {
@@ -228,12 +363,18 @@ fn landmarks_sound_along_plans_and_zero_exactly_at_goals() {
         let norm = pddl::normalize::normalize(&d, &p).unwrap();
         let task = pddl::ground::ground(&norm).unwrap().task;
         let lm = LandmarkCount::new(&task);
+        let simple = LandmarkCount::with_options(&task, Options::SIMPLE);
         let limits = Limits { max_generated: Some(2_000_000), ..Limits::default() };
         for kind in [SearchKind::Lama, SearchKind::LazyGbfs] {
             let params = SearchParams { kind, ..lama_params() };
             let (out, _) = search(&task, &params, &limits);
             let SearchOutcome::Plan(ops, _) = out else { continue };
-            let counts = check_path(&task, &lm, &ops, &what);
+            check_path(&task, &lm, &ops, &what);
+            // The raw count is 0 at the goal with greedy-necessary orderings only: they hold in
+            // every plan, so each landmark is accepted when it first holds. Reasonable ones
+            // may leave a landmark unaccepted at the goal (as in FD's LM-count); `eval`'s goal
+            // test covers that, checked below.
+            let counts = check_path(&task, &simple, &ops, &what);
             assert_eq!(*counts.last().unwrap(), 0, "{what}: count at the goal");
             // eval along the plan: 0 only at the end (the search stops at the first goal).
             let mut s = task.init_state();

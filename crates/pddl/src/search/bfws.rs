@@ -27,7 +27,7 @@ use super::novelty::{Novelty, BEYOND};
 use super::open::Heap;
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchStats, Space};
-use crate::heuristic::landmarks::LandmarkCount;
+use crate::heuristic::landmarks::{LandmarkCount, Options};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
 use crate::limits::Budget;
 use crate::task::{bit, FactId, Task};
@@ -297,7 +297,7 @@ fn width(
     prune: bool,
 ) -> (SearchOutcome, SearchStats) {
     let mut ff = Heuristic::new(task, HeuristicKind::Ff, CostMode::Unit);
-    let lm = (measure == Measure::Landmarks).then(|| LandmarkCount::new(task));
+    let lm = (measure == Measure::Landmarks).then(|| LandmarkCount::with_options(task, Options::SIMPLE));
     let lw = lm.as_ref().map_or(0, LandmarkCount::words);
     let mut accepted: Vec<u64> = Vec::new();
     let mut acc_next = vec![0u64; lw];
@@ -401,7 +401,7 @@ fn width(
 /// The complete fallback: no pruning, ordered by (novelty in (`hL`, `hFF`), `hL`, `hFF`).
 fn landmarks_ff(task: &Task, succ: &SuccessorGenerator, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let mut ff = Heuristic::new(task, HeuristicKind::Ff, CostMode::Unit);
-    let lm = LandmarkCount::new(task);
+    let lm = LandmarkCount::with_options(task, Options::SIMPLE);
     let lw = lm.words();
     let mut sp = Space::new(task);
     let mut st = SearchStats::default();

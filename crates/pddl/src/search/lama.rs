@@ -14,7 +14,7 @@ use super::lazy::Run;
 use super::open::{Heap, BOOST};
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
-use crate::heuristic::landmarks::LandmarkCount;
+use crate::heuristic::landmarks::{LandmarkCount, Options};
 use crate::heuristic::{CostMode, Heuristic, HeuristicKind, INF};
 use crate::task::{OpId, Task};
 
@@ -43,19 +43,23 @@ impl Open {
     }
 }
 
+/// `--search lama`: RHW-style landmarks ([`Options::RHW`]: disjunctive landmarks, reasonable
+/// orderings).
 pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
-    run_with(task, &SuccessorGenerator::new(task), p, limits)
+    run_with(task, &SuccessorGenerator::new(task), p, limits, Options::RHW)
 }
 
-/// [`run`] with the successors of `succ`.
+/// [`run`] with the successors of `succ` and the landmarks of `opts` (the default portfolio's
+/// last stage keeps [`Options::SIMPLE`] until the RHW ones are measured there).
 pub fn run_with(
     task: &Task,
     succ: &SuccessorGenerator,
     p: &SearchParams,
     limits: &Limits,
+    opts: Options,
 ) -> (SearchOutcome, SearchStats) {
     let mut ff = Heuristic::new(task, HeuristicKind::Ff, CostMode::Unit);
-    let lm = LandmarkCount::new(task);
+    let lm = LandmarkCount::with_options(task, opts);
     let lw = lm.words();
     let use_pref = p.preferred;
     let mut sp = Space::new(task);

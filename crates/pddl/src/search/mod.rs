@@ -197,7 +197,13 @@ fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutc
     if let Some(out) = out {
         return (out, st);
     }
-    let (out, s3) = lama::run_with(task, &succ, params, &rest_after(limits, st.generated));
+    let (out, s3) = lama::run_with(
+        task,
+        &succ,
+        params,
+        &rest_after(limits, st.generated),
+        crate::heuristic::landmarks::Options::SIMPLE,
+    );
     (out, add_stats(st, s3))
 }
 
