@@ -342,8 +342,9 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// out give 76; numbered steps ("1. ... 2. ...", "1) ... 2) ...") read as sentences give 78; an
 /// action's instrument ("slice it with the knife") dropped gives 79; "take the stack apart and
 /// rebuild it as two towers" before the towers' lists gives 80; a stack's size after it ("two
-/// towers of three") gives 81; the closing remarks "that's all" and "instead" give 83.
-const BLIND4_RIGHT_PIN: usize = 83;
+/// towers of three") gives 81; the closing remarks "that's all" and "instead" give 83; "things"
+/// for all the objects ("rearrange things so ...") gives 84.
+const BLIND4_RIGHT_PIN: usize = 84;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];

@@ -292,7 +292,8 @@ pub(super) const NEGATION: &[&str] = &[
     "never", "no", "not", "nothing", "without", "cant", "cannot", "mustnt", "shouldnt", "dont", "doesnt", "isnt",
     "wont", "nowhere",
 ];
-pub(super) const COLLECTIVE: &[&str] = &["tower", "towers", "stack", "stacks", "pile", "piles", "everything"];
+/// "rearrange things so that ...": all of the objects, as "everything".
+pub(super) const COLLECTIVE: &[&str] = &["tower", "towers", "stack", "stacks", "pile", "piles", "everything", "things"];
 /// Words that speak of more than one stack ("two stacks", "one ..., the other ...").
 pub(super) const SEVERAL: &[&str] = &["towers", "stacks", "piles", "other", "another"];
 pub(super) const BIG: &[&str] = &["large", "larger", "largest", "big", "bigger", "biggest", "wide", "wider", "widest"];
