@@ -354,6 +354,22 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind4.tsv", BLIND4_RIGHT_PIN, BLIND4_KNOWN_WRONG);
 }
 
+/// The seventh set, written blind by a helper that read only ProDG's files (never the grammar,
+/// its lexicons or the earlier sets), its goals copied by a script from each problem's `:goal`,
+/// and committed (9507f51) before it ran, while the grammar grew on blind4's refusals by a
+/// developer who never read it; scored once against the grammar frozen at bc746d5 (raw
+/// `bench/results/grammar_rewordings_blind5_bc746d5.txt`): 89 right, 0 wrong, 31 refused
+/// (cooking 29/0/11, blocksworld 29/0/11, hanoi 31/0/9). The pins hold that measurement.
+const BLIND5_RIGHT_PIN: usize = 89;
+
+/// Its wrong goals at that measurement: none.
+const BLIND5_KNOWN_WRONG: &[&str] = &[];
+
+#[test]
+fn the_fifth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind5.tsv", BLIND5_RIGHT_PIN, BLIND5_KNOWN_WRONG);
+}
+
 /// A probe for development, never run by default: `REWORD_PROBE=FILE cargo test -p vilain-core
 /// --test rewordings probe -- --ignored --nocapture` reads FILE's lines `domain<TAB>problem<TAB>
 /// instruction` and prints each reading (its atoms and constructions) or its refusal.
