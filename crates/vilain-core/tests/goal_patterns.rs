@@ -1020,3 +1020,19 @@ fn a_stack_moved_whole_keeps_its_order() {
     let ts = things(&d, "blocksworld", 5);
     assert!(read(&d, &ts, "Move the stack onto the green block.").is_err());
 }
+
+/// A pronoun after a list that holds an object the action cannot take is not narrowed to the
+/// objects it can: "slicing it" after "the carrot ... with the knife" read `(is-sliced knife)`
+/// (found by hand, 2026-12-21; a knife is a tool, and `is-sliced` takes a vegetable).
+#[test]
+fn a_pronoun_over_an_object_the_action_cannot_take_is_refused_at_the_pronoun() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 3);
+    let e = read(&d, &ts, "Put the carrot in the bowl with the knife after slicing it.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
+    assert_eq!(e.symbol.as_deref(), Some("it"), "{e}");
+    assert!(e.message.contains("knife"), "{e}");
+    // Named alone, the same pronoun reads as before.
+    let g = read(&d, &ts, "Put the carrot in the bowl after slicing it.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 3), "{g:?}");
+}

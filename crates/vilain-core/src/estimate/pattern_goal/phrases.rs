@@ -352,6 +352,18 @@ impl Resolver<'_> {
             if self.last.is_empty() {
                 return Err(e(GoalErrorKind::Incomplete, format!("`{}` refers to nothing before it", np.text)));
             }
+            // "put the carrot in the bowl with the knife after slicing it": what was just named
+            // holds an object the action cannot take (a knife is never sliced), so which of them
+            // the pronoun means is not guessed.
+            if let Some(&i) = self.last.iter().find(|&&i| !self.things[i].is(class)) {
+                return Err(e(
+                    GoalErrorKind::Ambiguous,
+                    format!(
+                        "`{}` may mean `{}`, which is no {class}: name what it means",
+                        np.text, self.things[i].name
+                    ),
+                ));
+            }
             return Ok(vec![self.last.clone()]);
         }
         if let Some(k) = np.count.filter(|_| np.nouns.is_empty() && !np.collective) {
