@@ -643,17 +643,11 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             continue;
         }
         let purpose_first = sentence.first().is_some_and(|t| PURPOSE.contains(&t.text.as_str()));
-        reader.checking = reversed_at == Some(si.wrapping_sub(1)) && purpose_first;
-        if !reader.checking {
-            if let Some(a) = reader.check_failed.take() {
-                return Err(err(
-                    GoalErrorKind::Contradiction,
-                    None,
-                    None,
-                    format!("the purpose after reversing the stack does not hold of the reversed stack ({a})"),
-                ));
-            }
+        let checking = reversed_at == Some(si.wrapping_sub(1)) && purpose_first;
+        if !checking {
+            reader.end_check()?;
         }
+        reader.checking = checking;
         // A header before ':' ("Create two stacks of blocks:") only contributes an order.
         let (header, body) = match sentence.iter().position(|t| t.kind == Kind::Punct(':')) {
             Some(c) => (&sentence[..c], &sentence[c + 1..]),
@@ -1063,15 +1057,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         }
     }
     lists.check()?;
-    reader.checking = false;
-    if let Some(a) = reader.check_failed.take() {
-        return Err(err(
-            GoalErrorKind::Contradiction,
-            None,
-            None,
-            format!("the purpose after reversing the stack does not hold of the reversed stack ({a})"),
-        ));
-    }
+    reader.end_check()?;
     if let Some((count, col, clear)) = tops {
         reader.tops_clear(count, col, clear)?;
     }

@@ -50,6 +50,21 @@ pub(super) fn fill(template: &str, x: &str, y: Option<&str>) -> String {
 }
 
 impl Reader<'_> {
+    /// Ends a purpose checked against the reversed stack: what it would have added must all
+    /// have been among the reversed stack's atoms.
+    pub(super) fn end_check(&mut self) -> Result<(), GoalError> {
+        self.checking = false;
+        match self.check_failed.take() {
+            Some(a) => Err(err(
+                GoalErrorKind::Contradiction,
+                None,
+                None,
+                format!("the purpose after reversing the stack does not hold of the reversed stack ({a})"),
+            )),
+            None => Ok(()),
+        }
+    }
+
     pub(super) fn push(&mut self, atom: String) {
         if self.checking {
             if !self.reversed.as_ref().is_some_and(|(r, _)| r.contains(&atom)) {
