@@ -359,8 +359,11 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// and committed (9507f51) before it ran, while the grammar grew on blind4's refusals by a
 /// developer who never read it; scored once against the grammar frozen at bc746d5 (raw
 /// `bench/results/grammar_rewordings_blind5_bc746d5.txt`): 89 right, 0 wrong, 31 refused
-/// (cooking 29/0/11, blocksworld 29/0/11, hanoi 31/0/9). The pins hold that measurement.
-const BLIND5_RIGHT_PIN: usize = 89;
+/// (cooking 29/0/11, blocksworld 29/0/11, hanoi 31/0/9). The pins held that measurement; its
+/// refusals were read after it, so it is no longer blind. "over" as a particle before where
+/// from or to ("move the slices over to the bowl") and the closing "that's it" give 92: a
+/// regression pin after growth on seen data.
+const BLIND5_RIGHT_PIN: usize = 92;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -143,8 +143,9 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["making", "sure"], Kind::Constraint),
         (&["make", "sure"], Kind::Constraint),
         (&["as", "well"], Kind::Filler),
-        // "..., that's all I need": the request closed, nothing more asked.
+        // "..., that's all I need", "That's it.": the request closed, nothing more asked.
         (&["that", "is", "all"], Kind::Filler),
+        (&["that", "is", "it"], Kind::Filler),
         // Politeness: "..., thank you", "if you can", "of course".
         (&["thank", "you"], Kind::Filler),
         (&["of", "course"], Kind::Filler),
@@ -192,6 +193,16 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         if at(p) {
             return Some((p.len(), k.clone()));
         }
+    }
+    // "move the slices over to the bowl", "carry the stack over from the first peg": "over" as a
+    // particle before the words that say where from or to, which say it all (unless the domain
+    // has the two words as one relation, as hanoi's "over to").
+    let phrase = |p: &[&str]| v.phrases.iter().any(|(k, _)| k.len() == p.len() && k.iter().zip(p).all(|(a, b)| a == b));
+    if w.first() == Some(&"over")
+        && w.get(1).is_some_and(|x| matches!(*x, "to" | "into" | "onto" | "from"))
+        && !phrase(&w[..2])
+    {
+        return Some((1, Kind::Filler));
     }
     if w.first() == Some(&"off") && w.get(1).is_some_and(|x| v.starts_np(x)) {
         return Some((1, Kind::From));
