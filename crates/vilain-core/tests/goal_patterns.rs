@@ -1036,3 +1036,28 @@ fn a_pronoun_over_an_object_the_action_cannot_take_is_refused_at_the_pronoun() {
     let g = read(&d, &ts, "Put the carrot in the bowl after slicing it.").unwrap();
     assert_eq!(atoms(&g), truth_goal("cooking", 3), "{g:?}");
 }
+
+/// "and don't ever put ...", "do not put ...", "nothing big on anything small": a rule whose verb
+/// follows a negation, checked as ever (a rule turned around is refused); a negated goal outside
+/// a rule is not read.
+#[test]
+fn a_rule_after_a_negated_verb() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 3);
+    for text in [
+        "Move both disks to peg three and don't ever place a large disk on a small one.",
+        "Move both disks to peg three and do not put a wide disk on a narrow one.",
+        "Move both disks to peg three, nothing big on anything smaller.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 3), "{text}: {g:?}");
+    }
+    for text in [
+        "Move both disks to peg three and don't ever place a small disk on a large one.",
+        "Move both disks to peg three, nothing small on anything larger.",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Contradiction, "{text}: {e}");
+    }
+    assert!(read(&d, &ts, "Don't move the disks to the last peg.").is_err());
+}

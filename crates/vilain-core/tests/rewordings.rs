@@ -362,8 +362,9 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// (cooking 29/0/11, blocksworld 29/0/11, hanoi 31/0/9). The pins held that measurement; its
 /// refusals were read after it, so it is no longer blind. "over" as a particle before where
 /// from or to ("move the slices over to the bowl") and the closing "that's it" give 92: a
-/// regression pin after growth on seen data.
-const BLIND5_RIGHT_PIN: usize = 92;
+/// regression pin after growth on seen data; a rule whose verb follows a negation ("and don't
+/// ever put a wide disk on a narrow one") and "anything" in a rule give 94.
+const BLIND5_RIGHT_PIN: usize = 94;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -167,10 +167,12 @@ fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok],
                 "always" | "but" | "in" | "of" | "order" | "by" | "according" | "to" | "with"
             )
             || matches!(toks[at - 1].kind, Kind::Filler | Kind::Collective)
-            // "you may only place ...": a verb after a modal is the rule's.
+            // "you may only place ...", "and don't ever put ...": a verb after a modal or a
+            // negation is the rule's.
             || (toks[at - 1].kind == Kind::Place
                 && at >= 2
-                && matches!(toks[at - 2].text.as_str(), "may" | "can" | "must" | "should" | "only" | "cannot" | "cant"))
+                && (matches!(toks[at - 2].text.as_str(), "may" | "can" | "must" | "should" | "only" | "ever")
+                    || words::NEGATION.contains(&toks[at - 2].text.as_str())))
             || (toks[at - 1].kind == Kind::Unknown && words::RULE_WORDS.contains(&toks[at - 1].text.as_str())))
     {
         at -= 1;

@@ -279,6 +279,10 @@ pub(super) const RULE_WORDS: &[&str] = &[
     "itself",
     "empty",
     "bare",
+    // "do not put a wide disk on a narrow one", "nothing big on anything small".
+    "do",
+    "does",
+    "anything",
     // "without breaking the size rule": the rule kept, said by its breach denied.
     "breaking",
     "break",
