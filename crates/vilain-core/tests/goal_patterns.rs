@@ -1061,3 +1061,28 @@ fn a_rule_after_a_negated_verb() {
     }
     assert!(read(&d, &ts, "Don't move the disks to the last peg.").is_err());
 }
+
+/// A tower told by its ends with links between ("orange at the bottom, pink on it, blue on pink,
+/// and purple on top"): a link to "it" or to the member named just before adds no member; a link
+/// to any other member is not read.
+#[test]
+fn a_towers_ends_beside_links_to_the_member_before() {
+    let h = domain("hanoi");
+    let ts = things(&h, "hanoi", 2);
+    let g = read(
+        &h,
+        &ts,
+        "Stack the disks on the third peg with orange at the bottom, pink on it, blue on pink and purple on top.",
+    )
+    .unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 2), "{g:?}");
+    let text =
+        "Stack the disks on the third peg with orange at the bottom, pink on it, blue on orange and purple on top.";
+    assert!(read(&h, &ts, text).is_err(), "{text}");
+    let b = domain("blocksworld");
+    let ts = things(&b, "blocksworld", 1);
+    let g = read(&b, &ts, "Green at the bottom, yellow on green, red on yellow, and pink on top.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+    let text = "Green at the bottom, yellow on green, red on green, and pink on top.";
+    assert!(read(&b, &ts, text).is_err(), "{text}");
+}

@@ -321,8 +321,9 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// order of the disks", "in the same order they're in now") gives 97; a pronoun's "'s" read as
 /// "is" ("once it's sliced") gives 98; a greeting and its addressee ("Hey robot, ...") gives 99;
 /// "the full stack" read as "the stack" gives 100; an order kept said between commas inside its
-/// clause ("Move the tower, keeping its order, onto ...") gives 101.
-const BLIND3_RIGHT_PIN: usize = 101;
+/// clause ("Move the tower, keeping its order, onto ...") gives 101; a tower's ends beside links
+/// to the member named just before ("pink at the bottom, purple on pink, ...") gives 102.
+const BLIND3_RIGHT_PIN: usize = 102;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];
@@ -343,8 +344,10 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// action's instrument ("slice it with the knife") dropped gives 79; "take the stack apart and
 /// rebuild it as two towers" before the towers' lists gives 80; a stack's size after it ("two
 /// towers of three") gives 81; the closing remarks "that's all" and "instead" give 83; "things"
-/// for all the objects ("rearrange things so ...") gives 84.
-const BLIND4_RIGHT_PIN: usize = 84;
+/// for all the objects ("rearrange things so ...") gives 84; a tower's ends beside links to the
+/// member named just before ("green at the bottom with orange on it, blue on the orange") gives
+/// 86.
+const BLIND4_RIGHT_PIN: usize = 86;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];
@@ -363,8 +366,10 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// refusals were read after it, so it is no longer blind. "over" as a particle before where
 /// from or to ("move the slices over to the bowl") and the closing "that's it" give 92: a
 /// regression pin after growth on seen data; a rule whose verb follows a negation ("and don't
-/// ever put a wide disk on a narrow one") and "anything" in a rule give 94.
-const BLIND5_RIGHT_PIN: usize = 94;
+/// ever put a wide disk on a narrow one") and "anything" in a rule give 94; a tower's ends beside
+/// links to the member named just before ("orange at the bottom, pink on it, blue on pink") and
+/// hanoi's "above" give 96.
+const BLIND5_RIGHT_PIN: usize = 96;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -6,21 +6,39 @@ use super::words::{End, Order};
 use super::{GoalError, GoalErrorKind};
 
 impl Reader<'_> {
+    /// "blue on pink" after "pink on it": a phrase that says again the member named just before,
+    /// by the same words (less the kind's: "pink" of "the pink disk") and the same size.
+    fn names_again(&self, np: &Np, before: &Np) -> bool {
+        let kind =
+            |w: &String| self.g.relations.iter().any(|r| r.x.split('|').chain(r.y.split('|')).any(|c| c.trim() == w));
+        let own = |n: &Np| n.nouns.iter().filter(|w| !kind(w)).cloned().collect::<Vec<String>>();
+        let plain = |n: &Np| !n.pronoun && !n.is_group() && n.ordinal.is_none() && n.number.is_none();
+        plain(np) && plain(before) && np.size == before.size && !own(np).is_empty() && own(np) == own(before)
+    }
+
     /// "green at the bottom, then yellow, then red, with pink on top", "purple on top, then
     /// blue, and orange at the bottom": a list whose ends say which way it runs.
     pub(super) fn tower(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
         self.ops.push((self.sentence, super::reader::Op::Other));
-        // "green at the bottom, yellow on it, then red": "on it" says the list runs upwards
-        // ("under it", downwards) and adds no member.
+        // "green at the bottom, yellow on it, then red", "orange at the bottom, pink on it, blue
+        // on pink": "on it", or "on" the member named just before, says the list runs upwards
+        // ("under it", downwards) and adds no member. The relations that link members: the
+        // chain's, or where none chains, the size-stacked one's told forwards.
+        let links = |r: &&super::RelationWords| {
+            r.chain || (!self.g.relations.iter().any(|r| r.chain) && r.stack.is_some() && !r.reverse)
+        };
         let mut said_order: Vec<(Order, usize)> = Vec::new();
         let mut kept: Vec<El> = Vec::new();
         let mut k = 0;
         while k < els.len() {
             if let (El::Rel(rs, _, col), Some(El::Np(it))) = (&els[k], els.get(k + 1)) {
                 let lone_it = it.pronoun && it.nouns.is_empty() && !it.both && it.text == "it";
-                let base = self.g.relations.iter().find(|r| r.chain).map(|r| r.emit.replace(' ', ""));
-                let chained: Vec<_> = rs.iter().map(|&i| &self.g.relations[i]).filter(|r| r.chain).collect();
-                if let (true, Some(base), [r]) = (lone_it, base, chained.as_slice()) {
+                let named_before =
+                    kept.iter().rev().filter_map(|e| if let El::Np(n) = e { Some(n) } else { None }).nth(1);
+                let again = named_before.is_some_and(|before| self.names_again(it, before));
+                let base = self.g.relations.iter().find(links).map(|r| r.emit.replace(' ', ""));
+                let chained: Vec<_> = rs.iter().map(|&i| &self.g.relations[i]).filter(links).collect();
+                if let (true, Some(base), [r]) = (lone_it || again, base, chained.as_slice()) {
                     let up = r.emit.replace(' ', "") == base;
                     said_order.push((if up { Order::BottomToTop } else { Order::TopToBottom }, *col));
                     k += 2;
@@ -40,7 +58,12 @@ impl Reader<'_> {
             if let [k] = rels[..] {
                 let reverse = matches!(&els[k], El::Rel(rs, ..) if rs.iter().any(|&i| self.g.relations[i].reverse));
                 let np_at = if reverse { k.checked_sub(1) } else { Some(k + 1) };
-                if let Some(p) = np_at.filter(|&p| matches!(els.get(p), Some(El::Np(_)))) {
+                // "blue on orange" where orange is a member is no place, and stays unread.
+                let member = |p: usize| {
+                    let El::Np(at) = &els[p] else { return true };
+                    els.iter().any(|e| matches!(e, El::Np(n) if !std::ptr::eq(n, at) && self.names_again(at, n)))
+                };
+                if let Some(p) = np_at.filter(|&p| matches!(els.get(p), Some(El::Np(_))) && !member(p)) {
                     let (lo, hi) = if reverse { (p, k) } else { (k, p) };
                     place = Some(els.drain(lo..=hi).collect());
                 }
