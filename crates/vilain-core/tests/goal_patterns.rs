@@ -1086,3 +1086,22 @@ fn a_towers_ends_beside_links_to_the_member_before() {
     let text = "Green at the bottom, yellow on green, red on green, and pink on top.";
     assert!(read(&b, &ts, text).is_err(), "{text}");
 }
+
+/// "a tower starting with green: yellow, red, then pink": the member the heading's order starts
+/// from is the list's first (it was dropped with the heading, and the goal left green out; found
+/// by hand, 2026-12-21).
+#[test]
+fn the_member_a_headings_order_starts_from_begins_the_list() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    for text in [
+        "Build a tower starting with green: yellow, red, then pink.",
+        "Make a stack going up from green: yellow, red, pink.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{text}: {g:?}");
+    }
+    let ts = things(&d, "blocksworld", 2);
+    let g = read(&d, &ts, "One tower, working down from red: blue, purple, pink.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+}

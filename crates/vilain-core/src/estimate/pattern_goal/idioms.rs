@@ -54,6 +54,24 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
     if w.len() >= 3 && super::words::number(w[0]).is_some_and(|n| n >= 2) && kind(w[1]) && COLLECTIVE.contains(&w[2]) {
         return Some((2, Kind::Filler));
     }
+    // "starting from green", "going up from red", "working down from purple": the list runs
+    // from that member (`order_from.rs` moves a member named so in a heading into its list).
+    let member = |n: usize| {
+        w.get(n).is_some_and(|x| v.is_colour(x))
+            || (w.get(n) == Some(&"the") && w.get(n + 1).is_some_and(|x| v.is_colour(x)))
+    };
+    if w.first().is_some_and(|x| matches!(*x, "starting" | "beginning" | "going" | "working" | "building" | "counting"))
+    {
+        let (n, o) = match w.get(1) {
+            Some(&"up") => (2, Up),
+            Some(&"down") => (2, Down),
+            _ if matches!(w[0], "starting" | "beginning") => (1, Up),
+            _ => (0, Up),
+        };
+        if n > 0 && w.get(n) == Some(&"from") && member(n + 1) {
+            return Some((n + 1, Kind::Order(o)));
+        }
+    }
     // "pink, green, yellow from the bottom": the list's order, when no place follows.
     for (p, o) in [(&["from", "the", "bottom"][..], Up), (&["from", "the", "top"], Down)] {
         if at(p) && not_of(p.len()) {

@@ -35,6 +35,7 @@ mod headings;
 mod idioms;
 mod lists;
 mod locative;
+mod order_from;
 mod pegs;
 mod phrases;
 mod reader;
@@ -568,7 +569,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     };
     let vocab = Vocab::new(g, things);
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, vocab.tokens(instruction)));
-    toks = asides::move_asides(toks);
+    toks = order_from::move_first_members(asides::move_asides(toks));
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
