@@ -369,8 +369,9 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// ever put a wide disk on a narrow one") and "anything" in a rule give 94; a tower's ends beside
 /// links to the member named just before ("orange at the bottom, pink on it, blue on pink") and
 /// hanoi's "above" give 96; the member a heading's order starts from begins the list ("a tower
-/// going up from red: purple, blue, ...") gives 98.
-const BLIND5_RIGHT_PIN: usize = 98;
+/// going up from red: purple, blue, ...") gives 98; an order kept said as "exactly as it is on
+/// peg one" gives 99.
+const BLIND5_RIGHT_PIN: usize = 99;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -117,7 +117,7 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         return Some((n, Kind::Constraint));
     }
     // "so that it looks the same as it does now": the order kept, said by how it looks.
-    if let Some(n) = looks_as_now(&w) {
+    if let Some(n) = looks_as_now(&w).or_else(|| as_it_is(v, &w)) {
         return Some((n, Kind::Constraint));
     }
     // "orange below, green above": an end of the tower after its object, at a clause's end.
@@ -305,6 +305,34 @@ fn looks_as_now(w: &[&str]) -> Option<usize> {
     }
     i += 2;
     w.get(i).is_some_and(|x| matches!(*x, "now" | "currently" | "today")).then_some(i + 1)
+}
+
+/// "rebuild it exactly as it is on peg one", "just as they stand now": the order kept, said by
+/// how it is now or on the peg where it is (not checked: the order kept is the scene's, wherever
+/// it stands); the words' count.
+fn as_it_is(v: &Vocab, w: &[&str]) -> Option<usize> {
+    let lead = w.len() >= 4
+        && matches!(w[0], "exactly" | "just")
+        && w[1] == "as"
+        && matches!(w[2], "it" | "they")
+        && matches!(w[3], "is" | "are" | "stands" | "stand" | "sits" | "sit");
+    if !lead {
+        return None;
+    }
+    let kind = |x: &str| v.kinds.contains(x) || v.kinds.contains(&v.canonical(x));
+    let rest = &w[4..];
+    let n = match rest {
+        ["now" | "currently" | "today", ..] => 1,
+        ["right", "now", ..] => 2,
+        ["on" | "at", "the", o, k, ..] if super::words::ordinal(o).is_some() && kind(k) => 4,
+        ["on" | "at", k, x, ..]
+            if kind(k) && (super::words::number(x).is_some() || super::words::letter(x).is_some()) =>
+        {
+            3
+        }
+        _ => 0,
+    };
+    Some(4 + n)
 }
 
 /// Words that name an order kept: "in the same order (as now)", "keeping its order", "in their

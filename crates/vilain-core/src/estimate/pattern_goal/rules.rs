@@ -69,7 +69,9 @@ impl Reader<'_> {
             let same = part.iter().find(|t| {
                 t.kind == Kind::Constraint
                     && (["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
-                        || t.text.starts_with("look"))
+                        || t.text.starts_with("look")
+                        || t.text.starts_with("exactly as")
+                        || t.text.starts_with("just as"))
             });
             if let Some(t) = same.filter(|_| !said(NEGATION)) {
                 self.same_order.get_or_insert(t.col);
