@@ -1105,3 +1105,16 @@ fn the_member_a_headings_order_starts_from_begins_the_list() {
     let g = read(&d, &ts, "One tower, working down from red: blue, purple, pink.").unwrap();
     assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
 }
+
+/// Hanoi's "below", "beneath", "under": the disk after it goes on the one before; turned
+/// against the sizes, refused.
+#[test]
+fn a_disk_below_another() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 4);
+    let g =
+        read(&d, &ts, "Move both disks onto the rightmost peg, with the orange one beneath the green one.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 4), "{g:?}");
+    let text = "Move both disks onto the rightmost peg, with the green one beneath the orange one.";
+    assert!(read(&d, &ts, text).is_err(), "{text}");
+}

@@ -236,8 +236,9 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// objects that says where they are now, at ab62ab8; size rules in other words, at 02d399b; a
 /// quantifier after a list, "each cut", "all sliced", at 63d04b1; "looks the same as it does
 /// now", "is the base", "for its part", at 0532119; a place said first, at 283e03d) gives 99: a
-/// regression pin after growth on seen data.
-const FRESH_RIGHT_PIN: usize = 99;
+/// regression pin after growth on seen data; hanoi's "beneath" ("the larger orange disk beneath
+/// the green disk") gives 100.
+const FRESH_RIGHT_PIN: usize = 100;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -322,8 +323,9 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// "is" ("once it's sliced") gives 98; a greeting and its addressee ("Hey robot, ...") gives 99;
 /// "the full stack" read as "the stack" gives 100; an order kept said between commas inside its
 /// clause ("Move the tower, keeping its order, onto ...") gives 101; a tower's ends beside links
-/// to the member named just before ("pink at the bottom, purple on pink, ...") gives 102.
-const BLIND3_RIGHT_PIN: usize = 102;
+/// to the member named just before ("pink at the bottom, purple on pink, ...") gives 102; hanoi's
+/// "below" ("the bigger orange one below the green one") gives 103.
+const BLIND3_RIGHT_PIN: usize = 103;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];
