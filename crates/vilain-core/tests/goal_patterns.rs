@@ -1118,3 +1118,15 @@ fn a_disk_below_another() {
     let text = "Move both disks onto the rightmost peg, with the green one beneath the orange one.";
     assert!(read(&d, &ts, text).is_err(), "{text}");
 }
+
+/// "the peg" where there are several: the peg named last ("Move the tower to peg 3: orange on
+/// the peg, ..."); with none named before, it is not guessed.
+#[test]
+fn the_kind_alone_is_the_one_of_that_kind_named_last() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "Stack the disks on peg three: pink on the peg, blue on pink, green on blue.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let e = read(&d, &ts, "Pink on the peg, blue on pink, green on blue.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
+}

@@ -237,8 +237,9 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// quantifier after a list, "each cut", "all sliced", at 63d04b1; "looks the same as it does
 /// now", "is the base", "for its part", at 0532119; a place said first, at 283e03d) gives 99: a
 /// regression pin after growth on seen data; hanoi's "beneath" ("the larger orange disk beneath
-/// the green disk") gives 100.
-const FRESH_RIGHT_PIN: usize = 100;
+/// the green disk") gives 100; "the peg" for the peg named last ("Rebuild the tower on the third
+/// peg: orange on the peg, ...") gives 101.
+const FRESH_RIGHT_PIN: usize = 101;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -348,8 +349,9 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// towers of three") gives 81; the closing remarks "that's all" and "instead" give 83; "things"
 /// for all the objects ("rearrange things so ...") gives 84; a tower's ends beside links to the
 /// member named just before ("green at the bottom with orange on it, blue on the orange") gives
-/// 86.
-const BLIND4_RIGHT_PIN: usize = 86;
+/// 86; "the peg" for the peg named last ("Move the tower to peg 3: orange on the peg, ...") gives
+/// 87.
+const BLIND4_RIGHT_PIN: usize = 87;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];

@@ -580,6 +580,18 @@ impl Resolver<'_> {
             return Err(e(GoalErrorKind::Ambiguous, format!("`{}` names {} objects, not two", np.text, c.len())));
         }
         if c.len() > 1 && !(np.plural || np.all || np.collective || np.count.is_some()) {
+            // "Move the tower to peg 3: orange on the peg, ...": "the" and the kind's name alone
+            // is the one of that kind named last; with none named, it is not guessed.
+            let the_kind = np.text.split_whitespace().next() == Some("the")
+                && np.ordinal.is_none()
+                && np.number.is_none()
+                && np.size.is_none()
+                && np.adjectives.is_empty()
+                && !np.nouns.is_empty()
+                && np.nouns.iter().all(|w| c.iter().all(|&i| self.things[i].is(w)));
+            if let Some(&i) = self.mentioned.iter().rev().find(|i| c.contains(i)).filter(|_| the_kind) {
+                return Ok(vec![vec![i]]);
+            }
             let names: Vec<&str> = c.iter().map(|&i| self.things[i].name.as_str()).collect();
             return Err(e(GoalErrorKind::Ambiguous, format!("`{}` could be any of {}", np.text, names.join(", "))));
         }
