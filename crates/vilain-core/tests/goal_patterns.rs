@@ -1130,3 +1130,15 @@ fn the_kind_alone_is_the_one_of_that_kind_named_last() {
     let e = read(&d, &ts, "Pink on the peg, blue on pink, green on blue.").unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{e}");
 }
+
+/// "the empty peg on the right": its side says which; "the empty peg" alone says it by a state
+/// the grammar does not read, and is refused at "empty".
+#[test]
+fn an_empty_peg_told_by_its_side() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "Move the three disks onto the empty peg furthest to the right.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let e = read(&d, &ts, "Move the three disks onto the empty peg.").unwrap_err();
+    assert_eq!(e.symbol.as_deref(), Some("empty"), "{e}");
+}

@@ -271,8 +271,9 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
 /// frozen at 2ff6a4d: 67 right, 2 wrong, 51 refused (cooking 27/1/12, blocksworld 21/1/18,
 /// hanoi 19/0/21). The grammar grown after it, on sets seen since, gives 106 (pegs counted from
 /// where the disks stand, "two pegs to the right", at ab62ab8): a regression pin after growth on
-/// seen data; a stack reversed, at 578fd02, gives 107; a stack moved whole, at f3f6e66, gives 108.
-const BLIND_RIGHT_PIN: usize = 108;
+/// seen data; a stack reversed, at 578fd02, gives 107; a stack moved whole, at f3f6e66, gives 108;
+/// "the empty peg on the right" (its side says which) gives 109.
+const BLIND_RIGHT_PIN: usize = 109;
 
 /// Its wrong goals: none now. The two of that measurement are fixed as structures: "in it" after a
 /// place named first says that place again ("the bowl should end up with A and B in it", "a bowl
@@ -350,8 +351,8 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// for all the objects ("rearrange things so ...") gives 84; a tower's ends beside links to the
 /// member named just before ("green at the bottom with orange on it, blue on the orange") gives
 /// 86; "the peg" for the peg named last ("Move the tower to peg 3: orange on the peg, ...") gives
-/// 87.
-const BLIND4_RIGHT_PIN: usize = 87;
+/// 87; "the empty peg on the right" (its side says which) gives 88.
+const BLIND4_RIGHT_PIN: usize = 88;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];

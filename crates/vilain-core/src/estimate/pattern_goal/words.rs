@@ -772,6 +772,14 @@ impl<'a> Vocab<'a> {
             {
                 // "the serving bowl", "the salad bowl": a kind of bowl, not a verb.
                 Kind::Filler
+            } else if w == "empty"
+                && here(1).is_some_and(|n| self.kinds.contains(&self.canonical(n)))
+                && matches!(here(2), Some("on" | "at" | "to" | "furthest" | "farthest"))
+                && (3..6).map_while(here).any(|n| matches!(n, "right" | "left" | "right-hand" | "left-hand"))
+            {
+                // "the empty peg on the right": which peg its side says; how it looks now is no
+                // goal.
+                Kind::Filler
             } else if c == "to"
                 && here(1).is_some_and(|n| {
                     n == "be"
