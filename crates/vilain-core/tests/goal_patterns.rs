@@ -1142,3 +1142,17 @@ fn an_empty_peg_told_by_its_side() {
     let e = read(&d, &ts, "Move the three disks onto the empty peg.").unwrap_err();
     assert_eq!(e.symbol.as_deref(), Some("empty"), "{e}");
 }
+
+/// A place used as a verb, as the knowledge lists it ("bowl it" = "put it in the bowl"); a
+/// synonym of the place ("dish it") is no verb, and the place as the subject of a heading
+/// ("Bowl: ...") is not one either.
+#[test]
+fn a_place_used_as_a_verb() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 3);
+    for text in ["Cut the carrot and bowl it.", "Slice the carrot, then bowl.", "Bowl the carrot after slicing it."] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("cooking", 3), "{text}: {g:?}");
+    }
+    assert!(read(&d, &ts, "Cut the carrot and dish it.").is_err());
+}

@@ -351,8 +351,9 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// for all the objects ("rearrange things so ...") gives 84; a tower's ends beside links to the
 /// member named just before ("green at the bottom with orange on it, blue on the orange") gives
 /// 86; "the peg" for the peg named last ("Move the tower to peg 3: orange on the peg, ...") gives
-/// 87; "the empty peg on the right" (its side says which) gives 88.
-const BLIND4_RIGHT_PIN: usize = 88;
+/// 87; "the empty peg on the right" (its side says which) gives 88; a place used as a verb
+/// ("then bowl them", `[goal.place_verbs]`) gives 90.
+const BLIND4_RIGHT_PIN: usize = 90;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];
@@ -375,8 +376,8 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// links to the member named just before ("orange at the bottom, pink on it, blue on pink") and
 /// hanoi's "above" give 96; the member a heading's order starts from begins the list ("a tower
 /// going up from red: purple, blue, ...") gives 98; an order kept said as "exactly as it is on
-/// peg one" gives 99.
-const BLIND5_RIGHT_PIN: usize = 99;
+/// peg one" gives 99; a place used as a verb ("then bowl it together with ...") gives 100.
+const BLIND5_RIGHT_PIN: usize = 100;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -9,6 +9,9 @@
 //! [goal.looks]                 # object = words for how it looks, e.g. its colour:
 //! tomato = ["red"]             # "the red tomato" is the tomato ("the red one" too)
 //!
+//! [goal.place_verbs]           # a place used as a verb = the relation word it stands for:
+//! bowl = "in"                  # "bowl it" is "put it in the bowl"
+//!
 //! [[goal.action]]              # a verb that changes its objects: "slice the carrot"
 //! words = ["slice", "cut"]     # also read as gerunds ("after slicing it")
 //! adjectives = ["sliced"]      # "put the sliced carrot in the bowl": it must be sliced too
@@ -48,6 +51,10 @@ pub struct GoalGrammar {
     /// detector phrase's words do.
     #[serde(default)]
     pub looks: BTreeMap<String, Vec<String>>,
+    /// A place's name used as a verb → the relation word it stands for: "bowl it" is "put it in
+    /// the bowl". English makes such verbs of some nouns only, so they are listed.
+    #[serde(default)]
+    pub place_verbs: BTreeMap<String, String>,
     #[serde(default, rename = "action")]
     pub actions: Vec<ActionWords>,
     #[serde(default, rename = "relation")]

@@ -38,6 +38,7 @@ mod locative;
 mod order_from;
 mod pegs;
 mod phrases;
+mod place_verbs;
 mod reader;
 mod reverse;
 mod rules;
@@ -568,7 +569,8 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, vocab.tokens(instruction)));
+    let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
+    let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = order_from::move_first_members(asides::move_asides(toks));
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
