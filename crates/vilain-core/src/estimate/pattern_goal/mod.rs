@@ -670,15 +670,17 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         for t in header.iter().filter(|t| t.kind == Kind::Unknown) {
             reader.r.warnings.push(format!("word `{}` at column {} in a heading is ignored", t.text, t.col));
         }
-        // "Tomato: sliced, in the bowl", "carrot: slice it": a heading that only names objects
-        // is what the body speaks of.
+        // "Tomato: sliced, in the bowl", "carrot: slice it", "First the cucumber: ...": a
+        // heading that only names objects (after a word of which step it is) is what the body
+        // speaks of.
+        let step = header.iter().take_while(|t| t.kind == Kind::Then).count();
         let topic = !header.is_empty()
             && header.iter().any(|t| matches!(t.kind, Kind::Noun { .. }))
-            && header.iter().all(|t| {
+            && header[step..].iter().all(|t| {
                 matches!(t.kind, Kind::Noun { .. } | Kind::Det { .. } | Kind::Conj | Kind::Punct(',') | Kind::Filler)
             });
         if topic {
-            reader.introduce(&elements(header)?)?;
+            reader.introduce(&elements(&header[step..])?)?;
         }
         // A heading is read for its order only: one that says where things go ("another of red
         // over purple, with both tops uncovered: ...") would be dropped, and is refused.

@@ -941,7 +941,12 @@ impl<'a> Vocab<'a> {
                 // "the final peg", though "the final tower" is a heading.
                 Kind::Ordinal(Ordinal::Last)
             } else if c == "first"
-                && here(1).is_some_and(|n| self.action(n).is_some() || self.is_place(&self.canonical(n)))
+                && here(1).is_some_and(|n| {
+                    self.action(n).is_some()
+                        || self.is_place(&self.canonical(n))
+                        // "First the cucumber: ...": an ordinal never comes before its article.
+                        || matches!(n, "the" | "a" | "an")
+                })
                 && out.last().is_none_or(|t| matches!(t.kind, Kind::Punct(_) | Kind::Conj | Kind::Then))
             {
                 // "First cut up the cucumber, then ...": the first step, before a verb.
