@@ -19,8 +19,14 @@ half's own images, the even half under every condition). Calibration work reads 
 and its copies only (`--halves odd --conditions ...`); the even half is run once, at the end.
 The conditions `noise`, `vignette` and `perspective` (sensor noise, a lens's fall-off of light
 toward the corners, a mild rotation with a keystone) were added after the detector's robustness
-work on the odd half's copies and were never run on either half before its final even-half run:
-held-out conditions.
+work on the odd half's copies and were never run on either half before its final even-half run
+(at 6785f8a): held-out conditions. Since then `noise` is a calibration condition (the detector's
+denoising was chosen on the odd half's noise copies), and `shadow` (a soft-edged shadow over the
+upper left of the scene, as a robot arm casts) is the held-out one added with that change, never
+run on either half before its final even-half run. Not a JPEG copy: the tests' quality-35 copies
+of every blocksworld and hanoi image, both halves, have been read since issue 11. (`vignette`
+and `perspective` were never run on the odd half either, but their even-half scores were seen at
+6785f8a's run.)
 A changed copy moves its boxes with the image (`perspective`: the box of the moved corners).
 
 VILAIN_PYTHON must be a Python with the vilain package and OpenCV (default: this one).
@@ -68,6 +74,14 @@ def change_boxes(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
         rng = np.random.default_rng(20)
         noisy = bgr.astype(np.float32) + rng.normal(0.0, 8.0, bgr.shape).astype(np.float32)
         return np.clip(noisy, 0, 255).astype(np.uint8), _scale(1.0)
+    if kind == "shadow":
+        # An arm's shadow: a soft-edged band across the upper left of the scene at 55% of the light
+        # (a local change of light, where every other copy changes the whole image alike).
+        h, w = bgr.shape[:2]
+        yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+        inside = np.clip((0.9 - (xx / w + yy / h)) / 0.12, 0.0, 1.0)  # 1 inside, a 12% ramp
+        gain = (1.0 - 0.45 * inside)[:, :, None]
+        return np.clip(bgr.astype(np.float32) * gain, 0, 255).astype(np.uint8), _scale(1.0)
     if kind == "vignette":  # a wide lens's fall-off: the corners at 55% of the centre's light
         h, w = bgr.shape[:2]
         yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
@@ -129,8 +143,8 @@ def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
     raise ValueError(kind)
 
 
-CONDITIONS = ("dataset", "blur", "darker", "brighter", "gamma", "warm", "cool", "384", "1024", "tinted-background")
-HELD_OUT = ("noise", "vignette", "perspective")  # see the docstring: never run before the final run
+CONDITIONS = tuple("dataset blur darker brighter gamma warm cool 384 1024 tinted-background noise".split())
+HELD_OUT = ("vignette", "perspective", "shadow")  # see the docstring: not calibrated on; shadow never run before
 
 
 def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, Boxer]:

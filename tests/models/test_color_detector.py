@@ -216,3 +216,32 @@ def test_the_tone_step_undoes_a_steeper_gamma_and_leaves_other_photos() -> None:
     back, _ = cd._tone(steep, np.asarray(cv2.cvtColor(steep, cv2.COLOR_RGB2HSV), dtype=np.uint8), floor)
     assert np.median(np.abs(steep.astype(int) - rgb)) > 20
     assert np.median(np.abs(back.astype(int) - rgb)) <= 3
+
+
+def test_the_noise_step_smooths_a_noisy_photo_and_leaves_a_clean_one() -> None:
+    """`_noise` reads a Gaussian noise's sigma (the same on the three channels: the grey image's
+    own); `_denoise` returns a clean image itself and smooths one over the table's gate."""
+    from vilain.models import color_detector as cd
+
+    flat = np.full((120, 160, 3), 120, np.uint8)
+    noise = np.random.default_rng(5).normal(0.0, 8.0, (120, 160, 1))
+    noisy = np.clip(flat + noise, 0, 255).astype(np.uint8)
+    assert cd._noise(flat) == 0.0 and 7.0 < cd._noise(noisy) < 9.0
+    gate = DETECTOR.table.pixel["noise_sigma"]
+    blur = DETECTOR.table.pixel["denoise_blur"]
+    assert cd._denoise(flat, gate, blur) is flat
+    assert cd._noise(cd._denoise(noisy, gate, blur)) < gate
+    assert cd._noise(np.zeros((2, 9, 3), np.uint8)) == 0.0  # too small for the 3x3 mask
+
+
+def test_a_near_black_pixel_has_no_colour_to_read() -> None:
+    """Pixels a few levels apart between channels (rounding in a near-black cloth) are no object
+    pixels however far the tone step stretches them (`min_captured_chroma`; without it this
+    tinge is a blue block); the same block a few levels brighter is found."""
+    img = np.full((200, 200, 3), 1, np.uint8)
+    img[20:180, 20:180] = (40, 40, 40)  # grey: the image's light, with no colour
+    img[130:170, 130:170] = (20, 20, 160)  # a red block: a colour photo
+    img[60:100, 60:100] = (4, 2, 1)  # BGR: a blue tinge of 3 levels
+    assert DETECTOR.detect(img, ["blue block"], color_order="bgr") == []
+    img[60:100, 60:100] = (60, 25, 15)
+    assert len(DETECTOR.detect(img, ["blue block"], color_order="bgr")) == 1

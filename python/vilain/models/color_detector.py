@@ -2,9 +2,11 @@
 
 The knowledge file's phrases say what to look for ("green disk", "wooden stick"): a colour word
 picks the colour's prototypes and a shape word the shape hint, both read from `color_table.toml`.
-A photo with a steeper tone curve than any calibration photo (its shadows darker: a higher
-gamma) is brought back first (`_tone`). The image is white-balanced on its background (its least
-colourful half) and its brightness normalised. Each pixel then takes the nearest prototype
+A noisy photo is smoothed first (`_denoise`); one with a steeper tone curve than any calibration
+photo (its shadows darker: a higher gamma) is then brought back (`_tone`). A pixel with less
+colour than rounding gives in the photo as given is no object pixel, however far these steps
+stretch it. The image is white-balanced on its background (its least colourful half) and its
+brightness normalised. Each pixel then takes the nearest prototype
 among the colours that the phrases name (so "pink" only has to be told apart from the colours
 actually in play); a colour on the scene that no phrase names is taken for the nearest named
 one, so a knowledge file names every colour its scenes show. Connected regions become boxes,
@@ -219,19 +221,22 @@ class ColorDetector:
         colors = sorted({c for _, c, _, _ in parsed if c is not None})
         if not colors:
             return []
+        px = self.table.pixel
+        raw = _denoise(raw, px.get("noise_sigma", math.inf), px.get("denoise_blur", 1.0))
         hsv = np.asarray(cv2.cvtColor(raw, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-        if int(_chroma(hsv).max()) <= GRAY_CHROMA:
+        captured = _chroma(hsv)
+        if int(captured.max()) <= GRAY_CHROMA:
             raise GrayscaleImageError(
                 f"a grayscale image ({raw.shape[1]}x{raw.shape[0]}: red, green and blue are equal at every pixel): "
                 "ColorDetector finds objects by their colour and cannot on it; give it a colour image, "
                 "or use a detector that reads shapes (grounding-dino, owlv2)"
             )
-        raw, hsv = _tone(raw, hsv, self.table.pixel.get("tone_floor", -math.inf))
-        rgb = _white_balance(raw, hsv, self.table.pixel.get("tint_offset", math.inf))
+        raw, hsv = _tone(raw, hsv, px.get("tone_floor", -math.inf))
+        rgb = _white_balance(raw, hsv, px.get("tint_offset", math.inf))
         h, w = rgb.shape[:2]
         balanced = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-        labels = self._classify(balanced, tuple(colors))
-        value = _normalised_value(balanced, self.table.pixel["reference_value"])
+        labels = self._classify(balanced, tuple(colors), captured)
+        value = _normalised_value(balanced, px["reference_value"])
         found: list[tuple[Detection, int]] = []
         upright: list[Detection] = []
         for phrase, color, shape, thing in parsed:
@@ -315,8 +320,12 @@ class ColorDetector:
             return [(out, min(1.0, fill))]
         return [((float(box[0]), float(box[1]), float(box[2]), float(box[3])), min(1.0, fill))]
 
-    def _classify(self, hsv: U8, colors: tuple[str, ...]) -> U8:
-        """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`."""
+    def _classify(self, hsv: U8, colors: tuple[str, ...], captured: U8) -> U8:
+        """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`.
+        `captured` is the chroma of the image as given (before `_tone` and the white balance):
+        a pixel with less than the table's `min_captured_chroma` there has no colour to read,
+        however far the tone step and the normalised value then stretch it (a near-black pixel's
+        1 or 2 levels between channels, rounding, read as a saturated hue)."""
         px = self.table.pixel
         v_norm = _normalised_value(hsv, px["reference_value"])
         # The chroma of the normalised value: a darker exposure of a scene keeps its colours'
@@ -330,7 +339,7 @@ class ColorDetector:
         sv = ((hsv[:, :, 1] >> 2).astype(np.uint16) << 6) | (v_norm >> 2)
         index = (hsv[:, :, 0].astype(np.int32) << 12) | sv
         labels = np.take(lut.ravel(), index)
-        labels *= chroma >= floor
+        labels *= (chroma >= floor) & (captured >= px.get("min_captured_chroma", 0.0))
         white = self.table.white
         if WHITE in colors and white is not None:
             # White is no hue: a bright pixel of little saturation, whatever its chroma (which
@@ -511,6 +520,35 @@ def _tone(rgb: U8, hsv: U8, floor: float) -> tuple[U8, U8]:
     lut = np.clip(np.round(255.0 * (np.arange(256) / 255.0) ** (1.0 / g)), 0, 255).astype(np.uint8)
     out = np.asarray(cv2.LUT(rgb, lut), dtype=np.uint8)
     return out, np.asarray(cv2.cvtColor(out, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+
+
+def _noise(rgb: U8) -> float:
+    """The image's noise, the standard deviation of a Gaussian noise in grey levels (Immerkaer's
+    estimate: the mean absolute response of a 3x3 mask that cancels planes and ramps, so mostly
+    the noise and fine texture). On ProDG's calibration photos 0.1 to 2.6 (cooking's the most),
+    on their copies with sigma-8 Gaussian noise per channel 5.3 to 6.5."""
+    import cv2
+
+    if min(rgb.shape[:2]) < 3:  # no pixel with a full 3x3 neighbourhood
+        return 0.0
+    grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    mask = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
+    response = np.abs(cv2.filter2D(grey, -1, mask))[1:-1, 1:-1]
+    return math.sqrt(math.pi / 2) * float(response.mean()) / 6
+
+
+def _denoise(rgb: U8, sigma: float, blur: float) -> U8:
+    """A noisy image (`_noise` above `sigma`, the table's `noise_sigma`) smoothed by a Gaussian of
+    `blur` pixels (`denoise_blur`) before any pixel is read: a sensor's noise scatters single
+    pixels' hue and chroma, so that an object's region breaks up (the calibration half's copies
+    with sigma-8 noise lost most cooking boxes and every cooking problem's plan). The blur is in pixels,
+    not a fraction of the image: the noise is a pixel's own. Any other image, every calibration
+    photo and its other copies among them, is left as it is."""
+    import cv2
+
+    if not math.isfinite(sigma) or _noise(rgb) <= sigma:
+        return rgb
+    return np.asarray(cv2.GaussianBlur(rgb, (0, 0), blur), dtype=np.uint8)
 
 
 def _shadows(hsv: U8) -> float:
