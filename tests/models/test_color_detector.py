@@ -71,6 +71,10 @@ def test_prodg_images_meet_the_goals() -> None:
 # even half's single bench run: blocksworld7 (darker, gamma), hanoi3 (gamma) and hanoi7 (jpeg)
 # now right; hanoi4 (darker, gamma), blocksworld6 (blur) and blocksworld2 (warm) now wrong; one
 # more hanoi box found under darker, one more matched under gamma and jpeg.
+# Unchanged at 24c259a (denoising over a noise estimate, a floor on the photo's own chroma; chosen
+# on the odd half's copies), measured after the even half's single bench run: no copy here is
+# noisy enough for the denoising (their noise estimates 0.4 at most, the gate 3.5), and the floor
+# moves no box at IoU 0.5.
 CHANGED_COPIES = {
     "darker": (86, 87, 86, ["blocksworld8", "hanoi4"]),
     "brighter": (86, 87, 86, ["blocksworld8", "hanoi7"]),
