@@ -1156,3 +1156,19 @@ fn a_place_used_as_a_verb() {
     }
     assert!(read(&d, &ts, "Cut the carrot and dish it.").is_err());
 }
+
+/// "the tomato is done", "tomato's done": already in the state of the domain's one action that
+/// makes things (sliced); "when the cucumber is done" is a time to come, and is not read so.
+#[test]
+fn done_is_the_one_actions_state_already() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 8);
+    for text in [
+        "Cucumber needs slicing; the tomato is done. Both into the bowl.",
+        "Slice the cucumber; tomato's done, so put both in the bowl.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("cooking", 8), "{text}: {g:?}");
+    }
+    assert!(read(&d, &ts, "When the cucumber is done, put it in the bowl.").is_err());
+}

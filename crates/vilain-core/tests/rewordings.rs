@@ -353,8 +353,9 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// 86; "the peg" for the peg named last ("Move the tower to peg 3: orange on the peg, ...") gives
 /// 87; "the empty peg on the right" (its side says which) gives 88; a place used as a verb
 /// ("then bowl them", `[goal.place_verbs]`) gives 90; a heading that names objects after a
-/// step word ("First the cucumber: slice it ...") gives 91.
-const BLIND4_RIGHT_PIN: usize = 91;
+/// step word ("First the cucumber: slice it ...") gives 91; "done" for the state already made
+/// ("tomato's done", a noun's "'s" before a state read as "is") gives 92.
+const BLIND4_RIGHT_PIN: usize = 92;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];

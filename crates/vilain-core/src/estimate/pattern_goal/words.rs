@@ -529,6 +529,9 @@ fn contracted(out: &mut Vec<(String, usize)>, word: String, col: usize) {
             out.push((base.to_string(), col));
             out.push((verb.to_string(), at));
         }
+        // "tomato's done": a noun's "'s", possessive or "is", is told apart by the word after it
+        // (`Vocab::noun_is`); kept whole for it.
+        None if word.ends_with("'s") && word.matches('\'').count() == 1 => out.push((word, col)),
         None => out.push((word.replace('\'', ""), col)),
     }
 }
@@ -692,8 +695,47 @@ impl<'a> Vocab<'a> {
         !COLLECTIVE.contains(&c) && verb_forms(c).iter().any(|f| PLACE_VERBS.contains(&self.canonical(f).as_str()))
     }
 
+    /// "done" after "is" or "are" after an object: the domain's one action that makes things
+    /// ("slices"), if it has only one; `None` where the action it ends is not known.
+    fn done_is(&self, out: &[Tok]) -> Option<usize> {
+        let [.., subject, be] = out else { return None };
+        // "when the cucumber is done, ...": a time to come, not a state now.
+        let clause = out.iter().rev().take_while(|t| !matches!(t.kind, Kind::Punct(_)));
+        let to_come = clause.clone().any(|t| t.kind == Kind::Then);
+        let said = matches!(be.text.as_str(), "is" | "are")
+            && matches!(subject.kind, Kind::Noun { .. } | Kind::Pronoun | Kind::Result(_))
+            && !to_come;
+        let makers: Vec<usize> = (0..self.g.actions.len()).filter(|&a| !self.g.actions[a].results.is_empty()).collect();
+        match makers[..] {
+            [a] if said => Some(a),
+            _ => None,
+        }
+    }
+
+    /// "tomato's done", "the carrot's already sliced": a noun's "'s" before a state is "is"
+    /// (two words); before anything else it is dropped, as any other apostrophe.
+    fn noun_is(&self, words: Vec<(String, usize)>) -> Vec<(String, usize)> {
+        let mut out = Vec::with_capacity(words.len());
+        for k in 0..words.len() {
+            let (w, col) = &words[k];
+            let Some(base) = w.strip_suffix("'s") else {
+                out.push((w.clone(), *col));
+                continue;
+            };
+            let next = words.get(k + 1).map(|(n, _)| n.as_str());
+            let state = next.is_some_and(|n| matches!(n, "done" | "already" | "been") || self.adjective(n).is_some());
+            if state && self.is_noun(&self.canonical(base)) {
+                out.push((base.to_string(), *col));
+                out.push(("is".to_string(), col + base.chars().count() + 1));
+            } else {
+                out.push((w.replace('\'', ""), *col));
+            }
+        }
+        out
+    }
+
     pub(super) fn tokens(&self, text: &str) -> Vec<Tok> {
-        let words = self.split_hyphens(lex(text));
+        let words = self.split_hyphens(self.noun_is(lex(text)));
         let mut out: Vec<Tok> = Vec::new();
         // The nouns after the last size that named a colour ("the larger orange disk"), for "the
         // smaller one" after it.
@@ -808,6 +850,11 @@ impl<'a> Vocab<'a> {
                 } else {
                     Kind::Unknown
                 }
+            } else if let Some(a) = self.done_is(&out).filter(|_| c == "done") {
+                // "the tomato is done": already in the state of the one action that makes
+                // things ("sliced"), said as "already sliced".
+                out.push(Tok { text: "already".into(), col, kind: Kind::Already });
+                Kind::Adjective(a)
             } else if c == "already" {
                 Kind::Already
             } else if let Some(a) = self.adjective(&c).filter(|_| {
