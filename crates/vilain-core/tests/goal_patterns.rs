@@ -1172,3 +1172,17 @@ fn done_is_the_one_actions_state_already() {
     }
     assert!(read(&d, &ts, "When the cucumber is done, put it in the bowl.").is_err());
 }
+
+/// A place said first with a verb of going after it ("into the bowl it goes", "into the bowl go
+/// both"), read in the usual order; with a verb that takes an object ("into the bowl put the
+/// carrot") it is not turned round, and is refused.
+#[test]
+fn a_place_first_with_a_verb_of_going() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 3);
+    for text in ["Slice the carrot, and into the bowl it goes.", "Slice the carrot; into the bowl goes the carrot."] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("cooking", 3), "{text}: {g:?}");
+    }
+    assert!(read(&d, &ts, "Slice the carrot. Into the bowl put the carrot.").is_err());
+}

@@ -238,8 +238,9 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// now", "is the base", "for its part", at 0532119; a place said first, at 283e03d) gives 99: a
 /// regression pin after growth on seen data; hanoi's "beneath" ("the larger orange disk beneath
 /// the green disk") gives 100; "the peg" for the peg named last ("Rebuild the tower on the third
-/// peg: orange on the peg, ...") gives 101.
-const FRESH_RIGHT_PIN: usize = 101;
+/// peg: orange on the peg, ...") gives 101; a place said first with a verb of going after it
+/// ("Into the bowl go the cucumber and the tomato") gives 102.
+const FRESH_RIGHT_PIN: usize = 102;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -378,8 +379,9 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// links to the member named just before ("orange at the bottom, pink on it, blue on pink") and
 /// hanoi's "above" give 96; the member a heading's order starts from begins the list ("a tower
 /// going up from red: purple, blue, ...") gives 98; an order kept said as "exactly as it is on
-/// peg one" gives 99; a place used as a verb ("then bowl it together with ...") gives 100.
-const BLIND5_RIGHT_PIN: usize = 100;
+/// peg one" gives 99; a place used as a verb ("then bowl it together with ...") gives 100; a place
+/// said first with a verb of going after it ("into the bowl they go") gives 101.
+const BLIND5_RIGHT_PIN: usize = 101;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -33,6 +33,7 @@
 mod asides;
 mod headings;
 mod idioms;
+mod inversion;
 mod lists;
 mod locative;
 mod order_from;
@@ -625,7 +626,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut frame = Frame::None;
     // The relation and place of the last plain placement, for "add it".
     let mut last_place: Option<Vec<El>> = None;
-    toks = fronted_place(parentheses(toks));
+    toks = inversion::turn_round(fronted_place(parentheses(toks)));
     let tops = tops_said(g, &mut toks);
     let toks = split_reversal(toks);
     let sentences: Vec<&[Tok]> = toks.split(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))).collect();
