@@ -89,6 +89,8 @@ pub(super) const FILLERS: &[&str] = &[
     "again",
     "read",
     "reads",
+    // "a tower reading, top to bottom, ...": what it reads is the list.
+    "reading",
     "anew",
     "now",
     "simply",
