@@ -1186,3 +1186,15 @@ fn a_place_first_with_a_verb_of_going() {
     }
     assert!(read(&d, &ts, "Slice the carrot. Into the bowl put the carrot.").is_err());
 }
+
+/// A count of a kind in a heading that is every object of that kind in the scene ("A puzzle of
+/// three disks: move them all ...") names them for a pronoun after it; a count that is not the
+/// scene's names none, and the pronoun is refused.
+#[test]
+fn a_headings_count_of_a_kind_names_them() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "A puzzle of three disks: move them all to the last peg.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    assert!(read(&d, &ts, "A puzzle of four disks: move them all to the last peg.").is_err());
+}

@@ -380,8 +380,10 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// hanoi's "above" give 96; the member a heading's order starts from begins the list ("a tower
 /// going up from red: purple, blue, ...") gives 98; an order kept said as "exactly as it is on
 /// peg one" gives 99; a place used as a verb ("then bowl it together with ...") gives 100; a place
-/// said first with a verb of going after it ("into the bowl they go") gives 101.
-const BLIND5_RIGHT_PIN: usize = 101;
+/// said first with a verb of going after it ("into the bowl they go") gives 101; a heading's
+/// count of a kind that is all of that kind here ("Tower of Hanoi with ten disks: finish with all
+/// of them on ...") gives 102.
+const BLIND5_RIGHT_PIN: usize = 102;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

@@ -682,6 +682,18 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
             });
         if topic {
             reader.introduce(&elements(&header[step..])?)?;
+        } else if let Some(k) =
+            (0..header.len().saturating_sub(1)).find(|&k| match (&header[k].kind, &header[k + 1].kind) {
+                (Kind::Count(n), Kind::Noun { word, plural: true }) => {
+                    vocab.kinds.contains(word) && reader.r.candidates(std::slice::from_ref(word), word).len() == *n
+                }
+                _ => false,
+            })
+        {
+            // "Tower of Hanoi with ten disks: finish with all of them on ...": a count of a kind
+            // in a heading that is all of that kind in the scene names them for a pronoun after
+            // it; another count ("two stacks of three blocks") is each stack's, and names none.
+            reader.introduce(&elements(&header[k..k + 2])?)?;
         }
         // A heading is read for its order only: one that says where things go ("another of red
         // over purple, with both tops uncovered: ...") would be dropped, and is refused.
