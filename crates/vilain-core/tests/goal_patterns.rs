@@ -1198,3 +1198,16 @@ fn a_headings_count_of_a_kind_names_them() {
     assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
     assert!(read(&d, &ts, "A puzzle of four disks: move them all to the last peg.").is_err());
 }
+
+/// "so it goes yellow on red, red on blue, ...": a pronoun right before a chain's first object
+/// is the chain itself; after "flip the stack" the chain is still checked against the reversal.
+#[test]
+fn a_pronoun_before_a_chain_is_the_chain() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 5);
+    let text = "Flip the stack around so it goes yellow on red, red on blue, blue on orange, orange on green.";
+    let g = read(&d, &ts, text).unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 5), "{g:?}");
+    let text = "Flip the stack around so it goes green on orange, orange on blue, blue on red, red on yellow.";
+    assert!(read(&d, &ts, text).is_err(), "{text}");
+}

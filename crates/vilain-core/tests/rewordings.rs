@@ -382,8 +382,9 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// peg one" gives 99; a place used as a verb ("then bowl it together with ...") gives 100; a place
 /// said first with a verb of going after it ("into the bowl they go") gives 101; a heading's
 /// count of a kind that is all of that kind here ("Tower of Hanoi with ten disks: finish with all
-/// of them on ...") gives 102.
-const BLIND5_RIGHT_PIN: usize = 102;
+/// of them on ...") gives 102; a pronoun right before a chain is the chain ("so it goes yellow on
+/// red, red on blue, ...") gives 103.
+const BLIND5_RIGHT_PIN: usize = 103;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];

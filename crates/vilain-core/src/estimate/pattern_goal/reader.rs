@@ -686,8 +686,11 @@ impl Reader<'_> {
                     continue;
                 }
             }
-            // "a tower of blue over pink over red": the group named first is the chain itself.
+            // "a tower of blue over pink over red": the group named first is the chain itself;
+            // so is a pronoun right before the chain's first object ("so it goes yellow on red").
             let lead = seg.iter().take_while(|e| matches!(e, El::Np(n) if n.is_group() && !n.pronoun)).count();
+            let told_by_it = matches!(seg, [El::Np(it), El::Np(first), ..] if it.pronoun && !first.is_group());
+            let lead = if lead == 0 && told_by_it { 1 } else { lead };
             let seg = if lead > 0 && seg[lead..].iter().any(|e| matches!(e, El::Np(_))) { &seg[lead..] } else { seg };
             let mut items: Vec<usize> = Vec::new();
             let mut reversed_at: Vec<bool> = Vec::new();
