@@ -239,8 +239,9 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// regression pin after growth on seen data; hanoi's "beneath" ("the larger orange disk beneath
 /// the green disk") gives 100; "the peg" for the peg named last ("Rebuild the tower on the third
 /// peg: orange on the peg, ...") gives 101; a place said first with a verb of going after it
-/// ("Into the bowl go the cucumber and the tomato") gives 102.
-const FRESH_RIGHT_PIN: usize = 102;
+/// ("Into the bowl go the cucumber and the tomato") gives 102; "finish by" before the last step
+/// ("and then finish by setting the red block on the blue one") gives 103.
+const FRESH_RIGHT_PIN: usize = 103;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures

@@ -205,6 +205,10 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["in", "that", "order"], Kind::Filler),
         (&["in", "this", "order"], Kind::Filler),
         (&["at", "a", "time"], Kind::Filler),
+        // "..., and then finish by setting red on blue": the last step, said by its verb.
+        (&["finish", "by"], Kind::Filler),
+        (&["finish", "off", "by"], Kind::Filler),
+        (&["end", "by"], Kind::Filler),
         (&["in", "turn"], Kind::Filler),
     ];
     for (p, k) in others {
