@@ -34,6 +34,11 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["top", "down"], Down),
         (&["bottom-up"], Up),
         (&["top-down"], Down),
+        // "..., going upward, the red, yellow and green blocks".
+        (&["going", "upward"], Up),
+        (&["going", "upwards"], Up),
+        (&["going", "downward"], Down),
+        (&["going", "downwards"], Down),
     ];
     for (p, o) in orders {
         if at(p) {
