@@ -395,6 +395,22 @@ fn the_fifth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind5.tsv", BLIND5_RIGHT_PIN, BLIND5_KNOWN_WRONG);
 }
 
+/// The eighth set, written blind by a helper that read only ProDG's files (never the grammar, its
+/// lexicons or the earlier sets), its goals copied by a script from each problem's `:goal`, and
+/// committed (db03611) before it ran, while the grammar grew on blind5's refusals by a developer
+/// who never read it; scored once against the grammar frozen at 361c6b3 (raw
+/// `bench/results/grammar_rewordings_blind6_361c6b3.txt`): 65 right, 0 wrong, 55 refused
+/// (cooking 28/0/12, blocksworld 17/0/23, hanoi 20/0/20). The pins hold that measurement.
+const BLIND6_RIGHT_PIN: usize = 65;
+
+/// Its wrong goals at that measurement: none.
+const BLIND6_KNOWN_WRONG: &[&str] = &[];
+
+#[test]
+fn the_sixth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind6.tsv", BLIND6_RIGHT_PIN, BLIND6_KNOWN_WRONG);
+}
+
 /// A probe for development, never run by default: `REWORD_PROBE=FILE cargo test -p vilain-core
 /// --test rewordings probe -- --ignored --nocapture` reads FILE's lines `domain<TAB>problem<TAB>
 /// instruction` and prints each reading (its atoms and constructions) or its refusal.
