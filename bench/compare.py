@@ -313,6 +313,16 @@ def validate(vilain, d, p, plan, cwd):
 def run(args):
     vilain = Path(args.vilain).resolve()  # the tasks run in scratch directories
     table = planners(vilain)
+    for spec in args.vilain_as or []:
+        # Another vilain binary's default (`plan --json`) under its own name, for an A/B run
+        # interleaved per task with the others under the same load.
+        name, _, binary = spec.partition("=")
+        if not name.startswith("vilain-") or not binary or name in table:
+            sys.exit(f"--vilain-as wants a new NAME=BIN with NAME starting with vilain-, got {spec}")
+        other = Path(binary).resolve()
+        if not other.exists():
+            sys.exit(f"--vilain-as: {other} does not exist")
+        table[name] = lambda d, p, b=other: [str(b), "plan", d, p, "--json"]
     wanted = args.planners.split(",") if args.planners else list(table)
     for name in wanted:
         if name not in table:
@@ -342,8 +352,11 @@ def run(args):
     with open(out, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
-        for suite, dom, task, dfile, pfile in tasks:
-            for name in wanted:
+        for i, (suite, dom, task, dfile, pfile) in enumerate(tasks):
+            # --alternate: the planners' order turns by one on each task (an A/B's second run
+            # is not always the one after the first).
+            turn = i % len(wanted) if args.alternate else 0
+            for name in wanted[turn:] + wanted[:turn]:
                 with tempfile.TemporaryDirectory(prefix="vilain-bench-") as tmp:
                     cwd = Path(tmp)
                     shutil.copy(dfile, cwd / "d.pddl")
@@ -571,6 +584,13 @@ def main():
     ap.add_argument("--suites", default="corpus,prodg", help="corpus and/or prodg (default both)")
     ap.add_argument("--corpus", default=str(CORPUS), help="benchmark corpus root")
     ap.add_argument("--vilain", default=str(VILAIN), help="vilain binary")
+    ap.add_argument(
+        "--vilain-as",
+        action="append",
+        metavar="NAME=BIN",
+        help="add planner NAME (vilain-...): BIN's default, `BIN plan D P --json` (repeatable; for an A/B)",
+    )
+    ap.add_argument("--alternate", action="store_true", help="turn the planners' order by one on each task")
     ap.add_argument("--no-validate", action="store_true", help="do not check plans with `vilain validate`")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "raw.csv"), help="raw CSV to write")
     ap.add_argument(
