@@ -81,9 +81,10 @@ fn whole_corpus_plans_are_valid() {
     }
     eprintln!("solved {solved}/{total}, every plan valid");
     assert_eq!(total, 310);
-    // A regression floor 5 below what bench/compare.py measures for the default (308 at 10 s,
-    // load 1.4-1.7: bench/results/portfolio-prune-default-fd-corpus-10s_cfff897.md): a few tasks
-    // finish at 2-6 s (blocks-typed p13, hanoi p12, satellite p16), so a loaded machine may lose
-    // them.
+    // A regression floor 4-5 below what bench/compare.py measures for the default (308 at 10 s,
+    // load 1.4-1.7: bench/results/portfolio-prune-default-fd-corpus-10s_cfff897.md; 307 with
+    // RHW landmarks in its lama stage, 306 without, both in one run at load 1.0-1.9:
+    // bench/results/default-rhw-ab-10s_cd8417a.md): a few tasks finish at 2-10 s (blocks-typed
+    // p13, hanoi p12, satellite p16), so a loaded machine may lose them.
     assert!(solved >= MIN_SOLVED_AT_10S, "solved {solved}/{total}, fewer than {MIN_SOLVED_AT_10S}");
 }

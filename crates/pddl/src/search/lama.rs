@@ -50,7 +50,8 @@ pub fn run(task: &Task, p: &SearchParams, limits: &Limits) -> (SearchOutcome, Se
 }
 
 /// [`run`] with the successors of `succ` and the landmarks of `opts` (the default portfolio's
-/// last stage keeps [`Options::SIMPLE`] until the RHW ones are measured there).
+/// last stage passes [`Options::RHW`] too, measured against [`Options::SIMPLE`] there in
+/// BENCHMARKS.md; the width stages of `bfws.rs` keep [`Options::SIMPLE`]).
 pub fn run_with(
     task: &Task,
     succ: &SuccessorGenerator,

@@ -178,10 +178,11 @@ pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOut
 
 /// [`SearchKind::Portfolio`]: lazy FF within [`PORTFOLIO_LAZY`]; when that budget (not the
 /// caller's) runs out, the width-based stages of [`PORTFOLIO_WIDTH`], then LAMA with the
-/// caller's limits, each later stage with the successors already generated taken off them
-/// and without the operators of [`prune::dead_end_ops`] (sound: no plan uses one, so a
-/// stage finds what it would find with them, and an exhausted stage still proves the task
-/// unsolvable). The statistics add up the stages.
+/// caller's limits and RHW-style landmarks (as `--search lama`), each later stage with the
+/// successors already generated taken off them and without the operators of
+/// [`prune::dead_end_ops`] (sound: no plan uses one, so a stage finds what it would find with
+/// them, and an exhausted stage still proves the task unsolvable). The statistics add up the
+/// stages.
 fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let first = SearchParams { kind: SearchKind::LazyGbfs, heuristic: HeuristicKind::Ff, ..*params };
     let (out, s1) = lazy::run(task, &first, &PORTFOLIO_LAZY.within(limits));
@@ -202,7 +203,7 @@ fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutc
         &succ,
         params,
         &rest_after(limits, st.generated),
-        crate::heuristic::landmarks::Options::SIMPLE,
+        crate::heuristic::landmarks::Options::RHW,
     );
     (out, add_stats(st, s3))
 }
