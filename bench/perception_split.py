@@ -29,6 +29,21 @@ and `perspective` were never run on the odd half either, but their even-half sco
 6785f8a's run.)
 A changed copy moves its boxes with the image (`perspective`: the box of the moved corners).
 
+Round 2 (issue 20), stated openly. Round 1's even-half results (24c259a's run) have been seen, so
+from round 2 on the even half's copies under every condition above are calibration data like the
+odd half's: round 2 diagnoses its failures on them. Round 2's held-out kinds are these six, added
+and committed before any of them was run on any image, of either half, and run once, in round 2's
+final run (`--halves even odd --conditions ...`):
+- `jpeg60`: a JPEG re-encode at quality 60 (a common default of phone galleries and web uploads;
+  the tests use 35, and quality 35 copies have been read since issue 11);
+- `motion-blur`: a line kernel of 9 px per 512 px, 20 degrees from horizontal;
+- `low-contrast`: every level halfway to mid grey, as haze or a flat light gives;
+- `green-cast`: green at 1.12 of its level, red 0.86, blue 0.88 (a fluorescent cast, the axis of white balance
+  `warm` and `cool` do not move along);
+- `darker-noise`: 0.7 of the light, then Gaussian noise of sigma 6 (seed 21): two changes at once;
+- `beige-background`: the low-chroma surroundings tinted warm beige, another hue than
+  `tinted-background`'s blue-green.
+
 VILAIN_PYTHON must be a Python with the vilain package and OpenCV (default: this one).
 """
 
@@ -104,8 +119,51 @@ def change_boxes(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
             return [float(q[:, 0].min()), float(q[:, 1].min()), float(q[:, 0].max()), float(q[:, 1].max())]
 
         return out, moved
+    if kind in ROUND2:
+        return round2(bgr, kind), _scale(1.0)
     img, f = change(bgr, kind)
     return img, _scale(f)
+
+
+def round2(bgr: np.ndarray, kind: str) -> np.ndarray:
+    """Round 2's held-out copies (see the docstring). Deterministic: fixed parameters, seed 21.
+    None moves a box."""
+    f = bgr.astype(np.float32)
+    if kind == "jpeg60":
+        # A re-encode at quality 60, a common default of phone galleries and web uploads; the tests
+        # read quality 35 copies only, and the photos themselves are ProDG's JPEGs as given.
+        ok, buf = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, 60])
+        assert ok
+        return cv2.imdecode(buf, cv2.IMREAD_COLOR)
+    if kind == "motion-blur":
+        # A camera or scene moving during the exposure: a line of 9 pixels at 512 px (1.8 % of the
+        # width), 20 degrees from horizontal. Not the Gaussian blur of `blur`.
+        n = max(3, round(9 * bgr.shape[1] / 512)) | 1
+        k = np.zeros((n, n), np.float32)
+        k[n // 2, :] = 1.0
+        k = cv2.warpAffine(k, cv2.getRotationMatrix2D(((n - 1) / 2, (n - 1) / 2), 20.0, 1.0), (n, n))
+        return cv2.filter2D(bgr, -1, k / k.sum(), borderType=cv2.BORDER_REPLICATE)
+    if kind == "low-contrast":
+        # Haze or a flat, overcast light: every level pulled halfway to mid grey (128 + 0.5 (v - 128)).
+        return np.clip(128.0 + 0.5 * (f - 128.0), 0, 255).astype(np.uint8)
+    if kind == "green-cast":
+        # A colour cast on the other axis of white balance (fluorescent light: green up, red and
+        # blue down); `warm` and `cool` move along the red-blue axis only.
+        return np.clip(f * np.array([0.88, 1.12, 0.86], np.float32), 0, 255).astype(np.uint8)
+    if kind == "darker-noise":
+        # Two changes at once, as a dim scene gives a noisy photo: 0.7 of the light, then Gaussian
+        # noise of sigma 6 per channel (seed 21).
+        rng = np.random.default_rng(21)
+        noisy = f * 0.7 + rng.normal(0.0, 6.0, bgr.shape).astype(np.float32)
+        return np.clip(noisy, 0, 255).astype(np.uint8)
+    if kind == "beige-background":
+        # The grey surroundings (low chroma) take a warm beige tint, another hue than
+        # tinted-background's blue-green (a wooden table, a cream wall); coloured objects keep theirs.
+        chroma = f.max(axis=2) - f.min(axis=2)
+        mask = cv2.GaussianBlur((chroma < 40).astype(np.float32), (0, 0), 2.0)[:, :, None]
+        tint = np.array([120, 170, 200], np.float32)  # BGR
+        return np.clip(f * (1 - 0.35 * mask) + tint * 0.35 * mask, 0, 255).astype(np.uint8)
+    raise ValueError(kind)
 
 
 def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
@@ -144,7 +202,10 @@ def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
 
 
 CONDITIONS = tuple("dataset blur darker brighter gamma warm cool 384 1024 tinted-background noise".split())
-HELD_OUT = ("vignette", "perspective", "shadow")  # see the docstring: not calibrated on; shadow never run before
+SEEN_HELD_OUT = ("vignette", "perspective", "shadow")  # held out in round 1; seen since (docstring)
+# Round 2's held-out kinds: committed before any was run, on either half (docstring).
+ROUND2 = ("jpeg60", "motion-blur", "low-contrast", "green-cast", "darker-noise", "beige-background")
+HELD_OUT = (*SEEN_HELD_OUT, *ROUND2)
 
 
 def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, Boxer]:
