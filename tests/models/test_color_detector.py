@@ -75,15 +75,21 @@ def test_prodg_images_meet_the_goals() -> None:
 # on the odd half's copies), measured after the even half's single bench run: no copy here is
 # noisy enough for the denoising (their noise estimates 0.4 at most, the gate 3.5), and the floor
 # moves no box at IoU 0.5.
+# Moved in issue 20's round 2 (a same-colour split needs a part above at least
+# `min_stacked_height` as high as the disk below; a region too far from its colour as a whole is
+# dropped; chosen on the odd half and round 1's seen copies of both halves), measured before
+# round 2's final bench run: hanoi4 right under darker and gamma (its one green disk no longer cut
+# at its top face's rim; one box fewer found), blocksworld2 right under warm (a dim corner read
+# pink is dropped).
 CHANGED_COPIES = {
-    "darker": (86, 87, 86, ["blocksworld8", "hanoi4"]),
+    "darker": (86, 86, 86, ["blocksworld8"]),
     "brighter": (86, 87, 86, ["blocksworld8", "hanoi7"]),
-    "gamma": (86, 87, 86, ["hanoi4"]),
+    "gamma": (86, 86, 86, []),
     "blur": (85, 86, 86, ["blocksworld6", "blocksworld8", "hanoi8"]),
     "jpeg": (86, 86, 86, ["blocksworld8"]),
     "larger": (86, 86, 86, ["blocksworld8"]),
     "smaller": (86, 86, 86, []),
-    "warm": (86, 86, 86, ["blocksworld2"]),
+    "warm": (86, 86, 86, []),
     "cool": (86, 87, 86, ["blocksworld8", "hanoi4"]),
 }
 

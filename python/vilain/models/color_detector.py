@@ -37,7 +37,7 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:  # Python 3.9 and 3.10: the same parser, as a package
     import tomli as tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 
@@ -80,6 +80,7 @@ class Shape:
     max_area: float = 1.0
     opening: float = 0.0
     one: bool = False
+    min_stacked_height: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -147,6 +148,7 @@ class ColorTable:
                 float(entry.get("max_area", 1.0)),
                 float(entry.get("opening", 0.0)),
                 bool(entry.get("one", False)),
+                float(entry.get("min_stacked_height", 0.0)),
             )
             for w in entry["words"]:
                 shape_words[w] = name
@@ -256,9 +258,13 @@ class ColorDetector:
                 crop = (balanced[y0:y9, x0:x9], value[y0:y9, x0:x9])
                 boxes = self._one_box(mask, shape, (h, w), color, thing, crop, (x0, y0))
             else:
-                boxes = _blob_boxes(mask, shape, (h, w), rgb[y0:y9, x0:x9] if shape.stacks else None)
+                crop = (balanced[y0:y9, x0:x9], value[y0:y9, x0:x9])
+                far = self._far(color, crop)
+                boxes = _blob_boxes(mask, shape, (h, w), rgb[y0:y9, x0:x9] if shape.stacks else None, far)
                 if not boxes and thing is not None and thing.pieces > 0:
                     boxes = _pieces(mask, thing.pieces, (h, w))
+                elif len(boxes) > 1 and thing is not None and thing.pieces > 0:
+                    boxes = _join_touching(boxes, px.get("pieces_gap", 0.0))
             for (x1, y1, x2, y2), score in ((_shift(b, x0, y0), sc) for b, sc in boxes):
                 det = Detection(phrase, (float(x1), float(y1), float(x2), float(y2)), round(score, 4))
                 if shape.vertical:  # behind the others by nature: not a fringe
@@ -319,6 +325,35 @@ class ColorDetector:
             out = _reach(box, thing.reach, size, origin)
             return [(out, min(1.0, fill))]
         return [((float(box[0]), float(box[1]), float(box[2]), float(box[3])), min(1.0, fill))]
+
+    def _far(self, color: str, crop: tuple[U8, U8]) -> Callable[[npt.NDArray[np.bool_], int, int], bool] | None:
+        """Whether a region (its mask over its box, at x, y in the crop) is too dim and grey to be
+        an object of its colour: its median saturation and normalised value fall short of every
+        prototype of the colour by more than the table's `max_region_distance` (in the units of
+        `sat_scale` and `val_scale`; only a shortfall counts, so a more vivid or brighter colour
+        than the prototypes', a synthetic one, and a region that takes in several objects of
+        other colours when the phrases name one colour, all pass). Its pixels are each within
+        `max_distance` of a prototype, but a glow of an object's colour on a dark glossy surface
+        (a reflection on a black counter) is dim and greyish as a whole. None where the table
+        sets no such distance, or the colour has no prototypes (white)."""
+        px = self.table.pixel
+        limit = px.get("max_region_distance", math.inf)
+        protos = self.table.colors.get(color, ())
+        if not math.isfinite(limit) or not protos:
+            return None
+        hsv, value = crop
+
+        def far(piece: npt.NDArray[np.bool_], x: int, y: int) -> bool:
+            ph, pw = piece.shape
+            box_hsv = hsv[y : y + ph, x : x + pw][piece]
+            ss = float(np.median(box_hsv[:, 1]))
+            vv = float(np.median(value[y : y + ph, x : x + pw][piece]))
+            short = (
+                math.hypot(max(0.0, p[1] - ss) / px["sat_scale"], max(0.0, p[2] - vv) / px["val_scale"]) for p in protos
+            )
+            return min(short) > limit
+
+        return far
 
     def _classify(self, hsv: U8, colors: tuple[str, ...], captured: U8) -> U8:
         """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`.
@@ -441,6 +476,37 @@ def _pieces(mask: U8, min_piece: float, size: tuple[int, int]) -> list[BoxScore]
     y2 = max(parts[i][1] + parts[i][3] for i in best)
     area = sum(parts[i][4] for i in best)
     return [((float(x1), float(y1), float(x2), float(y2)), min(1.0, area / ((x2 - x1) * (y2 - y1))))]
+
+
+def _join_touching(boxes: list[BoxScore], gap: float) -> list[BoxScore]:
+    """A thing cut up whose pieces each have its shape (a tomato cut in halves, each round): the
+    boxes that lie within `gap` times the smaller one's longer side of each other (single
+    linkage) are one box, its score their scores weighted by area. Whole things of one kind lie
+    apart; the pieces of one cut thing nearly touch."""
+    group = list(range(len(boxes)))
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i, (a, _) in enumerate(boxes):
+        for j in range(i):
+            b = boxes[j][0]
+            apart = max(max(a[0], b[0]) - min(a[2], b[2]), max(a[1], b[1]) - min(a[3], b[3]))
+            side = min(max(a[2] - a[0], a[3] - a[1]), max(b[2] - b[0], b[3] - b[1]))
+            if apart <= gap * side:
+                group[root(i)] = root(j)
+    groups: dict[int, list[int]] = {}
+    for i in range(len(boxes)):
+        groups.setdefault(root(i), []).append(i)
+    out: list[BoxScore] = []
+    for g in groups.values():
+        bs = [boxes[i][0] for i in g]
+        areas = [(b[2] - b[0]) * (b[3] - b[1]) for b in bs]
+        box = (min(b[0] for b in bs), min(b[1] for b in bs), max(b[2] for b in bs), max(b[3] for b in bs))
+        out.append((box, sum(boxes[i][1] * a for i, a in zip(g, areas)) / max(sum(areas), 1e-9)))
+    return out
 
 
 def _shaded_side(
@@ -698,7 +764,15 @@ def _bounds(mask: npt.NDArray[np.bool_], margin: int) -> tuple[int, int, int, in
     )
 
 
-def _blob_boxes(mask: U8, shape: Shape, size: tuple[int, int], rgb: U8 | None = None) -> list[BoxScore]:
+def _blob_boxes(
+    mask: U8,
+    shape: Shape,
+    size: tuple[int, int],
+    rgb: U8 | None = None,
+    far: Callable[[npt.NDArray[np.bool_], int, int], bool] | None = None,
+) -> list[BoxScore]:
+    """The boxes of the regions of a colour that have the shape; `far` (see `ColorDetector._far`)
+    drops a region whose colour as a whole is too far from the colour's."""
     import cv2
 
     h, w = size
@@ -709,9 +783,11 @@ def _blob_boxes(mask: U8, shape: Shape, size: tuple[int, int], rgb: U8 | None = 
         if area < shape.min_area * h * w or area > shape.max_area * h * w:
             continue
         region = lab[y : y + bh, x : x + bw] == i
+        if far is not None and far(region, x, y):
+            continue
         pieces = [(x, y, bw, bh, area)]
         if shape.stacks:
-            pieces = _split_stack(region, x, y, shape.max_aspect)
+            pieces = _split_stack(region, x, y, shape.max_aspect, shape.min_stacked_height)
         for px, py, pw, ph, parea in pieces:
             if parea < shape.min_area * h * w or not shape.min_aspect <= pw / ph <= shape.max_aspect:
                 continue
@@ -828,11 +904,13 @@ def _isotonic(z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 
 
 def _split_stack(
-    region: npt.NDArray[np.bool_], x0: int, y0: int, max_aspect: float = math.inf
+    region: npt.NDArray[np.bool_], x0: int, y0: int, max_aspect: float = math.inf, min_height: float = 0.0
 ) -> list[tuple[int, int, int, int, int]]:
     """A region of one colour that is several objects stacked (two disks of one colour on each
     other): split it at the row where its width steps up most, when even the widest rows above are
-    narrower than the part below (a disk's own top face and hole do not make such a step)."""
+    narrower than the part below (a disk's own top face and hole do not make such a step), and
+    the lowest object above the cut is at least `min_height` times as high as the highest one
+    below it."""
     hgt = len(region)
     any_row = region.any(axis=1)
     first = np.where(any_row, np.argmax(region, axis=1), 0)
@@ -859,7 +937,14 @@ def _split_stack(
         wider_right = float(np.median(last[cut : cut + n])) - float(np.median(last[cut - n : cut]))
         both = min(wider, wider_right) > 0
         if jumps.max() > 0 and above < 0.9 * below and not flat and both:
-            return _split_stack(region[:cut], x0, y0, max_aspect) + _split_stack(region[cut:], x0, y0 + cut, max_aspect)
+            upper = _split_stack(region[:cut], x0, y0, max_aspect, min_height)
+            lower = _split_stack(region[cut:], x0, y0 + cut, max_aspect, min_height)
+            # The object above a cut shows its top face and its side, the one right below it its
+            # side alone (its top is under the one above): a part above lower than `min_height`
+            # of the part right below is no object but a disk's own top face, narrower than its
+            # side where the camera looks down at it (see color_table.toml's `min_stacked_height`).
+            if upper and lower and upper[-1][3] >= min_height * lower[0][3]:
+                return upper + lower
     ys, xs = np.nonzero(region)
     if ys.size == 0:
         return []
