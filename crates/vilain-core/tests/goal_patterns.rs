@@ -1211,3 +1211,22 @@ fn a_pronoun_before_a_chain_is_the_chain() {
     let text = "Flip the stack around so it goes green on orange, orange on blue, blue on red, red on yellow.";
     assert!(read(&d, &ts, text).is_err(), "{text}");
 }
+
+/// Terse notations: "/" lists as a comma, "|" parts one list from the next as ";", and "=",
+/// "->" or "=>" put what follows a heading as ":"; a sign is never dropped ("small blue / green"
+/// is two disks, not one name).
+#[test]
+fn notation_signs_read_as_the_punctuation_they_stand_for() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 8);
+    for text in [
+        "Two stacks, top to bottom: green / yellow / pink | purple / orange / red",
+        "end state -> green on yellow, yellow on pink | purple on orange, orange on red",
+        "goal => green on yellow on pink | purple on orange on red",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("blocksworld", 8), "{text}: {g:?}");
+    }
+    let ts = things(&d, "blocksworld", 2);
+    assert!(read(&d, &ts, "red -> blue").is_err());
+}

@@ -36,6 +36,7 @@ mod idioms;
 mod inversion;
 mod lists;
 mod locative;
+mod notation;
 mod order_from;
 mod pegs;
 mod phrases;

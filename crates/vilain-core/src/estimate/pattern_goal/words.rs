@@ -463,6 +463,13 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
                 start = i;
             }
             cur.extend(c.to_lowercase());
+        } else if let Some(p) = super::notation::sign(c, &cur) {
+            // `a / b`, `x -> y`: the punctuation the sign stands for; an arrow's shaft goes.
+            if !cur.is_empty() && !cur.chars().all(|c| c == '-') {
+                contracted(&mut out, std::mem::take(&mut cur), start + 1);
+            }
+            cur.clear();
+            out.push((p.to_string(), i + 1));
         } else {
             if !cur.is_empty() {
                 contracted(&mut out, std::mem::take(&mut cur), start + 1);
