@@ -1230,3 +1230,23 @@ fn notation_signs_read_as_the_punctuation_they_stand_for() {
     let ts = things(&d, "blocksworld", 2);
     assert!(read(&d, &ts, "red -> blue").is_err());
 }
+
+/// An order in parentheses ("Tower (bottom up): A, B", "right peg: A, B (top down)") is the
+/// heading's order, whichever side of the list it stands; read the other way round, the list is
+/// another tower, or against the sizes, refused.
+#[test]
+fn an_order_in_parentheses_is_the_headings() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    for text in ["Tower (bottom up): green, yellow, red, pink.", "Tower: pink, red, yellow, green (from the top)."] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{text}: {g:?}");
+    }
+    let g = read(&d, &ts, "Tower (bottom up): pink, red, yellow, green.").unwrap();
+    assert_ne!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "right peg: pink, blue, green (bottom up)").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    assert!(read(&d, &ts, "Right peg (top down): pink, blue, green.").is_err());
+}

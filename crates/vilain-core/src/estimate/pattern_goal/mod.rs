@@ -38,6 +38,7 @@ mod lists;
 mod locative;
 mod notation;
 mod order_from;
+mod paren_order;
 mod pegs;
 mod phrases;
 mod place_verbs;
@@ -573,7 +574,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let vocab = Vocab::new(g, things);
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
-    toks = order_from::move_first_members(asides::move_asides(toks));
+    toks = order_from::move_first_members(asides::move_asides(paren_order::move_orders(toks)));
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {

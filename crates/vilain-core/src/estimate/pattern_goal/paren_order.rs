@@ -1,0 +1,62 @@
+//! An order said in parentheses in a sentence with a heading before ":" ("Target tower (top to
+//! bottom): A, B, C", "right peg: A, B, C (bottom up)") is the heading's order, as "Target
+//! tower, top to bottom: A, B, C" says it: moved to just before the ":" it goes with (the next
+//! one after it, or the last one before it when it follows the list). Without it the
+//! parenthesis was read as a tower told aside, which a list names none of, and the sentence
+//! was refused. Only a parenthesis of an order alone, and only where the heading says no order
+//! of its own; anything else stays for `parentheses` in `mod.rs`.
+
+use super::words::{Kind, Tok};
+
+fn ends(t: &Tok) -> bool {
+    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
+}
+
+/// The tokens with each such parenthesis moved into its heading.
+pub(super) fn move_orders(toks: Vec<Tok>) -> Vec<Tok> {
+    let mut out = Vec::with_capacity(toks.len());
+    let mut start = 0;
+    while start < toks.len() {
+        let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p + 1);
+        out.extend(sentence(&toks[start..end]));
+        start = end;
+    }
+    out
+}
+
+fn sentence(s: &[Tok]) -> Vec<Tok> {
+    let Some(open) = s.iter().position(|t| t.kind == Kind::Punct('(')) else { return s.to_vec() };
+    let Some(close) = s[open..].iter().position(|t| t.kind == Kind::Punct(')')).map(|p| open + p) else {
+        return s.to_vec();
+    };
+    let inner = &s[open + 1..close];
+    let order_only = inner.iter().any(|t| matches!(t.kind, Kind::Order(_)))
+        && inner.iter().all(|t| matches!(t.kind, Kind::Order(_) | Kind::Filler | Kind::Punct(',')));
+    let colon = |t: &Tok| t.kind == Kind::Punct(':');
+    let target = s[close..].iter().position(colon).map(|p| close + p).or_else(|| s[..open].iter().rposition(colon));
+    let Some(c) = target.filter(|_| order_only) else { return s.to_vec() };
+    // The heading of that ":": from the ":" before it, if any.
+    let head_from = s[..c].iter().rposition(colon).map_or(0, |p| p + 1);
+    let said = s[head_from..c].iter().enumerate().any(|(k, t)| {
+        let k = head_from + k;
+        matches!(t.kind, Kind::Order(_)) && !(open..=close).contains(&k)
+    });
+    if said {
+        return s.to_vec();
+    }
+    let comma = Tok { text: ",".into(), col: s[open].col, kind: Kind::Punct(',') };
+    let mut moved = vec![comma];
+    moved.extend(inner.iter().filter(|t| t.kind != Kind::Punct(',')).cloned());
+    let mut out = Vec::with_capacity(s.len());
+    for (k, t) in s.iter().enumerate() {
+        if k == c {
+            out.extend(moved.iter().cloned());
+        }
+        if !(open..=close).contains(&k) {
+            out.push(t.clone());
+        }
+    }
+    // A comma left before the ":" or at the sentence's end by the parenthesis taken out.
+    out.dedup_by(|b, a| a.kind == Kind::Punct(',') && b.kind == Kind::Punct(','));
+    out
+}
