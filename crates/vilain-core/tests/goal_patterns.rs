@@ -1250,3 +1250,17 @@ fn an_order_in_parentheses_is_the_headings() {
     assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
     assert!(read(&d, &ts, "Right peg (top down): pink, blue, green.").is_err());
 }
+
+/// A heading that is a peg alone ("right peg: A, B, C") is where the list stands, as "on the
+/// right peg:" says; one of state words before it ("final: right peg = ...") only says the
+/// goal follows. A chain after such a heading is refused, not read without its bottom's place.
+#[test]
+fn a_heading_that_is_a_peg_alone_places_the_list() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    for text in ["right peg: pink, blue, green", "final: the third peg = green / blue / pink"] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{text}: {g:?}");
+    }
+    assert!(read(&d, &ts, "the right peg: green on blue, blue on pink").is_err());
+}

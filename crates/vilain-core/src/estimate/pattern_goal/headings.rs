@@ -34,6 +34,15 @@ pub(super) fn split_headings(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
 
 fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
     let Some(c) = sentence.iter().position(|t| t.kind == Kind::Punct(':')) else { return sentence.to_vec() };
+    // "final: right peg = A / B / C": a heading of state words alone before another heading
+    // says only that what follows is the goal, which the next heading says as well.
+    let stated = c > 0
+        && sentence[..c]
+            .iter()
+            .all(|t| STATE_WORDS.contains(&t.text.as_str()) || matches!(t.text.as_str(), "goal" | "target"));
+    if stated && sentence[c + 1..].iter().any(|t| t.kind == Kind::Punct(':')) {
+        return rewrite(g, &sentence[c + 1..]);
+    }
     if let Some(placed) = place_heading(g, &sentence[..c]) {
         let mut m = placed;
         m.extend(sentence[c..].iter().cloned());
@@ -53,7 +62,13 @@ const STATE_WORDS: &[&str] =
 /// relation it leaves out, and the words of the state it describes go. Only a place of a class
 /// that nothing else is put on (a peg, not a disk): "Pink disk, bottom up:" stays a heading.
 fn place_heading(g: &GoalGrammar, header: &[Tok]) -> Option<Vec<Tok>> {
-    if !header.iter().any(|t| matches!(t.kind, Kind::Order(_))) {
+    // Without an order, only a heading that is the place alone ("right peg: A, B, C"): kept as
+    // a topic, the list or chain after it was read with the place left out, a goal short of
+    // its bottom disk's place.
+    let bare = header
+        .iter()
+        .all(|t| matches!(t.kind, Kind::Det { all: false } | Kind::Ordinal(_) | Kind::Number(_) | Kind::Noun { .. }));
+    if !bare && !header.iter().any(|t| matches!(t.kind, Kind::Order(_))) {
         return None;
     }
     let mut skip = header
@@ -73,7 +88,7 @@ fn place_heading(g: &GoalGrammar, header: &[Tok]) -> Option<Vec<Tok>> {
         return None;
     }
     // The place: the words before the first comma or order.
-    let np_len = rest.iter().position(|t| matches!(t.kind, Kind::Punct(',') | Kind::Order(_)))?;
+    let np_len = rest.iter().position(|t| matches!(t.kind, Kind::Punct(',') | Kind::Order(_))).unwrap_or(rest.len());
     let np = &rest[..np_len];
     let place_only = |w: &str| {
         g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
