@@ -1264,3 +1264,15 @@ fn a_heading_that_is_a_peg_alone_places_the_list() {
     }
     assert!(read(&d, &ts, "the right peg: green on blue, blue on pink").is_err());
 }
+
+/// An existential "there" with a modal verb of being ("there should be", "there needs to be")
+/// only says the phrase after it is to be; "there is" may tell the scene as it is, and is not
+/// read so.
+#[test]
+fn an_existential_there_with_a_modal_says_the_goal() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 1);
+    let g = read(&d, &ts, "There must be a sliced cucumber in the bowl.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 1), "{g:?}");
+    assert!(read(&d, &ts, "There is a sliced cucumber in the bowl.").is_err());
+}

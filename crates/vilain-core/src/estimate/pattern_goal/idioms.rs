@@ -53,6 +53,9 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((2 + named, Kind::Filler));
         }
     }
+    if let Some(n) = existential(&w).filter(|_| !after_noun) {
+        return Some((n, Kind::Filler));
+    }
     // "a six-block tower", "the two-disk stack": a count of the stack's objects before it, which
     // its list or its scene tells, says no more than "the tower" does.
     let kind = |x: &str| v.kinds.contains(x) || v.kinds.contains(&v.canonical(x));
@@ -606,4 +609,22 @@ pub(super) fn nothing_on(v: &Vocab, toks: Vec<Tok>) -> Vec<Tok> {
         k += 1;
     }
     out
+}
+
+/// "there should be a tower ...", "there needs to be a sliced carrot in the bowl": an
+/// existential "there" and its modal verb of being only say that the phrase after it is to be,
+/// which the phrase alone says ("at the end, a tower reading ..."). Never after a noun, nor
+/// without a verb of being next ("put it there": a place), nor in the present ("there is a
+/// tomato on the board" may tell the scene as it is).
+fn existential(w: &[&str]) -> Option<usize> {
+    if w.first() != Some(&"there") {
+        return None;
+    }
+    let modal = |x: &str| matches!(x, "should" | "must" | "will" | "would" | "could" | "can" | "shall");
+    match w.get(1..).unwrap_or_default() {
+        [m, "be", ..] if modal(m) => Some(3),
+        [m, "only", "be", ..] if modal(m) => Some(4),
+        ["needs" | "need" | "has" | "have" | "ought", "to", "be", ..] => Some(4),
+        _ => None,
+    }
 }
