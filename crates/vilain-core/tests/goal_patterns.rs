@@ -1276,3 +1276,16 @@ fn an_existential_there_with_a_modal_says_the_goal() {
     assert_eq!(atoms(&g), truth_goal("cooking", 1), "{g:?}");
     assert!(read(&d, &ts, "There is a sliced cucumber in the bowl.").is_err());
 }
+
+/// "out of" after a stack's noun ("a tower out of the four blocks") is its "of"; elsewhere
+/// ("take the cucumber out of the bowl") it stays unread.
+#[test]
+fn out_of_after_a_stacks_noun_says_what_it_is_made_of() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    let g = read(&d, &ts, "Build a tower out of the blocks, bottom up: green, yellow, red, pink.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 1);
+    assert!(read(&d, &ts, "Take the cucumber out of the bowl.").is_err());
+}

@@ -790,6 +790,13 @@ impl<'a> Vocab<'a> {
                 continue;
             }
             let c = self.canonical(w);
+            // "a tower out of the four blocks": "out of" after a stack's noun says what it is made
+            // of, as its "of" does ("a tower of the four blocks").
+            if w == "out" && here(1) == Some("of") && out.last().is_some_and(|t| COLLECTIVE.contains(&t.text.as_str()))
+            {
+                i += 1;
+                continue;
+            }
             // "peg number three": the number belongs to the noun.
             if c == "number" && after_noun && here(1).and_then(number).is_some() {
                 i += 1;
