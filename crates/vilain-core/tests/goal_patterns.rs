@@ -1289,3 +1289,16 @@ fn out_of_after_a_stacks_noun_says_what_it_is_made_of() {
     let ts = things(&d, "cooking", 1);
     assert!(read(&d, &ts, "Take the cucumber out of the bowl.").is_err());
 }
+
+/// Where the relation does not chain (hanoi), "A on B on C on the peg" is a chain said once,
+/// read as "A on B, B on C, C on the peg"; with only two disks before a peg ("green on the
+/// orange disk on the right peg") the middle phrase may name a disk by where it is: refused.
+#[test]
+fn a_chain_said_once_where_the_relation_does_not_chain() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "green on blue on pink on the right peg").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let ts = things(&d, "hanoi", 4);
+    assert!(read(&d, &ts, "Put the green disk on the orange disk on the right peg.").is_err());
+}

@@ -31,6 +31,7 @@
 //! options.
 
 mod asides;
+mod chains;
 mod headings;
 mod idioms;
 mod inversion;
@@ -578,7 +579,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
-        toks = headings::split_headings(g, toks);
+        toks = headings::split_headings(g, chains::split_chains(g, toks));
     }
     let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
     // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose

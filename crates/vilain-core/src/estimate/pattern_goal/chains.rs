@@ -1,0 +1,87 @@
+//! "green on blue on pink on the right peg", "purple on blue on pink on orange": where the
+//! domain's relation stacks and does not chain (hanoi: a disk's place is one phrase), a run of three or
+//! more objects joined by the same relation word, each but the last an object, is a chain said
+//! once: read as "green on blue, blue on pink, pink on the right peg", the form the grammar
+//! reads already. It was refused ("`on` does not chain"). Only with three objects or more
+//! before the last phrase's place: "put green on the blue disk on the right peg" may name the
+//! blue disk by where it is, and stays refused.
+
+use super::words::{Kind, Tok};
+use super::GoalGrammar;
+
+fn np_word(t: &Tok) -> bool {
+    matches!(
+        t.kind,
+        Kind::Det { all: false }
+            | Kind::Size(_)
+            | Kind::Noun { plural: false, .. }
+            | Kind::Ordinal(_)
+            | Kind::Number(_)
+    ) || (t.kind == Kind::Filler && matches!(t.text.as_str(), "one"))
+}
+
+/// The end of the noun phrase from `i`, when it names something.
+fn np(toks: &[Tok], i: usize) -> Option<usize> {
+    let end = (i..toks.len()).find(|&k| !np_word(&toks[k])).unwrap_or(toks.len());
+    toks[i..end].iter().any(|t| matches!(t.kind, Kind::Noun { .. })).then_some(end)
+}
+
+/// The tokens with each such chain spelled out link by link.
+pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
+    let plain = |t: &Tok| match &t.kind {
+        // Only a relation that stacks things of one kind (hanoi's disks), not "in" of cooking.
+        Kind::Relation(rs) => {
+            rs.iter().all(|&r| !g.relations[r].chain && !g.relations[r].reverse)
+                && rs.iter().any(|&r| g.relations[r].stack.is_some())
+        }
+        _ => false,
+    };
+    // A phrase that names a place nothing else is put on (a peg): it ends a chain.
+    let place_only = |w: &str| {
+        g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
+            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w))
+    };
+    let is_place = |s: &[Tok]| s.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if place_only(word)));
+    let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
+    let mut i = 0;
+    while i < toks.len() {
+        let starts = out.last().is_none_or(|t| !np_word(t));
+        let Some(first_end) = np(&toks, i).filter(|_| starts) else {
+            out.push(toks[i].clone());
+            i += 1;
+            continue;
+        };
+        // The phrases and the relation word between each two.
+        let mut nps = vec![(i, first_end)];
+        let mut rels: Vec<usize> = Vec::new();
+        let mut k = first_end;
+        while k < toks.len()
+            && plain(&toks[k])
+            && rels.first().is_none_or(|&r| toks[r].text == toks[k].text)
+            && !is_place(&toks[nps.last().expect("one").0..nps.last().expect("one").1])
+        {
+            let Some(e) = np(&toks, k + 1) else { break };
+            rels.push(k);
+            nps.push((k + 1, e));
+            k = e;
+        }
+        let objects = nps.iter().filter(|(a, b)| !is_place(&toks[*a..*b])).count();
+        if rels.len() < 2 || objects < 3 {
+            out.extend(toks[i..first_end].iter().cloned());
+            i = first_end;
+            continue;
+        }
+        for (n, &r) in rels.iter().enumerate() {
+            if n > 0 {
+                out.push(Tok { text: ",".into(), col: toks[r].col, kind: Kind::Punct(',') });
+            }
+            let (a, b) = nps[n];
+            out.extend(toks[a..b].iter().cloned());
+            out.push(toks[r].clone());
+            let (a, b) = nps[n + 1];
+            out.extend(toks[a..b].iter().cloned());
+        }
+        i = k;
+    }
+    out
+}
