@@ -1302,3 +1302,26 @@ fn a_chain_said_once_where_the_relation_does_not_chain() {
     let ts = things(&d, "hanoi", 4);
     assert!(read(&d, &ts, "Put the green disk on the orange disk on the right peg.").is_err());
 }
+
+/// A reversal ends at "and" before a verb as it does at "then": "flip the tower over and put
+/// red on blue" reverses the stack and puts red on it; what contradicts the reversal is refused.
+/// A stack named by its blocks ("the pink-purple-blue stack") is reversed only when they are
+/// the scene's stack; "it" after the reversal, as the place, is the stack's new top.
+#[test]
+fn a_reversal_ends_at_and_before_a_verb() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 2);
+    let g = read(&d, &ts, "Flip the tower over and put red on blue.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+    assert!(read(&d, &ts, "Reverse the tower and put red on pink.").is_err());
+    // The stack named by its blocks: only the scene's stack, all of it.
+    let g = read(&d, &ts, "Turn the pink-purple-blue stack upside down and put red on blue.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+    assert!(read(&d, &ts, "Turn the pink-purple stack upside down and put red on blue.").is_err());
+    assert!(read(&d, &ts, "Turn the pink-red-blue stack upside down and put red on blue.").is_err());
+    // "it", the stack just reversed, as the last place is its new top; never the thing moved.
+    let g = read(&d, &ts, "Turn the stack upside down and put red on top of it.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+    assert!(read(&d, &ts, "Reverse the stack, then put it on red.").is_err());
+    assert!(read(&d, &ts, "Reverse the stack, then put red under it.").is_err());
+}

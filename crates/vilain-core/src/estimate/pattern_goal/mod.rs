@@ -483,9 +483,10 @@ fn split_reversal(toks: Vec<Tok>) -> Vec<Tok> {
         let start = i;
         let end = toks[i..].iter().position(ends).map_or(toks.len(), |p| i + p);
         let sentence = &toks[start..end];
-        // Where the reversal ends: at its purpose, or at "then" before a verb.
+        // Where the reversal ends: at its purpose, or at "then" or "and" before a verb ("turn
+        // the stack upside down and add the red block on top").
         let then_verb = |k: usize| {
-            sentence[k].kind == Kind::Then
+            matches!(sentence[k].kind, Kind::Then | Kind::Conj)
                 && sentence[k + 1..]
                     .iter()
                     .find(|t| t.kind != Kind::Filler)
@@ -647,7 +648,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         reader.sentence = si;
         // "reverse the stack", and what the purpose after it says, checked against it.
         if let Some(v) = reverse::asks(sentence) {
-            reader.reverse_stack(v)?;
+            reader.reverse_stack(v, &reverse::members(sentence))?;
             reversed_at = Some(si);
             continue;
         }

@@ -696,10 +696,18 @@ impl Reader<'_> {
             let mut reversed_at: Vec<bool> = Vec::new();
             let mut expect_np = true;
             let mut seg_words = Vec::new();
-            for el in seg {
+            for (at, el) in seg.iter().enumerate() {
                 match el {
                     El::Np(np) => {
-                        let parts = self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))?;
+                        let mut parts = self.r.resolve(np, &format!("{}|{}", rel.x, rel.y))?;
+                        // Only where the link puts the thing before it on this one ("on", not
+                        // "under", which would move the stack).
+                        let x_first = rel.emit.find("?x") < rel.emit.find("?y");
+                        let last_place =
+                            at + 1 == seg.len() && expect_np && reversed_at.last() == Some(&false) && x_first;
+                        if let Some(top) = self.reversed_top(np, &parts).filter(|_| last_place) {
+                            parts = vec![vec![top]];
+                        }
                         for (k, objs) in parts.iter().enumerate() {
                             let [o] = objs.as_slice() else {
                                 return Err(err(

@@ -21,16 +21,38 @@ pub(super) fn asks(clause: &[Tok]) -> Option<&Tok> {
         clause.iter().filter(|t| !matches!(t.kind, Kind::Then | Kind::Conj | Kind::Punct(_))).collect();
     let verb = content.iter().position(|t| TURN.contains(&t.text.as_str()))?;
     let stack = content.iter().any(|t| matches!(t.text.as_str(), "stack" | "tower" | "pile" | "column"));
+    let named = named_at(&content);
     let rest = content.iter().enumerate().all(|(k, t)| {
         k == verb
             || AROUND.contains(&t.text.as_str())
             || matches!(t.text.as_str(), "stack" | "tower" | "pile" | "column")
             || (k < verb && matches!(t.kind, Kind::Filler))
+            || named.contains(&k)
     });
     // "turn" only as "turn ... upside down" or "turn ... over".
     let turn_said =
         content[verb].text != "turn" || content.iter().any(|t| matches!(t.text.as_str(), "upside" | "over"));
     (stack && rest && turn_said).then_some(content[verb])
+}
+
+/// "the pink-purple-blue stack": the names right before the stack's noun, which say its blocks
+/// (`reverse_stack` checks them against the scene's stack).
+fn named_at(content: &[&Tok]) -> Vec<usize> {
+    let stack_word = |t: &Tok| matches!(t.text.as_str(), "stack" | "tower" | "pile" | "column");
+    let noun = |t: &Tok| matches!(t.kind, Kind::Noun { plural: false, .. });
+    (0..content.len())
+        .filter(|&k| noun(content[k]) && content[k..].iter().find(|t| !noun(t)).is_some_and(|t| stack_word(t)))
+        .collect()
+}
+
+/// The words of the blocks a reversal names its stack by ("the pink-purple-blue stack").
+pub(super) fn members(clause: &[Tok]) -> Vec<String> {
+    let content: Vec<&Tok> =
+        clause.iter().filter(|t| !matches!(t.kind, Kind::Then | Kind::Conj | Kind::Punct(_))).collect();
+    named_at(&content)
+        .into_iter()
+        .filter_map(|k| if let Kind::Noun { word, .. } = &content[k].kind { Some(word.clone()) } else { None })
+        .collect()
 }
 
 impl Reader<'_> {
@@ -97,12 +119,31 @@ impl Reader<'_> {
 
     /// The scene's one stack of the chain relation's kind, reversed; its atoms are the goal's,
     /// and later clauses of the sentence are checked against them.
-    pub(super) fn reverse_stack(&mut self, verb: &Tok) -> Result<(), GoalError> {
+    pub(super) fn reverse_stack(&mut self, verb: &Tok, members: &[String]) -> Result<(), GoalError> {
         let unsure = |m: String| err(GoalErrorKind::Ambiguous, Some(verb.col), Some(&verb.text), m);
         let Some(rel) = self.g.relations.iter().find(|r| r.chain).cloned() else {
             return Err(unsure(format!("`{}` a stack: nothing here chains", verb.text)));
         };
         let up = self.scene_stack(&rel.x, verb)?;
+        // A stack named by its blocks is the scene's stack only when they are its blocks, each
+        // named once.
+        if !members.is_empty() {
+            let mut named: Vec<usize> = Vec::new();
+            for w in members {
+                let [i] = self.r.candidates(std::slice::from_ref(w), &rel.x)[..] else {
+                    return Err(unsure(format!("`{w}` is not one block")));
+                };
+                named.push(i);
+            }
+            let mut sorted = named.clone();
+            sorted.sort_unstable();
+            sorted.dedup();
+            let mut stack = up.clone();
+            stack.sort_unstable();
+            if sorted.len() != named.len() || sorted != stack {
+                return Err(unsure(format!("the stack named by {} is not the scene's stack", members.join("-"))));
+            }
+        }
         // Reversed: each block on the one that is now on it.
         let mut atoms = Vec::new();
         for w in up.windows(2) {
@@ -118,6 +159,19 @@ impl Reader<'_> {
         self.reversed = Some((atoms, reversed_up.clone()));
         self.r.last = reversed_up;
         Ok(())
+    }
+
+    /// "turn the stack upside down and put the red block on top of it": a pronoun that stands
+    /// for the whole stack just reversed, said as a chain's last place, is its new top block.
+    /// Never as the thing placed ("put it on red" would move the stack, which is not read).
+    pub(super) fn reversed_top(&self, np: &super::phrases::Np, parts: &[Vec<usize>]) -> Option<usize> {
+        let (_, up) = self.reversed.as_ref()?;
+        let [objs] = parts else { return None };
+        let mut a = objs.clone();
+        a.sort_unstable();
+        let mut b = up.clone();
+        b.sort_unstable();
+        (np.pronoun && up.len() >= 2 && a == b).then(|| *up.last().expect("two or more"))
     }
 
     /// "move the whole tower onto the orange block, keeping its order": the scene's one stack,
