@@ -1325,3 +1325,15 @@ fn a_reversal_ends_at_and_before_a_verb() {
     assert!(read(&d, &ts, "Reverse the stack, then put it on red.").is_err());
     assert!(read(&d, &ts, "Reverse the stack, then put red under it.").is_err());
 }
+
+/// A parenthesis after a name that holds only an end of the tower ("green (base), yellow, red,
+/// pink (top)") says that end, as "green at the bottom" does.
+#[test]
+fn an_end_in_parentheses_after_a_name_is_that_end() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    let g = read(&d, &ts, "One tower: green (base), yellow, red, pink (top).").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+    let g = read(&d, &ts, "One tower: green (top), yellow, red, pink (bottom).").unwrap();
+    assert_ne!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+}

@@ -6,7 +6,7 @@
 //! was refused. Only a parenthesis of an order alone, and only where the heading says no order
 //! of its own; anything else stays for `parentheses` in `mod.rs`.
 
-use super::words::{Kind, Tok};
+use super::words::{End, Kind, Tok};
 
 fn ends(t: &Tok) -> bool {
     matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
@@ -58,5 +58,37 @@ fn sentence(s: &[Tok]) -> Vec<Tok> {
     }
     // A comma left before the ":" or at the sentence's end by the parenthesis taken out.
     out.dedup_by(|b, a| a.kind == Kind::Punct(',') && b.kind == Kind::Punct(','));
+    out
+}
+
+/// "orange (bottom), pink, blue, purple (top)": a parenthesis right after a name that holds only
+/// an end of the tower ("bottom", "top", "base", "at the bottom") says that end of it, as
+/// "orange at the bottom" does; read in place as the end. Without it "bottom" alone was an
+/// unknown word (or, with "at the", a tower told aside that names no object).
+pub(super) fn ends_in_place(toks: Vec<Tok>) -> Vec<Tok> {
+    let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
+    let mut i = 0;
+    while i < toks.len() {
+        let t = &toks[i];
+        let after_name = out.last().is_some_and(|p| matches!(p.kind, Kind::Noun { .. }));
+        let closes = toks.get(i + 2).is_some_and(|c| c.kind == Kind::Punct(')'));
+        let end = toks.get(i + 1).and_then(|w| match (&w.kind, w.text.as_str()) {
+            (Kind::End(e), _) => Some(*e),
+            (_, "bottom" | "base" | "lowest" | "bottommost") => Some(End::Bottom),
+            (_, "top" | "highest" | "topmost") => Some(End::Top),
+            _ => None,
+        });
+        match end.filter(|_| t.kind == Kind::Punct('(') && after_name && closes) {
+            Some(e) => {
+                let w = &toks[i + 1];
+                out.push(Tok { text: w.text.clone(), col: w.col, kind: Kind::End(e) });
+                i += 3;
+            }
+            None => {
+                out.push(t.clone());
+                i += 1;
+            }
+        }
+    }
     out
 }
