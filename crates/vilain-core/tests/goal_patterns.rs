@@ -1337,3 +1337,18 @@ fn an_end_in_parentheses_after_a_name_is_that_end() {
     let g = read(&d, &ts, "One tower: green (top), yellow, red, pink (bottom).").unwrap();
     assert_ne!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
 }
+
+/// A tower told by its ends after a heading that is only its place ("On the right peg: orange
+/// at the bottom, green on top") stands on that place; against the sizes it is refused.
+#[test]
+fn a_tower_by_its_ends_after_a_place_heading_stands_there() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 4);
+    for text in
+        ["On the right peg: orange at the bottom, green on top", "right peg: orange at the bottom, green on top"]
+    {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("hanoi", 4), "{text}: {g:?}");
+    }
+    assert!(read(&d, &ts, "On the right peg: green at the bottom, orange on top").is_err());
+}

@@ -163,9 +163,17 @@ fn rewrite_placed(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
     };
     let groups_placed =
         header.iter().enumerate().filter(|(_, t)| group(t)).all(|(k, _)| if reverse { k > rel_at } else { k < rel_at });
-    let bare_list = !body
-        .iter()
-        .any(|t| verb(t) || matches!(t.kind, Kind::Relation(_) | Kind::End(_) | Kind::Constraint | Kind::Punct(':')));
+    // "On the right rod: orange at the bottom, ..., purple on top": a tower told by its ends
+    // after a heading that is only its place stands there, as "..., purple on top, on the right
+    // rod" says; not after a heading that names a group (which of them is at which end is the
+    // body's to say, and a group heading may name others).
+    let bare_place = !header.iter().any(group);
+    let bare_list = !body.iter().any(|t| {
+        verb(t)
+            || matches!(t.kind, Kind::Relation(_) | Kind::Constraint | Kind::Punct(':'))
+            || (matches!(t.kind, Kind::End(_)) && !bare_place)
+    });
+    let told_by_ends = body.iter().any(|t| matches!(t.kind, Kind::End(_)));
     if header.iter().all(allowed) && groups_placed && bare_list {
         let mut m: Vec<Tok> = Vec::new();
         if reverse {
@@ -174,6 +182,9 @@ fn rewrite_placed(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
         } else {
             m.extend(header[..rel_at].iter().filter(|t| !group(t) && !matches!(t.kind, Kind::Order(_))).cloned());
             m.extend(body.iter().cloned());
+            if told_by_ends {
+                m.push(Tok { text: ",".into(), col: sentence[c].col, kind: Kind::Punct(',') });
+            }
             m.extend(header[rel_at..].iter().cloned());
             // The heading's order, wherever it was said.
             m.extend(header[..rel_at].iter().filter(|t| matches!(t.kind, Kind::Order(_))).cloned());
