@@ -1352,3 +1352,24 @@ fn a_tower_by_its_ends_after_a_place_heading_stands_there() {
     }
     assert!(read(&d, &ts, "On the right peg: green at the bottom, orange on top").is_err());
 }
+
+/// A list of things put somewhere, its first member said "first" ("orange first, then pink,
+/// ..., and purple last"), goes on from the bottom up; after a verb that takes things off it is
+/// not read so, and against the sizes it is refused.
+#[test]
+fn a_first_to_last_list_of_things_put_is_from_the_bottom_up() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 2);
+    let g = read(&d, &ts, "Move all four discs to the right peg. Orange first, then pink, then blue, and purple last.")
+        .unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 2), "{g:?}");
+    assert!(read(
+        &d,
+        &ts,
+        "Move all four discs to the right peg: purple first, then blue, then pink, and orange last."
+    )
+    .is_err());
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    assert!(read(&d, &ts, "Take the blocks off the tower: pink first, then red, then yellow, and green last.").is_err());
+}

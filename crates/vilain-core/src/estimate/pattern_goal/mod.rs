@@ -32,6 +32,7 @@
 
 mod asides;
 mod chains;
+mod first_last;
 mod headings;
 mod idioms;
 mod inversion;
@@ -576,8 +577,10 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let vocab = Vocab::new(g, things);
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
-    toks =
-        order_from::move_first_members(asides::move_asides(paren_order::ends_in_place(paren_order::move_orders(toks))));
+    toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
+        g,
+        paren_order::ends_in_place(paren_order::move_orders(toks)),
+    )));
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
