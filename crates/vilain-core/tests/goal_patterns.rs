@@ -1373,3 +1373,15 @@ fn a_first_to_last_list_of_things_put_is_from_the_bottom_up() {
     let ts = things(&d, "blocksworld", 1);
     assert!(read(&d, &ts, "Take the blocks off the tower: pink first, then red, then yellow, and green last.").is_err());
 }
+
+/// A parenthesis after a place named by its position that names the same position again ("the
+/// third peg (the right one)") is dropped; one that names another is refused.
+#[test]
+fn a_place_said_again_in_parentheses_is_dropped_when_it_agrees() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "Move all disks to the third peg (the right one).").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    assert!(read(&d, &ts, "Move all disks to the third peg (the left one).").is_err());
+    assert!(read(&d, &ts, "Move all disks to the middle peg (the third one).").is_err());
+}

@@ -30,6 +30,7 @@
 //! is either read whole or not at all, and the error says which word and points to the LLM
 //! options.
 
+mod apposed;
 mod asides;
 mod chains;
 mod first_last;
@@ -577,6 +578,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let vocab = Vocab::new(g, things);
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
+    toks = apposed::drop_restated(&vocab, things, toks);
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
