@@ -1385,3 +1385,17 @@ fn a_place_said_again_in_parentheses_is_dropped_when_it_agrees() {
     assert!(read(&d, &ts, "Move all disks to the third peg (the left one).").is_err());
     assert!(read(&d, &ts, "Move all disks to the middle peg (the third one).").is_err());
 }
+
+/// Where the relation builds towers, "leave X on Y" and "X stays on Y" are in the goal, read as
+/// "put"; elsewhere ("leaving the knife on the board") still refused.
+#[test]
+fn what_stays_in_a_tower_is_in_the_goal() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 4);
+    let g =
+        read(&d, &ts, "Leave purple on red, then stack blue on purple, yellow on blue and orange on yellow.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 4), "{g:?}");
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 1);
+    assert!(read(&d, &ts, "Slice the cucumber and put it in the bowl, leaving the knife on the board.").is_err());
+}

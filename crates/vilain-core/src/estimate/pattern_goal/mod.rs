@@ -929,7 +929,15 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                     .find(|c| c.kind != Kind::Filler)
                     .is_some_and(|c| matches!(c.kind, Kind::Adjective(_)))
             };
-            if let Some(t) = clause.iter().find(|t| keeps(t) && !keeps_state(t)).filter(|_| has_rel) {
+            // "leave purple on red", "yellow stays on pink": where the relation builds towers
+            // (it chains or stacks), a tower told is the whole of what ends up, and what stays in
+            // it is in the goal whether or not it is so now; read as "put". Elsewhere ("leave the
+            // knife on the counter") it is refused.
+            let towers = els
+                .iter()
+                .filter_map(|e| if let El::Rel(rs, ..) = e { Some(rs) } else { None })
+                .all(|rs| rs.iter().all(|&i| g.relations[i].chain || g.relations[i].stack.is_some()));
+            if let Some(t) = clause.iter().find(|t| keeps(t) && !keeps_state(t)).filter(|_| has_rel && !towers) {
                 return Err(err(
                     GoalErrorKind::Ambiguous,
                     Some(t.col),
