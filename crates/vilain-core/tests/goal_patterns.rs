@@ -1399,3 +1399,15 @@ fn what_stays_in_a_tower_is_in_the_goal() {
     let ts = things(&d, "cooking", 1);
     assert!(read(&d, &ts, "Slice the cucumber and put it in the bowl, leaving the knife on the board.").is_err());
 }
+
+/// After a verb of keeping, "as it is" and "where it is" only say the thing is there now: they
+/// go ("leaving purple on red as it is"); elsewhere ("put purple where it is") refused.
+#[test]
+fn as_it_is_after_a_verb_of_keeping_goes() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 4);
+    let text = "Put blue on purple, yellow on blue and orange on yellow, leaving purple on red as it is.";
+    let g = read(&d, &ts, text).unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 4), "{g:?}");
+    assert!(read(&d, &ts, "Put purple where it is.").is_err());
+}
