@@ -1411,3 +1411,21 @@ fn as_it_is_after_a_verb_of_keeping_goes() {
     assert_eq!(atoms(&g), truth_goal("blocksworld", 4), "{g:?}");
     assert!(read(&d, &ts, "Put purple where it is.").is_err());
 }
+
+/// "keep" with named objects and a relation that builds towers ("keep purple on red") says what
+/// stays in the tower, in the goal; as a rule ("keeping every disk on a larger one", "keeping
+/// its order") it stays a rule; in cooking it is not read.
+#[test]
+fn keep_with_a_towers_relation_places() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 4);
+    let g = read(&d, &ts, "Keep purple on red, and put blue on purple, yellow on blue and orange on yellow.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 4), "{g:?}");
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 5);
+    let g = read(&d, &ts, "Carry the whole stack over to the third peg, keeping every disk on a larger one.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 5), "{g:?}");
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 1);
+    assert!(read(&d, &ts, "Slice the cucumber and put it in the bowl; keep the knife on the board.").is_err());
+}

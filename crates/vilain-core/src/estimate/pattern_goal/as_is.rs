@@ -45,14 +45,14 @@ pub(super) fn drop_as_is(toks: Vec<Tok>) -> Vec<Tok> {
     let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
     let mut i = 0;
     while i < toks.len() {
-        let kept = out.iter().rev().take_while(|t| !clause_end(t)).any(|t| KEEP.contains(&t.text.as_str()));
+        // "keep" only where it was read as a verb that places (`keep.rs`).
+        let keeps = |t: &Tok| KEEP.contains(&t.text.as_str()) || (t.kind == Kind::Place && t.text.starts_with("keep"));
+        let kept = out.iter().rev().take_while(|t| !clause_end(t)).any(keeps);
         match said_at(&toks, i).filter(|_| kept) {
             Some(n) => {
                 i += n;
                 // "stay where it is, on red": the comma after it went with it.
-                if out.last().is_some_and(|t| KEEP.contains(&t.text.as_str()))
-                    && toks.get(i).is_some_and(|t| t.kind == Kind::Punct(','))
-                {
+                if out.last().is_some_and(keeps) && toks.get(i).is_some_and(|t| t.kind == Kind::Punct(',')) {
                     i += 1;
                 }
             }

@@ -38,6 +38,7 @@ mod first_last;
 mod headings;
 mod idioms;
 mod inversion;
+mod keep;
 mod lists;
 mod locative;
 mod notation;
@@ -579,7 +580,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let vocab = Vocab::new(g, things);
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
-    toks = as_is::drop_as_is(apposed::drop_restated(&vocab, things, toks));
+    toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
