@@ -1429,3 +1429,14 @@ fn keep_with_a_towers_relation_places() {
     let ts = things(&d, "cooking", 1);
     assert!(read(&d, &ts, "Slice the cucumber and put it in the bowl; keep the knife on the board.").is_err());
 }
+
+/// A sentence that opens by saying it speaks of the present ("Right now the purple block is on
+/// the pink one") tells the scene, not the goal: refused, never read as a goal.
+#[test]
+fn a_sentence_of_the_present_is_no_goal() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 6);
+    assert!(read(&d, &ts, "Right now the purple block is on the pink one. Put yellow on orange.").is_err());
+    assert!(read(&d, &ts, "At the moment the purple block is on the pink one. Put yellow on orange.").is_err());
+}
+
