@@ -1440,3 +1440,14 @@ fn a_sentence_of_the_present_is_no_goal() {
     assert!(read(&d, &ts, "At the moment the purple block is on the pink one. Put yellow on orange.").is_err());
 }
 
+/// A verb of exchanging with a purpose ("swap the red and purple blocks so that red is on
+/// purple") says in the purpose where they end up; without one it is refused.
+#[test]
+fn a_swap_with_a_purpose_is_the_purpose() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 6);
+    let g = read(&d, &ts, "Switch the pink and purple blocks so that pink is on purple, and put yellow on orange.")
+        .unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 6), "{g:?}");
+    assert!(read(&d, &ts, "Swap pink and purple, and put yellow on orange.").is_err());
+}

@@ -51,6 +51,7 @@ mod present;
 mod reader;
 mod reverse;
 mod rules;
+mod swap;
 mod tower;
 mod words;
 
@@ -582,7 +583,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
-    toks = present::mark_present(toks);
+    toks = swap::swaps(present::mark_present(toks));
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
