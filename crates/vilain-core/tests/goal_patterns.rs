@@ -1451,3 +1451,17 @@ fn a_swap_with_a_purpose_is_the_purpose() {
     assert_eq!(atoms(&g), truth_goal("blocksworld", 6), "{g:?}");
     assert!(read(&d, &ts, "Swap pink and purple, and put yellow on orange.").is_err());
 }
+
+/// The lexicon's cut results and states include halves ("halve the carrot", "the tomato
+/// halves"), wedges, strips and cubes.
+#[test]
+fn halves_and_wedges_are_cut_results() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 3);
+    for text in
+        ["Halve the carrot and put the halves in the bowl.", "Cut the carrot into wedges and drop them in the bowl."]
+    {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("cooking", 3), "{text}: {g:?}");
+    }
+}
