@@ -1465,3 +1465,22 @@ fn halves_and_wedges_are_cut_results() {
         assert_eq!(atoms(&g), truth_goal("cooking", 3), "{text}: {g:?}");
     }
 }
+
+/// A tower told by its two ends and the members "in between" them is the list from end to end;
+/// several members need their order said, one does not.
+#[test]
+fn members_in_between_a_towers_ends() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    let g =
+        read(&d, &ts, "Build a tower with green at the bottom, pink on top, and yellow and red in between, going up.")
+            .unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+    assert!(
+        read(&d, &ts, "Build a tower with green at the bottom, pink on top, and yellow and red in between.").is_err()
+    );
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let g = read(&d, &ts, "On the right peg: pink at the bottom, green on top, and blue in between.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+}

@@ -33,6 +33,7 @@
 mod apposed;
 mod as_is;
 mod asides;
+mod between;
 mod chains;
 mod first_last;
 mod headings;
@@ -583,7 +584,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
-    toks = swap::swaps(present::mark_present(toks));
+    toks = between::in_between(swap::swaps(present::mark_present(toks)));
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
