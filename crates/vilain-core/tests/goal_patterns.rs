@@ -1484,3 +1484,16 @@ fn members_in_between_a_towers_ends() {
     let g = read(&d, &ts, "On the right peg: pink at the bottom, green on top, and blue in between.").unwrap();
     assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
 }
+
+/// Where disks stack, a purpose that says a tower's end first ("so that the pink one is at the
+/// bottom, ...") is the goal; "is lowest", "is highest" after a name is that end.
+#[test]
+fn a_purpose_that_names_a_towers_end_and_is_lowest() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 1);
+    let text = "Shift all three rings onto the rightmost rod so that the pink one is lowest, the blue ring sits on the pink, and the green ring sits on the blue.";
+    let g = read(&d, &ts, text).unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 1), "{g:?}");
+    let text = "Shift all three rings onto the rightmost rod so that the green one is lowest, the blue ring sits on the green, and the pink ring sits on the blue.";
+    assert!(read(&d, &ts, text).is_err());
+}

@@ -42,6 +42,7 @@ mod inversion;
 mod keep;
 mod lists;
 mod locative;
+mod lowest;
 mod notation;
 mod order_from;
 mod paren_order;
@@ -584,7 +585,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
-    toks = between::in_between(swap::swaps(present::mark_present(toks)));
+    toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
@@ -608,7 +609,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         let sized = |t: &&Tok| {
             !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
         };
-        let placed_first = part.iter().any(|t| matches!(t.kind, Kind::Relation(_))) && !part.iter().any(sized);
+        // "so that the pink one is at the bottom, ...": a tower's end said first places too.
+        let placed_first =
+            part.iter().any(|t| matches!(t.kind, Kind::Relation(_) | Kind::End(_))) && !part.iter().any(sized);
         if !stacks || placed_first {
             toks[i].kind = Kind::Then;
         }
