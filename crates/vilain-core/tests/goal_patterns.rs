@@ -1497,3 +1497,14 @@ fn a_purpose_that_names_a_towers_end_and_is_lowest() {
     let text = "Shift all three rings onto the rightmost rod so that the green one is lowest, the blue ring sits on the green, and the pink ring sits on the blue.";
     assert!(read(&d, &ts, text).is_err());
 }
+
+/// "the same as now", "stacked the same as it is now" is the order kept, as "in the same order
+/// as now" is; without its "now" it is not read so.
+#[test]
+fn the_same_as_now_is_the_order_kept() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 9);
+    let g = read(&d, &ts, "Move the tower onto the orange block, stacked the same as it is now.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 9), "{g:?}");
+    assert!(read(&d, &ts, "Move the tower onto the orange block, the same as the red one.").is_err());
+}

@@ -125,7 +125,7 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         return Some((n, Kind::Constraint));
     }
     // "so that it looks the same as it does now": the order kept, said by how it looks.
-    if let Some(n) = looks_as_now(&w).or_else(|| as_it_is(v, &w)) {
+    if let Some(n) = looks_as_now(&w).or_else(|| as_it_is(v, &w)).or_else(|| same_as_now(&w)) {
         return Some((n, Kind::Constraint));
     }
     // "orange below, green above": an end of the tower after its object, at a clause's end.
@@ -317,6 +317,21 @@ fn looks_as_now(w: &[&str]) -> Option<usize> {
     }
     i += 2;
     w.get(i).is_some_and(|x| matches!(*x, "now" | "currently" | "today")).then_some(i + 1)
+}
+
+/// "stacked the same as now", "same as now", "the same as it is now": the order kept, said
+/// by its likeness to now; only with the word that says now ("the same as the red one" is not
+/// read so). The words' count.
+fn same_as_now(w: &[&str]) -> Option<usize> {
+    let mut i = usize::from(w.first() == Some(&"the"));
+    if w.get(i) != Some(&"same") || w.get(i + 1) != Some(&"as") {
+        return None;
+    }
+    i += 2;
+    while w.get(i).is_some_and(|x| matches!(*x, "it" | "they" | "is" | "are" | "theyre" | "do" | "does")) {
+        i += 1;
+    }
+    w.get(i).is_some_and(|x| matches!(*x, "now" | "currently" | "before" | "today")).then_some(i + 1)
 }
 
 /// "rebuild it exactly as it is on peg one", "just as they stand now": the order kept, said by

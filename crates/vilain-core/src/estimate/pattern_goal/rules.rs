@@ -22,8 +22,12 @@ impl Reader<'_> {
         };
         if !self.g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst)) {
             // "move the whole tower onto ..., keeping its order": kept by the move itself.
+            // "..., same as now" (`idioms::same_as_now`) keeps it too.
             let kept = toks.iter().any(|t| {
-                t.kind == Kind::Constraint && ["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
+                t.kind == Kind::Constraint
+                    && (["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
+                        || t.text.starts_with("the same as")
+                        || t.text.starts_with("same as"))
             });
             let only =
                 toks.iter().all(|t| matches!(t.kind, Kind::Constraint | Kind::Punct(_) | Kind::Conj | Kind::Filler));
@@ -71,7 +75,10 @@ impl Reader<'_> {
                     && (["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))
                         || t.text.starts_with("look")
                         || t.text.starts_with("exactly as")
-                        || t.text.starts_with("just as"))
+                        || t.text.starts_with("just as")
+                        // "the same as now" (`idioms::same_as_now`).
+                        || t.text.starts_with("the same as")
+                        || t.text.starts_with("same as"))
             });
             if let Some(t) = same.filter(|_| !said(NEGATION)) {
                 self.same_order.get_or_insert(t.col);
