@@ -1508,3 +1508,20 @@ fn the_same_as_now_is_the_order_kept() {
     assert_eq!(atoms(&g), truth_goal("blocksworld", 9), "{g:?}");
     assert!(read(&d, &ts, "Move the tower onto the orange block, the same as the red one.").is_err());
 }
+
+/// After a verb that picks up ("grab the sliced carrot"), a state said before the noun of an
+/// action that makes things holds as after "put"; one that makes nothing ("the clear red
+/// block") only picks the object out.
+#[test]
+fn a_state_before_a_picked_noun_holds() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 10);
+    let text =
+        "Take the sliced carrot off the board and drop it in the bowl; then chop the tomato and put it in the bowl.";
+    let g = read(&d, &ts, text).unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 10), "{g:?}");
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 2);
+    let g = read(&d, &ts, "Take the clear red block and put it on the blue one.").unwrap();
+    assert_eq!(atoms(&g), set(&["(on red_block blue_block)"]), "{g:?}");
+}

@@ -302,13 +302,23 @@ impl Reader<'_> {
         kinds.extend(self.g.actions.iter().map(|a| a.class.as_str()));
         let class = kinds.join("|");
         let mut objs = Vec::new();
+        // "grab the sliced carrot": a state said before the noun, of an action that makes
+        // things ("sliced"), holds as it does in "put the sliced carrot in the bowl"; a state
+        // that makes nothing ("the clear block") only picks the object out.
+        let mut stated = Vec::new();
         for el in els {
             if let El::Np(np) = el {
+                let makes = !np.adjectives.is_empty()
+                    && np.adjectives.iter().all(|(a, _, _)| !self.g.actions[*a].results.is_empty());
                 for o in self.r.resolve(np, &class)? {
+                    if makes {
+                        stated.push((np.clone(), o.clone()));
+                    }
                     objs.extend(o);
                 }
             }
         }
+        self.adjectives(&stated);
         let names: Vec<String> = objs.iter().map(|&i| self.name(i)).collect();
         self.out.patterns.push(format!("named: {}", names.join(", ")));
         self.r.last = objs;
