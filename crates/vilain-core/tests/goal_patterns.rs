@@ -1525,3 +1525,20 @@ fn a_state_before_a_picked_noun_holds() {
     let g = read(&d, &ts, "Take the clear red block and put it on the blue one.").unwrap();
     assert_eq!(atoms(&g), set(&["(on red_block blue_block)"]), "{g:?}");
 }
+
+/// A sentence that only says something is free ("Nothing else matters.", "The red block
+/// doesn't matter.") says nothing of the goal, and is dropped; the same words inside a sentence
+/// that says more are still refused.
+#[test]
+fn a_sentence_that_frees_something_is_dropped() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 6);
+    for text in [
+        "Put pink on purple and yellow on orange. Nothing else matters.",
+        "Put pink on purple and yellow on orange. The red block doesn't matter.",
+    ] {
+        let g = read(&d, &ts, text).unwrap();
+        assert_eq!(atoms(&g), truth_goal("blocksworld", 6), "{text}: {g:?}");
+    }
+    assert!(read(&d, &ts, "Put pink on purple and yellow on orange. Red doesn't matter on blue.").is_err());
+}

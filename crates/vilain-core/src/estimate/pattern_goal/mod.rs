@@ -43,6 +43,7 @@ mod keep;
 mod lists;
 mod locative;
 mod lowest;
+mod no_matter;
 mod notation;
 mod order_from;
 mod paren_order;
@@ -586,6 +587,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
+    toks = no_matter::drop_free(toks);
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
