@@ -1324,6 +1324,9 @@ fn a_reversal_ends_at_and_before_a_verb() {
     assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
     assert!(read(&d, &ts, "Reverse the stack, then put it on red.").is_err());
     assert!(read(&d, &ts, "Reverse the stack, then put red under it.").is_err());
+    // "add" puts, and ends the reversal as another verb does.
+    let g = read(&d, &ts, "Turn the stack upside down and add the red block on top of the blue one.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
 }
 
 /// A parenthesis after a name that holds only an end of the tower ("green (base), yellow, red,

@@ -494,12 +494,13 @@ fn split_reversal(toks: Vec<Tok>) -> Vec<Tok> {
         let sentence = &toks[start..end];
         // Where the reversal ends: at its purpose, or at "then" or "and" before a verb ("turn
         // the stack upside down and add the red block on top").
+        // "add" puts too ("... and add the red block on top of the blue one").
         let then_verb = |k: usize| {
             matches!(sentence[k].kind, Kind::Then | Kind::Conj)
                 && sentence[k + 1..]
                     .iter()
                     .find(|t| t.kind != Kind::Filler)
-                    .is_some_and(|t| matches!(t.kind, Kind::Place | Kind::Action(_)))
+                    .is_some_and(|t| matches!(t.kind, Kind::Place | Kind::Action(_)) || t.text == "add")
         };
         let purpose = (0..sentence.len()).find(|&k| PURPOSE.contains(&sentence[k].text.as_str()) || then_verb(k));
         match purpose.filter(|&p| reverse::asks(&sentence[..p]).is_some()) {
