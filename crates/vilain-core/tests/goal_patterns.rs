@@ -1324,6 +1324,11 @@ fn a_reversal_ends_at_and_before_a_verb() {
     assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
     assert!(read(&d, &ts, "Reverse the stack, then put it on red.").is_err());
     assert!(read(&d, &ts, "Reverse the stack, then put red under it.").is_err());
+    // One block "on top" right after the reversal goes on its top; a member of it is refused.
+    let g = read(&d, &ts, "Reverse the stack, then put red on top.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");
+    assert!(read(&d, &ts, "Reverse the stack, then put pink on top.").is_err());
+    assert!(read(&d, &ts, "Put red on top.").is_err());
     // "add" puts, and ends the reversal as another verb does.
     let g = read(&d, &ts, "Turn the stack upside down and add the red block on top of the blue one.").unwrap();
     assert_eq!(atoms(&g), truth_goal("blocksworld", 2), "{g:?}");

@@ -3,9 +3,9 @@
 //! in the opposite order. What a purpose clause after it says ("so that pink ends up at the
 //! bottom") is checked against that tower, never added: a clause that disagrees is refused.
 
-use super::phrases::err;
+use super::phrases::{err, El};
 use super::reader::{fill, Reader};
-use super::words::{Kind, Tok};
+use super::words::{End, Kind, Tok};
 use super::{GoalError, GoalErrorKind};
 
 const TURN: &[&str] = &["reverse", "flip", "invert", "turn"];
@@ -172,6 +172,27 @@ impl Reader<'_> {
         let mut b = up.clone();
         b.sort_unstable();
         (np.pronoun && up.len() >= 2 && a == b).then(|| *up.last().expect("two or more"))
+    }
+
+    /// "turn the stack upside down and add the red block on top": one object said "on top" right
+    /// after a reversal goes on the reversed stack's top, as "on top of it" does; `None` for
+    /// anything else, a tower that `tower` reads.
+    pub(super) fn on_top_of_reversed(&mut self, els: &[El]) -> Option<Result<(), GoalError>> {
+        let [El::Np(np), El::End(End::Top, _)] = els else { return None };
+        let (_, up) = self.reversed.clone()?;
+        let rel = self.g.relations.iter().find(|r| r.chain)?.clone();
+        let objs = match self.r.resolve(np, &rel.x) {
+            Ok(o) => o.concat(),
+            Err(e) => return Some(Err(e)),
+        };
+        let (&[x], Some(&top)) = (objs.as_slice(), up.last()) else { return None };
+        if up.contains(&x) {
+            return None;
+        }
+        self.push(fill(&rel.emit, &self.name(x), Some(&self.name(top))));
+        self.out.patterns.push(format!("on top of the reversed stack: {}", self.name(x)));
+        self.r.last = vec![x];
+        Some(Ok(()))
     }
 
     /// "move the whole tower onto the orange block, keeping its order": the scene's one stack,

@@ -20,6 +20,9 @@ impl Reader<'_> {
     /// blue, and orange at the bottom": a list whose ends say which way it runs.
     pub(super) fn tower(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
         self.ops.push((self.sentence, super::reader::Op::Other));
+        if let Some(done) = self.on_top_of_reversed(els) {
+            return done;
+        }
         // "green at the bottom, yellow on it, then red", "orange at the bottom, pink on it, blue
         // on pink": "on it", or "on" the member named just before, says the list runs upwards
         // ("under it", downwards) and adds no member. The relations that link members: the
