@@ -240,8 +240,10 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// the green disk") gives 100; "the peg" for the peg named last ("Rebuild the tower on the third
 /// peg: orange on the peg, ...") gives 101; a place said first with a verb of going after it
 /// ("Into the bowl go the cucumber and the tomato") gives 102; "finish by" before the last step
-/// ("and then finish by setting the red block on the blue one") gives 103.
-const FRESH_RIGHT_PIN: usize = 103;
+/// ("and then finish by setting the red block on the blue one") gives 103; "as it is" after a
+/// verb of keeping ("leaving purple on red as it is") and a swap with its purpose ("Swap the red
+/// and purple blocks so that red is on top of purple"), measured at b960672, give 105.
+const FRESH_RIGHT_PIN: usize = 105;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -274,8 +276,9 @@ fn held_out(file: &str, right_pin: usize, known_wrong: &[&str]) {
 /// hanoi 19/0/21). The grammar grown after it, on sets seen since, gives 106 (pegs counted from
 /// where the disks stand, "two pegs to the right", at ab62ab8): a regression pin after growth on
 /// seen data; a stack reversed, at 578fd02, gives 107; a stack moved whole, at f3f6e66, gives 108;
-/// "the empty peg on the right" (its side says which) gives 109.
-const BLIND_RIGHT_PIN: usize = 109;
+/// "the empty peg on the right" (its side says which) gives 109; what stays in a tower ("Leave
+/// the purple block on the red one, ..."), measured at b960672, gives 110.
+const BLIND_RIGHT_PIN: usize = 110;
 
 /// Its wrong goals: none now. The two of that measurement are fixed as structures: "in it" after a
 /// place named first says that place again ("the bowl should end up with A and B in it", "a bowl
@@ -328,8 +331,12 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// "the full stack" read as "the stack" gives 100; an order kept said between commas inside its
 /// clause ("Move the tower, keeping its order, onto ...") gives 101; a tower's ends beside links
 /// to the member named just before ("pink at the bottom, purple on pink, ...") gives 102; hanoi's
-/// "below" ("the bigger orange one below the green one") gives 103.
-const BLIND3_RIGHT_PIN: usize = 103;
+/// "below" ("the bigger orange one below the green one") gives 103; measured at b960672, after
+/// a stack named by its blocks reversed with "it" as its new top ("Turn the pink-purple-blue
+/// stack upside down and then put the red block on top of it"), a tower by its ends after a place
+/// heading ("Stack on the right peg, starting from the bottom: ..."), and what stays in a tower
+/// ("Leave purple on red, then ..."), 106.
+const BLIND3_RIGHT_PIN: usize = 106;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];
@@ -356,8 +363,11 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// 87; "the empty peg on the right" (its side says which) gives 88; a place used as a verb
 /// ("then bowl them", `[goal.place_verbs]`) gives 90; a heading that names objects after a
 /// step word ("First the cucumber: slice it ...") gives 91; "done" for the state already made
-/// ("tomato's done", a noun's "'s" before a state read as "is") gives 92.
-const BLIND4_RIGHT_PIN: usize = 92;
+/// ("tomato's done", a noun's "'s" before a state read as "is") gives 92; measured at b960672,
+/// after what stays in a tower ("... and purple stays on red"), "where it is" after a verb of
+/// keeping, a swap with its purpose, and a sentence that only frees something ("The red block
+/// doesn't matter."), 96.
+const BLIND4_RIGHT_PIN: usize = 96;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];
@@ -384,8 +394,9 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// said first with a verb of going after it ("into the bowl they go") gives 101; a heading's
 /// count of a kind that is all of that kind here ("Tower of Hanoi with ten disks: finish with all
 /// of them on ...") gives 102; a pronoun right before a chain is the chain ("so it goes yellow on
-/// red, red on blue, ...") gives 103.
-const BLIND5_RIGHT_PIN: usize = 103;
+/// red, red on blue, ...") gives 103; "keep" with named objects and a tower's relation
+/// ("keeping purple on blue, blue on green, ..."), measured at b960672, gives 104.
+const BLIND5_RIGHT_PIN: usize = 104;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];
@@ -400,8 +411,15 @@ fn the_fifth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// committed (db03611) before it ran, while the grammar grew on blind5's refusals by a developer
 /// who never read it; scored once against the grammar frozen at 361c6b3 (raw
 /// `bench/results/grammar_rewordings_blind6_361c6b3.txt`): 65 right, 0 wrong, 55 refused
-/// (cooking 28/0/12, blocksworld 17/0/23, hanoi 20/0/20). The pins hold that measurement.
-const BLIND6_RIGHT_PIN: usize = 65;
+/// (cooking 28/0/12, blocksworld 17/0/23, hanoi 20/0/20). The pins held that measurement; its
+/// refusals were read after it, so it is no longer blind. The grammar grown on them, measured at
+/// b960672 (notation signs "/", "|", "=", "->"; an order or an end in parentheses; a peg alone
+/// as a heading; "there should be"; "out of" after a stack; a tower by its ends after a place
+/// heading; "X first, ..., Y last"; a position said again in parentheses; "where it is" after a
+/// verb of keeping; "in between"; "is lowest" and a purpose that names an end; "the same as now";
+/// a state before a picked noun; a sentence that only frees something), gives 83: a regression
+/// pin after growth on seen data.
+const BLIND6_RIGHT_PIN: usize = 83;
 
 /// Its wrong goals at that measurement: none.
 const BLIND6_KNOWN_WRONG: &[&str] = &[];
