@@ -459,3 +459,19 @@ fn probe() {
         }
     }
 }
+
+/// The ninth set, written blind by a helper that read only ProDG's files (never the grammar, its
+/// lexicons or the earlier sets' sentences), its goals copied by a script from each problem's
+/// `:goal`, and committed (dc01801) before it ran, while the grammar grew on blind6's refusals by
+/// a developer who never read it; scored once against the grammar frozen at adab08d (17:53 UTC,
+/// raw `bench/results/grammar_rewordings_blind7_adab08d.txt`): 77 right, 0 wrong, 43 refused
+/// (cooking 32/0/8, blocksworld 25/0/15, hanoi 20/0/20). The pin is that measurement.
+const BLIND7_RIGHT_PIN: usize = 77;
+
+/// Its wrong goals at that measurement: none.
+const BLIND7_KNOWN_WRONG: &[&str] = &[];
+
+#[test]
+fn the_seventh_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind7.tsv", BLIND7_RIGHT_PIN, BLIND7_KNOWN_WRONG);
+}
