@@ -467,3 +467,26 @@ fn lama_is_named() {
     assert_eq!(SearchKind::Lama.name(), "lama");
     assert!(SearchKind::ALL.contains(&SearchKind::Lama));
 }
+
+/// Preferred operators are FF's helpful actions alone, as lama-first (`pref=false` on its
+/// landmark heuristic): on blocks-typed p13 `--search lama` then needs 2526 successors (1863
+/// expansions); with the landmark count's achievers added to the preferred queues it needed
+/// 18006 (15872 expansions), past this bound.
+#[test]
+fn lama_prefers_ffs_helpful_actions_alone() {
+    let Some(root) = common::shared("benchmarks") else { return };
+    let (d, p) = load_pair(&root.join("blocks-typed/domain.pddl"), &root.join("blocks-typed/p13.pddl"));
+    let norm = pddl::normalize::normalize(&d, &p).unwrap();
+    let task = pddl::ground::ground(&norm).unwrap().task;
+    let limits = Limits { max_generated: Some(5_000), ..Limits::default() };
+    let (out, st) = search(&task, &lama_params(), &limits);
+    let SearchOutcome::Plan(ops, _) = out else { panic!("{out:?} after {} successors", st.generated) };
+    let mut s = task.init_state();
+    let mut next = s.clone();
+    for &o in &ops {
+        assert!(task.applicable(o, &s));
+        task.apply(o, &s, &mut next);
+        std::mem::swap(&mut s, &mut next);
+    }
+    assert!(task.is_goal(&s));
+}

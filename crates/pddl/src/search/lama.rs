@@ -1,10 +1,13 @@
 //! LAMA's first iteration (Fast Downward's `lama-first`): lazy greedy best-first search with
 //! two heuristics, FF and the [landmark count](crate::heuristic::landmarks), each with a
 //! regular and a preferred-operator queue, served in alternation; a new best value of either
-//! heuristic boosts both preferred queues by [`BOOST`] (1000). Preferred operators are the
-//! union of FF's helpful actions and the landmark count's. Unit costs in both heuristics, as
-//! lama-first. Successors are queued with their parent's values and evaluated when popped;
-//! ties go by insertion order, so runs are deterministic.
+//! heuristic boosts both preferred queues by [`BOOST`] (1000). Preferred operators are FF's
+//! helpful actions alone, in both preferred queues, as lama-first (its landmark heuristic is
+//! `pref=false`): the landmark count's achievers of its next landmarks, added to them before,
+//! widened the preferred queues and left blocks-typed p15 and satellite p16 past 10 s
+//! (BENCHMARKS.md). Unit costs in both heuristics, as lama-first. Successors are queued with
+//! their parent's values and evaluated when popped; ties go by insertion order, so runs are
+//! deterministic.
 //!
 //! Every search node keeps its landmark acceptance set (a bit vector per registered state):
 //! the parent's plus what is true in it; a state reached again by another path keeps the
@@ -79,7 +82,6 @@ pub fn run_with(
     let mut acc_next = vec![0u64; lw];
     let mut ops = Vec::new();
     let mut pref = Vec::new();
-    let mut pref_lm = Vec::new();
     let (mut best_ff, mut best_lm) = (INF, INF);
     let mut pending = Some(0u32);
     let mut iter = 0u64;
@@ -91,7 +93,6 @@ pub fn run_with(
                 return (SearchOutcome::Plan(sp.plan(id), sp.g[id as usize]), st);
             }
             pref.clear();
-            pref_lm.clear();
             let hf = ff.eval(task, &cur, if use_pref { Some(&mut pref) } else { None });
             st.evaluated += 1;
             if st.initial_h.is_none() {
@@ -101,7 +102,7 @@ pub fn run_with(
                 st.dead_ends += 1;
             } else {
                 let a = id as usize * lw;
-                let hl = lm.eval(task, &cur, &accepted[a..a + lw], if use_pref { Some(&mut pref_lm) } else { None });
+                let hl = lm.eval(task, &cur, &accepted[a..a + lw], None);
                 st.expanded += 1;
                 let mut progress = false;
                 if hf < best_ff {
@@ -121,9 +122,6 @@ pub fn run_with(
                     open.queues[0].push(hf, 0, all);
                     open.queues[2].push(hl, 0, all);
                     if use_pref {
-                        pref.extend_from_slice(&pref_lm);
-                        pref.sort_unstable();
-                        pref.dedup();
                         let pr =
                             Run::push(&mut runs, id, ops.iter().copied().filter(|o| pref.binary_search(o).is_ok()));
                         if pr.from < pr.to {
