@@ -44,6 +44,19 @@ final run (`--halves even odd --conditions ...`):
 - `beige-background`: the low-chroma surroundings tinted warm beige, another hue than
   `tinted-background`'s blue-green.
 
+Round 3 (issue 20), stated the same way. Round 2's final run (7e61a94) has been seen, so its six
+kinds above are calibration data from round 3 on, on both halves, like every earlier condition.
+Round 3's held-out kinds are these five, added and committed before any of them was run on any
+image, of either half, and run once, in round 3's final run:
+- `haze`: every level blended 40 % toward a light grey of 200 (fog, a dirty lens or window; not
+  `low-contrast`'s pull toward mid grey: the blacks rise far more than the whites fall);
+- `underexposed`: 2 stops under (0.25 of the light, rounded to 8 bits, so the levels are coarse),
+  then pushed back 2 stops with clipping (x4), as a phone brightens a dark shot;
+- `magenta-cast`: red 1.08, green 0.88, blue 1.06 (the opposite side of `green-cast`'s axis, at
+  another strength);
+- `blur-jpeg`: a Gaussian blur of sigma 1.0, then a JPEG re-encode at quality 45 (two changes);
+- `desaturated`: every pixel's colour 30 % of the way to its own grey (luma), a washed-out photo.
+
 VILAIN_PYTHON must be a Python with the vilain package and OpenCV (default: this one).
 """
 
@@ -121,6 +134,8 @@ def change_boxes(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
         return out, moved
     if kind in ROUND2:
         return round2(bgr, kind), _scale(1.0)
+    if kind in ROUND3:
+        return round3(bgr, kind), _scale(1.0)
     img, f = change(bgr, kind)
     return img, _scale(f)
 
@@ -166,6 +181,32 @@ def round2(bgr: np.ndarray, kind: str) -> np.ndarray:
     raise ValueError(kind)
 
 
+def round3(bgr: np.ndarray, kind: str) -> np.ndarray:
+    """Round 3's held-out copies (see the docstring). Deterministic: fixed parameters, no noise.
+    None moves a box."""
+    f = bgr.astype(np.float32)
+    if kind == "haze":
+        # Fog or a dirty window: every level 40 % of the way to a light grey of 200.
+        return np.clip(0.6 * f + 0.4 * 200.0, 0, 255).astype(np.uint8)
+    if kind == "underexposed":
+        # 2 stops under, stored in 8 bits (coarse levels), then pushed back 2 stops with clipping.
+        dark = np.round(f * 0.25)
+        return np.clip(dark * 4.0, 0, 255).astype(np.uint8)
+    if kind == "magenta-cast":
+        # The other side of green-cast's axis, at another strength: red and blue up, green down.
+        return np.clip(f * np.array([1.06, 0.88, 1.08], np.float32), 0, 255).astype(np.uint8)
+    if kind == "blur-jpeg":
+        # Two changes at once: a Gaussian blur of sigma 1.0, then a JPEG re-encode at quality 45.
+        ok, buf = cv2.imencode(".jpg", cv2.GaussianBlur(bgr, (0, 0), 1.0), [cv2.IMWRITE_JPEG_QUALITY, 45])
+        assert ok
+        return cv2.imdecode(buf, cv2.IMREAD_COLOR)
+    if kind == "desaturated":
+        # A washed-out photo: every pixel's colour 30 % of the way to its own luma.
+        grey = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY).astype(np.float32)[:, :, None]
+        return np.clip(0.7 * f + 0.3 * grey, 0, 255).astype(np.uint8)
+    raise ValueError(kind)
+
+
 def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
     """A changed copy of an image and the factor its boxes scale by. Deterministic."""
     if kind == "dataset":
@@ -205,7 +246,9 @@ CONDITIONS = tuple("dataset blur darker brighter gamma warm cool 384 1024 tinted
 SEEN_HELD_OUT = ("vignette", "perspective", "shadow")  # held out in round 1; seen since (docstring)
 # Round 2's held-out kinds: committed before any was run, on either half (docstring).
 ROUND2 = ("jpeg60", "motion-blur", "low-contrast", "green-cast", "darker-noise", "beige-background")
-HELD_OUT = (*SEEN_HELD_OUT, *ROUND2)
+# Round 3's held-out kinds: committed before any was run, on either half (docstring).
+ROUND3 = ("haze", "underexposed", "magenta-cast", "blur-jpeg", "desaturated")
+HELD_OUT = (*SEEN_HELD_OUT, *ROUND2, *ROUND3)
 
 
 def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, Boxer]:
