@@ -93,7 +93,7 @@ def _detector_module():  # type: ignore[no-untyped-def]
     return color_detector
 
 
-def _balanced(cd, path: Path, tint: float, floor: float):  # type: ignore[no-untyped-def]
+def _balanced(cd, path: Path, tint: float, floor: float, ceiling: float):  # type: ignore[no-untyped-def]
     """The image's HSV after the detector's white balance, and its V's 99th percentile."""
     import cv2
 
@@ -101,6 +101,7 @@ def _balanced(cd, path: Path, tint: float, floor: float):  # type: ignore[no-unt
     hsv0 = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
     # The tone step leaves every calibration photo as it is (`tone_floor` is the darkest of their
     # shadows); it is run so that the fit reads what the detector reads.
+    rgb, hsv0 = cd._lift(rgb, hsv0, ceiling)  # likewise (`black_ceiling` is the most of their blacks)
     rgb, hsv0 = cd._tone(rgb, hsv0, floor)
     hsv = np.asarray(cv2.cvtColor(cd._white_balance(rgb, hsv0, tint), cv2.COLOR_RGB2HSV), dtype=np.uint8)
     return hsv, max(cd._percentile99(hsv, 2), 1.0)
@@ -165,7 +166,10 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
     images = [(d, i) for d in domains for i in problems]
     tint = px.get("tint_offset", float("inf"))
     floor = _tone_floor(cd, images)
-    balanced = {k: _balanced(cd, DATA / k[0] / "observations" / f"problem{k[1]}.jpg", tint, floor) for k in images}
+    ceiling = _black_ceiling(cd, images)
+    balanced = {
+        k: _balanced(cd, DATA / k[0] / "observations" / f"problem{k[1]}.jpg", tint, floor, ceiling) for k in images
+    }
     reference = float(np.median([p99 for _, p99 in balanced.values()]))
     samples: dict[str, list[tuple[float, float, float]]] = {}
     white: list[tuple[float, float]] = []
@@ -209,7 +213,12 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
         )
         if protos:
             colors[color] = (protos, len(samples[color]))
-    fitted: dict[str, object] = {"reference_value": round(reference, 1), "tone_floor": floor, "colors": colors}
+    fitted: dict[str, object] = {
+        "reference_value": round(reference, 1),
+        "tone_floor": floor,
+        "black_ceiling": ceiling,
+        "colors": colors,
+    }
     if white:
         min_value = round(WHITE_VALUE_FRACTION * float(np.median([w[1] for w in white])))
         # The part of each image at least that bright (V normalised as the detector does).
@@ -226,6 +235,18 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
         }
     fitted["reach"] = _fit_reach(cd, fitted, images)
     return fitted
+
+
+def _black_ceiling(cd, images: list[tuple[str, int]]) -> float:  # type: ignore[no-untyped-def]
+    """The most lifted black of the calibration photos (`color_detector._black_level`): the
+    detector's lift step leaves them as they are."""
+    import cv2
+
+    def black(d: str, i: int) -> float:
+        rgb = cv2.cvtColor(cv2.imread(str(DATA / d / "observations" / f"problem{i}.jpg")), cv2.COLOR_BGR2RGB)
+        return float(cd._black_level(rgb))
+
+    return max(black(d, i) for d, i in images)
 
 
 def _tone_floor(cd, images: list[tuple[str, int]]) -> float:  # type: ignore[no-untyped-def]
@@ -359,6 +380,9 @@ def render(fitted: dict[str, object]) -> str:
         "# The darkest shadows of the calibration images (log of V's 10th percentile over its 99th): a",
         "# photo whose shadows are darker is taken to have a steeper tone curve (`color_detector._tone`).",
         f"tone_floor = {fitted['tone_floor']}",
+        "# The most lifted black of the calibration images (1st percentile of each pixel's least channel):",
+        "# a photo whose black is higher has the excess taken off (`color_detector._lift`: low contrast).",
+        f"black_ceiling = {fitted['black_ceiling']}",
     ]
     for name, (protos, n) in colors.items():
         lines += [

@@ -2,7 +2,8 @@
 
 The knowledge file's phrases say what to look for ("green disk", "wooden stick"): a colour word
 picks the colour's prototypes and a shape word the shape hint, both read from `color_table.toml`.
-A noisy photo is smoothed first (`_denoise`); one with a steeper tone curve than any calibration
+A noisy photo is smoothed first (`_denoise`); one whose black is lifted above any calibration
+photo's (low contrast, haze) has it taken off (`_lift`); one with a steeper tone curve than any calibration
 photo (its shadows darker: a higher gamma) is then brought back (`_tone`). A pixel with less
 colour than rounding gives in the photo as given is no object pixel, however far these steps
 stretch it. The image is white-balanced on its background (its least colourful half) and its
@@ -233,6 +234,7 @@ class ColorDetector:
                 "ColorDetector finds objects by their colour and cannot on it; give it a colour image, "
                 "or use a detector that reads shapes (grounding-dino, owlv2)"
             )
+        raw, hsv = _lift(raw, hsv, px.get("black_ceiling", math.inf))
         raw, hsv = _tone(raw, hsv, px.get("tone_floor", -math.inf))
         rgb = _white_balance(raw, hsv, px.get("tint_offset", math.inf))
         h, w = rgb.shape[:2]
@@ -564,6 +566,36 @@ def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
     import cv2
 
     return np.asarray(cv2.LUT(channel, table), dtype=np.uint8)
+
+
+def _black_level(rgb: U8) -> float:
+    """The image's black: the 1st percentile of each pixel's least channel (a level that every
+    colour of the scene has added to it, as haze or a flat, low-contrast light gives)."""
+    least = rgb.min(axis=2)
+    n = least.shape[0] * least.shape[1]
+    return float(_sorted_at(_histogram(np.ascontiguousarray(least)), round(0.01 * (n - 1))))
+
+
+def _lift(rgb: U8, hsv: U8, ceiling: float) -> tuple[U8, U8]:
+    """Undoes a lifted black (a low-contrast photo: every level pulled toward a grey, so that no
+    pixel is dark and every chroma and saturation is less). Where the image's black
+    (`_black_level`) lies above `ceiling` (the most the calibration photos reach: the fitted
+    table's `black_ceiling`), the excess is taken off every channel and the rest stretched back
+    to the full range; the colours' hues stay, their saturations come back, and the brightness
+    is normalised later as any photo's. A tint laid over the background lifts its black too, and
+    is lifted alike (the white balance then takes off what is left of it). Any other image, every
+    calibration photo among them, is left as it is. `hsv` is `rgb` in HSV; both are returned
+    (new ones where the image changes)."""
+    import cv2
+
+    if not math.isfinite(ceiling):
+        return rgb, hsv
+    excess = _black_level(rgb) - ceiling
+    if excess <= 0:
+        return rgb, hsv
+    lut = np.clip(np.round((np.arange(256) - excess) * 255.0 / (255.0 - excess)), 0, 255).astype(np.uint8)
+    out = np.asarray(cv2.LUT(rgb, lut), dtype=np.uint8)
+    return out, np.asarray(cv2.cvtColor(out, cv2.COLOR_RGB2HSV), dtype=np.uint8)
 
 
 def _tone(rgb: U8, hsv: U8, floor: float) -> tuple[U8, U8]:
