@@ -81,9 +81,12 @@ def test_prodg_images_meet_the_goals() -> None:
 # round 2's final bench run: hanoi4 right under darker and gamma (its one green disk no longer cut
 # at its top face's rim; one box fewer found), blocksworld2 right under warm (a dim corner read
 # pink is dropped).
+# Moved in issue 20's round 3 (a lifted black taken off, `_lift`; chosen on seen data), measured
+# after round 3's final bench run: under brighter (x1.3 + 10, a black of 10 to 19 over the
+# ceiling 7) hanoi7 is now right and one wrong box fewer is found.
 CHANGED_COPIES = {
     "darker": (86, 86, 86, ["blocksworld8"]),
-    "brighter": (86, 87, 86, ["blocksworld8", "hanoi7"]),
+    "brighter": (86, 86, 86, ["blocksworld8"]),
     "gamma": (86, 86, 86, []),
     "blur": (85, 86, 86, ["blocksworld6", "blocksworld8", "hanoi8"]),
     "jpeg": (86, 86, 86, ["blocksworld8"]),
