@@ -459,6 +459,30 @@ fn portfolio_hands_over_to_lama() {
     assert!(st.generated > pddl::search::PORTFOLIO_LAZY.generated, "{}", st.generated);
 }
 
+/// The portfolio's budgeted LAMA stage decides blocks-typed p13 before the width stages: lazy
+/// FF runs out of its budget, then LAMA finds a plan within its own (2526 successors with
+/// `--search lama`); before that stage the width stages spent most of 10 s on it.
+#[test]
+fn portfolio_runs_lama_within_a_budget_before_the_width_stages() {
+    let Some(root) = common::shared("benchmarks") else { return };
+    let (d, p) = load_pair(&root.join("blocks-typed/domain.pddl"), &root.join("blocks-typed/p13.pddl"));
+    let norm = pddl::normalize::normalize(&d, &p).unwrap();
+    let task = pddl::ground::ground(&norm).unwrap().task;
+    let params = SearchParams { kind: SearchKind::Portfolio, ..lama_params() };
+    let (out, st) = search(&task, &params, &Limits::default());
+    let SearchOutcome::Plan(ops, _) = out else { panic!("{out:?} after {} successors", st.generated) };
+    let (lazy, lama) = (pddl::search::PORTFOLIO_LAZY.generated, pddl::search::PORTFOLIO_LAMA.generated);
+    assert!(st.generated > lazy && st.generated <= lazy + lama, "{} successors", st.generated);
+    let mut s = task.init_state();
+    let mut next = s.clone();
+    for &o in &ops {
+        assert!(task.applicable(o, &s));
+        task.apply(o, &s, &mut next);
+        std::mem::swap(&mut s, &mut next);
+    }
+    assert!(task.is_goal(&s));
+}
+
 #[test]
 fn lama_is_named() {
     for n in ["lama", "lama-first", "lazy-lm-ff", "LAMA"] {

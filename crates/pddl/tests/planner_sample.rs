@@ -53,8 +53,11 @@ fn leaving_out_the_improving_search_after_the_prepass_keeps_every_plan() {
     assert!(compared >= 6, "only {compared} tasks outgrew the pre-pass");
 }
 
-/// The least the whole-corpus run must solve at 10 s per task.
-const MIN_SOLVED_AT_10S: usize = 303;
+/// The least the whole-corpus run must solve at 10 s per task: the default solved 308 at the
+/// commit that runs LAMA within a budget before the width stages (`bench/compare.py`, quiet
+/// machine, load 0.7-1.1), less 3 for noise, the spread of coverage seen between runs at load
+/// 1-3 (306-308). Under heavy load (6-10 on 2 cores) runs have solved 303: run it quiet.
+const MIN_SOLVED_AT_10S: usize = 305;
 
 /// The whole corpus with a 10 s limit per task, every plan checked, at least
 /// [`MIN_SOLVED_AT_10S`] solved, none claimed unsolvable: run in release,

@@ -42,8 +42,9 @@ pub enum SearchKind {
     /// Dual-BFWS: best-first width search with novelty pruning over goal count and
     /// relaxed-plan atoms, then landmarks and FF with novelty (`search/bfws.rs`).
     Bfws,
-    /// Lazy greedy FF within [`PORTFOLIO_LAZY`] work, the width-based stages of
-    /// [`PORTFOLIO_WIDTH`], then [`Lama`](SearchKind::Lama) with what is left of the limits:
+    /// Lazy greedy FF within [`PORTFOLIO_LAZY`] work, [`Lama`](SearchKind::Lama) within
+    /// [`PORTFOLIO_LAMA`], the width-based stages of [`PORTFOLIO_WIDTH`], then
+    /// [`Lama`](SearchKind::Lama) with what is left of the limits:
     /// the default. The stages after the first leave out the operators
     /// [`prune::dead_end_ops`] proves useless.
     #[default]
@@ -55,6 +56,14 @@ pub enum SearchKind {
 /// solves at all within it (blocks-typed p14, the one the landmark search misses at 10 s,
 /// takes 7k successors); past it the landmark search takes over after well under a second.
 pub const PORTFOLIO_LAZY: crate::limits::Budget = crate::limits::Budget { states: 50_000, generated: 50_000 };
+
+/// The second stage of [`SearchKind::Portfolio`]: LAMA (RHW landmarks) within this budget of
+/// work, before the width-based stages. With lama-first's preferred operators (FF's helpful
+/// actions alone) it solves the corpus tasks that outlast lazy FF and that the width stages
+/// spend most of 10 s on, within 10k successors: satellite p16 8.9k, blocks-typed p13 2.5k,
+/// p15 4.5k (chosen on those three corpus tasks, so the corpus measurement is in-sample for it).
+/// Where it decides nothing it costs about a second before the width stages.
+pub const PORTFOLIO_LAMA: crate::limits::Budget = crate::limits::Budget { states: 20_000, generated: 20_000 };
 
 /// The width-based stages of [`SearchKind::Portfolio`], between lazy FF and LAMA, each within
 /// its budget of work: the landmark-count width search (the depots and driverlog tasks LAMA
@@ -102,7 +111,7 @@ impl SearchKind {
             SearchKind::Wastar => "Weighted A* (see --weight)",
             SearchKind::Lama => "LAMA's first iteration: lazy greedy, FF and landmarks (ignores --heuristic)",
             SearchKind::Bfws => "Dual-BFWS: width search by novelty, then landmarks + FF (ignores --heuristic)",
-            SearchKind::Portfolio => "lazy-gbfs, then bfws stages, within work budgets, then lama (the default)",
+            SearchKind::Portfolio => "lazy-gbfs, lama, then bfws stages, within work budgets, then lama (the default)",
         }
     }
 
@@ -177,7 +186,8 @@ pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOut
 }
 
 /// [`SearchKind::Portfolio`]: lazy FF within [`PORTFOLIO_LAZY`]; when that budget (not the
-/// caller's) runs out, the width-based stages of [`PORTFOLIO_WIDTH`], then LAMA with the
+/// caller's) runs out, LAMA within [`PORTFOLIO_LAMA`], the width-based stages of
+/// [`PORTFOLIO_WIDTH`], then LAMA with the
 /// caller's limits and RHW-style landmarks (as `--search lama`), each later stage with the
 /// successors already generated taken off them and without the operators of
 /// [`prune::dead_end_ops`] (sound: no plan uses one, so a stage finds what it would find with
@@ -193,18 +203,20 @@ fn portfolio(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutc
     // The later stages leave out the operators proven to lead only to dead ends
     // (`search/prune.rs`): an analysis that only the tasks outlasting the first stage pay for.
     let succ = succ::SuccessorGenerator::without(task, &prune::dead_end_ops(task));
-    let (out, s2) = bfws::run_stages(task, &succ, &rest_after(limits, s1.generated), &PORTFOLIO_WIDTH);
+    let rhw = crate::heuristic::landmarks::Options::RHW;
+    let after_lazy = rest_after(limits, s1.generated);
+    let (out, s2) = lama::run_with(task, &succ, params, &PORTFOLIO_LAMA.within(&after_lazy), rhw);
     let st = add_stats(s1, s2);
+    match out {
+        SearchOutcome::Limit(l) if !caller_binds(&after_lazy, PORTFOLIO_LAMA, l) => {}
+        out => return (out, st),
+    }
+    let (out, s2) = bfws::run_stages(task, &succ, &rest_after(limits, st.generated), &PORTFOLIO_WIDTH);
+    let st = add_stats(st, s2);
     if let Some(out) = out {
         return (out, st);
     }
-    let (out, s3) = lama::run_with(
-        task,
-        &succ,
-        params,
-        &rest_after(limits, st.generated),
-        crate::heuristic::landmarks::Options::RHW,
-    );
+    let (out, s3) = lama::run_with(task, &succ, params, &rest_after(limits, st.generated), rhw);
     (out, add_stats(st, s3))
 }
 
