@@ -444,15 +444,20 @@ fn lama_plans_are_valid_and_deterministic() {
     }
 }
 
+/// The grounded task of corpus problem `prob` of domain `dom`.
+fn corpus_task(root: &std::path::Path, dom: &str, prob: &str) -> Task {
+    let (d, p) = load_pair(&root.join(dom).join("domain.pddl"), &root.join(dom).join(format!("{prob}.pddl")));
+    let norm = pddl::normalize::normalize(&d, &p).unwrap();
+    pddl::ground::ground(&norm).unwrap().task
+}
+
 /// The portfolio's later stages run: a task the first stage's budget cannot finish (the
 /// depots task lazy FF does not solve at 10 s) is solved, with more successors generated than
 /// the first stage may.
 #[test]
 fn portfolio_hands_over_to_lama() {
     let Some(root) = common::shared("benchmarks") else { return };
-    let (d, p) = load_pair(&root.join("depots/domain.pddl"), &root.join("depots/p06.pddl"));
-    let norm = pddl::normalize::normalize(&d, &p).unwrap();
-    let task = pddl::ground::ground(&norm).unwrap().task;
+    let task = corpus_task(&root, "depots", "p06");
     let params = SearchParams { kind: SearchKind::Portfolio, ..lama_params() };
     let (out, st) = search(&task, &params, &Limits::default());
     assert!(matches!(out, SearchOutcome::Plan(..)), "{out:?}");
@@ -465,9 +470,7 @@ fn portfolio_hands_over_to_lama() {
 #[test]
 fn portfolio_runs_lama_within_a_budget_before_the_width_stages() {
     let Some(root) = common::shared("benchmarks") else { return };
-    let (d, p) = load_pair(&root.join("blocks-typed/domain.pddl"), &root.join("blocks-typed/p13.pddl"));
-    let norm = pddl::normalize::normalize(&d, &p).unwrap();
-    let task = pddl::ground::ground(&norm).unwrap().task;
+    let task = corpus_task(&root, "blocks-typed", "p13");
     let params = SearchParams { kind: SearchKind::Portfolio, ..lama_params() };
     let (out, st) = search(&task, &params, &Limits::default());
     let SearchOutcome::Plan(ops, _) = out else { panic!("{out:?} after {} successors", st.generated) };
@@ -499,9 +502,7 @@ fn lama_is_named() {
 #[test]
 fn lama_prefers_ffs_helpful_actions_alone() {
     let Some(root) = common::shared("benchmarks") else { return };
-    let (d, p) = load_pair(&root.join("blocks-typed/domain.pddl"), &root.join("blocks-typed/p13.pddl"));
-    let norm = pddl::normalize::normalize(&d, &p).unwrap();
-    let task = pddl::ground::ground(&norm).unwrap().task;
+    let task = corpus_task(&root, "blocks-typed", "p13");
     let limits = Limits { max_generated: Some(5_000), ..Limits::default() };
     let (out, st) = search(&task, &lama_params(), &limits);
     let SearchOutcome::Plan(ops, _) = out else { panic!("{out:?} after {} successors", st.generated) };

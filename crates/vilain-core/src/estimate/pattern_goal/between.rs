@@ -5,18 +5,7 @@
 //! up", "from the bottom", "top to bottom"); one needs none. Anything else in the tower's words
 //! leaves the sentence as it is, where "between" is refused.
 
-use super::words::{End, Kind, Order, Tok};
-
-fn np_word(t: &Tok) -> bool {
-    matches!(
-        t.kind,
-        Kind::Det { all: false }
-            | Kind::Size(_)
-            | Kind::Noun { plural: false, .. }
-            | Kind::Ordinal(_)
-            | Kind::Number(_)
-    ) || (t.kind == Kind::Filler && t.text == "one")
-}
+use super::words::{np_word, End, Kind, Order, Tok};
 
 fn ends(t: &Tok) -> bool {
     matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?' | ':'))

@@ -6,19 +6,8 @@
 //! before the last phrase's place: "put green on the blue disk on the right peg" may name the
 //! blue disk by where it is, and stays refused.
 
-use super::words::{Kind, Tok};
+use super::words::{np_word, Kind, Tok};
 use super::GoalGrammar;
-
-fn np_word(t: &Tok) -> bool {
-    matches!(
-        t.kind,
-        Kind::Det { all: false }
-            | Kind::Size(_)
-            | Kind::Noun { plural: false, .. }
-            | Kind::Ordinal(_)
-            | Kind::Number(_)
-    ) || (t.kind == Kind::Filler && matches!(t.text.as_str(), "one"))
-}
 
 /// The end of the noun phrase from `i`, when it names something.
 fn np(toks: &[Tok], i: usize) -> Option<usize> {

@@ -322,6 +322,19 @@ pub(super) enum Ordinal {
     Narrowest,
 }
 
+/// A word of a noun phrase naming one object ("the", "small", "green", "third", "one"): what
+/// the chain and "in between" readings take as a tower's member.
+pub(super) fn np_word(t: &Tok) -> bool {
+    matches!(
+        t.kind,
+        Kind::Det { all: false }
+            | Kind::Size(_)
+            | Kind::Noun { plural: false, .. }
+            | Kind::Ordinal(_)
+            | Kind::Number(_)
+    ) || (t.kind == Kind::Filler && t.text == "one")
+}
+
 pub(super) fn ordinal(w: &str) -> Option<Ordinal> {
     Some(match w {
         "first" | "1st" | "leftmost" | "left" | "left-hand" | "left-most" => Ordinal::Nth(1),
