@@ -10,8 +10,8 @@ use pddl::planner::{plan, Outcome, PlannerConfig, SearchKind};
 use pddl::search::bfws::{stage, Stage};
 use pddl::search::novelty::{Novelty, BEYOND};
 use pddl::search::{search, Limits, SearchOutcome, SearchParams};
-use pddl::task::{OpId, Task};
-use planner_common::{load_pair, parse_texts, solve_checked};
+use pddl::task::Task;
+use planner_common::{load_pair, parse_texts, reaches_goal, solve_checked};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -77,20 +77,6 @@ fn novelty_by_hand_on_switches() {
     for (facts, w) in seq {
         assert_eq!(w1.eval(0, &n(facts), None), if w == 1 { 1 } else { BEYOND }, "{facts:?}");
     }
-}
-
-/// Applies `ops` from the initial state: the goal holds at the end.
-fn reaches_goal(task: &Task, ops: &[OpId]) -> bool {
-    let mut s = task.init_state();
-    let mut next = s.clone();
-    for &o in ops {
-        if !task.applicable(o, &s) {
-            return false;
-        }
-        task.apply(o, &s, &mut next);
-        std::mem::swap(&mut s, &mut next);
-    }
-    task.is_goal(&s)
 }
 
 fn sample() -> Vec<(std::path::PathBuf, std::path::PathBuf)> {

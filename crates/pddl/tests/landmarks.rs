@@ -9,7 +9,7 @@ use pddl::heuristic::landmarks::{LandmarkCount, LandmarkGraph, Options};
 use pddl::planner::{PlannerConfig, SearchKind};
 use pddl::search::{search, Limits, SearchOutcome, SearchParams};
 use pddl::task::{OpId, Task};
-use planner_common::{load_pair, parse_texts, solve_checked};
+use planner_common::{load_pair, parse_texts, reaches_goal, solve_checked};
 
 fn ground(dom: &str, prob: &str) -> Task {
     let (d, p) = parse_texts(dom, prob);
@@ -476,14 +476,7 @@ fn portfolio_runs_lama_within_a_budget_before_the_width_stages() {
     let SearchOutcome::Plan(ops, _) = out else { panic!("{out:?} after {} successors", st.generated) };
     let (lazy, lama) = (pddl::search::PORTFOLIO_LAZY.generated, pddl::search::PORTFOLIO_LAMA.generated);
     assert!(st.generated > lazy && st.generated <= lazy + lama, "{} successors", st.generated);
-    let mut s = task.init_state();
-    let mut next = s.clone();
-    for &o in &ops {
-        assert!(task.applicable(o, &s));
-        task.apply(o, &s, &mut next);
-        std::mem::swap(&mut s, &mut next);
-    }
-    assert!(task.is_goal(&s));
+    assert!(reaches_goal(&task, &ops));
 }
 
 #[test]
@@ -506,12 +499,5 @@ fn lama_prefers_ffs_helpful_actions_alone() {
     let limits = Limits { max_generated: Some(5_000), ..Limits::default() };
     let (out, st) = search(&task, &lama_params(), &limits);
     let SearchOutcome::Plan(ops, _) = out else { panic!("{out:?} after {} successors", st.generated) };
-    let mut s = task.init_state();
-    let mut next = s.clone();
-    for &o in &ops {
-        assert!(task.applicable(o, &s));
-        task.apply(o, &s, &mut next);
-        std::mem::swap(&mut s, &mut next);
-    }
-    assert!(task.is_goal(&s));
+    assert!(reaches_goal(&task, &ops));
 }

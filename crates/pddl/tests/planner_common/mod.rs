@@ -85,3 +85,17 @@ pub fn blocks_on_table(n: usize, tower: usize) -> String {
     s.push_str(")))");
     s
 }
+
+/// A grounded plan checked step by step: applies `ops` from the initial state: the goal holds at the end.
+pub fn reaches_goal(task: &pddl::task::Task, ops: &[pddl::task::OpId]) -> bool {
+    let mut s = task.init_state();
+    let mut next = s.clone();
+    for &o in ops {
+        if !task.applicable(o, &s) {
+            return false;
+        }
+        task.apply(o, &s, &mut next);
+        std::mem::swap(&mut s, &mut next);
+    }
+    task.is_goal(&s)
+}
