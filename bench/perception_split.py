@@ -57,6 +57,24 @@ image, of either half, and run once, in round 3's final run:
 - `blur-jpeg`: a Gaussian blur of sigma 1.0, then a JPEG re-encode at quality 45 (two changes);
 - `desaturated`: every pixel's colour 30 % of the way to its own grey (luma), a washed-out photo.
 
+Round 4 (issue 20), stated the same way. Round 3's final run (8777d70) has been seen, so its five
+kinds above are calibration data from round 4 on, on both halves, like every earlier condition.
+Round 4's held-out kinds are these six, added and committed before any of them was run on any
+image, of either half, and run once, in round 4's final run:
+- `tungsten`: a strong tungsten white balance left uncorrected: red 1.20, green 0.95, blue 0.62
+  (far past `warm`'s 1.15 / 0.82);
+- `side-light`: light falling off across the scene from one side, a linear gain from 1.10 at the
+  left edge to 0.60 at the right (a window beside the table; `shadow` is a soft band, `vignette`
+  radial);
+- `down-up`: downscaled to 256 px (area) and upscaled back (bilinear), as a low-resolution camera
+  or a thumbnail pipeline gives: soft edges without a blur kernel;
+- `hot-pixels`: salt and pepper: 0.4 % of the pixels set to white and 0.4 % to black, each in
+  one random channel or all three (seed 22), as a worn sensor's hot and dead pixels give;
+- `crop-zoom`: another framing: 3 % cut off every side and the rest scaled back to the full size
+  (x 1.064, bicubic); the boxes move with it, clipped to the frame;
+- `chromatic-aberration`: a lens's lateral colour: the red channel scaled 1.008 and the blue
+  0.992 about the centre (up to 2 px apart at a 512 px corner).
+
 VILAIN_PYTHON must be a Python with the vilain package and OpenCV (default: this one).
 """
 
@@ -136,6 +154,24 @@ def change_boxes(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
         return round2(bgr, kind), _scale(1.0)
     if kind in ROUND3:
         return round3(bgr, kind), _scale(1.0)
+    if kind == "crop-zoom":
+        # Another framing: 3 % cut off every side, the rest scaled back to the full size.
+        h, w = bgr.shape[:2]
+        x0, y0 = round(0.03 * w), round(0.03 * h)
+        crop = bgr[y0 : h - y0, x0 : w - x0]
+        sx, sy = w / crop.shape[1], h / crop.shape[0]
+
+        def zoomed(b: list[float]) -> list[float]:
+            return [
+                min(max((b[0] - x0) * sx, 0.0), w),
+                min(max((b[1] - y0) * sy, 0.0), h),
+                min(max((b[2] - x0) * sx, 0.0), w),
+                min(max((b[3] - y0) * sy, 0.0), h),
+            ]
+
+        return cv2.resize(crop, (w, h), interpolation=cv2.INTER_CUBIC), zoomed
+    if kind in ROUND4:
+        return round4(bgr, kind), _scale(1.0)
     img, f = change(bgr, kind)
     return img, _scale(f)
 
@@ -207,6 +243,48 @@ def round3(bgr: np.ndarray, kind: str) -> np.ndarray:
     raise ValueError(kind)
 
 
+def round4(bgr: np.ndarray, kind: str) -> np.ndarray:
+    """Round 4's held-out copies but `crop-zoom` (see the docstring; `change_boxes` makes that one,
+    since its boxes move). Deterministic: fixed parameters, seed 22. None of these moves a box."""
+    f = bgr.astype(np.float32)
+    h, w = bgr.shape[:2]
+    if kind == "tungsten":
+        # An uncorrected tungsten white balance, far past `warm`: red 1.20, green 0.95, blue 0.62.
+        return np.clip(f * np.array([0.62, 0.95, 1.20], np.float32), 0, 255).astype(np.uint8)
+    if kind == "side-light":
+        # Light from one side: a linear gain from 1.10 at the left edge to 0.60 at the right.
+        gain = np.linspace(1.10, 0.60, w, dtype=np.float32)[None, :, None]
+        return np.clip(f * gain, 0, 255).astype(np.uint8)
+    if kind == "down-up":
+        # A low-resolution camera or a thumbnail pipeline: 256 px (area), then back (bilinear).
+        small = cv2.resize(bgr, (256, 256), interpolation=cv2.INTER_AREA)
+        return cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
+    if kind == "hot-pixels":
+        # A worn sensor: 0.4 % of the pixels white and 0.4 % black, half of each in one random
+        # channel only, half in all three (seed 22).
+        rng = np.random.default_rng(22)
+        out = bgr.copy()
+        u = rng.random((h, w))
+        one = rng.random((h, w)) < 0.5
+        ch = rng.integers(0, 3, (h, w))
+        for lo, hi, level in ((0.0, 0.004, 255), (0.004, 0.008, 0)):
+            hit = (u >= lo) & (u < hi)
+            out[hit & ~one] = level
+            ys, xs = np.nonzero(hit & one)
+            out[ys, xs, ch[ys, xs]] = level
+        return out
+    if kind == "chromatic-aberration":
+        # Lateral colour: red scaled 1.008 and blue 0.992 about the centre (edges replicated).
+        out = bgr.copy()
+        for c, k in ((2, 1.008), (0, 0.992)):
+            m = cv2.getRotationMatrix2D((w / 2, h / 2), 0.0, k)
+            out[:, :, c] = cv2.warpAffine(
+                bgr[:, :, c], m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+            )
+        return out
+    raise ValueError(kind)
+
+
 def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
     """A changed copy of an image and the factor its boxes scale by. Deterministic."""
     if kind == "dataset":
@@ -248,7 +326,9 @@ SEEN_HELD_OUT = ("vignette", "perspective", "shadow")  # held out in round 1; se
 ROUND2 = ("jpeg60", "motion-blur", "low-contrast", "green-cast", "darker-noise", "beige-background")
 # Round 3's held-out kinds: committed before any was run, on either half (docstring).
 ROUND3 = ("haze", "underexposed", "magenta-cast", "blur-jpeg", "desaturated")
-HELD_OUT = (*SEEN_HELD_OUT, *ROUND2, *ROUND3)
+# Round 4's held-out kinds: committed before any was run, on either half (docstring).
+ROUND4 = ("tungsten", "side-light", "down-up", "hot-pixels", "crop-zoom", "chromatic-aberration")
+HELD_OUT = (*SEEN_HELD_OUT, *ROUND2, *ROUND3, *ROUND4)
 
 
 def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, Boxer]:
