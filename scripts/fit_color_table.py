@@ -46,6 +46,10 @@ How a prototype is fitted (deterministic: no random draw anywhere):
    it along the part's long side, `across` how many times the part's width it is across it
    (medians, the way `color_detector._reach` grows a box). Those boxes give no colour sample:
    their core is the part without colour (the blade).
+6. Each prototype says which colours were in play (named by the domain's knowledge file) in the
+   scenes its samples came from (`seen_with`): the detector leaves a prototype out against a
+   colour in play that none of those scenes had, where that colour has a prototype within
+   `max_distance` of it (`ColorTable.prototypes`: the calibration never showed the two apart).
 """
 
 from __future__ import annotations
@@ -172,6 +176,7 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
     }
     reference = float(np.median([p99 for _, p99 in balanced.values()]))
     samples: dict[str, list[tuple[float, float, float]]] = {}
+    sample_domains: dict[str, list[str]] = {}  # the domain of each sample, in the same order
     white: list[tuple[float, float]] = []
     whites = []  # the images of the white samples
     for d, i in images:
@@ -197,27 +202,39 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
             s = float(np.median(pix[:, 1]))
             v = min(float(np.median(pix[:, 2])) * reference / p99, 255.0)  # the detector clips V too
             samples.setdefault(color, []).append((h, s, v))
+            sample_domains.setdefault(color, []).append(d)
             if VERBOSE:
                 print(color, d, i, round(h), round(s), round(v), file=sys.stderr)
     colors: dict[str, tuple[list[list[int]], int]] = {}
+    seen_with: dict[str, list[list[str]]] = {}
+    in_play = {
+        d: sorted({c for c in (table.parse(p)[0] for p in _knowledge_phrases(d)) if c is not None})
+        for d in domains
+    }
     for color in sorted(samples):
-        groups = _groups(samples[color], px)
+        ss = samples[color]
+        groups = [[ss[k] for k in g] for g in _groups(ss, px)]
+        doms = [[sample_domains[color][k] for k in g] for g in _groups(ss, px)]
         others = [s for c, ss in samples.items() if c != color for s in ss]
-        protos = sorted(
-            [
+        kept = sorted(
+            (
                 [round(_circular_median(np.array([s[0] for s in g]))) % 180]
-                + [round(float(np.median([s[k] for s in g]))) for k in (1, 2)]
-                for g in groups
-                if len(g) >= 2 or not any(_distance(g[0], o, px) < MERGE_DISTANCE for o in others)
-            ]
+                + [round(float(np.median([s[k] for s in g]))) for k in (1, 2)],
+                # The colours in play in the scenes of the group's samples (step 6).
+                sorted({c for d in ds for c in in_play[d]}),
+            )
+            for g, ds in zip(groups, doms)
+            if len(g) >= 2 or not any(_distance(g[0], o, px) < MERGE_DISTANCE for o in others)
         )
-        if protos:
-            colors[color] = (protos, len(samples[color]))
+        if kept:
+            colors[color] = ([p for p, _ in kept], len(samples[color]))
+            seen_with[color] = [w for _, w in kept]
     fitted: dict[str, object] = {
         "reference_value": round(reference, 1),
         "tone_floor": floor,
         "black_ceiling": ceiling,
         "colors": colors,
+        "seen_with": seen_with,
     }
     if white:
         min_value = round(WHITE_VALUE_FRACTION * float(np.median([w[1] for w in white])))
@@ -345,10 +362,9 @@ def _distance(a: tuple[float, float, float], b: tuple[float, float, float], px: 
     )
 
 
-def _groups(
-    samples: list[tuple[float, float, float]], px: dict[str, float]
-) -> list[list[tuple[float, float, float]]]:
-    """Single-linkage groups at MERGE_DISTANCE, in the samples' order (deterministic)."""
+def _groups(samples: list[tuple[float, float, float]], px: dict[str, float]) -> list[list[int]]:
+    """Single-linkage groups at MERGE_DISTANCE (the samples' indices), in the samples' order
+    (deterministic)."""
     parent = list(range(len(samples)))
 
     def root(i: int) -> int:
@@ -360,9 +376,9 @@ def _groups(
         for j in range(i):
             if _distance(samples[i], samples[j], px) < MERGE_DISTANCE:
                 parent[root(i)] = root(j)
-    out: dict[int, list[tuple[float, float, float]]] = {}
-    for i, s in enumerate(samples):
-        out.setdefault(root(i), []).append(s)
+    out: dict[int, list[int]] = {}
+    for i in range(len(samples)):
+        out.setdefault(root(i), []).append(i)
     return list(out.values())
 
 
@@ -384,6 +400,8 @@ def render(fitted: dict[str, object]) -> str:
         "# a photo whose black is higher has the excess taken off (`color_detector._lift`: low contrast).",
         f"black_ceiling = {fitted['black_ceiling']}",
     ]
+    seen_with = fitted.get("seen_with", {})
+    assert isinstance(seen_with, dict)
     for name, (protos, n) in colors.items():
         lines += [
             "",
@@ -391,6 +409,8 @@ def render(fitted: dict[str, object]) -> str:
             f"# {n} samples",
             f"prototypes = {json.dumps(protos).replace('],[', '], [')}",
         ]
+        if name in seen_with:
+            lines.append(f"seen_with = {json.dumps(seen_with[name])}")
     white = fitted.get("white")
     if isinstance(white, dict):
         lines += [

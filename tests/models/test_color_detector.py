@@ -58,8 +58,7 @@ def test_prodg_images_meet_the_goals() -> None:
 # A regression pin: per changed copy, the hanoi boxes matched at IoU 0.5, found and annotated
 # (recall = matched / annotated, precision = matched / found), and the problems whose rests-on
 # relation differs from the annotations'. As measured at this commit (opencv 5.1.0 / numpy 2.4.6,
-# Python 3.11; blocksworld8, an even problem, reads its top red block as pink since the table
-# is fitted on the odd half). No bar here has an
+# Python 3.11). No bar here has an
 # independent source: the copies come from the images the detector was fitted on (see the module
 # docstring), so they show how its output moves with each change, not how it does on new
 # photos. A change of the detector that moves a value updates the table, with the reason.
@@ -84,16 +83,20 @@ def test_prodg_images_meet_the_goals() -> None:
 # Moved in issue 20's round 3 (a lifted black taken off, `_lift`; chosen on seen data), measured
 # after round 3's final bench run: under brighter (x1.3 + 10, a black of 10 to 19 over the
 # ceiling 7) hanoi7 is now right and one wrong box fewer is found.
+# Moved in issue 20's round 4 (a prototype is left out against a colour in play that its samples'
+# scenes never had, `ColorTable.prototypes`; chosen on seen data), measured before round 4's final
+# bench run: blocksworld8 right under darker, brighter, blur, jpeg, larger and cool (its top red
+# block, S about 200, had read pink by hanoi's pink prototype at H 3, fitted without red in play).
 CHANGED_COPIES = {
-    "darker": (86, 86, 86, ["blocksworld8"]),
-    "brighter": (86, 86, 86, ["blocksworld8"]),
+    "darker": (86, 86, 86, []),
+    "brighter": (86, 86, 86, []),
     "gamma": (86, 86, 86, []),
-    "blur": (85, 86, 86, ["blocksworld6", "blocksworld8", "hanoi8"]),
-    "jpeg": (86, 86, 86, ["blocksworld8"]),
-    "larger": (86, 86, 86, ["blocksworld8"]),
+    "blur": (85, 86, 86, ["blocksworld6", "hanoi8"]),
+    "jpeg": (86, 86, 86, []),
+    "larger": (86, 86, 86, []),
     "smaller": (86, 86, 86, []),
     "warm": (86, 86, 86, []),
-    "cool": (86, 87, 86, ["blocksworld8", "hanoi4"]),
+    "cool": (86, 87, 86, ["hanoi4"]),
 }
 
 

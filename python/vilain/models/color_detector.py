@@ -118,17 +118,23 @@ class ColorTable:
     pixel: dict[str, float]
     things: dict[str, Thing] = field(default_factory=dict)
     white: White | None = None
+    # Per colour, per prototype: the colours in play in the scenes its samples came from (the
+    # fit's `seen_with`); none where the table gives none.
+    seen_with: dict[str, tuple[frozenset[str], ...]] = field(default_factory=dict)
 
     @classmethod
     def from_toml(cls, text: str) -> ColorTable:
         doc = tomllib.loads(text)
         colors: dict[str, tuple[tuple[float, float, float], ...]] = {}
+        seen_with: dict[str, tuple[frozenset[str], ...]] = {}
         color_words: dict[str, str] = {}
         for name, entry in doc.get("names", {}).items():
             for w in [name, *entry.get("words", [])]:
                 color_words[w] = name
         for name, entry in doc.get("color", {}).items():
             colors[name] = tuple((float(p[0]), float(p[1]), float(p[2])) for p in entry["prototypes"])
+            if "seen_with" in entry:
+                seen_with[name] = tuple(frozenset(w) for w in entry["seen_with"])
             for w in entry.get("words", [name]):
                 color_words[w] = name
         shapes: dict[str, Shape] = {}
@@ -170,11 +176,34 @@ class ColorTable:
             white = White(
                 float(wd["max_sat"]), float(wd["min_value"]), float(wd["shade"]), float(wd.get("top_fraction", 1.0))
             )
-        return cls(colors, color_words, shapes, shape_words, pixel, things, white)
+        return cls(colors, color_words, shapes, shape_words, pixel, things, white, seen_with)
 
     @classmethod
     def default(cls) -> ColorTable:
         return cls.from_toml(resources.files(__package__).joinpath("color_table.toml").read_text("utf-8"))
+
+    def prototypes(self, color: str, in_play: Sequence[str]) -> tuple[tuple[float, float, float], ...]:
+        """The colour's prototypes that a pixel is classified by when `in_play` are the colours
+        the phrases name: a prototype is left out where a colour in play that none of its samples'
+        scenes had in play (`seen_with`) has a prototype within `max_distance` of it, since the
+        calibration never showed the two apart (hanoi's pink disks, H 3, were fitted in scenes
+        without red; a blocksworld red block of S 200 lies between them and the red prototype).
+        A colour keeps all its prototypes where that would leave it none."""
+        protos = self.colors.get(color, ())
+        seen = self.seen_with.get(color)
+        if not seen or len(seen) != len(protos):
+            return protos
+        near = self.pixel["max_distance"]
+        rivals = [c for c in in_play if c != color]
+
+        def untested(p: tuple[float, float, float], w: frozenset[str]) -> bool:
+            return any(
+                c not in w and any(_hsv_distance(p, q, self.pixel) < near for q in self.colors.get(c, ()))
+                for c in rivals
+            )
+
+        kept = tuple(p for p, w in zip(protos, seen) if not untested(p, w))
+        return kept or protos
 
     def parse(self, phrase: str) -> tuple[str | None, Shape]:
         """The colour and shape a phrase names; the shape is `any` without a shape word. A thing's
@@ -748,7 +777,7 @@ def _build_class_lut(table: ColorTable, colors: tuple[str, ...]) -> U8:
     best = np.full((180, 64, 64), np.inf, dtype=np.float32)
     label = np.zeros((180, 64, 64), dtype=np.uint8)
     for i, c in enumerate(colors):
-        for ph, ps, pv in table.colors.get(c, ()):  # white has none: `_classify` finds it
+        for ph, ps, pv in table.prototypes(c, colors):  # white has none: `_classify` finds it
             dh = np.abs(hue - ph)
             dh = np.minimum(dh, 180 - dh)
             d = np.sqrt(
