@@ -87,11 +87,13 @@ def test_prodg_images_meet_the_goals() -> None:
 # scenes never had, `ColorTable.prototypes`; chosen on seen data), measured before round 4's final
 # bench run: blocksworld8 right under darker, brighter, blur, jpeg, larger and cool (its top red
 # block, S about 200, had read pink by hanoi's pink prototype at H 3, fitted without red in play).
+# Then (a block's mask opened at 0.02 of the image, [shape.block] `opening`): blocksworld6 right
+# under blur (its pink block no longer ringed by purple joined to the purple block above).
 CHANGED_COPIES = {
     "darker": (86, 86, 86, []),
     "brighter": (86, 86, 86, []),
     "gamma": (86, 86, 86, []),
-    "blur": (85, 86, 86, ["blocksworld6", "hanoi8"]),
+    "blur": (85, 86, 86, ["hanoi8"]),
     "jpeg": (86, 86, 86, []),
     "larger": (86, 86, 86, []),
     "smaller": (86, 86, 86, []),
