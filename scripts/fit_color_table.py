@@ -396,7 +396,7 @@ def render(fitted: dict[str, object]) -> str:
         "# The darkest shadows of the calibration images (log of V's 10th percentile over its 99th): a",
         "# photo whose shadows are darker is taken to have a steeper tone curve (`color_detector._tone`).",
         f"tone_floor = {fitted['tone_floor']}",
-        "# The most lifted black of the calibration images (1st percentile of each pixel's least channel):",
+        "# The most lifted black of the calibration images (0.1th percentile of each pixel's least channel):",
         "# a photo whose black is higher has the excess taken off (`color_detector._lift`: low contrast).",
         f"black_ceiling = {fitted['black_ceiling']}",
     ]

@@ -598,11 +598,16 @@ def cv2_lut(channel: U8, table: npt.NDArray[np.uint8]) -> U8:
 
 
 def _black_level(rgb: U8) -> float:
-    """The image's black: the 1st percentile of each pixel's least channel (a level that every
-    colour of the scene has added to it, as haze or a flat, low-contrast light gives)."""
+    """The image's black: the 0.1th percentile of each pixel's least channel (a level that every
+    colour of the scene has added to it, as haze or a flat, low-contrast light gives). Since issue
+    20's round 4 the 0.1th, not the 1st: a veil over the whole scene lifts every pixel, so even
+    its darkest thousandth (the seen copies under low contrast, haze, a brighter exposure: 10 to
+    80, the veil's own level), where a tint laid over the background alone leaves the objects'
+    darkest pixels dark (the seen beige and tinted backgrounds: 8 or less at the 0.1th, 17 to
+    43 at the 1st, which `_lift` took for a veil: it moved hanoi's orange disks toward pink)."""
     least = rgb.min(axis=2)
     n = least.shape[0] * least.shape[1]
-    return float(_sorted_at(_histogram(np.ascontiguousarray(least)), round(0.01 * (n - 1))))
+    return float(_sorted_at(_histogram(np.ascontiguousarray(least)), round(0.001 * (n - 1))))
 
 
 def _lift(rgb: U8, hsv: U8, ceiling: float) -> tuple[U8, U8]:
