@@ -268,7 +268,7 @@ class ColorDetector:
         rgb = _white_balance(raw, hsv, px.get("tint_offset", math.inf))
         h, w = rgb.shape[:2]
         balanced = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-        labels = self._classify(balanced, tuple(colors), captured)
+        labels = self._classify(balanced, tuple(colors), captured, _level_step(hsv))
         value = _normalised_value(balanced, px["reference_value"])
         found: list[tuple[Detection, int]] = []
         upright: list[Detection] = []
@@ -386,12 +386,14 @@ class ColorDetector:
 
         return far
 
-    def _classify(self, hsv: U8, colors: tuple[str, ...], captured: U8) -> U8:
+    def _classify(self, hsv: U8, colors: tuple[str, ...], captured: U8, step: int = 1) -> U8:
         """Per pixel: 0 for background, else 1 + the index of the nearest colour in `colors`.
         `captured` is the chroma of the image as given (before `_tone` and the white balance):
         a pixel with less than the table's `min_captured_chroma` there has no colour to read,
         however far the tone step and the normalised value then stretch it (a near-black pixel's
-        1 or 2 levels between channels, rounding, read as a saturated hue)."""
+        1 or 2 levels between channels, rounding, read as a saturated hue). `step` is the image's
+        level step as given (`_level_step`): where its levels are coarse, rounding is as coarse,
+        and the floor is that many times the table's."""
         px = self.table.pixel
         v_norm = _normalised_value(hsv, px["reference_value"])
         # The chroma of the normalised value: a darker exposure of a scene keeps its colours'
@@ -405,13 +407,27 @@ class ColorDetector:
         sv = ((hsv[:, :, 1] >> 2).astype(np.uint16) << 6) | (v_norm >> 2)
         index = (hsv[:, :, 0].astype(np.int32) << 12) | sv
         labels = np.take(lut.ravel(), index)
-        labels *= (chroma >= floor) & (captured >= px.get("min_captured_chroma", 0.0))
+        labels *= (chroma >= floor) & (captured >= step * px.get("min_captured_chroma", 0.0))
         white = self.table.white
         if WHITE in colors and white is not None:
             # White is no hue: a bright pixel of little saturation, whatever its chroma (which
             # can be over the floor: a warm white), when white is in play.
             labels[(hsv[:, :, 1] <= white.max_sat) & (v_norm >= _white_value(v_norm, white))] = colors.index(WHITE) + 1
         return labels
+
+
+def _level_step(hsv: U8) -> int:
+    """The step between the image's levels as given: 1 for a photo, whose V takes every level
+    in its range; more where only every k-th level occurs (an underexposed shot pushed back in 8
+    bits: 2 stops, x4, leaves every 4th level). Its range over the levels it has, rounded, and at
+    least 1 (issue 20, round 4: the seen copy 2 stops under and pushed back found purple blocks
+    in blocksworld 2's dark corner, levels of 4 and 8 whose one step between channels passed
+    the rounding floor `min_captured_chroma` of 4)."""
+    hist = _histogram(hsv, 2)
+    occupied = np.flatnonzero(hist)
+    if occupied.size < 2:
+        return 1
+    return max(1, round((int(occupied[-1]) - int(occupied[0]) + 1) / occupied.size))
 
 
 def _white_value(v_norm: U8, white: White) -> float:
