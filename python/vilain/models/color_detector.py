@@ -419,15 +419,15 @@ class ColorDetector:
 def _level_step(hsv: U8) -> int:
     """The step between the image's levels as given: 1 for a photo, whose V takes every level
     in its range; more where only every k-th level occurs (an underexposed shot pushed back in 8
-    bits: 2 stops, x4, leaves every 4th level). Its range over the levels it has, rounded, and at
-    least 1 (issue 20, round 4: the seen copy 2 stops under and pushed back found purple blocks
+    bits: 2 stops, x4, leaves every 4th level). The median gap between the levels it has, and 1
+    where it has fewer than 32 (a drawing or a palette file of a few flat colours) (issue 20, round 4: the seen copy 2 stops under and pushed back found purple blocks
     in blocksworld 2's dark corner, levels of 4 and 8 whose one step between channels passed
     the rounding floor `min_captured_chroma` of 4)."""
     hist = _histogram(hsv, 2)
     occupied = np.flatnonzero(hist)
-    if occupied.size < 2:
+    if occupied.size < 32:  # a few flat colours (a drawing, a palette file): no step to tell
         return 1
-    return max(1, round((int(occupied[-1]) - int(occupied[0]) + 1) / occupied.size))
+    return max(1, round(float(np.median(np.diff(occupied)))))
 
 
 def _white_value(v_norm: U8, white: White) -> float:
