@@ -39,6 +39,9 @@ How a prototype is fitted (deterministic: no random draw anywhere):
    `WHITE_VALUE_FRACTION` times the second (`min_value`), and is among the image's
    `top_fraction` brightest pixels: the median over the white samples' images of the part of
    the image that `min_value` leaves (a rank, which exposure, contrast and gamma do not move).
+   `unsat_reference`: the median over those images of the 99th percentile of the normalised
+   value of their unsaturated pixels (saturation at most `max_sat`): a scene whose unsaturated
+   pixels are dimmer has `min_value` lowered in proportion (a tint over its whites).
    `WHITE_SHADE` is written as chosen by hand.
 5. A thing seen by a part of it (`REACH`: the knife, by its wooden handle) has a `[reach]`:
    with the table fitted so far, the detector finds the part in each calibration image that
@@ -243,10 +246,18 @@ def fit(domains: tuple[str, ...] = DOMAINS, problems: tuple[int, ...] = CALIBRAT
             float((np.minimum(hsv[:, :, 2].astype(np.float64) * reference / p99, 255.0) >= min_value).mean())
             for hsv, p99 in whites
         ]
+        max_sat = round(WHITE_SAT_MARGIN * float(np.median([w[0] for w in white])))
+        # The unsaturated pixels' brightness in each image (their normalised value's 99th
+        # percentile, read as the detector reads it): `_white_value` scales `min_value` by a
+        # scene's own over their median.
+        levels = [
+            cd._unsat_level(cd._normalised_value(hsv, reference), hsv[:, :, 1] <= max_sat) for hsv, _ in whites
+        ]
         fitted["white"] = {
-            "max_sat": round(WHITE_SAT_MARGIN * float(np.median([w[0] for w in white]))),
+            "max_sat": max_sat,
             "min_value": min_value,
             "top_fraction": round(float(np.median(tops)), 3),
+            "unsat_reference": round(float(np.median(levels)), 1),
             "shade": WHITE_SHADE,
             "samples": len(white),
         }
@@ -423,6 +434,9 @@ def render(fitted: dict[str, object]) -> str:
             f"max_sat = {white['max_sat']}",
             f"min_value = {white['min_value']}",
             f"top_fraction = {white['top_fraction']}",
+            "# `min_value` is lowered by a scene's unsaturated brightness (their normalised value's 99th",
+            "# percentile) over this, the median of the calibration images' (`color_detector._white_value`).",
+            f"unsat_reference = {white['unsat_reference']}",
             f"shade = {white['shade']}",
         ]
     reach = fitted.get("reach")

@@ -105,6 +105,10 @@ class White:
     min_value: float
     shade: float
     top_fraction: float = 1.0
+    # The 99th percentile of the normalised value of the unsaturated pixels (saturation at most
+    # `max_sat`) in the calibration images of white things (median): `_white_value` lowers
+    # `min_value` by a scene's own over it.
+    unsat_reference: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -174,7 +178,11 @@ class ColorTable:
         if "white" in doc:
             wd = doc["white"]
             white = White(
-                float(wd["max_sat"]), float(wd["min_value"]), float(wd["shade"]), float(wd.get("top_fraction", 1.0))
+                float(wd["max_sat"]),
+                float(wd["min_value"]),
+                float(wd["shade"]),
+                float(wd.get("top_fraction", 1.0)),
+                float(wd.get("unsat_reference", math.inf)),
             )
         return cls(colors, color_words, shapes, shape_words, pixel, things, white, seen_with)
 
@@ -412,7 +420,8 @@ class ColorDetector:
         if WHITE in colors and white is not None:
             # White is no hue: a bright pixel of little saturation, whatever its chroma (which
             # can be over the floor: a warm white), when white is in play.
-            labels[(hsv[:, :, 1] <= white.max_sat) & (v_norm >= _white_value(v_norm, white))] = colors.index(WHITE) + 1
+            unsat = hsv[:, :, 1] <= white.max_sat
+            labels[unsat & (v_norm >= _white_value(v_norm, white, unsat))] = colors.index(WHITE) + 1
         return labels
 
 
@@ -420,9 +429,10 @@ def _level_step(hsv: U8) -> int:
     """The step between the image's levels as given: 1 for a photo, whose V takes every level
     in its range; more where only every k-th level occurs (an underexposed shot pushed back in 8
     bits: 2 stops, x4, leaves every 4th level). The median gap between the levels it has, and 1
-    where it has fewer than 32 (a drawing or a palette file of a few flat colours) (issue 20, round 4: the seen copy 2 stops under and pushed back found purple blocks
-    in blocksworld 2's dark corner, levels of 4 and 8 whose one step between channels passed
-    the rounding floor `min_captured_chroma` of 4)."""
+    where it has fewer than 32 (a drawing or a palette file of a few flat colours). Issue 20,
+    round 4: the seen copy 2 stops under and pushed back found purple blocks in blocksworld 2's
+    dark corner, levels of 4 and 8 whose one step between channels passed the rounding floor
+    `min_captured_chroma` of 4."""
     hist = _histogram(hsv, 2)
     occupied = np.flatnonzero(hist)
     if occupied.size < 32:  # a few flat colours (a drawing, a palette file): no step to tell
@@ -430,14 +440,35 @@ def _level_step(hsv: U8) -> int:
     return max(1, round(float(np.median(np.diff(occupied)))))
 
 
-def _white_value(v_norm: U8, white: White) -> float:
+def _white_value(v_norm: U8, white: White, unsat: npt.NDArray[np.bool_] | None = None) -> float:
     """The least normalised value of a white pixel: `min_value`, or more where more than
     `top_fraction` of the image is that bright. The second is the value's rank in the image,
     which no change of exposure, contrast or gamma moves (where they clip the highlights, as a
-    brighter exposure does, the first would take the greys for white)."""
+    brighter exposure does, the first would take the greys for white). The first is relative to
+    the scene (issue 20, round 4): `min_value` times the scene's unsaturated brightness (`unsat`:
+    the pixels of saturation at most `max_sat`; their normalised value's 99th percentile) over
+    the calibration images' (`unsat_reference`), where that is less: a tint over the greys and
+    whites of a scene dims them against its coloured objects, which the normalised value is
+    scaled by (the seen tinted-background copies: cooking's bowl's lit face 134 to 143 against a
+    `min_value` of 135, the scene's unsaturated 99th percentile 159 to 166 against 213)."""
     n = v_norm.shape[0] * v_norm.shape[1]
     ranked = _sorted_at(_histogram(v_norm), min(n - 1, max(0, round((1 - white.top_fraction) * n))))
-    return max(white.min_value, float(ranked))
+    floor = white.min_value
+    if unsat is not None and math.isfinite(white.unsat_reference):
+        floor *= min(1.0, _unsat_level(v_norm, unsat) / white.unsat_reference)
+    return max(floor, float(ranked))
+
+
+def _unsat_level(v_norm: U8, unsat: npt.NDArray[np.bool_]) -> float:
+    """The 99th percentile of the normalised value over the unsaturated pixels (`unsat`), from
+    their histogram (the value at that rank); 255 where there are none."""
+    import cv2
+
+    count = int(np.count_nonzero(unsat))
+    if count == 0:
+        return 255.0
+    hist = cv2.calcHist([v_norm], [0], unsat.view(np.uint8), [256], [0, 256]).ravel().astype(np.int64)
+    return float(_sorted_at(hist, round(0.99 * (count - 1))))
 
 
 def _normalised_value(hsv: U8, reference: float) -> U8:
