@@ -1550,3 +1550,20 @@ fn a_sentence_that_frees_something_is_dropped() {
     }
     assert!(read(&d, &ts, "Put pink on purple and yellow on orange. Red doesn't matter on blue.").is_err());
 }
+
+/// A goal that stacks things in a ring ("pink on red and red on pink", or a longer one) cannot
+/// hold, however it was read: refused as a contradiction, never emitted.
+#[test]
+fn a_ring_of_stacked_things_is_refused() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 1);
+    for text in [
+        "Put pink on red and red on pink.",
+        "Put pink on red, red on yellow and yellow on pink.",
+        "pink on red on yellow on pink",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Contradiction, "{text}: {e}");
+    }
+    assert!(read(&d, &ts, "Put pink on red, red on yellow and yellow on green.").is_ok());
+}

@@ -35,6 +35,7 @@ mod as_is;
 mod asides;
 mod between;
 mod chains;
+mod cycles;
 mod first_last;
 mod headings;
 mod idioms;

@@ -218,6 +218,9 @@ impl Reader<'_> {
                     ));
                 }
             }
+            if stacked {
+                super::cycles::no_ring(pred, &pairs)?;
+            }
         }
         Ok(())
     }
