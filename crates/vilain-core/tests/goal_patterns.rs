@@ -1567,3 +1567,22 @@ fn a_ring_of_stacked_things_is_refused() {
     }
     assert!(read(&d, &ts, "Put pink on red, red on yellow and yellow on green.").is_ok());
 }
+
+/// An "and" before more than one member of an ordered list ("green, yellow, pink and purple,
+/// orange, red, top to bottom") may part two lists: refused, never read as one tower; an "and"
+/// before the last member, or after an order that parts the lists, still reads.
+#[test]
+fn an_and_inside_an_ordered_list_is_refused() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 8);
+    for text in [
+        "green, yellow, pink and purple, orange, red, top to bottom",
+        "green/yellow/pink and purple/orange/red top to bottom",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{text}: {e}");
+    }
+    let ts = things(&d, "blocksworld", 1);
+    let g = read(&d, &ts, "top to bottom: pink, red, yellow and green").unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
+}

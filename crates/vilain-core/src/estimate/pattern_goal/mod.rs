@@ -57,6 +57,7 @@ mod reverse;
 mod rules;
 mod swap;
 mod tower;
+mod two_lists;
 mod words;
 
 use super::geometric_init::Evidence;
@@ -1086,6 +1087,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 (None, true, o) => reader.relation(&els, o)?,
                 (None, false, Some(o)) => {
                     one_list(&mut lists)?;
+                    two_lists::one_list(&clause)?;
                     reader.ordered(&els, o)?
                 }
                 (None, false, None) if els.iter().any(|e| matches!(e, El::Np(n) if !n.post.is_empty())) => {
