@@ -91,6 +91,8 @@ pub(super) const FILLERS: &[&str] = &[
     "reads",
     // "a tower reading, top to bottom, ...": what it reads is the list.
     "reading",
+    // "pink, purple, blue, red, listed bottom to top": the order after it is the list's.
+    "listed",
     "anew",
     "now",
     "simply",
