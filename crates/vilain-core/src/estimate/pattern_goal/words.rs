@@ -8,13 +8,55 @@ use std::collections::{BTreeMap, BTreeSet};
 /// Verbs that only move things, and the verbs of being somewhere ("the carrot goes in the
 /// bowl", "yellow sits on red"): the relation after them says where. Read in any inflection.
 pub(super) const PLACE_VERBS: &[&str] = &[
-    "put", "place", "move", "transfer", "set", "drop", "bring", "stack", "pile", "build", "create", "make", "arrange",
-    "get", "lay", "position", "carry", "shift", "relocate", "load", "stick", "form", "assemble", "leave", "go", "end",
-    "sit", "rest", "stand", "stay", "lie", "belong", "land", "finish", "take", "grab", "pick", "use", "prepare",
+    "put",
+    "place",
+    "move",
+    "transfer",
+    "set",
+    "drop",
+    "bring",
+    "stack",
+    "pile",
+    "build",
+    "create",
+    "make",
+    "arrange",
+    "get",
+    "lay",
+    "position",
+    "carry",
+    "shift",
+    "relocate",
+    "load",
+    "stick",
+    "form",
+    "assemble",
+    "leave",
+    "go",
+    "end",
+    "sit",
+    "rest",
+    "stand",
+    "stay",
+    "lie",
+    "belong",
+    "land",
+    "finish",
+    "take",
+    "grab",
+    "pick",
+    "use",
+    "prepare",
+    "unstack",
+    "dismantle",
+    "disassemble",
 ];
 /// Verbs that only pick things up: without a place they name the objects for what follows
 /// ("take the tomato, cut it, ..."), and say no goal.
-pub(super) const PICK_VERBS: &[&str] = &["take", "grab", "pick", "get", "fetch", "use"];
+/// "unstack everything and rebuild it as ...", "dismantle the tower": taking a stack apart
+/// only takes up its objects (as "take the stack apart" does), for what is then built of them.
+pub(super) const PICK_VERBS: &[&str] =
+    &["take", "grab", "pick", "get", "fetch", "use", "unstack", "dismantle", "disassemble"];
 /// Before a participle, an action verb's adjective is the verb: "once you have sliced it".
 pub(super) const AUX: &[&str] =
     &["have", "has", "had", "been", "being", "be", "is", "are", "was", "were", "got", "gotten", "gets", "get"];
