@@ -37,6 +37,7 @@ mod between;
 mod chains;
 mod cycles;
 mod first_last;
+mod floated;
 mod headings;
 mod idioms;
 mod inversion;
@@ -586,7 +587,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let toks = place_verbs::rewrite(&vocab, things, vocab.tokens(instruction));
+    let toks = place_verbs::rewrite(&vocab, things, floated::pass_floated(vocab.tokens(instruction)));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
