@@ -1586,3 +1586,22 @@ fn an_and_inside_an_ordered_list_is_refused() {
     let g = read(&d, &ts, "top to bottom: pink, red, yellow and green").unwrap();
     assert_eq!(atoms(&g), truth_goal("blocksworld", 1), "{g:?}");
 }
+
+/// "them" after one object named last, where another of its class was named before ("slice the
+/// cucumber, slice the carrot, then put them in the bowl"), may mean both: refused, never read as
+/// the last one alone; after one object alone it is that object's pieces.
+#[test]
+fn a_plural_pronoun_after_one_of_several_is_refused() {
+    let d = domain("cooking");
+    let ts = things(&d, "cooking", 6);
+    for text in [
+        "Slice the cucumber, slice the carrot, then put them in the bowl.",
+        "Slice the cucumber. Slice the carrot. Put them in the bowl.",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Ambiguous, "{text}: {e}");
+    }
+    let ts = things(&d, "cooking", 1);
+    let g = read(&d, &ts, "Cut the cucumber into slices and put them in the bowl.").unwrap();
+    assert_eq!(atoms(&g), truth_goal("cooking", 1), "{g:?}");
+}

@@ -355,6 +355,24 @@ impl Resolver<'_> {
             // "put the carrot in the bowl with the knife after slicing it": what was just named
             // holds an object the action cannot take (a knife is never sliced), so which of them
             // the pronoun means is not guessed.
+            // "slice the cucumber, slice the carrot, then put them in the bowl": a plural
+            // pronoun after one object named last may mean more than it (it was read as the
+            // carrot alone, a wrong goal found by probe). It is that object's pieces ("cut the
+            // tomato into slices and put them in the bowl") only where no other object of its
+            // class was named before; else which it means is not guessed.
+            let plural = np.text.split(' ').next().is_some_and(|w| matches!(w, "them" | "they" | "those" | "these"));
+            if let ([x], true) = (self.last.as_slice(), plural) {
+                let other = self.mentioned.iter().find(|&&i| i != *x && self.things[i].is(class));
+                if let Some(&o) = other {
+                    return Err(e(
+                        GoalErrorKind::Ambiguous,
+                        format!(
+                            "`{}` may mean `{}` alone or with `{}` named before it: name them",
+                            np.text, self.things[*x].name, self.things[o].name
+                        ),
+                    ));
+                }
+            }
             if let Some(&i) = self.last.iter().find(|&&i| !self.things[i].is(class)) {
                 return Err(e(
                     GoalErrorKind::Ambiguous,
