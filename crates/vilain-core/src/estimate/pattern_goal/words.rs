@@ -539,19 +539,41 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
     if !cur.is_empty() {
         contracted(&mut out, cur, start + 1);
     }
-    numbered_steps(out)
+    out
 }
 
 /// A numbered list of steps ("1. Pick up the tomato. 2. Cut it ...", "Steps: 1) slice the carrot
-/// 2) slice the tomato ..."): its markers, counting up from 1 outside parentheses, are sentence
-/// breaks. A number that does not count on from the marker before it ("peg 3.") is left as it is.
-fn numbered_steps(words: Vec<(String, usize)>) -> Vec<(String, usize)> {
+/// 2) slice the tomato ...", "1. slice carrot 2. carrot into bowl", "two stacks: (1) ... (2)
+/// ..."): its markers, counting up from 1 outside parentheses, are sentence breaks; after a
+/// heading's ":" they part its lists as ";" does, so the heading's order and count carry over
+/// them. A marker "N." inside a sentence counts only once "1." has opened the list, and not
+/// right before the marker itself ("move it to peg 2. 2. ...") nor after a word that names
+/// several objects (`counted`: "peg 3." is that peg, where "slice carrot 2. ..." has one
+/// carrot). A number that does not count on from the marker before it ("peg 3.") is left as it
+/// is.
+fn numbered_steps(words: Vec<(String, usize)>, counted: impl Fn(&str) -> bool) -> Vec<(String, usize)> {
     let mut out: Vec<(String, usize)> = Vec::with_capacity(words.len());
     let mut next = 1;
     let mut depth = 0usize;
     let mut i = 0;
+    let number = |k: usize| words.get(k).and_then(|(w, _)| w.parse::<usize>().ok());
     while i < words.len() {
         let (w, col) = &words[i];
+        let starts = out.last().is_none_or(|(p, _)| matches!(p.as_str(), "." | ":" | ";" | "!" | "?"));
+        // After a heading's ":" in this sentence, a break is ";".
+        let headed =
+            out.iter().rev().take_while(|(p, _)| !matches!(p.as_str(), "." | "!" | "?")).any(|(p, _)| p == ":");
+        let brk = if headed { ";" } else { "." };
+        // "(1) ... (2) ...": a number in parentheses of its own that counts on.
+        let bracketed = w == "(" && number(i + 1) == Some(next) && words.get(i + 2).is_some_and(|(p, _)| p == ")");
+        if bracketed && depth == 0 {
+            if !starts {
+                out.push((brk.to_string(), *col));
+            }
+            next += 1;
+            i += 3;
+            continue;
+        }
         match w.as_str() {
             "(" => depth += 1,
             ")" => depth = depth.saturating_sub(1),
@@ -559,10 +581,10 @@ fn numbered_steps(words: Vec<(String, usize)>) -> Vec<(String, usize)> {
         }
         let mark = words.get(i + 1).map(|(p, _)| p.as_str());
         let counts = w.parse::<usize>().ok() == Some(next) && depth == 0;
-        let starts = out.last().is_none_or(|(p, _)| matches!(p.as_str(), "." | ":" | ";" | "!" | "?"));
-        if counts && (mark == Some(")") || (mark == Some(".") && starts)) {
+        let inside = next >= 2 && number(i + 2) != Some(next) && out.last().is_some_and(|(p, _)| !counted(p.as_str()));
+        if counts && (mark == Some(")") || (mark == Some(".") && (starts || inside))) {
             if !starts {
-                out.push((".".to_string(), *col));
+                out.push((brk.to_string(), *col));
             }
             next += 1;
             i += 2;
@@ -801,7 +823,12 @@ impl<'a> Vocab<'a> {
     }
 
     pub(super) fn tokens(&self, text: &str) -> Vec<Tok> {
-        let words = self.split_hyphens(self.noun_is(lex(text)));
+        // "peg 2." may be a peg's number at a sentence's end, where "carrot 2." is a step's.
+        let counted = |w: &str| {
+            let c = self.canonical(w);
+            self.bags.iter().filter(|b| b.contains(&c)).count() >= 2
+        };
+        let words = self.split_hyphens(self.noun_is(numbered_steps(lex(text), counted)));
         let mut out: Vec<Tok> = Vec::new();
         // The nouns after the last size that named a colour ("the larger orange disk"), for "the
         // smaller one" after it.
