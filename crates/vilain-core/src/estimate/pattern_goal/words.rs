@@ -800,6 +800,21 @@ impl<'a> Vocab<'a> {
         }
     }
 
+    /// "do" before an object stands for the action said last, by its verb or its adjective
+    /// ("slice the carrot, then do the tomato", "the carrot's already chopped; just do the
+    /// tomato"), where that action makes things ("slices") and nothing was placed since (in
+    /// "put the tomato in the bowl and do the carrot" it may mean the placing: not read).
+    fn do_again(&self, out: &[Tok]) -> Option<usize> {
+        let last = out
+            .iter()
+            .rev()
+            .find(|t| matches!(t.kind, Kind::Action(_) | Kind::Adjective(_) | Kind::Place | Kind::Relation(_)))?;
+        match last.kind {
+            Kind::Action(a) | Kind::Adjective(a) if !self.g.actions[a].results.is_empty() => Some(a),
+            _ => None,
+        }
+    }
+
     /// "tomato's done", "the carrot's already sliced": a noun's "'s" before a state is "is"
     /// (two words); before anything else it is dropped, as any other apostrophe.
     fn noun_is(&self, words: Vec<(String, usize)>) -> Vec<(String, usize)> {
@@ -955,6 +970,12 @@ impl<'a> Vocab<'a> {
                 // things ("sliced"), said as "already sliced".
                 out.push(Tok { text: "already".into(), col, kind: Kind::Already });
                 Kind::Adjective(a)
+            } else if let Some(a) = self.do_again(&out).filter(|_| {
+                c == "do" && here(1).is_some_and(|n| self.starts_np(n) && !matches!(n, "same" | "it" | "that" | "this"))
+            }) {
+                // "Carrot's already chopped. Just do the tomato": the action said last, of the
+                // object after it.
+                Kind::Action(a)
             } else if c == "already" {
                 Kind::Already
             } else if let Some(a) = self.adjective(&c).filter(|_| {
