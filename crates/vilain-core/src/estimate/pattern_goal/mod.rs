@@ -54,6 +54,7 @@ mod phrases;
 mod place_verbs;
 mod present;
 mod reader;
+mod restated;
 mod reverse;
 mod rules;
 mod swap;
@@ -667,6 +668,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let several = |toks: &[Tok]| toks.iter().find(|t| SEVERAL.contains(&t.text.to_ascii_lowercase().as_str())).cloned();
     for (si, sentence) in sentences.iter().copied().enumerate() {
         reader.sentence = si;
+        if si > 0 && restated::names_again(&mut reader, sentence)? {
+            continue;
+        }
         // "reverse the stack", and what the purpose after it says, checked against it.
         if let Some(v) = reverse::asks(sentence) {
             reader.reverse_stack(v, &reverse::members(sentence))?;
