@@ -51,6 +51,7 @@ mod order_from;
 mod paren_order;
 mod pegs;
 mod phrases;
+mod pipeline;
 mod place_verbs;
 mod present;
 mod reader;
@@ -588,7 +589,11 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let toks = place_verbs::rewrite(&vocab, things, floated::pass_floated(vocab.tokens(instruction)));
+    let toks = place_verbs::rewrite(
+        &vocab,
+        things,
+        floated::pass_floated(pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction))),
+    );
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));

@@ -7,16 +7,18 @@
 use super::words::{Kind, Tok, Vocab};
 use crate::estimate::vocabulary::Thing;
 
+/// The relation a place noun stands for as a verb, and its word, if it is listed as written
+/// (`text`; not as a synonym: "dish it" is not read) and its noun (`w`) names places only.
+pub(super) fn relation(v: &Vocab, things: &[Thing], text: &str, w: &str) -> Option<(usize, String)> {
+    let word = v.g.place_verbs.get(text)?;
+    let ri = v.g.relations.iter().position(|r| !r.reverse && r.words.iter().any(|x| x == word))?;
+    let r = &v.g.relations[ri];
+    let named: Vec<&Thing> = things.iter().zip(&v.bags).filter(|(_, b)| b.contains(w)).map(|(t, _)| t).collect();
+    (!named.is_empty() && named.iter().all(|t| t.is(&r.y) && !t.is(&r.x))).then(|| (ri, word.clone()))
+}
+
 pub(super) fn rewrite(v: &Vocab, things: &[Thing], toks: Vec<Tok>) -> Vec<Tok> {
-    // The relation the verb stands for, if it is listed as written (not as a synonym: "dish
-    // it" is not read) and its noun names places only.
-    let relation = |text: &str, w: &str| -> Option<(usize, String)> {
-        let word = v.g.place_verbs.get(text)?;
-        let ri = v.g.relations.iter().position(|r| !r.reverse && r.words.iter().any(|x| x == word))?;
-        let r = &v.g.relations[ri];
-        let named: Vec<&Thing> = things.iter().zip(&v.bags).filter(|(_, b)| b.contains(w)).map(|(t, _)| t).collect();
-        (!named.is_empty() && named.iter().all(|t| t.is(&r.y) && !t.is(&r.x))).then(|| (ri, word.clone()))
-    };
+    let relation = |text: &str, w: &str| relation(v, things, text, w);
     let starts = |t: Option<&Tok>| {
         t.is_none_or(|t| matches!(t.kind, Kind::Punct(',' | '.' | ';' | '!' | '?') | Kind::Then | Kind::Conj))
     };

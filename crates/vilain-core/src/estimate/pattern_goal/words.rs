@@ -514,8 +514,22 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut start = 0;
+    // After "<", the shaft of a backward arrow.
+    let mut back = false;
     for (i, c) in text.chars().enumerate() {
-        if c.is_alphanumeric() || c == '_' || c == '-' || c == '\'' || c == '\u{2019}' {
+        if back && c == '-' {
+            continue;
+        }
+        back = false;
+        if c == '<' || c == '\u{2190}' {
+            // `bowl <- sliced cucumber, ...`: a backward arrow, kept as a word of its own for
+            // `pipeline.rs` (unread elsewhere, so refused where it is not understood).
+            if !cur.is_empty() {
+                contracted(&mut out, std::mem::take(&mut cur), start + 1);
+            }
+            out.push(("<-".to_string(), i + 1));
+            back = true;
+        } else if c.is_alphanumeric() || c == '_' || c == '-' || c == '\'' || c == '\u{2019}' {
             if cur.is_empty() {
                 start = i;
             }
