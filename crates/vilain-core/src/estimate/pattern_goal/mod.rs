@@ -55,6 +55,7 @@ mod pipeline;
 mod place_verbs;
 mod present;
 mod reader;
+mod relative;
 mod restated;
 mod reverse;
 mod rules;
@@ -592,7 +593,12 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let toks = place_verbs::rewrite(
         &vocab,
         things,
-        floated::pass_floated(pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction))),
+        relative::said_now(floated::pass_floated(pipeline::read_arrows(
+            &vocab,
+            things,
+            instruction,
+            vocab.tokens(instruction),
+        ))),
     );
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
