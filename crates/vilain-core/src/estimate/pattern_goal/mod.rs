@@ -46,6 +46,7 @@ mod lists;
 mod locative;
 mod lowest;
 mod no_matter;
+mod not_yet;
 mod notation;
 mod order_from;
 mod paren_order;
@@ -590,16 +591,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let toks = place_verbs::rewrite(
-        &vocab,
-        things,
-        relative::said_now(floated::pass_floated(pipeline::read_arrows(
-            &vocab,
-            things,
-            instruction,
-            vocab.tokens(instruction),
-        ))),
-    );
+    let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
+    let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
+    let toks = place_verbs::rewrite(&vocab, things, toks);
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
