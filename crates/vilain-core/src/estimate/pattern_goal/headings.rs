@@ -5,8 +5,9 @@
 //! keeping its order: A at the bottom, then B"; "... following the rule: never a larger disk on
 //! a smaller one"), its order carried over to the list.
 
-use super::words::{Kind, Tok};
+use super::words::{Kind, Tok, Vocab};
 use super::GoalGrammar;
+use crate::estimate::vocabulary::Thing;
 
 fn ends(t: &Tok) -> bool {
     matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
@@ -17,13 +18,13 @@ fn verb(t: &Tok) -> bool {
 }
 
 /// The tokens with each such heading rewritten.
-pub(super) fn split_headings(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
+pub(super) fn split_headings(g: &GoalGrammar, v: &Vocab, things: &[Thing], toks: Vec<Tok>) -> Vec<Tok> {
     let mut out: Vec<Tok> = Vec::new();
     let mut start = 0;
     while start < toks.len() {
         let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
         let sentence = &toks[start..end];
-        out.extend(rewrite(g, sentence));
+        out.extend(rewrite(g, v, things, sentence));
         if end < toks.len() {
             out.push(toks[end].clone());
         }
@@ -32,7 +33,7 @@ pub(super) fn split_headings(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
     out
 }
 
-fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
+fn rewrite(g: &GoalGrammar, v: &Vocab, things: &[Thing], sentence: &[Tok]) -> Vec<Tok> {
     let Some(c) = sentence.iter().position(|t| t.kind == Kind::Punct(':')) else { return sentence.to_vec() };
     // "final: right peg = A / B / C": a heading of state words alone before another heading
     // says only that what follows is the goal, which the next heading says as well.
@@ -41,9 +42,9 @@ fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
             .iter()
             .all(|t| STATE_WORDS.contains(&t.text.as_str()) || matches!(t.text.as_str(), "goal" | "target"));
     if stated && sentence[c + 1..].iter().any(|t| t.kind == Kind::Punct(':')) {
-        return rewrite(g, &sentence[c + 1..]);
+        return rewrite(g, v, things, &sentence[c + 1..]);
     }
-    if let Some(placed) = place_heading(g, &sentence[..c]) {
+    if let Some(placed) = place_heading(g, v, things, &sentence[..c]) {
         let mut m = placed;
         m.extend(sentence[c..].iter().cloned());
         return rewrite_placed(g, &m);
@@ -53,15 +54,28 @@ fn rewrite(g: &GoalGrammar, sentence: &[Tok]) -> Vec<Tok> {
 
 /// What a heading before an order says before its place, the state it describes: "final state
 /// on the right peg, top to bottom:".
-const STATE_WORDS: &[&str] =
-    &["final", "finished", "resulting", "end", "state", "arrangement", "configuration", "layout", "setup", "result"];
+const STATE_WORDS: &[&str] = &[
+    "final",
+    "finished",
+    "resulting",
+    "end",
+    "state",
+    "arrangement",
+    "configuration",
+    "layout",
+    "setup",
+    "result",
+    // "Target on peg 3 (top to bottom): ...", "Goal: peg3 = ...".
+    "target",
+    "goal",
+];
 
 /// A heading that is a place and an order and nothing else ("Right peg, bottom up: A, B, C",
 /// "Final right peg, top to bottom: ...", "Final state on the right peg, top to bottom: ...")
 /// says where the list stands, as "on the right peg, bottom up:" does: its place gets the
 /// relation it leaves out, and the words of the state it describes go. Only a place of a class
 /// that nothing else is put on (a peg, not a disk): "Pink disk, bottom up:" stays a heading.
-fn place_heading(g: &GoalGrammar, header: &[Tok]) -> Option<Vec<Tok>> {
+fn place_heading(g: &GoalGrammar, v: &Vocab, things: &[Thing], header: &[Tok]) -> Option<Vec<Tok>> {
     // Without an order, only a heading that is the place alone ("right peg: A, B, C"): kept as
     // a topic, the list or chain after it was read with the place left out, a goal short of
     // its bottom disk's place.
@@ -90,9 +104,17 @@ fn place_heading(g: &GoalGrammar, header: &[Tok]) -> Option<Vec<Tok>> {
     // The place: the words before the first comma or order.
     let np_len = rest.iter().position(|t| matches!(t.kind, Kind::Punct(',') | Kind::Order(_))).unwrap_or(rest.len());
     let np = &rest[..np_len];
+    // A class of places ("peg"), or a name whose objects are all places ("peg3", "Goal: peg3 =
+    // orange (bottom) + green (top)").
     let place_only = |w: &str| {
-        g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
-            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w))
+        let class = g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
+            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w));
+        let named: Vec<&Thing> = things.iter().zip(&v.bags).filter(|(_, b)| b.contains(w)).map(|(t, _)| t).collect();
+        let places = !named.is_empty()
+            && named.iter().all(|t| {
+                g.relations.iter().any(|r| !r.reverse && t.is(&r.y)) && g.relations.iter().all(|r| !t.is(&r.x))
+            });
+        class || places
     };
     let nouns: Vec<&str> = np
         .iter()
