@@ -59,6 +59,7 @@ mod reader;
 mod relative;
 mod restated;
 mod reverse;
+mod rule_aside;
 mod rules;
 mod swap;
 mod tower;
@@ -593,7 +594,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let vocab = Vocab::new(g, things);
     let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
-    let toks = place_verbs::rewrite(&vocab, things, toks);
+    let toks = place_verbs::rewrite(&vocab, things, rule_aside::rules_out(&vocab, toks));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
