@@ -44,6 +44,9 @@ fn rewrite(g: &GoalGrammar, v: &Vocab, things: &[Thing], sentence: &[Tok]) -> Ve
     if stated && sentence[c + 1..].iter().any(|t| t.kind == Kind::Punct(':')) {
         return rewrite(g, v, things, &sentence[c + 1..]);
     }
+    if let Some(m) = super::chain_place::chain_on_heading(g, v, things, &sentence[..c], &sentence[c + 1..]) {
+        return m;
+    }
     if let Some(placed) = place_heading(g, v, things, &sentence[..c]) {
         let mut m = placed;
         m.extend(sentence[c..].iter().cloned());
@@ -52,9 +55,22 @@ fn rewrite(g: &GoalGrammar, v: &Vocab, things: &[Thing], sentence: &[Tok]) -> Ve
     rewrite_placed(g, sentence)
 }
 
+/// A class of places ("peg"), or a name whose objects are all places ("peg3", "Goal: peg3 =
+/// orange (bottom) + green (top)").
+pub(super) fn place_only(g: &GoalGrammar, v: &Vocab, things: &[Thing], w: &str) -> bool {
+    let class = g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
+        && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w));
+    let named: Vec<&Thing> = things.iter().zip(&v.bags).filter(|(_, b)| b.contains(w)).map(|(t, _)| t).collect();
+    let places = !named.is_empty()
+        && named
+            .iter()
+            .all(|t| g.relations.iter().any(|r| !r.reverse && t.is(&r.y)) && g.relations.iter().all(|r| !t.is(&r.x)));
+    class || places
+}
+
 /// What a heading before an order says before its place, the state it describes: "final state
 /// on the right peg, top to bottom:".
-const STATE_WORDS: &[&str] = &[
+pub(super) const STATE_WORDS: &[&str] = &[
     "final",
     "finished",
     "resulting",
@@ -106,16 +122,7 @@ fn place_heading(g: &GoalGrammar, v: &Vocab, things: &[Thing], header: &[Tok]) -
     let np = &rest[..np_len];
     // A class of places ("peg"), or a name whose objects are all places ("peg3", "Goal: peg3 =
     // orange (bottom) + green (top)").
-    let place_only = |w: &str| {
-        let class = g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
-            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w));
-        let named: Vec<&Thing> = things.iter().zip(&v.bags).filter(|(_, b)| b.contains(w)).map(|(t, _)| t).collect();
-        let places = !named.is_empty()
-            && named.iter().all(|t| {
-                g.relations.iter().any(|r| !r.reverse && t.is(&r.y)) && g.relations.iter().all(|r| !t.is(&r.x))
-            });
-        class || places
-    };
+    let place_only = |w: &str| place_only(g, v, things, w);
     let nouns: Vec<&str> = np
         .iter()
         .filter_map(|t| match &t.kind {

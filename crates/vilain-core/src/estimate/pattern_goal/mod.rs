@@ -34,6 +34,7 @@ mod apposed;
 mod as_is;
 mod asides;
 mod between;
+mod chain_place;
 mod chains;
 mod cycles;
 mod first_last;

@@ -131,6 +131,8 @@ pub(super) const FILLERS: &[&str] = &[
     "again",
     "read",
     "reads",
+    // "pink directly on the peg", "red directly on top of blue": what "on" says already.
+    "directly",
     // "a tower reading, top to bottom, ...": what it reads is the list.
     "reading",
     // "pink, purple, blue, red, listed bottom to top": the order after it is the list's.
