@@ -4,7 +4,8 @@
 //! one after it, or the last one before it when it follows the list). Without it the
 //! parenthesis was read as a tower told aside, which a list names none of, and the sentence
 //! was refused. Only a parenthesis of an order alone, and only where the heading says no order
-//! of its own; anything else stays for `parentheses` in `mod.rs`.
+//! of its own; with no heading, one at the sentence's end is the list's order ("pink / red /
+//! yellow / green (top to bottom)"); anything else stays for `parentheses` in `mod.rs`.
 
 use super::words::{End, Kind, Tok};
 
@@ -34,6 +35,19 @@ fn sentence(s: &[Tok]) -> Vec<Tok> {
         && inner.iter().all(|t| matches!(t.kind, Kind::Order(_) | Kind::Filler | Kind::Punct(',')));
     let colon = |t: &Tok| t.kind == Kind::Punct(':');
     let target = s[close..].iter().position(colon).map(|p| close + p).or_else(|| s[..open].iter().rposition(colon));
+    // "pink/red/yellow/green (top to bottom)": with no heading, an order alone in parentheses
+    // at the sentence's end is the list's, as ", top to bottom" after it is.
+    let last = s[close + 1..].iter().all(ends);
+    let other = s.iter().enumerate().any(|(k, t)| matches!(t.kind, Kind::Order(_)) && !(open..=close).contains(&k));
+    if target.is_none() && order_only && last && !other && open > 0 {
+        let mut out: Vec<Tok> = s[..open].to_vec();
+        if out.last().is_some_and(|t| t.kind != Kind::Punct(',')) {
+            out.push(Tok { text: ",".into(), col: s[open].col, kind: Kind::Punct(',') });
+        }
+        out.extend(inner.iter().filter(|t| t.kind != Kind::Punct(',')).cloned());
+        out.extend(s[close + 1..].iter().cloned());
+        return out;
+    }
     let Some(c) = target.filter(|_| order_only) else { return s.to_vec() };
     // The heading of that ":": from the ":" before it, if any.
     let head_from = s[..c].iter().rposition(colon).map_or(0, |p| p + 1);
