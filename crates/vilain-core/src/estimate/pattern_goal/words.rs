@@ -523,6 +523,12 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
             continue;
         }
         back = false;
+        // "top->bottom": the arrow's shaft read into the word before it comes off it.
+        if c == '>' && cur.ends_with('-') && !cur.chars().all(|c| c == '-') {
+            let word = cur.trim_end_matches('-').to_string();
+            contracted(&mut out, word, start + 1);
+            cur = "-".to_string();
+        }
         if c == '<' || c == '\u{2190}' {
             // `bowl <- sliced cucumber, ...`: a backward arrow, kept as a word of its own for
             // `pipeline.rs` (unread elsewhere, so refused where it is not understood).
@@ -542,6 +548,18 @@ pub(super) fn lex(text: &str) -> Vec<(String, usize)> {
                 contracted(&mut out, std::mem::take(&mut cur), start + 1);
             }
             cur.clear();
+            // "(top->bottom)": an arrow from one end of a tower to the other is "to".
+            let next: String = text
+                .chars()
+                .skip(i + 1)
+                .skip_while(|c| !c.is_alphanumeric())
+                .take_while(|c| c.is_alphanumeric())
+                .collect();
+            let end = |w: &str| matches!(w.to_lowercase().as_str(), "top" | "bottom" | "base");
+            if p == ':' && c != '=' && out.last().is_some_and(|(w, _): &(String, usize)| end(w)) && end(&next) {
+                out.push(("to".to_string(), i + 1));
+                continue;
+            }
             out.push((p.to_string(), i + 1));
         } else {
             if !cur.is_empty() {
