@@ -1605,3 +1605,15 @@ fn a_plural_pronoun_after_one_of_several_is_refused() {
     let g = read(&d, &ts, "Cut the cucumber into slices and put them in the bowl.").unwrap();
     assert_eq!(atoms(&g), truth_goal("cooking", 1), "{g:?}");
 }
+
+/// "has" after a place is what it holds only where the sentence speaks of the goal ("Goal: the
+/// right rod has ...", "the right rod should have ..."); "the left peg has four disks" may tell
+/// the scene, and is not read as a goal.
+#[test]
+fn has_after_a_place_holds_only_in_a_goal() {
+    let d = domain("hanoi");
+    let ts = things(&d, "hanoi", 2);
+    let g = read(&d, &ts, "Goal: the right rod has orange (bottom), pink, blue, purple (top).").unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 2), "{g:?}");
+    assert!(read(&d, &ts, "The right peg has orange, pink, blue, purple from the bottom up.").is_err());
+}

@@ -39,6 +39,7 @@ mod chains;
 mod cycles;
 mod first_last;
 mod floated;
+mod has;
 mod headings;
 mod idioms;
 mod inversion;
@@ -595,6 +596,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let vocab = Vocab::new(g, things);
     let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
+    let toks = has::has_as_holds(g, &vocab, things, toks);
     let toks = place_verbs::rewrite(&vocab, things, rule_aside::rules_out(&vocab, toks));
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
