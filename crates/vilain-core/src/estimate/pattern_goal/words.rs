@@ -678,6 +678,16 @@ pub(super) fn singulars(w: &str) -> Vec<String> {
 /// The bare forms a verb may come from: goes → go, placed → place, dropped → drop.
 pub(super) fn verb_forms(w: &str) -> Vec<String> {
     let mut v = stems(w);
+    // Irregular participles of the verbs that place: "I want the tower rebuilt on the third
+    // rod", "a tower built on orange".
+    let irregular = match w {
+        "built" => Some("build"),
+        "rebuilt" => Some("rebuild"),
+        "laid" => Some("lay"),
+        "brought" => Some("bring"),
+        _ => None,
+    };
+    v.extend(irregular.map(str::to_string));
     for suffix in ["s", "es", "d", "ed"] {
         if let Some(s) = w.strip_suffix(suffix) {
             v.push(s.to_string());
