@@ -40,6 +40,7 @@ mod cycles;
 mod first_last;
 mod floated;
 mod has;
+mod heading_ends;
 mod headings;
 mod idioms;
 mod inversion;
@@ -601,7 +602,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
-    toks = no_matter::drop_free(toks);
+    toks = heading_ends::ends_with_list(no_matter::drop_free(toks));
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
