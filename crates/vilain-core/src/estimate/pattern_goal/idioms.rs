@@ -58,6 +58,15 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), Kind::Order(*o)));
         }
     }
+    // "peg3 from top: blue, green, ...": "from top" without its article, before the list.
+    if w.get(2).is_none_or(|x| matches!(*x, ":" | "," | ";" | ".")) {
+        if at(&["from", "top"]) {
+            return Some((2, Kind::Order(Down)));
+        }
+        if at(&["from", "bottom"]) || at(&["from", "base"]) {
+            return Some((2, Kind::Order(Up)));
+        }
+    }
     // "Hey robot, ...", "OK there, ...": a greeting and its addressee before a comma, who is told
     // the goal and is no part of it.
     if w.first().is_some_and(|x| matches!(*x, "hey" | "hi" | "hello" | "ok" | "okay")) {
