@@ -48,6 +48,7 @@ mod keep;
 mod lists;
 mod locative;
 mod lowest;
+mod move_rules;
 mod no_matter;
 mod not_yet;
 mod notation;
@@ -602,7 +603,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
-    toks = heading_ends::ends_with_list(no_matter::drop_free(toks));
+    toks = heading_ends::ends_with_list(move_rules::drop_move_rules(&vocab, no_matter::drop_free(toks)));
     toks = order_from::move_first_members(asides::move_asides(first_last::bottom_first(
         g,
         paren_order::ends_in_place(paren_order::move_orders(toks)),
