@@ -183,7 +183,22 @@ fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok],
     let both_sized = toks.iter().enumerate().position(|(i, t)| {
         stacks && sized(t) && toks[i + 1..].iter().position(on).is_some_and(|p| toks[i + 1 + p + 1..].iter().any(sized))
     });
-    let Some(mut at) = word.into_iter().chain(size).chain(negated).chain(named).chain(both_sized).min() else {
+    // "Don't ever set the large disk on the small one": a negation before a verb that places,
+    // with a size after it ("the small one" is a size read as its noun).
+    let any_size = |t: &Tok| sized(t) || matches!(t.kind, Kind::Size(_));
+    let negated_verb = toks.iter().enumerate().position(|(i, t)| {
+        stacks
+            && t.kind == Kind::Unknown
+            && words::NEGATION.contains(&t.text.as_str())
+            && toks[i + 1..]
+                .iter()
+                .find(|n| !matches!(n.text.as_str(), "ever" | "you"))
+                .is_some_and(|n| n.kind == Kind::Place)
+            && toks[i + 1..].iter().filter(|n| any_size(n)).count() >= 2
+    });
+    let Some(mut at) =
+        word.into_iter().chain(size).chain(negated).chain(named).chain(both_sized).chain(negated_verb).min()
+    else {
         return (toks, &toks[..0]);
     };
     // Back over the words that lead into the rule ("and remember that", "under the rule that").
