@@ -160,11 +160,22 @@ fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok],
         matches!(t.kind, Kind::End(_))
             || (t.text != "up" && (DOWN.contains(&t.text.as_str()) || UP.contains(&t.text.as_str())))
     };
+    // A superlative before a name ("biggest orange at the base, then ...") picks that object out,
+    // as a size before a colour does: neither says a rule. Before the kind ("largest disk
+    // lowest") it is the rule's.
+    let class = |w: &str| g.relations.iter().any(|r| r.x.split('|').chain(r.y.split('|')).any(|c| c.trim() == w));
+    let named_at = |i: usize| {
+        matches!(toks[i].kind, Kind::Size(_))
+            || (matches!(toks[i].kind, Kind::Ordinal(_))
+                && toks.get(i + 1).is_some_and(|n| matches!(&n.kind, Kind::Noun { word, .. } if !class(word))))
+    };
+    let sized_at =
+        |i: usize| !named_at(i) && (BIG.contains(&toks[i].text.as_str()) || SMALL.contains(&toks[i].text.as_str()));
     let sized = |t: &Tok| {
         !matches!(t.kind, Kind::Size(_)) && (BIG.contains(&t.text.as_str()) || SMALL.contains(&t.text.as_str()))
     };
     let word = toks.iter().position(|t| t.kind == Kind::Constraint);
-    let size = toks.iter().enumerate().position(|(i, t)| stacks && sized(t) && toks[i + 1..].iter().any(positional));
+    let size = (0..toks.len()).position(|i| stacks && sized_at(i) && toks[i + 1..].iter().any(positional));
     // "and no disk may ever sit on a smaller one": a negated subject before a size.
     let negated =
         toks.iter().enumerate().position(|(i, t)| stacks && t.text == "no" && toks[i + 1..].iter().any(sized));
@@ -180,8 +191,10 @@ fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok],
     });
     // "you may only place a smaller disk on a larger one": a size on each side of a place word.
     let on = |t: &Tok| positional(t) || ON.contains(&t.text.as_str());
-    let both_sized = toks.iter().enumerate().position(|(i, t)| {
-        stacks && sized(t) && toks[i + 1..].iter().position(on).is_some_and(|p| toks[i + 1 + p + 1..].iter().any(sized))
+    let both_sized = (0..toks.len()).position(|i| {
+        stacks
+            && sized_at(i)
+            && toks[i + 1..].iter().position(on).is_some_and(|p| (i + 1 + p + 1..toks.len()).any(sized_at))
     });
     // "Don't ever set the large disk on the small one": a negation before a verb that places,
     // with a size after it ("the small one" is a size read as its noun).
