@@ -377,7 +377,9 @@ fn what_the_grammar_cannot_read_is_said_plainly_with_the_llm_options() {
             None,
         ),
         ("cooking", 4, "Never slice the carrot", GoalErrorKind::Incomplete, None),
-        ("cooking", 4, "The carrot is not sliced", GoalErrorKind::UnknownWord, Some("not")),
+        // A clause that says only what is not so now tells the scene (`not_yet.rs`): no goal.
+        ("cooking", 4, "The carrot is not sliced", GoalErrorKind::NoGoal, None),
+        ("cooking", 4, "The carrot is not sliced on purpose", GoalErrorKind::UnknownWord, Some("not")),
         // "rebuild" is moving, but which tower and where is not said.
         ("blocksworld", 1, "Rebuild the tower", GoalErrorKind::Incomplete, Some("rebuild the tower")),
     ];

@@ -64,7 +64,7 @@ pub(super) fn has_as_holds(g: &GoalGrammar, v: &Vocab, things: &[Thing], mut tok
         let opens = before.iter().all(|t| matches!(t.kind, Kind::Filler | Kind::Conj | Kind::Then));
         let next_np =
             toks.get(i + 1).is_some_and(|t| matches!(t.kind, Kind::Det { .. } | Kind::Noun { .. } | Kind::Size(_)));
-        if next_np && ((modal && (opens || headed)) || headed) {
+        if next_np && (headed || (modal && opens)) {
             toks[i].kind = Kind::Relation(vec![ri]);
             toks[i].text = "holds".into();
         }
