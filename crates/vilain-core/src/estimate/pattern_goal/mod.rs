@@ -40,6 +40,7 @@ mod cycles;
 mod first_last;
 mod floated;
 mod has;
+mod has_nothing;
 mod heading_ends;
 mod headings;
 mod idioms;
@@ -628,7 +629,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
     let toks = has::has_as_holds(g, &vocab, things, toks);
     let toks = place_verbs::rewrite(&vocab, things, rule_aside::rules_out(&vocab, toks));
-    let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, toks));
+    let mut toks = pegs::rewrite(&vocab, things, idioms::nothing_on(&vocab, has_nothing::has_nothing(toks)));
     toks = as_is::drop_as_is(keep::keep_placed(g, &vocab, apposed::drop_restated(&vocab, things, toks)));
     toks = between::in_between(swap::swaps(present::mark_present(lowest::is_lowest(toks))));
     toks = heading_ends::ends_with_list(move_rules::drop_move_rules(&vocab, no_matter::drop_free(toks)));
