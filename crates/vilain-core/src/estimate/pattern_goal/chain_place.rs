@@ -3,7 +3,9 @@
 //! with "on", or as what holds the tower or them all) before a chain whose last link puts its
 //! bottom on "the peg" says which peg that is: the chain is read with the heading's place in
 //! that link ("... and pink directly on the right peg"), and the heading goes. Only where the
-//! chain names no other place, and its last words are "the" and the heading's kind.
+//! chain names no other place, and its last words are "the" and the heading's kind. Before a
+//! bare name and links to "it" ("right peg: big orange, then small orange on it") the name is
+//! the bottom, on the heading's place.
 
 use super::headings::{place_only, STATE_WORDS};
 use super::words::{Kind, Tok, Vocab};
@@ -57,6 +59,33 @@ fn heading_place<'t>(g: &GoalGrammar, v: &Vocab, things: &[Thing], header: &'t [
     (holds && place_only(g, v, things, noun)).then(|| (np, noun.to_string()))
 }
 
+/// "right peg: big orange, then small orange on it": a place heading before a bare name and
+/// links to "it" after it; the name is the bottom, on the heading's place ("big orange on the
+/// right peg, then small orange on it"). Only where every later link is to "it" or "that".
+fn first_on_heading(g: &GoalGrammar, np: &[Tok], body: &[Tok]) -> Option<Vec<Tok>> {
+    let comma = body.iter().position(|t| t.kind == Kind::Punct(','))?;
+    let first = &body[..comma];
+    let bare = first.iter().any(|t| matches!(t.kind, Kind::Noun { .. }))
+        && first.iter().all(|t| matches!(t.kind, Kind::Det { all: false } | Kind::Size(_) | Kind::Noun { .. }));
+    let rest = &body[comma..];
+    let rels: Vec<usize> = (0..rest.len()).filter(|&k| matches!(rest[k].kind, Kind::Relation(_))).collect();
+    let to_it = !rels.is_empty()
+        && rels.iter().all(|&k| {
+            rest.get(k + 1).is_some_and(|t| t.kind == Kind::Pronoun && matches!(t.text.as_str(), "it" | "that"))
+        });
+    let on: Vec<usize> = (0..g.relations.len())
+        .filter(|&i| !g.relations[i].reverse && g.relations[i].words.iter().any(|w| w == "on"))
+        .collect();
+    if !bare || !to_it || on.is_empty() {
+        return None;
+    }
+    let mut out: Vec<Tok> = first.to_vec();
+    out.push(Tok { text: "on".into(), col: body[comma].col, kind: Kind::Relation(on) });
+    out.extend(np.iter().cloned());
+    out.extend(rest.iter().cloned());
+    Some(out)
+}
+
 /// The sentence read so, if the heading and its chain are such.
 pub(super) fn chain_on_heading(
     g: &GoalGrammar,
@@ -66,6 +95,9 @@ pub(super) fn chain_on_heading(
     body: &[Tok],
 ) -> Option<Vec<Tok>> {
     let (np, noun) = heading_place(g, v, things, header)?;
+    if let Some(m) = first_on_heading(g, np, body) {
+        return Some(m);
+    }
     // The chain's last words: a relation, "the" and the heading's kind ("on the peg").
     let mut end = body.len();
     while end > 0 && (matches!(body[end - 1].kind, Kind::Filler | Kind::Punct(_)) || body[end - 1].text == "itself") {
