@@ -1619,3 +1619,20 @@ fn has_after_a_place_holds_only_in_a_goal() {
     assert_eq!(atoms(&g), truth_goal("hanoi", 2), "{g:?}");
     assert!(read(&d, &ts, "The right peg has orange, pink, blue, purple from the bottom up.").is_err());
 }
+
+/// "Build a single tower with red at the bottom and orange at the top", with more blocks in the
+/// scene, does not say what stands between the ends: refused, never read as orange right on red.
+#[test]
+fn a_single_tower_told_by_two_ends_alone_is_refused() {
+    let d = domain("blocksworld");
+    let ts = things(&d, "blocksworld", 4);
+    let e = read(&d, &ts, "Build a single tower with red at the bottom and orange at the top.").unwrap_err();
+    assert_eq!(e.kind, GoalErrorKind::Incomplete, "{e}");
+    let g = read(
+        &d,
+        &ts,
+        "Build a single tower with red at the bottom and orange at the top: red, purple, blue, yellow, orange.",
+    )
+    .unwrap();
+    assert_eq!(atoms(&g), truth_goal("blocksworld", 4), "{g:?}");
+}

@@ -176,6 +176,22 @@ impl Reader<'_> {
                 ));
             }
         }
+        // "Build a single tower with red at the bottom and orange at the top": one tower of all
+        // the blocks, its middle not said; read as orange right on red it left the others out
+        // (found by probe). Refused where the scene has more of that kind than the two ends.
+        let single = els.iter().any(|e| {
+            matches!(e, El::Np(g) if g.collective
+                && (g.text.split(' ').any(|w| matches!(w, "single" | "one")) || g.count == Some(1)))
+        });
+        let of_kind = (0..self.r.things.len()).filter(|&i| self.r.things[i].is(&rel.x)).count();
+        if single && items.len() == 2 && said.len() == 2 && of_kind > 2 {
+            return Err(err(
+                GoalErrorKind::Incomplete,
+                said.first().map(|s| s.2),
+                None,
+                "a single tower told by its two ends does not say what stands between them: list it".into(),
+            ));
+        }
         let n = items.len();
         let fits = |o: Order| {
             said.iter().all(|&(at, end, _)| match (o, end) {
