@@ -37,6 +37,7 @@ mod between;
 mod chain_place;
 mod chains;
 mod cycles;
+mod dish;
 mod first_last;
 mod floated;
 mod has;
@@ -625,7 +626,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
+    let toks = dish::drop_dish(pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction)));
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
     let toks = has::has_as_holds(g, &vocab, things, toks);
     let toks = place_verbs::rewrite(&vocab, things, rule_aside::rules_out(&vocab, toks));
