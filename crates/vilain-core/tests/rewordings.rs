@@ -243,7 +243,11 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// ("and then finish by setting the red block on the blue one") gives 103; "as it is" after a
 /// verb of keeping ("leaving purple on red as it is") and a swap with its purpose ("Swap the red
 /// and purple blocks so that red is on top of purple"), measured at b960672, give 105.
-const FRESH_RIGHT_PIN: usize = 105;
+/// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
+/// tell the scene ("the tomato that's already been cut on the board")), measured at 4e33b5d (raw
+/// `bench/results/grammar_rewordings_4e33b5d.txt`), gives 107: a regression pin after growth on
+/// seen data.
+const FRESH_RIGHT_PIN: usize = 107;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -336,7 +340,10 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// stack upside down and then put the red block on top of it"), a tower by its ends after a place
 /// heading ("Stack on the right peg, starting from the bottom: ..."), and what stays in a tower
 /// ("Leave purple on red, then ..."), 106.
-const BLIND3_RIGHT_PIN: usize = 106;
+/// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
+/// tell the scene), measured at 4e33b5d (raw `bench/results/grammar_rewordings_4e33b5d.txt`), gives
+/// 107: a regression pin after growth on seen data.
+const BLIND3_RIGHT_PIN: usize = 107;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];
@@ -367,7 +374,12 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// after what stays in a tower ("... and purple stays on red"), "where it is" after a verb of
 /// keeping, a swap with its purpose, and a sentence that only frees something ("The red block
 /// doesn't matter."), 96.
-const BLIND4_RIGHT_PIN: usize = 96;
+/// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
+/// tell the scene, a place heading named by "peg3", a negation that begins a size rule ("Don't ever
+/// put ..."), a dish named first ("I'm making a salad - ...")), measured at 4e33b5d (raw
+/// `bench/results/grammar_rewordings_4e33b5d.txt`), gives 101: a regression pin after growth on
+/// seen data.
+const BLIND4_RIGHT_PIN: usize = 101;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];
@@ -396,7 +408,10 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// of them on ...") gives 102; a pronoun right before a chain is the chain ("so it goes yellow on
 /// red, red on blue, ...") gives 103; "keep" with named objects and a tower's relation
 /// ("keeping purple on blue, blue on green, ..."), measured at b960672, gives 104.
-const BLIND5_RIGHT_PIN: usize = 104;
+/// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
+/// tell the scene), measured at 4e33b5d (raw `bench/results/grammar_rewordings_4e33b5d.txt`), gives
+/// 105: a regression pin after growth on seen data.
+const BLIND5_RIGHT_PIN: usize = 105;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];
@@ -419,7 +434,13 @@ fn the_fifth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// verb of keeping; "in between"; "is lowest" and a purpose that names an end; "the same as now";
 /// a state before a picked noun; a sentence that only frees something), gives 83: a regression
 /// pin after growth on seen data.
-const BLIND6_RIGHT_PIN: usize = 83;
+/// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
+/// tell the scene, "isn't yet", orders from the base, a place heading before a chain ending "on the
+/// peg", "has" in a goal, "have nothing on them", a superlative before a name, a bare name and
+/// links to "it" after a place heading, a dish named first), measured at 4e33b5d (raw
+/// `bench/results/grammar_rewordings_4e33b5d.txt`), gives 94: a regression pin after growth on seen
+/// data.
+const BLIND6_RIGHT_PIN: usize = 94;
 
 /// Its wrong goals at that measurement: none.
 const BLIND6_KNOWN_WRONG: &[&str] = &[];
@@ -466,7 +487,14 @@ fn probe() {
 /// a developer who never read it; scored once against the grammar frozen at adab08d (17:53 UTC,
 /// raw `bench/results/grammar_rewordings_blind7_adab08d.txt`): 77 right, 0 wrong, 43 refused
 /// (cooking 32/0/8, blocksworld 25/0/15, hanoi 20/0/20). The pin is that measurement.
-const BLIND7_RIGHT_PIN: usize = 77;
+/// The grammar grown after that on blind6's and blind7's refusals (seen data; arrow pipelines,
+/// numbered steps and "(1) ... (2)", "unstack", "listed", "That's the tomato, ...", a floated
+/// "all", "do the tomato", place headings ("Target on peg 3", "peg3 ="), a size rule in
+/// parentheses, an order in parentheses, "top->bottom", "rebuilt", a heading's ends before its
+/// list, "from top", a negated rule, a superlative before a name, "..., small orange on it"),
+/// measured at 4e33b5d (raw `bench/results/grammar_rewordings_4e33b5d.txt`), gives 98: a regression
+/// pin after growth on seen data.
+const BLIND7_RIGHT_PIN: usize = 98;
 
 /// Its wrong goals at that measurement: none.
 const BLIND7_KNOWN_WRONG: &[&str] = &[];
