@@ -1621,13 +1621,45 @@ fn has_after_a_place_holds_only_in_a_goal() {
 }
 
 /// "Build a single tower with red at the bottom and orange at the top", with more blocks in the
-/// scene, does not say what stands between the ends: refused, never read as orange right on red.
+/// scene, does not say what stands between the ends: refused, never read as orange right on red;
+/// so with "one", "a", "the" or no article, and in hanoi. Said to stand right on each other, or
+/// with the other blocks placed already, the two ends read as before.
 #[test]
 fn a_single_tower_told_by_two_ends_alone_is_refused() {
     let d = domain("blocksworld");
     let ts = things(&d, "blocksworld", 4);
-    let e = read(&d, &ts, "Build a single tower with red at the bottom and orange at the top.").unwrap_err();
+    for text in [
+        "Build a single tower with red at the bottom and orange at the top.",
+        "Build one tower with red at the bottom and orange at the top.",
+        "Build a tower with red at the bottom and orange at the top.",
+        "Build the tower with red at the bottom and orange at the top.",
+        "Red at the bottom and orange at the top.",
+    ] {
+        let e = read(&d, &ts, text).unwrap_err();
+        assert_eq!(e.kind, GoalErrorKind::Incomplete, "{text}: {e}");
+    }
+    let g = read(&d, &ts, "Build a tower with red at the bottom and orange directly on top.").unwrap();
+    assert_eq!(g.atoms, ["(on orange_block red_block)"], "{g:?}");
+    let g = read(&d, &ts, "Build a tower with just those two, red at the bottom and orange at the top.").unwrap();
+    assert_eq!(g.atoms, ["(on orange_block red_block)"], "{g:?}");
+    let three = things(&d, "blocksworld", 3);
+    let text = "Build a tower with pink at the bottom, green on it, and yellow on top. Then build one with purple at the bottom and red at the top.";
+    assert!(read(&d, &three, text).is_ok());
+    let h = domain("hanoi");
+    let e = read(
+        &h,
+        &things(&h, "hanoi", 2),
+        "Build one tower on the third peg with orange at the bottom and purple at the top.",
+    )
+    .unwrap_err();
     assert_eq!(e.kind, GoalErrorKind::Incomplete, "{e}");
+    let g = read(
+        &h,
+        &things(&h, "hanoi", 4),
+        "Build one tower on the third peg with orange at the bottom and green at the top.",
+    )
+    .unwrap();
+    assert_eq!(atoms(&g), truth_goal("hanoi", 4), "{g:?}");
     let g = read(
         &d,
         &ts,

@@ -809,7 +809,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         if body.iter().any(|t| matches!(t.kind, Kind::End(_))) {
             one_list(&mut lists)?;
             // "green at the bottom, then yellow, with pink on top": one tower, its ends named.
-            reader.tower(&elements(body)?, order)?;
+            reader.tower(&elements(body)?, order, tower::adjacent(sentence))?;
             if !constraint.is_empty() {
                 reader.constraint(constraint)?;
             }

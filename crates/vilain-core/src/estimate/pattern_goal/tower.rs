@@ -2,7 +2,7 @@
 
 use super::phrases::{err, El, Np};
 use super::reader::{fill, Reader};
-use super::words::{End, Order};
+use super::words::{End, Kind, Order, Tok};
 use super::{GoalError, GoalErrorKind};
 
 impl Reader<'_> {
@@ -18,7 +18,8 @@ impl Reader<'_> {
 
     /// "green at the bottom, then yellow, then red, with pink on top", "purple on top, then
     /// blue, and orange at the bottom": a list whose ends say which way it runs.
-    pub(super) fn tower(&mut self, els: &[El], order: Option<Order>) -> Result<(), GoalError> {
+    /// `adjacent`: the sentence says that nothing stands between the tower's ends ([`adjacent`]).
+    pub(super) fn tower(&mut self, els: &[El], order: Option<Order>, adjacent: bool) -> Result<(), GoalError> {
         self.ops.push((self.sentence, super::reader::Op::Other));
         if let Some(done) = self.on_top_of_reversed(els) {
             return done;
@@ -176,20 +177,25 @@ impl Reader<'_> {
                 ));
             }
         }
-        // "Build a single tower with red at the bottom and orange at the top": one tower of all
-        // the blocks, its middle not said; read as orange right on red it left the others out
-        // (found by probe). Refused where the scene has more of that kind than the two ends.
-        let single = els.iter().any(|e| {
-            matches!(e, El::Np(g) if g.collective
-                && (g.text.split(' ').any(|w| matches!(w, "single" | "one")) || g.count == Some(1)))
-        });
-        let of_kind = (0..self.r.things.len()).filter(|&i| self.r.things[i].is(&rel.x)).count();
-        if single && items.len() == 2 && said.len() == 2 && of_kind > 2 {
+        // "Build one tower with red at the bottom and orange at the top" ("a", "a single", "the"
+        // or no article alike): one tower of all the blocks, its middle not said; read as orange
+        // right on red it left the others out (found by probe). Refused where the scene has more
+        // of that kind that the goal has not placed yet, unless the words say nothing stands
+        // between them ("orange right on red", "just those two", "only red and orange"); the
+        // ends checked against a stack reversed before say only its ends.
+        let two_said = els.iter().any(|e| matches!(e, El::Np(g) if g.count == Some(2) && !g.collective));
+        let placed = |i: usize| {
+            let name = self.name(i).to_ascii_lowercase();
+            self.out.atoms.iter().any(|a| a.trim_matches(['(', ')']).split(' ').skip(1).any(|w| w == name))
+        };
+        let free =
+            (0..self.r.things.len()).filter(|&i| self.r.things[i].is(&rel.x) && !items.contains(&i) && !placed(i));
+        if !adjacent && !two_said && !self.checking && items.len() == 2 && said.len() == 2 && free.count() > 0 {
             return Err(err(
                 GoalErrorKind::Incomplete,
                 said.first().map(|s| s.2),
                 None,
-                "a single tower told by its two ends does not say what stands between them: list it".into(),
+                "a tower told by its two ends does not say what stands between them: list it".into(),
             ));
         }
         let n = items.len();
@@ -258,4 +264,16 @@ impl Reader<'_> {
         self.r.last = items;
         Ok(())
     }
+}
+
+/// "orange right on red", "directly on top", "just those two", "only red and orange": words
+/// that say a tower told by its two ends has nothing between them.
+pub(super) fn adjacent(toks: &[Tok]) -> bool {
+    toks.iter().zip(toks.iter().skip(1)).any(|(t, next)| match t.text.as_str() {
+        "right" | "directly" | "immediately" | "straight" => matches!(next.kind, Kind::Relation(_) | Kind::End(_)),
+        "only" | "just" => {
+            matches!(next.kind, Kind::Count(_) | Kind::Pronoun | Kind::Noun { .. }) || next.text == "the"
+        }
+        _ => false,
+    })
 }
