@@ -503,3 +503,21 @@ const BLIND7_KNOWN_WRONG: &[&str] = &[];
 fn the_seventh_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind7.tsv", BLIND7_RIGHT_PIN, BLIND7_KNOWN_WRONG);
 }
+
+/// The tenth set, written blind by a helper that read only ProDG's files (never the grammar, its
+/// lexicons or the earlier sets' sentences), its goals copied by a script from each problem's
+/// `:goal` (sha256 c1b78a57… at 20:30:01 UTC), and committed (47a7911) before it ran, while the
+/// grammar grew on blind7's and blind6's refusals by developers who never read it; scored once
+/// against the grammar frozen at e3d490a (21:43 UTC, raw
+/// `bench/results/grammar_rewordings_blind8_e3d490a.txt`): 85 right, 1 wrong, 34 refused (cooking
+/// 32/1/7, blocksworld 27/0/13, hanoi 26/0/14). The pin is that measurement.
+const BLIND8_RIGHT_PIN: usize = 85;
+
+/// Its wrong goal at that measurement: "the tomato and the already sliced carrot both end up in
+/// the bowl" after "make sure the tomato gets sliced, and that" left the tomato out of the bowl.
+const BLIND8_KNOWN_WRONG: &[&str] = &["blind8.tsv:39 "];
+
+#[test]
+fn the_eighth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind8.tsv", BLIND8_RIGHT_PIN, BLIND8_KNOWN_WRONG);
+}
