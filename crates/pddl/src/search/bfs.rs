@@ -6,6 +6,7 @@
 //! once per state width up to four words (constant-length states unroll copying, hashing and
 //! comparing: most of the work on ProDG-sized tasks), and once for any width.
 
+use super::registry::{StateRegistry, PRESIZE_MAX};
 use super::succ::SuccessorGenerator;
 use super::{Limits, SearchOutcome, SearchParams, SearchStats, Space};
 use crate::ground::fx::hash_words;
@@ -28,10 +29,20 @@ fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (Sea
     let succ = SuccessorGenerator::new(task);
     // Sized for the state budget: the pre-pass of the default planner runs to its budget on
     // most tasks it does not solve, and growing there (rehashing, copying) costs a tenth of it.
-    let mut sp = Space::for_limits(task, limits);
+    // No g per state: ids are handed out in breadth-first order, so a state's depth is its
+    // layer's, and the layers are counted as the loop passes their ends.
+    let n = limits.max_states.unwrap_or(0).min(PRESIZE_MAX);
+    let mut sp = Space {
+        reg: StateRegistry::with_capacity(w, n),
+        parent: Vec::with_capacity(n),
+        op: Vec::with_capacity(n),
+        g: Vec::new(),
+    };
     let mut st = SearchStats::default();
     let s0 = task.init_state();
-    sp.insert(&s0, u32::MAX, u32::MAX, 0);
+    sp.reg.insert(&s0);
+    sp.parent.push(u32::MAX);
+    sp.op.push(u32::MAX);
     st.initial_h = Some(u64::from(!task.is_goal(&s0)));
     if task.is_goal(&s0) {
         st.states = 1;
@@ -39,6 +50,8 @@ fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (Sea
     }
     let (mut cur, mut next, mut ops, mut hashes) = (s0.clone(), Vec::new(), Vec::new(), Vec::new());
     let mut id = 0u32;
+    // The depth of the states being expanded, and the first id of the next layer.
+    let (mut depth, mut layer_end) = (0u64, 1u32);
     while (id as usize) < sp.reg.len() {
         if limits.states_reached(sp.reg.len()) {
             st.states = sp.reg.len() as u64;
@@ -51,7 +64,12 @@ fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (Sea
                 return (SearchOutcome::Limit(l), st);
             }
         }
-        let g = sp.g[id as usize] + 1;
+        if id == layer_end {
+            // Every state of the layer before is expanded: the next layer is all registered.
+            depth += 1;
+            layer_end = sp.reg.len() as u32;
+        }
+        let g = depth + 1;
         if p.bound.is_some_and(|b| g >= b) {
             break;
         }
@@ -71,10 +89,15 @@ fn run_w<const W: usize>(task: &Task, p: &SearchParams, limits: &Limits) -> (Sea
         for (k, &o) in ops.iter().enumerate() {
             let out = &next[k * w..][..w];
             st.generated += 1;
-            let (t, new) = sp.insert_hashed(out, hashes[k], id, o, g);
-            if new && task.is_goal(out) {
-                st.states = sp.reg.len() as u64;
-                return (SearchOutcome::Plan(sp.plan(t), g), st);
+            let (t, new) =
+                if W == 0 { sp.reg.insert_hashed(out, hashes[k]) } else { sp.reg.insert_hashed_w::<W>(out, hashes[k]) };
+            if new {
+                sp.parent.push(id);
+                sp.op.push(o);
+                if task.is_goal(out) {
+                    st.states = sp.reg.len() as u64;
+                    return (SearchOutcome::Plan(sp.plan(t), g), st);
+                }
             }
         }
         id += 1;

@@ -259,18 +259,6 @@ impl Space {
         Space { reg: StateRegistry::new(task.words()), parent: Vec::new(), op: Vec::new(), g: Vec::new() }
     }
 
-    /// [`Space::new`] sized for the state budget of `limits` (up to
-    /// [`PRESIZE_MAX`](registry::PRESIZE_MAX) states), for a search that expects to use it.
-    pub fn for_limits(task: &Task, limits: &Limits) -> Space {
-        let n = limits.max_states.unwrap_or(0).min(registry::PRESIZE_MAX);
-        Space {
-            reg: StateRegistry::with_capacity(task.words(), n),
-            parent: Vec::with_capacity(n),
-            op: Vec::with_capacity(n),
-            g: Vec::with_capacity(n),
-        }
-    }
-
     /// Registers `s`; new states get the given parent data.
     pub fn insert(&mut self, s: &[u64], parent: StateId, op: OpId, g: u64) -> (StateId, bool) {
         self.insert_hashed(s, crate::ground::fx::hash_words(s), parent, op, g)

@@ -109,6 +109,42 @@ impl StateRegistry {
         (id, true)
     }
 
+    /// [`insert_hashed`](Self::insert_hashed) for a registry of `W`-word states (`W` is
+    /// [`words`](Self::new)), compiled per width and inlined into the caller's loop: the
+    /// comparison and the copy unroll, and the call goes away. The same ids as
+    /// `insert_hashed` (the same table, probed the same way).
+    #[inline(always)]
+    pub fn insert_hashed_w<const W: usize>(&mut self, s: &[u64], h: u64) -> (StateId, bool) {
+        debug_assert_eq!(self.words, W);
+        debug_assert_eq!(h, hash_words(s));
+        let s: &[u64; W] = s.try_into().expect("a state of the registry's width");
+        let tag = h & 0xffff_ffff_0000_0000;
+        let mut i = h as usize & self.mask;
+        loop {
+            let e = self.table[i];
+            if e == 0 {
+                break;
+            }
+            if e & 0xffff_ffff_0000_0000 == tag {
+                let id = (e as u32).wrapping_sub(1);
+                let a = id as usize * W;
+                let stored: &[u64; W] = self.arena[a..a + W].try_into().expect("a stored state");
+                if stored == s {
+                    return (id, false);
+                }
+            }
+            i = (i + 1) & self.mask;
+        }
+        let id = self.len as StateId;
+        self.arena.extend_from_slice(s);
+        self.len += 1;
+        self.table[i] = slot(h, id);
+        if self.len * 2 > self.table.len() {
+            self.grow();
+        }
+        (id, true)
+    }
+
     fn grow(&mut self) {
         let n = self.table.len() * 2;
         self.table = vec![0; n];
@@ -128,5 +164,42 @@ impl StateRegistry {
     /// Bytes held, for the memory statistics.
     pub fn bytes(&self) -> usize {
         self.arena.capacity() * 8 + self.table.capacity() * 8
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// States of `w` words from `k`, with duplicates among them (k and k + 1000 collide).
+    fn state(k: u64, w: usize) -> Vec<u64> {
+        (0..w as u64).map(|i| (k % 1000).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ i).collect()
+    }
+
+    fn ids<const W: usize>(mut reg: StateRegistry, n: u64, inline: bool) -> Vec<(StateId, bool)> {
+        (0..n)
+            .map(|k| {
+                let s = state(k * 7, W);
+                let h = hash_words(&s);
+                if inline {
+                    reg.insert_hashed_w::<W>(&s, h)
+                } else {
+                    reg.insert_hashed(&s, h)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_inlined_insert_hands_out_the_same_ids() {
+        for presize in [0, 100_000] {
+            let a = ids::<1>(StateRegistry::with_capacity(1, presize), 5000, false);
+            let b = ids::<1>(StateRegistry::with_capacity(1, presize), 5000, true);
+            assert_eq!(a, b);
+            let a = ids::<3>(StateRegistry::with_capacity(3, presize), 5000, false);
+            let b = ids::<3>(StateRegistry::with_capacity(3, presize), 5000, true);
+            assert_eq!(a, b);
+            assert_eq!(a.iter().filter(|x| x.1).count(), 1000);
+        }
     }
 }
