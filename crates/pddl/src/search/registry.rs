@@ -15,9 +15,40 @@ pub struct StateRegistry {
     arena: Vec<u64>,
     len: usize,
     /// Slots hold the hash's high half above `id + 1`; 0 is empty. Probing compares the
-    /// hash half in the slot itself, without a second memory access per probe.
+    /// hash half in the slot itself, without a second memory access per probe. The table is
+    /// `table[base..base + mask + 1]` (see [`zeroed_slots`]).
     table: Vec<u64>,
+    base: usize,
     mask: usize,
+}
+
+/// Bytes of a transparent huge page (x86_64, aarch64 with 4 KiB pages).
+#[cfg(target_os = "linux")]
+const HUGE_PAGE: usize = 2 << 20;
+
+/// A zeroed table of `slots` slots (a power of two), as `(vector, base)`: the table is
+/// `vector[base..base + slots]`.
+///
+/// On Linux a table of 2 MiB or more starts on a 2 MiB boundary (the vector holds 2 MiB more,
+/// never touched, so never backed by memory) and the kernel is asked to back it with
+/// transparent huge pages. Slots are touched at random from the first state on, so a table of
+/// 4 KiB pages takes a page fault per page early in the search: 512 for the pre-pass's
+/// 2 MiB, which on the project's 2-core virtual machine cost 1.5-3 ms more than one huge page
+/// does (a C loop touching such a table at random: 2.8-4.8 ms against 1.4-2.0 ms), against
+/// 30-40 ms for a typical corpus task's whole run. Where the kernel has no huge pages to give,
+/// the advice changes nothing.
+fn zeroed_slots(slots: usize) -> (Vec<u64>, usize) {
+    #[cfg(target_os = "linux")]
+    if slots * 8 >= HUGE_PAGE {
+        let v = vec![0u64; slots + HUGE_PAGE / 8];
+        let addr = v.as_ptr() as usize;
+        let base = (addr.next_multiple_of(HUGE_PAGE) - addr) / 8;
+        // SAFETY: `base + slots` is within the vector's length, and advice on memory it owns
+        // changes how the kernel backs the pages, never what they hold (zeros until written).
+        unsafe { libc::madvise(v.as_ptr().add(base) as *mut libc::c_void, slots * 8, libc::MADV_HUGEPAGE) };
+        return (v, base);
+    }
+    (vec![0; slots], 0)
 }
 
 #[inline]
@@ -27,7 +58,7 @@ fn slot(h: u64, id: StateId) -> u64 {
 
 impl StateRegistry {
     pub fn new(words: usize) -> StateRegistry {
-        StateRegistry { words, arena: Vec::new(), len: 0, table: vec![0; 1024], mask: 1023 }
+        StateRegistry { words, arena: Vec::new(), len: 0, table: vec![0; 1024], base: 0, mask: 1023 }
     }
 
     /// A registry sized for about `states` states from the start (a search that knows its
@@ -37,7 +68,8 @@ impl StateRegistry {
         let states = states.min(PRESIZE_MAX);
         let slots = (states * 2 + 1).next_power_of_two().max(1024);
         let arena = Vec::with_capacity((states * words).min(PRESIZE_MAX * 8));
-        StateRegistry { words, arena, len: 0, table: vec![0; slots], mask: slots - 1 }
+        let (table, base) = zeroed_slots(slots);
+        StateRegistry { words, arena, len: 0, table, base, mask: slots - 1 }
     }
 
     pub fn len(&self) -> usize {
@@ -68,7 +100,7 @@ impl StateRegistry {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let p = self.table.as_ptr().wrapping_add(h as usize & self.mask);
+            let p = self.table.as_ptr().wrapping_add(self.base + (h as usize & self.mask));
             // SAFETY: a prefetch is only a hint: it never faults, whatever the address, and
             // reads nothing the program sees. SSE is part of the x86_64 baseline.
             unsafe { _mm_prefetch::<_MM_HINT_T0>(p as *const i8) }
@@ -84,7 +116,7 @@ impl StateRegistry {
         let tag = h & 0xffff_ffff_0000_0000;
         let mut i = h as usize & self.mask;
         loop {
-            let e = self.table[i];
+            let e = self.table[self.base + i];
             if e == 0 {
                 break;
             }
@@ -102,8 +134,8 @@ impl StateRegistry {
             self.arena.push(w);
         }
         self.len += 1;
-        self.table[i] = slot(h, id);
-        if self.len * 2 > self.table.len() {
+        self.table[self.base + i] = slot(h, id);
+        if self.len * 2 > self.mask + 1 {
             self.grow();
         }
         (id, true)
@@ -121,7 +153,7 @@ impl StateRegistry {
         let tag = h & 0xffff_ffff_0000_0000;
         let mut i = h as usize & self.mask;
         loop {
-            let e = self.table[i];
+            let e = self.table[self.base + i];
             if e == 0 {
                 break;
             }
@@ -138,32 +170,32 @@ impl StateRegistry {
         let id = self.len as StateId;
         self.arena.extend_from_slice(s);
         self.len += 1;
-        self.table[i] = slot(h, id);
-        if self.len * 2 > self.table.len() {
+        self.table[self.base + i] = slot(h, id);
+        if self.len * 2 > self.mask + 1 {
             self.grow();
         }
         (id, true)
     }
 
     fn grow(&mut self) {
-        let n = self.table.len() * 2;
-        self.table = vec![0; n];
+        let n = (self.mask + 1) * 2;
+        (self.table, self.base) = zeroed_slots(n);
         self.mask = n - 1;
         // Hashes are recomputed rather than stored: a few words each, and one array less to
         // keep in cache during the search.
         for id in 0..self.len {
             let h = hash_words(self.get(id as StateId));
             let mut i = h as usize & self.mask;
-            while self.table[i] != 0 {
+            while self.table[self.base + i] != 0 {
                 i = (i + 1) & self.mask;
             }
-            self.table[i] = slot(h, id as StateId);
+            self.table[self.base + i] = slot(h, id as StateId);
         }
     }
 
     /// Bytes held, for the memory statistics.
     pub fn bytes(&self) -> usize {
-        self.arena.capacity() * 8 + self.table.capacity() * 8
+        self.arena.capacity() * 8 + (self.mask + 1) * 8
     }
 }
 
@@ -201,5 +233,25 @@ mod tests {
             assert_eq!(a, b);
             assert_eq!(a.iter().filter(|x| x.1).count(), 1000);
         }
+    }
+
+    #[test]
+    fn a_large_table_finds_every_state_after_growing() {
+        // Presized at 2 MiB of slots (aligned for huge pages on Linux), grown to 4 and 8 MiB.
+        let mut reg = StateRegistry::with_capacity(2, PRESIZE_MAX / 2);
+        assert_eq!(reg.bytes(), reg.arena.capacity() * 8 + (2 << 20));
+        #[cfg(target_os = "linux")]
+        assert_eq!(reg.table[reg.base..].as_ptr() as usize % HUGE_PAGE, 0);
+        let n = 400_000u64;
+        for k in 0..n {
+            assert_eq!(reg.insert(&[k, !k]), (k as StateId, true));
+        }
+        for k in (0..n).step_by(97) {
+            assert_eq!(reg.insert(&[k, !k]), (k as StateId, false));
+            assert_eq!(reg.get(k as StateId), &[k, !k]);
+        }
+        assert_eq!(reg.len(), n as usize);
+        // The table's slots, not the untouched padding before an aligned table, count.
+        assert!(reg.bytes() <= reg.arena.capacity() * 8 + 4 * n as usize * 8);
     }
 }
