@@ -513,9 +513,14 @@ fn the_seventh_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// 32/1/7, blocksworld 27/0/13, hanoi 26/0/14). The pin is that measurement.
 const BLIND8_RIGHT_PIN: usize = 85;
 
-/// Its wrong goal at that measurement: "the tomato and the already sliced carrot both end up in
-/// the bowl" after "make sure the tomato gets sliced, and that" left the tomato out of the bowl.
-const BLIND8_KNOWN_WRONG: &[&str] = &["blind8.tsv:39 "];
+/// Its wrong goals: none now. The one of that measurement ("make sure the tomato gets sliced,
+/// and that the tomato and the already sliced carrot both end up in the bowl" left the tomato out
+/// of the bowl) is fixed as a structure (the commit after 5ef96b9, `subject_start` in
+/// pattern_goal/mod.rs): the subject of a verb after a clause that has one begins where "that",
+/// a floated "both" after one noun phrase, ", and" or a noun said again shows it does, not at
+/// its last "and" (which left its first member the object of the verb before); dev.tsv has
+/// sentences of their own for it.
+const BLIND8_KNOWN_WRONG: &[&str] = &[];
 
 #[test]
 fn the_eighth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {

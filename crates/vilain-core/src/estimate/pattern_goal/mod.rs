@@ -257,6 +257,63 @@ fn split_rule<'t>(g: &GoalGrammar, toks: &'t [Tok], stacks: bool) -> (&'t [Tok],
     toks.split_at(at)
 }
 
+/// Where the subject of the verb to come begins, `c` being the last "and" or comma before it:
+/// further back where that "and" joins noun phrases into one subject, as "that" says ("make
+/// sure the tomato gets sliced, and that the tomato and the sliced carrot end up in the bowl"),
+/// a floated "both" after one noun phrase ("..., the tomato and the carrot both go in the
+/// bowl"), ", and" before the phrases, or a noun the verb before was already given. Cut at the
+/// last "and" alone, the subject lost its first member, which stayed the verb before's object.
+fn subject_start(cur: &[Tok], c: usize) -> usize {
+    let bound = |t: &Tok| matches!(t.kind, Kind::Conj | Kind::Punct(','));
+    let np = |t: &Tok| {
+        matches!(
+            t.kind,
+            Kind::Det { .. }
+                | Kind::Adjective(_)
+                | Kind::Already
+                | Kind::Noun { .. }
+                | Kind::Pronoun
+                | Kind::Filler
+                | Kind::Size(_)
+                | Kind::Ordinal(_)
+        )
+    };
+    let names = |m: &[Tok]| m.iter().any(|t| matches!(t.kind, Kind::Noun { .. } | Kind::Pronoun));
+    // "that the ...", "that it": the clause's start, not a demonstrative ("that tomato").
+    let that = |m: &[Tok]| {
+        m.first().is_some_and(|t| t.text == "that" && t.kind == Kind::Det { all: false })
+            && m.get(1).is_some_and(|t| matches!(t.kind, Kind::Det { .. } | Kind::Pronoun))
+    };
+    if cur[c].kind != Kind::Conj {
+        return c;
+    }
+    let last = &cur[c + 1..];
+    let both = last.iter().any(|t| t.text == "both" && t.kind == Kind::Filler) && !last.iter().any(bound);
+    let mut at = c;
+    let mut members = 0;
+    while let Some(p) = cur[..at].iter().rposition(bound) {
+        let member = &cur[p + 1..at];
+        if member.is_empty() || !member.iter().all(np) || !names(member) {
+            break;
+        }
+        members += 1;
+        if that(member) {
+            return p;
+        }
+        // ", and the tomato and the carrot go ...": the comma ends the verb's own list; so does a
+        // noun already named in it ("slice the tomato and the tomato and the carrot go ...").
+        let comma_and = cur[p].kind == Kind::Conj && p > 0 && cur[p - 1].kind == Kind::Punct(',');
+        let named_before = member.iter().any(|m| {
+            matches!(m.kind, Kind::Noun { .. }) && cur[..p].iter().any(|t| t.kind == m.kind && t.text == m.text)
+        });
+        if (both && members == 1) || comma_and || named_before {
+            return p;
+        }
+        at = p;
+    }
+    c
+}
+
 /// Splits a sentence into clauses: at "then"/"after", at a conjunction or comma before a verb,
 /// at a verb after a clause that has one (its subject, after the last comma or "and", goes
 /// with it: "..., and the red cube goes on the purple cube").
@@ -279,7 +336,10 @@ fn clauses(toks: &[Tok]) -> Vec<Vec<Tok>> {
         } else if t.kind == Kind::Then && has_content && !only_order {
             out.push(vec![t.clone()]);
         } else if is_verb(t) && has_content && !only_order && predicate {
-            let cut = cur.iter().rposition(|t| matches!(t.kind, Kind::Conj | Kind::Punct(',')));
+            let cut = cur
+                .iter()
+                .rposition(|t| matches!(t.kind, Kind::Conj | Kind::Punct(',')))
+                .map(|c| subject_start(cur, c));
             let mut next = match cut {
                 Some(c) if !cur[c + 1..].iter().any(|t| is_verb(t) || matches!(t.kind, Kind::Relation(_))) => {
                     cur.split_off(c + 1)
