@@ -510,12 +510,14 @@ fn the_seventh_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// grammar grew on blind7's and blind6's refusals by developers who never read it; scored once
 /// against the grammar frozen at e3d490a (21:43 UTC, raw
 /// `bench/results/grammar_rewordings_blind8_e3d490a.txt`): 85 right, 1 wrong, 34 refused (cooking
-/// 32/1/7, blocksworld 27/0/13, hanoi 26/0/14). The pin is that measurement.
-const BLIND8_RIGHT_PIN: usize = 85;
+/// 32/1/7, blocksworld 27/0/13, hanoi 26/0/14). Its refusals and its wrong goal were read after
+/// it, so it is no longer blind; the wrong goal's fix (below) gives 86: a regression pin after
+/// growth on seen data.
+const BLIND8_RIGHT_PIN: usize = 86;
 
 /// Its wrong goals: none now. The one of that measurement ("make sure the tomato gets sliced,
 /// and that the tomato and the already sliced carrot both end up in the bowl" left the tomato out
-/// of the bowl) is fixed as a structure (the commit after 5ef96b9, `subject_start` in
+/// of the bowl) is fixed as a structure (4e4d2ed, `subject_start` in
 /// pattern_goal/mod.rs): the subject of a verb after a clause that has one begins where "that",
 /// a floated "both" after one noun phrase, ", and" or a noun said again shows it does, not at
 /// its last "and" (which left its first member the object of the verb before); dev.tsv has
