@@ -5,7 +5,7 @@
 //! up", "from the bottom", "top to bottom"); one needs none. Anything else in the tower's words
 //! leaves the sentence as it is, where "between" is refused.
 
-use super::words::{np_word, End, Kind, Order, Tok};
+use super::words::{np_word, per_clause, End, Kind, Order, Tok};
 
 fn ends(t: &Tok) -> bool {
     matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?' | ':'))
@@ -101,16 +101,5 @@ fn rewrite(s: &[Tok]) -> Option<Vec<Tok>> {
 
 /// The tokens with each such tower told end to end.
 pub(super) fn in_between(toks: Vec<Tok>) -> Vec<Tok> {
-    let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
-    let mut start = 0;
-    while start < toks.len() {
-        let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
-        let part = &toks[start..end];
-        out.extend(rewrite(part).unwrap_or_else(|| part.to_vec()));
-        if end < toks.len() {
-            out.push(toks[end].clone());
-        }
-        start = end + 1;
-    }
-    out
+    per_clause(toks, ends, |part| rewrite(part).unwrap_or_else(|| part.to_vec()))
 }

@@ -7,7 +7,7 @@
 //! they agree. Where they disagree, or the ends name something else, the heading stays and is
 //! refused as before ("says what the goal is").
 
-use super::words::{End, Kind, Tok};
+use super::words::{per_clause, End, Kind, Tok};
 
 fn ends(t: &Tok) -> bool {
     matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
@@ -72,16 +72,5 @@ fn rewrite(s: &[Tok]) -> Option<Vec<Tok>> {
 
 /// The tokens with each such heading's ends read with its list.
 pub(super) fn ends_with_list(toks: Vec<Tok>) -> Vec<Tok> {
-    let mut out = Vec::with_capacity(toks.len());
-    let mut start = 0;
-    while start < toks.len() {
-        let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
-        let s = &toks[start..end];
-        out.extend(rewrite(s).unwrap_or_else(|| s.to_vec()));
-        if end < toks.len() {
-            out.push(toks[end].clone());
-        }
-        start = end + 1;
-    }
-    out
+    per_clause(toks, ends, |s| rewrite(s).unwrap_or_else(|| s.to_vec()))
 }

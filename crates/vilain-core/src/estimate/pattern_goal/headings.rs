@@ -5,7 +5,7 @@
 //! keeping its order: A at the bottom, then B"; "... following the rule: never a larger disk on
 //! a smaller one"), its order carried over to the list.
 
-use super::words::{Kind, Tok, Vocab};
+use super::words::{per_clause, Kind, Tok, Vocab};
 use super::GoalGrammar;
 use crate::estimate::vocabulary::Thing;
 
@@ -19,18 +19,7 @@ fn verb(t: &Tok) -> bool {
 
 /// The tokens with each such heading rewritten.
 pub(super) fn split_headings(g: &GoalGrammar, v: &Vocab, things: &[Thing], toks: Vec<Tok>) -> Vec<Tok> {
-    let mut out: Vec<Tok> = Vec::new();
-    let mut start = 0;
-    while start < toks.len() {
-        let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
-        let sentence = &toks[start..end];
-        out.extend(rewrite(g, v, things, sentence));
-        if end < toks.len() {
-            out.push(toks[end].clone());
-        }
-        start = end + 1;
-    }
-    out
+    per_clause(toks, ends, |sentence| rewrite(g, v, things, sentence))
 }
 
 fn rewrite(g: &GoalGrammar, v: &Vocab, things: &[Thing], sentence: &[Tok]) -> Vec<Tok> {

@@ -6,7 +6,7 @@
 //! sentence stays what the lexer made it (":" after a heading, as `notation.rs` says); a
 //! backward arrow elsewhere stays unread, and is refused.
 
-use super::words::{Kind, Tok, Vocab};
+use super::words::{per_clause, Kind, Tok, Vocab};
 use crate::estimate::vocabulary::Thing;
 
 fn ends(t: &Tok) -> bool {
@@ -80,19 +80,5 @@ fn read(v: &Vocab, things: &[Thing], text: &[char], s: &[Tok]) -> Option<Vec<Tok
 /// The tokens with each pipeline sentence read as the sentence it stands for.
 pub(super) fn read_arrows(v: &Vocab, things: &[Thing], instruction: &str, toks: Vec<Tok>) -> Vec<Tok> {
     let text: Vec<char> = instruction.chars().collect();
-    let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
-    let mut start = 0;
-    while start < toks.len() {
-        let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
-        let s = &toks[start..end];
-        match read(v, things, &text, s) {
-            Some(m) => out.extend(m),
-            None => out.extend(s.iter().cloned()),
-        }
-        if end < toks.len() {
-            out.push(toks[end].clone());
-        }
-        start = end + 1;
-    }
-    out
+    per_clause(toks, ends, |s| read(v, things, &text, s).unwrap_or_else(|| s.to_vec()))
 }

@@ -1332,6 +1332,27 @@ impl<'a> Vocab<'a> {
     }
 }
 
+/// The tokens with each clause (the tokens between two that `ends` holds for) replaced by what
+/// `rewrite` makes of it, the ending tokens kept: the shape every clause-level rewrite shares,
+/// each with the punctuation that ends its own clauses.
+pub(super) fn per_clause(
+    toks: Vec<Tok>,
+    ends: impl Fn(&Tok) -> bool,
+    mut rewrite: impl FnMut(&[Tok]) -> Vec<Tok>,
+) -> Vec<Tok> {
+    let mut out = Vec::with_capacity(toks.len());
+    let mut start = 0;
+    while start < toks.len() {
+        let end = toks[start..].iter().position(&ends).map_or(toks.len(), |p| start + p);
+        out.extend(rewrite(&toks[start..end]));
+        if end < toks.len() {
+            out.push(toks[end].clone());
+        }
+        start = end + 1;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
