@@ -1,7 +1,9 @@
 //! "Nothing else matters.", "The red block doesn't matter.", "the rest is irrelevant": a
 //! sentence that says only that something is free says nothing of the goal, and is dropped
 //! (before, its words were unknown and the instruction was refused). Only a whole sentence of
-//! that shape, its subject "nothing else", "the rest" or names of objects.
+//! that shape, its subject "nothing else", "the rest" or names of objects. "I don't care about
+//! the rest", "we do not care where the other blocks go" says the same with the speaker as the
+//! subject: after "care" only what names the objects left free.
 
 use super::words::{Kind, Tok};
 
@@ -29,6 +31,12 @@ fn free(s: &[Tok]) -> bool {
                 | ["can", "go", "anywhere"]
         )
     };
+    if let Some(c) = s.iter().position(|t| t.text == "care") {
+        let before: Vec<&str> = s[..c].iter().flat_map(|t| t.text.split(' ')).collect();
+        let lead = matches!(before.as_slice(), [.., "dont"] | [.., "do", "not"] if before.len() <= 3);
+        let subject = before.len() < 2 || matches!(before[0], "i" | "we") || before == ["do", "not"];
+        return lead && subject && cares_not_about(&s[c + 1..]);
+    }
     match words.as_slice() {
         ["nothing" | "anything" | "everything", "else", "matters" | "counts"] => true,
         ["nothing" | "anything" | "everything", "else", rest @ ..] | ["the", "rest", rest @ ..] => said_free(rest),
@@ -42,6 +50,41 @@ fn free(s: &[Tok]) -> bool {
             })
         }
     }
+}
+
+/// After "care": what is left free, and nothing that places ("about the rest", "where the
+/// other blocks go", "about yellow"); it must name the objects or "the rest", "the others",
+/// "anything else".
+fn cares_not_about(after: &[Tok]) -> bool {
+    const FREE: &[&str] = &[
+        "about",
+        "where",
+        "what",
+        "happens",
+        "to",
+        "the",
+        "rest",
+        "others",
+        "other",
+        "anything",
+        "everything",
+        "else",
+        "go",
+        "goes",
+        "end",
+        "ends",
+        "up",
+    ];
+    let fits = |t: &Tok| {
+        matches!(t.kind, Kind::Det { .. } | Kind::Noun { .. } | Kind::Size(_) | Kind::Conj | Kind::Punct(','))
+            || t.text.split(' ').all(|w| FREE.contains(&w))
+    };
+    let names = |t: &Tok| {
+        matches!(t.kind, Kind::Noun { .. }) || t.text.split(' ').any(|w| matches!(w, "rest" | "others" | "else"))
+    };
+    after.first().is_some_and(|t| matches!(t.text.as_str(), "about" | "where" | "what"))
+        && after.iter().all(fits)
+        && after.iter().any(names)
 }
 
 /// The tokens without such sentences.
