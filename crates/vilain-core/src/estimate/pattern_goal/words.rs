@@ -1235,7 +1235,8 @@ impl<'a> Vocab<'a> {
 
     /// "slice it with the knife": after an action's objects, "with" and a phrase that names only
     /// objects the action cannot change (no thing of its class) say what to do it with, which
-    /// is no goal; the phrase is dropped. "cut the carrot with the tomato" is more objects.
+    /// is no goal; the phrase is dropped. "cut the carrot with the tomato" is more objects;
+    /// "put it in the bowl with the knife" is no action's (a place verb stops the search).
     fn drop_instruments(&self, toks: Vec<Tok>) -> Vec<Tok> {
         let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
         let mut i = 0;
@@ -1245,7 +1246,8 @@ impl<'a> Vocab<'a> {
                 i += 1;
                 continue;
             }
-            // The action whose objects "with" follows, in the same clause.
+            // The action whose objects "with" follows, in the same clause; a place where the
+            // action is done may come between ("cut it on the board with the knife").
             let action = out
                 .iter()
                 .rev()
@@ -1258,7 +1260,7 @@ impl<'a> Vocab<'a> {
                             | Kind::Pronoun
                             | Kind::Filler
                             | Kind::Conj
-                    )
+                    ) || (matches!(t.kind, Kind::Relation(_)) && super::locative::STATIC.contains(&t.text.as_str()))
                 })
                 .find_map(|t| match t.kind {
                     Kind::Action(a) => Some(a),
