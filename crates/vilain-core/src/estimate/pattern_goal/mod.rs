@@ -388,10 +388,10 @@ fn several_lists(t: &Tok) -> GoalError {
 }
 
 /// Parentheses: a list of names right after a phrase that names a group ("all three vegetables
-/// (cucumber, carrot, tomato)") is its members, read in its place; "(A is the left one)" says
-/// again how pegs are lettered (from the left); a tower told in them ("the three disks (pink at
-/// the bottom, then blue, then green)") is a sentence of its own after the sentence; anything
-/// else is read where it stands. Unmatched parentheses are refused where they stand.
+/// (cucumber, carrot, tomato)", "every vegetable here (...)", "every one of them (...)") is its
+/// members, read in its place; "(A is the left one)" says again how pegs are lettered (from the
+/// left); a tower told in them ("the three disks (pink at the bottom, then blue, then green)")
+/// is a sentence of its own after the sentence; anything else is read where it stands. Unmatched parentheses are refused where they stand.
 fn parentheses(toks: Vec<Tok>) -> Vec<Tok> {
     let open = |t: &Tok| t.kind == Kind::Punct('(');
     let close = |t: &Tok| t.kind == Kind::Punct(')');
@@ -441,22 +441,37 @@ fn parentheses(toks: Vec<Tok>) -> Vec<Tok> {
         let lettered_left = matches!(w.as_slice(), ["a", "is", "the", "left" | "leftmost" | "first", ..])
             && w[4..].iter().all(|x| matches!(*x, "one" | "peg" | "rod" | "pole"));
         if names {
-            // The group before it: from its determiner, count or quantifier on.
-            let start = out
+            // The group before it: from its determiner, count or quantifier on ("every one of
+            // them" too). In "every vegetable here (...)", "here" is the scene the names are of.
+            let here = out.last().is_some_and(|t| t.kind == Kind::Unknown && t.text == "here");
+            let start = out[..out.len() - usize::from(here)]
                 .iter()
                 .rposition(|t| {
                     !matches!(
                         t.kind,
-                        Kind::Noun { .. } | Kind::Det { .. } | Kind::Count(_) | Kind::Collective | Kind::Filler
+                        Kind::Noun { .. }
+                            | Kind::Det { .. }
+                            | Kind::Count(_)
+                            | Kind::Collective
+                            | Kind::Filler
+                            | Kind::Pronoun
                     )
                 })
                 .map_or(0, |k| k + 1);
-            let group = &out[start..];
-            let is_group = group.iter().any(|t| matches!(t.kind, Kind::Noun { plural: true, .. } | Kind::Collective))
-                && group.iter().any(|t| {
-                    matches!(t.kind, Kind::Det { all: true } | Kind::Count(_))
-                        || matches!(t.kind, Kind::Noun { plural: true, .. })
-                });
+            let group = &out[start..out.len() - usize::from(here)];
+            // "them (cucumber, carrot)", "every one of them (...)": the names say who they are.
+            let they =
+                group.last().is_some_and(|t| t.kind == Kind::Pronoun && matches!(t.text.as_str(), "them" | "they"));
+            let every = group
+                .windows(2)
+                .any(|w| w[0].kind == Kind::Det { all: true } && matches!(w[1].kind, Kind::Noun { .. }));
+            let is_group = they
+                || every
+                || group.iter().any(|t| matches!(t.kind, Kind::Noun { plural: true, .. } | Kind::Collective))
+                    && group.iter().any(|t| {
+                        matches!(t.kind, Kind::Det { all: true } | Kind::Count(_))
+                            || matches!(t.kind, Kind::Noun { plural: true, .. })
+                    });
             // "all three vegetables (tomato, carrot)": the count must be the list's.
             let count = group.iter().find_map(|t| if let Kind::Count(n) = t.kind { Some(n) } else { None });
             let members = inner.iter().filter(|t| matches!(t.kind, Kind::Noun { .. })).count();
