@@ -40,6 +40,7 @@ mod cycles;
 mod dish;
 mod first_last;
 mod floated;
+mod group_where;
 mod has;
 mod has_nothing;
 mod heading_ends;
@@ -701,7 +702,8 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         return Err(err(GoalErrorKind::NoGrammar, None, None, "the knowledge file has no [goal] section".into()));
     };
     let vocab = Vocab::new(g, things);
-    let toks = dish::drop_dish(pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction)));
+    let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
+    let toks = dish::drop_dish(group_where::drop_where(toks));
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
     let toks = has::has_as_holds(g, &vocab, things, toks);
     let toks = place_verbs::rewrite(&vocab, things, rule_aside::rules_out(&vocab, toks));
