@@ -48,6 +48,7 @@ mod headings;
 mod idioms;
 mod inversion;
 mod keep;
+mod links;
 mod lists;
 mod locative;
 mod lowest;
@@ -703,7 +704,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     };
     let vocab = Vocab::new(g, things);
     let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
-    let toks = dish::drop_dish(group_where::drop_where(toks));
+    let toks = links::spell_links(g, dish::drop_dish(group_where::drop_where(toks)));
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
     let toks = has::has_as_holds(g, &vocab, things, toks);
     let toks = place_verbs::rewrite(&vocab, things, rule_aside::rules_out(&vocab, toks));
