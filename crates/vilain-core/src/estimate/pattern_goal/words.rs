@@ -56,7 +56,7 @@ pub(super) const PLACE_VERBS: &[&str] = &[
 /// "unstack everything and rebuild it as ...", "dismantle the tower": taking a stack apart
 /// only takes up its objects (as "take the stack apart" does), for what is then built of them.
 pub(super) const PICK_VERBS: &[&str] =
-    &["take", "grab", "pick", "get", "fetch", "use", "unstack", "dismantle", "disassemble"];
+    &["take", "grab", "pick", "get", "fetch", "use", "unstack", "dismantle", "disassemble", "pull", "break"];
 /// Before a participle, an action verb's adjective is the verb: "once you have sliced it".
 pub(super) const AUX: &[&str] =
     &["have", "has", "had", "been", "being", "be", "is", "are", "was", "were", "got", "gotten", "gets", "get"];
@@ -1140,14 +1140,34 @@ impl<'a> Vocab<'a> {
             } else if c == "same" && here(1).is_some_and(|n| COLLECTIVE.contains(&n)) {
                 // "rebuild the same tower on ...": the tower there is.
                 Kind::Filler
-            } else if c == "apart"
-                && out
+            } else if c == "apart" && {
+                let takes =
+                    |t: &Tok| matches!(t.text.as_str(), "take" | "taking" | "pull" | "pulling" | "break" | "breaking");
+                // "take pink and purple apart": a list of names between the verb and "apart".
+                let listed = out
                     .iter()
                     .rev()
-                    .take_while(|t| !matches!(t.kind, Kind::Punct(_) | Kind::Conj | Kind::Then))
-                    .any(|t| matches!(t.text.as_str(), "take" | "taking" | "pull" | "pulling" | "break" | "breaking"))
-            {
-                // "take the stack apart": its objects taken, as "take the stack" names them.
+                    .find(|t| {
+                        !(matches!(t.kind, Kind::Det { .. } | Kind::Noun { .. } | Kind::Size(_) | Kind::Conj)
+                            || t.kind == Kind::Punct(','))
+                    })
+                    .is_some_and(takes);
+                listed
+                    || out
+                        .iter()
+                        .rev()
+                        .take_while(|t| !matches!(t.kind, Kind::Punct(_) | Kind::Conj | Kind::Then))
+                        .any(takes)
+            } {
+                // "take the stack apart": its objects taken, as "take the stack" names them;
+                // "pull"/"break" before it are that verb too.
+                if let Some(v) =
+                    out.iter_mut().rev().take_while(|t| !matches!(t.kind, Kind::Punct(_) | Kind::Then)).find(|t| {
+                        t.kind == Kind::Unknown && matches!(t.text.as_str(), "pull" | "pulling" | "break" | "breaking")
+                    })
+                {
+                    v.kind = Kind::Place;
+                }
                 Kind::Filler
             } else if c == "final" && here(1).is_some_and(|n| self.is_noun(&self.canonical(n))) {
                 // "the final peg", though "the final tower" is a heading.
