@@ -58,6 +58,16 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
             return Some((p.len(), Kind::Order(*o)));
         }
     }
+    // "green, orange, blue, red, yellow going up": after a list's last name and at the end of
+    // its clause, "going up" is the list's order (elsewhere "going" may be the verb "go").
+    let closes = w.get(2).is_none_or(|x| matches!(*x, "." | "," | ";" | "!" | "?"));
+    if after_noun && closes && matches!(w.first(), Some(&("going" | "working" | "counting"))) {
+        match w.get(1) {
+            Some(&"up") => return Some((2, Kind::Order(Up))),
+            Some(&"down") => return Some((2, Kind::Order(Down))),
+            _ => {}
+        }
+    }
     // "peg3 from top: blue, green, ...": "from top" without its article, before the list.
     if w.get(2).is_none_or(|x| matches!(*x, ":" | "," | ";" | ".")) {
         if at(&["from", "top"]) {
