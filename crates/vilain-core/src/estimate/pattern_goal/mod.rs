@@ -738,7 +738,28 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         // "so that the pink one is at the bottom, ...": a tower's end said first places too.
         let placed_first =
             part.iter().any(|t| matches!(t.kind, Kind::Relation(_) | Kind::End(_))) && !part.iter().any(sized);
-        if !stacks || placed_first {
+        // "so it reads, top to bottom: ...", "so it goes pink, blue, green from the bottom up":
+        // an order told in the purpose, and no size word in the rest of its sentence, is the
+        // tower the goal asks for; a heading split off after its lead-in ("so it reads, ; top to
+        // bottom: ...") is its order.
+        let said = |t: &&Tok| !matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'));
+        let mut rest: Vec<&Tok> = toks[i + 1..].iter().take_while(said).collect();
+        let lead_in = rest.len();
+        let empty =
+            rest.iter().all(|t| matches!(t.kind, Kind::Pronoun | Kind::Filler | Kind::Place | Kind::Punct(',')))
+                && toks.get(i + 1 + lead_in).is_some_and(|t| t.kind == Kind::Punct(';'));
+        if empty {
+            rest = toks[i + 2 + lead_in..].iter().take_while(said).collect();
+        }
+        let ordered = rest.iter().any(|t| matches!(t.kind, Kind::Order(_))) && !rest.iter().any(sized);
+        if empty && ordered {
+            // Only its lead-in ("so it reads,"): nothing to read.
+            for t in &mut toks[i..=i + lead_in] {
+                t.kind = Kind::Filler;
+            }
+            continue;
+        }
+        if !stacks || placed_first || ordered {
             toks[i].kind = Kind::Then;
         }
     }
