@@ -62,11 +62,23 @@ pub(super) fn has_as_holds(g: &GoalGrammar, v: &Vocab, things: &[Thing], mut tok
                 .all(|t| STATE_WORDS.contains(&t.text.as_str()) || matches!(t.text.as_str(), "the" | "at" | "in"))
             && before.len() > 1;
         let opens = before.iter().all(|t| matches!(t.kind, Kind::Filler | Kind::Conj | Kind::Then));
-        let next_np =
-            toks.get(i + 1).is_some_and(|t| matches!(t.kind, Kind::Det { .. } | Kind::Noun { .. } | Kind::Size(_)));
+        // What it holds: a phrase, which may begin with a state ("sliced cucumber", a
+        // participle before its noun).
+        let stated = |k: usize| {
+            toks.get(k).is_some_and(|t| matches!(t.kind, Kind::Adjective(_) | Kind::Action(_)))
+                && toks.get(k + 1).is_some_and(|t| matches!(t.kind, Kind::Noun { .. }))
+        };
+        let participle = stated(i + 1);
+        let next_np = participle
+            || toks.get(i + 1).is_some_and(|t| matches!(t.kind, Kind::Det { .. } | Kind::Noun { .. } | Kind::Size(_)));
         if next_np && (headed || (modal && opens)) {
             toks[i].kind = Kind::Relation(vec![ri]);
             toks[i].text = "holds".into();
+            // After "have" the lexer took the participle for the verb ("have sliced"); after
+            // "holds" it is the state of what is held.
+            if let (true, Some(a)) = (participle, v.adjective(&toks[i + 1].text)) {
+                toks[i + 1].kind = Kind::Adjective(a);
+            }
         }
     }
     toks
