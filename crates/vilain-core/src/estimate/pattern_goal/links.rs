@@ -7,7 +7,9 @@
 //! the smaller pink"), which the grammar reads already. Only where every part is such a link,
 //! each on the object the part before named, with one relation that stacks: two towers ("A on
 //! B, C on D, and E on top") or a part of any other shape leave the sentence as it was
-//! (refused: "`on` beside a tower's named ends ...").
+//! (refused: "`on` beside a tower's named ends ..."). A link may be kept ("keep purple on red,
+//! add blue on purple, ..."), and parts that say what is so already come before the links and
+//! stay as they are.
 
 use super::words::{np_word, per_clause, End, Kind, Tok};
 use super::GoalGrammar;
@@ -32,7 +34,11 @@ fn np(toks: &[Tok]) -> bool {
 
 /// The part's leading verb and fillers ("I want", "put", "then"), and what follows them.
 fn part(toks: &[Tok]) -> Option<(usize, Part)> {
-    let lead = toks.iter().position(|t| !matches!(t.kind, Kind::Filler | Kind::Place | Kind::Then))?;
+    // "keep purple on red, ..." keeps a link in the tower (`keep.rs` reads it so).
+    let leads = |t: &Tok| {
+        matches!(t.kind, Kind::Filler | Kind::Place | Kind::Then) || (t.kind == Kind::Constraint && t.text == "keep")
+    };
+    let lead = toks.iter().position(|t| !leads(t))?;
     let rest = &toks[lead..];
     if let Some(r) = rest.iter().position(|t| matches!(t.kind, Kind::Relation(_))) {
         let (x, y) = (&rest[..r], &rest[r + 1..]);
@@ -48,9 +54,18 @@ fn part(toks: &[Tok]) -> Option<(usize, Part)> {
     }
 }
 
-/// The words that name, without articles: what says two phrases name the same object.
-fn key(toks: &[Tok]) -> Vec<&str> {
-    toks.iter().filter(|t| !matches!(t.kind, Kind::Det { .. })).map(|t| t.text.as_str()).collect()
+/// The words that name, without articles, "one" and the kind ("the purple block", "purple"):
+/// what says two phrases name the same object.
+fn key<'t>(g: &GoalGrammar, toks: &'t [Tok]) -> Vec<&'t str> {
+    let kind = |w: &str| g.relations.iter().any(|r| r.x.split('|').chain(r.y.split('|')).any(|c| c.trim() == w));
+    toks.iter()
+        .filter(|t| match &t.kind {
+            Kind::Det { .. } => false,
+            Kind::Noun { word, .. } => !kind(word),
+            _ => t.text != "one",
+        })
+        .map(|t| t.text.as_str())
+        .collect()
 }
 
 /// One sentence with its links spelled out, if it is a tower told link by link.
@@ -65,6 +80,10 @@ fn spell(g: &GoalGrammar, s: &[Tok]) -> Option<Vec<Tok>> {
         parts.push((&s[i..e], &s[e..f]));
         i = f;
     }
+    // What is said to be so already ("purple is already on red, so keep it there and ...") is
+    // the scene, kept as it is before the links.
+    let said = parts.iter().take_while(|(p, _)| p.iter().any(|t| t.kind == Kind::Already)).count();
+    let (said, parts) = parts.split_at(said);
     let read: Vec<(usize, Part)> = parts.iter().map(|(p, _)| part(p)).collect::<Option<_>>()?;
     let stacks = |t: &Tok| match &t.kind {
         Kind::Relation(rs) => rs.iter().all(|&r| g.relations[r].stack.is_some() || g.relations[r].chain),
@@ -75,10 +94,10 @@ fn spell(g: &GoalGrammar, s: &[Tok]) -> Option<Vec<Tok>> {
         return None;
     }
     let top = matches!(read.last(), Some((_, Part::Top(_))));
-    let mut out = Vec::new();
+    let mut out: Vec<Tok> = said.iter().flat_map(|(p, gap)| p.iter().chain(gap.iter()).cloned()).collect();
     let mut below: Vec<Tok> = Vec::new();
     let mut changed = false;
-    for (n, ((lead, p), (raw, gap))) in read.iter().zip(&parts).enumerate() {
+    for (n, ((lead, p), (raw, gap))) in read.iter().zip(parts).enumerate() {
         out.extend(raw[..*lead].iter().cloned());
         let (x, y) = match p {
             Part::Link(x, r, y) => {
@@ -86,7 +105,7 @@ fn spell(g: &GoalGrammar, s: &[Tok]) -> Option<Vec<Tok>> {
                     return None;
                 }
                 match y {
-                    Some(y) if n == 0 || key(y) == key(&below) => (x, y.clone()),
+                    Some(y) if n == 0 || key(g, y) == key(g, &below) => (x, y.clone()),
                     Some(_) => return None,
                     None => {
                         changed = true;
