@@ -141,6 +141,8 @@ pub(super) fn fixed(v: &Vocab, here: &dyn Fn(usize) -> Option<String>, after_nou
         (&["at", "bottom"], End::Bottom),
         (&["at", "top"], End::Top),
         (&["on", "top"], End::Top),
+        // "the orange one goes down first, and the green one on top of it": laid first, lowest.
+        (&["down", "first"], End::Bottom),
     ];
     for (p, e) in ends {
         if at(p) && not_of(p.len()) {
