@@ -75,6 +75,9 @@ pub(super) fn err(kind: GoalErrorKind, at: Option<usize>, symbol: Option<&str>, 
 /// Verbs of wanting, whose object may be a small clause: "I need the carrot and the tomato sliced".
 const WANT: &[&str] = &["want", "wants", "need", "needs", "like"];
 
+/// Modals and forms of "be" after a subject.
+const COPULA: &[&str] = &["should", "must", "will", "shall", "would", "can", "is", "are", "be", "need", "needs"];
+
 /// Groups a clause's tokens into noun phrases, relations and conjunctions.
 pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
     let mut out = Vec::new();
@@ -251,6 +254,26 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
             }
             Kind::Place | Kind::Action(_) => {}
             Kind::Filler if WANT.contains(&t.text.as_str()) && np.is_none() => wanted = Some(out.len()),
+            // "the carrot and the cucumber should end up sliced": a verb after the list makes
+            // it the subject, and a state after the verb is said of the whole subject, as of
+            // a small clause; so after a list set off by commas ("both vegetables, the carrot
+            // and the cucumber, should ..."). The phrase is left open ("should both be").
+            Kind::Filler
+                if COPULA.contains(&t.text.as_str())
+                    && (np.as_ref().is_some_and(|n| !n.nouns.is_empty()) || (np.is_none() && prev == Some(","))) =>
+            {
+                // Only a subject that begins its clause: no relation before it ("put the tomato
+                // in the bowl, and the carrot should be sliced" keeps the bowl out).
+                let open = np.is_some();
+                let joined = matches!(out.last(), Some(El::Conj)) || !open;
+                let first = |k: usize| !out[..k].iter().any(|e| matches!(e, El::Rel(..)));
+                wanted = match said_of(&out) {
+                    Some(list) if joined && first(list[0]) => Some(list[0]),
+                    Some(_) if joined => wanted,
+                    _ if open && first(out.len()) => Some(out.len()),
+                    _ => wanted,
+                };
+            }
             Kind::Filler | Kind::Then | Kind::Punct(_) | Kind::Constraint | Kind::Same => {}
             Kind::Unknown => {
                 return Err(err(
