@@ -87,6 +87,17 @@ fn cares_not_about(after: &[Tok]) -> bool {
         && after.iter().any(names)
 }
 
+/// "Hanoi time!", "Could you solve this Hanoi for me?", "Tower of Hanoi.": a sentence that only
+/// names the task says nothing of its goal either.
+fn names_task(s: &[Tok]) -> bool {
+    const TASK: &[&str] = &[
+        "hanoi", "puzzle", "tower", "towers", "of", "the", "this", "a", "solve", "do", "play", "time", "could", "can",
+        "would", "you", "please", "for", "me", "us", "lets", "let", "game",
+    ];
+    let words: Vec<&str> = s.iter().flat_map(|t| t.text.split(' ')).collect();
+    words.iter().any(|w| matches!(*w, "hanoi" | "puzzle")) && words.iter().all(|w| TASK.contains(w))
+}
+
 /// The tokens without such sentences.
 pub(super) fn drop_free(toks: Vec<Tok>) -> Vec<Tok> {
     let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
@@ -94,7 +105,7 @@ pub(super) fn drop_free(toks: Vec<Tok>) -> Vec<Tok> {
     while start < toks.len() {
         let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
         let s = &toks[start..end];
-        if !free(s) {
+        if !free(s) && !names_task(s) {
             out.extend(s.iter().cloned());
             if end < toks.len() {
                 out.push(toks[end].clone());
