@@ -4,7 +4,8 @@
 //! once: read as "green on blue, blue on pink, pink on the right peg", the form the grammar
 //! reads already. It was refused ("`on` does not chain"). Only with three objects or more
 //! before the last phrase's place: "put green on the blue disk on the right peg" may name the
-//! blue disk by where it is, and stays refused.
+//! blue disk by where it is, and stays refused; two objects named bare ("stack green on orange
+//! on peg 3") are labels, and chain.
 
 use super::words::{np_word, Kind, Tok};
 use super::GoalGrammar;
@@ -46,7 +47,7 @@ pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
         let mut k = first_end;
         while k < toks.len()
             && plain(&toks[k])
-            && rels.first().is_none_or(|&r| toks[r].text == toks[k].text)
+            && rels.first().is_none_or(|&r| toks[r].text == toks[k].text || toks[r].kind == toks[k].kind)
             && !is_place(&toks[nps.last().expect("one").0..nps.last().expect("one").1])
         {
             let Some(e) = np(&toks, k + 1) else { break };
@@ -55,7 +56,12 @@ pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
             k = e;
         }
         let objects = nps.iter().filter(|(a, b)| !is_place(&toks[*a..*b])).count();
-        if rels.len() < 2 || objects < 3 {
+        // "stack green on orange on peg 3": two objects named bare (no article), the last
+        // phrase a place; a bare name is a label, not a disk picked out by where it is.
+        let bare = |&(a, b): &(usize, usize)| !toks[a..b].iter().any(|t| matches!(t.kind, Kind::Det { .. }));
+        let labelled =
+            objects == 2 && nps.len() == 3 && nps[..2].iter().all(bare) && is_place(&toks[nps[2].0..nps[2].1]);
+        if rels.len() < 2 || (objects < 3 && !labelled) {
             out.extend(toks[i..first_end].iter().cloned());
             i = first_end;
             continue;
