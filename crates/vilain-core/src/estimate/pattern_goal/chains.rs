@@ -80,3 +80,52 @@ pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
     }
     out
 }
+
+/// "stack the small green disk on the bigger orange disk, on the rightmost pole": a place set off
+/// by a comma after one link, at its clause's end, is where the link's lower object goes (the
+/// pair stands there), read as "..., the bigger orange disk on the rightmost pole". It was read
+/// as a second place for the upper object, a contradiction.
+pub(super) fn place_after_link(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
+    let plain = |t: &Tok| match &t.kind {
+        Kind::Relation(rs) => {
+            rs.iter().all(|&r| !g.relations[r].chain && !g.relations[r].reverse)
+                && rs.iter().any(|&r| g.relations[r].stack.is_some())
+        }
+        _ => false,
+    };
+    let place_only = |w: &str| {
+        g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
+            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w))
+    };
+    let is_place = |s: &[Tok]| s.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if place_only(word)));
+    let ends = |t: Option<&Tok>| t.is_none_or(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')));
+    let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
+    let mut i = 0;
+    while i < toks.len() {
+        // The link before the comma: an object phrase, the relation, an object phrase.
+        let comma = toks[i].kind == Kind::Punct(',');
+        let y1 = out.len();
+        let y0 = (0..y1).rev().find(|&k| !np_word(&out[k])).map_or(0, |k| k + 1);
+        let linked = y0 > 0 && y0 < y1 && plain(&out[y0 - 1]) && !is_place(&out[y0..y1]);
+        let x1 = y0.saturating_sub(1);
+        let x0 = (0..x1).rev().find(|&k| !np_word(&out[k])).map_or(0, |k| k + 1);
+        let linked = linked && x0 < x1 && out[x0..x1].iter().any(|t| matches!(t.kind, Kind::Noun { .. }));
+        let rel = toks.get(i + 1).filter(|t| plain(t));
+        let p1 = rel.map(|_| (i + 2..toks.len()).find(|&k| !np_word(&toks[k])).unwrap_or(toks.len()));
+        match (comma && linked, rel, p1) {
+            (true, Some(r), Some(p1)) if p1 > i + 2 && is_place(&toks[i + 2..p1]) && ends(toks.get(p1)) => {
+                let lower: Vec<Tok> = out[y0..y1].iter().map(|t| Tok { col: toks[i].col, ..t.clone() }).collect();
+                out.push(toks[i].clone());
+                out.extend(lower);
+                out.push(r.clone());
+                out.extend(toks[i + 2..p1].iter().cloned());
+                i = p1;
+            }
+            _ => {
+                out.push(toks[i].clone());
+                i += 1;
+            }
+        }
+    }
+    out
+}

@@ -721,7 +721,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     if g.relations.iter().any(|r| r.chain) {
         toks = lists::split_towers(toks);
     } else {
-        toks = headings::split_headings(g, &vocab, things, chains::split_chains(g, toks));
+        toks = headings::split_headings(g, &vocab, things, chains::split_chains(g, chains::place_after_link(g, toks)));
     }
     let stacks = g.relations.iter().any(|r| r.stack == Some(StackOrder::WidestFirst));
     // "stack the blocks so that pink is on red": where nothing stacks by size, the purpose
