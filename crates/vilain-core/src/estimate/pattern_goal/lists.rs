@@ -7,8 +7,12 @@ use super::words::{Kind, Tok};
 
 /// Words that name a tower among several.
 const LABELS: &[&str] = &["other", "another", "second", "first", "one"];
-/// What may follow a label before the tower itself: "the other stack is", "another of".
-const AFTER_LABEL: &[&str] = &["is", "of", "with", "should", "be", "has", "will", "one", "stack", "tower", "pile"];
+/// What may follow a label before the tower itself: "the other stack is", "another of", "one
+/// that goes", "another which reads".
+const AFTER_LABEL: &[&str] = &[
+    "is", "of", "with", "should", "be", "has", "will", "one", "stack", "tower", "pile", "that", "which", "goes",
+    "reads",
+];
 
 /// The label that starts at `i` (after a conjunction or comma, or at a sentence's start): its
 /// length, or none. A label is never followed by a noun ("the other blocks" names blocks).
