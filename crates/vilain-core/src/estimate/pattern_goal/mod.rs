@@ -538,8 +538,15 @@ fn fronted_place(toks: Vec<Tok>) -> Vec<Tok> {
         };
         let named = toks[i + 1..comma].iter().any(|t| matches!(t.kind, Kind::Noun { .. }));
         let verb = toks.get(comma + 1).is_some_and(|t| t.kind == Kind::Place);
+        // The verb's clause, over the commas of its list ("stack pink, blue and green").
+        let listed = |k: usize| {
+            toks[k].kind == Kind::Punct(',')
+                && toks.get(k + 1).is_some_and(|t| {
+                    matches!(t.kind, Kind::Det { all: false } | Kind::Noun { .. } | Kind::Size(_) | Kind::Conj)
+                })
+        };
         let clause_end = (comma + 1..toks.len())
-            .find(|&k| matches!(toks[k].kind, Kind::Punct(_) | Kind::Then))
+            .find(|&k| matches!(toks[k].kind, Kind::Punct(_) | Kind::Then) && !listed(k))
             .unwrap_or(toks.len());
         let placed = toks[comma + 1..clause_end].iter().any(|t| matches!(t.kind, Kind::Relation(_) | Kind::End(_)));
         if !(toks[comma].kind == Kind::Punct(',') && named && verb && !placed) {
