@@ -247,7 +247,12 @@ fn the_first_test_set_reads_no_fewer_than_measured_and_never_wrong() {
 /// tell the scene ("the tomato that's already been cut on the board")), measured at 4e33b5d (raw
 /// `bench/results/grammar_rewordings_4e33b5d.txt`), gives 107: a regression pin after growth on
 /// seen data.
-const FRESH_RIGHT_PIN: usize = 107;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 108: a
+/// regression pin after growth on seen data.
+const FRESH_RIGHT_PIN: usize = 108;
 
 /// Its wrong goals, each a grammar bug left for a later change (a fix must take its line out of
 /// this list; any other wrong goal fails). The two of that measurement are fixed as structures
@@ -343,7 +348,12 @@ fn the_second_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
 /// tell the scene), measured at 4e33b5d (raw `bench/results/grammar_rewordings_4e33b5d.txt`), gives
 /// 107: a regression pin after growth on seen data.
-const BLIND3_RIGHT_PIN: usize = 107;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 111: a
+/// regression pin after growth on seen data.
+const BLIND3_RIGHT_PIN: usize = 111;
 
 /// Its wrong goals at that measurement: none.
 const BLIND3_KNOWN_WRONG: &[&str] = &[];
@@ -379,7 +389,12 @@ fn the_third_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// put ..."), a dish named first ("I'm making a salad - ...")), measured at 4e33b5d (raw
 /// `bench/results/grammar_rewordings_4e33b5d.txt`), gives 101: a regression pin after growth on
 /// seen data.
-const BLIND4_RIGHT_PIN: usize = 101;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 103: a
+/// regression pin after growth on seen data.
+const BLIND4_RIGHT_PIN: usize = 103;
 
 /// Its wrong goals at that measurement: none.
 const BLIND4_KNOWN_WRONG: &[&str] = &[];
@@ -411,7 +426,12 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// The grammar grown after that on blind6's and blind7's refusals (seen data; relative clauses that
 /// tell the scene), measured at 4e33b5d (raw `bench/results/grammar_rewordings_4e33b5d.txt`), gives
 /// 105: a regression pin after growth on seen data.
-const BLIND5_RIGHT_PIN: usize = 105;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 106: a
+/// regression pin after growth on seen data.
+const BLIND5_RIGHT_PIN: usize = 106;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];
@@ -440,7 +460,12 @@ fn the_fifth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// links to "it" after a place heading, a dish named first), measured at 4e33b5d (raw
 /// `bench/results/grammar_rewordings_4e33b5d.txt`), gives 94: a regression pin after growth on seen
 /// data.
-const BLIND6_RIGHT_PIN: usize = 94;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 96: a
+/// regression pin after growth on seen data.
+const BLIND6_RIGHT_PIN: usize = 96;
 
 /// Its wrong goals at that measurement: none.
 const BLIND6_KNOWN_WRONG: &[&str] = &[];
@@ -494,7 +519,12 @@ fn probe() {
 /// list, "from top", a negated rule, a superlative before a name, "..., small orange on it"),
 /// measured at 4e33b5d (raw `bench/results/grammar_rewordings_4e33b5d.txt`), gives 98: a regression
 /// pin after growth on seen data.
-const BLIND7_RIGHT_PIN: usize = 98;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 100: a
+/// regression pin after growth on seen data.
+const BLIND7_RIGHT_PIN: usize = 100;
 
 /// Its wrong goals at that measurement: none.
 const BLIND7_KNOWN_WRONG: &[&str] = &[];
@@ -513,7 +543,12 @@ fn the_seventh_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// 32/1/7, blocksworld 27/0/13, hanoi 26/0/14). Its refusals and its wrong goal were read after
 /// it, so it is no longer blind; the wrong goal's fix (below) gives 86: a regression pin after
 /// growth on seen data.
-const BLIND8_RIGHT_PIN: usize = 86;
+/// The grammar grown after that on blind8's refusals (gram10; seen data: a
+/// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
+/// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
+/// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 100: a
+/// regression pin after growth on seen data.
+const BLIND8_RIGHT_PIN: usize = 100;
 
 /// Its wrong goals: none now. The one of that measurement ("make sure the tomato gets sliced,
 /// and that the tomato and the already sliced carrot both end up in the bowl" left the tomato out
