@@ -563,3 +563,21 @@ const BLIND8_KNOWN_WRONG: &[&str] = &[];
 fn the_eighth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind8.tsv", BLIND8_RIGHT_PIN, BLIND8_KNOWN_WRONG);
 }
+
+/// The eleventh set, written blind by a helper that read only ProDG's files (never the grammar,
+/// its lexicons or the earlier sets' sentences), its goals copied by a script from each problem's
+/// `:goal` (sha256 cb9af837… at 00:09:02 UTC), and committed (365b901) before it ran, while the
+/// grammar grew on blind8's refusals by a developer who never read it; scored once against the
+/// grammar frozen at 866a3a3 (main 0645e1a, 01:09 UTC, raw
+/// `bench/results/grammar_rewordings_blind9_0645e1a.txt`): 102 right, 0 wrong, 18 refused (cooking
+/// 33/0/7, blocksworld 32/0/8, hanoi 37/0/3). Its refusals were read after it, so it is no
+/// longer blind.
+const BLIND9_RIGHT_PIN: usize = 102;
+
+/// Its wrong goals at that measurement: none.
+const BLIND9_KNOWN_WRONG: &[&str] = &[];
+
+#[test]
+fn the_ninth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind9.tsv", BLIND9_RIGHT_PIN, BLIND9_KNOWN_WRONG);
+}
