@@ -75,6 +75,25 @@ image, of either half, and run once, in round 4's final run:
 - `chromatic-aberration`: a lens's lateral colour: the red channel scaled 1.008 and the blue
   0.992 about the centre (up to 2 px apart at a 512 px corner).
 
+Round 5 (issue 20), stated the same way. Round 4's final run (a907f53) has been seen, so its six
+kinds above are calibration data from round 5 on, on both halves, like every earlier condition.
+Round 5's held-out kinds are these six, added and committed before any of them was run on any
+image, of either half, and run once, in round 5's final run:
+- `roll`: the camera rolled 6 degrees about its axis (clockwise in the image), edges filled by
+  replication; the boxes move (the box of the moved corners), as `perspective`'s do;
+- `wider-frame`: a 4:3 camera: the frame widened from 512 to 640 px (64 px added on each side, a
+  dark grey wall of 45, 45, 45), the scene itself unscaled; the boxes move right by 64 px and the
+  image's size changes, so every box is a different fraction of the frame;
+- `low-light`: a dim scene pushed back by the camera: 0.35 of the light, shot noise (Poisson, at
+  0.5 electrons per level) and read noise (Gaussian, sigma 2), rounded to 8 bits, then a gain of
+  x2.6 with clipping (seed 23); not `darker-noise` (no gain) nor `underexposed` (no noise);
+- `overexposed`: highlights clipped: every level x1.6, then clipped at 255 (a white bowl, light
+  wood and a lit floor lose their detail; `brighter` is x1.3 + 10);
+- `defocus`: a lens out of focus: a disc kernel of radius 3 px per 512 px (not the Gaussian of
+  `blur`, nor `motion-blur`'s line);
+- `sharpened`: a phone's over-sharpening: an unsharp mask, amount 1.2 of the detail at a Gaussian
+  of sigma 2.0 px per 512 px, with halos at every edge.
+
 VILAIN_PYTHON must be a Python with the vilain package and OpenCV (default: this one).
 """
 
@@ -172,6 +191,8 @@ def change_boxes(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
         return cv2.resize(crop, (w, h), interpolation=cv2.INTER_CUBIC), zoomed
     if kind in ROUND4:
         return round4(bgr, kind), _scale(1.0)
+    if kind in ROUND5:
+        return round5(bgr, kind)
     img, f = change(bgr, kind)
     return img, _scale(f)
 
@@ -285,6 +306,58 @@ def round4(bgr: np.ndarray, kind: str) -> np.ndarray:
     raise ValueError(kind)
 
 
+def round5(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, Boxer]:
+    """Round 5's held-out copies (see the docstring) and the map their boxes go through.
+    Deterministic: fixed parameters, seed 23."""
+    f = bgr.astype(np.float32)
+    h, w = bgr.shape[:2]
+    if kind == "roll":
+        # The camera rolled 6 degrees about its axis; the boxes become the box of their moved corners.
+        m = cv2.getRotationMatrix2D((w / 2, h / 2), -6.0, 1.0)
+        out = cv2.warpAffine(bgr, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+        def rolled(b: list[float]) -> list[float]:
+            pts = np.float32([[b[0], b[1]], [b[2], b[1]], [b[2], b[3]], [b[0], b[3]]]).reshape(-1, 1, 2)
+            q = cv2.transform(pts, m).reshape(-1, 2)
+            return [
+                float(max(q[:, 0].min(), 0.0)),
+                float(max(q[:, 1].min(), 0.0)),
+                float(min(q[:, 0].max(), w)),
+                float(min(q[:, 1].max(), h)),
+            ]
+
+        return out, rolled
+    if kind == "wider-frame":
+        # A 4:3 camera: 64 px of a dark grey wall added on each side of a 512 px frame (scaled with
+        # the width for other sizes); the scene unscaled, its boxes moved right.
+        pad = round(64 * w / 512)
+        out = cv2.copyMakeBorder(bgr, 0, 0, pad, pad, cv2.BORDER_CONSTANT, value=(45, 45, 45))
+        return out, lambda b: [b[0] + pad, b[1], b[2] + pad, b[3]]
+    if kind == "low-light":
+        # 0.35 of the light, shot noise at 0.5 electrons per level and read noise of sigma 2, in 8
+        # bits, then pushed back x2.6 with clipping.
+        rng = np.random.default_rng(23)
+        dark = f * 0.35
+        shot = rng.poisson(np.maximum(dark, 0.0) * 0.5).astype(np.float32) / 0.5
+        read = rng.normal(0.0, 2.0, bgr.shape).astype(np.float32)
+        dark8 = np.clip(np.round(shot + read), 0, 255)
+        return np.clip(dark8 * 2.6, 0, 255).astype(np.uint8), _scale(1.0)
+    if kind == "overexposed":
+        # Highlights clipped: x1.6, then clipped at 255.
+        return np.clip(f * 1.6, 0, 255).astype(np.uint8), _scale(1.0)
+    if kind == "defocus":
+        # Out of focus: a disc of radius 3 px per 512 px, normalised.
+        r = max(1, round(3 * w / 512))
+        k = np.zeros((2 * r + 1, 2 * r + 1), np.float32)
+        cv2.circle(k, (r, r), r, 1.0, -1)
+        return cv2.filter2D(bgr, -1, k / k.sum(), borderType=cv2.BORDER_REPLICATE), _scale(1.0)
+    if kind == "sharpened":
+        # Over-sharpening: the image plus 1.2 of its detail above a Gaussian of sigma 2 px per 512 px.
+        soft = cv2.GaussianBlur(f, (0, 0), 2.0 * w / 512)
+        return np.clip(f + 1.2 * (f - soft), 0, 255).astype(np.uint8), _scale(1.0)
+    raise ValueError(kind)
+
+
 def change(bgr: np.ndarray, kind: str) -> tuple[np.ndarray, float]:
     """A changed copy of an image and the factor its boxes scale by. Deterministic."""
     if kind == "dataset":
@@ -326,9 +399,13 @@ SEEN_HELD_OUT = ("vignette", "perspective", "shadow")  # held out in round 1; se
 ROUND2 = ("jpeg60", "motion-blur", "low-contrast", "green-cast", "darker-noise", "beige-background")
 # Round 3's held-out kinds: committed before any was run, on either half (docstring).
 ROUND3 = ("haze", "underexposed", "magenta-cast", "blur-jpeg", "desaturated")
-# Round 4's held-out kinds: committed before any was run, on either half (docstring).
+# Round 4's held-out kinds, seen since round 4's final run (a907f53; docstring).
 ROUND4 = ("tungsten", "side-light", "down-up", "hot-pixels", "crop-zoom", "chromatic-aberration")
-HELD_OUT = (*SEEN_HELD_OUT, *ROUND2, *ROUND3, *ROUND4)
+# Round 5's held-out kinds: committed before any was run, on either half (docstring).
+ROUND5 = ("roll", "wider-frame", "low-light", "overexposed", "defocus", "sharpened")
+# Every kind seen by now (calibration data, both halves), and round 5's held-out ones.
+SEEN = (*CONDITIONS, *SEEN_HELD_OUT, *ROUND2, *ROUND3, *ROUND4)
+HELD_OUT = (*SEEN_HELD_OUT, *ROUND2, *ROUND3, *ROUND4, *ROUND5)
 
 
 def make_copy(out: Path, kind: str, domain: str, problems: tuple[int, ...]) -> tuple[Path, Boxer]:
