@@ -14,7 +14,7 @@ import pytest
 
 import prodg
 from vilain.models import ColorDetector, ColorTable
-from vilain.models.color_detector import _pieces, _reach
+from vilain.models.color_detector import _lateral_colour, _pieces, _reach
 from vilain.models.phrases import knowledge_phrases
 
 DETECTOR = ColorDetector()
@@ -100,3 +100,58 @@ def test_pieces_lying_together_are_one_thing_and_a_lone_piece_is_none() -> None:
     far = lone.copy()
     far[150:170, 150:180] = 1  # 80 px away: two things, not one cut up
     assert _pieces(far, 0.001, (200, 200)) == []
+
+
+def test_a_handle_cut_by_the_frame_reaches_inward_across_the_image() -> None:
+    # Issue 20, round 5: another framing cuts the handle at the right edge to a square (the seen
+    # crop-zoom copies: 42 x 44 px); its box's aspect no longer tells its long side, the edge
+    # does: the blade lies inward, across the image, as long as the part within the frame says.
+    reach = ColorTable.default().things["knife"].reach
+    assert reach is not None
+    along, across = reach
+    x1, y1, x2, y2 = _reach((470, 116, 512, 160), reach, (512, 512), (0, 0))
+    assert x2 == 512 and x1 == pytest.approx(470 - along * 44) and y2 - y1 == pytest.approx(across * 44)
+    # A part cut at the top reaches down; one in a crop is at the edge only where the image is.
+    _, y1, _, y2 = _reach((200, 0, 240, 38), reach, (512, 512), (0, 0))
+    assert y1 == 0 and y2 == pytest.approx(38 + along * 40)
+    x1, _, x2, _ = _reach((270, 16, 312, 60), reach, (512, 512), (200, 100))
+    assert x2 == 312 and x1 == pytest.approx(270 - along * 44)
+    # An uncut handle reads as before.
+    assert _reach((450, 100, 500, 140), reach, (512, 512), (0, 0))[0] == pytest.approx(450 - along * 50)
+
+
+def _lateral(rgb: np.ndarray, red: float, blue: float) -> np.ndarray:  # type: ignore[type-arg]
+    h, w = rgb.shape[:2]
+    out = rgb.copy()
+    for c, k in ((0, red), (2, blue)):
+        m = cv2.getRotationMatrix2D((w / 2, h / 2), 0.0, k)
+        out[:, :, c] = cv2.warpAffine(rgb[:, :, c], m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    return out
+
+
+def test_lateral_colour_is_undone_and_a_photo_without_it_is_left_as_it_is() -> None:
+    # Issue 20, round 5: red and blue imaged at another magnification than green (a lens's lateral
+    # colour) are scaled back; a ProDG photo is returned as it is (the same array).
+    photo = np.ascontiguousarray(cv2.imread(str(prodg.image_path("cooking", 1)))[:, :, ::-1])
+    assert _lateral_colour(photo) is photo
+    fringed = _lateral(photo, 1.008, 0.992)
+    fixed = _lateral_colour(fringed)
+    err = lambda a: float(np.abs(a.astype(np.int16) - photo.astype(np.int16))[40:-40, 40:-40].mean())  # noqa: E731
+    assert err(fixed) < 0.5 * err(fringed), (err(fixed), err(fringed))
+
+
+@pytest.mark.parametrize("i", ODD)
+def test_the_knife_is_found_under_another_framing_and_lateral_colour(i: int) -> None:
+    # The seen crop-zoom copies (3 % cut off every side, scaled back) and chromatic-aberration
+    # copies of bench/perception_split.py, on the calibration half.
+    bgr = np.asarray(cv2.imread(str(prodg.image_path("cooking", i))), dtype=np.uint8)
+    (t,) = [t for t in prodg.annotated_boxes("cooking", i) if t.phrase == "kitchen knife"]
+    h, w = bgr.shape[:2]
+    x0, y0 = round(0.03 * w), round(0.03 * h)
+    crop = bgr[y0 : h - y0, x0 : w - x0]
+    sx, sy = w / crop.shape[1], h / crop.shape[0]
+    zoomed = cv2.resize(crop, (w, h), interpolation=cv2.INTER_CUBIC)
+    box = ((t.box[0] - x0) * sx, (t.box[1] - y0) * sy, min((t.box[2] - x0) * sx, w), (t.box[3] - y0) * sy)
+    for image, truth in ((zoomed, box), (_lateral(bgr[:, :, ::-1], 1.008, 0.992)[:, :, ::-1], t.box)):
+        mine = [d for d in detect(np.ascontiguousarray(image)) if d.phrase == "kitchen knife"]
+        assert len(mine) == 1 and prodg.iou(mine[0].box, truth) >= 0.5, (i, mine, truth)

@@ -263,6 +263,7 @@ class ColorDetector:
             return []
         px = self.table.pixel
         raw = _denoise(raw, px.get("noise_sigma", math.inf), px.get("denoise_blur", 1.0))
+        raw = _lateral_colour(raw)
         hsv = np.asarray(cv2.cvtColor(raw, cv2.COLOR_RGB2HSV), dtype=np.uint8)
         captured = _chroma(hsv)
         if int(captured.max()) <= GRAY_CHROMA:
@@ -616,24 +617,39 @@ def _reach(
     `along` of its lengths longer along its long side and `across` times as wide across it,
     about its centre. The rest lies on the side of the part with the more room in the image (a
     handle at the image's edge has its blade inward). `origin` is where the crop that `box` is
-    in lies in the image. scripts/fit_color_table.py fits `reach` with this same reading."""
+    in lies in the image. scripts/fit_color_table.py fits `reach` with this same reading.
+
+    A part cut by the frame (issue 20, round 5: the seen `crop-zoom` copies cut the knife's handle
+    at the image's right edge to a square) shows less than its length, so its box's aspect
+    cannot tell its long side: a part touching the left or right edge alone lies across the
+    image, one touching the top or bottom alone lies up and down, and its length is then its
+    box's longer side (the part within the frame). On the calibration photos the one handle
+    that touches an edge is wider than tall already, so the fit reads it as before."""
     h, w = size
     along, across = reach
     x1, y1, x2, y2 = (float(v) for v in box)
     ox, oy = origin
-    if x2 - x1 >= y2 - y1:
-        half, cy = (y2 - y1) * across / 2, (y1 + y2) / 2
+    at_side = x1 + ox <= 0 or x2 + ox >= w
+    at_end = y1 + oy <= 0 or y2 + oy >= h
+    across_image = at_side if at_side != at_end else x2 - x1 >= y2 - y1
+    length = max(x2 - x1, y2 - y1) if at_side != at_end else None
+    if across_image:
+        part = length if length is not None else x2 - x1
+        thick = min(y2 - y1, part)
+        half, cy = thick * across / 2, (y1 + y2) / 2
         if x1 + ox >= w - (x2 + ox):  # more room on the left
-            x1 -= along * (x2 - x1)
+            x1 -= along * part
         else:
-            x2 += along * (x2 - x1)
+            x2 += along * part
         y1, y2 = cy - half, cy + half
     else:
-        half, cx = (x2 - x1) * across / 2, (x1 + x2) / 2
+        part = length if length is not None else y2 - y1
+        thick = min(x2 - x1, part)
+        half, cx = thick * across / 2, (x1 + x2) / 2
         if y1 + oy >= h - (y2 + oy):  # more room above
-            y1 -= along * (y2 - y1)
+            y1 -= along * part
         else:
-            y2 += along * (y2 - y1)
+            y2 += along * part
         x1, x2 = cx - half, cx + half
     return (max(x1, -ox), max(y1, -oy), min(x2, w - ox), min(y2, h - oy))
 
@@ -728,6 +744,60 @@ def _denoise(rgb: U8, sigma: float, blur: float) -> U8:
     if not math.isfinite(sigma) or _noise(rgb) <= sigma:
         return rgb
     return np.asarray(cv2.GaussianBlur(rgb, (0, 0), blur), dtype=np.uint8)
+
+
+# `_lateral_colour`'s scales: red's and blue's magnification against green's, tried in steps
+# of 0.002 up to 1.2 % either way; one under `LATERAL_MIN` from 1 is left alone. Chosen on seen
+# data (issue 20, round 5): on every ProDG photo of both halves and their seen copies but one
+# kind, each channel's best scale is 1.000; under the seen noise and darker-noise kinds hanoi's
+# and blocksworld's come out at 0.998 or 1.002 (noise, not the lens: a warp's interpolation
+# smooths a noisy channel), and on the seen chromatic-aberration copies (red x 1.008, blue x
+# 0.992) exactly 1.008 and 0.992 in all 30. A minimum of 0.002 would move the noisy copies,
+# 0.004 leaves them as they are.
+LATERAL_SCALES = tuple(1.0 + 0.002 * i for i in range(-6, 7))
+LATERAL_MIN = 0.004
+
+
+def _lateral_colour(rgb: U8) -> U8:
+    """Undoes a lens's lateral colour (chromatic aberration: red and blue imaged at another
+    magnification than green about the centre, so that every edge away from the centre has a
+    coloured fringe, and a small object near the image's edge loses its colour at its sides:
+    the seen chromatic-aberration copies lost cooking's knife handle at the right edge). Each of
+    red and blue is scaled back by the magnification, of `LATERAL_SCALES`, whose edges best
+    agree with green's (the normalised sum of the products of their gradients, each channel
+    smoothed by a Gaussian of 1 px first). An image whose channels agree best within
+    `LATERAL_MIN` of 1, every ProDG photo among them, is left as it is."""
+    import cv2
+
+    h, w = rgb.shape[:2]
+
+    def gradients(c: npt.NDArray[np.float32]) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+        s = np.asarray(cv2.GaussianBlur(c, (0, 0), 1.0), dtype=np.float32)
+        gx = np.asarray(cv2.Sobel(s, cv2.CV_32F, 1, 0, ksize=3), dtype=np.float32)
+        return gx, np.asarray(cv2.Sobel(s, cv2.CV_32F, 0, 1, ksize=3), dtype=np.float32)
+
+    gx, gy = gradients(rgb[:, :, 1].astype(np.float32))
+    out = rgb
+    for ch in (0, 2):
+        channel = rgb[:, :, ch].astype(np.float32)
+        best, best_score = 1.0, -math.inf
+        for k in LATERAL_SCALES:
+            m = cv2.getRotationMatrix2D((w / 2, h / 2), 0.0, 1.0 / k)
+            moved = cv2.warpAffine(channel, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            cx, cy = gradients(np.asarray(moved, dtype=np.float32))
+            norm = math.sqrt(float((cx * cx + cy * cy).sum()))
+            score = float((gx * cx + gy * cy).sum()) / norm if norm > 0 else -math.inf
+            if score > best_score:
+                best, best_score = k, score
+        if abs(best - 1.0) < LATERAL_MIN:
+            continue
+        if out is rgb:
+            out = rgb.copy()
+        m = cv2.getRotationMatrix2D((w / 2, h / 2), 0.0, 1.0 / best)
+        out[:, :, ch] = cv2.warpAffine(
+            rgb[:, :, ch], m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+        )
+    return out
 
 
 def _shadows(hsv: U8) -> float:
