@@ -652,15 +652,22 @@ fn provenance(check: Option<&InitCheck<'_>>, grammar_goal: Option<&PatternGoal>,
 }
 
 /// The objects whose box is a knowledge file's fixture, not a detection: `fixture: NAME [x1, y1,
-/// x2, y2]` each (pixels, rounded).
+/// x2, y2] (...)` each (pixels, rounded), saying how the box was obtained: the knowledge file's
+/// calibrated box, in fractions of the camera's frame, scaled to the image; it is not located in
+/// the image, so it holds only for the framing it was calibrated in (issue 20).
 fn fixture_details(scene: &Scene, named: &objects::Objects) -> Vec<String> {
     named
         .objects
         .iter()
         .filter_map(|o| {
             let d = &scene.detections[o.detection?];
-            (d.source.as_deref() == Some(crate::scene::FIXTURE))
-                .then(|| format!("fixture: {} {:?}", o.name, d.bbox.map(|v| v.round() as i64)))
+            (d.source.as_deref() == Some(crate::scene::FIXTURE)).then(|| {
+                format!(
+                    "fixture: {} {:?} (the knowledge file's calibrated box in the camera's frame, scaled to the image; not located in it)",
+                    o.name,
+                    d.bbox.map(|v| v.round() as i64)
+                )
+            })
         })
         .collect()
 }
