@@ -86,3 +86,26 @@ def test_with_fixtures_puts_the_calibrated_boxes_in_a_detectors_scene() -> None:
     # Without an image size a fraction has nothing to scale to: the scene is as it was.
     bare = vilain.Scene.from_detections(detected)
     assert k.with_fixtures(bare) == bare
+
+
+def test_the_provenance_says_how_each_fixture_box_was_obtained() -> None:
+    # Issue 20: the objects' provenance names each fixture and says where its box came from: the
+    # knowledge file's calibrated box in the camera's frame, scaled to the image, not located in
+    # the image (so a reader knows it holds only for the framing it was calibrated in).
+    d = PRODG / "cooking"
+    k = vilain.Knowledge(ROOT / "knowledge" / "cooking.toml")
+    fixed = {"counter", "cutting_board", "a_bot", "b_bot"}
+    ann = json.loads((d / "annotated_bboxes" / "problem1.json").read_text())
+    detected = [{"phrase": v["phrase"], "bbox": v["bbox"]} for label, v in ann.items() if label not in fixed]
+    scene = k.with_fixtures(vilain.Scene.from_detections(detected, (512, 512)))
+    instruction = (d / "instructions" / "problem1.txt").read_text().strip()
+    out = vilain.Interpreter(d / "domain.pddl", ROOT / "knowledge" / "cooking.toml").interpret(scene, instruction)
+    objects = out.trace["provenance"][0]
+    assert objects["estimator"].startswith("knowledge rules; boxes from [[fixture]]: ")
+    assert set(objects["estimator"].split(": ", 1)[1].split(", ")) == fixed
+    assert len(objects["details"]) == 4
+    for line in objects["details"]:
+        assert line.startswith("fixture: ") and line.split(" ")[1] in fixed, line
+        assert line.endswith(
+            "(the knowledge file's calibrated box in the camera's frame, scaled to the image; not located in it)"
+        )
