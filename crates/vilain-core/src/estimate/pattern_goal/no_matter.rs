@@ -98,6 +98,21 @@ fn names_task(s: &[Tok]) -> bool {
     words.iter().any(|w| matches!(*w, "hanoi" | "puzzle")) && words.iter().all(|w| TASK.contains(w))
 }
 
+/// "Solve this Tower of Hanoi puzzle by moving the stack to the right peg", "Solve the Hanoi
+/// puzzle so the entire tower ends up on peg 3": a lead that only names the task, joined by "by"
+/// or "so (that)" to what is to be done, says nothing more than what follows it; where the
+/// sentence has such a lead, the index of the first token after its joining word, else 0.
+fn task_lead(s: &[Tok]) -> usize {
+    let joins = |t: &Tok| matches!(t.text.as_str(), "by" | "so" | "so that" | "such that");
+    let Some(j) = s.iter().position(joins) else { return 0 };
+    let skip = if s.get(j + 1).is_some_and(|t| t.text == "that") { j + 2 } else { j + 1 };
+    if j > 0 && names_task(&s[..j]) && skip < s.len() {
+        skip
+    } else {
+        0
+    }
+}
+
 /// The tokens without such sentences.
 pub(super) fn drop_free(toks: Vec<Tok>) -> Vec<Tok> {
     let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
@@ -106,7 +121,7 @@ pub(super) fn drop_free(toks: Vec<Tok>) -> Vec<Tok> {
         let end = toks[start..].iter().position(ends).map_or(toks.len(), |p| start + p);
         let s = &toks[start..end];
         if !free(s) && !names_task(s) {
-            out.extend(s.iter().cloned());
+            out.extend(s[task_lead(s)..].iter().cloned());
             if end < toks.len() {
                 out.push(toks[end].clone());
             }
