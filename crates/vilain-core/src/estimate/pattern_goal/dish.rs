@@ -2,7 +2,8 @@
 //! salad - chop that cucumber ...": a sentence or a lead clause that only names the dish being
 //! made says why, never what goes where, which the words after it say. It is dropped (with the
 //! "so" after it); before, the dish was an unknown word. Only a subject "I"/"we", a verb of
-//! wanting or making, an article or a small amount, and a dish's name.
+//! wanting or making, an article or a small amount, and a dish's name. So is a phrase of purpose
+//! that ends its clause, "for" and the dish ("chop up the cucumber and tomato for a salad?").
 
 use super::words::{Kind, Tok};
 
@@ -33,11 +34,41 @@ fn names_dish(toks: &[Tok], at: usize) -> Option<usize> {
     Some(k + 1 - at)
 }
 
+/// "for a salad" from `at`, ending its clause (at a stop, a comma, "and", "then" or the end): its
+/// length.
+fn for_dish(toks: &[Tok], at: usize) -> Option<usize> {
+    let word = |k: usize| toks.get(k).map(|t| t.text.as_str());
+    if word(at) != Some("for") {
+        return None;
+    }
+    let mut k = at + 1;
+    while matches!(
+        word(k),
+        Some("a" | "an" | "the" | "my" | "our" | "some" | "little" | "small" | "quick" | "simple" | "nice")
+    ) {
+        k += 1;
+    }
+    // Or before "and"/"then" and the next verb ("cut the tomato for the soup and drop it ...").
+    let ends = toks.get(k + 1).is_none_or(|t| {
+        matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?' | ',')) || matches!(t.text.as_str(), "and" | "then")
+    });
+    (word(k).is_some_and(|w| DISHES.contains(&w)) && ends).then_some(k + 1 - at)
+}
+
 /// The tokens without such clauses.
 pub(super) fn drop_dish(toks: Vec<Tok>) -> Vec<Tok> {
     let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
     let mut i = 0;
     while i < toks.len() {
+        if let Some(n) = for_dish(&toks, i) {
+            i += n;
+            // "For a salad, chop ...": at a sentence's start, with its comma.
+            let lead = out.last().is_none_or(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')));
+            if lead && toks.get(i).is_some_and(|t| t.kind == Kind::Punct(',')) {
+                i += 1;
+            }
+            continue;
+        }
         // At a sentence's start, after a greeting ("Hey robot, ...") or a comma.
         let starts = out.last().is_none_or(|t| matches!(t.kind, Kind::Punct(',')))
             || out
