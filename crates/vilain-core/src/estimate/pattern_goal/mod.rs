@@ -73,6 +73,7 @@ mod swap;
 mod then_list;
 mod there;
 mod topic;
+mod tops;
 mod tower;
 mod two_lists;
 mod words;
@@ -714,7 +715,10 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     };
     let vocab = Vocab::new(g, things);
     let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
-    let toks = links::spell_links(g, dish::drop_dish(group_where::drop_where(topic::topics(there::kept_there(toks)))));
+    let toks = links::spell_links(
+        g,
+        dish::drop_dish(group_where::drop_where(topic::topics(there::kept_there(tops::tops_as_blocks(toks))))),
+    );
     let toks = then_list::drop_list_thens(g, toks);
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
     let toks = has::has_as_holds(g, &vocab, things, toks);
