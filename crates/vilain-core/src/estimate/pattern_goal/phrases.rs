@@ -78,6 +78,12 @@ const WANT: &[&str] = &["want", "wants", "need", "needs", "like"];
 /// Modals and forms of "be" after a subject.
 const COPULA: &[&str] = &["should", "must", "will", "shall", "would", "can", "is", "are", "be", "need", "needs"];
 
+/// After "both": one singular name, "and", and one more, each alone ("yellow and red").
+fn both_bare_list(after: &[Tok]) -> bool {
+    let bare = |t: Option<&Tok>| matches!(t.map(|t| &t.kind), Some(Kind::Noun { plural: false, .. }));
+    bare(after.first()) && after.get(1).is_some_and(|t| t.text == "and") && bare(after.get(2))
+}
+
 /// Groups a clause's tokens into noun phrases, relations and conjunctions.
 pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
     let mut out = Vec::new();
@@ -147,7 +153,7 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
         Ok(())
     };
     let mut prev: Option<&str> = None;
-    for t in toks {
+    for (ti, t) in toks.iter().enumerate() {
         fn starts(np: &mut Option<Np>, col: usize) -> &mut Np {
             np.get_or_insert_with(|| Np { col, ..Np::default() })
         }
@@ -158,6 +164,11 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                     n.both |= t.text == "both";
                     n.each_of |= n.result.is_some() && prev == Some("of");
                 }
+            }
+            // "both yellow and red clear": "both" before a list of bare singular names begins
+            // the list, as "both the yellow and the red" does.
+            Kind::Det { .. } if t.text == "both" && np.is_none() && both_bare_list(&toks[ti + 1..]) => {
+                starts(&mut np, t.col).both_list = true;
             }
             Kind::Det { all } => {
                 // A determiner after a noun begins the next phrase ("the red the blue" is two).
