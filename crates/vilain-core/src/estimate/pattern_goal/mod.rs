@@ -34,6 +34,7 @@ mod apposed;
 mod as_is;
 mod asides;
 mod between;
+mod both_after;
 mod chain_place;
 mod chains;
 mod cycles;
@@ -717,7 +718,9 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
     let toks = pipeline::read_arrows(&vocab, things, instruction, vocab.tokens(instruction));
     let toks = links::spell_links(
         g,
-        dish::drop_dish(group_where::drop_where(topic::topics(there::kept_there(tops::tops_as_blocks(toks))))),
+        dish::drop_dish(group_where::drop_where(topic::topics(there::kept_there(tops::tops_as_blocks(
+            both_after::both_after(toks),
+        ))))),
     );
     let toks = then_list::drop_list_thens(g, toks);
     let toks = not_yet::drop_not_yet(relative::said_now(floated::pass_floated(toks)));
