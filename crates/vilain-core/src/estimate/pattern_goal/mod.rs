@@ -1114,7 +1114,20 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
                 .iter()
                 .filter_map(|e| if let El::Rel(rs, ..) = e { Some(rs) } else { None })
                 .all(|rs| rs.iter().all(|&i| g.relations[i].chain || g.relations[i].stack.is_some()));
-            if let Some(t) = clause.iter().find(|t| keeps(t) && !keeps_state(t)).filter(|_| has_rel && !towers) {
+            // "Make carrot slices and leave them in the bowl": "leave" with only a pronoun for
+            // what was just made or cut (an action verb or its result, "slices", in the clause
+            // before, in this sentence)
+            // puts it there, since it was not there to stay.
+            let made = ci > 0
+                && cls[ci - 1].iter().any(|t| matches!(t.kind, Kind::Action(_) | Kind::Result(_)))
+                && !cls[ci - 1].iter().any(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')))
+                && els
+                    .iter()
+                    .take_while(|e| !matches!(e, El::Rel(..)))
+                    .all(|e| matches!(e, El::Np(n) if n.pronoun && n.nouns.is_empty()) || matches!(e, El::Conj))
+                && clause.iter().any(|t| t.kind == Kind::Place && matches!(t.text.as_str(), "leave" | "leaves"));
+            if let Some(t) = clause.iter().find(|t| keeps(t) && !keeps_state(t)).filter(|_| has_rel && !towers && !made)
+            {
                 return Err(err(
                     GoalErrorKind::Ambiguous,
                     Some(t.col),
