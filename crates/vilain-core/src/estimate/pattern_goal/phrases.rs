@@ -128,8 +128,15 @@ pub(super) fn elements(toks: &[Tok]) -> Result<Vec<El>, GoalError> {
                 // object of the wanting (a small clause), so the predicate is said of the whole
                 // list, as "I want them sliced" is.
                 let small_clause = wanted == Some(list[0]);
+                // "the sliced carrot and the tomato, sliced as well": where the members before
+                // the last already have the state, both readings are one.
+                let last = list.len() - 1;
+                let coincide = list[..last].iter().all(|&k| {
+                    matches!(&out[k], El::Np(m) if n.adjectives.iter().all(|a| m.adjectives.iter().any(|b| b.0 == a.0 && !b.2)))
+                });
                 let shared = both
                     || quantified
+                    || coincide
                     || small_clause
                     || (n.both && list.len() == 2)
                     || list[1..].iter().all(|&k| matches!(&out[k], El::Np(m) if !m.det && m.adjectives.is_empty()));
