@@ -430,8 +430,10 @@ fn the_fourth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// topic said first, "both vegetables on the counter, A and B, ...", a tower told link by link,
 /// "so it reads, top to bottom: ...", "goes down first", a bare two-disk chain to a peg, ...),
 /// measured at 4af5bd0 (raw `bench/results/grammar_rewordings_4af5bd0.txt`), gives 106: a
-/// regression pin after growth on seen data.
-const BLIND5_RIGHT_PIN: usize = 106;
+/// regression pin after growth on seen data. The grammar grown after that on blind9's refusals
+/// (gram11; seen data: "leave them in the bowl" after what was just cut, ...), measured at
+/// 6ca0047, gives 107: a regression pin after growth on seen data.
+const BLIND5_RIGHT_PIN: usize = 107;
 
 /// Its wrong goals at that measurement: none.
 const BLIND5_KNOWN_WRONG: &[&str] = &[];
@@ -571,8 +573,11 @@ fn the_eighth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// grammar frozen at 866a3a3 (main 0645e1a, 01:09 UTC, raw
 /// `bench/results/grammar_rewordings_blind9_0645e1a.txt`): 102 right, 0 wrong, 18 refused (cooking
 /// 33/0/7, blocksworld 32/0/8, hanoi 37/0/3). Its refusals were read after it, so it is no
-/// longer blind.
-const BLIND9_RIGHT_PIN: usize = 102;
+/// longer blind. The grammar grown on those refusals (gram11: a lead that only names the task
+/// before "by"/"so", "for a salad", "the tops of yellow and red clear", "both yellow and red",
+/// ", both into the bowl", "leave them in the bowl" after cutting, "sliced as well"), measured
+/// at 6ca0047, gives 110: a regression pin after growth on seen data.
+const BLIND9_RIGHT_PIN: usize = 110;
 
 /// Its wrong goals at that measurement: none.
 const BLIND9_KNOWN_WRONG: &[&str] = &[];
