@@ -586,3 +586,24 @@ const BLIND9_KNOWN_WRONG: &[&str] = &[];
 fn the_ninth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
     held_out("blind9.tsv", BLIND9_RIGHT_PIN, BLIND9_KNOWN_WRONG);
 }
+
+/// The twelfth set, written blind by a helper that read only ProDG's files (never the grammar,
+/// its lexicons or the earlier sets' sentences), its goals copied by a script from each problem's
+/// `:goal` (sha256 30047cf4… at 01:12:02 UTC), and committed (796ab86) before it ran, while the
+/// grammar grew on blind9's refusals by a developer who never read it; scored once against the
+/// grammar frozen at dceb04b (gram11 aa4c416; 01:30 UTC, raw
+/// `bench/results/grammar_rewordings_blind10_dceb04b.txt`): 94 right, 2 wrong, 24 refused (cooking
+/// 36/2/2, blocksworld 31/0/9, hanoi 27/0/13). Its refusals and wrong goals were read after it, so
+/// it is no longer blind.
+const BLIND10_RIGHT_PIN: usize = 94;
+
+/// Its wrong goals at that measurement, grammar bugs: "the two of them" after two objects kept
+/// only the last in the bowl; a fact already true ("the carrot is already sliced on the board")
+/// after the goal put the carrot's goal place on the board, against "in the bowl".
+const BLIND10_KNOWN_WRONG: &[&str] =
+    &["afterwards move the two of them into the bowl", "the carrot is already sliced on the board."];
+
+#[test]
+fn the_tenth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
+    held_out("blind10.tsv", BLIND10_RIGHT_PIN, BLIND10_KNOWN_WRONG);
+}
