@@ -56,6 +56,20 @@ fn slot(h: u64, id: StateId) -> u64 {
     (h & 0xffff_ffff_0000_0000) | (id as u64 + 1)
 }
 
+/// Whether a stored state equals `s`: for a width `W` known at compile time as arrays (the
+/// comparison unrolls), else word by word (states are a few words, and a memcmp call costs
+/// more).
+#[inline(always)]
+fn same<const W: usize>(stored: &[u64], s: &[u64]) -> bool {
+    if W == 0 {
+        stored.iter().zip(s).all(|(a, b)| a == b)
+    } else {
+        let stored: &[u64; W] = stored.try_into().expect("a stored state");
+        let s: &[u64; W] = s.try_into().expect("a state of the registry's width");
+        stored == s
+    }
+}
+
 impl StateRegistry {
     pub fn new(words: usize) -> StateRegistry {
         StateRegistry { words, arena: Vec::new(), len: 0, table: vec![0; 1024], base: 0, mask: 1023 }
@@ -112,44 +126,29 @@ impl StateRegistry {
     /// [`insert`](Self::insert) with `h == hash_words(s)` already computed.
     #[inline]
     pub fn insert_hashed(&mut self, s: &[u64], h: u64) -> (StateId, bool) {
-        debug_assert_eq!(h, hash_words(s));
-        let tag = h & 0xffff_ffff_0000_0000;
-        let mut i = h as usize & self.mask;
-        loop {
-            let e = self.table[self.base + i];
-            if e == 0 {
-                break;
-            }
-            if e & 0xffff_ffff_0000_0000 == tag {
-                let id = (e as u32).wrapping_sub(1);
-                // Word by word: states are a few words, and a memcmp call costs more.
-                if self.get(id).iter().zip(s).all(|(a, b)| a == b) {
-                    return (id, false);
-                }
-            }
-            i = (i + 1) & self.mask;
-        }
-        let id = self.len as StateId;
-        for &w in s {
-            self.arena.push(w);
-        }
-        self.len += 1;
-        self.table[self.base + i] = slot(h, id);
-        if self.len * 2 > self.mask + 1 {
-            self.grow();
-        }
-        (id, true)
+        self.probe::<0>(s, h)
     }
 
     /// [`insert_hashed`](Self::insert_hashed) for a registry of `W`-word states (`W` is
-    /// [`words`](Self::new)), compiled per width and inlined into the caller's loop: the
-    /// comparison and the copy unroll, and the call goes away. The same ids as
-    /// `insert_hashed` (the same table, probed the same way).
+    /// [`words`](Self::new), at least 1), compiled per width and inlined into the caller's
+    /// loop: the comparison and the copy unroll, and the call goes away. The same ids as
+    /// `insert_hashed` (the same table, probed by the same loop).
     #[inline(always)]
     pub fn insert_hashed_w<const W: usize>(&mut self, s: &[u64], h: u64) -> (StateId, bool) {
-        debug_assert_eq!(self.words, W);
+        debug_assert!(W > 0);
+        self.probe::<W>(s, h)
+    }
+
+    /// The one probe loop behind both inserts: `W` is the state width, or 0 for the
+    /// registry's own ([`words`](Self::new)) read at run time. Only the comparison and the copy
+    /// differ by `W`, and the compiler folds the test on it away.
+    #[inline(always)]
+    fn probe<const W: usize>(&mut self, s: &[u64], h: u64) -> (StateId, bool) {
+        debug_assert!(W == 0 || self.words == W);
         debug_assert_eq!(h, hash_words(s));
-        let s: &[u64; W] = s.try_into().expect("a state of the registry's width");
+        let w = if W == 0 { self.words } else { W };
+        // Checked once here, so that the length is known in the loop.
+        let s: &[u64] = if W == 0 { s } else { <&[u64; W]>::try_from(s).expect("a state of the registry's width") };
         let tag = h & 0xffff_ffff_0000_0000;
         let mut i = h as usize & self.mask;
         loop {
@@ -159,16 +158,21 @@ impl StateRegistry {
             }
             if e & 0xffff_ffff_0000_0000 == tag {
                 let id = (e as u32).wrapping_sub(1);
-                let a = id as usize * W;
-                let stored: &[u64; W] = self.arena[a..a + W].try_into().expect("a stored state");
-                if stored == s {
+                let a = id as usize * w;
+                if same::<W>(&self.arena[a..a + w], s) {
                     return (id, false);
                 }
             }
             i = (i + 1) & self.mask;
         }
         let id = self.len as StateId;
-        self.arena.extend_from_slice(s);
+        if W == 0 {
+            for &x in s {
+                self.arena.push(x);
+            }
+        } else {
+            self.arena.extend_from_slice(&s[..W]);
+        }
         self.len += 1;
         self.table[self.base + i] = slot(h, id);
         if self.len * 2 > self.mask + 1 {
