@@ -47,6 +47,11 @@ FIELDS = [
     "expansions",
     "valid",
     "time_limit_s",
+    # CPU time of the search: Fast Downward's "Search time" is process CPU time (utils/timer.cc,
+    # CLOCK_PROCESS_CPUTIME_ID), so for fd-* it is search_s again; vilain's search_cpu_ms (the
+    # search thread's CPU clock), where its JSON has it. search_s stays each planner's own
+    # figure (vilain's is wall-clock), as in the CSVs written before this column.
+    "search_cpu_s",
 ]
 
 
@@ -239,6 +244,7 @@ def parse_result(planner, rc, out, cwd):
         "plan": None,
         "expansions": "",
         "search_s": "",
+        "search_cpu_s": "",
         "plan_cost": "",
     }
     if planner.startswith("fd-"):
@@ -246,6 +252,7 @@ def parse_result(planner, rc, out, cwd):
             r["status"] = FD_STATUS.get(rc, f"rc={rc}")
         r["expansions"] = last(r"Expanded (\d+) state", out, int)
         r["search_s"] = last(r"Search time: ([\d.]+)s", out, float)
+        r["search_cpu_s"] = r["search_s"]
         r["plan_cost"] = last(r"Plan cost: ([\d.]+)", out, float)
         if rc == 0 and (cwd / "plan.txt").exists():
             r["plan"] = plan_lines((cwd / "plan.txt").read_text())
@@ -292,6 +299,8 @@ def parse_result(planner, rc, out, cwd):
                 r["expansions"] = int(stats["expanded"])
             if "search_ms" in stats:
                 r["search_s"] = stats["search_ms"] / 1000
+            if "search_cpu_ms" in stats:
+                r["search_cpu_s"] = stats["search_cpu_ms"] / 1000
     if r["plan"] is not None:
         r["solved"] = 1
     return r
@@ -385,6 +394,7 @@ def run(args):
                     "expansions": r["expansions"],
                     "valid": valid,
                     "time_limit_s": args.time_limit,
+                    "search_cpu_s": r["search_cpu_s"],
                 }
                 w.writerow(row)
                 f.flush()
@@ -529,6 +539,7 @@ def pair_stats(rows, pairs):
             if k[0] == a and r["solved"] == "1" and by.get((b, *k[1:]), {}).get("solved") == "1"
         )
         wall, search, rate, faster = [], [], [], 0
+        cpu_rate, cpu_faster = [], 0
         len_a = len_b = 0
         for k in keys:
             ra, rb = by[(a, *k)], by[(b, *k)]
@@ -541,6 +552,11 @@ def pair_stats(rows, pairs):
                 ratio = (ea / sa) / (eb / sb)
                 rate.append(ratio)
                 faster += ratio > 1
+            ca, cb = fnum(ra.get("search_cpu_s", "")), fnum(rb.get("search_cpu_s", ""))
+            if None not in (ca, cb, ea, eb) and ca >= 1e-3 and cb >= 1e-3:
+                ratio = (ea / ca) / (eb / cb)
+                cpu_rate.append(ratio)
+                cpu_faster += ratio > 1
             len_a += int(ra["plan_length"])
             len_b += int(rb["plan_length"])
 
@@ -551,6 +567,12 @@ def pair_stats(rows, pairs):
             f"{a} / {b}: both solve {len(keys)}; median per-task ratio: wall {med(wall)}, search {med(search)}, "
             f"expansions per search second {med(rate)} on {len(rate)} tasks ({a} faster on {faster}); "
             f"total plan length {len_a} / {len_b}"
+            + (
+                f"; expansions per search CPU second {med(cpu_rate)} on {len(cpu_rate)} tasks"
+                f" ({a} faster on {cpu_faster})"
+                if cpu_rate
+                else ""
+            )
         )
     return "\n".join(lines)
 

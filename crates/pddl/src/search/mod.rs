@@ -166,11 +166,17 @@ pub struct SearchStats {
     pub dead_ends: u64,
     pub states: u64,
     pub initial_h: Option<u64>,
+    /// Wall-clock time of the search.
     pub search_ms: f64,
+    /// CPU time of the search's thread (0 where the platform has no thread clock): what Fast
+    /// Downward's "Search time" measures (process CPU time, one thread), so that expansions
+    /// per second compare on the same clock on a machine whose other load stretches the wall.
+    pub search_cpu_ms: f64,
 }
 
 pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOutcome, SearchStats) {
     let t0 = Instant::now();
+    let c0 = thread_cpu_ms();
     let (out, mut stats) = match params.kind {
         SearchKind::LazyGbfs => lazy::run(task, params, limits),
         SearchKind::Lama => lama::run(task, params, limits),
@@ -182,7 +188,21 @@ pub fn search(task: &Task, params: &SearchParams, limits: &Limits) -> (SearchOut
         _ => eager::run(task, params, limits),
     };
     stats.search_ms = t0.elapsed().as_secs_f64() * 1e3;
+    stats.search_cpu_ms = thread_cpu_ms() - c0;
     (out, stats)
+}
+
+/// CPU time the calling thread has used, in ms; 0 where there is no thread clock.
+fn thread_cpu_ms() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+        // SAFETY: `ts` is a valid, writable timespec; the call only writes it.
+        if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0 {
+            return ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 / 1e6;
+        }
+    }
+    0.0
 }
 
 /// [`SearchKind::Portfolio`]: lazy FF within [`PORTFOLIO_LAZY`]; when that budget (not the
