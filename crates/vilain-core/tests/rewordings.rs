@@ -594,14 +594,19 @@ fn the_ninth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {
 /// grammar frozen at dceb04b (gram11 aa4c416; 01:30 UTC, raw
 /// `bench/results/grammar_rewordings_blind10_dceb04b.txt`): 94 right, 2 wrong, 24 refused (cooking
 /// 36/2/2, blocksworld 31/0/9, hanoi 27/0/13). Its refusals and wrong goals were read after it, so
-/// it is no longer blind.
-const BLIND10_RIGHT_PIN: usize = 94;
+/// it is no longer blind. Raised to 96 after its two wrong goals were fixed as structures (gram12):
+/// a regression pin on seen data, not a measurement.
+const BLIND10_RIGHT_PIN: usize = 96;
 
-/// Its wrong goals at that measurement, grammar bugs: "the two of them" after two objects kept
-/// only the last in the bowl; a fact already true ("the carrot is already sliced on the board")
-/// after the goal put the carrot's goal place on the board, against "in the bowl".
-const BLIND10_KNOWN_WRONG: &[&str] =
-    &["afterwards move the two of them into the bowl", "the carrot is already sliced on the board."];
+/// Its wrong goals at that measurement were grammar bugs, both fixed (gram12), each with dev.tsv
+/// sentences of its own: "the two of them" after two objects kept only the last in the bowl (a
+/// count before a pronoun now counts the objects it means, as "the two" does, in
+/// `Resolver::resolve`, pattern_goal/phrases.rs; "all of them" after one object named last
+/// refuses, as "them" does); a fact already true ("the carrot is already sliced on the board")
+/// after the goal put the carrot's goal place on the board, against "in the bowl" (a clause with
+/// "already" and no verb that acts or places says where a thing is now, and does not replace the
+/// place an earlier clause asked for: `said_now`, pattern_goal/reader.rs).
+const BLIND10_KNOWN_WRONG: &[&str] = &[];
 
 #[test]
 fn the_tenth_blind_set_reads_no_fewer_than_measured_and_no_new_wrong_goal() {

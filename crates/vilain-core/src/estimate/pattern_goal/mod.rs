@@ -802,6 +802,7 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         checking: false,
         check_failed: None,
         moved_stack: false,
+        said_now: false,
     };
     let mut lists = Lists::default();
     let mut locatives = Vec::new();
@@ -957,6 +958,8 @@ pub fn estimate(grammar: Option<&GoalGrammar>, things: &[Thing], instruction: &s
         for (ci, clause) in cls.iter().enumerate() {
             let clause = clause.clone();
             reader.clause += 1;
+            reader.said_now = clause.iter().any(|t| t.kind == Kind::Already)
+                && !clause.iter().any(|t| matches!(t.kind, Kind::Action(_) | Kind::Place));
             let purpose_next = cls
                 .get(ci + 1)
                 .and_then(|c| c.first())

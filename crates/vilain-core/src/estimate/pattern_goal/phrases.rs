@@ -389,7 +389,11 @@ impl Resolver<'_> {
             };
             return Ok(vec![vec![i]]);
         }
-        if np.pronoun {
+        // "slice the carrot, then the tomato; move the two of them into the bowl": a count before
+        // a pronoun counts the objects it means, as "the two" does (read as the tomato alone, a
+        // wrong goal of blind10).
+        let counted = np.pronoun && np.nouns.is_empty() && np.result.is_none() && np.count.is_some();
+        if np.pronoun && !counted {
             if self.last.is_empty() {
                 return Err(e(GoalErrorKind::Incomplete, format!("`{}` refers to nothing before it", np.text)));
             }
@@ -401,7 +405,8 @@ impl Resolver<'_> {
             // carrot alone, a wrong goal found by probe). It is that object's pieces ("cut the
             // tomato into slices and put them in the bowl") only where no other object of its
             // class was named before; else which it means is not guessed.
-            let plural = np.text.split(' ').next().is_some_and(|w| matches!(w, "them" | "they" | "those" | "these"));
+            // "all of them", "each of them": the pronoun need not come first.
+            let plural = np.text.split(' ').any(|w| matches!(w, "them" | "they" | "those" | "these"));
             if let ([x], true) = (self.last.as_slice(), plural) {
                 let other = self.mentioned.iter().find(|&&i| i != *x && self.things[i].is(class));
                 if let Some(&o) = other {

@@ -31,6 +31,9 @@ pub(super) struct Reader<'a> {
     pub(super) check_failed: Option<String>,
     /// "move the whole tower onto ...": the scene's stack moved in its order.
     pub(super) moved_stack: bool,
+    /// The clause being read says what holds now ("the carrot is already sliced on the
+    /// board"): "already", and no verb that acts or places.
+    pub(super) said_now: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -574,10 +577,37 @@ impl Reader<'_> {
         }
         let emit = rel.emit.clone();
         let yname = self.name(*y);
+        let stack = rel.stack;
+        if self.said_now && stack.is_none() && !rel.chain {
+            // "both should be sliced and in the bowl; the carrot is already sliced on the
+            // board": where a thing is now is no goal place, and does not replace the place an
+            // earlier clause asked for (it put the carrot on the board, a wrong goal of blind10).
+            let clause = self.clause;
+            let shape = |x: &str| fill(&emit, x, Some("\u{1}"));
+            let asked = |a: &str, x: &str| {
+                let (s, w): (Vec<String>, Vec<&str>) =
+                    (shape(x).split_whitespace().map(str::to_string).collect(), a.split_whitespace().collect());
+                s.len() == w.len() && s.iter().zip(&w).all(|(s, w)| s.contains('\u{1}') || s == w)
+            };
+            let now: Vec<usize> = xs
+                .iter()
+                .copied()
+                .filter(|&x| self.placed.iter().any(|(a, c)| *c < clause && asked(a, &self.name(x))))
+                .collect();
+            if !now.is_empty() {
+                let names: Vec<String> = now.iter().map(|&i| self.name(i)).collect();
+                self.out.patterns.push(format!("where it is now, not the goal: {} `{text}` {yname}", names.join(", ")));
+                xs.retain(|x| !now.contains(x));
+                if xs.is_empty() {
+                    self.adjectives(&left);
+                    self.r.last = now;
+                    return Ok(());
+                }
+            }
+        }
         for &x in &xs {
             self.replace_earlier(&emit, &self.name(x));
         }
-        let stack = rel.stack;
         let op = if stack.is_none() && !rel.chain { Op::Place(ri, *y) } else { Op::Other };
         self.ops.push((self.sentence, op));
         match stack {
