@@ -16,22 +16,31 @@ fn np(toks: &[Tok], i: usize) -> Option<usize> {
     toks[i..end].iter().any(|t| matches!(t.kind, Kind::Noun { .. })).then_some(end)
 }
 
-/// The tokens with each such chain spelled out link by link.
-pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
-    let plain = |t: &Tok| match &t.kind {
-        // Only a relation that stacks things of one kind (hanoi's disks), not "in" of cooking.
+/// A plain relation word that stacks things of one kind (hanoi's disks), not "in" of cooking,
+/// nor a chain or reversed relation.
+fn stacking(g: &GoalGrammar, t: &Tok) -> bool {
+    match &t.kind {
         Kind::Relation(rs) => {
             rs.iter().all(|&r| !g.relations[r].chain && !g.relations[r].reverse)
                 && rs.iter().any(|&r| g.relations[r].stack.is_some())
         }
         _ => false,
-    };
-    // A phrase that names a place nothing else is put on (a peg): it ends a chain.
+    }
+}
+
+/// Whether the phrase names a place nothing else is put on (a peg): it ends a chain.
+fn names_place(g: &GoalGrammar, s: &[Tok]) -> bool {
     let place_only = |w: &str| {
         g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
             && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w))
     };
-    let is_place = |s: &[Tok]| s.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if place_only(word)));
+    s.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if place_only(word)))
+}
+
+/// The tokens with each such chain spelled out link by link.
+pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
+    let plain = |t: &Tok| stacking(g, t);
+    let is_place = |s: &[Tok]| names_place(g, s);
     let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
     let mut i = 0;
     while i < toks.len() {
@@ -86,18 +95,8 @@ pub(super) fn split_chains(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
 /// pair stands there), read as "..., the bigger orange disk on the rightmost pole". It was read
 /// as a second place for the upper object, a contradiction.
 pub(super) fn place_after_link(g: &GoalGrammar, toks: Vec<Tok>) -> Vec<Tok> {
-    let plain = |t: &Tok| match &t.kind {
-        Kind::Relation(rs) => {
-            rs.iter().all(|&r| !g.relations[r].chain && !g.relations[r].reverse)
-                && rs.iter().any(|&r| g.relations[r].stack.is_some())
-        }
-        _ => false,
-    };
-    let place_only = |w: &str| {
-        g.relations.iter().any(|r| r.y.split('|').any(|y| y == w))
-            && g.relations.iter().all(|r| r.x.split('|').all(|x| x != w))
-    };
-    let is_place = |s: &[Tok]| s.iter().any(|t| matches!(&t.kind, Kind::Noun { word, .. } if place_only(word)));
+    let plain = |t: &Tok| stacking(g, t);
+    let is_place = |s: &[Tok]| names_place(g, s);
     let ends = |t: Option<&Tok>| t.is_none_or(|t| matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?')));
     let mut out: Vec<Tok> = Vec::with_capacity(toks.len());
     let mut i = 0;
