@@ -4,11 +4,8 @@
 //! one-token phrase of an order kept (`idioms::same_order`), and only where the clause goes on
 //! with a relation after it: a size rule between commas is left where it is.
 
+use super::words::sentence_end as ends;
 use super::words::{Kind, Tok};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn kept_order(t: &Tok) -> bool {
     t.kind == Kind::Constraint && ["order", "sequence", "arrangement"].iter().any(|w| t.text.contains(w))

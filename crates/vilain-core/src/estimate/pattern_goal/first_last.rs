@@ -7,12 +7,9 @@
 //! "then" and "and" between them. "Biggest first, the orange one, then ..." names the first
 //! member after its size; the stacking order checks it, as it checks every list.
 
+use super::words::sentence_end as ends;
 use super::words::{Kind, Order, Tok, PICK_VERBS};
 use super::GoalGrammar;
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn np_word(t: &Tok) -> bool {
     matches!(t.kind, Kind::Det { all: false } | Kind::Size(_) | Kind::Noun { plural: false, .. } | Kind::Number(_))

@@ -6,13 +6,10 @@
 //! scene as it is, and "has" stays a word the grammar passes over.
 
 use super::headings::{place_only, STATE_WORDS};
+use super::words::sentence_end as ends;
 use super::words::{Kind, Tok, Vocab};
 use super::GoalGrammar;
 use crate::estimate::vocabulary::Thing;
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 /// The tokens with each such "has" read as "holds".
 pub(super) fn has_as_holds(g: &GoalGrammar, v: &Vocab, things: &[Thing], mut toks: Vec<Tok>) -> Vec<Tok> {

@@ -6,11 +6,8 @@
 //! stays unread.
 
 use super::headings::STATE_WORDS;
+use super::words::sentence_end as ends;
 use super::words::{Kind, Tok};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn np(t: &Tok) -> bool {
     matches!(t.kind, Kind::Det { .. } | Kind::Noun { .. } | Kind::Size(_) | Kind::Ordinal(_) | Kind::Conj)

@@ -7,11 +7,8 @@
 //! they agree. Where they disagree, or the ends name something else, the heading stays and is
 //! refused as before ("says what the goal is").
 
+use super::words::sentence_end as ends;
 use super::words::{per_clause, End, Kind, Tok};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 /// Where the ends begin in the heading ("with", "so that", "so"), and what each end names.
 fn said_ends(header: &[Tok]) -> Option<(usize, Vec<(End, String)>)> {

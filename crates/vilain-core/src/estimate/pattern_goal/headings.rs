@@ -5,13 +5,10 @@
 //! keeping its order: A at the bottom, then B"; "... following the rule: never a larger disk on
 //! a smaller one"), its order carried over to the list.
 
+use super::words::sentence_end as ends;
 use super::words::{per_clause, Kind, Tok, Vocab};
 use super::GoalGrammar;
 use crate::estimate::vocabulary::Thing;
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn verb(t: &Tok) -> bool {
     matches!(t.kind, Kind::Place | Kind::Action(_))

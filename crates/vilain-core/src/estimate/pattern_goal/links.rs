@@ -11,12 +11,9 @@
 //! add blue on purple, ..."), and parts that say what is so already come before the links and
 //! stay as they are.
 
+use super::words::sentence_end as ends;
 use super::words::{np_word, per_clause, End, Kind, Tok};
 use super::GoalGrammar;
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 enum Part {
     /// The object's phrase, the relation, and its place (`None`: "that").

@@ -5,11 +5,8 @@
 //! "the top ... moved" in it (or such a part before ", and" in a sentence); any other word
 //! keeps it, for the grammar to read or refuse.
 
+use super::words::sentence_end as ends;
 use super::words::{Kind, Tok, Vocab};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 const WORDS: &[&str] = &[
     "only",

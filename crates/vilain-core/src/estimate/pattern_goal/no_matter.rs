@@ -5,11 +5,8 @@
 //! the rest", "we do not care where the other blocks go" says the same with the speaker as the
 //! subject: after "care" only what names the objects left free.
 
+use super::words::sentence_end as ends;
 use super::words::{Kind, Tok};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn free(s: &[Tok]) -> bool {
     let words: Vec<&str> = s.iter().flat_map(|t| t.text.split(' ')).collect();

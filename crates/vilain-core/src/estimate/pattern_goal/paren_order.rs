@@ -7,11 +7,8 @@
 //! of its own; with no heading, one at the sentence's end is the list's order ("pink / red /
 //! yellow / green (top to bottom)"); anything else stays for `parentheses` in `mod.rs`.
 
+use super::words::sentence_end as ends;
 use super::words::{End, Kind, Tok};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 /// The tokens with each such parenthesis moved into its heading.
 pub(super) fn move_orders(toks: Vec<Tok>) -> Vec<Tok> {

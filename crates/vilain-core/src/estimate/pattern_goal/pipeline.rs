@@ -6,12 +6,9 @@
 //! sentence stays what the lexer made it (":" after a heading, as `notation.rs` says); a
 //! backward arrow elsewhere stays unread, and is refused.
 
+use super::words::sentence_end as ends;
 use super::words::{per_clause, Kind, Tok, Vocab};
 use crate::estimate::vocabulary::Thing;
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 /// Whether `t`, a ":" of the lexer, was written as a forward arrow.
 fn arrow(text: &[char], t: &Tok) -> bool {

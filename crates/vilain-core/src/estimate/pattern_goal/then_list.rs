@@ -4,12 +4,9 @@
 //! as the list with that order ("stack orange, pink, blue and purple from the bottom up"). Only where everything after the verb is
 //! that list, and at most its place after it; elsewhere "then" still starts a clause.
 
+use super::words::sentence_end as ends;
 use super::words::{np_word, per_clause, Kind, Order, Tok};
 use super::{GoalGrammar, StackOrder};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn read(s: &[Tok]) -> Option<Vec<Tok>> {
     let v = s.iter().position(|t| t.kind == Kind::Place && matches!(t.text.as_str(), "stack" | "pile"))?;

@@ -5,11 +5,8 @@
 //! reads): the comma is read as that colon. "first" after such names before the colon only
 //! says which is done first, and is dropped.
 
+use super::words::sentence_end as ends;
 use super::words::{per_clause, Kind, Tok};
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 fn name(t: &Tok) -> bool {
     matches!(t.kind, Kind::Det { all: false } | Kind::Noun { .. } | Kind::Size(_) | Kind::Conj | Kind::Punct(','))

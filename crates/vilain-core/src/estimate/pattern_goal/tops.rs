@@ -3,15 +3,12 @@
 //! Only where a word of clearness follows in the same sentence, and "the top(s) of" does not
 //! follow a relation word or "at" ("put red at the top of yellow" stays unread).
 
+use super::words::sentence_end as ends;
 use super::words::{Kind, Tok};
 
 const CLEAR: &[&str] = &["clear", "uncovered", "free", "bare", "exposed", "unobstructed"];
 
 const TOWERS: &[&str] = &["tower", "towers", "stack", "stacks", "pile", "piles", "column", "columns"];
-
-fn ends(t: &Tok) -> bool {
-    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
-}
 
 /// The tokens with each such "the top(s) of" dropped.
 pub(super) fn tops_as_blocks(toks: Vec<Tok>) -> Vec<Tok> {

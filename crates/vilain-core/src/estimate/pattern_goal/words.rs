@@ -1354,6 +1354,12 @@ impl<'a> Vocab<'a> {
     }
 }
 
+/// Whether the token ends a sentence or a clause set off by a semicolon: where the rewrites
+/// that read one clause at a time stop.
+pub(super) fn sentence_end(t: &Tok) -> bool {
+    matches!(t.kind, Kind::Punct('.' | ';' | '!' | '?'))
+}
+
 /// The tokens with each clause (the tokens between two that `ends` holds for) replaced by what
 /// `rewrite` makes of it, the ending tokens kept: the shape every clause-level rewrite shares,
 /// each with the punctuation that ends its own clauses.
